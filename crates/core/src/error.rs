@@ -1,0 +1,150 @@
+//! The error types of diagseq-core.
+//!
+//! [`ValidationError`] says what is wrong with an instance, naming the field
+//! and the value; [`TreeError`] what is wrong with a policy tree, naming the
+//! vertex by its path from the root; [`Error`] adds the file it came from.
+
+use std::path::PathBuf;
+use thiserror::Error;
+
+/// What is wrong with an instance's data.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum ValidationError {
+    #[error("tasks: the list is empty (an instance needs at least one task)")]
+    NoTasks,
+    #[error("faults: the list is empty (an instance needs at least one fault)")]
+    NoFaults,
+    #[error("{field}: name {name:?} is used twice")]
+    DuplicateName { field: &'static str, name: String },
+    #[error("{field}: name is empty")]
+    EmptyName { field: String },
+    #[error("faults[{index}].signature = {value:?}: has {len} characters, expected {expected} (one per task)")]
+    SignatureLength {
+        index: usize,
+        value: String,
+        len: usize,
+        expected: usize,
+    },
+    #[error("faults[{index}].signature = {value:?}: character {position} is {found:?}, expected '0' or '1'")]
+    SignatureCharacter {
+        index: usize,
+        value: String,
+        position: usize,
+        found: char,
+    },
+    #[error("faults {first:?} and {second:?} have the same signature {signature:?}: they can never be told apart")]
+    SameSignature {
+        first: String,
+        second: String,
+        signature: String,
+    },
+    #[error("faults[{index}].probability = {value}: must be a finite number >= 0")]
+    BadProbability { index: usize, value: f64 },
+    #[error("faults[].probability: the probabilities sum to {sum}, not 1 (tolerance 1e-6); use the normalise option to rescale")]
+    ProbabilitySum { sum: f64 },
+    #[error("faults[].probability: the probabilities sum to {sum}; they cannot be normalised")]
+    CannotNormalise { sum: f64 },
+    #[error("durations: has {rows} rows, expected {expected} (N+1 with N = {tasks} tasks)")]
+    DurationRows {
+        rows: usize,
+        expected: usize,
+        tasks: usize,
+    },
+    #[error("durations[{row}]: has {len} values, expected {expected}")]
+    DurationRowLength {
+        row: usize,
+        len: usize,
+        expected: usize,
+    },
+    #[error("durations[{row}][{col}] = {value}: must be a finite number >= 0")]
+    BadDuration { row: usize, col: usize, value: f64 },
+    #[error("faults: K = {faults} faults cannot have distinct signatures over N = {tasks} tasks (K <= 2^N is required)")]
+    TooManyFaults { faults: usize, tasks: usize },
+    #[error("faults: K = {faults} exceeds the supported maximum of {max}")]
+    FaultLimit { faults: usize, max: usize },
+    #[error("tasks: N = {tasks} exceeds the supported maximum of {max}")]
+    TaskLimit { tasks: usize, max: usize },
+}
+
+/// What is wrong with a policy tree for a given instance. `at` is the path of
+/// the vertex from the root, such as `tree.pass.fail`.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum TreeError {
+    #[error("{at}: unknown task {name:?}")]
+    UnknownTask { at: String, name: String },
+    #[error("{at}: unknown fault {name:?}")]
+    UnknownFault { at: String, name: String },
+    #[error("{at}: task {task:?} repeats on its path")]
+    RepeatedTask { at: String, task: String },
+    #[error("{at}: task {task:?} is redundant: it does not split the ambiguity set {faults:?}")]
+    RedundantTask {
+        at: String,
+        task: String,
+        faults: Vec<String>,
+    },
+    #[error("{at}: the leaf says {fault:?} but the faults that reach it are {faults:?} (a leaf is missing)")]
+    AmbiguousLeaf {
+        at: String,
+        fault: String,
+        faults: Vec<String>,
+    },
+    #[error("{at}: the leaf says {fault:?} but the fault that reaches it is {reached:?}")]
+    WrongLeaf {
+        at: String,
+        fault: String,
+        reached: String,
+    },
+    #[error("{at}: {what}")]
+    Malformed { at: String, what: String },
+    #[error("the tree has no vertex")]
+    Empty,
+    #[error("{at}: vertex id {id} does not exist in the tree's arena")]
+    DanglingVertex { at: String, id: usize },
+    #[error("tree is for instance {tree:?}, not {instance:?}")]
+    InstanceMismatch { tree: String, instance: String },
+}
+
+/// An error of diagseq-core, with the file it concerns where there is one.
+#[derive(Debug, Error)]
+pub enum Error {
+    #[error("{}: {source}", path.display())]
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("{}: invalid JSON: {source}", path.display())]
+    Json {
+        path: PathBuf,
+        source: serde_json::Error,
+    },
+    #[error("{}: {message}", path.display())]
+    Format { path: PathBuf, message: String },
+    #[error("{}: {source}", path.display())]
+    Instance {
+        path: PathBuf,
+        source: ValidationError,
+    },
+    #[error("{}: {source}", path.display())]
+    Tree { path: PathBuf, source: TreeError },
+    #[error("{0}")]
+    Validation(#[from] ValidationError),
+    #[error("{0}")]
+    InvalidTree(#[from] TreeError),
+    #[error("generator: {0}")]
+    Generator(String),
+}
+
+impl Error {
+    /// Attaches a file path to an error that has none.
+    pub fn in_file(self, path: impl Into<PathBuf>) -> Self {
+        let path = path.into();
+        match self {
+            Error::Validation(source) => Error::Instance { path, source },
+            Error::InvalidTree(source) => Error::Tree { path, source },
+            other => other,
+        }
+    }
+}
+
+/// Result alias of this crate.
+pub type Result<T, E = Error> = std::result::Result<T, E>;

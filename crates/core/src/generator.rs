@@ -1,0 +1,330 @@
+//! The seeded random instance generator (SPEC section 5).
+//!
+//! # The model
+//!
+//! A PCB of `board_mm` (default 200 x 150 mm) carries N measurement points,
+//! placed uniformly at random; the robot's home is off the board, at
+//! `home_mm` (default (100, -60), in front of its middle). Each task needs one
+//! of `instruments` (default: multimeter, oscilloscope, power supply), drawn
+//! uniformly. The time to execute task j right after position i is
+//!
+//! ```text
+//! t[i][j] = travel(i, j) + changeover(i, j) + own(j)        (i != j)
+//! travel  = euclidean distance / speed_mm_per_s (default 250 mm/s)
+//! changeover = 0 for the same instrument, changeover_s (default 2 s) between
+//!              two instruments, changeover_s / 2 between home and any one
+//! own(j)  = uniform in [own_min_s, own_max_s] (default 0.5 .. 2.5 s):
+//!           approach, contact, measure, retract; own(home) = 0
+//! ```
+//!
+//! Travel and changeover are metrics and own(j) >= 0, so t satisfies the
+//! triangle inequality. Times are computed in whole milliseconds (integers,
+//! so every machine computes the same numbers), and the 1 ms rounding
+//! slack is removed by an exact integer shortest-path closure.
+//!
+//! Signatures: with `fault_free` (default on) F1 passes every task; with
+//! `dead_board` (default on) FK fails every task; the others are drawn
+//! bit by bit with P(fail) = `fail_density` (default 0.3), redrawn until all
+//! signatures are distinct (sampled without replacement from all 2^N codes
+//! when K is more than half of them). Priors are Dirichlet(`alpha`, default
+//! 1), rounded to millionths (each at least 1e-6) and summing to exactly 1.
+//!
+//! Instance i of a batch (i = 1..count) draws from ChaCha8 seeded with
+//! `seed` on stream i, so one instance does not depend on the count.
+
+use crate::error::Error;
+use crate::instance::{Instance, InstanceData, ValidateOptions};
+use rand::seq::SliceRandom;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Gamma};
+use serde::Serialize;
+use serde_json::{Map, Value};
+use std::collections::HashSet;
+
+/// The generator's parameters; see the module docs for the model.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct GeneratorConfig {
+    pub tasks: usize,
+    pub faults: usize,
+    pub seed: u64,
+    pub board_mm: (f64, f64),
+    pub home_mm: (f64, f64),
+    pub speed_mm_per_s: f64,
+    pub instruments: Vec<String>,
+    pub changeover_s: f64,
+    pub own_min_s: f64,
+    pub own_max_s: f64,
+    pub fail_density: f64,
+    pub alpha: f64,
+    pub fault_free: bool,
+    pub dead_board: bool,
+}
+
+impl GeneratorConfig {
+    /// The documented defaults for N tasks, K faults and a seed.
+    pub fn new(tasks: usize, faults: usize, seed: u64) -> Self {
+        GeneratorConfig {
+            tasks,
+            faults,
+            seed,
+            board_mm: (200.0, 150.0),
+            home_mm: (100.0, -60.0),
+            speed_mm_per_s: 250.0,
+            instruments: vec!["multimeter".into(), "oscilloscope".into(), "power".into()],
+            changeover_s: 2.0,
+            own_min_s: 0.5,
+            own_max_s: 2.5,
+            fail_density: 0.3,
+            alpha: 1.0,
+            fault_free: true,
+            dead_board: true,
+        }
+    }
+
+    fn check(&self) -> Result<(), Error> {
+        let bad = |m: String| Err(Error::Generator(m));
+        if self.tasks == 0 {
+            return bad("--tasks must be at least 1".into());
+        }
+        if self.faults == 0 {
+            return bad("--faults must be at least 1".into());
+        }
+        if self.tasks < 63 && self.faults as u64 > (1u64 << self.tasks) {
+            return bad(format!(
+                "--faults {} > 2^{} = {}: that many faults cannot have distinct signatures over {} tasks",
+                self.faults,
+                self.tasks,
+                1u64 << self.tasks,
+                self.tasks
+            ));
+        }
+        if self.faults > crate::MAX_FAULTS || self.tasks > crate::MAX_TASKS {
+            return bad(format!(
+                "at most {} tasks and {} faults are supported",
+                crate::MAX_TASKS,
+                crate::MAX_FAULTS
+            ));
+        }
+        if !(self.fail_density > 0.0 && self.fail_density < 1.0) {
+            return bad(format!("fail density {} must be in (0, 1)", self.fail_density));
+        }
+        if !(self.alpha > 0.0 && self.alpha.is_finite()) {
+            return bad(format!("Dirichlet alpha {} must be > 0", self.alpha));
+        }
+        if !(self.speed_mm_per_s > 0.0 && self.speed_mm_per_s.is_finite()) {
+            return bad(format!("speed {} must be > 0", self.speed_mm_per_s));
+        }
+        if !(0.0..=self.own_max_s).contains(&self.own_min_s) || !self.own_max_s.is_finite() {
+            return bad("own durations need 0 <= min <= max".into());
+        }
+        if self.instruments.is_empty() || !(self.changeover_s >= 0.0) {
+            return bad("at least one instrument and a changeover >= 0 are needed".into());
+        }
+        Ok(())
+    }
+}
+
+/// The name of instance `index` (1-based) of a batch: `diag{N}x{K}_{index}`.
+pub fn instance_name(tasks: usize, faults: usize, index: usize) -> String {
+    format!("diag{tasks}x{faults}_{index}")
+}
+
+fn ms(seconds: f64) -> i64 {
+    (seconds * 1000.0).round() as i64
+}
+
+/// Generates instance `index` (1-based) for `cfg`.
+pub fn generate(cfg: &GeneratorConfig, index: usize) -> Result<Instance, Error> {
+    cfg.check()?;
+    let (n, k) = (cfg.tasks, cfg.faults);
+    let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
+    rng.set_stream(index as u64);
+
+    // Locations (0.1 mm grid) and instruments.
+    let mut xy = Vec::with_capacity(n + 1);
+    xy.push(cfg.home_mm);
+    let mut kind = vec![usize::MAX];
+    for _ in 0..n {
+        let x = (rng.gen_range(0.0..cfg.board_mm.0) * 10.0f64).round() / 10.0;
+        let y = (rng.gen_range(0.0..cfg.board_mm.1) * 10.0f64).round() / 10.0;
+        xy.push((x, y));
+        kind.push(rng.gen_range(0..cfg.instruments.len()));
+    }
+    let own: Vec<i64> = std::iter::once(0)
+        .chain((0..n).map(|_| rng.gen_range(ms(cfg.own_min_s)..=ms(cfg.own_max_s))))
+        .collect();
+    let n1 = n + 1;
+    let mut t = vec![0i64; n1 * n1];
+    for i in 0..n1 {
+        for j in 0..n1 {
+            if i == j {
+                continue;
+            }
+            let (dx, dy) = (xy[i].0 - xy[j].0, xy[i].1 - xy[j].1);
+            let travel = ms((dx * dx + dy * dy).sqrt() / cfg.speed_mm_per_s);
+            let change = match (kind[i], kind[j]) {
+                (a, b) if a == b => 0,
+                (usize::MAX, _) | (_, usize::MAX) => ms(cfg.changeover_s / 2.0),
+                _ => ms(cfg.changeover_s),
+            };
+            t[i * n1 + j] = travel + change + own[j];
+        }
+    }
+    // Exact integer closure removes the rounding slack of the travel times.
+    for m in 0..n1 {
+        for i in 0..n1 {
+            for j in 0..n1 {
+                let via = t[i * n1 + m] + t[m * n1 + j];
+                if i != j && via < t[i * n1 + j] {
+                    t[i * n1 + j] = via;
+                }
+            }
+        }
+    }
+
+    // Signatures.
+    let mut sigs: Vec<Vec<bool>> = Vec::with_capacity(k);
+    let mut seen: HashSet<Vec<bool>> = HashSet::new();
+    let reserved_ff = cfg.fault_free && k >= 1;
+    let reserved_db = cfg.dead_board && k >= 2;
+    if reserved_ff {
+        seen.insert(vec![false; n]);
+    }
+    if reserved_db {
+        seen.insert(vec![true; n]);
+    }
+    let random = k - reserved_ff as usize - reserved_db as usize;
+    let space = if n < 63 { 1u64 << n } else { u64::MAX };
+    if n < 63 && (k as u64) * 2 > space {
+        let mut codes: Vec<u64> = (0..space)
+            .filter(|&c| {
+                let v: Vec<bool> = (0..n).map(|b| (c >> b) & 1 == 1).collect();
+                !seen.contains(&v)
+            })
+            .collect();
+        codes.shuffle(&mut rng);
+        for &c in codes.iter().take(random) {
+            sigs.push((0..n).map(|b| (c >> b) & 1 == 1).collect());
+        }
+    } else {
+        while sigs.len() < random {
+            let s: Vec<bool> = (0..n).map(|_| rng.gen_bool(cfg.fail_density)).collect();
+            if seen.insert(s.clone()) {
+                sigs.push(s);
+            }
+        }
+    }
+    if reserved_ff {
+        sigs.insert(0, vec![false; n]);
+    }
+    if reserved_db {
+        sigs.push(vec![true; n]);
+    }
+
+    // Priors: Dirichlet(alpha) through normalised Gamma draws, in millionths.
+    let gamma = Gamma::new(cfg.alpha, 1.0).map_err(|e| Error::Generator(e.to_string()))?;
+    let g: Vec<f64> = (0..k).map(|_| gamma.sample(&mut rng)).collect();
+    let total: f64 = g.iter().sum();
+    let mut units: Vec<i64> = g
+        .iter()
+        .map(|x| ((x / total) * 1e6).round().max(1.0) as i64)
+        .collect();
+    let diff = 1_000_000 - units.iter().sum::<i64>();
+    if let Some(big) = (0..k).max_by_key(|&i| (units[i], std::cmp::Reverse(i))) {
+        units[big] += diff;
+    }
+    if units.iter().any(|&u| u < 1) {
+        return Err(Error::Generator(format!(
+            "K = {k} faults cannot each get a prior of at least 1e-6"
+        )));
+    }
+
+    let name = instance_name(n, k, index);
+    let mut extra = Map::new();
+    let mut gen = serde_json::to_value(cfg).unwrap_or(Value::Null);
+    if let Value::Object(m) = &mut gen {
+        m.insert("index".into(), Value::from(index));
+        m.insert("model".into(), Value::from("pcb-travel+changeover+own"));
+    }
+    extra.insert("generator".into(), gen);
+    extra.insert(
+        "locations".into(),
+        Value::Array(
+            (1..n1)
+                .map(|p| {
+                    serde_json::json!({
+                        "task": format!("T{p}"),
+                        "x_mm": xy[p].0,
+                        "y_mm": xy[p].1,
+                        "instrument": cfg.instruments[kind[p]],
+                    })
+                })
+                .collect(),
+        ),
+    );
+    extra.insert(
+        "home".into(),
+        serde_json::json!({"x_mm": cfg.home_mm.0, "y_mm": cfg.home_mm.1}),
+    );
+    let data = InstanceData {
+        name,
+        tasks: (1..=n).map(|i| format!("T{i}")).collect(),
+        faults: sigs
+            .iter()
+            .enumerate()
+            .map(|(i, s)| {
+                (
+                    format!("F{}", i + 1),
+                    units[i] as f64 / 1e6,
+                    s.iter().map(|&b| if b { '1' } else { '0' }).collect(),
+                )
+            })
+            .collect(),
+        durations: (0..n1)
+            .map(|i| (0..n1).map(|j| t[i * n1 + j] as f64 / 1000.0).collect())
+            .collect(),
+        extra,
+    };
+    Instance::new(data, ValidateOptions::default())
+        .map(|(i, _)| i)
+        .map_err(|e| Error::Generator(format!("generated an invalid instance: {e}")))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::json::instance_to_string;
+    use sha2::{Digest, Sha256};
+
+    #[test]
+    fn generated_instances_are_valid_and_metric() {
+        for (n, k) in [(5, 5), (10, 10), (4, 16), (25, 40), (3, 1)] {
+            let inst = generate(&GeneratorConfig::new(n, k, 7), 1).unwrap();
+            assert_eq!((inst.n_tasks(), inst.n_faults()), (n, k));
+            assert!(inst.triangle_violations().is_empty(), "{n}x{k}");
+            assert_eq!(inst.name(), format!("diag{n}x{k}_1"));
+        }
+    }
+
+    #[test]
+    fn the_same_parameters_and_seed_give_the_same_bytes() {
+        let cfg = GeneratorConfig::new(10, 10, 2024);
+        let a = instance_to_string(&generate(&cfg, 3).unwrap());
+        let b = instance_to_string(&generate(&cfg, 3).unwrap());
+        assert_eq!(a, b);
+        assert_ne!(a, instance_to_string(&generate(&cfg, 4).unwrap()));
+        // Golden digest: a change here changes every committed result.
+        let digest = format!("{:x}", Sha256::digest(a.as_bytes()));
+        assert_eq!(digest, GOLDEN_10X10_SEED2024_3, "generator output changed");
+    }
+
+    const GOLDEN_10X10_SEED2024_3: &str = "e0001e62413d34f4011acae8575897de3e1c3947fd91833c8e6d4994019d9742";
+
+    #[test]
+    fn too_many_faults_for_the_tasks_is_an_error() {
+        let e = generate(&GeneratorConfig::new(3, 9, 1), 1).unwrap_err().to_string();
+        assert!(e.contains("2^3"), "{e}");
+        assert!(generate(&GeneratorConfig::new(3, 8, 1), 1).is_ok());
+    }
+}

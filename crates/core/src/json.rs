@@ -1,0 +1,493 @@
+//! JSON reading and writing of instances and policy trees (SPEC section 3).
+//!
+//! Errors name the file, the field (as a path such as `faults[2].probability`)
+//! and the value. Tasks and faults are named in tree files, never indexed.
+
+use crate::error::{Error, TreeError};
+use crate::instance::{Instance, InstanceData, ValidateOptions};
+use crate::tree::{PolicyTree, TreeBuilder, Vertex, VertexId};
+use serde::{Deserialize, Serialize};
+use serde_json::{Map, Value};
+use std::path::Path;
+
+/// Deepest JSON nesting read: a tree is at most N deep, N <= MAX_TASKS.
+const MAX_JSON_DEPTH: usize = crate::instance::MAX_TASKS + 16;
+
+#[derive(Deserialize)]
+struct RawFault {
+    name: String,
+    probability: f64,
+    signature: String,
+}
+
+#[derive(Deserialize)]
+struct RawInstance {
+    name: String,
+    tasks: Vec<String>,
+    faults: Vec<RawFault>,
+    durations: Vec<Vec<f64>>,
+    #[serde(flatten)]
+    extra: Map<String, Value>,
+}
+
+#[derive(Serialize)]
+struct OutFault<'a> {
+    name: &'a str,
+    probability: f64,
+    signature: String,
+}
+
+fn nesting_depth(text: &str) -> usize {
+    let (mut depth, mut max, mut in_str, mut esc) = (0usize, 0usize, false, false);
+    for b in text.bytes() {
+        if in_str {
+            match (esc, b) {
+                (true, _) => esc = false,
+                (false, b'\\') => esc = true,
+                (false, b'"') => in_str = false,
+                _ => {}
+            }
+            continue;
+        }
+        match b {
+            b'"' => in_str = true,
+            b'{' | b'[' => {
+                depth += 1;
+                max = max.max(depth);
+            }
+            b'}' | b']' => depth = depth.saturating_sub(1),
+            _ => {}
+        }
+    }
+    max
+}
+
+fn parse<T: serde::de::DeserializeOwned>(text: &str, path: &Path) -> Result<T, Error> {
+    let depth = nesting_depth(text);
+    if depth > MAX_JSON_DEPTH {
+        return Err(Error::Format {
+            path: path.to_path_buf(),
+            message: format!("JSON nested {depth} levels deep; at most {MAX_JSON_DEPTH} are read"),
+        });
+    }
+    let mut de = serde_json::Deserializer::from_str(text);
+    de.disable_recursion_limit();
+    let value = serde_path_to_error::deserialize(&mut de).map_err(|e| {
+        let field = e.path().to_string();
+        let inner = e.into_inner();
+        if field.is_empty() || field == "." || field == "?" {
+            Error::Json {
+                path: path.to_path_buf(),
+                source: inner,
+            }
+        } else {
+            Error::Format {
+                path: path.to_path_buf(),
+                message: format!("{field}: {inner}"),
+            }
+        }
+    })?;
+    de.end().map_err(|source| Error::Json {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    Ok(value)
+}
+
+/// Reads a file to a string, naming the file on error.
+pub fn read_text(path: &Path) -> Result<String, Error> {
+    std::fs::read_to_string(path).map_err(|source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    })
+}
+
+/// Parses instance JSON text (without validating it).
+pub fn instance_data_from_str(text: &str, path: &Path) -> Result<InstanceData, Error> {
+    let raw: RawInstance = parse(text, path)?;
+    Ok(InstanceData {
+        name: raw.name,
+        tasks: raw.tasks,
+        faults: raw
+            .faults
+            .into_iter()
+            .map(|f| (f.name, f.probability, f.signature))
+            .collect(),
+        durations: raw.durations,
+        extra: raw.extra,
+    })
+}
+
+/// Parses and validates instance JSON text; `path` only names it in errors.
+pub fn instance_from_str(
+    text: &str,
+    path: &Path,
+    opts: ValidateOptions,
+) -> Result<(Instance, Vec<String>), Error> {
+    let data = instance_data_from_str(text, path)?;
+    Instance::new(data, opts).map_err(|source| Error::Instance {
+        path: path.to_path_buf(),
+        source,
+    })
+}
+
+/// Reads and validates an instance file (JSON).
+pub fn read_instance(path: &Path, opts: ValidateOptions) -> Result<(Instance, Vec<String>), Error> {
+    instance_from_str(&read_text(path)?, path, opts)
+}
+
+/// The instance as pretty JSON in the SPEC's layout (extra fields last).
+pub fn instance_to_string(instance: &Instance) -> String {
+    let mut m = Map::new();
+    m.insert("name".into(), Value::from(instance.name()));
+    m.insert("tasks".into(), Value::from(instance.tasks().to_vec()));
+    let faults: Vec<Value> = instance
+        .faults()
+        .iter()
+        .map(|f| {
+            serde_json::to_value(OutFault {
+                name: &f.name,
+                probability: f.probability,
+                signature: f.signature_string(),
+            })
+            .unwrap_or(Value::Null)
+        })
+        .collect();
+    m.insert("faults".into(), Value::Array(faults));
+    let n1 = instance.n_tasks() + 1;
+    let rows: Vec<Value> = (0..n1)
+        .map(|i| Value::from((0..n1).map(|j| instance.t(i, j)).collect::<Vec<f64>>()))
+        .collect();
+    m.insert("durations".into(), Value::Array(rows));
+    for (k, v) in instance.extra() {
+        if !m.contains_key(k) {
+            m.insert(k.clone(), v.clone());
+        }
+    }
+    let mut s = compact_rows(&Value::Object(m));
+    s.push('\n');
+    s
+}
+
+/// Pretty JSON, but with arrays of numbers (matrix rows) on one line.
+fn compact_rows(v: &Value) -> String {
+    fn go(v: &Value, indent: usize, out: &mut String) {
+        let pad = "  ".repeat(indent + 1);
+        match v {
+            Value::Array(a) if a.iter().all(|x| x.is_number()) => {
+                out.push_str(&serde_json::to_string(v).unwrap_or_default());
+                let _ = a;
+            }
+            Value::Array(a) if a.is_empty() => out.push_str("[]"),
+            Value::Array(a) if a.iter().all(|x| x.is_string()) => {
+                out.push_str(&serde_json::to_string(v).unwrap_or_default());
+            }
+            Value::Array(a) => {
+                out.push_str("[\n");
+                for (i, x) in a.iter().enumerate() {
+                    out.push_str(&pad);
+                    go(x, indent + 1, out);
+                    if i + 1 < a.len() {
+                        out.push(',');
+                    }
+                    out.push('\n');
+                }
+                out.push_str(&"  ".repeat(indent));
+                out.push(']');
+            }
+            Value::Object(m) if m.values().all(|x| !x.is_array() && !x.is_object()) => {
+                out.push_str(&serde_json::to_string(v).unwrap_or_default());
+            }
+            Value::Object(m) => {
+                out.push_str("{\n");
+                for (i, (k, x)) in m.iter().enumerate() {
+                    out.push_str(&pad);
+                    out.push_str(&serde_json::to_string(k).unwrap_or_default());
+                    out.push_str(": ");
+                    go(x, indent + 1, out);
+                    if i + 1 < m.len() {
+                        out.push(',');
+                    }
+                    out.push('\n');
+                }
+                out.push_str(&"  ".repeat(indent));
+                out.push('}');
+            }
+            other => out.push_str(&serde_json::to_string(other).unwrap_or_default()),
+        }
+    }
+    let mut out = String::new();
+    go(v, 0, &mut out);
+    out
+}
+
+/// A policy tree file: the tree plus what produced it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TreeFile {
+    pub instance: String,
+    pub method: String,
+    pub expected_duration: Option<f64>,
+    pub tree: PolicyTree,
+    /// Other fields of the file (lower_bound, status, ...), as read.
+    pub extra: Map<String, Value>,
+}
+
+/// The nested JSON of a tree: `{"task", "pass", "fail"}` or `{"fault"}`.
+pub fn tree_to_value(instance: &Instance, tree: &PolicyTree) -> Value {
+    fn go(instance: &Instance, tree: &PolicyTree, id: VertexId) -> Value {
+        match tree.get(id) {
+            Some(Vertex::Test { task, pass, fail }) => {
+                let mut m = Map::new();
+                m.insert(
+                    "task".into(),
+                    Value::from(instance.tasks().get(*task).cloned().unwrap_or_default()),
+                );
+                m.insert("pass".into(), go(instance, tree, *pass));
+                m.insert("fail".into(), go(instance, tree, *fail));
+                Value::Object(m)
+            }
+            Some(Vertex::Leaf { fault }) => {
+                let mut m = Map::new();
+                let name = instance
+                    .faults()
+                    .get(*fault)
+                    .map(|f| f.name.clone())
+                    .unwrap_or_default();
+                m.insert("fault".into(), Value::from(name));
+                Value::Object(m)
+            }
+            None => Value::Null,
+        }
+    }
+    go(instance, tree, tree.root())
+}
+
+/// Reads the nested tree JSON against an instance's names.
+pub fn tree_from_value(instance: &Instance, v: &Value) -> Result<PolicyTree, TreeError> {
+    fn go(
+        instance: &Instance,
+        v: &Value,
+        at: String,
+        b: &mut TreeBuilder,
+    ) -> Result<VertexId, TreeError> {
+        let obj = v.as_object().ok_or_else(|| TreeError::Malformed {
+            at: at.clone(),
+            what: format!("expected an object with \"task\" or \"fault\", found {v}"),
+        })?;
+        match (obj.get("task"), obj.get("fault")) {
+            (Some(_), Some(_)) => Err(TreeError::Malformed {
+                at,
+                what: "has both \"task\" and \"fault\"".into(),
+            }),
+            (None, Some(f)) => {
+                let name = f.as_str().ok_or_else(|| TreeError::Malformed {
+                    at: format!("{at}.fault"),
+                    what: format!("expected a fault name (string), found {f}"),
+                })?;
+                let k = instance
+                    .fault_index(name)
+                    .ok_or_else(|| TreeError::UnknownFault {
+                        at: at.clone(),
+                        name: name.to_string(),
+                    })?;
+                Ok(b.leaf(k))
+            }
+            (Some(t), None) => {
+                let name = t.as_str().ok_or_else(|| TreeError::Malformed {
+                    at: format!("{at}.task"),
+                    what: format!("expected a task name (string), found {t}"),
+                })?;
+                let i = instance
+                    .task_index(name)
+                    .ok_or_else(|| TreeError::UnknownTask {
+                        at: at.clone(),
+                        name: name.to_string(),
+                    })?;
+                let child = |key: &str| {
+                    obj.get(key).ok_or_else(|| TreeError::Malformed {
+                        at: at.clone(),
+                        what: format!("task {name:?} has no \"{key}\" child"),
+                    })
+                };
+                let (pv, fv) = (child("pass")?, child("fail")?);
+                let me = b.leaf(usize::MAX);
+                let p = go(instance, pv, format!("{at}.pass"), b)?;
+                let f = go(instance, fv, format!("{at}.fail"), b)?;
+                b.set(
+                    me,
+                    Vertex::Test {
+                        task: i,
+                        pass: p,
+                        fail: f,
+                    },
+                );
+                Ok(me)
+            }
+            (None, None) => Err(TreeError::Malformed {
+                at,
+                what: "a vertex needs \"task\" (with \"pass\" and \"fail\") or \"fault\"".into(),
+            }),
+        }
+    }
+    let mut b = PolicyTree::builder();
+    let root = go(instance, v, "tree".into(), &mut b)?;
+    Ok(b.finish(root))
+}
+
+/// Parses a tree file's text for `instance`. The tree's structure is read
+/// here; its validity (splits, leaves) is checked by [`crate::evaluate`].
+pub fn tree_file_from_str(instance: &Instance, text: &str, path: &Path) -> Result<TreeFile, Error> {
+    let v: Value = parse(text, path)?;
+    let mut obj = match v {
+        Value::Object(m) => m,
+        other => {
+            return Err(Error::Format {
+                path: path.to_path_buf(),
+                message: format!("expected a JSON object with a \"tree\" field, found {other}"),
+            })
+        }
+    };
+    let field_err = |field: &str, what: String| Error::Format {
+        path: path.to_path_buf(),
+        message: format!("{field}: {what}"),
+    };
+    let tree_v = obj
+        .remove("tree")
+        .ok_or_else(|| field_err("tree", "missing field".into()))?;
+    let instance_name = match obj.remove("instance") {
+        Some(Value::String(s)) => s,
+        None => instance.name().to_string(),
+        Some(other) => return Err(field_err("instance", format!("expected a string, found {other}"))),
+    };
+    let method = match obj.remove("method") {
+        Some(Value::String(s)) => s,
+        None => String::new(),
+        Some(other) => return Err(field_err("method", format!("expected a string, found {other}"))),
+    };
+    let expected_duration = match obj.remove("expected_duration") {
+        Some(Value::Number(n)) => n.as_f64(),
+        None | Some(Value::Null) => None,
+        Some(other) => {
+            return Err(field_err(
+                "expected_duration",
+                format!("expected a number, found {other}"),
+            ))
+        }
+    };
+    let tree = tree_from_value(instance, &tree_v).map_err(|source| Error::Tree {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    Ok(TreeFile {
+        instance: instance_name,
+        method,
+        expected_duration,
+        tree,
+        extra: obj,
+    })
+}
+
+/// Reads a tree file for `instance`.
+pub fn read_tree(instance: &Instance, path: &Path) -> Result<TreeFile, Error> {
+    tree_file_from_str(instance, &read_text(path)?, path)
+}
+
+/// A tree file's JSON text: instance, method, expected_duration, extras, tree.
+pub fn tree_file_to_string(
+    instance: &Instance,
+    method: &str,
+    expected_duration: f64,
+    extra: &Map<String, Value>,
+    tree: &PolicyTree,
+) -> String {
+    let mut m = Map::new();
+    m.insert("instance".into(), Value::from(instance.name()));
+    m.insert("method".into(), Value::from(method));
+    m.insert("expected_duration".into(), json_f64(expected_duration));
+    for (k, v) in extra {
+        m.insert(k.clone(), v.clone());
+    }
+    m.insert("tree".into(), tree_to_value(instance, tree));
+    let mut s = serde_json::to_string_pretty(&Value::Object(m)).unwrap_or_default();
+    s.push('\n');
+    s
+}
+
+/// A finite f64 as a JSON number, anything else as null (JSON has no NaN).
+pub fn json_f64(x: f64) -> Value {
+    serde_json::Number::from_f64(x)
+        .map(Value::Number)
+        .unwrap_or(Value::Null)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::tree::evaluate;
+
+    const SAMPLE: &str = r#"{
+      "name": "s", "description": "kept",
+      "tasks": ["A", "B"],
+      "faults": [
+        {"name": "ok", "probability": 0.5, "signature": "00"},
+        {"name": "x", "probability": 0.3, "signature": "01"},
+        {"name": "dead", "probability": 0.2, "signature": "11"}
+      ],
+      "durations": [[0, 1, 2], [1, 0, 1.5], [2, 1.5, 0]]
+    }"#;
+
+    fn p() -> &'static Path {
+        Path::new("s.json")
+    }
+
+    #[test]
+    fn instance_json_round_trips_with_extra_fields() {
+        let (a, _) = instance_from_str(SAMPLE, p(), Default::default()).unwrap();
+        let text = instance_to_string(&a);
+        let (b, _) = instance_from_str(&text, p(), Default::default()).unwrap();
+        assert_eq!(a.to_data().faults, b.to_data().faults);
+        assert_eq!(a.to_data().durations, b.to_data().durations);
+        assert_eq!(b.extra().get("description"), Some(&Value::from("kept")));
+        assert_eq!(text, instance_to_string(&b));
+    }
+
+    #[test]
+    fn tree_json_round_trips_and_evaluates() {
+        let (inst, _) = instance_from_str(SAMPLE, p(), Default::default()).unwrap();
+        let text = r#"{"instance": "s", "method": "hand",
+            "tree": {"task": "B", "pass": {"fault": "ok"},
+                     "fail": {"task": "A", "pass": {"fault": "x"}, "fail": {"fault": "dead"}}}}"#;
+        let tf = tree_file_from_str(&inst, text, p()).unwrap();
+        let e = evaluate(&inst, &tf.tree).unwrap();
+        let out = tree_file_to_string(&inst, "hand", e.expected_duration, &Map::new(), &tf.tree);
+        let back = tree_file_from_str(&inst, &out, p()).unwrap();
+        assert_eq!(back.tree.canonical(), tf.tree.canonical());
+        assert_eq!(back.expected_duration, Some(e.expected_duration));
+        // ok: 2 + 2 = 4; x: 2 + 1.5 + 1 = 4.5; dead: 4.5
+        assert!((e.expected_duration - (0.5 * 4.0 + 0.5 * 4.5)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn errors_name_the_file_and_the_field() {
+        let bad = SAMPLE.replace("\"probability\": 0.3", "\"probability\": \"0.3\"");
+        let e = instance_from_str(&bad, p(), Default::default()).unwrap_err().to_string();
+        assert!(e.starts_with("s.json: faults[1].probability"), "{e}");
+        let missing = SAMPLE.replace("\"durations\"", "\"durationz\"");
+        let e = instance_from_str(&missing, p(), Default::default()).unwrap_err().to_string();
+        assert!(e.contains("durations"), "{e}");
+        let e = instance_from_str("{", p(), Default::default()).unwrap_err().to_string();
+        assert!(e.starts_with("s.json: invalid JSON"), "{e}");
+        let (inst, _) = instance_from_str(SAMPLE, p(), Default::default()).unwrap();
+        let e = tree_file_from_str(&inst, r#"{"tree": {"task": "Z", "pass": {}, "fail": {}}}"#, p())
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("unknown task \"Z\""), "{e}");
+    }
+
+    #[test]
+    fn absurdly_deep_json_is_refused_without_overflowing_the_stack() {
+        let deep = "[".repeat(100_000);
+        let e = instance_from_str(&deep, p(), Default::default()).unwrap_err().to_string();
+        assert!(e.contains("nested"), "{e}");
+    }
+}

@@ -1,0 +1,227 @@
+//! The entropy-per-cost (EPC) construction (SPEC section 2; the paper's
+//! "initial solution").
+//!
+//! At a vertex with ambiguity set F and parent position j (0 = home at the
+//! root), EPC executes the splitting task i with the largest
+//! `H(p0, p1) / t[j][i]`, where p_alpha is the conditional probability within F
+//! of outcome alpha and H the Shannon entropy in bits; ties go to the lowest
+//! task index. It recurses on both children until every set is a single fault.
+//!
+//! Two rules keep the ratio defined:
+//! - **zero cost**: a splitting task with `t[j][i] = 0` ranks above every task
+//!   of positive cost (its ratio is +infinity); among zero-cost tasks the
+//!   larger entropy wins, then the lower index. No division by zero happens.
+//! - **zero mass**: when P(F) = 0 (all faults of F have prior 0), the
+//!   entropy is computed with equal weights on the faults of F, so the choice
+//!   still prefers balanced splits instead of comparing NaNs.
+//!
+//! [`Epc`] memoises subtrees by (ambiguity set, parent position): local
+//! search's insertion-with-regeneration asks for the same subtrees again and
+//! again, and a subtree's EPC cost depends on nothing else.
+
+use diagseq_core::{FaultSet, Instance, Outcome, PolicyTree, Status, TreeBuilder, VertexId};
+use rustc_hash::FxHashMap;
+use std::time::Instant;
+
+const LEAF: u32 = u32::MAX;
+
+/// Shannon entropy in bits of a binary distribution (q, 1 - q).
+pub fn binary_entropy(q: f64) -> f64 {
+    let h = |x: f64| if x > 0.0 { -x * x.log2() } else { 0.0 };
+    h(q) + h(1.0 - q)
+}
+
+/// The EPC rule and a memo of EPC subtrees for one instance.
+pub struct Epc<'a> {
+    inst: &'a Instance,
+    memo: FxHashMap<(FaultSet, u32), (f64, u32)>,
+    /// Memo look-ups that found a stored subtree.
+    pub hits: u64,
+}
+
+impl<'a> Epc<'a> {
+    /// An empty memo for `inst`.
+    pub fn new(inst: &'a Instance) -> Self {
+        Epc {
+            inst,
+            memo: FxHashMap::default(),
+            hits: 0,
+        }
+    }
+
+    /// The task EPC executes at a vertex with set `set` whose parent is at
+    /// position `parent`; `None` when the set needs no task (|set| < 2).
+    pub fn choose(&self, set: &FaultSet, parent: usize) -> Option<usize> {
+        if set.len() < 2 {
+            return None;
+        }
+        let inst = self.inst;
+        let p = inst.probabilities();
+        let mass = inst.probability(set);
+        let uniform = mass <= 0.0;
+        let total = if uniform { set.len() as f64 } else { mass };
+        let mut best: Option<(bool, f64, usize)> = None;
+        for i in 0..inst.n_tasks() {
+            if !inst.splits(set, i) {
+                continue;
+            }
+            let fails = set.intersection(inst.fail_set(i));
+            let wf: f64 = if uniform {
+                fails.len() as f64
+            } else {
+                fails.iter().map(|k| p[k]).sum()
+            };
+            let h = binary_entropy((wf / total).clamp(0.0, 1.0));
+            let c = inst.t(parent, i + 1);
+            let key = if c == 0.0 { (true, h) } else { (false, h / c) };
+            let better = match best {
+                None => true,
+                Some((z, v, _)) => (key.0 && !z) || (key.0 == z && key.1 > v),
+            };
+            if better {
+                best = Some((key.0, key.1, i));
+            }
+        }
+        best.map(|b| b.2)
+    }
+
+    /// The expected-duration contribution of the EPC subtree for `set` below
+    /// position `parent`: P(F) t[parent][i] + both children (a leaf for fault
+    /// k contributes p_k t[parent][0]).
+    pub fn cost(&mut self, set: &FaultSet, parent: usize) -> f64 {
+        self.entry(set, parent).0
+    }
+
+    fn entry(&mut self, set: &FaultSet, parent: usize) -> (f64, u32) {
+        if set.len() <= 1 {
+            let c = match set.first() {
+                Some(k) if parent != 0 => self.inst.probabilities()[k] * self.inst.t(parent, 0),
+                _ => 0.0,
+            };
+            return (c, LEAF);
+        }
+        let key = (set.clone(), parent as u32);
+        if let Some(&e) = self.memo.get(&key) {
+            self.hits += 1;
+            return e;
+        }
+        let e = match self.choose(set, parent) {
+            Some(i) => {
+                let (ps, fs) = self.inst.split(set, i);
+                let c = self.inst.probability(set) * self.inst.t(parent, i + 1)
+                    + self.entry(&ps, i + 1).0
+                    + self.entry(&fs, i + 1).0;
+                (c, i as u32)
+            }
+            // Cannot happen on a validated instance (signatures are
+            // distinct, so some task splits any set of two or more).
+            None => (f64::INFINITY, LEAF),
+        };
+        self.memo.insert(key, e);
+        e
+    }
+
+    /// Builds the EPC subtree for `set` below `parent` into `b`.
+    pub fn build(&mut self, set: &FaultSet, parent: usize, b: &mut TreeBuilder) -> VertexId {
+        let (_, task) = self.entry(set, parent);
+        if task == LEAF {
+            return b.leaf(set.first().unwrap_or(0));
+        }
+        let i = task as usize;
+        let (ps, fs) = self.inst.split(set, i);
+        let p = self.build(&ps, i + 1, b);
+        let f = self.build(&fs, i + 1, b);
+        b.test(i, p, f)
+    }
+
+    /// The whole EPC tree and its expected duration.
+    pub fn tree(&mut self) -> (PolicyTree, f64) {
+        let all = self.inst.all_faults();
+        let mut b = PolicyTree::builder();
+        let root = self.build(&all, 0, &mut b);
+        (b.finish(root), self.cost(&all, 0))
+    }
+
+    /// The number of stored subtrees.
+    pub fn memo_len(&self) -> usize {
+        self.memo.len()
+    }
+}
+
+/// Runs EPC on `inst`: status heuristic.
+pub fn epc(inst: &Instance) -> Outcome {
+    let start = Instant::now();
+    let mut e = Epc::new(inst);
+    let (tree, value) = e.tree();
+    let mut out = Outcome::with_tree("epc", tree, value, Status::Heuristic);
+    out.time_s = start.elapsed().as_secs_f64();
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use diagseq_core::instance::build;
+    use diagseq_core::{evaluate, Vertex};
+
+    #[test]
+    fn epc_picks_the_largest_entropy_per_cost_computed_by_hand() {
+        // Faults: F1 0.5 "000", F2 0.25 "110", F3 0.25 "011".
+        // At the root: T1 splits {F1,F3}|{F2}: q = .25, H = 0.8113; cost 1 -> 0.811
+        //              T2 splits {F1}|{F2,F3}: q = .5,  H = 1.0;    cost 2 -> 0.5
+        //              T3 splits {F1,F2}|{F3}: H = 0.8113, cost 0.9 -> 0.901
+        let inst = build::instance(
+            "h",
+            &["000", "110", "011"],
+            &[0.5, 0.25, 0.25],
+            vec![
+                vec![0.0, 1.0, 2.0, 0.9],
+                vec![1.0, 0.0, 1.0, 1.0],
+                vec![2.0, 1.0, 0.0, 1.0],
+                vec![0.9, 1.0, 1.0, 0.0],
+            ],
+        )
+        .unwrap();
+        let e = Epc::new(&inst);
+        assert!((binary_entropy(0.25) - 0.811_278_124_459_132_9).abs() < 1e-12);
+        assert_eq!(e.choose(&inst.all_faults(), 0), Some(2));
+        // Below T3 (position 3), {F1,F2}: T1 and T2 both split with H = 0.918,
+        // both cost 1.0: the tie goes to the lower index, T1.
+        let s = FaultSet::from_iter_width(3, [0, 1]);
+        assert_eq!(e.choose(&s, 3), Some(0));
+    }
+
+    #[test]
+    fn a_zero_cost_task_wins_without_producing_nan() {
+        let inst = build::instance(
+            "z",
+            &["00", "10", "01"],
+            &[0.8, 0.1, 0.1],
+            vec![vec![0.0, 0.0, 5.0], vec![1.0, 0.0, 1.0], vec![1.0, 1.0, 0.0]],
+        )
+        .unwrap();
+        let out = epc(&inst);
+        let t = out.tree.unwrap();
+        match t.get(t.root()) {
+            Some(Vertex::Test { task, .. }) => assert_eq!(*task, 0),
+            other => panic!("{other:?}"),
+        }
+        assert!(out.value.unwrap().is_finite());
+        let e = evaluate(&inst, &t).unwrap();
+        assert!((e.expected_duration - out.value.unwrap()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn zero_probability_faults_still_get_a_valid_tree() {
+        let inst = build::instance(
+            "p0",
+            &["00", "10", "01", "11"],
+            &[1.0, 0.0, 0.0, 0.0],
+            build::uniform_durations(2, 1.0),
+        )
+        .unwrap();
+        let out = epc(&inst);
+        let e = evaluate(&inst, out.tree.as_ref().unwrap()).unwrap();
+        assert!(e.expected_duration.is_finite());
+    }
+}

@@ -1,0 +1,304 @@
+//! The insertion neighbourhood of the paper: insert a task T_i above a vertex
+//! v of the policy tree.
+//!
+//! - [`insert_with_duplication`]: both children of the new vertex get a copy
+//!   of v's old subtree, restricted to the faults that reach them; vertices
+//!   that no longer split their ambiguity set are removed (replaced by their
+//!   only reached child).
+//! - [`insert_with_regeneration`]: both children are built from scratch by
+//!   EPC with T_i as their parent task.
+//!
+//! The cost functions here let local search price a neighbour without
+//! building it: a subtree's cost is `P(F(v)) * t[parent][task]` plus its
+//! children's costs, so an insertion at v changes only v's own subtree
+//! contribution (the ancestors' terms depend on their own sets and tasks).
+
+use crate::epc::Epc;
+use diagseq_core::{FaultSet, Instance, PolicyTree, TreeBuilder, Vertex, VertexId};
+
+/// What a walk from the root knows about each vertex.
+#[derive(Debug, Clone)]
+pub struct VertexInfo {
+    pub id: VertexId,
+    /// F(v), the faults that reach v.
+    pub set: FaultSet,
+    /// Position of the parent's task (0 = home for the root).
+    pub parent: usize,
+    /// Tasks on the path from the root to v (v's own task excluded).
+    pub path: FaultSet,
+    /// v's subtree contribution to the expected duration.
+    pub cost: f64,
+}
+
+/// Cost of v's subtree restricted to `set` ⊆ F(v), below position `parent`,
+/// with the vertices that no longer split removed: the cost of the
+/// duplicated copy, computed without building it.
+pub fn restricted_cost(
+    inst: &Instance,
+    tree: &PolicyTree,
+    mut id: VertexId,
+    set: &FaultSet,
+    parent: usize,
+) -> f64 {
+    loop {
+        match tree.get(id) {
+            Some(Vertex::Leaf { fault }) => {
+                return if parent == 0 {
+                    0.0
+                } else {
+                    inst.probabilities()[*fault] * inst.t(parent, 0)
+                }
+            }
+            Some(&Vertex::Test { task, pass, fail }) => {
+                let (ps, fs) = inst.split(set, task);
+                if ps.is_empty() {
+                    id = fail;
+                } else if fs.is_empty() {
+                    id = pass;
+                } else {
+                    return inst.probability(set) * inst.t(parent, task + 1)
+                        + restricted_cost(inst, tree, pass, &ps, task + 1)
+                        + restricted_cost(inst, tree, fail, &fs, task + 1);
+                }
+            }
+            None => return f64::INFINITY,
+        }
+    }
+}
+
+/// Copies v's subtree restricted to `set` into `b` (see [`restricted_cost`]).
+pub fn restricted_copy(
+    inst: &Instance,
+    tree: &PolicyTree,
+    mut id: VertexId,
+    set: &FaultSet,
+    b: &mut TreeBuilder,
+) -> VertexId {
+    loop {
+        match tree.get(id) {
+            Some(&Vertex::Test { task, pass, fail }) => {
+                let (ps, fs) = inst.split(set, task);
+                if ps.is_empty() {
+                    id = fail;
+                } else if fs.is_empty() {
+                    id = pass;
+                } else {
+                    let p = restricted_copy(inst, tree, pass, &ps, b);
+                    let f = restricted_copy(inst, tree, fail, &fs, b);
+                    return b.test(task, p, f);
+                }
+            }
+            Some(&Vertex::Leaf { fault }) => return b.leaf(fault),
+            None => return b.leaf(set.first().unwrap_or(0)),
+        }
+    }
+}
+
+/// Walks a valid tree and returns every vertex's info, in pre-order
+/// (pass before fail).
+pub fn vertex_infos(inst: &Instance, tree: &PolicyTree) -> Vec<VertexInfo> {
+    let mut out = Vec::with_capacity(tree.vertices().len());
+    fn go(
+        inst: &Instance,
+        tree: &PolicyTree,
+        id: VertexId,
+        set: FaultSet,
+        parent: usize,
+        path: FaultSet,
+        out: &mut Vec<VertexInfo>,
+    ) -> f64 {
+        let slot = out.len();
+        out.push(VertexInfo {
+            id,
+            set: set.clone(),
+            parent,
+            path: path.clone(),
+            cost: 0.0,
+        });
+        let cost = match tree.get(id) {
+            Some(&Vertex::Test { task, pass, fail }) => {
+                let (ps, fs) = inst.split(&set, task);
+                let mut p2 = path;
+                p2.insert(task);
+                inst.probability(&set) * inst.t(parent, task + 1)
+                    + go(inst, tree, pass, ps, task + 1, p2.clone(), out)
+                    + go(inst, tree, fail, fs, task + 1, p2, out)
+            }
+            Some(Vertex::Leaf { fault }) if parent != 0 => {
+                inst.probabilities()[*fault] * inst.t(parent, 0)
+            }
+            _ => 0.0,
+        };
+        out[slot].cost = cost;
+        cost
+    }
+    go(
+        inst,
+        tree,
+        tree.root(),
+        inst.all_faults(),
+        0,
+        FaultSet::empty(inst.n_tasks()),
+        &mut out,
+    );
+    out
+}
+
+/// Which way the new vertex's children are made.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Operator {
+    Duplication,
+    Regeneration,
+}
+
+/// The tree with `task` inserted above vertex `v` by `op`. The caller
+/// guarantees that `task` splits F(v) and is not on v's path; otherwise the
+/// tree is returned unchanged.
+pub fn insert(
+    inst: &Instance,
+    tree: &PolicyTree,
+    v: VertexId,
+    task: usize,
+    op: Operator,
+    epc: &mut Epc<'_>,
+) -> PolicyTree {
+    fn go(
+        inst: &Instance,
+        tree: &PolicyTree,
+        id: VertexId,
+        set: &FaultSet,
+        target: (VertexId, usize, Operator),
+        epc: &mut Epc<'_>,
+        b: &mut TreeBuilder,
+    ) -> VertexId {
+        let (v, task, op) = target;
+        if id == v && inst.splits(set, task) {
+            let (ps, fs) = inst.split(set, task);
+            let (p, f) = match op {
+                Operator::Duplication => (
+                    restricted_copy(inst, tree, v, &ps, b),
+                    restricted_copy(inst, tree, v, &fs, b),
+                ),
+                Operator::Regeneration => (epc.build(&ps, task + 1, b), epc.build(&fs, task + 1, b)),
+            };
+            return b.test(task, p, f);
+        }
+        match tree.get(id) {
+            Some(&Vertex::Test { task: a, pass, fail }) => {
+                let (ps, fs) = inst.split(set, a);
+                let p = go(inst, tree, pass, &ps, target, epc, b);
+                let f = go(inst, tree, fail, &fs, target, epc, b);
+                b.test(a, p, f)
+            }
+            Some(&Vertex::Leaf { fault }) => b.leaf(fault),
+            None => b.leaf(set.first().unwrap_or(0)),
+        }
+    }
+    let mut b = PolicyTree::builder();
+    let root = go(inst, tree, tree.root(), &inst.all_faults(), (v, task, op), epc, &mut b);
+    b.finish(root)
+}
+
+/// Inserts `task` above `v`; both children get v's subtree, restricted.
+pub fn insert_with_duplication(inst: &Instance, tree: &PolicyTree, v: VertexId, task: usize) -> PolicyTree {
+    let mut epc = Epc::new(inst);
+    insert(inst, tree, v, task, Operator::Duplication, &mut epc)
+}
+
+/// Inserts `task` above `v`; both children are regenerated by EPC.
+pub fn insert_with_regeneration(
+    inst: &Instance,
+    tree: &PolicyTree,
+    v: VertexId,
+    task: usize,
+    epc: &mut Epc<'_>,
+) -> PolicyTree {
+    insert(inst, tree, v, task, Operator::Regeneration, epc)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use diagseq_core::instance::build;
+    use diagseq_core::evaluate;
+
+    /// Fault-free, two broken components, a dead board.
+    fn sample() -> Instance {
+        build::instance(
+            "fig",
+            &["0000", "0110", "0100", "1111"],
+            &[0.4, 0.3, 0.2, 0.1],
+            vec![
+                vec![0.0, 2.0, 3.0, 4.0, 5.0],
+                vec![2.0, 0.0, 1.0, 2.0, 3.0],
+                vec![3.0, 1.0, 0.0, 1.0, 2.0],
+                vec![4.0, 2.0, 1.0, 0.0, 1.0],
+                vec![5.0, 3.0, 2.0, 1.0, 0.0],
+            ],
+        )
+        .unwrap()
+    }
+
+    /// T2: pass F1; fail T3: pass F3; fail T4: pass F2, fail F4.
+    fn fig4_like() -> PolicyTree {
+        let mut b = PolicyTree::builder();
+        let (f1, f2, f3, f4) = (b.leaf(0), b.leaf(1), b.leaf(2), b.leaf(3));
+        let t4 = b.test(3, f2, f4);
+        let t3 = b.test(2, f3, t4);
+        let r = b.test(1, f1, t3);
+        b.finish(r)
+    }
+
+    fn shape(inst: &Instance, t: &PolicyTree, id: VertexId) -> String {
+        match t.get(id) {
+            Some(&Vertex::Test { task, pass, fail }) => format!(
+                "{}({},{})",
+                inst.tasks()[task],
+                shape(inst, t, pass),
+                shape(inst, t, fail)
+            ),
+            Some(&Vertex::Leaf { fault }) => inst.faults()[fault].name.clone(),
+            None => "?".into(),
+        }
+    }
+
+    #[test]
+    fn duplication_above_the_root_drops_the_redundant_vertices_as_in_figure_5() {
+        let inst = sample();
+        let t = fig4_like();
+        let n = insert_with_duplication(&inst, &t, t.root(), 0);
+        // Pass side {F1,F2,F3}: T2 and T3 are kept, T4 (F2 vs F4) is dropped.
+        // Fail side {F4}: every task is dropped, a leaf remains.
+        assert_eq!(shape(&inst, &n, n.root()), "T1(T2(F1,T3(F3,F2)),F4)");
+        let e = evaluate(&inst, &n).unwrap();
+        let infos = vertex_infos(&inst, &t);
+        let (ps, fs) = inst.split(&infos[0].set, 0);
+        let priced = inst.t(0, 1)
+            + restricted_cost(&inst, &t, t.root(), &ps, 1)
+            + restricted_cost(&inst, &t, t.root(), &fs, 1);
+        assert!((e.expected_duration - priced).abs() < 1e-12);
+    }
+
+    #[test]
+    fn regeneration_builds_both_children_by_epc_below_the_new_task() {
+        let inst = sample();
+        let t = fig4_like();
+        let mut epc = Epc::new(&inst);
+        let n = insert_with_regeneration(&inst, &t, t.root(), 0, &mut epc);
+        let e = evaluate(&inst, &n).unwrap();
+        let all = inst.all_faults();
+        let (ps, fs) = inst.split(&all, 0);
+        let priced = inst.t(0, 1) + epc.cost(&ps, 1) + epc.cost(&fs, 1);
+        assert!((e.expected_duration - priced).abs() < 1e-12);
+        assert!(shape(&inst, &n, n.root()).ends_with(",F4)"));
+    }
+
+    #[test]
+    fn vertex_costs_sum_to_the_evaluators_value() {
+        let inst = sample();
+        let t = fig4_like();
+        let infos = vertex_infos(&inst, &t);
+        let e = evaluate(&inst, &t).unwrap();
+        assert!((infos[0].cost - e.expected_duration).abs() < 1e-12);
+    }
+}

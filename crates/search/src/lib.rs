@@ -1,0 +1,30 @@
+//! # diagseq-search
+//!
+//! The paper's heuristics and the baselines they are compared with:
+//!
+//! - [`epc`]: the entropy-per-cost top-down construction;
+//! - [`local`]: best-improvement hill climbing over the insertion
+//!   neighbourhood, with the operators of [`insertion`];
+//! - [`sequence`]: the `fixed-full` and `fixed-stop` baselines.
+//!
+//! Every function returns a [`diagseq_core::Outcome`]; callers re-check it with
+//! [`diagseq_core::Outcome::verify`].
+//!
+//! ```
+//! use diagseq_core::generator::{generate, GeneratorConfig};
+//! use diagseq_search::{epc::epc, local::{ls, Operators}};
+//! let inst = generate(&GeneratorConfig::new(10, 10, 1), 1).unwrap();
+//! let start = epc(&inst);
+//! let mut best = ls(&inst, Operators::default());
+//! best.verify(&inst, 1e-9).unwrap();
+//! assert!(best.value.unwrap() <= start.value.unwrap());
+//! ```
+
+pub mod epc;
+pub mod insertion;
+pub mod local;
+pub mod sequence;
+
+pub use epc::{epc, Epc};
+pub use local::{local_search, ls, Operators, SearchStats};
+pub use sequence::{fixed_full, fixed_stop};

@@ -1,0 +1,287 @@
+//! The fixed-sequence baselines: what a policy tree saves.
+//!
+//! - `fixed-full`: every task, in one order, whatever the outcomes — what the
+//!   industrial cell does today. Every fault costs the same home-to-home tour,
+//!   so the order is a short asymmetric tour: exact (Held-Karp) for N <= 12,
+//!   otherwise nearest neighbour improved by or-opt moves to a local optimum.
+//!   It is not a policy tree (it runs redundant tasks), so its outcome carries
+//!   the order and no tree; the runner checks its value with
+//!   `full_sequence_duration`.
+//! - `fixed-stop`: one order for every board, stopping as soon as the fault
+//!   is identified. A task of the order that cannot split the faults still
+//!   possible is skipped (running it would tell nothing), so the result *is* a
+//!   valid policy tree — every branch follows the same order — and is checked
+//!   and drawn like the others. The order is chosen greedily (largest
+//!   expected entropy gain per unit of time) and improved by task-relocation
+//!   moves to a local optimum.
+
+use diagseq_core::tree::full_sequence_duration;
+use diagseq_core::{FaultSet, Instance, Outcome, PolicyTree, Status, TreeBuilder, VertexId};
+use std::time::Instant;
+
+/// A short home-to-home tour through every task (see module docs).
+pub fn full_tour(inst: &Instance) -> Vec<usize> {
+    let n = inst.n_tasks();
+    if n <= 12 {
+        return held_karp(inst);
+    }
+    // Nearest neighbour from home.
+    let mut order = Vec::with_capacity(n);
+    let mut used = vec![false; n];
+    let mut last = 0;
+    for _ in 0..n {
+        let next = (0..n)
+            .filter(|&j| !used[j])
+            .min_by(|&a, &b| inst.t(last, a + 1).total_cmp(&inst.t(last, b + 1)))
+            .unwrap_or(0);
+        used[next] = true;
+        order.push(next);
+        last = next + 1;
+    }
+    improve_by_relocation(&mut order, |o| full_sequence_duration(inst, o));
+    order
+}
+
+fn held_karp(inst: &Instance) -> Vec<usize> {
+    let n = inst.n_tasks();
+    let full = (1usize << n) - 1;
+    let mut dp = vec![f64::INFINITY; (1 << n) * n];
+    let mut from = vec![usize::MAX; (1 << n) * n];
+    for j in 0..n {
+        dp[(1 << j) * n + j] = inst.t(0, j + 1);
+    }
+    for mask in 1..=full {
+        for j in 0..n {
+            let cur = dp[mask * n + j];
+            if mask & (1 << j) == 0 || !cur.is_finite() {
+                continue;
+            }
+            for k in 0..n {
+                if mask & (1 << k) != 0 {
+                    continue;
+                }
+                let m2 = mask | (1 << k);
+                let v = cur + inst.t(j + 1, k + 1);
+                if v < dp[m2 * n + k] {
+                    dp[m2 * n + k] = v;
+                    from[m2 * n + k] = j;
+                }
+            }
+        }
+    }
+    let mut end = 0;
+    let mut best = f64::INFINITY;
+    for j in 0..n {
+        let v = dp[full * n + j] + inst.t(j + 1, 0);
+        if v < best {
+            best = v;
+            end = j;
+        }
+    }
+    let mut order = Vec::with_capacity(n);
+    let (mut mask, mut j) = (full, end);
+    while j != usize::MAX {
+        order.push(j);
+        let prev = from[mask * n + j];
+        mask &= !(1 << j);
+        j = prev;
+    }
+    order.reverse();
+    order
+}
+
+/// First-improvement relocation (or-opt of one task) until no move helps.
+fn improve_by_relocation(order: &mut Vec<usize>, cost: impl Fn(&[usize]) -> f64) {
+    let mut best = cost(order);
+    let n = order.len();
+    let mut improved = true;
+    while improved {
+        improved = false;
+        'outer: for a in 0..n {
+            for b in 0..n {
+                if a == b {
+                    continue;
+                }
+                let mut cand = order.clone();
+                let x = cand.remove(a);
+                cand.insert(b, x);
+                let c = cost(&cand);
+                if c < best - 1e-12 * best.abs().max(1.0) {
+                    *order = cand;
+                    best = c;
+                    improved = true;
+                    continue 'outer;
+                }
+            }
+        }
+    }
+}
+
+/// Builds the stop-early tree of an order (skipping non-splitting tasks).
+pub fn stop_tree(inst: &Instance, order: &[usize]) -> PolicyTree {
+    fn go(inst: &Instance, order: &[usize], set: &FaultSet, b: &mut TreeBuilder) -> VertexId {
+        if set.len() <= 1 {
+            return b.leaf(set.first().unwrap_or(0));
+        }
+        match order.iter().position(|&i| inst.splits(set, i)) {
+            Some(pos) => {
+                let i = order[pos];
+                let (ps, fs) = inst.split(set, i);
+                let rest = &order[pos + 1..];
+                let p = go(inst, rest, &ps, b);
+                let f = go(inst, rest, &fs, b);
+                b.test(i, p, f)
+            }
+            None => b.leaf(set.first().unwrap_or(0)),
+        }
+    }
+    let mut b = PolicyTree::builder();
+    let root = go(inst, order, &inst.all_faults(), &mut b);
+    b.finish(root)
+}
+
+/// Expected duration of the stop-early sequence `order` (infinite when the
+/// order does not identify every fault).
+pub fn stop_cost(inst: &Instance, order: &[usize]) -> f64 {
+    // Blocks of the partition: (set, last position).
+    let mut blocks = vec![(inst.all_faults(), 0usize)];
+    let mut total = 0.0;
+    if inst.n_faults() == 1 {
+        return 0.0;
+    }
+    for &i in order {
+        let mut next = Vec::with_capacity(blocks.len() * 2);
+        for (set, last) in blocks.drain(..) {
+            if !inst.splits(&set, i) {
+                next.push((set, last));
+                continue;
+            }
+            total += inst.probability(&set) * inst.t(last, i + 1);
+            let (ps, fs) = inst.split(&set, i);
+            for s in [ps, fs] {
+                if s.len() == 1 {
+                    let k = s.first().unwrap_or(0);
+                    total += inst.probabilities()[k] * inst.t(i + 1, 0);
+                } else {
+                    next.push((s, i + 1));
+                }
+            }
+        }
+        blocks = next;
+        if blocks.is_empty() {
+            return total;
+        }
+    }
+    f64::INFINITY
+}
+
+/// The greedy start of `fixed-stop`: repeatedly the task with the largest
+/// expected entropy reduction of the current partition per unit of time.
+fn greedy_stop_order(inst: &Instance) -> Vec<usize> {
+    let n = inst.n_tasks();
+    let mut blocks = vec![inst.all_faults()];
+    let mut order = Vec::new();
+    let mut used = vec![false; n];
+    let mut last = 0;
+    while blocks.iter().any(|b| b.len() > 1) {
+        let mut best: Option<(f64, usize)> = None;
+        for i in 0..n {
+            if used[i] {
+                continue;
+            }
+            let mut gain = 0.0;
+            let mut splits_any = false;
+            for s in &blocks {
+                if s.len() < 2 || !inst.splits(s, i) {
+                    continue;
+                }
+                splits_any = true;
+                let p = inst.probability(s);
+                let (ps, _) = inst.split(s, i);
+                let q = if p > 0.0 { inst.probability(&ps) / p } else { 0.5 };
+                gain += p.max(1e-300) * crate::epc::binary_entropy(q);
+            }
+            if !splits_any {
+                continue;
+            }
+            let c = inst.t(last, i + 1).max(1e-12);
+            let score = gain / c;
+            if best.is_none_or(|b| score > b.0) {
+                best = Some((score, i));
+            }
+        }
+        let Some((_, i)) = best else { break };
+        used[i] = true;
+        order.push(i);
+        last = i + 1;
+        blocks = blocks
+            .into_iter()
+            .flat_map(|s| {
+                if s.len() > 1 && inst.splits(&s, i) {
+                    let (a, b) = inst.split(&s, i);
+                    vec![a, b]
+                } else {
+                    vec![s]
+                }
+            })
+            .collect();
+    }
+    order
+}
+
+/// The `fixed-full` baseline: the tour's duration for every fault.
+pub fn fixed_full(inst: &Instance) -> Outcome {
+    let start = Instant::now();
+    let order = full_tour(inst);
+    let value = full_sequence_duration(inst, &order);
+    Outcome {
+        method: "fixed-full".into(),
+        tree: None,
+        value: Some(value),
+        lower_bound: None,
+        status: Status::Heuristic,
+        time_s: start.elapsed().as_secs_f64(),
+        stats: Default::default(),
+        sequence: Some(order),
+    }
+}
+
+/// The `fixed-stop` baseline: one order, stopping once the fault is known.
+pub fn fixed_stop(inst: &Instance) -> Outcome {
+    let start = Instant::now();
+    let mut order = greedy_stop_order(inst);
+    // Tasks not in the order may still help once relocated: append them so
+    // the relocation moves can use them (unused trailing tasks cost nothing).
+    for i in 0..inst.n_tasks() {
+        if !order.contains(&i) {
+            order.push(i);
+        }
+    }
+    improve_by_relocation(&mut order, |o| stop_cost(inst, o));
+    let tree = stop_tree(inst, &order);
+    let value = stop_cost(inst, &order);
+    let mut out = Outcome::with_tree("fixed-stop", tree, value, Status::Heuristic);
+    out.time_s = start.elapsed().as_secs_f64();
+    out.sequence = Some(order);
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use diagseq_core::{evaluate, generator};
+
+    #[test]
+    fn the_full_tour_is_never_worse_than_the_index_order_and_stop_tree_is_valid() {
+        for (n, k, seed) in [(5, 5, 1), (10, 10, 2), (15, 20, 3)] {
+            let inst = generator::generate(&generator::GeneratorConfig::new(n, k, seed), 1).unwrap();
+            let f = fixed_full(&inst);
+            let naive: Vec<usize> = (0..n).collect();
+            assert!(f.value.unwrap() <= full_sequence_duration(&inst, &naive) + 1e-9);
+            let s = fixed_stop(&inst);
+            let e = evaluate(&inst, s.tree.as_ref().unwrap()).unwrap();
+            assert!((e.expected_duration - s.value.unwrap()).abs() < 1e-9);
+            assert!(s.value.unwrap() <= f.value.unwrap() + 1e-9);
+        }
+    }
+}

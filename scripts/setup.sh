@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# Installs the system packages diagseq needs to build HiGHS (via highs-sys):
+# cmake and libclang (for bindgen). g++ is expected with the Rust toolchain's gcc.
+# Installs them with apt-get when they are missing and apt-get is available;
+# otherwise stops with a one-line message saying what to install.
+set -euo pipefail
+
+need=()
+command -v cmake >/dev/null 2>&1 || need+=(cmake)
+command -v g++ >/dev/null 2>&1 || need+=(g++)
+if ! ls /usr/lib/llvm-*/lib/libclang.so* /usr/lib/llvm-*/lib/libclang-[0-9]*.so* /usr/lib/*/libclang-[0-9]*.so* >/dev/null 2>&1 \
+   && [ -z "${LIBCLANG_PATH:-}" ]; then
+  need+=(libclang-dev)
+fi
+if ! command -v cargo >/dev/null 2>&1; then
+  echo "diagseq setup: cargo not found: install the Rust toolchain (https://rustup.rs)" >&2
+  exit 1
+fi
+if [ ${#need[@]} -eq 0 ]; then
+  exit 0
+fi
+if command -v apt-get >/dev/null 2>&1 && [ "$(id -u)" = "0" ]; then
+  echo "diagseq setup: installing ${need[*]} with apt-get" >&2
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq >/dev/null
+  apt-get install -y -qq "${need[@]}" >/dev/null
+elif command -v apt-get >/dev/null 2>&1 && command -v sudo >/dev/null 2>&1; then
+  echo "diagseq setup: installing ${need[*]} with sudo apt-get" >&2
+  sudo DEBIAN_FRONTEND=noninteractive apt-get update -qq >/dev/null
+  sudo DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${need[@]}" >/dev/null
+else
+  echo "diagseq setup: missing ${need[*]}: install them (Debian: apt-get install ${need[*]}) and rerun" >&2
+  exit 1
+fi

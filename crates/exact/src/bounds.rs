@@ -1,0 +1,234 @@
+//! Admissible lower bounds on the cost-to-go V(F, j).
+//!
+//! Every task used below a state splits F: a task that splits a subset of F
+//! splits F. Let, over the tasks splitting F,
+//!
+//! - `first(F, j)` = min t[j][i]      (the first move, shared by all of F),
+//! - `ret(F)`      = min t[i][0]      (each fault's final move home),
+//! - `arr(F)`      = min t[i'][i] with i != i' (any later move),
+//! - `H(F)`        = the Huffman cost of the priors of F, the least possible
+//!   sum_k p_k d_k over binary trees with the faults of F as leaves.
+//!
+//! A fault k whose path has d_k >= 1 tasks costs at least
+//! first + (d_k - 1) arr + ret, so
+//!
+//! ```text
+//! V(F, j) >= P(F) (first + ret - arr) + arr * sum_k p_k d_k
+//!         >= P(F) (first + ret - arr) + arr * H(F)        (arr >= 0, Huffman)
+//! ```
+//!
+//! With the Huffman switch off, H(F) is replaced by P(F) (every d_k >= 1);
+//! with the move bound off the static bound is 0. For a child F' of F below
+//! task i, the same formula is evaluated with the parent's `ret` and `arr`
+//! (F' has fewer splitting tasks, so its minima are no smaller) and with
+//! `first` = the cheapest move from i to another task splitting F — cheap
+//! enough to price every candidate of a state.
+
+use crate::bits::Bits;
+use crate::Switches;
+use diagseq_core::Instance;
+use std::cell::RefCell;
+
+/// Per-state quantities shared by the state's bound and its children's.
+pub(crate) struct StateInfo {
+    pub mass: f64,
+    pub split_tasks: Vec<usize>,
+    pub n_split: usize,
+    pub split_mask: Vec<u64>,
+    pub ret: f64,
+    pub arr: f64,
+    pub huffman: f64,
+}
+
+/// The instance in the solver's internal numbering: faults sorted by prior
+/// ascending (so a set's members iterate in Huffman order).
+pub(crate) struct Bounds<const W: usize> {
+    pub n: usize,
+    pub p: Vec<f64>,
+    pub to_orig: Vec<usize>,
+    pub fails: Vec<Bits<W>>,
+    t: Vec<f64>,
+    /// For each task, the other tasks by t[task][other] ascending.
+    out_sorted: Vec<Vec<u16>>,
+    /// For each task, the other tasks by t[other][task] ascending.
+    in_sorted: Vec<Vec<u16>>,
+    scratch: RefCell<(Vec<f64>, Vec<f64>)>,
+}
+
+impl<const W: usize> Bounds<W> {
+    pub fn new(inst: &Instance) -> Self {
+        let n = inst.n_tasks();
+        let k = inst.n_faults();
+        let mut order: Vec<usize> = (0..k).collect();
+        order.sort_by(|&a, &b| {
+            inst.probabilities()[a]
+                .total_cmp(&inst.probabilities()[b])
+                .then(a.cmp(&b))
+        });
+        let p = order.iter().map(|&o| inst.probabilities()[o]).collect();
+        let fails = (0..n)
+            .map(|i| {
+                let mut b = Bits::<W>::EMPTY;
+                for (internal, &o) in order.iter().enumerate() {
+                    if inst.faults()[o].signature[i] {
+                        b.insert(internal);
+                    }
+                }
+                b
+            })
+            .collect();
+        let n1 = n + 1;
+        let t: Vec<f64> = (0..n1 * n1).map(|x| inst.t(x / n1, x % n1)).collect();
+        let sorted = |key: &dyn Fn(usize, usize) -> f64| -> Vec<Vec<u16>> {
+            (0..n)
+                .map(|i| {
+                    let mut v: Vec<u16> = (0..n).filter(|&o| o != i).map(|o| o as u16).collect();
+                    v.sort_by(|&a, &b| key(i, a as usize).total_cmp(&key(i, b as usize)));
+                    v
+                })
+                .collect()
+        };
+        let out_sorted = sorted(&|i, o| t[(i + 1) * n1 + o + 1]);
+        let in_sorted = sorted(&|i, o| t[(o + 1) * n1 + i + 1]);
+        Bounds {
+            n,
+            p,
+            to_orig: order,
+            fails,
+            t,
+            out_sorted,
+            in_sorted,
+            scratch: RefCell::new((Vec::with_capacity(k), Vec::with_capacity(k))),
+        }
+    }
+
+    #[inline(always)]
+    pub fn t(&self, from: usize, to: usize) -> f64 {
+        self.t[from * (self.n + 1) + to]
+    }
+
+    /// Exact cost of a two-fault set below position j, and its task.
+    pub fn pair(&self, set: &Bits<W>, j: usize) -> (f64, u16) {
+        let mass = self.mass(set);
+        let mut best = (f64::INFINITY, u16::MAX);
+        for i in 0..self.n {
+            if set.split_by(&self.fails[i]) {
+                let v = mass * (self.t(j, i + 1) + self.t(i + 1, 0));
+                if v < best.0 {
+                    best = (v, i as u16);
+                }
+            }
+        }
+        best
+    }
+
+    #[inline]
+    pub fn mass(&self, set: &Bits<W>) -> f64 {
+        let mut m = 0.0;
+        set.for_each(|k| m += self.p[k]);
+        m
+    }
+
+    /// Huffman cost sum_k p_k d_k of the set (two-queue merge: members
+    /// iterate in ascending prior order).
+    pub fn huffman(&self, set: &Bits<W>) -> f64 {
+        let mut s = self.scratch.borrow_mut();
+        let (q1, q2) = &mut *s;
+        q1.clear();
+        q2.clear();
+        set.for_each(|k| q1.push(self.p[k]));
+        let n = q1.len();
+        if n < 2 {
+            return 0.0;
+        }
+        let (mut i1, mut i2, mut total) = (0usize, 0usize, 0.0);
+        let take = |q1: &Vec<f64>, q2: &Vec<f64>, i1: &mut usize, i2: &mut usize| -> f64 {
+            if *i1 < q1.len() && (*i2 >= q2.len() || q1[*i1] <= q2[*i2]) {
+                *i1 += 1;
+                q1[*i1 - 1]
+            } else {
+                *i2 += 1;
+                q2[*i2 - 1]
+            }
+        };
+        for _ in 0..n - 1 {
+            let a = take(q1, q2, &mut i1, &mut i2);
+            let b = take(q1, q2, &mut i1, &mut i2);
+            total += a + b;
+            q2.push(a + b);
+        }
+        total
+    }
+
+    /// The splitting tasks and the move minima of a state.
+    pub fn state_info(&self, set: &Bits<W>, sw: &Switches) -> StateInfo {
+        let mut split_tasks = Vec::with_capacity(self.n);
+        let mut split_mask = vec![0u64; self.n.div_ceil(64)];
+        let mut ret = f64::INFINITY;
+        for i in 0..self.n {
+            if set.split_by(&self.fails[i]) {
+                split_tasks.push(i);
+                split_mask[i / 64] |= 1 << (i % 64);
+                ret = ret.min(self.t(i + 1, 0));
+            }
+        }
+        let in_mask = |o: usize| (split_mask[o / 64] >> (o % 64)) & 1 == 1;
+        let mut arr = f64::INFINITY;
+        for &i in &split_tasks {
+            if let Some(&o) = self.in_sorted[i].iter().find(|&&o| in_mask(o as usize)) {
+                arr = arr.min(self.t(o as usize + 1, i + 1));
+            }
+        }
+        if !arr.is_finite() {
+            arr = 0.0;
+        }
+        if !ret.is_finite() {
+            ret = 0.0;
+        }
+        let mass = self.mass(set);
+        let huffman = if sw.huffman_bound && sw.move_bound {
+            self.huffman(set)
+        } else {
+            mass
+        };
+        StateInfo {
+            mass,
+            n_split: split_tasks.len(),
+            split_tasks,
+            split_mask,
+            ret,
+            arr,
+            huffman,
+        }
+    }
+
+    /// The static lower bound of V(F, j) (module docs).
+    pub fn lower_bound(&self, info: &StateInfo, j: usize, sw: &Switches) -> f64 {
+        if !sw.move_bound {
+            return 0.0;
+        }
+        let first = info
+            .split_tasks
+            .iter()
+            .map(|&i| self.t(j, i + 1))
+            .fold(f64::INFINITY, f64::min);
+        let first = if first.is_finite() { first } else { 0.0 };
+        (info.mass * (first + info.ret - info.arr) + info.arr * info.huffman).max(0.0)
+    }
+
+    /// A cheap lower bound of V(F', i) for a child F' of a state with `info`.
+    pub fn child_lower_bound(&self, set: &Bits<W>, i: usize, parent: &StateInfo, sw: &Switches) -> f64 {
+        if !sw.move_bound {
+            return 0.0;
+        }
+        let in_mask = |o: usize| (parent.split_mask[o / 64] >> (o % 64)) & 1 == 1;
+        let first = self.out_sorted[i]
+            .iter()
+            .find(|&&o| in_mask(o as usize))
+            .map(|&o| self.t(i + 1, o as usize + 1))
+            .unwrap_or(0.0);
+        let mass = self.mass(set);
+        let h = if sw.huffman_bound { self.huffman(set) } else { mass };
+        (mass * (first + parent.ret - parent.arr) + parent.arr * h).max(0.0)
+    }
+}

@@ -1,0 +1,157 @@
+//! The exact solver against brute force, the Huffman case, its switches and
+//! the heuristics.
+
+use diagseq_core::generator::{generate, GeneratorConfig};
+use diagseq_core::instance::build;
+use diagseq_core::oracle::brute_force;
+use diagseq_core::{evaluate, Instance, Status};
+use diagseq_exact::{solve, ExactConfig, Switches};
+use proptest::prelude::*;
+use std::time::{Duration, Instant};
+
+fn all_switch_combinations() -> Vec<Switches> {
+    (0..64u32)
+        .map(|m| Switches {
+            incumbent: m & 1 != 0,
+            move_bound: m & 2 != 0,
+            huffman_bound: m & 4 != 0,
+            child_ordering: m & 8 != 0,
+            cache: m & 16 != 0,
+            terminal: m & 32 != 0,
+        })
+        .collect()
+}
+
+fn optimum(inst: &Instance, sw: Switches, ub: bool) -> f64 {
+    let upper_bound = ub.then(|| {
+        let o = diagseq_search::ls(inst, Default::default());
+        (o.tree.unwrap(), o.value.unwrap())
+    });
+    let mut out = solve(
+        inst,
+        &ExactConfig {
+            switches: sw,
+            upper_bound,
+            ..Default::default()
+        },
+    );
+    assert_eq!(out.status, Status::Optimal);
+    out.verify(inst, 1e-9).unwrap();
+    assert_eq!(out.lower_bound, out.value);
+    out.value.unwrap()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(80))]
+    #[test]
+    fn the_optimum_equals_brute_force_enumeration(n in 1usize..=6, k in 1usize..=6, seed in 0u64..10_000) {
+        prop_assume!(k <= 1 << n);
+        let inst = generate(&GeneratorConfig::new(n, k, seed), 1).unwrap();
+        let (bf, _) = brute_force(&inst).unwrap();
+        let v = optimum(&inst, Switches::default(), seed % 2 == 0);
+        prop_assert!((v - bf).abs() <= 1e-9 * bf.max(1.0), "exact {v} vs brute force {bf}");
+    }
+
+    #[test]
+    fn exact_is_at_most_local_search_which_is_at_most_epc(n in 3usize..=12, k in 3usize..=16, seed in 0u64..10_000) {
+        prop_assume!(k <= 1 << n);
+        let inst = generate(&GeneratorConfig::new(n, k, seed), 1).unwrap();
+        let ex = optimum(&inst, Switches::default(), false);
+        let ls = diagseq_search::ls(&inst, Default::default()).value.unwrap();
+        let epc = diagseq_search::epc(&inst).value.unwrap();
+        prop_assert!(ex <= ls + 1e-9 * ls && ls <= epc + 1e-9 * epc, "{ex} {ls} {epc}");
+    }
+}
+
+#[test]
+fn turning_any_switch_off_never_changes_the_optimum() {
+    for (n, k, seed) in [(5, 5, 1), (6, 6, 2), (6, 8, 3), (4, 7, 4)] {
+        let inst = generate(&GeneratorConfig::new(n, k, seed), 1).unwrap();
+        let reference = optimum(&inst, Switches::default(), false);
+        for sw in all_switch_combinations() {
+            let v = optimum(&inst, sw, sw.incumbent);
+            assert!((v - reference).abs() <= 1e-9 * reference, "{sw:?}: {v} vs {reference}");
+        }
+    }
+    // Larger: every switch but the cache (exhaustive recursion is too slow).
+    let inst = generate(&GeneratorConfig::new(12, 14, 5), 1).unwrap();
+    let reference = optimum(&inst, Switches::default(), false);
+    for sw in all_switch_combinations().into_iter().filter(|s| s.cache) {
+        let v = optimum(&inst, sw, true);
+        assert!((v - reference).abs() <= 1e-9 * reference, "{sw:?}");
+    }
+}
+
+/// Every bipartition of the faults is a task and every move costs c: the
+/// optimum is c * (expected Huffman code length + 1).
+#[test]
+fn with_every_bipartition_a_task_the_optimum_is_the_huffman_bound() {
+    for (k, probs) in [
+        (4, vec![0.4, 0.3, 0.2, 0.1]),
+        (5, vec![0.35, 0.25, 0.2, 0.15, 0.05]),
+        (6, vec![0.3, 0.2, 0.2, 0.1, 0.1, 0.1]),
+    ] {
+        // Tasks: all bipartitions {S, complement} with fault 0 passing.
+        let n = (1usize << (k - 1)) - 1;
+        let sigs: Vec<String> = (0..k)
+            .map(|f| {
+                (1..=n)
+                    .map(|m| if f > 0 && (m >> (f - 1)) & 1 == 1 { '1' } else { '0' })
+                    .collect()
+            })
+            .collect();
+        let sig_refs: Vec<&str> = sigs.iter().map(String::as_str).collect();
+        let c = 1.5;
+        let inst = build::instance("huff", &sig_refs, &probs, build::uniform_durations(n, c)).unwrap();
+        let mut q = probs.clone();
+        let mut huffman = 0.0;
+        while q.len() > 1 {
+            q.sort_by(|a, b| b.total_cmp(a));
+            let (a, b) = (q.pop().unwrap(), q.pop().unwrap());
+            huffman += a + b;
+            q.push(a + b);
+        }
+        let v = optimum(&inst, Switches::default(), false);
+        let expected = c * (huffman + 1.0);
+        assert!((v - expected).abs() < 1e-9, "K={k}: {v} vs {expected}");
+    }
+}
+
+#[test]
+fn a_time_limited_run_returns_a_valid_tree_and_a_bound_within_the_limit() {
+    let inst = generate(&GeneratorConfig::new(50, 100, 9), 1).unwrap();
+    let limit = Duration::from_millis(300);
+    let t = Instant::now();
+    let mut out = solve(
+        &inst,
+        &ExactConfig {
+            time_limit: Some(limit),
+            ..Default::default()
+        },
+    );
+    let wall = t.elapsed();
+    // Stated slack: 0.5 s (building the tree and one state's expansion).
+    assert!(wall < limit + Duration::from_millis(500), "{wall:?}");
+    if out.status != Status::Optimal {
+        assert_eq!(out.status, Status::TimeLimit);
+    }
+    out.verify(&inst, 1e-9).unwrap();
+    let e = evaluate(&inst, out.tree.as_ref().unwrap()).unwrap();
+    assert!(out.lower_bound.unwrap() <= e.expected_duration + 1e-9);
+    assert!(out.lower_bound.unwrap() > 0.0);
+}
+
+#[test]
+fn a_memory_limited_run_stops_with_status_memory_limit() {
+    let inst = generate(&GeneratorConfig::new(30, 60, 9), 1).unwrap();
+    let mut out = solve(
+        &inst,
+        &ExactConfig {
+            memory_limit_bytes: Some(64 * 1024),
+            ..Default::default()
+        },
+    );
+    assert_eq!(out.status, Status::MemoryLimit);
+    out.verify(&inst, 1e-9).unwrap();
+    assert!(out.lower_bound.unwrap() <= out.value.unwrap());
+}

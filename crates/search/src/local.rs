@@ -31,7 +31,7 @@ use std::time::Instant;
 pub const RELATIVE_EPSILON: f64 = 1e-9;
 
 /// Which insertion operators the search uses.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct Operators {
     pub duplication: bool,
     pub regeneration: bool,

@@ -1,0 +1,129 @@
+//! Solving a built model with HiGHS: options, MIP start, limits, and the
+//! information good_lp does not expose (dual bound, node count).
+
+use crate::{Built, MilpConfig, MilpError};
+use diagseq_core::{Statistics, Status};
+use highs::{HighsModelStatus, HighsSolutionStatus};
+use std::ffi::CString;
+use std::time::Instant;
+
+pub(crate) struct RunResult {
+    pub status: Status,
+    pub objective: Option<f64>,
+    pub dual_bound: Option<f64>,
+    pub columns: Option<Vec<f64>>,
+    pub stats: Statistics,
+}
+
+fn opt_err(name: &str) -> MilpError {
+    MilpError::Backend(format!("cannot set option {name}"))
+}
+
+pub(crate) fn run(built: Built, cfg: &MilpConfig, build_s: f64) -> Result<RunResult, MilpError> {
+    let Built {
+        problem,
+        start,
+        n_cols,
+        n_rows,
+    } = built;
+    let mut model = problem
+        .try_into_inner()
+        .map_err(|e| MilpError::Backend(e.to_string()))?;
+    model.make_quiet();
+    let threads = cfg.threads.max(1) as i32;
+    model.try_set_option("threads", threads).map_err(|_| opt_err("threads"))?;
+    let parallel = if threads > 1 { "on" } else { "off" };
+    model.try_set_option("parallel", parallel).map_err(|_| opt_err("parallel"))?;
+    model
+        .try_set_option("random_seed", (cfg.seed % (i32::MAX as u64)) as i32)
+        .map_err(|_| opt_err("random_seed"))?;
+    model.try_set_option("mip_rel_gap", 1e-7).map_err(|_| opt_err("mip_rel_gap"))?;
+    model.try_set_option("mip_abs_gap", 1e-9).map_err(|_| opt_err("mip_abs_gap"))?;
+    if let Some(limit) = cfg.time_limit {
+        model
+            .try_set_option("time_limit", limit.as_secs_f64())
+            .map_err(|_| opt_err("time_limit"))?;
+    }
+    let mut used_start = false;
+    if let Some(s) = &start {
+        if s.len() == n_cols {
+            model
+                .try_set_solution(Some(s), None, None, None)
+                .map_err(|e| MilpError::Backend(format!("MIP start rejected: {e:?}")))?;
+            used_start = true;
+        }
+    }
+    if let Some(path) = &cfg.write_model {
+        let c = CString::new(path.to_string_lossy().as_bytes()).map_err(|_| MilpError::WriteModel {
+            path: path.clone(),
+            message: "the path contains a NUL byte".into(),
+        })?;
+        let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
+        if ext != "mps" && ext != "lp" {
+            return Err(MilpError::WriteModel {
+                path: path.clone(),
+                message: "the file must end in .mps or .lp".into(),
+            });
+        }
+        // SAFETY: the model pointer is valid for the model's lifetime and the
+        // file name is a NUL-terminated string that outlives the call.
+        let status = unsafe { highs_sys::Highs_writeModel(model.as_mut_ptr(), c.as_ptr()) };
+        if status != 0 {
+            return Err(MilpError::WriteModel {
+                path: path.clone(),
+                message: format!("HiGHS returned status {status}"),
+            });
+        }
+    }
+    let t = Instant::now();
+    let solved = model
+        .try_solve()
+        .map_err(|e| MilpError::Backend(format!("solve failed: {e:?}")))?;
+    let solve_s = t.elapsed().as_secs_f64();
+    let hs = solved.status();
+    let has_solution = matches!(solved.primal_solution_status(), HighsSolutionStatus::Feasible);
+    let status = match hs {
+        HighsModelStatus::Optimal => Status::Optimal,
+        HighsModelStatus::ReachedTimeLimit
+        | HighsModelStatus::ReachedIterationLimit
+        | HighsModelStatus::ReachedSolutionLimit
+        | HighsModelStatus::ReachedInterrupt => {
+            if has_solution {
+                Status::TimeLimit
+            } else {
+                Status::NoSolution
+            }
+        }
+        other => return Err(MilpError::Backend(format!("model status {other:?}"))),
+    };
+    let dual_bound = solved.double_info_value(c"mip_dual_bound").ok();
+    let mut nodes: i64 = 0;
+    let key = CString::new("mip_node_count").map_err(|_| opt_err("mip_node_count"))?;
+    // SAFETY: valid model pointer, NUL-terminated key, valid out-pointer.
+    unsafe {
+        highs_sys::Highs_getInt64InfoValue(solved.as_ptr(), key.as_ptr(), &mut nodes);
+    }
+    let mut stats = Statistics::new();
+    stats.insert("columns".into(), n_cols as f64);
+    stats.insert("rows".into(), n_rows as f64);
+    stats.insert("nodes".into(), nodes as f64);
+    stats.insert("build_s".into(), build_s);
+    stats.insert("highs_s".into(), solve_s);
+    stats.insert("mip_start".into(), if used_start { 1.0 } else { 0.0 });
+    let (objective, columns) = if has_solution {
+        let sol = solved.get_solution();
+        (Some(solved.objective_value()), Some(sol.columns().to_vec()))
+    } else {
+        (None, None)
+    };
+    if let Some(o) = objective {
+        stats.insert("incumbent".into(), o);
+    }
+    Ok(RunResult {
+        status,
+        objective,
+        dual_bound,
+        columns,
+        stats,
+    })
+}

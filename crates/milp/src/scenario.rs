@@ -1,0 +1,247 @@
+//! The scenario formulation (SPEC section 4), as built here:
+//!
+//! - one scenario per fault k; positions r = 1..R, R = min(N, K-1);
+//! - binary `x[k,i,r]`: scenario k executes task i at position r;
+//!   `sum_i x[k,i,r] <= 1`, `sum_i x[k,i,r+1] <= sum_i x[k,i,r]` (contiguous),
+//!   `sum_r x[k,i,r] <= 1` (each task once);
+//! - identification: for k != k', `sum_{i in D(k,k')} sum_r x[k,i,r] >= 1`
+//!   where D(k,k') are the tasks on which their signatures differ;
+//! - non-anticipativity, for each pair k < k': `u[k,k',1] = 1` (a constant),
+//!   `u[r+1] >= u[r] - sum_{i in D} x[k,i,r]` and, while u = 1, the same task:
+//!   `x[k,i,r] - x[k',i,r] <= 1 - u[r]` both ways;
+//! - costs: first move `t[0][i] x[k,i,1]`; continuous
+//!   `y[k,i,j,r] >= x[k,i,r] + x[k,j,r+1] - 1` priced `t[i][j]`; the return
+//!   `e[k,i,r] >= x[k,i,r] - sum_j x[k,j,r+1]` priced `t[i][0]`;
+//! - objective `sum_k p_k (first + moves + return)`.
+//!
+//! Sizes: K N R binaries x, K(K-1)/2 u, K N (N-1) y and K N R e;
+//! at 10x10 that is 900 + 360 + 7,200 + 900 columns.
+
+use crate::Built;
+use diagseq_core::{FaultSet, Instance, PolicyTree, TreeBuilder, VertexId};
+use good_lp::solvers::highs::highs;
+use good_lp::{variable, Expression, ProblemVariables, SolverModel, Variable};
+
+pub struct ScenarioModel {
+    k: usize,
+    n: usize,
+    r: usize,
+    x0: usize,
+    u0: usize,
+    y0: usize,
+    e0: usize,
+    n_cols: usize,
+    pairs: Vec<(usize, usize)>,
+}
+
+impl ScenarioModel {
+    pub fn new(inst: &Instance) -> Self {
+        let (k, n) = (inst.n_faults(), inst.n_tasks());
+        let r = n.min(k.saturating_sub(1)).max(1);
+        let pairs: Vec<(usize, usize)> =
+            (0..k).flat_map(|a| (a + 1..k).map(move |b| (a, b))).collect();
+        let x0 = 0;
+        let u0 = x0 + k * n * r;
+        let y0 = u0 + pairs.len() * (r - 1);
+        let e0 = y0 + k * n * n * (r - 1);
+        let n_cols = e0 + k * n * r;
+        ScenarioModel {
+            k,
+            n,
+            r,
+            x0,
+            u0,
+            y0,
+            e0,
+            n_cols,
+            pairs,
+        }
+    }
+
+    fn xi(&self, k: usize, i: usize, r: usize) -> usize {
+        self.x0 + (k * self.n + i) * self.r + r
+    }
+    /// u for pair index q at position r >= 1 (r = 0 is the constant 1).
+    fn ui(&self, q: usize, r: usize) -> usize {
+        self.u0 + q * (self.r - 1) + (r - 1)
+    }
+    fn yi(&self, k: usize, i: usize, j: usize, r: usize) -> usize {
+        self.y0 + ((k * self.n + i) * self.n + j) * (self.r - 1) + r
+    }
+    fn ei(&self, k: usize, i: usize, r: usize) -> usize {
+        self.e0 + (k * self.n + i) * self.r + r
+    }
+
+    fn differ(inst: &Instance, a: usize, b: usize) -> Vec<usize> {
+        let (sa, sb) = (&inst.faults()[a].signature, &inst.faults()[b].signature);
+        (0..sa.len()).filter(|&i| sa[i] != sb[i]).collect()
+    }
+
+    pub(crate) fn build(&self, inst: &Instance, start: Option<&PolicyTree>) -> Built {
+        let (k, n, rr) = (self.k, self.n, self.r);
+        let mut vars = ProblemVariables::new();
+        let mut cols: Vec<Variable> = Vec::with_capacity(self.n_cols);
+        for _ in 0..k * n * rr {
+            cols.push(vars.add(variable().binary()));
+        }
+        for _ in 0..self.pairs.len() * (rr - 1) {
+            cols.push(vars.add(variable().min(0.0).max(1.0)));
+        }
+        for _ in 0..k * n * n * (rr - 1) {
+            cols.push(vars.add(variable().min(0.0).max(1.0)));
+        }
+        for _ in 0..k * n * rr {
+            cols.push(vars.add(variable().min(0.0).max(1.0)));
+        }
+        let x = |a: usize, i: usize, r: usize| cols[self.xi(a, i, r)];
+        let p = inst.probabilities();
+        let mut obj = Expression::with_capacity(self.n_cols);
+        for a in 0..k {
+            for i in 0..n {
+                obj.add_mul(p[a] * inst.t(0, i + 1), x(a, i, 0));
+                for r in 0..rr {
+                    obj.add_mul(p[a] * inst.t(i + 1, 0), cols[self.ei(a, i, r)]);
+                }
+                for j in 0..n {
+                    if i != j {
+                        for r in 0..rr - 1 {
+                            obj.add_mul(p[a] * inst.t(i + 1, j + 1), cols[self.yi(a, i, j, r)]);
+                        }
+                    }
+                }
+            }
+        }
+        let mut problem = vars.minimise(obj).using(highs);
+        let mut rows = 0usize;
+        let mut add = |problem: &mut good_lp::solvers::highs::HighsProblem, c: good_lp::Constraint| {
+            problem.add_constraint(c);
+            rows += 1;
+        };
+        for a in 0..k {
+            for r in 0..rr {
+                let pos: Expression = (0..n).map(|i| x(a, i, r)).sum();
+                add(&mut problem, pos.clone().leq(1.0));
+                if r + 1 < rr {
+                    let next: Expression = (0..n).map(|i| x(a, i, r + 1)).sum();
+                    add(&mut problem, next.leq(pos));
+                }
+            }
+            for i in 0..n {
+                let once: Expression = (0..rr).map(|r| x(a, i, r)).sum();
+                add(&mut problem, once.leq(1.0));
+                for r in 0..rr {
+                    let e = cols[self.ei(a, i, r)];
+                    let next: Expression = if r + 1 < rr {
+                        (0..n).map(|j| x(a, j, r + 1)).sum()
+                    } else {
+                        Expression::default()
+                    };
+                    add(&mut problem, (e + next).geq(x(a, i, r)));
+                    if r + 1 < rr {
+                        for j in 0..n {
+                            if i != j {
+                                let y = cols[self.yi(a, i, j, r)];
+                                add(&mut problem, (y + 1.0).geq(x(a, i, r) + x(a, j, r + 1)));
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        for (q, &(a, b)) in self.pairs.iter().enumerate() {
+            let d = Self::differ(inst, a, b);
+            for s in [a, b] {
+                let ident: Expression = d.iter().flat_map(|&i| (0..rr).map(move |r| (i, r))).map(|(i, r)| x(s, i, r)).sum();
+                add(&mut problem, ident.geq(1.0));
+            }
+            for r in 0..rr {
+                // u at r: constant 1 when r = 0.
+                let u_r: Expression = if r == 0 { Expression::from(1.0) } else { cols[self.ui(q, r)].into() };
+                if r + 1 < rr {
+                    let dist: Expression = d.iter().map(|&i| x(a, i, r)).sum();
+                    add(&mut problem, (cols[self.ui(q, r + 1)] + dist).geq(u_r.clone()));
+                }
+                for i in 0..n {
+                    let slack = Expression::from(1.0) - u_r.clone();
+                    add(&mut problem, (x(a, i, r) - x(b, i, r)).leq(slack.clone()));
+                    add(&mut problem, (x(b, i, r) - x(a, i, r)).leq(slack));
+                }
+            }
+        }
+        let start = start.map(|t| self.start(inst, t));
+        Built {
+            problem,
+            start,
+            n_cols: self.n_cols,
+            n_rows: rows,
+        }
+    }
+
+    /// The full assignment of every column for a tree.
+    fn start(&self, inst: &Instance, tree: &PolicyTree) -> Vec<f64> {
+        let (k, rr) = (self.k, self.r);
+        let paths = tree.paths(k);
+        let mut s = vec![0.0; self.n_cols];
+        for (a, path) in paths.iter().enumerate() {
+            for (r, &i) in path.iter().enumerate().take(rr) {
+                s[self.xi(a, i, r)] = 1.0;
+                if r + 1 < path.len() && r + 1 < rr {
+                    s[self.yi(a, i, path[r + 1], r)] = 1.0;
+                } else {
+                    s[self.ei(a, i, r)] = 1.0;
+                }
+            }
+        }
+        for (q, &(a, b)) in self.pairs.iter().enumerate() {
+            let sa = &inst.faults()[a].signature;
+            let sb = &inst.faults()[b].signature;
+            // Position of the task that tells a and b apart on a's path.
+            let split = paths[a].iter().position(|&i| sa[i] != sb[i]).unwrap_or(rr);
+            for r in 1..rr {
+                s[self.ui(q, r)] = if r <= split { 1.0 } else { 0.0 };
+            }
+        }
+        s
+    }
+
+    /// Merges the scenario paths by common prefix into a tree; tasks that do
+    /// not split the faults still possible are skipped.
+    pub(crate) fn extract(&self, inst: &Instance, cols: &[f64]) -> Result<PolicyTree, crate::MilpError> {
+        let paths: Vec<Vec<usize>> = (0..self.k)
+            .map(|a| {
+                (0..self.r)
+                    .map_while(|r| (0..self.n).find(|&i| cols[self.xi(a, i, r)] > 0.5))
+                    .collect()
+            })
+            .collect();
+        fn go(
+            inst: &Instance,
+            paths: &[Vec<usize>],
+            set: &FaultSet,
+            r: usize,
+            b: &mut TreeBuilder,
+        ) -> Result<VertexId, crate::MilpError> {
+            if set.len() == 1 {
+                return Ok(b.leaf(set.first().unwrap_or(0)));
+            }
+            let lead = set.first().unwrap_or(0);
+            let Some(&i) = paths[lead].get(r) else {
+                return Err(crate::MilpError::Extraction(format!(
+                    "scenario {} ends with faults {:?} still possible",
+                    inst.faults()[lead].name,
+                    inst.fault_names(set)
+                )));
+            };
+            if !inst.splits(set, i) {
+                return go(inst, paths, set, r + 1, b);
+            }
+            let (ps, fs) = inst.split(set, i);
+            let p = go(inst, paths, &ps, r + 1, b)?;
+            let f = go(inst, paths, &fs, r + 1, b)?;
+            Ok(b.test(i, p, f))
+        }
+        let mut b = PolicyTree::builder();
+        let root = go(inst, &paths, &inst.all_faults(), 0, &mut b)?;
+        Ok(b.finish(root))
+    }
+}

@@ -1,0 +1,175 @@
+//! The state-graph (AND/OR) formulation, beyond the paper.
+//!
+//! A state is a reachable (ambiguity set F with |F| >= 2, last position j).
+//! One binary `z[F,j,i]` per state and task i splitting F: "at state (F, j)
+//! execute i". Flow conservation: the root's arcs sum to 1; every other
+//! state's outgoing arcs sum to the chosen arcs that lead into it (an arc
+//! (F, j, i) leads into (F_pass, i) and (F_fail, i), each when not a single
+//! fault). An arc costs `P(F) t[j][i]` plus `p_k t[i][0]` for each child that
+//! is a single fault k. A feasible 0/1 flow is exactly a policy tree, and the
+//! objective is its expected duration.
+//!
+//! Why it is so much tighter than the scenario model: its LP relaxation is
+//! the LP of the dynamic program's recursion — a fractional flow is a
+//! mixture of trees over the *same* states — whereas the scenario model links
+//! positions through big-M style products (`y >= x + x - 1`) whose relaxation
+//! lets every scenario pay only a fraction of its moves.
+
+use crate::{Built, MilpError};
+use diagseq_core::{FaultSet, Instance, PolicyTree, TreeBuilder, Vertex, VertexId};
+use good_lp::solvers::highs::highs;
+use good_lp::{variable, Expression, ProblemVariables, SolverModel, Variable};
+use std::collections::HashMap;
+
+struct Arc {
+    task: usize,
+    cost: f64,
+    /// Child states (non-singleton children).
+    children: Vec<usize>,
+}
+
+pub struct StateGraph {
+    /// (set, last position) per state; state 0 is the root.
+    states: Vec<(FaultSet, usize)>,
+    /// Arcs of each state.
+    arcs: Vec<Vec<usize>>,
+    all_arcs: Vec<Arc>,
+    index: HashMap<(FaultSet, usize), usize>,
+}
+
+impl StateGraph {
+    pub fn new(inst: &Instance, cap: usize) -> Result<Self, MilpError> {
+        let mut g = StateGraph {
+            states: Vec::new(),
+            arcs: Vec::new(),
+            all_arcs: Vec::new(),
+            index: HashMap::new(),
+        };
+        let root = (inst.all_faults(), 0usize);
+        g.index.insert(root.clone(), 0);
+        g.states.push(root);
+        let mut next = 0;
+        while next < g.states.len() {
+            let (set, j) = g.states[next].clone();
+            let mass = inst.probability(&set);
+            let mut mine = Vec::new();
+            for i in 0..inst.n_tasks() {
+                if !inst.splits(&set, i) {
+                    continue;
+                }
+                let (ps, fs) = inst.split(&set, i);
+                let mut cost = mass * inst.t(j, i + 1);
+                let mut children = Vec::new();
+                for c in [ps, fs] {
+                    if c.len() == 1 {
+                        cost += inst.probabilities()[c.first().unwrap_or(0)] * inst.t(i + 1, 0);
+                    } else {
+                        let key = (c, i + 1);
+                        let id = match g.index.get(&key) {
+                            Some(&id) => id,
+                            None => {
+                                if g.states.len() >= cap {
+                                    return Err(MilpError::StateCap { cap });
+                                }
+                                let id = g.states.len();
+                                g.index.insert(key.clone(), id);
+                                g.states.push(key);
+                                id
+                            }
+                        };
+                        children.push(id);
+                    }
+                }
+                mine.push(g.all_arcs.len());
+                g.all_arcs.push(Arc { task: i, cost, children });
+            }
+            g.arcs.push(mine);
+            next += 1;
+        }
+        Ok(g)
+    }
+
+    /// The number of states and arcs.
+    pub fn size(&self) -> (usize, usize) {
+        (self.states.len(), self.all_arcs.len())
+    }
+
+    pub(crate) fn build(&self, inst: &Instance, start: Option<&PolicyTree>) -> Built {
+        let mut vars = ProblemVariables::new();
+        let z: Vec<Variable> = (0..self.all_arcs.len()).map(|_| vars.add(variable().binary())).collect();
+        let mut obj = Expression::with_capacity(z.len());
+        for (a, arc) in self.all_arcs.iter().enumerate() {
+            obj.add_mul(arc.cost, z[a]);
+        }
+        let mut problem = vars.minimise(obj).using(highs);
+        let mut inflow: Vec<Expression> = vec![Expression::default(); self.states.len()];
+        for (a, arc) in self.all_arcs.iter().enumerate() {
+            for &c in &arc.children {
+                inflow[c].add_mul(1.0, z[a]);
+            }
+        }
+        for (s, arcs) in self.arcs.iter().enumerate() {
+            let out: Expression = arcs.iter().map(|&a| z[a]).sum();
+            if s == 0 {
+                problem.add_constraint(out.eq(1.0));
+            } else {
+                problem.add_constraint(out.eq(std::mem::take(&mut inflow[s])));
+            }
+        }
+        let start = start.and_then(|t| self.start(inst, t));
+        Built {
+            problem,
+            start,
+            n_cols: self.all_arcs.len(),
+            n_rows: self.states.len(),
+        }
+    }
+
+    fn start(&self, inst: &Instance, tree: &PolicyTree) -> Option<Vec<f64>> {
+        let mut s = vec![0.0; self.all_arcs.len()];
+        let mut stack = vec![(tree.root(), inst.all_faults(), 0usize)];
+        while let Some((id, set, j)) = stack.pop() {
+            if let Some(&Vertex::Test { task, pass, fail }) = tree.get(id) {
+                let state = *self.index.get(&(set.clone(), j))?;
+                let arc = *self.arcs[state].iter().find(|&&a| self.all_arcs[a].task == task)?;
+                s[arc] = 1.0;
+                let (ps, fs) = inst.split(&set, task);
+                stack.push((pass, ps, task + 1));
+                stack.push((fail, fs, task + 1));
+            }
+        }
+        Some(s)
+    }
+
+    pub(crate) fn extract(&self, inst: &Instance, cols: &[f64]) -> Result<PolicyTree, MilpError> {
+        fn go(
+            g: &StateGraph,
+            inst: &Instance,
+            cols: &[f64],
+            set: FaultSet,
+            j: usize,
+            b: &mut TreeBuilder,
+        ) -> Result<VertexId, MilpError> {
+            if set.len() == 1 {
+                return Ok(b.leaf(set.first().unwrap_or(0)));
+            }
+            let state = *g
+                .index
+                .get(&(set.clone(), j))
+                .ok_or_else(|| MilpError::Extraction("a state of the tree is not in the graph".into()))?;
+            let arc = g.arcs[state]
+                .iter()
+                .copied()
+                .find(|&a| cols[a] > 0.5)
+                .ok_or_else(|| MilpError::Extraction(format!("no arc chosen at faults {:?}", inst.fault_names(&set))))?;
+            let task = g.all_arcs[arc].task;
+            let (ps, fs) = inst.split(&set, task);
+            let p = go(g, inst, cols, ps, task + 1, b)?;
+            let f = go(g, inst, cols, fs, task + 1, b)?;
+            Ok(b.test(task, p, f))
+        }
+        let mut b = PolicyTree::builder();
+        let root = go(self, inst, cols, inst.all_faults(), 0, &mut b)?;
+        Ok(b.finish(root))
+    }
+}

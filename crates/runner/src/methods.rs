@@ -1,0 +1,190 @@
+//! The one place that knows every method: parses method names, runs a
+//! method on an instance, and re-checks its outcome with the core evaluator.
+
+use diagseq_core::{CheckError, Instance, Outcome, Status};
+use diagseq_exact::{ExactConfig, Switches};
+use diagseq_search::Operators;
+use std::time::Duration;
+
+/// A method with its operator or model choice.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Method {
+    Epc,
+    Ls(Operators),
+    FixedFull,
+    FixedStop,
+    Exact,
+    /// The MILP; `state_graph` selects the second model.
+    Milp { state_graph: bool },
+}
+
+impl Method {
+    /// Parses a method name as used on the command line and in CSV files.
+    pub fn parse(s: &str) -> Result<Method, String> {
+        Ok(match s {
+            "epc" => Method::Epc,
+            "ls" => Method::Ls(Operators::default()),
+            "ls-dup" => Method::Ls(Operators { duplication: true, regeneration: false }),
+            "ls-regen" => Method::Ls(Operators { duplication: false, regeneration: true }),
+            "fixed-full" => Method::FixedFull,
+            "fixed-stop" => Method::FixedStop,
+            "exact" => Method::Exact,
+            "milp" => Method::Milp { state_graph: false },
+            "milp-sg" => Method::Milp { state_graph: true },
+            other => {
+                return Err(format!(
+                    "unknown method {other:?}: expected epc, ls, ls-dup, ls-regen, fixed-full, fixed-stop, exact, milp or milp-sg"
+                ))
+            }
+        })
+    }
+
+    /// The name used in CSV rows.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Method::Epc => "epc",
+            Method::Ls(o) => o.method_name(),
+            Method::FixedFull => "fixed-full",
+            Method::FixedStop => "fixed-stop",
+            Method::Exact => "exact",
+            Method::Milp { state_graph: false } => "milp",
+            Method::Milp { state_graph: true } => "milp-sg",
+        }
+    }
+}
+
+/// Where a MILP's MIP start comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum WarmStart {
+    None,
+    Epc,
+    #[default]
+    Ls,
+}
+
+impl WarmStart {
+    pub fn parse(s: &str) -> Result<WarmStart, String> {
+        match s {
+            "none" => Ok(WarmStart::None),
+            "epc" => Ok(WarmStart::Epc),
+            "ls" => Ok(WarmStart::Ls),
+            other => Err(format!("unknown warm start {other:?}: expected epc, ls or none")),
+        }
+    }
+}
+
+/// Options shared by the methods (each uses what applies to it).
+#[derive(Debug, Clone)]
+pub struct RunOptions {
+    pub time_limit: Option<Duration>,
+    pub memory_limit_bytes: Option<u64>,
+    pub switches: Switches,
+    pub warm_start: WarmStart,
+    pub threads: u32,
+    pub seed: u64,
+    pub write_model: Option<std::path::PathBuf>,
+    /// Most states the state-graph MILP may build.
+    pub state_cap: usize,
+}
+
+impl Default for RunOptions {
+    fn default() -> Self {
+        RunOptions {
+            time_limit: None,
+            memory_limit_bytes: None,
+            switches: Switches::default(),
+            warm_start: WarmStart::Ls,
+            threads: 1,
+            seed: 0,
+            write_model: None,
+            state_cap: 200_000,
+        }
+    }
+}
+
+/// A method that could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    #[error("{0}")]
+    Check(#[from] CheckError),
+    #[error("{method}: {message}")]
+    Backend { method: String, message: String },
+    #[error("{0}: this build has no MILP support (rebuild with the default `milp` feature)")]
+    NoMilp(String),
+}
+
+/// Relative tolerance between a solver's value and the evaluator's.
+pub const VALUE_TOLERANCE: f64 = 1e-9;
+
+/// Runs `method` on `inst` and verifies the outcome with the evaluator.
+pub fn run(inst: &Instance, method: Method, opts: &RunOptions) -> Result<Outcome, RunError> {
+    let start = std::time::Instant::now();
+    let mut out = match method {
+        Method::Epc => diagseq_search::epc(inst),
+        Method::Ls(ops) => diagseq_search::ls(inst, ops),
+        Method::FixedFull => diagseq_search::fixed_full(inst),
+        Method::FixedStop => diagseq_search::fixed_stop(inst),
+        Method::Exact => {
+            // The incumbent comes from local search, handed over here so
+            // that the exact crate stays independent of the heuristics.
+            let upper_bound = if opts.switches.incumbent {
+                let ls = diagseq_search::ls(inst, Operators::default());
+                ls.tree.zip(ls.value)
+            } else {
+                None
+            };
+            let cfg = ExactConfig {
+                time_limit: opts.time_limit,
+                memory_limit_bytes: opts.memory_limit_bytes,
+                switches: opts.switches,
+                upper_bound,
+            };
+            let mut o = diagseq_exact::solve(inst, &cfg);
+            // The reported time includes the incumbent's local search.
+            o.time_s = start.elapsed().as_secs_f64();
+            o
+        }
+        Method::Milp { state_graph } => run_milp(inst, state_graph, opts)?,
+    };
+    let tol = match method {
+        Method::Milp { .. } => 1e-6,
+        _ => VALUE_TOLERANCE,
+    };
+    out.verify(inst, tol)?;
+    if out.status == Status::Optimal && out.lower_bound.is_none() {
+        out.lower_bound = out.value;
+    }
+    Ok(out)
+}
+
+#[cfg(feature = "milp")]
+fn run_milp(inst: &Instance, state_graph: bool, opts: &RunOptions) -> Result<Outcome, RunError> {
+    let warm_start = match opts.warm_start {
+        WarmStart::None => None,
+        WarmStart::Epc => diagseq_search::epc(inst).tree,
+        WarmStart::Ls => diagseq_search::ls(inst, Operators::default()).tree,
+    };
+    let cfg = diagseq_milp::MilpConfig {
+        model: if state_graph {
+            diagseq_milp::Model::StateGraph
+        } else {
+            diagseq_milp::Model::Scenario
+        },
+        time_limit: opts.time_limit,
+        threads: opts.threads,
+        seed: opts.seed,
+        warm_start,
+        write_model: opts.write_model.clone(),
+        state_cap: opts.state_cap,
+    };
+    let name = if state_graph { "milp-sg" } else { "milp" };
+    diagseq_milp::solve(inst, &cfg).map_err(|e| RunError::Backend {
+        method: name.into(),
+        message: e.to_string(),
+    })
+}
+
+#[cfg(not(feature = "milp"))]
+fn run_milp(_inst: &Instance, state_graph: bool, _opts: &RunOptions) -> Result<Outcome, RunError> {
+    Err(RunError::NoMilp(if state_graph { "milp-sg" } else { "milp" }.into()))
+}

@@ -79,6 +79,42 @@ enum Cmd {
     /// Solve an instance with one method and report (and optionally save) the tree.
     #[command(after_help = "Examples:\n  diagseq solve examples/pcb4.json --method ls\n  diagseq solve inst.json --method exact --time-limit 60 --json\n  diagseq solve inst.json --method milp --time-limit 30 --warm-start ls --tree-out t.json")]
     Solve(SolveArgs),
+    /// Run an experiment config: one CSV row per (instance, method), resumable.
+    #[command(after_help = "Examples:\n  diagseq experiment experiments/table1.toml --out results/table1 --jobs 2\n  diagseq experiment experiments/sweep.toml --out shard1 --shard 1/4")]
+    Experiment {
+        config: PathBuf,
+        #[arg(long, default_value = "results/run")]
+        out: PathBuf,
+        #[arg(long, default_value_t = 2)]
+        jobs: usize,
+        /// Run only shard I of N (1-based), e.g. 2/8.
+        #[arg(long)]
+        shard: Option<String>,
+        /// Override the MILP time limit (seconds).
+        #[arg(long)]
+        milp_time_limit: Option<f64>,
+        /// Override the exact solver's time limit (seconds).
+        #[arg(long)]
+        time_limit: Option<f64>,
+    },
+    /// Render tables from a result CSV alone.
+    #[command(after_help = "Examples:\n  diagseq report results/table1/runs.csv --format md\n  diagseq report results/sweep/runs.csv --table sweep --format latex")]
+    Report {
+        runs: PathBuf,
+        /// md, latex or csv.
+        #[arg(long, default_value = "md")]
+        format: String,
+        /// table1 or sweep.
+        #[arg(long, default_value = "table1")]
+        table: String,
+    },
+    /// Join shard CSVs into one.
+    #[command(after_help = "Example:\n  diagseq merge shard*/runs.csv --out results/sweep/runs.csv")]
+    Merge {
+        inputs: Vec<PathBuf>,
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Time a method over generated instances and print medians.
     #[command(after_help = "Example:\n  diagseq bench --method exact --sizes 10x10,25x40,30x60 --instances 10")]
     Bench(bench::BenchArgs),
@@ -214,6 +250,59 @@ fn run(cli: Cli) -> Result<()> {
         }
         Cmd::Solve(a) => cmd_solve(a),
         Cmd::Bench(a) => bench::run(a),
+        Cmd::Experiment { config, out, jobs, shard, milp_time_limit, time_limit } => {
+            use diagseq_runner::experiment::*;
+            let cfg = read_config(&config)?;
+            let shard = match shard {
+                None => None,
+                Some(s) => {
+                    let parsed = s.split_once('/').and_then(|(i, n)| Some((i.parse::<usize>().ok()?, n.parse::<usize>().ok()?)));
+                    match parsed {
+                        Some((i, n)) if n >= 1 && (1..=n).contains(&i) => Some((i, n)),
+                        _ => bail!("--shard {s:?}: expected I/N with 1 <= I <= N"),
+                    }
+                }
+            };
+            for (name, v) in [("--milp-time-limit", milp_time_limit), ("--time-limit", time_limit)] {
+                if let Some(t) = v {
+                    if !(t.is_finite() && t > 0.0) {
+                        bail!("{name} {t}: must be a positive number of seconds");
+                    }
+                }
+            }
+            let opts = ExperimentOptions { out: out.clone(), jobs, shard, milp_time_limit, exact_time_limit: time_limit, progress: true };
+            let rows = run_experiment(&cfg, &opts)?;
+            let errors = rows.iter().filter(|r| r.status == "error").count();
+            eprintln!("{}: {} rows ({} errors)", out.join("runs.csv").display(), rows.len(), errors);
+            for r in rows.iter().filter(|r| r.status == "error") {
+                eprintln!("error row: {} {}: {}", r.instance, r.method, r.message);
+            }
+            Ok(())
+        }
+        Cmd::Report { runs, format, table } => {
+            use diagseq_runner::report::*;
+            let f = Format::parse(&format).map_err(|e| anyhow::anyhow!("--format: {e}"))?;
+            if !runs.exists() {
+                bail!("{}: no such file", runs.display());
+            }
+            let rows = diagseq_runner::experiment::read_rows(&runs)?;
+            let text = match table.as_str() {
+                "table1" => table1(&rows, f),
+                "sweep" => sweep(&rows, f),
+                other => bail!("--table {other:?}: expected table1 or sweep"),
+            };
+            print!("{text}");
+            Ok(())
+        }
+        Cmd::Merge { inputs, out } => {
+            if inputs.is_empty() {
+                bail!("merge: give at least one CSV");
+            }
+            let rows = diagseq_runner::experiment::merge(&inputs)?;
+            diagseq_runner::experiment::write_rows(&out, &rows)?;
+            eprintln!("wrote {} ({} rows)", out.display(), rows.len());
+            Ok(())
+        }
     }
 }
 

@@ -13,8 +13,12 @@
 //!   AND/OR state graph. Its LP relaxation is far tighter (see paper/milp.md).
 //!
 //! Either way the solution is turned back into a policy tree and re-evaluated
-//! by the core evaluator; a value that disagrees with HiGHS's objective by
-//! more than 1e-6 (relative) is an error. A heuristic tree may be given as a
+//! by the core evaluator; the reported value is the evaluator's. At a proven
+//! optimum it must agree with HiGHS's objective to 1e-6 (relative), and a
+//! tree dearer than the objective is always an error. A time-limited scenario
+//! incumbent may run tasks that no longer split; the extracted tree skips
+//! them and may then be cheaper than HiGHS's objective (kept in the
+//! `incumbent` statistic). A heuristic tree may be given as a
 //! full MIP start. HiGHS runs single-threaded by default (`threads = 1`,
 //! `parallel = off`) so that times compare fairly.
 
@@ -130,7 +134,14 @@ pub fn solve(inst: &Instance, cfg: &MilpConfig) -> Result<Outcome, MilpError> {
     if let Some(tree) = tree {
         let e = evaluate(inst, &tree).map_err(|e| MilpError::Extraction(e.to_string()))?;
         if let Some(obj) = result.objective {
-            if !values_agree(obj, e.expected_duration, 1e-6) {
+            // An incumbent stopped by the time limit may still run tasks that
+            // no longer split (they only add cost): the extracted tree drops
+            // them and is then cheaper than HiGHS's objective. That is fine;
+            // a tree *dearer* than the objective, or any disagreement at a
+            // proven optimum, is a bug and reported as one.
+            if !values_agree(obj, e.expected_duration, 1e-6)
+                && (result.status == Status::Optimal || e.expected_duration > obj)
+            {
                 return Err(MilpError::Mismatch {
                     objective: obj,
                     evaluated: e.expected_duration,

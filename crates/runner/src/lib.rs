@@ -1,8 +1,11 @@
 //! # diagseq-runner
 //!
 //! The workbench: [`methods`] runs any method and re-checks its tree with the
-//! core evaluator.
+//! core evaluator; [`experiment`] runs configs in parallel into a result CSV
+//! (resumable, shardable); [`report`] renders tables from that CSV alone.
 
+pub mod experiment;
 pub mod methods;
+pub mod report;
 
 pub use methods::{run, Method, RunError, RunOptions, WarmStart};

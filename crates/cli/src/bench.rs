@@ -42,10 +42,21 @@ pub(crate) fn run(a: BenchArgs) -> Result<()> {
     let mut opts = RunOptions::default();
     opts.switches.incumbent = !a.no_incumbent;
     opts.time_limit = a.time_limit.map(std::time::Duration::from_secs_f64);
-    println!("method {} seed {} instances {} (minimum of {} runs each)", method.name(), a.seed, a.instances, a.repeat.max(1));
-    println!("{:>8} {:>12} {:>12} {:>12} {:>10} {:>12}", "size", "median_ms", "min_ms", "max_ms", "optimal", "peak_rss_mb");
+    println!(
+        "method {} seed {} instances {} (minimum of {} runs each)",
+        method.name(),
+        a.seed,
+        a.instances,
+        a.repeat.max(1)
+    );
+    println!(
+        "{:>8} {:>12} {:>12} {:>12} {:>10} {:>12}",
+        "size", "median_ms", "min_ms", "max_ms", "optimal", "peak_rss_mb"
+    );
     for size in a.sizes.split(',') {
-        let Some((n, k)) = size.split_once('x') else { bail!("--sizes: {size:?} is not NxK") };
+        let Some((n, k)) = size.split_once('x') else {
+            bail!("--sizes: {size:?} is not NxK")
+        };
         let (n, k): (usize, usize) = (n.trim().parse()?, k.trim().parse()?);
         let cfg = GeneratorConfig::new(n, k, a.seed);
         let mut times = Vec::new();
@@ -71,7 +82,12 @@ pub(crate) fn run(a: BenchArgs) -> Result<()> {
         };
         println!(
             "{:>8} {:>12.3} {:>12.3} {:>12.3} {:>10} {:>12.0}",
-            size, median, times[0], times[times.len() - 1], optimal / a.repeat.max(1), peak_rss_mb().unwrap_or(f64::NAN)
+            size,
+            median,
+            times[0],
+            times[times.len() - 1],
+            optimal / a.repeat.max(1),
+            peak_rss_mb().unwrap_or(f64::NAN)
         );
     }
     Ok(())

@@ -27,10 +27,14 @@ struct Cli {
 #[derive(Subcommand)]
 enum Cmd {
     /// Generate seeded random instances DIR/diag{N}x{K}_{i}.json.
-    #[command(after_help = "Example:\n  diagseq generate --tasks 10 --faults 10 --seed 1 --count 5 --out instances/")]
+    #[command(
+        after_help = "Example:\n  diagseq generate --tasks 10 --faults 10 --seed 1 --count 5 --out instances/"
+    )]
     Generate(GenerateArgs),
     /// Check an instance and print a summary; non-zero exit if invalid.
-    #[command(after_help = "Example:\n  diagseq validate examples/pcb4.json\n  diagseq validate bad.json --repair-out fixed.json   # metric closure")]
+    #[command(
+        after_help = "Example:\n  diagseq validate examples/pcb4.json\n  diagseq validate bad.json --repair-out fixed.json   # metric closure"
+    )]
     Validate {
         instance: PathBuf,
         /// Rescale probabilities that do not sum to 1 (and say so).
@@ -43,7 +47,9 @@ enum Cmd {
         json: bool,
     },
     /// Evaluate a policy tree: expected duration and each fault's duration.
-    #[command(after_help = "Example:\n  diagseq evaluate examples/pcb4.json examples/pcb4.tree.json --json")]
+    #[command(
+        after_help = "Example:\n  diagseq evaluate examples/pcb4.json examples/pcb4.tree.json --json"
+    )]
     Evaluate {
         instance: PathBuf,
         tree: PathBuf,
@@ -51,7 +57,9 @@ enum Cmd {
         json: bool,
     },
     /// Convert an instance between JSON and the CSV pair (signatures + durations).
-    #[command(after_help = "Examples:\n  diagseq convert examples/pcb4.json --signatures sig.csv --durations dur.csv\n  diagseq convert --signatures sig.csv --durations dur.csv --out pcb4.json --name pcb4")]
+    #[command(
+        after_help = "Examples:\n  diagseq convert examples/pcb4.json --signatures sig.csv --durations dur.csv\n  diagseq convert --signatures sig.csv --durations dur.csv --out pcb4.json --name pcb4"
+    )]
     Convert {
         /// A JSON instance to convert to CSV; without it, CSV is read.
         input: Option<PathBuf>,
@@ -69,7 +77,9 @@ enum Cmd {
         normalise: bool,
     },
     /// Draw a policy tree as Graphviz DOT (.dot).
-    #[command(after_help = "Example:\n  diagseq draw examples/pcb4.json examples/pcb4.tree.json --out tree.dot")]
+    #[command(
+        after_help = "Example:\n  diagseq draw examples/pcb4.json examples/pcb4.tree.json --out tree.dot"
+    )]
     Draw {
         instance: PathBuf,
         tree: PathBuf,
@@ -77,10 +87,14 @@ enum Cmd {
         out: PathBuf,
     },
     /// Solve an instance with one method and report (and optionally save) the tree.
-    #[command(after_help = "Examples:\n  diagseq solve examples/pcb4.json --method ls\n  diagseq solve inst.json --method exact --time-limit 60 --json\n  diagseq solve inst.json --method milp --time-limit 30 --warm-start ls --tree-out t.json")]
+    #[command(
+        after_help = "Examples:\n  diagseq solve examples/pcb4.json --method ls\n  diagseq solve inst.json --method exact --time-limit 60 --json\n  diagseq solve inst.json --method milp --time-limit 30 --warm-start ls --tree-out t.json"
+    )]
     Solve(SolveArgs),
     /// Run an experiment config: one CSV row per (instance, method), resumable.
-    #[command(after_help = "Examples:\n  diagseq experiment experiments/table1.toml --out results/table1 --jobs 2\n  diagseq experiment experiments/sweep.toml --out shard1 --shard 1/4")]
+    #[command(
+        after_help = "Examples:\n  diagseq experiment experiments/table1.toml --out results/table1 --jobs 2\n  diagseq experiment experiments/sweep.toml --out shard1 --shard 1/4"
+    )]
     Experiment {
         config: PathBuf,
         #[arg(long, default_value = "results/run")]
@@ -98,7 +112,9 @@ enum Cmd {
         time_limit: Option<f64>,
     },
     /// Render tables from a result CSV alone.
-    #[command(after_help = "Examples:\n  diagseq report results/table1/runs.csv --format md\n  diagseq report results/sweep/runs.csv --table sweep --format latex")]
+    #[command(
+        after_help = "Examples:\n  diagseq report results/table1/runs.csv --format md\n  diagseq report results/sweep/runs.csv --table sweep --format latex"
+    )]
     Report {
         runs: PathBuf,
         /// md, latex or csv.
@@ -109,14 +125,18 @@ enum Cmd {
         table: String,
     },
     /// Join shard CSVs into one.
-    #[command(after_help = "Example:\n  diagseq merge shard*/runs.csv --out results/sweep/runs.csv")]
+    #[command(
+        after_help = "Example:\n  diagseq merge shard*/runs.csv --out results/sweep/runs.csv"
+    )]
     Merge {
         inputs: Vec<PathBuf>,
         #[arg(long)]
         out: PathBuf,
     },
     /// Time a method over generated instances and print medians.
-    #[command(after_help = "Example:\n  diagseq bench --method exact --sizes 10x10,25x40,30x60 --instances 10")]
+    #[command(
+        after_help = "Example:\n  diagseq bench --method exact --sizes 10x10,25x40,30x60 --instances 10"
+    )]
     Bench(bench::BenchArgs),
 }
 
@@ -227,7 +247,11 @@ fn run(cli: Cli) -> Result<()> {
             repair_out,
             json,
         } => cmd_validate(&instance, normalise, repair_out.as_deref(), json),
-        Cmd::Evaluate { instance, tree, json } => cmd_evaluate(&instance, &tree, json),
+        Cmd::Evaluate {
+            instance,
+            tree,
+            json,
+        } => cmd_evaluate(&instance, &tree, json),
         Cmd::Convert {
             input,
             signatures,
@@ -235,14 +259,31 @@ fn run(cli: Cli) -> Result<()> {
             out,
             name,
             normalise,
-        } => cmd_convert(input.as_deref(), &signatures, &durations, out.as_deref(), name, normalise),
-        Cmd::Draw { instance, tree, out } => {
+        } => cmd_convert(
+            input.as_deref(),
+            &signatures,
+            &durations,
+            out.as_deref(),
+            name,
+            normalise,
+        ),
+        Cmd::Draw {
+            instance,
+            tree,
+            out,
+        } => {
             let inst = load(&instance, false)?;
             let tf = json::read_tree(&inst, &tree)?;
-            evaluate(&inst, &tf.tree).map_err(|e| diagseq_core::Error::Tree { path: tree.clone(), source: e })?;
+            evaluate(&inst, &tf.tree).map_err(|e| diagseq_core::Error::Tree {
+                path: tree.clone(),
+                source: e,
+            })?;
             let ext = out.extension().and_then(|e| e.to_str()).unwrap_or("");
             if ext != "dot" && ext != "gv" {
-                bail!("{}: unsupported picture format {ext:?}: use .dot", out.display());
+                bail!(
+                    "{}: unsupported picture format {ext:?}: use .dot",
+                    out.display()
+                );
             }
             write_atomic(&out, diagseq_core::dot::to_dot(&inst, &tf.tree).as_bytes())?;
             eprintln!("wrote {}", out.display());
@@ -250,36 +291,64 @@ fn run(cli: Cli) -> Result<()> {
         }
         Cmd::Solve(a) => cmd_solve(a),
         Cmd::Bench(a) => bench::run(a),
-        Cmd::Experiment { config, out, jobs, shard, milp_time_limit, time_limit } => {
+        Cmd::Experiment {
+            config,
+            out,
+            jobs,
+            shard,
+            milp_time_limit,
+            time_limit,
+        } => {
             use diagseq_runner::experiment::*;
             let cfg = read_config(&config)?;
             let shard = match shard {
                 None => None,
                 Some(s) => {
-                    let parsed = s.split_once('/').and_then(|(i, n)| Some((i.parse::<usize>().ok()?, n.parse::<usize>().ok()?)));
+                    let parsed = s.split_once('/').and_then(|(i, n)| {
+                        Some((i.parse::<usize>().ok()?, n.parse::<usize>().ok()?))
+                    });
                     match parsed {
                         Some((i, n)) if n >= 1 && (1..=n).contains(&i) => Some((i, n)),
                         _ => bail!("--shard {s:?}: expected I/N with 1 <= I <= N"),
                     }
                 }
             };
-            for (name, v) in [("--milp-time-limit", milp_time_limit), ("--time-limit", time_limit)] {
+            for (name, v) in [
+                ("--milp-time-limit", milp_time_limit),
+                ("--time-limit", time_limit),
+            ] {
                 if let Some(t) = v {
                     if !(t.is_finite() && t > 0.0) {
                         bail!("{name} {t}: must be a positive number of seconds");
                     }
                 }
             }
-            let opts = ExperimentOptions { out: out.clone(), jobs, shard, milp_time_limit, exact_time_limit: time_limit, progress: true };
+            let opts = ExperimentOptions {
+                out: out.clone(),
+                jobs,
+                shard,
+                milp_time_limit,
+                exact_time_limit: time_limit,
+                progress: true,
+            };
             let rows = run_experiment(&cfg, &opts)?;
             let errors = rows.iter().filter(|r| r.status == "error").count();
-            eprintln!("{}: {} rows ({} errors)", out.join("runs.csv").display(), rows.len(), errors);
+            eprintln!(
+                "{}: {} rows ({} errors)",
+                out.join("runs.csv").display(),
+                rows.len(),
+                errors
+            );
             for r in rows.iter().filter(|r| r.status == "error") {
                 eprintln!("error row: {} {}: {}", r.instance, r.method, r.message);
             }
             Ok(())
         }
-        Cmd::Report { runs, format, table } => {
+        Cmd::Report {
+            runs,
+            format,
+            table,
+        } => {
             use diagseq_runner::report::*;
             let f = Format::parse(&format).map_err(|e| anyhow::anyhow!("--format: {e}"))?;
             if !runs.exists() {
@@ -315,7 +384,8 @@ fn cmd_generate(a: GenerateArgs) -> Result<()> {
     if a.count == 0 {
         bail!("--count must be at least 1");
     }
-    std::fs::create_dir_all(&a.out).with_context(|| format!("{}: cannot create the folder", a.out.display()))?;
+    std::fs::create_dir_all(&a.out)
+        .with_context(|| format!("{}: cannot create the folder", a.out.display()))?;
     for i in 1..=a.count {
         let inst = generate(&cfg, i)?;
         let path = a.out.join(format!("{}.json", inst.name()));
@@ -348,15 +418,24 @@ fn cmd_validate(path: &Path, normalise: bool, repair: Option<&Path>, as_json: bo
             for x in v.iter().take(10) {
                 println!(
                     "    t[{}][{}] = {} > t[{}][{}] + t[{}][{}] = {}",
-                    inst.position_name(x.from), inst.position_name(x.to), x.direct,
-                    inst.position_name(x.from), inst.position_name(x.via),
-                    inst.position_name(x.via), inst.position_name(x.to), x.detour
+                    inst.position_name(x.from),
+                    inst.position_name(x.to),
+                    x.direct,
+                    inst.position_name(x.from),
+                    inst.position_name(x.via),
+                    inst.position_name(x.via),
+                    inst.position_name(x.to),
+                    x.detour
                 );
             }
         }
     }
     if !v.is_empty() {
-        eprintln!("warning: {}: {} triangle-inequality violations", path.display(), v.len());
+        eprintln!(
+            "warning: {}: {} triangle-inequality violations",
+            path.display(),
+            v.len()
+        );
     }
     if let Some(out) = repair {
         let fixed = inst.metric_closure();
@@ -369,7 +448,10 @@ fn cmd_validate(path: &Path, normalise: bool, repair: Option<&Path>, as_json: bo
 fn cmd_evaluate(ipath: &Path, tpath: &Path, as_json: bool) -> Result<()> {
     let inst = load(ipath, false)?;
     let tf = json::read_tree(&inst, tpath)?;
-    let e = evaluate(&inst, &tf.tree).map_err(|source| diagseq_core::Error::Tree { path: tpath.to_path_buf(), source })?;
+    let e = evaluate(&inst, &tf.tree).map_err(|source| diagseq_core::Error::Tree {
+        path: tpath.to_path_buf(),
+        source,
+    })?;
     if as_json {
         let per: Map<String, Value> = inst
             .faults()
@@ -377,12 +459,21 @@ fn cmd_evaluate(ipath: &Path, tpath: &Path, as_json: bool) -> Result<()> {
             .zip(&e.durations)
             .map(|(f, d)| (f.name.clone(), json_f64(*d)))
             .collect();
-        println!("{}", json!({"instance": inst.name(), "expected_duration": json_f64(e.expected_duration), "durations": per, "tasks_executed": inst.faults().iter().zip(&e.depths).map(|(f, d)| (f.name.clone(), json!(d))).collect::<Map<_,_>>()}));
+        println!(
+            "{}",
+            json!({"instance": inst.name(), "expected_duration": json_f64(e.expected_duration), "durations": per, "tasks_executed": inst.faults().iter().zip(&e.depths).map(|(f, d)| (f.name.clone(), json!(d))).collect::<Map<_,_>>()})
+        );
     } else {
         println!("expected duration {:.6}", e.expected_duration);
-        println!("{:<16} {:>12} {:>12} {:>6}", "fault", "probability", "duration", "tasks");
+        println!(
+            "{:<16} {:>12} {:>12} {:>6}",
+            "fault", "probability", "duration", "tasks"
+        );
         for (k, f) in inst.faults().iter().enumerate() {
-            println!("{:<16} {:>12.6} {:>12.6} {:>6}", f.name, f.probability, e.durations[k], e.depths[k]);
+            println!(
+                "{:<16} {:>12.6} {:>12.6} {:>6}",
+                f.name, f.probability, e.durations[k], e.depths[k]
+            );
         }
     }
     Ok(())
@@ -409,9 +500,16 @@ fn cmd_convert(
                 bail!("convert: give a JSON INPUT to write CSV, or --out FILE.json to read CSV");
             };
             let name = name.unwrap_or_else(|| {
-                sig.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "instance".into())
+                sig.file_stem()
+                    .map(|s| s.to_string_lossy().into_owned())
+                    .unwrap_or_else(|| "instance".into())
             });
-            let (inst, notes) = diagseq_core::csvform::read_instance_csv(&name, sig, dur, ValidateOptions { normalise })?;
+            let (inst, notes) = diagseq_core::csvform::read_instance_csv(
+                &name,
+                sig,
+                dur,
+                ValidateOptions { normalise },
+            )?;
             for n in notes {
                 eprintln!("note: {n}");
             }
@@ -425,7 +523,8 @@ fn cmd_convert(
 pub(crate) fn run_options(a: &SolveArgs) -> Result<(Method, RunOptions)> {
     let mut method = Method::parse(&a.method).map_err(anyhow::Error::msg)?;
     if let Some(ops) = &a.operators {
-        let o = diagseq_search::Operators::parse(ops).map_err(|e| anyhow::anyhow!("--operators: {e}"))?;
+        let o = diagseq_search::Operators::parse(ops)
+            .map_err(|e| anyhow::anyhow!("--operators: {e}"))?;
         match method {
             Method::Ls(_) => method = Method::Ls(o),
             _ => bail!("--operators applies to --method ls only"),
@@ -433,31 +532,37 @@ pub(crate) fn run_options(a: &SolveArgs) -> Result<(Method, RunOptions)> {
     }
     if let Method::Milp { .. } = method {
         method = match a.model.as_str() {
-            "scenario" => Method::Milp { state_graph: a.method == "milp-sg" },
+            "scenario" => Method::Milp {
+                state_graph: a.method == "milp-sg",
+            },
             "state-graph" => Method::Milp { state_graph: true },
             other => bail!("--model {other:?}: expected scenario or state-graph"),
         };
     }
     let time_limit = match a.time_limit {
-        Some(t) if !(t.is_finite() && t > 0.0) => bail!("--time-limit {t}: must be a positive number of seconds"),
+        Some(t) if !(t.is_finite() && t > 0.0) => {
+            bail!("--time-limit {t}: must be a positive number of seconds")
+        }
         Some(t) => Some(Duration::from_secs_f64(t)),
         None => None,
     };
     if a.threads == 0 {
         bail!("--threads 0: must be at least 1");
     }
-    let mut sw = diagseq_exact::Switches::default();
-    sw.incumbent = !a.no_incumbent;
-    sw.move_bound = !a.no_move_bound;
-    sw.huffman_bound = !a.no_huffman_bound;
-    sw.child_ordering = !a.no_child_ordering;
-    sw.cache = !a.no_cache;
-    sw.terminal = !a.no_terminal;
+    let sw = diagseq_exact::Switches {
+        incumbent: !a.no_incumbent,
+        move_bound: !a.no_move_bound,
+        huffman_bound: !a.no_huffman_bound,
+        child_ordering: !a.no_child_ordering,
+        cache: !a.no_cache,
+        terminal: !a.no_terminal,
+    };
     let opts = RunOptions {
         time_limit,
         memory_limit_bytes: a.memory_limit.map(|mb| mb * 1024 * 1024),
         switches: sw,
-        warm_start: WarmStart::parse(&a.warm_start).map_err(|e| anyhow::anyhow!("--warm-start: {e}"))?,
+        warm_start: WarmStart::parse(&a.warm_start)
+            .map_err(|e| anyhow::anyhow!("--warm-start: {e}"))?,
         threads: a.threads,
         seed: a.seed,
         write_model: a.write_model.clone(),
@@ -474,7 +579,10 @@ pub(crate) fn outcome_json(inst: &Instance, o: &Outcome) -> Value {
     m.insert("faults".into(), json!(inst.n_faults()));
     m.insert("method".into(), json!(o.method));
     m.insert("value".into(), o.value.map(json_f64).unwrap_or(Value::Null));
-    m.insert("lower_bound".into(), o.lower_bound.map(json_f64).unwrap_or(Value::Null));
+    m.insert(
+        "lower_bound".into(),
+        o.lower_bound.map(json_f64).unwrap_or(Value::Null),
+    );
     let gap = match (o.value, o.lower_bound) {
         (Some(v), Some(lb)) if v > 0.0 => json_f64(((v - lb) / v).max(0.0)),
         (Some(_), Some(_)) => json!(0.0),
@@ -485,10 +593,21 @@ pub(crate) fn outcome_json(inst: &Instance, o: &Outcome) -> Value {
     m.insert("time_s".into(), json_f64(o.time_s));
     m.insert(
         "stats".into(),
-        Value::Object(o.stats.iter().map(|(k, v)| (k.clone(), json_f64(*v))).collect()),
+        Value::Object(
+            o.stats
+                .iter()
+                .map(|(k, v)| (k.clone(), json_f64(*v)))
+                .collect(),
+        ),
     );
     if let Some(seq) = &o.sequence {
-        m.insert("sequence".into(), json!(seq.iter().map(|&i| inst.tasks()[i].clone()).collect::<Vec<_>>()));
+        m.insert(
+            "sequence".into(),
+            json!(seq
+                .iter()
+                .map(|&i| inst.tasks()[i].clone())
+                .collect::<Vec<_>>()),
+        );
     }
     if let Some(t) = &o.tree {
         m.insert("tree".into(), json::tree_to_value(inst, t));
@@ -499,24 +618,41 @@ pub(crate) fn outcome_json(inst: &Instance, o: &Outcome) -> Value {
 fn cmd_solve(a: SolveArgs) -> Result<()> {
     let inst = load(&a.instance, a.normalise)?;
     let (method, opts) = run_options(&a)?;
-    let o = diagseq_runner::run(&inst, method, &opts).with_context(|| a.instance.display().to_string())?;
+    let o = diagseq_runner::run(&inst, method, &opts)
+        .with_context(|| a.instance.display().to_string())?;
     if let Some(path) = &a.tree_out {
         match (&o.tree, o.value) {
             (Some(t), Some(v)) => {
                 let mut extra = Map::new();
                 extra.insert("status".into(), json!(o.status.as_str()));
-                extra.insert("lower_bound".into(), o.lower_bound.map(json_f64).unwrap_or(Value::Null));
-                write_atomic(path, json::tree_file_to_string(&inst, &o.method, v, &extra, t).as_bytes())?;
+                extra.insert(
+                    "lower_bound".into(),
+                    o.lower_bound.map(json_f64).unwrap_or(Value::Null),
+                );
+                write_atomic(
+                    path,
+                    json::tree_file_to_string(&inst, &o.method, v, &extra, t).as_bytes(),
+                )?;
                 eprintln!("wrote {}", path.display());
             }
-            _ => bail!("{}: {} returns a task sequence, not a policy tree: nothing to write to {}", a.instance.display(), o.method, path.display()),
+            _ => bail!(
+                "{}: {} returns a task sequence, not a policy tree: nothing to write to {}",
+                a.instance.display(),
+                o.method,
+                path.display()
+            ),
         }
     }
     if a.json {
         println!("{}", outcome_json(&inst, &o));
         return Ok(());
     }
-    println!("instance        {} ({} tasks, {} faults)", inst.name(), inst.n_tasks(), inst.n_faults());
+    println!(
+        "instance        {} ({} tasks, {} faults)",
+        inst.name(),
+        inst.n_tasks(),
+        inst.n_faults()
+    );
     println!("method          {}", o.method);
     match o.value {
         Some(v) => println!("expected        {v:.6}"),
@@ -532,7 +668,11 @@ fn cmd_solve(a: SolveArgs) -> Result<()> {
         println!("sequence        {}", names.join(" "));
     }
     if let Some(t) = &o.tree {
-        println!("tree            {} task vertices, {} leaves", t.n_tests(), inst.n_faults());
+        println!(
+            "tree            {} task vertices, {} leaves",
+            t.n_tests(),
+            inst.n_faults()
+        );
         print_tree(&inst, t, t.root(), 0, "");
     }
     for (k, v) in &o.stats {
@@ -549,7 +689,9 @@ fn print_tree(inst: &Instance, t: &diagseq_core::PolicyTree, id: usize, depth: u
             print_tree(inst, t, pass, depth + 1, "pass: ");
             print_tree(inst, t, fail, depth + 1, "fail: ");
         }
-        Some(&diagseq_core::Vertex::Leaf { fault }) => println!("{pad}{label}=> {}", inst.faults()[fault].name),
+        Some(&diagseq_core::Vertex::Leaf { fault }) => {
+            println!("{pad}{label}=> {}", inst.faults()[fault].name)
+        }
         None => {}
     }
 }

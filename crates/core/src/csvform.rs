@@ -70,7 +70,11 @@ pub fn instance_data_from_csv(
         if r.len() != header.len() {
             return Err(csv_err(
                 sp,
-                format!("line {line}: has {} cells, the header has {}", r.len(), header.len()),
+                format!(
+                    "line {line}: has {} cells, the header has {}",
+                    r.len(),
+                    header.len()
+                ),
             ));
         }
         let p = number(sp, line, "probability", &r[1])?;
@@ -129,7 +133,11 @@ pub fn instance_data_from_csv(
         if r.len() != expected.len() {
             return Err(csv_err(
                 dp,
-                format!("line {line}: has {} cells, the header has {}", r.len(), expected.len()),
+                format!(
+                    "line {line}: has {} cells, the header has {}",
+                    r.len(),
+                    expected.len()
+                ),
             ));
         }
         let row = r
@@ -142,7 +150,11 @@ pub fn instance_data_from_csv(
         if i + 1 >= expected.len() && rows.len() > expected.len() {
             return Err(csv_err(
                 dp,
-                format!("line {}: more rows than positions (home + {} tasks)", line + 1, tasks.len()),
+                format!(
+                    "line {}: more rows than positions (home + {} tasks)",
+                    line + 1,
+                    tasks.len()
+                ),
             ));
         }
     }
@@ -194,7 +206,11 @@ pub fn instance_to_csv(instance: &Instance) -> (String, String) {
             &mut s,
             [f.name.clone(), f.probability.to_string()]
                 .into_iter()
-                .chain(f.signature.iter().map(|&b| if b { "1" } else { "0" }.to_string())),
+                .chain(
+                    f.signature
+                        .iter()
+                        .map(|&b| if b { "1" } else { "0" }.to_string()),
+                ),
         );
     }
     let mut d = String::new();
@@ -226,21 +242,35 @@ mod tests {
             "c",
             &["00", "01", "11"],
             &[0.5, 0.25, 0.25],
-            vec![vec![0.0, 1.5, 2.0], vec![1.0, 0.0, 0.75], vec![2.0, 0.5, 0.0]],
+            vec![
+                vec![0.0, 1.5, 2.0],
+                vec![1.0, 0.0, 0.75],
+                vec![2.0, 0.5, 0.0],
+            ],
         )
         .unwrap();
         let (s, d) = instance_to_csv(&inst);
-        assert!(s.starts_with("fault,probability,T1,T2\nF1,0.5,0,0\n"), "{s}");
-        let data = instance_data_from_csv("c", Path::new("s.csv"), &s, Path::new("d.csv"), &d).unwrap();
+        assert!(
+            s.starts_with("fault,probability,T1,T2\nF1,0.5,0,0\n"),
+            "{s}"
+        );
+        let data =
+            instance_data_from_csv("c", Path::new("s.csv"), &s, Path::new("d.csv"), &d).unwrap();
         assert_eq!(data.faults, inst.to_data().faults);
         assert_eq!(data.durations, inst.to_data().durations);
     }
 
     #[test]
     fn a_bad_header_or_cell_names_the_file_and_line() {
-        let e = instance_data_from_csv("c", Path::new("s.csv"), "name,p,A\nx,1,0\n", Path::new("d.csv"), "")
-            .unwrap_err()
-            .to_string();
+        let e = instance_data_from_csv(
+            "c",
+            Path::new("s.csv"),
+            "name,p,A\nx,1,0\n",
+            Path::new("d.csv"),
+            "",
+        )
+        .unwrap_err()
+        .to_string();
         assert!(e.starts_with("s.csv: line 1: header"), "{e}");
         let e = instance_data_from_csv(
             "c",
@@ -251,7 +281,10 @@ mod tests {
         )
         .unwrap_err()
         .to_string();
-        assert!(e.contains("line 2, column \"A\": \"2\" is not 0 or 1"), "{e}");
+        assert!(
+            e.contains("line 2, column \"A\": \"2\" is not 0 or 1"),
+            "{e}"
+        );
         let e = instance_data_from_csv(
             "c",
             Path::new("s.csv"),

@@ -15,16 +15,27 @@ pub fn to_dot(instance: &Instance, tree: &PolicyTree) -> String {
     let durations = evaluate(instance, tree).ok().map(|e| e.durations);
     let mut out = String::new();
     let title = match evaluate(instance, tree) {
-        Ok(e) => format!("{}: expected duration {:.4}", instance.name(), e.expected_duration),
+        Ok(e) => format!(
+            "{}: expected duration {:.4}",
+            instance.name(),
+            e.expected_duration
+        ),
         Err(_) => instance.name().to_string(),
     };
     let _ = writeln!(out, "digraph policy {{");
     let _ = writeln!(out, "  label={}; labelloc=t;", quote(&title));
-    let _ = writeln!(out, "  node [fontname=\"Helvetica\"]; edge [fontname=\"Helvetica\"];");
+    let _ = writeln!(
+        out,
+        "  node [fontname=\"Helvetica\"]; edge [fontname=\"Helvetica\"];"
+    );
     for (id, v) in tree.vertices().iter().enumerate() {
         match v {
             Vertex::Test { task, pass, fail } => {
-                let name = instance.tasks().get(*task).map(String::as_str).unwrap_or("?");
+                let name = instance
+                    .tasks()
+                    .get(*task)
+                    .map(String::as_str)
+                    .unwrap_or("?");
                 let _ = writeln!(out, "  v{id} [shape=box, label={}];", quote(name));
                 let _ = writeln!(out, "  v{id} -> v{pass} [label=\"pass\"];");
                 let _ = writeln!(out, "  v{id} -> v{fail} [label=\"fail\", style=dashed];");

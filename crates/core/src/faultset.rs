@@ -207,8 +207,9 @@ impl FaultSet {
     pub fn intersects(&self, other: &Self) -> bool {
         match (self, other) {
             (FaultSet::Small(a), FaultSet::Small(b)) => a & b != 0,
-            _ => (0..self.n_words().max(other.n_words()))
-                .any(|i| self.word(i) & other.word(i) != 0),
+            _ => {
+                (0..self.n_words().max(other.n_words())).any(|i| self.word(i) & other.word(i) != 0)
+            }
         }
     }
 
@@ -217,8 +218,9 @@ impl FaultSet {
     pub fn is_subset(&self, other: &Self) -> bool {
         match (self, other) {
             (FaultSet::Small(a), FaultSet::Small(b)) => a & !b == 0,
-            _ => (0..self.n_words().max(other.n_words()))
-                .all(|i| self.word(i) & !other.word(i) == 0),
+            _ => {
+                (0..self.n_words().max(other.n_words())).all(|i| self.word(i) & !other.word(i) == 0)
+            }
         }
     }
 

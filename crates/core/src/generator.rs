@@ -107,7 +107,10 @@ impl GeneratorConfig {
             ));
         }
         if !(self.fail_density > 0.0 && self.fail_density < 1.0) {
-            return bad(format!("fail density {} must be in (0, 1)", self.fail_density));
+            return bad(format!(
+                "fail density {} must be in (0, 1)",
+                self.fail_density
+            ));
         }
         if !(self.alpha > 0.0 && self.alpha.is_finite()) {
             return bad(format!("Dirichlet alpha {} must be > 0", self.alpha));
@@ -118,7 +121,7 @@ impl GeneratorConfig {
         if !(0.0..=self.own_max_s).contains(&self.own_min_s) || !self.own_max_s.is_finite() {
             return bad("own durations need 0 <= min <= max".into());
         }
-        if self.instruments.is_empty() || !(self.changeover_s >= 0.0) {
+        if self.instruments.is_empty() || self.changeover_s.is_nan() || self.changeover_s < 0.0 {
             return bad("at least one instrument and a changeover >= 0 are needed".into());
         }
         Ok(())
@@ -319,11 +322,14 @@ mod tests {
         assert_eq!(digest, GOLDEN_10X10_SEED2024_3, "generator output changed");
     }
 
-    const GOLDEN_10X10_SEED2024_3: &str = "e0001e62413d34f4011acae8575897de3e1c3947fd91833c8e6d4994019d9742";
+    const GOLDEN_10X10_SEED2024_3: &str =
+        "e0001e62413d34f4011acae8575897de3e1c3947fd91833c8e6d4994019d9742";
 
     #[test]
     fn too_many_faults_for_the_tasks_is_an_error() {
-        let e = generate(&GeneratorConfig::new(3, 9, 1), 1).unwrap_err().to_string();
+        let e = generate(&GeneratorConfig::new(3, 9, 1), 1)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("2^3"), "{e}");
         assert!(generate(&GeneratorConfig::new(3, 8, 1), 1).is_ok());
     }

@@ -503,21 +503,41 @@ mod tests {
         assert_eq!(err(d), ValidationError::NoFaults);
         let mut d = data();
         d.tasks[1] = "A".into();
-        assert!(matches!(err(d), ValidationError::DuplicateName { field: "tasks", .. }));
+        assert!(matches!(
+            err(d),
+            ValidationError::DuplicateName { field: "tasks", .. }
+        ));
         let mut d = data();
         d.faults[2].0 = "F1".into();
-        assert!(matches!(err(d), ValidationError::DuplicateName { field: "faults", .. }));
+        assert!(matches!(
+            err(d),
+            ValidationError::DuplicateName {
+                field: "faults",
+                ..
+            }
+        ));
         let mut d = data();
         d.tasks[0] = " ".into();
         assert!(matches!(err(d), ValidationError::EmptyName { .. }));
         let mut d = data();
         d.faults[1].2 = "011".into();
-        assert!(matches!(err(d), ValidationError::SignatureLength { index: 1, len: 3, .. }));
+        assert!(matches!(
+            err(d),
+            ValidationError::SignatureLength {
+                index: 1,
+                len: 3,
+                ..
+            }
+        ));
         let mut d = data();
         d.faults[1].2 = "0x".into();
         assert!(matches!(
             err(d),
-            ValidationError::SignatureCharacter { found: 'x', position: 1, .. }
+            ValidationError::SignatureCharacter {
+                found: 'x',
+                position: 1,
+                ..
+            }
         ));
         let mut d = data();
         d.faults[2].2 = "01".into();
@@ -525,7 +545,10 @@ mod tests {
         assert!(e.to_string().contains("\"F2\"") && e.to_string().contains("\"F3\""));
         let mut d = data();
         d.faults[0].1 = f64::NAN;
-        assert!(matches!(err(d), ValidationError::BadProbability { index: 0, .. }));
+        assert!(matches!(
+            err(d),
+            ValidationError::BadProbability { index: 0, .. }
+        ));
         let mut d = data();
         d.faults[0].1 = -0.5;
         assert!(matches!(err(d), ValidationError::BadProbability { .. }));
@@ -534,13 +557,22 @@ mod tests {
         assert!(matches!(err(d), ValidationError::ProbabilitySum { .. }));
         let mut d = data();
         d.durations.pop();
-        assert!(matches!(err(d), ValidationError::DurationRows { rows: 2, .. }));
+        assert!(matches!(
+            err(d),
+            ValidationError::DurationRows { rows: 2, .. }
+        ));
         let mut d = data();
         d.durations[1].pop();
-        assert!(matches!(err(d), ValidationError::DurationRowLength { row: 1, .. }));
+        assert!(matches!(
+            err(d),
+            ValidationError::DurationRowLength { row: 1, .. }
+        ));
         let mut d = data();
         d.durations[1][2] = -1.0;
-        assert!(matches!(err(d), ValidationError::BadDuration { row: 1, col: 2, .. }));
+        assert!(matches!(
+            err(d),
+            ValidationError::BadDuration { row: 1, col: 2, .. }
+        ));
         let mut d = data();
         d.durations[0][1] = f64::INFINITY;
         assert!(matches!(err(d), ValidationError::BadDuration { .. }));
@@ -550,7 +582,13 @@ mod tests {
         for f in &mut d.faults {
             f.2.pop();
         }
-        assert!(matches!(err(d), ValidationError::TooManyFaults { faults: 3, tasks: 1 }));
+        assert!(matches!(
+            err(d),
+            ValidationError::TooManyFaults {
+                faults: 3,
+                tasks: 1
+            }
+        ));
     }
 
     #[test]
@@ -577,7 +615,9 @@ mod tests {
         d.durations[0][2] = 5.0; // home->B 5 > home->A 1 + A->B 1
         let (inst, _) = Instance::new(d, ValidateOptions::default()).unwrap();
         let v = inst.triangle_violations();
-        assert!(v.iter().any(|v| v.from == 0 && v.to == 2 && v.direct == 5.0));
+        assert!(v
+            .iter()
+            .any(|v| v.from == 0 && v.to == 2 && v.direct == 5.0));
         assert_eq!(inst.t(0, 2), 5.0, "data is never changed silently");
         let fixed = inst.metric_closure();
         assert!(fixed.triangle_violations().is_empty());

@@ -357,12 +357,22 @@ pub fn tree_file_from_str(instance: &Instance, text: &str, path: &Path) -> Resul
     let instance_name = match obj.remove("instance") {
         Some(Value::String(s)) => s,
         None => instance.name().to_string(),
-        Some(other) => return Err(field_err("instance", format!("expected a string, found {other}"))),
+        Some(other) => {
+            return Err(field_err(
+                "instance",
+                format!("expected a string, found {other}"),
+            ))
+        }
     };
     let method = match obj.remove("method") {
         Some(Value::String(s)) => s,
         None => String::new(),
-        Some(other) => return Err(field_err("method", format!("expected a string, found {other}"))),
+        Some(other) => {
+            return Err(field_err(
+                "method",
+                format!("expected a string, found {other}"),
+            ))
+        }
     };
     let expected_duration = match obj.remove("expected_duration") {
         Some(Value::Number(n)) => n.as_f64(),
@@ -470,24 +480,36 @@ mod tests {
     #[test]
     fn errors_name_the_file_and_the_field() {
         let bad = SAMPLE.replace("\"probability\": 0.3", "\"probability\": \"0.3\"");
-        let e = instance_from_str(&bad, p(), Default::default()).unwrap_err().to_string();
-        assert!(e.starts_with("s.json: faults[1].probability"), "{e}");
-        let missing = SAMPLE.replace("\"durations\"", "\"durationz\"");
-        let e = instance_from_str(&missing, p(), Default::default()).unwrap_err().to_string();
-        assert!(e.contains("durations"), "{e}");
-        let e = instance_from_str("{", p(), Default::default()).unwrap_err().to_string();
-        assert!(e.starts_with("s.json: invalid JSON"), "{e}");
-        let (inst, _) = instance_from_str(SAMPLE, p(), Default::default()).unwrap();
-        let e = tree_file_from_str(&inst, r#"{"tree": {"task": "Z", "pass": {}, "fail": {}}}"#, p())
+        let e = instance_from_str(&bad, p(), Default::default())
             .unwrap_err()
             .to_string();
+        assert!(e.starts_with("s.json: faults[1].probability"), "{e}");
+        let missing = SAMPLE.replace("\"durations\"", "\"durationz\"");
+        let e = instance_from_str(&missing, p(), Default::default())
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("durations"), "{e}");
+        let e = instance_from_str("{", p(), Default::default())
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("s.json: invalid JSON"), "{e}");
+        let (inst, _) = instance_from_str(SAMPLE, p(), Default::default()).unwrap();
+        let e = tree_file_from_str(
+            &inst,
+            r#"{"tree": {"task": "Z", "pass": {}, "fail": {}}}"#,
+            p(),
+        )
+        .unwrap_err()
+        .to_string();
         assert!(e.contains("unknown task \"Z\""), "{e}");
     }
 
     #[test]
     fn absurdly_deep_json_is_refused_without_overflowing_the_stack() {
         let deep = "[".repeat(100_000);
-        let e = instance_from_str(&deep, p(), Default::default()).unwrap_err().to_string();
+        let e = instance_from_str(&deep, p(), Default::default())
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("nested"), "{e}");
     }
 }

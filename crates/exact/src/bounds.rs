@@ -217,7 +217,13 @@ impl<const W: usize> Bounds<W> {
     }
 
     /// A cheap lower bound of V(F', i) for a child F' of a state with `info`.
-    pub fn child_lower_bound(&self, set: &Bits<W>, i: usize, parent: &StateInfo, sw: &Switches) -> f64 {
+    pub fn child_lower_bound(
+        &self,
+        set: &Bits<W>,
+        i: usize,
+        parent: &StateInfo,
+        sw: &Switches,
+    ) -> f64 {
         if !sw.move_bound {
             return 0.0;
         }
@@ -228,7 +234,11 @@ impl<const W: usize> Bounds<W> {
             .map(|&o| self.t(i + 1, o as usize + 1))
             .unwrap_or(0.0);
         let mass = self.mass(set);
-        let h = if sw.huffman_bound { self.huffman(set) } else { mass };
+        let h = if sw.huffman_bound {
+            self.huffman(set)
+        } else {
+            mass
+        };
         (mass * (first + parent.ret - parent.arr) + parent.arr * h).max(0.0)
     }
 }

@@ -84,7 +84,7 @@ impl<'a, const W: usize> Engine<'a, W> {
         if self.abort.is_some() {
             return true;
         }
-        if self.counters.expanded % 256 == 0 {
+        if self.counters.expanded.is_multiple_of(256) {
             if let Some(d) = self.deadline {
                 if Instant::now() >= d {
                     self.abort = Some(Abort::Time);
@@ -147,7 +147,8 @@ impl<'a, const W: usize> Engine<'a, W> {
         }
         let mass = info.mass;
         // Candidates: (lower bound of the whole cost via i, i, pass, fail, lb pass, lb fail).
-        let mut cands: Vec<(f64, usize, Bits<W>, Bits<W>, f64, f64)> = Vec::with_capacity(info.n_split);
+        let mut cands: Vec<(f64, usize, Bits<W>, Bits<W>, f64, f64)> =
+            Vec::with_capacity(info.n_split);
         for &i in &info.split_tasks {
             let fails = &b.fails[i];
             let (ps, fs) = (set.and_not(fails), set.and(fails));
@@ -236,17 +237,9 @@ impl<'a, const W: usize> Engine<'a, W> {
         if !self.sw.cache && !exact {
             return;
         }
-        let e = self.memo.entry(key).or_insert(Entry {
-            value,
-            task,
-            exact,
-        });
+        let e = self.memo.entry(key).or_insert(Entry { value, task, exact });
         if !e.exact && (exact || value > e.value) {
-            *e = Entry {
-                value,
-                task,
-                exact,
-            };
+            *e = Entry { value, task, exact };
         }
     }
 

@@ -116,7 +116,11 @@ fn run<const W: usize>(inst: &Instance, cfg: &ExactConfig) -> Outcome {
         .upper_bound
         .as_ref()
         .filter(|_| cfg.switches.incumbent)
-        .and_then(|(t, _)| evaluate(inst, t).ok().map(|e| (t.clone(), e.expected_duration)));
+        .and_then(|(t, _)| {
+            evaluate(inst, t)
+                .ok()
+                .map(|e| (t.clone(), e.expected_duration))
+        });
     let budget = match &incumbent {
         // Slightly above the incumbent, so an optimum equal to it is proven
         // and its tree rebuilt here.
@@ -132,7 +136,8 @@ fn run<const W: usize>(inst: &Instance, cfg: &ExactConfig) -> Outcome {
     stats.insert("bound_prunes".into(), c.bound_prunes as f64);
     stats.insert("candidate_prunes".into(), c.candidate_prunes as f64);
     stats.insert("terminal_solves".into(), c.terminal as f64);
-    let store_bytes = eng.memo.capacity() * (std::mem::size_of::<((Bits<W>, u16), engine::Entry)>() + 1);
+    let store_bytes =
+        eng.memo.capacity() * (std::mem::size_of::<((Bits<W>, u16), engine::Entry)>() + 1);
     stats.insert("store_bytes".into(), store_bytes as f64);
 
     let (tree, tree_value, lower_bound, status) = if exact && eng.abort.is_none() {
@@ -140,7 +145,9 @@ fn run<const W: usize>(inst: &Instance, cfg: &ExactConfig) -> Outcome {
         (t, value, value, Status::Optimal)
     } else if eng.abort.is_none() {
         // Not below the budget: the incumbent is optimal (within 1e-9).
-        let (t, v) = incumbent.clone().unwrap_or_else(|| (eng.tree(all), f64::INFINITY));
+        let (t, v) = incumbent
+            .clone()
+            .unwrap_or_else(|| (eng.tree(all), f64::INFINITY));
         (t, v, value.min(v), Status::Optimal)
     } else {
         let lb = eng
@@ -156,7 +163,9 @@ fn run<const W: usize>(inst: &Instance, cfg: &ExactConfig) -> Outcome {
         }
         let (t, v) = best.unwrap_or_else(|| {
             let t = eng.tree(all);
-            let v = evaluate(inst, &t).map(|e| e.expected_duration).unwrap_or(f64::INFINITY);
+            let v = evaluate(inst, &t)
+                .map(|e| e.expected_duration)
+                .unwrap_or(f64::INFINITY);
             (t, v)
         });
         let status = match eng.abort {
@@ -175,7 +184,10 @@ fn run<const W: usize>(inst: &Instance, cfg: &ExactConfig) -> Outcome {
         if let Ok(e) = evaluate(inst, t) {
             out.value = Some(e.expected_duration);
             if status == Status::Optimal {
-                out.lower_bound = Some(e.expected_duration.min(lower_bound.max(e.expected_duration * (1.0 - 1e-12))));
+                out.lower_bound = Some(
+                    e.expected_duration
+                        .min(lower_bound.max(e.expected_duration * (1.0 - 1e-12))),
+                );
             }
         }
     }
@@ -185,11 +197,19 @@ fn run<const W: usize>(inst: &Instance, cfg: &ExactConfig) -> Outcome {
     out
 }
 
-fn build_with_root<const W: usize>(eng: &mut Engine<'_, W>, all: Bits<W>, task: usize) -> PolicyTree {
+fn build_with_root<const W: usize>(
+    eng: &mut Engine<'_, W>,
+    all: Bits<W>,
+    task: usize,
+) -> PolicyTree {
     let mut tb = PolicyTree::builder();
     let fails = eng.b.fails[task];
     let p = eng.build(all.and_not(&fails), task + 1, &mut tb);
     let f = eng.build(all.and(&fails), task + 1, &mut tb);
-    let root = tb.push(Vertex::Test { task, pass: p, fail: f });
+    let root = tb.push(Vertex::Test {
+        task,
+        pass: p,
+        fail: f,
+    });
     tb.finish(root)
 }

@@ -70,7 +70,10 @@ fn turning_any_switch_off_never_changes_the_optimum() {
         let reference = optimum(&inst, Switches::default(), false);
         for sw in all_switch_combinations() {
             let v = optimum(&inst, sw, sw.incumbent);
-            assert!((v - reference).abs() <= 1e-9 * reference, "{sw:?}: {v} vs {reference}");
+            assert!(
+                (v - reference).abs() <= 1e-9 * reference,
+                "{sw:?}: {v} vs {reference}"
+            );
         }
     }
     // Larger: every switch but the cache (exhaustive recursion is too slow).
@@ -96,13 +99,20 @@ fn with_every_bipartition_a_task_the_optimum_is_the_huffman_bound() {
         let sigs: Vec<String> = (0..k)
             .map(|f| {
                 (1..=n)
-                    .map(|m| if f > 0 && (m >> (f - 1)) & 1 == 1 { '1' } else { '0' })
+                    .map(|m| {
+                        if f > 0 && (m >> (f - 1)) & 1 == 1 {
+                            '1'
+                        } else {
+                            '0'
+                        }
+                    })
                     .collect()
             })
             .collect();
         let sig_refs: Vec<&str> = sigs.iter().map(String::as_str).collect();
         let c = 1.5;
-        let inst = build::instance("huff", &sig_refs, &probs, build::uniform_durations(n, c)).unwrap();
+        let inst =
+            build::instance("huff", &sig_refs, &probs, build::uniform_durations(n, c)).unwrap();
         let mut q = probs.clone();
         let mut huffman = 0.0;
         while q.len() > 1 {

@@ -31,14 +31,22 @@ pub(crate) fn run(built: Built, cfg: &MilpConfig, build_s: f64) -> Result<RunRes
         .map_err(|e| MilpError::Backend(e.to_string()))?;
     model.make_quiet();
     let threads = cfg.threads.max(1) as i32;
-    model.try_set_option("threads", threads).map_err(|_| opt_err("threads"))?;
+    model
+        .try_set_option("threads", threads)
+        .map_err(|_| opt_err("threads"))?;
     let parallel = if threads > 1 { "on" } else { "off" };
-    model.try_set_option("parallel", parallel).map_err(|_| opt_err("parallel"))?;
+    model
+        .try_set_option("parallel", parallel)
+        .map_err(|_| opt_err("parallel"))?;
     model
         .try_set_option("random_seed", (cfg.seed % (i32::MAX as u64)) as i32)
         .map_err(|_| opt_err("random_seed"))?;
-    model.try_set_option("mip_rel_gap", 1e-7).map_err(|_| opt_err("mip_rel_gap"))?;
-    model.try_set_option("mip_abs_gap", 1e-9).map_err(|_| opt_err("mip_abs_gap"))?;
+    model
+        .try_set_option("mip_rel_gap", 1e-7)
+        .map_err(|_| opt_err("mip_rel_gap"))?;
+    model
+        .try_set_option("mip_abs_gap", 1e-9)
+        .map_err(|_| opt_err("mip_abs_gap"))?;
     if let Some(limit) = cfg.time_limit {
         model
             .try_set_option("time_limit", limit.as_secs_f64())
@@ -54,10 +62,11 @@ pub(crate) fn run(built: Built, cfg: &MilpConfig, build_s: f64) -> Result<RunRes
         }
     }
     if let Some(path) = &cfg.write_model {
-        let c = CString::new(path.to_string_lossy().as_bytes()).map_err(|_| MilpError::WriteModel {
-            path: path.clone(),
-            message: "the path contains a NUL byte".into(),
-        })?;
+        let c =
+            CString::new(path.to_string_lossy().as_bytes()).map_err(|_| MilpError::WriteModel {
+                path: path.clone(),
+                message: "the path contains a NUL byte".into(),
+            })?;
         let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
         if ext != "mps" && ext != "lp" {
             return Err(MilpError::WriteModel {
@@ -81,7 +90,10 @@ pub(crate) fn run(built: Built, cfg: &MilpConfig, build_s: f64) -> Result<RunRes
         .map_err(|e| MilpError::Backend(format!("solve failed: {e:?}")))?;
     let solve_s = t.elapsed().as_secs_f64();
     let hs = solved.status();
-    let has_solution = matches!(solved.primal_solution_status(), HighsSolutionStatus::Feasible);
+    let has_solution = matches!(
+        solved.primal_solution_status(),
+        HighsSolutionStatus::Feasible
+    );
     let status = match hs {
         HighsModelStatus::Optimal => Status::Optimal,
         HighsModelStatus::ReachedTimeLimit

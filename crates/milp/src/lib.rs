@@ -71,7 +71,9 @@ impl Default for MilpConfig {
 /// Errors of the MILP crate.
 #[derive(Debug, thiserror::Error)]
 pub enum MilpError {
-    #[error("the state graph has more than {cap} states (raise --state-cap, or use the scenario model)")]
+    #[error(
+        "the state graph has more than {cap} states (raise --state-cap, or use the scenario model)"
+    )]
     StateCap { cap: usize },
     #[error("HiGHS: {0}")]
     Backend(String),
@@ -153,12 +155,19 @@ pub fn solve(inst: &Instance, cfg: &MilpConfig) -> Result<Outcome, MilpError> {
         if out.status == Status::Optimal {
             // HiGHS proved the gap closed (to its tolerance): report the
             // evaluated value as the bound only if HiGHS's bound is lower.
-            out.lower_bound = Some(out.lower_bound.map_or(e.expected_duration, |b| b.min(e.expected_duration)));
+            out.lower_bound = Some(
+                out.lower_bound
+                    .map_or(e.expected_duration, |b| b.min(e.expected_duration)),
+            );
         }
         if let Some(lb) = out.lower_bound {
             out.stats.insert(
                 "gap".into(),
-                if e.expected_duration > 0.0 { (e.expected_duration - lb).max(0.0) / e.expected_duration } else { 0.0 },
+                if e.expected_duration > 0.0 {
+                    (e.expected_duration - lb).max(0.0) / e.expected_duration
+                } else {
+                    0.0
+                },
             );
         }
     } else if out.status != Status::Optimal {

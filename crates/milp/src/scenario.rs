@@ -38,8 +38,9 @@ impl ScenarioModel {
     pub fn new(inst: &Instance) -> Self {
         let (k, n) = (inst.n_faults(), inst.n_tasks());
         let r = n.min(k.saturating_sub(1)).max(1);
-        let pairs: Vec<(usize, usize)> =
-            (0..k).flat_map(|a| (a + 1..k).map(move |b| (a, b))).collect();
+        let pairs: Vec<(usize, usize)> = (0..k)
+            .flat_map(|a| (a + 1..k).map(move |b| (a, b)))
+            .collect();
         let x0 = 0;
         let u0 = x0 + k * n * r;
         let y0 = u0 + pairs.len() * (r - 1);
@@ -113,7 +114,8 @@ impl ScenarioModel {
         }
         let mut problem = vars.minimise(obj).using(highs);
         let mut rows = 0usize;
-        let mut add = |problem: &mut good_lp::solvers::highs::HighsProblem, c: good_lp::Constraint| {
+        let mut add = |problem: &mut good_lp::solvers::highs::HighsProblem,
+                       c: good_lp::Constraint| {
             problem.add_constraint(c);
             rows += 1;
         };
@@ -151,15 +153,26 @@ impl ScenarioModel {
         for (q, &(a, b)) in self.pairs.iter().enumerate() {
             let d = Self::differ(inst, a, b);
             for s in [a, b] {
-                let ident: Expression = d.iter().flat_map(|&i| (0..rr).map(move |r| (i, r))).map(|(i, r)| x(s, i, r)).sum();
+                let ident: Expression = d
+                    .iter()
+                    .flat_map(|&i| (0..rr).map(move |r| (i, r)))
+                    .map(|(i, r)| x(s, i, r))
+                    .sum();
                 add(&mut problem, ident.geq(1.0));
             }
             for r in 0..rr {
                 // u at r: constant 1 when r = 0.
-                let u_r: Expression = if r == 0 { Expression::from(1.0) } else { cols[self.ui(q, r)].into() };
+                let u_r: Expression = if r == 0 {
+                    Expression::from(1.0)
+                } else {
+                    cols[self.ui(q, r)].into()
+                };
                 if r + 1 < rr {
                     let dist: Expression = d.iter().map(|&i| x(a, i, r)).sum();
-                    add(&mut problem, (cols[self.ui(q, r + 1)] + dist).geq(u_r.clone()));
+                    add(
+                        &mut problem,
+                        (cols[self.ui(q, r + 1)] + dist).geq(u_r.clone()),
+                    );
                 }
                 for i in 0..n {
                     let slack = Expression::from(1.0) - u_r.clone();
@@ -206,7 +219,11 @@ impl ScenarioModel {
 
     /// Merges the scenario paths by common prefix into a tree; tasks that do
     /// not split the faults still possible are skipped.
-    pub(crate) fn extract(&self, inst: &Instance, cols: &[f64]) -> Result<PolicyTree, crate::MilpError> {
+    pub(crate) fn extract(
+        &self,
+        inst: &Instance,
+        cols: &[f64],
+    ) -> Result<PolicyTree, crate::MilpError> {
         let paths: Vec<Vec<usize>> = (0..self.k)
             .map(|a| {
                 (0..self.r)

@@ -81,7 +81,11 @@ impl StateGraph {
                     }
                 }
                 mine.push(g.all_arcs.len());
-                g.all_arcs.push(Arc { task: i, cost, children });
+                g.all_arcs.push(Arc {
+                    task: i,
+                    cost,
+                    children,
+                });
             }
             g.arcs.push(mine);
             next += 1;
@@ -96,7 +100,9 @@ impl StateGraph {
 
     pub(crate) fn build(&self, inst: &Instance, start: Option<&PolicyTree>) -> Built {
         let mut vars = ProblemVariables::new();
-        let z: Vec<Variable> = (0..self.all_arcs.len()).map(|_| vars.add(variable().binary())).collect();
+        let z: Vec<Variable> = (0..self.all_arcs.len())
+            .map(|_| vars.add(variable().binary()))
+            .collect();
         let mut obj = Expression::with_capacity(z.len());
         for (a, arc) in self.all_arcs.iter().enumerate() {
             obj.add_mul(arc.cost, z[a]);
@@ -131,7 +137,9 @@ impl StateGraph {
         while let Some((id, set, j)) = stack.pop() {
             if let Some(&Vertex::Test { task, pass, fail }) = tree.get(id) {
                 let state = *self.index.get(&(set.clone(), j))?;
-                let arc = *self.arcs[state].iter().find(|&&a| self.all_arcs[a].task == task)?;
+                let arc = *self.arcs[state]
+                    .iter()
+                    .find(|&&a| self.all_arcs[a].task == task)?;
                 s[arc] = 1.0;
                 let (ps, fs) = inst.split(&set, task);
                 stack.push((pass, ps, task + 1));
@@ -153,15 +161,19 @@ impl StateGraph {
             if set.len() == 1 {
                 return Ok(b.leaf(set.first().unwrap_or(0)));
             }
-            let state = *g
-                .index
-                .get(&(set.clone(), j))
-                .ok_or_else(|| MilpError::Extraction("a state of the tree is not in the graph".into()))?;
+            let state = *g.index.get(&(set.clone(), j)).ok_or_else(|| {
+                MilpError::Extraction("a state of the tree is not in the graph".into())
+            })?;
             let arc = g.arcs[state]
                 .iter()
                 .copied()
                 .find(|&a| cols[a] > 0.5)
-                .ok_or_else(|| MilpError::Extraction(format!("no arc chosen at faults {:?}", inst.fault_names(&set))))?;
+                .ok_or_else(|| {
+                    MilpError::Extraction(format!(
+                        "no arc chosen at faults {:?}",
+                        inst.fault_names(&set)
+                    ))
+                })?;
             let task = g.all_arcs[arc].task;
             let (ps, fs) = inst.split(&set, task);
             let p = go(g, inst, cols, ps, task + 1, b)?;

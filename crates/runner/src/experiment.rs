@@ -78,25 +78,49 @@ impl Row {
 
 /// The position of a method in tables and in the canonical row order.
 pub fn method_rank(method: &str) -> usize {
-    const ORDER: [&str; 9] = ["milp", "milp-sg", "epc", "ls", "ls-dup", "ls-regen", "exact", "fixed-full", "fixed-stop"];
-    ORDER.iter().position(|&x| x == method).unwrap_or(ORDER.len())
+    const ORDER: [&str; 9] = [
+        "milp",
+        "milp-sg",
+        "epc",
+        "ls",
+        "ls-dup",
+        "ls-regen",
+        "exact",
+        "fixed-full",
+        "fixed-stop",
+    ];
+    ORDER
+        .iter()
+        .position(|&x| x == method)
+        .unwrap_or(ORDER.len())
 }
 
 /// The canonical order of rows: by size, instance index, then method.
 pub fn canonical_sort(rows: &mut [Row]) {
     fn index(name: &str) -> u64 {
-        name.rsplit('_').next().and_then(|s| s.parse().ok()).unwrap_or(0)
+        name.rsplit('_')
+            .next()
+            .and_then(|s| s.parse().ok())
+            .unwrap_or(0)
     }
     let m = method_rank;
     rows.sort_by(|a, b| {
-        (a.tasks, a.faults, index(&a.instance), a.instance.as_str(), m(&a.method), a.method.as_str()).cmp(&(
-            b.tasks,
-            b.faults,
-            index(&b.instance),
-            b.instance.as_str(),
-            m(&b.method),
-            b.method.as_str(),
-        ))
+        (
+            a.tasks,
+            a.faults,
+            index(&a.instance),
+            a.instance.as_str(),
+            m(&a.method),
+            a.method.as_str(),
+        )
+            .cmp(&(
+                b.tasks,
+                b.faults,
+                index(&b.instance),
+                b.instance.as_str(),
+                m(&b.method),
+                b.method.as_str(),
+            ))
     });
 }
 
@@ -110,11 +134,21 @@ pub fn read_config(path: &Path) -> Result<Config, ExperimentError> {
         path: path.into(),
         message: e.to_string().replace('\n', " "),
     })?;
-    for m in cfg.methods.iter().chain(cfg.instances.iter().flat_map(|b| b.methods.iter().flatten())) {
-        Method::parse(m).map_err(|message| ExperimentError::Config { path: path.into(), message })?;
+    for m in cfg.methods.iter().chain(
+        cfg.instances
+            .iter()
+            .flat_map(|b| b.methods.iter().flatten()),
+    ) {
+        Method::parse(m).map_err(|message| ExperimentError::Config {
+            path: path.into(),
+            message,
+        })?;
     }
     if let Some(w) = &cfg.milp_warm_start {
-        WarmStart::parse(w).map_err(|message| ExperimentError::Config { path: path.into(), message })?;
+        WarmStart::parse(w).map_err(|message| ExperimentError::Config {
+            path: path.into(),
+            message,
+        })?;
     }
     Ok(cfg)
 }
@@ -166,9 +200,15 @@ pub fn read_rows(path: &Path) -> Result<Vec<Row>, ExperimentError> {
 pub fn write_rows(path: &Path, rows: &[Row]) -> Result<(), ExperimentError> {
     let mut w = csv::Writer::from_writer(Vec::new());
     for r in rows {
-        w.serialize(r).map_err(|e| ExperimentError::Io { path: path.into(), message: e.to_string() })?;
+        w.serialize(r).map_err(|e| ExperimentError::Io {
+            path: path.into(),
+            message: e.to_string(),
+        })?;
     }
-    let bytes = w.into_inner().map_err(|e| ExperimentError::Io { path: path.into(), message: e.to_string() })?;
+    let bytes = w.into_inner().map_err(|e| ExperimentError::Io {
+        path: path.into(),
+        message: e.to_string(),
+    })?;
     diagseq_core::write::write_atomic(path, &bytes)?;
     Ok(())
 }
@@ -202,7 +242,10 @@ pub fn cross_check(rows: &mut [Row]) {
 
 /// Runs (the rest of) an experiment; returns the rows of the whole file.
 pub fn run_experiment(cfg: &Config, opts: &ExperimentOptions) -> Result<Vec<Row>, ExperimentError> {
-    std::fs::create_dir_all(&opts.out).map_err(|e| ExperimentError::Io { path: opts.out.clone(), message: e.to_string() })?;
+    std::fs::create_dir_all(&opts.out).map_err(|e| ExperimentError::Io {
+        path: opts.out.clone(),
+        message: e.to_string(),
+    })?;
     let csv_path = opts.out.join("runs.csv");
     let mut instances: Vec<Instance> = Vec::new();
     let mut jobs = Vec::new();
@@ -212,8 +255,14 @@ pub fn run_experiment(cfg: &Config, opts: &ExperimentOptions) -> Result<Vec<Row>
         for i in 1..=block.count {
             instances.push(generate(&g, i)?);
             for m in methods {
-                let method = Method::parse(m).map_err(|message| ExperimentError::Config { path: "config".into(), message })?;
-                jobs.push(Job { instance: instances.len() - 1, method });
+                let method = Method::parse(m).map_err(|message| ExperimentError::Config {
+                    path: "config".into(),
+                    message,
+                })?;
+                jobs.push(Job {
+                    instance: instances.len() - 1,
+                    method,
+                });
             }
         }
     }
@@ -227,36 +276,77 @@ pub fn run_experiment(cfg: &Config, opts: &ExperimentOptions) -> Result<Vec<Row>
     let done: HashSet<(String, String)> = existing.iter().map(Row::key).collect();
     let todo: Vec<&Job> = jobs
         .iter()
-        .filter(|j| !done.contains(&(instances[j.instance].name().to_string(), j.method.name().to_string())))
+        .filter(|j| {
+            !done.contains(&(
+                instances[j.instance].name().to_string(),
+                j.method.name().to_string(),
+            ))
+        })
         .collect();
     // Rewrite what is there (drops a half-written last row), then append.
     write_rows(&csv_path, &existing)?;
     let file = std::fs::OpenOptions::new()
         .append(true)
         .open(&csv_path)
-        .map_err(|e| ExperimentError::Io { path: csv_path.clone(), message: e.to_string() })?;
+        .map_err(|e| ExperimentError::Io {
+            path: csv_path.clone(),
+            message: e.to_string(),
+        })?;
     let header_needed = existing.is_empty();
-    let writer = Mutex::new((csv::WriterBuilder::new().has_headers(header_needed).from_writer(file), 0usize));
-    let bar = if opts.progress { ProgressBar::new(todo.len() as u64) } else { ProgressBar::hidden() };
+    let writer = Mutex::new((
+        csv::WriterBuilder::new()
+            .has_headers(header_needed)
+            .from_writer(file),
+        0usize,
+    ));
+    let bar = if opts.progress {
+        ProgressBar::new(todo.len() as u64)
+    } else {
+        ProgressBar::hidden()
+    };
     bar.set_style(
-        ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {pos}/{len} runs, ETA {eta} {msg}")
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        ProgressStyle::with_template(
+            "{elapsed_precise} [{bar:30}] {pos}/{len} runs, ETA {eta} {msg}",
+        )
+        .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     if !done.is_empty() {
-        eprintln!("{}: {} runs already done, {} to go", csv_path.display(), existing.len(), todo.len());
+        eprintln!(
+            "{}: {} runs already done, {} to go",
+            csv_path.display(),
+            existing.len(),
+            todo.len()
+        );
     }
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(opts.jobs.max(1))
         .build()
-        .map_err(|e| ExperimentError::Io { path: opts.out.clone(), message: e.to_string() })?;
-    let milp_limit = opts.milp_time_limit.or(cfg.milp_time_limit).unwrap_or(600.0);
+        .map_err(|e| ExperimentError::Io {
+            path: opts.out.clone(),
+            message: e.to_string(),
+        })?;
+    let milp_limit = opts
+        .milp_time_limit
+        .or(cfg.milp_time_limit)
+        .unwrap_or(600.0);
     let exact_limit = opts.exact_time_limit.or(cfg.exact_time_limit);
-    let warm = cfg.milp_warm_start.as_deref().map(WarmStart::parse).transpose().ok().flatten().unwrap_or(WarmStart::None);
+    let warm = cfg
+        .milp_warm_start
+        .as_deref()
+        .map(WarmStart::parse)
+        .transpose()
+        .ok()
+        .flatten()
+        .unwrap_or(WarmStart::None);
     let write_error: Mutex<Option<String>> = Mutex::new(None);
     pool.install(|| {
         todo.par_iter().for_each(|job| {
             let inst = &instances[job.instance];
-            let mut ro = RunOptions { warm_start: warm, seed: cfg.seed, ..RunOptions::default() };
+            let mut ro = RunOptions {
+                warm_start: warm,
+                seed: cfg.seed,
+                ..RunOptions::default()
+            };
             ro.time_limit = match job.method {
                 Method::Milp { .. } => Some(Duration::from_secs_f64(milp_limit)),
                 Method::Exact => exact_limit.map(Duration::from_secs_f64),
@@ -296,7 +386,9 @@ pub fn run_experiment(cfg: &Config, opts: &ExperimentOptions) -> Result<Vec<Row>
                 },
             };
             let mut w = writer.lock().unwrap_or_else(|p| p.into_inner());
-            let res = w.0.serialize(&row).and_then(|_| w.0.flush().map_err(csv::Error::from));
+            let res =
+                w.0.serialize(&row)
+                    .and_then(|_| w.0.flush().map_err(csv::Error::from));
             if let Err(e) = res {
                 *write_error.lock().unwrap_or_else(|p| p.into_inner()) = Some(e.to_string());
             }
@@ -308,7 +400,10 @@ pub fn run_experiment(cfg: &Config, opts: &ExperimentOptions) -> Result<Vec<Row>
     bar.finish_and_clear();
     drop(writer);
     if let Some(e) = write_error.into_inner().unwrap_or(None) {
-        return Err(ExperimentError::Io { path: csv_path, message: e });
+        return Err(ExperimentError::Io {
+            path: csv_path,
+            message: e,
+        });
     }
     let mut rows = read_rows(&csv_path)?;
     cross_check(&mut rows);
@@ -324,7 +419,10 @@ pub fn merge(inputs: &[PathBuf]) -> Result<Vec<Row>, ExperimentError> {
     let mut rows = Vec::new();
     for p in inputs {
         if !p.exists() {
-            return Err(ExperimentError::Io { path: p.clone(), message: "no such file".into() });
+            return Err(ExperimentError::Io {
+                path: p.clone(),
+                message: "no such file".into(),
+            });
         }
         for r in read_rows(p)? {
             if seen.insert(r.key()) {

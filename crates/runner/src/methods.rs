@@ -15,7 +15,9 @@ pub enum Method {
     FixedStop,
     Exact,
     /// The MILP; `state_graph` selects the second model.
-    Milp { state_graph: bool },
+    Milp {
+        state_graph: bool,
+    },
 }
 
 impl Method {
@@ -68,7 +70,9 @@ impl WarmStart {
             "none" => Ok(WarmStart::None),
             "epc" => Ok(WarmStart::Epc),
             "ls" => Ok(WarmStart::Ls),
-            other => Err(format!("unknown warm start {other:?}: expected epc, ls or none")),
+            other => Err(format!(
+                "unknown warm start {other:?}: expected epc, ls or none"
+            )),
         }
     }
 }
@@ -186,5 +190,7 @@ fn run_milp(inst: &Instance, state_graph: bool, opts: &RunOptions) -> Result<Out
 
 #[cfg(not(feature = "milp"))]
 fn run_milp(_inst: &Instance, state_graph: bool, _opts: &RunOptions) -> Result<Outcome, RunError> {
-    Err(RunError::NoMilp(if state_graph { "milp-sg" } else { "milp" }.into()))
+    Err(RunError::NoMilp(
+        if state_graph { "milp-sg" } else { "milp" }.into(),
+    ))
 }

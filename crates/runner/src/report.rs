@@ -27,7 +27,9 @@ impl Format {
             "md" | "markdown" => Ok(Format::Markdown),
             "latex" | "tex" => Ok(Format::Latex),
             "csv" => Ok(Format::Csv),
-            other => Err(format!("unknown format {other:?}: expected md, latex or csv")),
+            other => Err(format!(
+                "unknown format {other:?}: expected md, latex or csv"
+            )),
         }
     }
 }
@@ -37,7 +39,11 @@ fn render(format: Format, header: &[&str], rows: &[Vec<String>]) -> String {
     match format {
         Format::Markdown => {
             let _ = writeln!(s, "| {} |", header.join(" | "));
-            let _ = writeln!(s, "|{}|", header.iter().map(|_| "---").collect::<Vec<_>>().join("|"));
+            let _ = writeln!(
+                s,
+                "|{}|",
+                header.iter().map(|_| "---").collect::<Vec<_>>().join("|")
+            );
             for r in rows {
                 let _ = writeln!(s, "| {} |", r.join(" | "));
             }
@@ -45,10 +51,18 @@ fn render(format: Format, header: &[&str], rows: &[Vec<String>]) -> String {
         Format::Latex => {
             let _ = writeln!(s, "\\begin{{tabular}}{{l{}}}", "r".repeat(header.len() - 1));
             let _ = writeln!(s, "\\hline");
-            let _ = writeln!(s, "{} \\\\", header.join(" & ").replace('%', "\\%").replace('_', "\\_"));
+            let _ = writeln!(
+                s,
+                "{} \\\\",
+                header.join(" & ").replace('%', "\\%").replace('_', "\\_")
+            );
             let _ = writeln!(s, "\\hline");
             for r in rows {
-                let _ = writeln!(s, "{} \\\\", r.join(" & ").replace('%', "\\%").replace('_', "\\_"));
+                let _ = writeln!(
+                    s,
+                    "{} \\\\",
+                    r.join(" & ").replace('%', "\\%").replace('_', "\\_")
+                );
             }
             let _ = writeln!(s, "\\hline\n\\end{{tabular}}");
         }
@@ -65,7 +79,8 @@ fn render(format: Format, header: &[&str], rows: &[Vec<String>]) -> String {
 }
 
 fn pct(x: Option<f64>) -> String {
-    x.map(|g| format!("{:.2}%", 100.0 * g)).unwrap_or_else(|| "–".into())
+    x.map(|g| format!("{:.2}%", 100.0 * g))
+        .unwrap_or_else(|| "–".into())
 }
 fn num(x: Option<f64>, d: usize) -> String {
     x.map(|v| format!("{v:.d$}")).unwrap_or_else(|| "–".into())
@@ -91,22 +106,53 @@ fn ok_value(r: Option<&&Row>) -> Option<f64> {
 /// The paper's Table 1, extended with the proven optimum.
 pub fn table1(rows: &[Row], format: Format) -> String {
     let header = [
-        "Prob", "MILP Sol", "Gap", "Time (s)", "MILP bound", "Initial Sol", "Gap", "Local search Sol", "Gap",
-        "Exact Sol", "Time (s)", "LS gap to opt", "Initial gap to opt",
+        "Prob",
+        "MILP Sol",
+        "Gap",
+        "Time (s)",
+        "MILP bound",
+        "Initial Sol",
+        "Gap",
+        "Local search Sol",
+        "Gap",
+        "Exact Sol",
+        "Time (s)",
+        "LS gap to opt",
+        "Initial gap to opt",
     ];
     let mut out = Vec::new();
     for (name, m) in by_instance(rows) {
-        let vals: Vec<f64> = ["milp", "epc", "ls", "exact"].iter().filter_map(|k| ok_value(m.get(*k))).collect();
+        let vals: Vec<f64> = ["milp", "epc", "ls", "exact"]
+            .iter()
+            .filter_map(|k| ok_value(m.get(*k)))
+            .collect();
         let best = vals.iter().copied().fold(f64::INFINITY, f64::min);
-        let gap_best = |k: &str| ok_value(m.get(k)).map(|v| if best > 0.0 { (v - best) / best } else { 0.0 });
-        let opt = m.get("exact").filter(|r| r.status == "optimal").and_then(|r| r.value);
+        let gap_best =
+            |k: &str| ok_value(m.get(k)).map(|v| if best > 0.0 { (v - best) / best } else { 0.0 });
+        let opt = m
+            .get("exact")
+            .filter(|r| r.status == "optimal")
+            .and_then(|r| r.value);
         let gap_opt = |k: &str| match (ok_value(m.get(k)), opt) {
             (Some(v), Some(o)) if o > 0.0 => Some((v - o) / o),
             (Some(_), Some(_)) => Some(0.0),
             _ => None,
         };
-        let time = |k: &str| m.get(k).map(|r| format!("{:.3}", r.time_s)).unwrap_or_else(|| "–".into());
-        let milp_status = m.get("milp").map(|r| if r.status == "optimal" { "" } else { " (limit)" }).unwrap_or("");
+        let time = |k: &str| {
+            m.get(k)
+                .map(|r| format!("{:.3}", r.time_s))
+                .unwrap_or_else(|| "–".into())
+        };
+        let milp_status = m
+            .get("milp")
+            .map(|r| {
+                if r.status == "optimal" {
+                    ""
+                } else {
+                    " (limit)"
+                }
+            })
+            .unwrap_or("");
         out.push(vec![
             name.clone(),
             num(ok_value(m.get("milp")), 2),
@@ -132,7 +178,11 @@ fn median(v: &mut [f64]) -> Option<f64> {
     }
     v.sort_by(|a, b| a.total_cmp(b));
     let n = v.len();
-    Some(if n % 2 == 1 { v[n / 2] } else { (v[n / 2 - 1] + v[n / 2]) / 2.0 })
+    Some(if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        (v[n / 2 - 1] + v[n / 2]) / 2.0
+    })
 }
 
 /// The sweep report: per size and method.
@@ -144,7 +194,16 @@ pub fn sweep(rows: &[Row], format: Format) -> String {
             sizes.entry((r.tasks, r.faults)).or_default().push(m);
         }
     }
-    let header = ["Size", "Method", "Runs", "Optimal", "Mean gap to opt", "Max gap to opt", "Median time (s)", "Errors"];
+    let header = [
+        "Size",
+        "Method",
+        "Runs",
+        "Optimal",
+        "Mean gap to opt",
+        "Max gap to opt",
+        "Median time (s)",
+        "Errors",
+    ];
     let mut out = Vec::new();
     let mut savings = Vec::new();
     for ((n, k), list) in &sizes {
@@ -152,7 +211,8 @@ pub fn sweep(rows: &[Row], format: Format) -> String {
         methods.sort_by_key(|m| crate::experiment::method_rank(m));
         methods.dedup();
         for meth in &methods {
-            let (mut gaps, mut times, mut runs, mut optimal, mut errors) = (Vec::new(), Vec::new(), 0, 0, 0);
+            let (mut gaps, mut times, mut runs, mut optimal, mut errors) =
+                (Vec::new(), Vec::new(), 0, 0, 0);
             for m in list {
                 let Some(r) = m.get(meth) else { continue };
                 runs += 1;
@@ -164,13 +224,19 @@ pub fn sweep(rows: &[Row], format: Format) -> String {
                 if r.status == "optimal" {
                     optimal += 1;
                 }
-                let opt = m.get("exact").filter(|e| e.status == "optimal").and_then(|e| e.value);
+                let opt = m
+                    .get("exact")
+                    .filter(|e| e.status == "optimal")
+                    .and_then(|e| e.value);
                 if let (Some(v), Some(o)) = (r.value, opt) {
                     gaps.push(if o > 0.0 { (v - o) / o } else { 0.0 });
                 }
             }
             let mean = (!gaps.is_empty()).then(|| gaps.iter().sum::<f64>() / gaps.len() as f64);
-            let max = gaps.iter().copied().fold(None, |a: Option<f64>, g| Some(a.map_or(g, |a| a.max(g))));
+            let max = gaps
+                .iter()
+                .copied()
+                .fold(None, |a: Option<f64>, g| Some(a.map_or(g, |a| a.max(g))));
             out.push(vec![
                 format!("{n}x{k}"),
                 meth.clone(),
@@ -185,20 +251,33 @@ pub fn sweep(rows: &[Row], format: Format) -> String {
         let save = |base: &str| {
             let v: Vec<f64> = list
                 .iter()
-                .filter_map(|m| match (ok_value(m.get(base)), ok_value(m.get("exact")).or(ok_value(m.get("ls")))) {
-                    (Some(b), Some(t)) if b > 0.0 => Some((b - t) / b),
-                    _ => None,
+                .filter_map(|m| {
+                    match (
+                        ok_value(m.get(base)),
+                        ok_value(m.get("exact")).or(ok_value(m.get("ls"))),
+                    ) {
+                        (Some(b), Some(t)) if b > 0.0 => Some((b - t) / b),
+                        _ => None,
+                    }
                 })
                 .collect();
             (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
         };
-        savings.push(vec![format!("{n}x{k}"), pct(save("fixed-full")), pct(save("fixed-stop"))]);
+        savings.push(vec![
+            format!("{n}x{k}"),
+            pct(save("fixed-full")),
+            pct(save("fixed-stop")),
+        ]);
     }
     let mut s = render(format, &header, &out);
     s.push('\n');
     s.push_str(&render(
         format,
-        &["Size", "Policy tree saves vs fixed-full (mean)", "vs fixed-stop (mean)"],
+        &[
+            "Size",
+            "Policy tree saves vs fixed-full (mean)",
+            "vs fixed-stop (mean)",
+        ],
         &savings,
     ));
     s

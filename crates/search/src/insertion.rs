@@ -179,12 +179,18 @@ pub fn insert(
                     restricted_copy(inst, tree, v, &ps, b),
                     restricted_copy(inst, tree, v, &fs, b),
                 ),
-                Operator::Regeneration => (epc.build(&ps, task + 1, b), epc.build(&fs, task + 1, b)),
+                Operator::Regeneration => {
+                    (epc.build(&ps, task + 1, b), epc.build(&fs, task + 1, b))
+                }
             };
             return b.test(task, p, f);
         }
         match tree.get(id) {
-            Some(&Vertex::Test { task: a, pass, fail }) => {
+            Some(&Vertex::Test {
+                task: a,
+                pass,
+                fail,
+            }) => {
                 let (ps, fs) = inst.split(set, a);
                 let p = go(inst, tree, pass, &ps, target, epc, b);
                 let f = go(inst, tree, fail, &fs, target, epc, b);
@@ -195,12 +201,25 @@ pub fn insert(
         }
     }
     let mut b = PolicyTree::builder();
-    let root = go(inst, tree, tree.root(), &inst.all_faults(), (v, task, op), epc, &mut b);
+    let root = go(
+        inst,
+        tree,
+        tree.root(),
+        &inst.all_faults(),
+        (v, task, op),
+        epc,
+        &mut b,
+    );
     b.finish(root)
 }
 
 /// Inserts `task` above `v`; both children get v's subtree, restricted.
-pub fn insert_with_duplication(inst: &Instance, tree: &PolicyTree, v: VertexId, task: usize) -> PolicyTree {
+pub fn insert_with_duplication(
+    inst: &Instance,
+    tree: &PolicyTree,
+    v: VertexId,
+    task: usize,
+) -> PolicyTree {
     let mut epc = Epc::new(inst);
     insert(inst, tree, v, task, Operator::Duplication, &mut epc)
 }
@@ -219,8 +238,8 @@ pub fn insert_with_regeneration(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use diagseq_core::instance::build;
     use diagseq_core::evaluate;
+    use diagseq_core::instance::build;
 
     /// Fault-free, two broken components, a dead board.
     fn sample() -> Instance {

@@ -138,7 +138,9 @@ pub fn local_search(
             }
         }
         match best {
-            Some((delta, v, i, op)) if delta < -RELATIVE_EPSILON * total.abs().max(f64::MIN_POSITIVE) => {
+            Some((delta, v, i, op))
+                if delta < -RELATIVE_EPSILON * total.abs().max(f64::MIN_POSITIVE) =>
+            {
                 tree = insert(inst, &tree, v, i, op, epc);
                 stats.iterations += 1;
                 match op {
@@ -162,10 +164,14 @@ pub fn ls(inst: &Instance, ops: Operators) -> Outcome {
     out.stats.insert("initial_value".into(), initial_value);
     out.stats.insert("iterations".into(), s.iterations as f64);
     out.stats.insert("neighbours".into(), s.neighbours as f64);
-    out.stats
-        .insert("improvements_duplication".into(), s.improvements_duplication as f64);
-    out.stats
-        .insert("improvements_regeneration".into(), s.improvements_regeneration as f64);
+    out.stats.insert(
+        "improvements_duplication".into(),
+        s.improvements_duplication as f64,
+    );
+    out.stats.insert(
+        "improvements_regeneration".into(),
+        s.improvements_regeneration as f64,
+    );
     out.stats.insert("epc_memo".into(), epc.memo_len() as f64);
     out
 }

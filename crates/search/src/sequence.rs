@@ -185,10 +185,7 @@ fn greedy_stop_order(inst: &Instance) -> Vec<usize> {
     let mut last = 0;
     while blocks.iter().any(|b| b.len() > 1) {
         let mut best: Option<(f64, usize)> = None;
-        for i in 0..n {
-            if used[i] {
-                continue;
-            }
+        for (i, _) in used.iter().enumerate().filter(|(_, &u)| !u) {
             let mut gain = 0.0;
             let mut splits_any = false;
             for s in &blocks {
@@ -198,7 +195,11 @@ fn greedy_stop_order(inst: &Instance) -> Vec<usize> {
                 splits_any = true;
                 let p = inst.probability(s);
                 let (ps, _) = inst.split(s, i);
-                let q = if p > 0.0 { inst.probability(&ps) / p } else { 0.5 };
+                let q = if p > 0.0 {
+                    inst.probability(&ps) / p
+                } else {
+                    0.5
+                };
                 gain += p.max(1e-300) * crate::epc::binary_entropy(q);
             }
             if !splits_any {
@@ -274,7 +275,8 @@ mod tests {
     #[test]
     fn the_full_tour_is_never_worse_than_the_index_order_and_stop_tree_is_valid() {
         for (n, k, seed) in [(5, 5, 1), (10, 10, 2), (15, 20, 3)] {
-            let inst = generator::generate(&generator::GeneratorConfig::new(n, k, seed), 1).unwrap();
+            let inst =
+                generator::generate(&generator::GeneratorConfig::new(n, k, seed), 1).unwrap();
             let f = fixed_full(&inst);
             let naive: Vec<usize> = (0..n).collect();
             assert!(f.value.unwrap() <= full_sequence_duration(&inst, &naive) + 1e-9);

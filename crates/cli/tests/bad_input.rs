@@ -1,0 +1,205 @@
+//! The bad-input battery, through the `diagseq` binary: each case gets a
+//! one-line error naming the problem, a non-zero exit, no panic, and no
+//! output file left behind.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn bin() -> PathBuf {
+    PathBuf::from(env!("CARGO_BIN_EXE_diagseq"))
+}
+
+const GOOD: &str = r#"{"name": "g", "tasks": ["A", "B"],
+ "faults": [{"name": "ok", "probability": 0.5, "signature": "00"},
+            {"name": "x", "probability": 0.3, "signature": "01"},
+            {"name": "dead", "probability": 0.2, "signature": "11"}],
+ "durations": [[0, 1, 2], [1, 0, 1.5], [2, 1.5, 0]]}"#;
+
+fn run_bad(dir: &Path, name: &str, text: &str, expect: &str) {
+    let inst = dir.join(format!("{name}.json"));
+    std::fs::write(&inst, text).unwrap();
+    let tree_out = dir.join(format!("{name}.tree.json"));
+    let out = Command::new(bin())
+        .args([
+            "solve",
+            inst.to_str().unwrap(),
+            "--method",
+            "ls",
+            "--tree-out",
+            tree_out.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "{name}: exit 0");
+    assert_eq!(out.status.code(), Some(1), "{name}: {err}");
+    assert!(!err.contains("panicked"), "{name}: {err}");
+    assert_eq!(err.trim().lines().count(), 1, "{name}: not one line: {err}");
+    assert!(err.contains(expect), "{name}: {err:?} lacks {expect:?}");
+    assert!(
+        err.contains(inst.to_str().unwrap()),
+        "{name}: the file is not named: {err}"
+    );
+    assert!(!tree_out.exists(), "{name}: output file left behind");
+}
+
+#[test]
+fn every_kind_of_bad_instance_gets_a_one_line_error_and_a_non_zero_exit() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let cases: Vec<(&str, String, &str)> = vec![
+        ("malformed", "{\"name\": ".into(), "invalid JSON"),
+        ("missing", GOOD.replace("\"durations\"", "\"durationz\""), "durations"),
+        ("wrong_type", GOOD.replace("\"probability\": 0.3", "\"probability\": \"0.3\""), "faults[1].probability"),
+        ("infinite", GOOD.replace("[1, 0, 1.5]", "[1e999, 0, 1.5]"), "durations"),
+        ("negative_duration", GOOD.replace("[1, 0, 1.5]", "[-1, 0, 1.5]"), "durations[1][0] = -1"),
+        ("wrong_size", GOOD.replace(", [2, 1.5, 0]]", "]"), "durations: has 2 rows"),
+        ("ragged", GOOD.replace("[1, 0, 1.5]", "[1, 0]"), "durations[1]: has 2 values"),
+        ("sig_length", GOOD.replace("\"01\"", "\"011\""), "faults[1].signature"),
+        ("sig_char", GOOD.replace("\"01\"", "\"0x\""), "expected '0' or '1'"),
+        ("dup_task", GOOD.replace("[\"A\", \"B\"]", "[\"A\", \"A\"]"), "\"A\" is used twice"),
+        ("dup_fault", GOOD.replace("\"name\": \"x\"", "\"name\": \"ok\""), "\"ok\" is used twice"),
+        ("same_signature", GOOD.replace("\"01\"", "\"00\""), "\"ok\" and \"x\" have the same signature"),
+        ("sum", GOOD.replace("0.3", "0.4"), "sum to 1.1"),
+        ("negative_p", GOOD.replace("0.5", "-0.5").replace("0.3", "1.3"), "faults[0].probability = -0.5"),
+        (
+            "too_many_faults",
+            r#"{"name": "t", "tasks": ["A"], "faults": [{"name": "a", "probability": 0.5, "signature": "0"},
+               {"name": "b", "probability": 0.25, "signature": "1"}, {"name": "c", "probability": 0.25, "signature": "1"}],
+               "durations": [[0, 1], [1, 0]]}"#
+                .into(),
+            "same signature",
+        ),
+        ("no_tasks", r#"{"name": "t", "tasks": [], "faults": [{"name": "a", "probability": 1, "signature": ""}], "durations": [[0]]}"#.into(), "tasks: the list is empty"),
+        ("no_faults", r#"{"name": "t", "tasks": ["A"], "faults": [], "durations": [[0, 1], [1, 0]]}"#.into(), "faults: the list is empty"),
+    ];
+    for (name, text, expect) in &cases {
+        run_bad(d, name, text, expect);
+    }
+    // A missing file.
+    let out = Command::new(bin())
+        .args(["validate", "/no/such/file.json"])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("/no/such/file.json"));
+}
+
+#[test]
+fn bad_trees_are_rejected_naming_the_vertex() {
+    let dir = tempfile::tempdir().unwrap();
+    let inst = dir.path().join("g.json");
+    std::fs::write(&inst, GOOD).unwrap();
+    let cases = [
+        (
+            r#"{"tree": {"task": "Z", "pass": {"fault": "ok"}, "fail": {"fault": "x"}}}"#,
+            "unknown task \"Z\"",
+        ),
+        (
+            r#"{"tree": {"task": "B", "pass": {"fault": "nope"}, "fail": {"fault": "x"}}}"#,
+            "unknown fault \"nope\"",
+        ),
+        (
+            r#"{"tree": {"task": "B", "pass": {"fault": "ok"}, "fail": {"task": "B", "pass": {"fault": "x"}, "fail": {"fault": "dead"}}}}"#,
+            "repeats on its path",
+        ),
+        (
+            r#"{"tree": {"task": "B", "pass": {"task": "A", "pass": {"fault": "ok"}, "fail": {"fault": "ok"}}, "fail": {"task": "A", "pass": {"fault": "x"}, "fail": {"fault": "dead"}}}}"#,
+            "is redundant",
+        ),
+        (
+            r#"{"tree": {"task": "B", "pass": {"fault": "ok"}, "fail": {"fault": "x"}}}"#,
+            "a leaf is missing",
+        ),
+        (
+            r#"{"tree": {"task": "B", "pass": {"fault": "ok"}}}"#,
+            "has no \"fail\" child",
+        ),
+    ];
+    for (i, (tree, expect)) in cases.iter().enumerate() {
+        let t = dir.path().join(format!("t{i}.json"));
+        std::fs::write(&t, tree).unwrap();
+        let out = Command::new(bin())
+            .args(["evaluate", inst.to_str().unwrap(), t.to_str().unwrap()])
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "case {i}");
+        assert!(
+            err.contains(expect) && err.contains("tree"),
+            "case {i}: {err}"
+        );
+        assert!(!err.contains("panicked"));
+    }
+}
+
+#[test]
+fn a_single_fault_is_solved_as_one_leaf_of_duration_zero() {
+    let dir = tempfile::tempdir().unwrap();
+    let inst = dir.path().join("one.json");
+    std::fs::write(
+        &inst,
+        r#"{"name": "one", "tasks": ["A"], "faults": [{"name": "f", "probability": 1, "signature": "0"}], "durations": [[0, 1], [1, 0]]}"#,
+    )
+    .unwrap();
+    for m in ["epc", "ls", "exact", "fixed-stop"] {
+        let out = Command::new(bin())
+            .args(["solve", inst.to_str().unwrap(), "--method", m, "--json"])
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{m}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        assert_eq!(v["value"], 0.0, "{m}");
+        assert_eq!(v["tree"]["fault"], "f", "{m}");
+    }
+}
+
+#[test]
+fn generate_writes_identical_bytes_for_the_same_seed_and_evaluate_json_agrees_with_solve() {
+    let dir = tempfile::tempdir().unwrap();
+    for sub in ["a", "b"] {
+        let out = Command::new(bin())
+            .args([
+                "generate", "--tasks", "6", "--faults", "7", "--seed", "42", "--count", "2",
+                "--out",
+            ])
+            .arg(dir.path().join(sub))
+            .output()
+            .unwrap();
+        assert!(out.status.success());
+    }
+    let a = std::fs::read(dir.path().join("a/diag6x7_2.json")).unwrap();
+    let b = std::fs::read(dir.path().join("b/diag6x7_2.json")).unwrap();
+    assert_eq!(a, b);
+    let inst = dir.path().join("a/diag6x7_2.json");
+    let tree = dir.path().join("t.json");
+    let s = Command::new(bin())
+        .args([
+            "solve",
+            inst.to_str().unwrap(),
+            "--method",
+            "exact",
+            "--json",
+            "--tree-out",
+            tree.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    let sv: serde_json::Value = serde_json::from_slice(&s.stdout).unwrap();
+    let e = Command::new(bin())
+        .args([
+            "evaluate",
+            inst.to_str().unwrap(),
+            tree.to_str().unwrap(),
+            "--json",
+        ])
+        .output()
+        .unwrap();
+    let ev: serde_json::Value = serde_json::from_slice(&e.stdout).unwrap();
+    assert_eq!(sv["value"], ev["expected_duration"]);
+    assert_eq!(sv["status"], "optimal");
+}

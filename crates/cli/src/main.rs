@@ -276,7 +276,7 @@ fn run(cli: Cli) -> Result<()> {
             let tf = json::read_tree(&inst, &tree)?;
             evaluate(&inst, &tf.tree).map_err(|e| diagseq_core::Error::Tree {
                 path: tree.clone(),
-                source: e,
+                error: e,
             })?;
             let ext = out.extension().and_then(|e| e.to_str()).unwrap_or("");
             if ext != "dot" && ext != "gv" {
@@ -450,7 +450,7 @@ fn cmd_evaluate(ipath: &Path, tpath: &Path, as_json: bool) -> Result<()> {
     let tf = json::read_tree(&inst, tpath)?;
     let e = evaluate(&inst, &tf.tree).map_err(|source| diagseq_core::Error::Tree {
         path: tpath.to_path_buf(),
-        source,
+        error: source,
     })?;
     if as_json {
         let per: Map<String, Value> = inst

@@ -48,7 +48,7 @@ fn every_kind_of_bad_instance_gets_a_one_line_error_and_a_non_zero_exit() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     let cases: Vec<(&str, String, &str)> = vec![
-        ("malformed", "{\"name\": ".into(), "invalid JSON"),
+        ("malformed", "{\"name\": ".into(), "EOF while parsing"),
         ("missing", GOOD.replace("\"durations\"", "\"durationz\""), "durations"),
         ("wrong_type", GOOD.replace("\"probability\": 0.3", "\"probability\": \"0.3\""), "faults[1].probability"),
         ("infinite", GOOD.replace("[1, 0, 1.5]", "[1e999, 0, 1.5]"), "durations"),
@@ -68,7 +68,7 @@ fn every_kind_of_bad_instance_gets_a_one_line_error_and_a_non_zero_exit() {
                {"name": "b", "probability": 0.25, "signature": "1"}, {"name": "c", "probability": 0.25, "signature": "1"}],
                "durations": [[0, 1], [1, 0]]}"#
                 .into(),
-            "same signature",
+            "K <= 2^N",
         ),
         ("no_tasks", r#"{"name": "t", "tasks": [], "faults": [{"name": "a", "probability": 1, "signature": ""}], "durations": [[0]]}"#.into(), "tasks: the list is empty"),
         ("no_faults", r#"{"name": "t", "tasks": ["A"], "faults": [], "durations": [[0, 1], [1, 0]]}"#.into(), "faults: the list is empty"),

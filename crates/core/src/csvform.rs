@@ -179,7 +179,7 @@ pub fn read_instance_csv(
     let data = instance_data_from_csv(name, signatures, &s, durations, &d)?;
     Instance::new(data, opts).map_err(|source| Error::Instance {
         path: signatures.to_path_buf(),
-        source,
+        error: source,
     })
 }
 

@@ -107,25 +107,25 @@ pub enum TreeError {
 /// An error of diagseq-core, with the file it concerns where there is one.
 #[derive(Debug, Error)]
 pub enum Error {
-    #[error("{}: {source}", path.display())]
+    #[error("{}: {error}", path.display())]
     Io {
         path: PathBuf,
-        source: std::io::Error,
+        error: std::io::Error,
     },
-    #[error("{}: invalid JSON: {source}", path.display())]
+    #[error("{}: invalid JSON: {error}", path.display())]
     Json {
         path: PathBuf,
-        source: serde_json::Error,
+        error: serde_json::Error,
     },
     #[error("{}: {message}", path.display())]
     Format { path: PathBuf, message: String },
-    #[error("{}: {source}", path.display())]
+    #[error("{}: {error}", path.display())]
     Instance {
         path: PathBuf,
-        source: ValidationError,
+        error: ValidationError,
     },
-    #[error("{}: {source}", path.display())]
-    Tree { path: PathBuf, source: TreeError },
+    #[error("{}: {error}", path.display())]
+    Tree { path: PathBuf, error: TreeError },
     #[error("{0}")]
     Validation(#[from] ValidationError),
     #[error("{0}")]
@@ -139,8 +139,8 @@ impl Error {
     pub fn in_file(self, path: impl Into<PathBuf>) -> Self {
         let path = path.into();
         match self {
-            Error::Validation(source) => Error::Instance { path, source },
-            Error::InvalidTree(source) => Error::Tree { path, source },
+            Error::Validation(error) => Error::Instance { path, error },
+            Error::InvalidTree(error) => Error::Tree { path, error },
             other => other,
         }
     }

@@ -78,7 +78,7 @@ fn parse<T: serde::de::DeserializeOwned>(text: &str, path: &Path) -> Result<T, E
         if field.is_empty() || field == "." || field == "?" {
             Error::Json {
                 path: path.to_path_buf(),
-                source: inner,
+                error: inner,
             }
         } else {
             Error::Format {
@@ -89,7 +89,7 @@ fn parse<T: serde::de::DeserializeOwned>(text: &str, path: &Path) -> Result<T, E
     })?;
     de.end().map_err(|source| Error::Json {
         path: path.to_path_buf(),
-        source,
+        error: source,
     })?;
     Ok(value)
 }
@@ -98,7 +98,7 @@ fn parse<T: serde::de::DeserializeOwned>(text: &str, path: &Path) -> Result<T, E
 pub fn read_text(path: &Path) -> Result<String, Error> {
     std::fs::read_to_string(path).map_err(|source| Error::Io {
         path: path.to_path_buf(),
-        source,
+        error: source,
     })
 }
 
@@ -127,7 +127,7 @@ pub fn instance_from_str(
     let data = instance_data_from_str(text, path)?;
     Instance::new(data, opts).map_err(|source| Error::Instance {
         path: path.to_path_buf(),
-        source,
+        error: source,
     })
 }
 
@@ -386,7 +386,7 @@ pub fn tree_file_from_str(instance: &Instance, text: &str, path: &Path) -> Resul
     };
     let tree = tree_from_value(instance, &tree_v).map_err(|source| Error::Tree {
         path: path.to_path_buf(),
-        source,
+        error: source,
     })?;
     Ok(TreeFile {
         instance: instance_name,

@@ -127,7 +127,15 @@ pub fn solve(inst: &Instance, cfg: &MilpConfig) -> Result<Outcome, MilpError> {
         method: method.to_string(),
         tree: None,
         value: None,
-        lower_bound: result.dual_bound.filter(|b| b.is_finite()),
+        // Durations are >= 0, so 0 is a valid bound when HiGHS stopped before
+        // it had one (a dual bound of -infinity).
+        lower_bound: Some(
+            result
+                .dual_bound
+                .filter(|b| !b.is_nan())
+                .unwrap_or(0.0)
+                .max(0.0),
+        ),
         status: result.status,
         time_s: t0.elapsed().as_secs_f64(),
         stats: result.stats,

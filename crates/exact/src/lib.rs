@@ -183,12 +183,6 @@ fn run<const W: usize>(inst: &Instance, cfg: &ExactConfig) -> Outcome {
     if let Some(t) = &out.tree {
         if let Ok(e) = evaluate(inst, t) {
             out.value = Some(e.expected_duration);
-            if status == Status::Optimal {
-                out.lower_bound = Some(
-                    e.expected_duration
-                        .min(lower_bound.max(e.expected_duration * (1.0 - 1e-12))),
-                );
-            }
         }
     }
     if status == Status::Optimal {

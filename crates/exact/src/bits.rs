@@ -59,6 +59,19 @@ impl<const W: usize> Bits<W> {
         }
         usize::MAX
     }
+    #[inline(always)]
+    pub fn last(&self) -> usize {
+        for w in (0..W).rev() {
+            if self.0[w] != 0 {
+                return w * 64 + 63 - self.0[w].leading_zeros() as usize;
+            }
+        }
+        usize::MAX
+    }
+    #[inline(always)]
+    pub fn contains(&self, i: usize) -> bool {
+        (self.0[i / 64] >> (i % 64)) & 1 == 1
+    }
     /// Members ascending.
     #[inline(always)]
     pub fn for_each(&self, mut f: impl FnMut(usize)) {

@@ -53,7 +53,13 @@ pub(crate) struct Bounds<const W: usize> {
     /// For each task, the other tasks by t[other][task] ascending.
     in_sorted: Vec<Vec<u16>>,
     scratch: RefCell<(Vec<f64>, Vec<f64>)>,
+    k: usize,
+    /// pair_unit for every pair a < b and position j, when small enough.
+    pair_table: Option<Vec<(f64, u16)>>,
 }
+
+/// The largest pair table built (entries of 16 bytes): 256 MiB at most.
+const PAIR_TABLE_MAX: usize = 1 << 24;
 
 impl<const W: usize> Bounds<W> {
     pub fn new(inst: &Instance) -> Self {
@@ -90,7 +96,7 @@ impl<const W: usize> Bounds<W> {
         };
         let out_sorted = sorted(&|i, o| t[(i + 1) * n1 + o + 1]);
         let in_sorted = sorted(&|i, o| t[(o + 1) * n1 + i + 1]);
-        Bounds {
+        let mut b = Bounds {
             n,
             p,
             to_orig: order,
@@ -99,7 +105,21 @@ impl<const W: usize> Bounds<W> {
             out_sorted,
             in_sorted,
             scratch: RefCell::new((Vec::with_capacity(k), Vec::with_capacity(k))),
+            k,
+            pair_table: None,
+        };
+        if k * k * n1 <= PAIR_TABLE_MAX {
+            let mut table = vec![(f64::INFINITY, u16::MAX); k * k * n1];
+            for a in 0..k {
+                for c in a + 1..k {
+                    for j in 0..n1 {
+                        table[(a * k + c) * n1 + j] = b.pair_unit(a, c, j);
+                    }
+                }
+            }
+            b.pair_table = Some(table);
         }
+        b
     }
 
     #[inline(always)]
@@ -107,13 +127,27 @@ impl<const W: usize> Bounds<W> {
         self.t[from * (self.n + 1) + to]
     }
 
-    /// Exact cost of a two-fault set below position j, and its task.
+    /// Exact cost of a two-fault set below position j, and its task: the
+    /// cheapest task distinguishing the two, then home.
+    #[inline]
     pub fn pair(&self, set: &Bits<W>, j: usize) -> (f64, u16) {
-        let mass = self.mass(set);
+        let a = set.first();
+        let b = set.last();
+        let mass = self.p[a] + self.p[b];
+        if let Some(table) = &self.pair_table {
+            let (unit, task) = table[(a * self.k + b) * (self.n + 1) + j];
+            return (mass * unit, task);
+        }
+        let (unit, task) = self.pair_unit(a, b, j);
+        (mass * unit, task)
+    }
+
+    /// min over tasks i distinguishing faults a and b of t[j][i] + t[i][0].
+    fn pair_unit(&self, a: usize, b: usize, j: usize) -> (f64, u16) {
         let mut best = (f64::INFINITY, u16::MAX);
         for i in 0..self.n {
-            if set.split_by(&self.fails[i]) {
-                let v = mass * (self.t(j, i + 1) + self.t(i + 1, 0));
+            if self.fails[i].contains(a) != self.fails[i].contains(b) {
+                let v = self.t(j, i + 1) + self.t(i + 1, 0);
                 if v < best.0 {
                     best = (v, i as u16);
                 }
@@ -161,7 +195,8 @@ impl<const W: usize> Bounds<W> {
     }
 
     /// The splitting tasks and the move minima of a state.
-    pub fn state_info(&self, set: &Bits<W>, sw: &Switches) -> StateInfo {
+    /// The Huffman cost of the set itself only when `with_huffman`.
+    pub fn state_info(&self, set: &Bits<W>, sw: &Switches, with_huffman: bool) -> StateInfo {
         let mut split_tasks = Vec::with_capacity(self.n);
         let mut split_mask = vec![0u64; self.n.div_ceil(64)];
         let mut ret = f64::INFINITY;
@@ -186,7 +221,7 @@ impl<const W: usize> Bounds<W> {
             ret = 0.0;
         }
         let mass = self.mass(set);
-        let huffman = if sw.huffman_bound && sw.move_bound {
+        let huffman = if with_huffman && sw.huffman_bound && sw.move_bound {
             self.huffman(set)
         } else {
             mass

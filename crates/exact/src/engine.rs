@@ -2,16 +2,24 @@
 //!
 //! `solve(F, j, budget)` answers: "is V(F, j) < budget, and if so what is
 //! it?" It returns either the exact value (when it is below the budget) or a
-//! valid lower bound that is >= the budget. Both answers are memoised: an
-//! exact value for good, a lower bound to be raised later. This is the
-//! classic memoised depth-first branch and bound of optimal decision tree
-//! solvers (STreeD, MurTree), with the cost-to-go of SPEC section 2:
+//! valid lower bound that is >= the budget. This is the classic memoised
+//! depth-first branch and bound of optimal decision tree solvers (STreeD,
+//! MurTree), with the cost-to-go of SPEC section 2:
 //!
 //! ```text
-//! V(F, j) = min over tasks i splitting F of
-//!           P(F) t[j][i] + W(F_pass, i) + W(F_fail, i)
+//! V(F, j) = min over tasks i splitting F of P(F) t[j][i] + C(F, i)
+//! C(F, i) = W(F_pass, i) + W(F_fail, i)
 //! W(F', i) = p_k t[i][0] if F' = {k}, else V(F', i)
 //! ```
+//!
+//! The store is keyed by the set F alone, not by (F, j): what it keeps for
+//! F is, for every task i splitting F, the knowledge of C(F, i) (its exact
+//! value, or the best lower bound proven so far). C does not depend on the
+//! last position j, so whatever was learnt about F when it was reached from
+//! one task serves when it is reached from any other: V(F, j) for a new j is
+//! a scan of the record, and only the candidates that the new first move
+//! makes attractive are searched further. A record is a slice of two flat
+//! arenas (values, tasks): no heap allocation per state.
 
 use crate::bits::Bits;
 use crate::bounds::Bounds;
@@ -20,13 +28,25 @@ use diagseq_core::{PolicyTree, TreeBuilder, VertexId};
 use rustc_hash::FxHashMap;
 use std::time::Instant;
 
+/// The task field's flag: C(F, task) is exact.
+const EXACT: u16 = 1 << 15;
+
+/// Where a set's candidates live in the arenas.
 #[derive(Clone, Copy)]
-pub(crate) struct Entry {
-    /// Exact value when `exact`, otherwise a lower bound.
-    pub value: f64,
-    pub task: u16,
-    pub exact: bool,
+pub(crate) struct Rec {
+    pub mass: f64,
+    pub off: u32,
+    pub len: u16,
 }
+
+/// Bytes of one stored set besides its candidates (key, record, hash
+/// control byte, hashbrown's 8/7 load factor).
+pub(crate) fn set_bytes<const W: usize>() -> f64 {
+    (std::mem::size_of::<(Bits<W>, Rec)>() + 1) as f64 * 8.0 / 7.0
+}
+
+/// Bytes of one stored candidate (value, task).
+pub(crate) const CAND_BYTES: f64 = 10.0;
 
 /// Why a search stopped early.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -47,36 +67,43 @@ pub(crate) struct Counters {
 pub(crate) struct Engine<'a, const W: usize> {
     pub b: &'a Bounds<W>,
     pub sw: Switches,
-    pub memo: FxHashMap<(Bits<W>, u16), Entry>,
+    pub memo: FxHashMap<Bits<W>, Rec>,
+    /// C(F, i) knowledge: exact value or lower bound.
+    pub cval: Vec<f64>,
+    /// The candidate task, with [`EXACT`] set when `cval` is exact.
+    pub ctask: Vec<u16>,
     pub counters: Counters,
     pub abort: Option<Abort>,
     deadline: Option<Instant>,
-    max_states: usize,
-    /// Root candidates: (task, best known lower bound or exact cost).
-    pub root_bounds: Vec<(usize, f64)>,
-    /// Best complete root candidate found: (value, task).
-    pub root_best: Option<(f64, usize)>,
+    max_bytes: f64,
+    /// Scratch for candidate ordering, one buffer per depth.
+    order: Vec<Vec<(f64, u16)>>,
 }
 
 impl<'a, const W: usize> Engine<'a, W> {
     pub fn new(b: &'a Bounds<W>, cfg: &ExactConfig, start: Instant) -> Self {
-        let entry_bytes = std::mem::size_of::<((Bits<W>, u16), Entry)>() + 1;
-        // hashbrown keeps at most 7/8 of its slots full and doubles.
-        let max_states = match cfg.memory_limit_bytes {
-            Some(bytes) => ((bytes as f64 / (entry_bytes as f64 * 8.0 / 7.0)) / 2.0) as usize,
-            None => usize::MAX,
-        };
         Engine {
             b,
             sw: cfg.switches,
             memo: FxHashMap::default(),
+            cval: Vec::new(),
+            ctask: Vec::new(),
             counters: Counters::default(),
             abort: None,
             deadline: cfg.time_limit.map(|d| start + d),
-            max_states: max_states.max(1024),
-            root_bounds: Vec::new(),
-            root_best: None,
+            max_bytes: cfg
+                .memory_limit_bytes
+                .map(|m| m as f64)
+                .unwrap_or(f64::INFINITY),
+            order: Vec::new(),
         }
+    }
+
+    /// Bytes held by the store now (allocated capacity).
+    pub fn store_bytes(&self) -> f64 {
+        self.memo.capacity() as f64 * (std::mem::size_of::<(Bits<W>, Rec)>() + 1) as f64
+            + self.cval.capacity() as f64 * 8.0
+            + self.ctask.capacity() as f64 * 2.0
     }
 
     #[inline]
@@ -92,14 +119,10 @@ impl<'a, const W: usize> Engine<'a, W> {
                 }
             }
         }
-        if self.memo.len() >= self.max_states {
-            self.abort = Some(Abort::Memory);
-            return true;
-        }
         false
     }
 
-    /// Exact W(F', i) for |F'| <= 2 (no memo needed), else None.
+    /// Exact W(F', i) for |F'| <= 2 (no store needed), else None.
     #[inline]
     fn small(&mut self, set: &Bits<W>, j: usize) -> Option<(f64, u16)> {
         let n = set.len();
@@ -113,154 +136,232 @@ impl<'a, const W: usize> Engine<'a, W> {
         None
     }
 
+    /// The record of `set`, created with the static bounds of its
+    /// candidates when new. None when the memory limit forbids a new one.
+    fn record(&mut self, set: &Bits<W>) -> Option<Rec> {
+        if let Some(r) = self.memo.get(set) {
+            self.counters.memo_hits += 1;
+            return Some(*r);
+        }
+        let b = self.b;
+        let info = b.state_info(set, &self.sw, false);
+        let projected = (self.memo.len() + 1) as f64 * set_bytes::<W>()
+            + (self.cval.len() + info.n_split) as f64 * CAND_BYTES;
+        if projected > self.max_bytes {
+            self.abort = Some(Abort::Memory);
+            return None;
+        }
+        let off = self.cval.len() as u32;
+        for &i in &info.split_tasks {
+            let fails = &b.fails[i];
+            let lp = self.child_bound(&set.and_not(fails), i, &info);
+            let lf = self.child_bound(&set.and(fails), i, &info);
+            self.cval.push(lp + lf);
+            self.ctask.push(i as u16);
+        }
+        let rec = Rec {
+            mass: info.mass,
+            off,
+            len: info.n_split as u16,
+        };
+        self.memo.insert(*set, rec);
+        Some(rec)
+    }
+
+    /// The static bound of a candidate's C(F, i), for the cache switch off.
+    fn fresh_candidate_bound(&mut self, set: &Bits<W>, i: usize) -> f64 {
+        let info = self.b.state_info(set, &self.sw, false);
+        let fails = &self.b.fails[i];
+        self.child_bound(&set.and_not(fails), i, &info)
+            + self.child_bound(&set.and(fails), i, &info)
+    }
+
     /// Memoised depth-first branch and bound; see the module docs.
-    pub fn solve(&mut self, set: Bits<W>, j: usize, budget: f64, root: bool) -> (f64, bool) {
+    pub fn solve(&mut self, set: Bits<W>, j: usize, budget: f64, depth: usize) -> (f64, bool) {
         if let Some((v, _)) = self.small(&set, j) {
             return (v, true);
         }
-        let key = (set, j as u16);
-        let mut stored = 0.0;
-        if self.sw.cache {
-            if let Some(e) = self.memo.get(&key) {
-                if e.exact {
-                    self.counters.memo_hits += 1;
-                    return (e.value, true);
-                }
-                if e.value >= budget {
-                    self.counters.memo_hits += 1;
-                    return (e.value, false);
-                }
-                stored = e.value;
-            }
-        }
+        let Some(rec) = self.record(&set) else {
+            return (0.0, false);
+        };
         let b = self.b;
-        let info = b.state_info(&set, &self.sw);
-        let lb0 = b.lower_bound(&info, j, &self.sw).max(stored);
+        let (off, len, mass) = (rec.off as usize, rec.len as usize, rec.mass);
+        if self.order.len() <= depth {
+            self.order.push(Vec::new());
+        }
+        // This visit's knowledge of each candidate's C(F, i): the record's,
+        // or with the cache switched off the static bound alone (what is
+        // learnt is still recorded: the optimal tree is rebuilt from it).
+        let mut order = std::mem::take(&mut self.order[depth]);
+        order.clear();
+        for c in off..off + len {
+            let i = (self.ctask[c] & !EXACT) as usize;
+            let known = if self.sw.cache {
+                self.cval[c]
+            } else {
+                let fresh = self.fresh_candidate_bound(&set, i);
+                self.cval[c] = self.cval[c].max(fresh);
+                fresh
+            };
+            order.push((mass * b.t(j, i + 1) + known, (c - off) as u16));
+        }
+        if self.sw.child_ordering {
+            order.sort_unstable_by(|a, c| a.0.total_cmp(&c.0).then(a.1.cmp(&c.1)));
+        }
+        let lb0 = order.iter().map(|o| o.0).fold(f64::INFINITY, f64::min);
         if lb0 >= budget {
             self.counters.bound_prunes += 1;
-            self.store(key, lb0, u16::MAX, false);
+            self.order[depth] = order;
             return (lb0, false);
         }
         self.counters.expanded += 1;
         if self.check_limits() {
+            self.order[depth] = order;
             return (lb0, false);
         }
-        let mass = info.mass;
-        // Candidates: (lower bound of the whole cost via i, i, pass, fail, lb pass, lb fail).
-        let mut cands: Vec<(f64, usize, Bits<W>, Bits<W>, f64, f64)> =
-            Vec::with_capacity(info.n_split);
-        for &i in &info.split_tasks {
-            let fails = &b.fails[i];
-            let (ps, fs) = (set.and_not(fails), set.and(fails));
-            let base = mass * b.t(j, i + 1);
-            let lp = self.child_bound(&ps, i, &info);
-            let lf = self.child_bound(&fs, i, &info);
-            cands.push((base + lp + lf, i, ps, fs, lp, lf));
-        }
-        if self.sw.child_ordering {
-            cands.sort_by(|a, c| a.0.total_cmp(&c.0).then(a.1.cmp(&c.1)));
-        }
-        if root {
-            self.root_bounds = cands.iter().map(|c| (c.1, c.0)).collect();
-        }
         let mut best = budget;
-        let mut best_task = u16::MAX;
-        let mut min_lb = f64::INFINITY;
-        for (ci, &(lbi, i, ps, fs, _lp, lf)) in cands.iter().enumerate() {
-            if lbi >= best {
+        let mut found = false;
+        // The least lower bound over the candidates not below the budget.
+        let mut rest = f64::INFINITY;
+        for oi in 0..order.len() {
+            let (key, idx) = order[oi];
+            if key >= best {
                 self.counters.candidate_prunes += 1;
-                min_lb = min_lb.min(lbi);
+                rest = rest.min(key);
                 if self.sw.child_ordering {
-                    // Sorted: every later candidate is at least as bad.
-                    self.counters.candidate_prunes += (cands.len() - ci - 1) as u64;
+                    self.counters.candidate_prunes += (order.len() - oi - 1) as u64;
                     break;
                 }
                 continue;
             }
+            let c = off + idx as usize;
+            let i = (self.ctask[c] & !EXACT) as usize;
             let base = mass * b.t(j, i + 1);
-            let (vp, ep) = self.solve(ps, i + 1, best - base - lf, false);
-            if root {
-                self.raise_root(i, base + vp + lf);
+            if self.sw.cache && self.ctask[c] & EXACT != 0 {
+                best = key;
+                found = true;
+                continue;
             }
+            let fails = &b.fails[i];
+            let (ps, fs) = (set.and_not(fails), set.and(fails));
+            let lf = self.child_bound_now(&fs, i);
+            let (vp, ep) = self.solve(ps, i + 1, best - base - lf, depth + 1);
             if self.abort.is_some() {
-                return (lb0, false);
+                break;
             }
             if !ep {
-                min_lb = min_lb.min(base + vp + lf);
+                self.cval[c] = self.cval[c].max(vp + lf);
+                rest = rest.min(base + vp + lf);
                 continue;
             }
-            let (vf, ef) = self.solve(fs, i + 1, best - base - vp, false);
-            if root {
-                self.raise_root(i, base + vp + vf);
-            }
+            let (vf, ef) = self.solve(fs, i + 1, best - base - vp, depth + 1);
             if self.abort.is_some() {
-                return (lb0, false);
+                break;
             }
-            let v = base + vp + vf;
             if !ef {
-                min_lb = min_lb.min(v);
+                self.cval[c] = self.cval[c].max(vp + vf);
+                rest = rest.min(base + vp + vf);
                 continue;
             }
-            if root && self.root_best.is_none_or(|r| v < r.0) {
-                self.root_best = Some((v, i));
-            }
-            if v < best {
-                if best_task != u16::MAX {
-                    min_lb = min_lb.min(best);
-                }
-                best = v;
-                best_task = i as u16;
-            } else {
-                min_lb = min_lb.min(v);
-            }
+            self.cval[c] = vp + vf;
+            self.ctask[c] |= EXACT;
+            best = base + self.cval[c];
+            found = true;
         }
-        if best_task != u16::MAX {
-            self.store(key, best, best_task, true);
+        self.order[depth] = order;
+        if self.abort.is_some() {
+            return (lb0, false);
+        }
+        if found {
             (best, true)
         } else {
-            let lb = lb0.max(min_lb);
-            self.store(key, lb, u16::MAX, false);
-            (lb, false)
+            (rest.max(lb0), false)
         }
     }
 
-    fn raise_root(&mut self, task: usize, lb: f64) {
-        if let Some(r) = self.root_bounds.iter_mut().find(|r| r.0 == task) {
-            r.1 = r.1.max(lb);
-        }
-    }
-
+    /// A lower bound of W(F', i) for a child, as known now.
     #[inline]
-    fn store(&mut self, key: (Bits<W>, u16), value: f64, task: u16, exact: bool) {
-        // With the cache switched off nothing is looked up, but exact
-        // decisions are still recorded: the optimal tree is rebuilt from them.
-        if !self.sw.cache && !exact {
-            return;
+    fn child_bound_now(&mut self, set: &Bits<W>, i: usize) -> f64 {
+        if let Some((v, _)) = self.small(set, i + 1) {
+            return v;
         }
-        let e = self.memo.entry(key).or_insert(Entry { value, task, exact });
-        if !e.exact && (exact || value > e.value) {
-            *e = Entry { value, task, exact };
+        if self.sw.cache {
+            if let Some(v) = self.record_bound(set, i + 1) {
+                return v;
+            }
         }
+        let info = self.b.state_info(set, &self.sw, true);
+        self.b.lower_bound(&info, i + 1, &self.sw)
+    }
+
+    /// min over the stored candidates of P(F) t[j][i] + C(F, i), if stored.
+    #[inline]
+    fn record_bound(&self, set: &Bits<W>, j: usize) -> Option<f64> {
+        let r = self.memo.get(set)?;
+        let (off, len) = (r.off as usize, r.len as usize);
+        Some(
+            (off..off + len)
+                .map(|c| r.mass * self.b.t(j, (self.ctask[c] & !EXACT) as usize + 1) + self.cval[c])
+                .fold(f64::INFINITY, f64::min),
+        )
     }
 
     /// A lower bound of W(F', i) for a child, cheap: exact for |F'| <= 2,
-    /// the memo's knowledge if any, else the static bound from the parent's
-    /// information.
+    /// the store's knowledge if any, else the static bound from the
+    /// parent's information.
     #[inline]
     fn child_bound(&mut self, set: &Bits<W>, i: usize, parent: &crate::bounds::StateInfo) -> f64 {
         if let Some((v, _)) = self.small(set, i + 1) {
             return v;
         }
         if self.sw.cache {
-            if let Some(e) = self.memo.get(&(*set, (i + 1) as u16)) {
-                return e.value;
+            if let Some(v) = self.record_bound(set, i + 1) {
+                return v;
             }
         }
         self.b.child_lower_bound(set, i, parent, &self.sw)
     }
 
-    /// The tree of exact decisions below (set, j), from the memo; where a
-    /// state is not exact (after an abort) the bound-greedy choice is used.
+    /// The candidate of `set` below position j with the least known cost,
+    /// preferring an exact one on ties: (cost, task, exact).
+    pub fn best_candidate(&self, set: &Bits<W>, j: usize) -> Option<(f64, usize, bool)> {
+        let r = self.memo.get(set)?;
+        let mut best: Option<(f64, usize, bool)> = None;
+        for c in r.off as usize..r.off as usize + r.len as usize {
+            let i = (self.ctask[c] & !EXACT) as usize;
+            let exact = self.ctask[c] & EXACT != 0;
+            let v = r.mass * self.b.t(j, i + 1) + self.cval[c];
+            let better = match best {
+                None => true,
+                Some((bv, _, be)) => v < bv || (v == bv && exact && !be),
+            };
+            if better {
+                best = Some((v, i, exact));
+            }
+        }
+        best
+    }
+
+    /// The global lower bound: the least recorded cost over the root's
+    /// candidates (0 when the root was never recorded).
+    pub fn root_bound(&self, all: Bits<W>) -> f64 {
+        self.record_bound(&all, 0).unwrap_or(0.0)
+    }
+
+    /// The best root candidate whose cost is exact: (value, task).
+    pub fn root_best(&self, all: Bits<W>) -> Option<(f64, usize)> {
+        let r = self.memo.get(&all)?;
+        (r.off as usize..r.off as usize + r.len as usize)
+            .filter(|&c| self.ctask[c] & EXACT != 0)
+            .map(|c| {
+                let i = (self.ctask[c] & !EXACT) as usize;
+                (r.mass * self.b.t(0, i + 1) + self.cval[c], i)
+            })
+            .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)))
+    }
+
+    /// The tree of the best known decisions below (set, j): exact ones
+    /// where proven, else the choice with the least lower bound.
     pub fn build(&mut self, set: Bits<W>, j: usize, tb: &mut TreeBuilder) -> VertexId {
         if set.len() == 1 {
             return tb.leaf(self.b.to_orig[set.first()]);
@@ -268,11 +369,16 @@ impl<'a, const W: usize> Engine<'a, W> {
         let task = if set.len() == 2 {
             self.b.pair(&set, j).1 as usize
         } else {
-            match self.memo.get(&(set, j as u16)) {
-                Some(e) if e.exact && e.task != u16::MAX => e.task as usize,
-                _ => self.greedy_choice(&set, j),
+            match self.best_candidate(&set, j) {
+                Some((_, task, _)) => task,
+                None => self.greedy_choice(&set, j),
             }
         };
+        self.build_with(set, task, tb)
+    }
+
+    /// The tree below `set` that runs `task` first.
+    pub fn build_with(&mut self, set: Bits<W>, task: usize, tb: &mut TreeBuilder) -> VertexId {
         let fails = &self.b.fails[task];
         let (ps, fs) = (set.and_not(fails), set.and(fails));
         let p = self.build(ps, task + 1, tb);
@@ -280,9 +386,10 @@ impl<'a, const W: usize> Engine<'a, W> {
         tb.test(task, p, f)
     }
 
-    /// The task with the smallest lower bound (or exact cost) at (set, j).
+    /// The task with the smallest static lower bound at (set, j), for a set
+    /// the search never reached.
     pub fn greedy_choice(&mut self, set: &Bits<W>, j: usize) -> usize {
-        let info = self.b.state_info(set, &self.sw);
+        let info = self.b.state_info(set, &self.sw, false);
         let mut best = (f64::INFINITY, usize::MAX);
         for &i in &info.split_tasks {
             let fails = &self.b.fails[i];

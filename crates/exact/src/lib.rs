@@ -40,7 +40,7 @@ pub mod engine;
 
 use bits::Bits;
 use bounds::Bounds;
-use diagseq_core::{evaluate, Instance, Outcome, PolicyTree, Status, Vertex};
+use diagseq_core::{evaluate, Instance, Outcome, PolicyTree, Status};
 use engine::{Abort, Engine};
 use std::time::{Duration, Instant};
 
@@ -127,18 +127,17 @@ fn run<const W: usize>(inst: &Instance, cfg: &ExactConfig) -> Outcome {
         Some((_, v)) => v + 1e-9 * v.abs().max(1e-300) + f64::MIN_POSITIVE,
         None => f64::INFINITY,
     };
-    let (value, exact) = eng.solve(all, 0, budget, true);
+    let (value, exact) = eng.solve(all, 0, budget, 0);
     let mut stats = diagseq_core::Statistics::new();
     let c = &eng.counters;
     stats.insert("states_expanded".into(), c.expanded as f64);
-    stats.insert("states_stored".into(), eng.memo.len() as f64);
+    stats.insert("sets_stored".into(), eng.memo.len() as f64);
+    stats.insert("candidates_stored".into(), eng.cval.len() as f64);
     stats.insert("memo_hits".into(), c.memo_hits as f64);
     stats.insert("bound_prunes".into(), c.bound_prunes as f64);
     stats.insert("candidate_prunes".into(), c.candidate_prunes as f64);
     stats.insert("terminal_solves".into(), c.terminal as f64);
-    let store_bytes =
-        eng.memo.capacity() * (std::mem::size_of::<((Bits<W>, u16), engine::Entry)>() + 1);
-    stats.insert("store_bytes".into(), store_bytes as f64);
+    stats.insert("store_bytes".into(), eng.store_bytes());
 
     let (tree, tree_value, lower_bound, status) = if exact && eng.abort.is_none() {
         let t = eng.tree(all);
@@ -150,15 +149,14 @@ fn run<const W: usize>(inst: &Instance, cfg: &ExactConfig) -> Outcome {
             .unwrap_or_else(|| (eng.tree(all), f64::INFINITY));
         (t, v, value.min(v), Status::Optimal)
     } else {
-        let lb = eng
-            .root_bounds
-            .iter()
-            .map(|r| r.1)
-            .fold(f64::INFINITY, f64::min);
+        // Every root candidate's recorded cost is a lower bound (or exact).
+        let lb = eng.root_bound(all);
         let mut best: Option<(PolicyTree, f64)> = incumbent.clone();
-        if let Some((v, task)) = eng.root_best {
+        if let Some((v, task)) = eng.root_best(all) {
             if best.as_ref().is_none_or(|b| v < b.1) {
-                best = Some((build_with_root(&mut eng, all, task), v));
+                let mut tb = PolicyTree::builder();
+                let root = eng.build_with(all, task, &mut tb);
+                best = Some((tb.finish(root), v));
             }
         }
         let (t, v) = best.unwrap_or_else(|| {
@@ -189,21 +187,4 @@ fn run<const W: usize>(inst: &Instance, cfg: &ExactConfig) -> Outcome {
         out.lower_bound = out.value;
     }
     out
-}
-
-fn build_with_root<const W: usize>(
-    eng: &mut Engine<'_, W>,
-    all: Bits<W>,
-    task: usize,
-) -> PolicyTree {
-    let mut tb = PolicyTree::builder();
-    let fails = eng.b.fails[task];
-    let p = eng.build(all.and_not(&fails), task + 1, &mut tb);
-    let f = eng.build(all.and(&fails), task + 1, &mut tb);
-    let root = tb.push(Vertex::Test {
-        task,
-        pass: p,
-        fail: f,
-    });
-    tb.finish(root)
 }

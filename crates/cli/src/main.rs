@@ -76,9 +76,9 @@ enum Cmd {
         #[arg(long)]
         normalise: bool,
     },
-    /// Draw a policy tree as Graphviz DOT (.dot).
+    /// Draw a policy tree as a picture (.svg or .png) or as Graphviz DOT (.dot).
     #[command(
-        after_help = "Example:\n  diagseq draw examples/pcb4.json examples/pcb4.tree.json --out tree.dot"
+        after_help = "Examples:\n  diagseq draw examples/pcb4.json examples/pcb4.tree.json --out tree.svg\n  diagseq solve inst.json --method exact --tree-out t.json && diagseq draw inst.json t.json --out t.png"
     )]
     Draw {
         instance: PathBuf,
@@ -123,6 +123,16 @@ enum Cmd {
         /// table1 or sweep.
         #[arg(long, default_value = "table1")]
         table: String,
+    },
+    /// Draw the charts of a result CSV (SVG and PNG): time, gap to the
+    /// optimum and savings per size and method, MILP bound against local search.
+    #[command(
+        after_help = "Example:\n  diagseq plot results/sweep/runs.csv --out results/sweep/plots"
+    )]
+    Plot {
+        runs: PathBuf,
+        #[arg(long)]
+        out: PathBuf,
     },
     /// Join shard CSVs into one.
     #[command(
@@ -279,13 +289,22 @@ fn run(cli: Cli) -> Result<()> {
                 error: e,
             })?;
             let ext = out.extension().and_then(|e| e.to_str()).unwrap_or("");
-            if ext != "dot" && ext != "gv" {
-                bail!(
-                    "{}: unsupported picture format {ext:?}: use .dot",
+            match ext.to_ascii_lowercase().as_str() {
+                "dot" | "gv" => {
+                    write_atomic(&out, diagseq_core::dot::to_dot(&inst, &tf.tree).as_bytes())?
+                }
+                "svg" | "png" => {
+                    let title = tree
+                        .file_name()
+                        .map(|n| n.to_string_lossy().into_owned())
+                        .unwrap_or_default();
+                    diagseq_runner::plot::tree(&inst, &tf.tree, &title, &out)?
+                }
+                _ => bail!(
+                    "{}: unsupported picture format {ext:?}: use .svg, .png or .dot",
                     out.display()
-                );
+                ),
             }
-            write_atomic(&out, diagseq_core::dot::to_dot(&inst, &tf.tree).as_bytes())?;
             eprintln!("wrote {}", out.display());
             Ok(())
         }
@@ -341,6 +360,20 @@ fn run(cli: Cli) -> Result<()> {
             );
             for r in rows.iter().filter(|r| r.status == "error") {
                 eprintln!("error row: {} {}: {}", r.instance, r.method, r.message);
+            }
+            Ok(())
+        }
+        Cmd::Plot { runs, out } => {
+            if !runs.exists() {
+                bail!("{}: no such file", runs.display());
+            }
+            let rows = diagseq_runner::experiment::read_rows(&runs)?;
+            let files = diagseq_runner::plot::charts(&rows, &out)?;
+            if files.is_empty() {
+                bail!("{}: no rows to plot", runs.display());
+            }
+            for f in files {
+                eprintln!("wrote {}", f.display());
             }
             Ok(())
         }

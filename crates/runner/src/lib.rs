@@ -2,10 +2,12 @@
 //!
 //! The workbench: [`methods`] runs any method and re-checks its tree with the
 //! core evaluator; [`experiment`] runs configs in parallel into a result CSV
-//! (resumable, shardable); [`report`] renders tables from that CSV alone.
+//! (resumable, shardable); [`report`] renders tables from that CSV alone;
+//! [`plot`] draws its charts and pictures of policy trees (SVG, PNG).
 
 pub mod experiment;
 pub mod methods;
+pub mod plot;
 pub mod report;
 
 pub use methods::{run, Method, RunError, RunOptions, WarmStart};

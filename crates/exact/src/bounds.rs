@@ -5,22 +5,36 @@
 //!
 //! - `first(F, j)` = min t[j][i]      (the first move, shared by all of F),
 //! - `ret(F)`      = min t[i][0]      (each fault's final move home),
-//! - `arr(F)`      = min t[i'][i] with i != i' (any later move),
+//! - `a_1 <= a_2 <= ...` the sorted values of in(i) = min over splitting
+//!   i' != i of t[i'][i] (the cheapest way into task i from another), and
+//!   `arr = a_1`,
 //! - `H(F)`        = the Huffman cost of the priors of F, the least possible
 //!   sum_k p_k d_k over binary trees with the faults of F as leaves.
 //!
-//! A fault k whose path has d_k >= 1 tasks costs at least
-//! first + (d_k - 1) arr + ret, so
+//! A fault k whose path has d_k >= 1 tasks pays the first move, d_k - 1
+//! moves into distinct splitting tasks, and the move home, so its duration
+//! is at least first + S(d_k - 1) + ret with S(m) = a_1 + ... + a_m. Summing,
+//! with Q_m the mass of the faults deeper than m,
 //!
 //! ```text
-//! V(F, j) >= P(F) (first + ret - arr) + arr * sum_k p_k d_k
-//!         >= P(F) (first + ret - arr) + arr * H(F)        (arr >= 0, Huffman)
+//! sum_k p_k S(d_k - 1) = sum_{m>=1} a_m Q_m
+//!                      = arr sum_{m>=1} Q_m + sum_{m>=2} (a_m - arr) Q_m
+//!                     >= arr (H(F) - P(F)) + sum_{m>=2} (a_m - arr) L_m
 //! ```
 //!
-//! With the Huffman switch off, H(F) is replaced by P(F) (every d_k >= 1);
-//! with the move bound off the static bound is 0. For a child F' of F below
-//! task i, the same formula is evaluated with the parent's `ret` and `arr`
-//! (F' has fewer splitting tasks, so its minima are no smaller) and with
+//! because sum_{m>=1} Q_m = sum_k p_k d_k - P(F) >= H(F) - P(F), and at most
+//! 2^m faults end at depth <= m, so Q_m >= L_m = the mass of all but the
+//! 2^m largest priors of F. Hence
+//!
+//! ```text
+//! V(F, j) >= P(F) (first + ret - arr) + arr H(F) + sum_{m>=2} (a_m - arr) L_m
+//! ```
+//!
+//! With the Huffman switch off, H(F) is replaced by P(F) (every d_k >= 1) and
+//! the depth terms are dropped; with the move bound off the static bound is
+//! 0. For a child F' of F below task i, the same formula is evaluated with
+//! the parent's `ret` and `a_m` (F' has fewer splitting tasks, so its minima
+//! are no smaller and its sorted sequence is pointwise no smaller) and with
 //! `first` = the cheapest move from i to another task splitting F — cheap
 //! enough to price every candidate of a state.
 
@@ -37,7 +51,11 @@ pub(crate) struct StateInfo {
     pub split_mask: Vec<u64>,
     pub ret: f64,
     pub arr: f64,
+    /// a_m - a_1 for m = 2, 3, ...: the sorted cheapest moves into the
+    /// splitting tasks, less the cheapest (module docs).
+    pub incr: Vec<f64>,
     pub huffman: f64,
+    pub depth_extra: f64,
 }
 
 /// The instance in the solver's internal numbering: faults sorted by prior
@@ -54,9 +72,14 @@ pub(crate) struct Bounds<const W: usize> {
     in_sorted: Vec<Vec<u16>>,
     scratch: RefCell<(Vec<f64>, Vec<f64>)>,
     k: usize,
+    /// For each task, the cheapest move into it from any position.
+    pub min_in: Vec<f64>,
     /// pair_unit for every pair a < b and position j, when small enough.
     pair_table: Option<Vec<(f64, u16)>>,
 }
+
+/// Depth terms of the bound kept: sets of up to 2^(MAX_DEPTH_TERMS + 2) faults.
+const MAX_DEPTH_TERMS: usize = 10;
 
 /// The largest pair table built (entries of 16 bytes): 256 MiB at most.
 const PAIR_TABLE_MAX: usize = 1 << 24;
@@ -96,6 +119,14 @@ impl<const W: usize> Bounds<W> {
         };
         let out_sorted = sorted(&|i, o| t[(i + 1) * n1 + o + 1]);
         let in_sorted = sorted(&|i, o| t[(o + 1) * n1 + i + 1]);
+        let min_in = (0..n)
+            .map(|i| {
+                (0..n1)
+                    .filter(|&j| j != i + 1)
+                    .map(|j| t[j * n1 + i + 1])
+                    .fold(f64::INFINITY, f64::min)
+            })
+            .collect();
         let mut b = Bounds {
             n,
             p,
@@ -106,6 +137,7 @@ impl<const W: usize> Bounds<W> {
             in_sorted,
             scratch: RefCell::new((Vec::with_capacity(k), Vec::with_capacity(k))),
             k,
+            min_in,
             pair_table: None,
         };
         if k * k * n1 <= PAIR_TABLE_MAX {
@@ -164,8 +196,10 @@ impl<const W: usize> Bounds<W> {
     }
 
     /// Huffman cost sum_k p_k d_k of the set (two-queue merge: members
-    /// iterate in ascending prior order).
-    pub fn huffman(&self, set: &Bits<W>) -> f64 {
+    /// iterate in ascending prior order), and the depth term
+    /// sum over m >= 2 of incr[m - 2] * L_m, with L_m the mass of all but the
+    /// 2^m largest priors (module docs).
+    pub fn huffman(&self, set: &Bits<W>, incr: &[f64]) -> (f64, f64) {
         let mut s = self.scratch.borrow_mut();
         let (q1, q2) = &mut *s;
         q1.clear();
@@ -173,7 +207,21 @@ impl<const W: usize> Bounds<W> {
         set.for_each(|k| q1.push(self.p[k]));
         let n = q1.len();
         if n < 2 {
-            return 0.0;
+            return (0.0, 0.0);
+        }
+        let mut extra = 0.0;
+        let mut prefix = 0.0;
+        let mut upto = 0usize;
+        for (m, &inc) in incr.iter().enumerate() {
+            let cap = 1usize << (m + 2);
+            if cap >= n {
+                break;
+            }
+            while upto < n - cap {
+                prefix += q1[upto];
+                upto += 1;
+            }
+            extra += inc * prefix;
         }
         let (mut i1, mut i2, mut total) = (0usize, 0usize, 0.0);
         let take = |q1: &Vec<f64>, q2: &Vec<f64>, i1: &mut usize, i2: &mut usize| -> f64 {
@@ -191,7 +239,7 @@ impl<const W: usize> Bounds<W> {
             total += a + b;
             q2.push(a + b);
         }
-        total
+        (total, extra)
     }
 
     /// The splitting tasks and the move minima of a state.
@@ -208,23 +256,36 @@ impl<const W: usize> Bounds<W> {
             }
         }
         let in_mask = |o: usize| (split_mask[o / 64] >> (o % 64)) & 1 == 1;
-        let mut arr = f64::INFINITY;
-        for &i in &split_tasks {
-            if let Some(&o) = self.in_sorted[i].iter().find(|&&o| in_mask(o as usize)) {
-                arr = arr.min(self.t(o as usize + 1, i + 1));
-            }
-        }
-        if !arr.is_finite() {
-            arr = 0.0;
-        }
+        // The cheapest move into each splitting task from another one.
+        let mut in_min: Vec<f64> = split_tasks
+            .iter()
+            .filter_map(|&i| {
+                self.in_sorted[i]
+                    .iter()
+                    .find(|&&o| in_mask(o as usize))
+                    .map(|&o| self.t(o as usize + 1, i + 1))
+            })
+            .collect();
+        in_min.sort_by(|a, b| a.total_cmp(b));
+        let arr = in_min.first().copied().unwrap_or(0.0);
+        let incr: Vec<f64> = if sw.huffman_bound && sw.move_bound {
+            in_min
+                .iter()
+                .skip(1)
+                .take(MAX_DEPTH_TERMS)
+                .map(|a| a - arr)
+                .collect()
+        } else {
+            Vec::new()
+        };
         if !ret.is_finite() {
             ret = 0.0;
         }
         let mass = self.mass(set);
-        let huffman = if with_huffman && sw.huffman_bound && sw.move_bound {
-            self.huffman(set)
+        let (huffman, depth_extra) = if with_huffman && sw.huffman_bound && sw.move_bound {
+            self.huffman(set, &incr)
         } else {
-            mass
+            (mass, 0.0)
         };
         StateInfo {
             mass,
@@ -233,7 +294,9 @@ impl<const W: usize> Bounds<W> {
             split_mask,
             ret,
             arr,
+            incr,
             huffman,
+            depth_extra,
         }
     }
 
@@ -248,7 +311,8 @@ impl<const W: usize> Bounds<W> {
             .map(|&i| self.t(j, i + 1))
             .fold(f64::INFINITY, f64::min);
         let first = if first.is_finite() { first } else { 0.0 };
-        (info.mass * (first + info.ret - info.arr) + info.arr * info.huffman).max(0.0)
+        (info.mass * (first + info.ret - info.arr) + info.arr * info.huffman + info.depth_extra)
+            .max(0.0)
     }
 
     /// A cheap lower bound of V(F', i) for a child F' of a state with `info`.
@@ -269,11 +333,11 @@ impl<const W: usize> Bounds<W> {
             .map(|&o| self.t(i + 1, o as usize + 1))
             .unwrap_or(0.0);
         let mass = self.mass(set);
-        let h = if sw.huffman_bound {
-            self.huffman(set)
+        let (h, extra) = if sw.huffman_bound {
+            self.huffman(set, &parent.incr)
         } else {
-            mass
+            (mass, 0.0)
         };
-        (mass * (first + parent.ret - parent.arr) + parent.arr * h).max(0.0)
+        (mass * (first + parent.ret - parent.arr) + parent.arr * h + extra).max(0.0)
     }
 }

@@ -35,6 +35,10 @@ const EXACT: u16 = 1 << 15;
 #[derive(Clone, Copy)]
 pub(crate) struct Rec {
     pub mass: f64,
+    /// A lower bound of V(F, j) for every j: min over the candidates of
+    /// P(F) (cheapest move into the task) + C(F, i), refreshed after each
+    /// visit (the values only grow).
+    pub lb_any: f64,
     pub off: u32,
     pub len: u16,
 }
@@ -159,8 +163,10 @@ impl<'a, const W: usize> Engine<'a, W> {
             self.cval.push(lp + lf);
             self.ctask.push(i as u16);
         }
+        let lb_any = self.lb_any(off as usize, info.n_split, info.mass);
         let rec = Rec {
             mass: info.mass,
+            lb_any,
             off,
             len: info.n_split as u16,
         };
@@ -205,9 +211,6 @@ impl<'a, const W: usize> Engine<'a, W> {
             };
             order.push((mass * b.t(j, i + 1) + known, (c - off) as u16));
         }
-        if self.sw.child_ordering {
-            order.sort_unstable_by(|a, c| a.0.total_cmp(&c.0).then(a.1.cmp(&c.1)));
-        }
         let lb0 = order.iter().map(|o| o.0).fold(f64::INFINITY, f64::min);
         if lb0 >= budget {
             self.counters.bound_prunes += 1;
@@ -224,6 +227,19 @@ impl<'a, const W: usize> Engine<'a, W> {
         // The least lower bound over the candidates not below the budget.
         let mut rest = f64::INFINITY;
         for oi in 0..order.len() {
+            if self.sw.child_ordering {
+                // Selection, not a sort: most visits try one or two
+                // candidates before the rest are pruned.
+                let mut m = oi;
+                for x in oi + 1..order.len() {
+                    if order[x].0 < order[m].0
+                        || (order[x].0 == order[m].0 && order[x].1 < order[m].1)
+                    {
+                        m = x;
+                    }
+                }
+                order.swap(oi, m);
+            }
             let (key, idx) = order[oi];
             if key >= best {
                 self.counters.candidate_prunes += 1;
@@ -244,21 +260,25 @@ impl<'a, const W: usize> Engine<'a, W> {
             }
             let fails = &b.fails[i];
             let (ps, fs) = (set.and_not(fails), set.and(fails));
-            let lf = self.child_bound_now(&fs, i);
-            let (vp, ep) = self.solve(ps, i + 1, best - base - lf, depth + 1);
+            // The child with the larger bound first: the likelier to
+            // exceed its budget, which spares solving the other.
+            let (lp, lf) = (self.child_bound_now(&ps, i), self.child_bound_now(&fs, i));
+            let (first, second, l2) = if lf > lp { (fs, ps, lp) } else { (ps, fs, lf) };
+            let (v1, e1) = self.solve(first, i + 1, best - base - l2, depth + 1);
             if self.abort.is_some() {
                 break;
             }
-            if !ep {
-                self.cval[c] = self.cval[c].max(vp + lf);
-                rest = rest.min(base + vp + lf);
+            if !e1 {
+                self.cval[c] = self.cval[c].max(v1 + l2);
+                rest = rest.min(base + v1 + l2);
                 continue;
             }
-            let (vf, ef) = self.solve(fs, i + 1, best - base - vp, depth + 1);
+            let (v2, e2) = self.solve(second, i + 1, best - base - v1, depth + 1);
             if self.abort.is_some() {
                 break;
             }
-            if !ef {
+            let (vp, vf) = (v1, v2);
+            if !e2 {
                 self.cval[c] = self.cval[c].max(vp + vf);
                 rest = rest.min(base + vp + vf);
                 continue;
@@ -272,11 +292,21 @@ impl<'a, const W: usize> Engine<'a, W> {
         if self.abort.is_some() {
             return (lb0, false);
         }
+        let lb_any = self.lb_any(off, len, mass);
+        if let Some(r) = self.memo.get_mut(&set) {
+            r.lb_any = lb_any;
+        }
         if found {
             (best, true)
         } else {
             (rest.max(lb0), false)
         }
+    }
+
+    fn lb_any(&self, off: usize, len: usize, mass: f64) -> f64 {
+        (off..off + len)
+            .map(|c| mass * self.b.min_in[(self.ctask[c] & !EXACT) as usize] + self.cval[c])
+            .fold(f64::INFINITY, f64::min)
     }
 
     /// A lower bound of W(F', i) for a child, as known now.
@@ -315,8 +345,8 @@ impl<'a, const W: usize> Engine<'a, W> {
             return v;
         }
         if self.sw.cache {
-            if let Some(v) = self.record_bound(set, i + 1) {
-                return v;
+            if let Some(r) = self.memo.get(set) {
+                return r.lb_any;
             }
         }
         self.b.child_lower_bound(set, i, parent, &self.sw)

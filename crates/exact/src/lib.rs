@@ -10,9 +10,13 @@
 //!
 //! is solved by a memoised depth-first branch and bound ([`engine`]) with the
 //! admissible lower bounds of [`bounds`] (first move + moves home + a
-//! Huffman bound on how many more tasks each fault needs). States are stored
-//! in a hash map keyed by a fixed-width bitset (`[u64; W]`, W chosen from K
-//! up to 1024 faults) and the last task: no heap allocation per state.
+//! Huffman bound on how many more tasks each fault needs, with the cost of
+//! the deeper moves). The store is keyed by the fault set alone, a
+//! fixed-width bitset (`[u64; W]`, W chosen from K up to 1024 faults); for
+//! each set it keeps what is known of C(F, i) for every splitting task i, in
+//! two flat arenas, so what was learnt from one last position serves every
+//! other: no heap allocation per state. Two-fault sets are priced from a
+//! table of the cheapest distinguishing task per pair and position.
 //!
 //! Every technique is a switch ([`Switches`]): turning one off may change
 //! the time, never the optimum (the tests check every combination). Under a

@@ -15,6 +15,10 @@ pub(crate) struct RunResult {
     pub stats: Statistics,
 }
 
+/// HiGHS's relative and absolute MIP gap tolerances, as set here.
+pub(crate) const MIP_REL_GAP: f64 = 1e-7;
+pub(crate) const MIP_ABS_GAP: f64 = 1e-9;
+
 fn opt_err(name: &str) -> MilpError {
     MilpError::Backend(format!("cannot set option {name}"))
 }
@@ -23,6 +27,7 @@ pub(crate) fn run(built: Built, cfg: &MilpConfig, build_s: f64) -> Result<RunRes
     let Built {
         problem,
         start,
+        costs,
         n_cols,
         n_rows,
     } = built;
@@ -42,10 +47,10 @@ pub(crate) fn run(built: Built, cfg: &MilpConfig, build_s: f64) -> Result<RunRes
         .try_set_option("random_seed", (cfg.seed % (i32::MAX as u64)) as i32)
         .map_err(|_| opt_err("random_seed"))?;
     model
-        .try_set_option("mip_rel_gap", 1e-7)
+        .try_set_option("mip_rel_gap", MIP_REL_GAP)
         .map_err(|_| opt_err("mip_rel_gap"))?;
     model
-        .try_set_option("mip_abs_gap", 1e-9)
+        .try_set_option("mip_abs_gap", MIP_ABS_GAP)
         .map_err(|_| opt_err("mip_abs_gap"))?;
     if let Some(limit) = cfg.time_limit {
         model
@@ -77,7 +82,8 @@ pub(crate) fn run(built: Built, cfg: &MilpConfig, build_s: f64) -> Result<RunRes
         // SAFETY: the model pointer is valid for the model's lifetime and the
         // file name is a NUL-terminated string that outlives the call.
         let status = unsafe { highs_sys::Highs_writeModel(model.as_mut_ptr(), c.as_ptr()) };
-        if status != 0 {
+        // kHighsStatusWarning (1) is a success with a message.
+        if status < 0 {
             return Err(MilpError::WriteModel {
                 path: path.clone(),
                 message: format!("HiGHS returned status {status}"),
@@ -122,9 +128,14 @@ pub(crate) fn run(built: Built, cfg: &MilpConfig, build_s: f64) -> Result<RunRes
     stats.insert("build_s".into(), build_s);
     stats.insert("highs_s".into(), solve_s);
     stats.insert("mip_start".into(), if used_start { 1.0 } else { 0.0 });
+    // The objective is recomputed from the solution and the model's costs:
+    // HiGHS 1.16 reports 0 when a MIP start is proven optimal in presolve.
     let (objective, columns) = if has_solution {
         let sol = solved.get_solution();
-        (Some(solved.objective_value()), Some(sol.columns().to_vec()))
+        let cols = sol.columns().to_vec();
+        let obj: f64 = costs.iter().zip(&cols).map(|(c, x)| c * x).sum();
+        stats.insert("highs_objective".into(), solved.objective_value());
+        (Some(obj), Some(cols))
     } else {
         (None, None)
     };

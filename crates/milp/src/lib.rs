@@ -89,6 +89,8 @@ pub enum MilpError {
 pub(crate) struct Built {
     pub problem: good_lp::solvers::highs::HighsProblem,
     pub start: Option<Vec<f64>>,
+    /// The objective coefficient of every column.
+    pub costs: Vec<f64>,
     pub n_cols: usize,
     pub n_rows: usize,
 }
@@ -161,12 +163,13 @@ pub fn solve(inst: &Instance, cfg: &MilpConfig) -> Result<Outcome, MilpError> {
         out.value = Some(e.expected_duration);
         out.tree = Some(tree);
         if out.status == Status::Optimal {
-            // HiGHS proved the gap closed (to its tolerance): report the
-            // evaluated value as the bound only if HiGHS's bound is lower.
-            out.lower_bound = Some(
-                out.lower_bound
-                    .map_or(e.expected_duration, |b| b.min(e.expected_duration)),
-            );
+            // HiGHS proved the gap closed to its tolerance (relative 1e-7,
+            // absolute 1e-9), so the value less that tolerance is a bound even
+            // where HiGHS's reported dual bound is stale (as after a start
+            // that presolve alone proves optimal).
+            let v = e.expected_duration;
+            let proven = v - (highs_run::MIP_REL_GAP * v.abs()).max(highs_run::MIP_ABS_GAP);
+            out.lower_bound = Some(out.lower_bound.map_or(v, |b| b.max(proven).min(v)));
         }
         if let Some(lb) = out.lower_bound {
             out.stats.insert(

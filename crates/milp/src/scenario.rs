@@ -9,6 +9,12 @@
 //! - non-anticipativity, for each pair k < k': `u[k,k',1] = 1` (a constant),
 //!   `u[r+1] >= u[r] - sum_{i in D} x[k,i,r]` and, while u = 1, the same task:
 //!   `x[k,i,r] - x[k',i,r] <= 1 - u[r]` both ways;
+//! - u exact: `u[r+1] <= u[r]`, `u[r+1] <= 1 - sum_{i in D} x[k,i,r]`, and
+//!   every executed task splits the scenario's current set:
+//!   `x[k,i,r] <= sum_{k' : i in D(k,k')} u[k,k',r]` (SPEC section 4 leaves
+//!   this out; without it a scenario may use a non-splitting task as a
+//!   waypoint, which undercuts every tree when the matrix breaks the
+//!   triangle inequality — found by the zero-duration property test);
 //! - costs: first move `t[0][i] x[k,i,1]`; continuous
 //!   `y[k,i,j,r] >= x[k,i,r] + x[k,j,r+1] - 1` priced `t[i][j]`; the return
 //!   `e[k,i,r] >= x[k,i,r] - sum_j x[k,j,r+1]` priced `t[i][0]`;
@@ -96,20 +102,26 @@ impl ScenarioModel {
         }
         let x = |a: usize, i: usize, r: usize| cols[self.xi(a, i, r)];
         let p = inst.probabilities();
-        let mut obj = Expression::with_capacity(self.n_cols);
+        let mut costs = vec![0.0; self.n_cols];
         for a in 0..k {
             for i in 0..n {
-                obj.add_mul(p[a] * inst.t(0, i + 1), x(a, i, 0));
+                costs[self.xi(a, i, 0)] = p[a] * inst.t(0, i + 1);
                 for r in 0..rr {
-                    obj.add_mul(p[a] * inst.t(i + 1, 0), cols[self.ei(a, i, r)]);
+                    costs[self.ei(a, i, r)] = p[a] * inst.t(i + 1, 0);
                 }
                 for j in 0..n {
                     if i != j {
                         for r in 0..rr - 1 {
-                            obj.add_mul(p[a] * inst.t(i + 1, j + 1), cols[self.yi(a, i, j, r)]);
+                            costs[self.yi(a, i, j, r)] = p[a] * inst.t(i + 1, j + 1);
                         }
                     }
                 }
+            }
+        }
+        let mut obj = Expression::with_capacity(self.n_cols);
+        for (c, &cost) in costs.iter().enumerate() {
+            if cost != 0.0 {
+                obj.add_mul(cost, cols[c]);
             }
         }
         let mut problem = vars.minimise(obj).using(highs);
@@ -169,10 +181,12 @@ impl ScenarioModel {
                 };
                 if r + 1 < rr {
                     let dist: Expression = d.iter().map(|&i| x(a, i, r)).sum();
-                    add(
-                        &mut problem,
-                        (cols[self.ui(q, r + 1)] + dist).geq(u_r.clone()),
-                    );
+                    let u_next = cols[self.ui(q, r + 1)];
+                    add(&mut problem, (u_next + dist.clone()).geq(u_r.clone()));
+                    // u is exactly "still together": it never rises, and
+                    // drops once a distinguishing task has run.
+                    add(&mut problem, Expression::from(u_next).leq(u_r.clone()));
+                    add(&mut problem, (u_next + dist).leq(1.0));
                 }
                 for i in 0..n {
                     let slack = Expression::from(1.0) - u_r.clone();
@@ -181,10 +195,37 @@ impl ScenarioModel {
                 }
             }
         }
+        // Every executed task splits the scenario's current ambiguity set:
+        // it distinguishes the scenario from a fault still together with it.
+        // (Without this a scenario could pass through a non-splitting task
+        // as a waypoint, cheaper than the direct move when the matrix breaks
+        // the triangle inequality, and the model would undercut every tree.)
+        let mut pair_of = vec![usize::MAX; k * k];
+        for (q, &(a, b)) in self.pairs.iter().enumerate() {
+            pair_of[a * k + b] = q;
+            pair_of[b * k + a] = q;
+        }
+        let sigs: Vec<&[bool]> = inst.faults().iter().map(|f| &f.signature[..]).collect();
+        for a in 0..k {
+            for i in 0..n {
+                for r in 0..rr {
+                    let mut together = Expression::default();
+                    for b in (0..k).filter(|&b| b != a && sigs[a][i] != sigs[b][i]) {
+                        if r == 0 {
+                            together += 1.0;
+                        } else {
+                            together += cols[self.ui(pair_of[a * k + b], r)];
+                        }
+                    }
+                    add(&mut problem, Expression::from(x(a, i, r)).leq(together));
+                }
+            }
+        }
         let start = start.map(|t| self.start(inst, t));
         Built {
             problem,
             start,
+            costs,
             n_cols: self.n_cols,
             n_rows: rows,
         }

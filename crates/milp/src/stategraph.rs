@@ -126,6 +126,7 @@ impl StateGraph {
         Built {
             problem,
             start,
+            costs: self.all_arcs.iter().map(|a| a.cost).collect(),
             n_cols: self.all_arcs.len(),
             n_rows: self.states.len(),
         }

@@ -207,10 +207,10 @@ impl ScenarioModel {
         }
         let sigs: Vec<&[bool]> = inst.faults().iter().map(|f| &f.signature[..]).collect();
         for a in 0..k {
-            for i in 0..n {
+            for (i, &own) in sigs[a].iter().enumerate().take(n) {
                 for r in 0..rr {
                     let mut together = Expression::default();
-                    for b in (0..k).filter(|&b| b != a && sigs[a][i] != sigs[b][i]) {
+                    for b in (0..k).filter(|&b| b != a && own != sigs[b][i]) {
                         if r == 0 {
                             together += 1.0;
                         } else {

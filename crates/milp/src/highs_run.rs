@@ -67,28 +67,7 @@ pub(crate) fn run(built: Built, cfg: &MilpConfig, build_s: f64) -> Result<RunRes
         }
     }
     if let Some(path) = &cfg.write_model {
-        let c =
-            CString::new(path.to_string_lossy().as_bytes()).map_err(|_| MilpError::WriteModel {
-                path: path.clone(),
-                message: "the path contains a NUL byte".into(),
-            })?;
-        let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
-        if ext != "mps" && ext != "lp" {
-            return Err(MilpError::WriteModel {
-                path: path.clone(),
-                message: "the file must end in .mps or .lp".into(),
-            });
-        }
-        // SAFETY: the model pointer is valid for the model's lifetime and the
-        // file name is a NUL-terminated string that outlives the call.
-        let status = unsafe { highs_sys::Highs_writeModel(model.as_mut_ptr(), c.as_ptr()) };
-        // kHighsStatusWarning (1) is a success with a message.
-        if status < 0 {
-            return Err(MilpError::WriteModel {
-                path: path.clone(),
-                message: format!("HiGHS returned status {status}"),
-            });
-        }
+        write_model(&mut model, path)?;
     }
     let t = Instant::now();
     let solved = model
@@ -148,5 +127,34 @@ pub(crate) fn run(built: Built, cfg: &MilpConfig, build_s: f64) -> Result<RunRes
         dual_bound,
         columns,
         stats,
+    })
+}
+
+/// Writes the model through HiGHS (its format follows the extension) under
+/// a temporary name beside `path`, renamed when complete.
+fn write_model(model: &mut highs::Model, path: &std::path::Path) -> Result<(), MilpError> {
+    let err = |message: String| MilpError::WriteModel {
+        path: path.to_path_buf(),
+        message,
+    };
+    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
+    if ext != "mps" && ext != "lp" {
+        return Err(err("the file must end in .mps or .lp".into()));
+    }
+    let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("model");
+    let tmp = path.with_file_name(format!(".{name}.{}.tmp.{ext}", std::process::id()));
+    let c = CString::new(tmp.to_string_lossy().as_bytes())
+        .map_err(|_| err("the path contains a NUL byte".into()))?;
+    // SAFETY: the model pointer is valid for the model's lifetime and the
+    // file name is a NUL-terminated string that outlives the call.
+    let status = unsafe { highs_sys::Highs_writeModel(model.as_mut_ptr(), c.as_ptr()) };
+    // kHighsStatusWarning (1) is a success with a message.
+    if status < 0 || !tmp.exists() {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(err(format!("HiGHS could not write it (status {status})")));
+    }
+    std::fs::rename(&tmp, path).map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        err(e.to_string())
     })
 }

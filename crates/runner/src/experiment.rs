@@ -175,16 +175,21 @@ pub fn read_rows(path: &Path) -> Result<Vec<Row>, ExperimentError> {
     if !path.exists() {
         return Ok(Vec::new());
     }
-    let mut r = csv::Reader::from_path(path).map_err(|e| ExperimentError::Io {
+    let mut bytes = std::fs::read(path).map_err(|e| ExperimentError::Io {
         path: path.into(),
         message: e.to_string(),
     })?;
+    // Every finished row ends in a newline: a last line without one was cut
+    // by a crash mid-write, and is dropped (its run is then done again).
+    if bytes.last().is_some_and(|&b| b != b'\n') {
+        let keep = bytes.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
+        bytes.truncate(keep);
+    }
+    let mut r = csv::Reader::from_reader(bytes.as_slice());
     let mut rows = Vec::new();
     for (i, rec) in r.deserialize::<Row>().enumerate() {
         match rec {
             Ok(row) => rows.push(row),
-            // A row cut by a crash mid-write is dropped (and rerun).
-            Err(e) if e.is_io_error() => break,
             Err(e) => {
                 return Err(ExperimentError::Io {
                     path: path.into(),

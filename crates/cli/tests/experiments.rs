@@ -193,7 +193,7 @@ fn an_interrupted_experiment_keeps_its_rows_and_the_rerun_completes_without_dupl
     let t0 = Instant::now();
     loop {
         std::thread::sleep(Duration::from_millis(50));
-        if csv.exists() && keys(&csv).len() >= 1 {
+        if csv.exists() && !keys(&csv).is_empty() {
             break;
         }
         assert!(t0.elapsed() < Duration::from_secs(60), "no row after 60 s");

@@ -651,8 +651,12 @@ pub(crate) fn outcome_json(inst: &Instance, o: &Outcome) -> Value {
 fn cmd_solve(a: SolveArgs) -> Result<()> {
     let inst = load(&a.instance, a.normalise)?;
     let (method, opts) = run_options(&a)?;
-    let o = diagseq_runner::run(&inst, method, &opts)
+    let mut o = diagseq_runner::run(&inst, method, &opts)
         .with_context(|| a.instance.display().to_string())?;
+    // The process's peak resident memory (Linux), to check memory limits.
+    if let Some(mb) = bench::peak_rss_mb() {
+        o.stats.insert("peak_rss_mb".into(), mb);
+    }
     if let Some(path) = &a.tree_out {
         match (&o.tree, o.value) {
             (Some(t), Some(v)) => {

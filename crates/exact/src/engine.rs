@@ -103,11 +103,25 @@ impl<'a, const W: usize> Engine<'a, W> {
         }
     }
 
-    /// Bytes held by the store now (allocated capacity).
+    /// Bytes held by the store now (allocated capacity; a hash table's
+    /// buckets are 8/7 of its capacity).
     pub fn store_bytes(&self) -> f64 {
-        self.memo.capacity() as f64 * (std::mem::size_of::<(Bits<W>, Rec)>() + 1) as f64
-            + self.cval.capacity() as f64 * 8.0
-            + self.ctask.capacity() as f64 * 2.0
+        self.memo.capacity() as f64 * set_bytes::<W>() + self.cval.capacity() as f64 * CAND_BYTES
+    }
+
+    /// The store's peak if `extra` more candidates and one more set were
+    /// added now: a container that must grow holds its old and its new
+    /// (doubled) allocation at once while it moves.
+    fn peak_after(&self, extra: usize) -> f64 {
+        let mut peak = self.store_bytes();
+        if self.cval.len() + extra > self.cval.capacity() {
+            let cap = (self.cval.capacity() * 2).max(self.cval.len() + extra);
+            peak += cap as f64 * CAND_BYTES;
+        }
+        if self.memo.len() >= self.memo.capacity() {
+            peak += (self.memo.capacity().max(3) * 2) as f64 * set_bytes::<W>();
+        }
+        peak
     }
 
     #[inline]
@@ -149,9 +163,7 @@ impl<'a, const W: usize> Engine<'a, W> {
         }
         let b = self.b;
         let info = b.state_info(set, &self.sw, false);
-        let projected = (self.memo.len() + 1) as f64 * set_bytes::<W>()
-            + (self.cval.len() + info.n_split) as f64 * CAND_BYTES;
-        if projected > self.max_bytes {
+        if self.peak_after(info.n_split) > self.max_bytes {
             self.abort = Some(Abort::Memory);
             return None;
         }

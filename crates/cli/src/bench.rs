@@ -50,8 +50,8 @@ pub(crate) fn run(a: BenchArgs) -> Result<()> {
         a.repeat.max(1)
     );
     println!(
-        "{:>8} {:>12} {:>12} {:>12} {:>10} {:>12}",
-        "size", "median_ms", "min_ms", "max_ms", "optimal", "peak_rss_mb"
+        "{:>8} {:>12} {:>12} {:>12} {:>10} {:>12} {:>12}",
+        "size", "median_ms", "min_ms", "max_ms", "optimal", "max_gap_%", "peak_rss_mb"
     );
     for size in a.sizes.split(',') {
         let Some((n, k)) = size.split_once('x') else {
@@ -61,6 +61,7 @@ pub(crate) fn run(a: BenchArgs) -> Result<()> {
         let cfg = GeneratorConfig::new(n, k, a.seed);
         let mut times = Vec::new();
         let mut optimal = 0;
+        let mut max_gap: f64 = 0.0;
         for i in 1..=a.instances {
             let inst = generate(&cfg, i)?;
             let mut best = f64::INFINITY;
@@ -70,6 +71,11 @@ pub(crate) fn run(a: BenchArgs) -> Result<()> {
                 best = best.min(t.elapsed().as_secs_f64());
                 if o.status == diagseq_core::Status::Optimal {
                     optimal += 1;
+                }
+                if let (Some(v), Some(lb)) = (o.value, o.lower_bound) {
+                    if v > 0.0 {
+                        max_gap = max_gap.max(100.0 * (v - lb).max(0.0) / v);
+                    }
                 }
             }
             times.push(best * 1e3);
@@ -81,12 +87,13 @@ pub(crate) fn run(a: BenchArgs) -> Result<()> {
             (times[times.len() / 2 - 1] + times[times.len() / 2]) / 2.0
         };
         println!(
-            "{:>8} {:>12.3} {:>12.3} {:>12.3} {:>10} {:>12.0}",
+            "{:>8} {:>12.3} {:>12.3} {:>12.3} {:>10} {:>12.4} {:>12.0}",
             size,
             median,
             times[0],
             times[times.len() - 1],
             optimal / a.repeat.max(1),
+            max_gap,
             peak_rss_mb().unwrap_or(f64::NAN)
         );
     }

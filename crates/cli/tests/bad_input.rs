@@ -203,3 +203,104 @@ fn generate_writes_identical_bytes_for_the_same_seed_and_evaluate_json_agrees_wi
     assert_eq!(sv["value"], ev["expected_duration"]);
     assert_eq!(sv["status"], "optimal");
 }
+
+/// Runs the binary and checks the one-line, non-zero, no-panic contract;
+/// returns stderr.
+fn fails_cleanly(args: &[&str], expect: &[&str]) -> String {
+    let out = Command::new(bin()).args(args).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr).to_string();
+    assert_eq!(out.status.code(), Some(1), "{args:?}: {err}");
+    assert!(!err.contains("panicked"), "{args:?}: {err}");
+    assert_eq!(
+        err.trim().lines().count(),
+        1,
+        "{args:?}: not one line: {err}"
+    );
+    for e in expect {
+        assert!(err.contains(e), "{args:?}: {err:?} lacks {e:?}");
+    }
+    err
+}
+
+#[test]
+fn nan_literals_unreadable_paths_and_bad_csv_headers_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let s = |p: &Path| p.to_str().unwrap().to_string();
+    // JSON has no NaN: the literal is a parse error at its position.
+    let nan = d.join("nan.json");
+    std::fs::write(&nan, GOOD.replace("[1, 0, 1.5]", "[NaN, 0, 1.5]")).unwrap();
+    fails_cleanly(&["validate", &s(&nan)], &[&s(&nan), "line 5"]);
+    // A directory where a file is expected.
+    fails_cleanly(&["validate", &s(d)], &[&s(d)]);
+
+    // The CSV pair: a signature table whose header lacks "probability".
+    let sig = d.join("s.csv");
+    let dur = d.join("d.csv");
+    std::fs::write(&sig, "fault,prob,A,B\nok,0.5,0,0\nx,0.5,0,1\n").unwrap();
+    std::fs::write(&dur, "from,home,A,B\nhome,0,1,2\nA,1,0,1\nB,2,1,0\n").unwrap();
+    let out = d.join("out.json");
+    fails_cleanly(
+        &[
+            "convert",
+            "--signatures",
+            &s(&sig),
+            "--durations",
+            &s(&dur),
+            "--out",
+            &s(&out),
+        ],
+        &[&s(&sig), "probability"],
+    );
+    assert!(!out.exists(), "no output file left behind");
+    // A duration matrix whose header names other tasks.
+    std::fs::write(&sig, "fault,probability,A,B\nok,0.5,0,0\nx,0.5,0,1\n").unwrap();
+    std::fs::write(&dur, "from,home,A,C\nhome,0,1,2\nA,1,0,1\nC,2,1,0\n").unwrap();
+    fails_cleanly(
+        &[
+            "convert",
+            "--signatures",
+            &s(&sig),
+            "--durations",
+            &s(&dur),
+            "--out",
+            &s(&out),
+        ],
+        &[&s(&dur)],
+    );
+    assert!(!out.exists(), "no output file left behind");
+
+    // A result CSV with a bad header, for report, plot and merge.
+    let runs = d.join("runs.csv");
+    std::fs::write(&runs, "instance,method,valu\nx,ls,1\n").unwrap();
+    fails_cleanly(&["report", &s(&runs)], &[&s(&runs)]);
+    let plots = d.join("plots");
+    fails_cleanly(&["plot", &s(&runs), "--out", &s(&plots)], &[&s(&runs)]);
+    let merged = d.join("merged.csv");
+    fails_cleanly(&["merge", &s(&runs), "--out", &s(&merged)], &[&s(&runs)]);
+    assert!(!merged.exists(), "no output file left behind");
+}
+
+#[test]
+fn bad_experiment_configs_are_refused_before_any_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let cases = [
+        ("syntax", "name = \"x\"\nseed = \n", "TOML"),
+        ("method", "name = \"x\"\nseed = 1\nmethods = [\"lss\"]\n[[instances]]\ntasks = 4\nfaults = 4\ncount = 1\n", "lss"),
+        ("size", "name = \"x\"\nseed = 1\nmethods = [\"ls\"]\n[[instances]]\ntasks = 2\nfaults = 9\ncount = 1\n", "instances[0] (tasks = 2, faults = 9)"),
+    ];
+    for (name, text, expect) in cases {
+        let cfg = d.join(format!("{name}.toml"));
+        std::fs::write(&cfg, text).unwrap();
+        let out = d.join(format!("out-{name}"));
+        let args = [
+            "experiment",
+            cfg.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        fails_cleanly(&args, &[expect, cfg.to_str().unwrap()]);
+        assert!(!out.join("runs.csv").exists(), "{name}: a CSV was started");
+    }
+}

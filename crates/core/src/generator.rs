@@ -82,7 +82,8 @@ impl GeneratorConfig {
         }
     }
 
-    fn check(&self) -> Result<(), Error> {
+    /// Whether these settings can generate an instance (the error says why).
+    pub fn check(&self) -> Result<(), Error> {
         let bad = |m: String| Err(Error::Generator(m));
         if self.tasks == 0 {
             return bad("--tasks must be at least 1".into());

@@ -49,7 +49,7 @@ pub enum ExperimentError {
     Config { path: PathBuf, message: String },
     #[error("{}: {message}", path.display())]
     Io { path: PathBuf, message: String },
-    #[error("{0}")]
+    #[error(transparent)]
     Core(#[from] diagseq_core::Error),
 }
 
@@ -149,6 +149,17 @@ pub fn read_config(path: &Path) -> Result<Config, ExperimentError> {
             path: path.into(),
             message,
         })?;
+    }
+    for (i, b) in cfg.instances.iter().enumerate() {
+        GeneratorConfig::new(b.tasks, b.faults, cfg.seed)
+            .check()
+            .map_err(|e| ExperimentError::Config {
+                path: path.into(),
+                message: format!(
+                    "instances[{i}] (tasks = {}, faults = {}): {e}",
+                    b.tasks, b.faults
+                ),
+            })?;
     }
     Ok(cfg)
 }

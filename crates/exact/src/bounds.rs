@@ -43,7 +43,9 @@ use crate::Switches;
 use diagseq_core::Instance;
 use std::cell::RefCell;
 
-/// Per-state quantities shared by the state's bound and its children's.
+/// Per-state quantities shared by the state's bound and its children's
+/// (reused in place by [`Bounds::fill_state_info`]: no allocation per state).
+#[derive(Default)]
 pub(crate) struct StateInfo {
     pub mass: f64,
     pub split_tasks: Vec<usize>,
@@ -54,8 +56,6 @@ pub(crate) struct StateInfo {
     /// a_m - a_1 for m = 2, 3, ...: the sorted cheapest moves into the
     /// splitting tasks, less the cheapest (module docs).
     pub incr: Vec<f64>,
-    pub huffman: f64,
-    pub depth_extra: f64,
 }
 
 /// The instance in the solver's internal numbering: faults sorted by prior
@@ -142,10 +142,21 @@ impl<const W: usize> Bounds<W> {
         };
         if k * k * n1 <= PAIR_TABLE_MAX {
             let mut table = vec![(f64::INFINITY, u16::MAX); k * k * n1];
-            for a in 0..k {
-                for c in a + 1..k {
-                    for j in 0..n1 {
-                        table[(a * k + c) * n1 + j] = b.pair_unit(a, c, j);
+            // Per position, the tasks by t[j][i] + t[i][0] (ties by index):
+            // the first that tells a pair apart is its entry, and a random
+            // task tells a random pair apart often, so scans are short.
+            let mut by_cost: Vec<usize> = (0..n).collect();
+            for j in 0..n1 {
+                let cost = |i: usize| b.t(j, i + 1) + b.t(i + 1, 0);
+                by_cost.sort_by(|&x, &y| cost(x).total_cmp(&cost(y)).then(x.cmp(&y)));
+                for a in 0..k {
+                    for c in a + 1..k {
+                        if let Some(&i) = by_cost
+                            .iter()
+                            .find(|&&i| b.fails[i].contains(a) != b.fails[i].contains(c))
+                        {
+                            table[(a * k + c) * n1 + j] = (cost(i), i as u16);
+                        }
                     }
                 }
             }
@@ -199,15 +210,20 @@ impl<const W: usize> Bounds<W> {
     /// iterate in ascending prior order), and the depth term
     /// sum over m >= 2 of incr[m - 2] * L_m, with L_m the mass of all but the
     /// 2^m largest priors (module docs).
-    pub fn huffman(&self, set: &Bits<W>, incr: &[f64]) -> (f64, f64) {
+    /// Also returns the set's mass, summed on the way: (mass, H, extra).
+    pub fn huffman(&self, set: &Bits<W>, incr: &[f64]) -> (f64, f64, f64) {
         let mut s = self.scratch.borrow_mut();
         let (q1, q2) = &mut *s;
         q1.clear();
         q2.clear();
-        set.for_each(|k| q1.push(self.p[k]));
+        let mut mass = 0.0;
+        set.for_each(|k| {
+            q1.push(self.p[k]);
+            mass += self.p[k];
+        });
         let n = q1.len();
         if n < 2 {
-            return (0.0, 0.0);
+            return (mass, 0.0, 0.0);
         }
         let mut extra = 0.0;
         let mut prefix = 0.0;
@@ -239,80 +255,68 @@ impl<const W: usize> Bounds<W> {
             total += a + b;
             q2.push(a + b);
         }
-        (total, extra)
+        (mass, total, extra)
     }
 
-    /// The splitting tasks and the move minima of a state.
-    /// The Huffman cost of the set itself only when `with_huffman`.
-    pub fn state_info(&self, set: &Bits<W>, sw: &Switches, with_huffman: bool) -> StateInfo {
-        let mut split_tasks = Vec::with_capacity(self.n);
-        let mut split_mask = vec![0u64; self.n.div_ceil(64)];
+    /// The splitting tasks, mass and move minima of a state.
+    pub fn state_info(&self, set: &Bits<W>, sw: &Switches) -> StateInfo {
+        let mut info = StateInfo::default();
+        self.fill_state_info(set, sw, &mut info);
+        info
+    }
+
+    /// [`Bounds::state_info`] into an existing value, reusing its buffers.
+    pub fn fill_state_info(&self, set: &Bits<W>, sw: &Switches, info: &mut StateInfo) {
+        info.split_tasks.clear();
+        info.split_mask.clear();
+        info.split_mask.resize(self.n.div_ceil(64), 0);
         let mut ret = f64::INFINITY;
         for i in 0..self.n {
             if set.split_by(&self.fails[i]) {
-                split_tasks.push(i);
-                split_mask[i / 64] |= 1 << (i % 64);
+                info.split_tasks.push(i);
+                info.split_mask[i / 64] |= 1 << (i % 64);
                 ret = ret.min(self.t(i + 1, 0));
             }
         }
-        let in_mask = |o: usize| (split_mask[o / 64] >> (o % 64)) & 1 == 1;
-        // The cheapest move into each splitting task from another one.
-        let mut in_min: Vec<f64> = split_tasks
-            .iter()
-            .filter_map(|&i| {
-                self.in_sorted[i]
-                    .iter()
-                    .find(|&&o| in_mask(o as usize))
-                    .map(|&o| self.t(o as usize + 1, i + 1))
-            })
-            .collect();
-        in_min.sort_by(|a, b| a.total_cmp(b));
-        let arr = in_min.first().copied().unwrap_or(0.0);
-        let incr: Vec<f64> = if sw.huffman_bound && sw.move_bound {
-            in_min
-                .iter()
-                .skip(1)
-                .take(MAX_DEPTH_TERMS)
-                .map(|a| a - arr)
-                .collect()
+        let mask = &info.split_mask;
+        let in_mask = |o: usize| (mask[o / 64] >> (o % 64)) & 1 == 1;
+        // The cheapest move into each splitting task from another one; only
+        // the smallest few are needed (the depth terms of sets this large).
+        let members = set.len() as usize;
+        let mut terms = 0;
+        while terms < MAX_DEPTH_TERMS && (1usize << (terms + 2)) < members {
+            terms += 1;
+        }
+        let want = if sw.huffman_bound && sw.move_bound {
+            terms + 1
         } else {
-            Vec::new()
+            1
         };
-        if !ret.is_finite() {
-            ret = 0.0;
+        info.incr.clear();
+        let smallest = &mut info.incr;
+        for &i in &info.split_tasks {
+            let Some(&o) = self.in_sorted[i].iter().find(|&&o| in_mask(o as usize)) else {
+                continue;
+            };
+            let v = self.t(o as usize + 1, i + 1);
+            // Keep the `want` smallest, sorted (insertion into a short list).
+            if smallest.len() < want || v < smallest[smallest.len() - 1] {
+                let at = smallest.partition_point(|&x| x <= v);
+                smallest.insert(at, v);
+                smallest.truncate(want);
+            }
         }
-        let mass = self.mass(set);
-        let (huffman, depth_extra) = if with_huffman && sw.huffman_bound && sw.move_bound {
-            self.huffman(set, &incr)
-        } else {
-            (mass, 0.0)
-        };
-        StateInfo {
-            mass,
-            n_split: split_tasks.len(),
-            split_tasks,
-            split_mask,
-            ret,
-            arr,
-            incr,
-            huffman,
-            depth_extra,
+        let arr = smallest.first().copied().unwrap_or(0.0);
+        if !smallest.is_empty() {
+            smallest.remove(0);
         }
-    }
-
-    /// The static lower bound of V(F, j) (module docs).
-    pub fn lower_bound(&self, info: &StateInfo, j: usize, sw: &Switches) -> f64 {
-        if !sw.move_bound {
-            return 0.0;
+        for a in smallest.iter_mut() {
+            *a -= arr;
         }
-        let first = info
-            .split_tasks
-            .iter()
-            .map(|&i| self.t(j, i + 1))
-            .fold(f64::INFINITY, f64::min);
-        let first = if first.is_finite() { first } else { 0.0 };
-        (info.mass * (first + info.ret - info.arr) + info.arr * info.huffman + info.depth_extra)
-            .max(0.0)
+        info.arr = arr;
+        info.ret = if ret.is_finite() { ret } else { 0.0 };
+        info.n_split = info.split_tasks.len();
+        info.mass = self.mass(set);
     }
 
     /// A cheap lower bound of V(F', i) for a child F' of a state with `info`.
@@ -332,11 +336,11 @@ impl<const W: usize> Bounds<W> {
             .find(|&&o| in_mask(o as usize))
             .map(|&o| self.t(i + 1, o as usize + 1))
             .unwrap_or(0.0);
-        let mass = self.mass(set);
-        let (h, extra) = if sw.huffman_bound {
+        let (mass, h, extra) = if sw.huffman_bound {
             self.huffman(set, &parent.incr)
         } else {
-            (mass, 0.0)
+            let m = self.mass(set);
+            (m, m, 0.0)
         };
         (mass * (first + parent.ret - parent.arr) + parent.arr * h + extra).max(0.0)
     }

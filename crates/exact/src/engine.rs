@@ -39,6 +39,10 @@ pub(crate) struct Rec {
     /// P(F) (cheapest move into the task) + C(F, i), refreshed after each
     /// visit (the values only grow).
     pub lb_any: f64,
+    /// The set's cheapest move home and between splitting tasks (`ret`,
+    /// `arr` of [`crate::bounds`]), for its children's bounds.
+    pub ret: f64,
+    pub arr: f64,
     pub off: u32,
     pub len: u16,
 }
@@ -82,6 +86,8 @@ pub(crate) struct Engine<'a, const W: usize> {
     max_bytes: f64,
     /// Scratch for candidate ordering, one buffer per depth.
     order: Vec<Vec<(f64, u16)>>,
+    /// Scratch for a new record's state information.
+    info: crate::bounds::StateInfo,
 }
 
 impl<'a, const W: usize> Engine<'a, W> {
@@ -100,6 +106,7 @@ impl<'a, const W: usize> Engine<'a, W> {
                 .map(|m| m as f64)
                 .unwrap_or(f64::INFINITY),
             order: Vec::new(),
+            info: Default::default(),
         }
     }
 
@@ -162,9 +169,11 @@ impl<'a, const W: usize> Engine<'a, W> {
             return Some(*r);
         }
         let b = self.b;
-        let info = b.state_info(set, &self.sw, false);
+        let mut info = std::mem::take(&mut self.info);
+        b.fill_state_info(set, &self.sw, &mut info);
         if self.peak_after(info.n_split) > self.max_bytes {
             self.abort = Some(Abort::Memory);
+            self.info = info;
             return None;
         }
         let off = self.cval.len() as u32;
@@ -179,16 +188,19 @@ impl<'a, const W: usize> Engine<'a, W> {
         let rec = Rec {
             mass: info.mass,
             lb_any,
+            ret: info.ret,
+            arr: info.arr,
             off,
             len: info.n_split as u16,
         };
         self.memo.insert(*set, rec);
+        self.info = info;
         Some(rec)
     }
 
     /// The static bound of a candidate's C(F, i), for the cache switch off.
     fn fresh_candidate_bound(&mut self, set: &Bits<W>, i: usize) -> f64 {
-        let info = self.b.state_info(set, &self.sw, false);
+        let info = self.b.state_info(set, &self.sw);
         let fails = &self.b.fails[i];
         self.child_bound(&set.and_not(fails), i, &info)
             + self.child_bound(&set.and(fails), i, &info)
@@ -274,7 +286,10 @@ impl<'a, const W: usize> Engine<'a, W> {
             let (ps, fs) = (set.and_not(fails), set.and(fails));
             // The child with the larger bound first: the likelier to
             // exceed its budget, which spares solving the other.
-            let (lp, lf) = (self.child_bound_now(&ps, i), self.child_bound_now(&fs, i));
+            let (lp, lf) = (
+                self.child_bound_now(&ps, i, &rec),
+                self.child_bound_now(&fs, i, &rec),
+            );
             let (first, second, l2) = if lf > lp { (fs, ps, lp) } else { (ps, fs, lf) };
             let (v1, e1) = self.solve(first, i + 1, best - base - l2, depth + 1);
             if self.abort.is_some() {
@@ -323,7 +338,10 @@ impl<'a, const W: usize> Engine<'a, W> {
 
     /// A lower bound of W(F', i) for a child, as known now.
     #[inline]
-    fn child_bound_now(&mut self, set: &Bits<W>, i: usize) -> f64 {
+    /// For a child not stored yet, the static child bound from the parent's
+    /// record (its candidates are the parent's splitting tasks; the depth
+    /// terms are left out), without computing the child's own information.
+    fn child_bound_now(&mut self, set: &Bits<W>, i: usize, parent: &Rec) -> f64 {
         if let Some((v, _)) = self.small(set, i + 1) {
             return v;
         }
@@ -332,8 +350,24 @@ impl<'a, const W: usize> Engine<'a, W> {
                 return v;
             }
         }
-        let info = self.b.state_info(set, &self.sw, true);
-        self.b.lower_bound(&info, i + 1, &self.sw)
+        if !self.sw.move_bound {
+            return 0.0;
+        }
+        let b = self.b;
+        let (off, len) = (parent.off as usize, parent.len as usize);
+        let first = (off..off + len)
+            .map(|c| (self.ctask[c] & !EXACT) as usize)
+            .filter(|&o| o != i)
+            .map(|o| b.t(i + 1, o + 1))
+            .fold(f64::INFINITY, f64::min);
+        let first = if first.is_finite() { first } else { 0.0 };
+        let (mass, h, _) = if self.sw.huffman_bound {
+            b.huffman(set, &[])
+        } else {
+            let m = b.mass(set);
+            (m, m, 0.0)
+        };
+        (mass * (first + parent.ret - parent.arr) + parent.arr * h).max(0.0)
     }
 
     /// min over the stored candidates of P(F) t[j][i] + C(F, i), if stored.
@@ -431,7 +465,7 @@ impl<'a, const W: usize> Engine<'a, W> {
     /// The task with the smallest static lower bound at (set, j), for a set
     /// the search never reached.
     pub fn greedy_choice(&mut self, set: &Bits<W>, j: usize) -> usize {
-        let info = self.b.state_info(set, &self.sw, false);
+        let info = self.b.state_info(set, &self.sw);
         let mut best = (f64::INFINITY, usize::MAX);
         for &i in &info.split_tasks {
             let fails = &self.b.fails[i];

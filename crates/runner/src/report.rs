@@ -82,6 +82,15 @@ fn pct(x: Option<f64>) -> String {
     x.map(|g| format!("{:.2}%", 100.0 * g))
         .unwrap_or_else(|| "–".into())
 }
+/// A time in seconds to three significant digits (600, 0.741, 0.000128).
+fn secs(t: f64) -> String {
+    if t.is_nan() || t <= 0.0 || t.is_infinite() {
+        return format!("{t}");
+    }
+    let d = (2 - t.log10().floor() as i32).max(0) as usize;
+    format!("{t:.d$}")
+}
+
 fn num(x: Option<f64>, d: usize) -> String {
     x.map(|v| format!("{v:.d$}")).unwrap_or_else(|| "–".into())
 }
@@ -140,7 +149,7 @@ pub fn table1(rows: &[Row], format: Format) -> String {
         };
         let time = |k: &str| {
             m.get(k)
-                .map(|r| format!("{:.3}", r.time_s))
+                .map(|r| secs(r.time_s))
                 .unwrap_or_else(|| "–".into())
         };
         let milp_status = m
@@ -244,7 +253,7 @@ pub fn sweep(rows: &[Row], format: Format) -> String {
                 optimal.to_string(),
                 pct(mean),
                 pct(max),
-                num(median(&mut times), 4),
+                median(&mut times).map(secs).unwrap_or_else(|| "–".into()),
                 errors.to_string(),
             ]);
         }

@@ -22,7 +22,20 @@
 //! the time, never the optimum (the tests check every combination). Under a
 //! time or memory limit the solver returns its best tree (the caller's
 //! incumbent, a tree completed at the root, or a tree chosen greedily by the
-//! bounds) and a valid global lower bound.
+//! bounds) and a valid global lower bound: the least recorded cost over the
+//! root's candidates. The memory limit caps the store's allocated bytes,
+//! counting the moment a growing table holds its old and new allocation.
+//!
+//! Statistics (in [`diagseq_core::Outcome::stats`]): `states_expanded`,
+//! `sets_stored`, `candidates_stored`, `memo_hits`, `bound_prunes` (a visit
+//! whose least candidate bound reached the budget), `candidate_prunes`,
+//! `terminal_solves` (two-fault sets priced from the table) and
+//! `store_bytes`.
+//!
+//! Measured on this project's 2-core machine (`diagseq bench --method exact
+//! --sizes 10x10,25x40,30x60,40x80,50x100 --instances 10 --repeat 1
+//! --time-limit 60`, medians, local-search incumbent included): see
+//! `results/bench/exact.txt`.
 //!
 //! The solver does not depend on the heuristics; a caller may pass an
 //! incumbent tree and its value ([`ExactConfig::upper_bound`]) to prune from

@@ -3,9 +3,9 @@
 # Table 1 on our seeded instances and prints it.
 #
 #   scripts/main.sh                # MILP limit 30 s per instance (about 10 min on 2 cores)
-#   scripts/main.sh --paper-limit  # the paper's 600 s MILP limit (about 1 h 45 min)
+#   scripts/main.sh --paper-limit  # the paper's 600 s MILP limit (about 30 min on 2 cores)
 #
-# Results go to results/table1-run/ (runs.csv, table.md); an interrupted
+# Results go to results/table1-run/ (runs.csv, table1.md); an interrupted
 # run resumes where it stopped.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -20,4 +20,4 @@ for a in "$@"; do
 done
 cargo build --release --quiet
 ./target/release/diagseq experiment experiments/table1.toml --out "$out" --jobs 2 --milp-time-limit "$limit"
-./target/release/diagseq report "$out/runs.csv" --format md | tee "$out/table.md"
+./target/release/diagseq report "$out/runs.csv" --table table1 --format md | tee "$out/table1.md"

@@ -5,9 +5,11 @@
 //!   it (relative to the best value any algorithm delivered on the instance),
 //!   plus what the paper could not show: the exact optimum and its time, the
 //!   MILP's bound, and local search's gap to the proven optimum.
-//! - [`sweep`]: per size and method, the mean and max gap to the optimum,
-//!   the median time and the count of proven optima; and the savings of the
-//!   policy tree over the fixed-sequence baselines.
+//! - [`sweep`]: per size and method, the count of runs that proved their
+//!   value optimal ("Optimal") and of runs whose value is the proven optimum
+//!   (to 1e-9, "At the optimum"), the mean and max gap to the optimum, the
+//!   median time; and the savings of the policy tree over the fixed-sequence
+//!   baselines.
 
 use crate::experiment::Row;
 use std::collections::BTreeMap;
@@ -208,6 +210,7 @@ pub fn sweep(rows: &[Row], format: Format) -> String {
         "Method",
         "Runs",
         "Optimal",
+        "At the optimum",
         "Mean gap to opt",
         "Max gap to opt",
         "Median time (s)",
@@ -222,6 +225,7 @@ pub fn sweep(rows: &[Row], format: Format) -> String {
         for meth in &methods {
             let (mut gaps, mut times, mut runs, mut optimal, mut errors) =
                 (Vec::new(), Vec::new(), 0, 0, 0);
+            let mut at_opt = 0;
             for m in list {
                 let Some(r) = m.get(meth) else { continue };
                 runs += 1;
@@ -239,6 +243,9 @@ pub fn sweep(rows: &[Row], format: Format) -> String {
                     .and_then(|e| e.value);
                 if let (Some(v), Some(o)) = (r.value, opt) {
                     gaps.push(if o > 0.0 { (v - o) / o } else { 0.0 });
+                    if v <= o * (1.0 + 1e-9) + 1e-12 {
+                        at_opt += 1;
+                    }
                 }
             }
             let mean = (!gaps.is_empty()).then(|| gaps.iter().sum::<f64>() / gaps.len() as f64);
@@ -251,6 +258,7 @@ pub fn sweep(rows: &[Row], format: Format) -> String {
                 meth.clone(),
                 runs.to_string(),
                 optimal.to_string(),
+                at_opt.to_string(),
                 pct(mean),
                 pct(max),
                 median(&mut times).map(secs).unwrap_or_else(|| "–".into()),

@@ -198,11 +198,10 @@ fn an_interrupted_experiment_keeps_its_rows_and_the_rerun_completes_without_dupl
         }
         assert!(t0.elapsed() < Duration::from_secs(60), "no row after 60 s");
     }
-    let kill = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(kill.success());
+    // SAFETY: kill(2) on the pid of a child this test spawned and has not
+    // yet waited for, so the pid cannot have been reused.
+    let sent = unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGINT) };
+    assert_eq!(sent, 0, "kill(SIGINT) failed");
     let status = child.wait().unwrap();
     assert!(!status.success(), "the interrupted run exited 0");
     let before = keys(&csv);

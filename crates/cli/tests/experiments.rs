@@ -5,6 +5,7 @@
 //! duplicate rows; solved trees are byte-identical run to run.
 
 use std::collections::BTreeSet;
+use std::os::unix::process::CommandExt;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
@@ -178,16 +179,25 @@ fn an_interrupted_experiment_keeps_its_rows_and_the_rerun_completes_without_dupl
     )
     .unwrap();
     let out = dir.path().join("out");
-    let mut child = Command::new(bin())
-        .arg("experiment")
+    let mut cmd = Command::new(bin());
+    cmd.arg("experiment")
         .arg(&cfg)
         .arg("--out")
         .arg(&out)
         .args(["--jobs", "1"])
         .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
+        .stderr(Stdio::null());
+    // A shell without job control starts background jobs with SIGINT
+    // ignored, and the child would inherit that (CI runs tests so): give
+    // it the default disposition a user's Ctrl-C meets.
+    // SAFETY: signal(2) is async-signal-safe, as pre_exec requires.
+    unsafe {
+        cmd.pre_exec(|| {
+            libc::signal(libc::SIGINT, libc::SIG_DFL);
+            Ok(())
+        });
+    }
+    let mut child = cmd.spawn().unwrap();
     let csv = out.join("runs.csv");
     // Interrupt once at least one row is in, well before all six are.
     let t0 = Instant::now();

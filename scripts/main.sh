@@ -2,7 +2,7 @@
 # The README's main command: builds diagseq, then reproduces the paper's
 # Table 1 on our seeded instances and prints it.
 #
-#   scripts/main.sh                # MILP limit 30 s per instance (about 10 min on 2 cores)
+#   scripts/main.sh                # MILP limit 30 s per instance (about 2 min of runs on 2 cores)
 #   scripts/main.sh --paper-limit  # the paper's 600 s MILP limit (about 30 min on 2 cores)
 #
 # Results go to results/table1-run/ (runs.csv, table1.md); an interrupted

@@ -165,3 +165,25 @@ fn a_memory_limited_run_stops_with_status_memory_limit() {
     out.verify(&inst, 1e-9).unwrap();
     assert!(out.lower_bound.unwrap() <= out.value.unwrap());
 }
+
+/// Wide fault sets: K beyond 128 (two to sixteen words per set) against
+/// brute force at 8 tasks, and every bitset width the solver dispatches to.
+#[test]
+fn wide_fault_sets_beyond_128_faults_are_solved_exactly() {
+    for (k, seed) in [(130, 1), (200, 2), (256, 3)] {
+        let inst = generate(&GeneratorConfig::new(8, k, seed), 1).unwrap();
+        let v = optimum(&inst, Switches::default(), true);
+        let (brute, _) = brute_force(&inst).unwrap();
+        assert!(
+            (v - brute).abs() <= 1e-9 * brute,
+            "K = {k}: exact {v}, brute force {brute}"
+        );
+    }
+    // 3-4, 5-8 and 9-16 words.
+    for k in [300, 600, 1000] {
+        let inst = generate(&GeneratorConfig::new(10, k, 5), 1).unwrap();
+        let v = optimum(&inst, Switches::default(), true);
+        let ls = diagseq_search::ls(&inst, Default::default()).value.unwrap();
+        assert!(v <= ls * (1.0 + 1e-9), "K = {k}: exact {v} > ls {ls}");
+    }
+}

@@ -369,38 +369,37 @@ pub fn run_experiment(cfg: &Config, opts: &ExperimentOptions) -> Result<Vec<Row>
                 _ => None,
             };
             let start = std::time::Instant::now();
-            let row = match run(inst, job.method, &ro) {
-                Ok(o) => Row {
-                    instance: inst.name().into(),
-                    tasks: inst.n_tasks(),
-                    faults: inst.n_faults(),
-                    seed: cfg.seed,
-                    method: job.method.name().into(),
-                    value: o.value,
-                    lower_bound: o.lower_bound,
-                    gap: match (o.value, o.lower_bound) {
+            // The columns every row has; the outcome's or the error's after.
+            let mut row = Row {
+                instance: inst.name().into(),
+                tasks: inst.n_tasks(),
+                faults: inst.n_faults(),
+                seed: cfg.seed,
+                method: job.method.name().into(),
+                value: None,
+                lower_bound: None,
+                gap: None,
+                status: Status::Error.as_str().into(),
+                time_s: 0.0,
+                message: String::new(),
+            };
+            match run(inst, job.method, &ro) {
+                Ok(o) => {
+                    row.gap = match (o.value, o.lower_bound) {
                         (Some(v), Some(lb)) if v > 0.0 => Some(((v - lb) / v).max(0.0)),
                         (Some(_), Some(_)) => Some(0.0),
                         _ => None,
-                    },
-                    status: o.status.as_str().into(),
-                    time_s: o.time_s,
-                    message: String::new(),
-                },
-                Err(e) => Row {
-                    instance: inst.name().into(),
-                    tasks: inst.n_tasks(),
-                    faults: inst.n_faults(),
-                    seed: cfg.seed,
-                    method: job.method.name().into(),
-                    value: None,
-                    lower_bound: None,
-                    gap: None,
-                    status: Status::Error.as_str().into(),
-                    time_s: start.elapsed().as_secs_f64(),
-                    message: e.to_string(),
-                },
-            };
+                    };
+                    row.value = o.value;
+                    row.lower_bound = o.lower_bound;
+                    row.status = o.status.as_str().into();
+                    row.time_s = o.time_s;
+                }
+                Err(e) => {
+                    row.time_s = start.elapsed().as_secs_f64();
+                    row.message = e.to_string();
+                }
+            }
             let mut w = writer.lock().unwrap_or_else(|p| p.into_inner());
             let res =
                 w.0.serialize(&row)

@@ -19,26 +19,10 @@ fn run_bad(dir: &Path, name: &str, text: &str, expect: &str) {
     let inst = dir.join(format!("{name}.json"));
     std::fs::write(&inst, text).unwrap();
     let tree_out = dir.join(format!("{name}.tree.json"));
-    let out = Command::new(bin())
-        .args([
-            "solve",
-            inst.to_str().unwrap(),
-            "--method",
-            "ls",
-            "--tree-out",
-            tree_out.to_str().unwrap(),
-        ])
-        .output()
-        .unwrap();
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(!out.status.success(), "{name}: exit 0");
-    assert_eq!(out.status.code(), Some(1), "{name}: {err}");
-    assert!(!err.contains("panicked"), "{name}: {err}");
-    assert_eq!(err.trim().lines().count(), 1, "{name}: not one line: {err}");
-    assert!(err.contains(expect), "{name}: {err:?} lacks {expect:?}");
-    assert!(
-        err.contains(inst.to_str().unwrap()),
-        "{name}: the file is not named: {err}"
+    let (i, t) = (inst.to_str().unwrap(), tree_out.to_str().unwrap());
+    fails_cleanly(
+        &["solve", i, "--method", "ls", "--tree-out", t],
+        &[expect, i],
     );
     assert!(!tree_out.exists(), "{name}: output file left behind");
 }

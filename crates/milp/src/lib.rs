@@ -7,20 +7,28 @@
 //!
 //! - [`scenario`] (default, the paper's comparison): a scenario per fault,
 //!   positions 1..R with R = min(N, K-1), binaries x[k,i,r] and
-//!   non-anticipativity between undistinguished scenarios (SPEC section 4).
+//!   non-anticipativity between undistinguished scenarios (SPEC section 4),
+//!   plus the constraints that every executed task splits the scenario's
+//!   current set (without them a non-splitting task can serve as a cheaper
+//!   waypoint when the matrix breaks the triangle inequality; see
+//!   paper/milp.md).
 //! - [`stategraph`] (beyond the paper): one binary per reachable
 //!   (ambiguity set, last task, next task) with flow conservation over the
 //!   AND/OR state graph. Its LP relaxation is far tighter (see paper/milp.md).
 //!
 //! Either way the solution is turned back into a policy tree and re-evaluated
-//! by the core evaluator; the reported value is the evaluator's. At a proven
-//! optimum it must agree with HiGHS's objective to 1e-6 (relative), and a
-//! tree dearer than the objective is always an error. A time-limited scenario
-//! incumbent may run tasks that no longer split; the extracted tree skips
-//! them and may then be cheaper than HiGHS's objective (kept in the
-//! `incumbent` statistic). A heuristic tree may be given as a
-//! full MIP start. HiGHS runs single-threaded by default (`threads = 1`,
-//! `parallel = off`) so that times compare fairly.
+//! by the core evaluator; the reported value is the evaluator's. The
+//! objective is recomputed from the solution and the model's costs (HiGHS
+//! 1.16 reports 0 when a MIP start is proven optimal in presolve; its own
+//! figure is kept as the `highs_objective` statistic). At a proven optimum it
+//! must agree with the evaluated tree to 1e-6 (relative), and a tree dearer
+//! than the objective is always an error; the extraction skips any task that
+//! no longer splits, so a tree may be cheaper than an incumbent's objective.
+//! The lower bound is HiGHS's dual bound (at least 0), and at a proven
+//! optimum at least the value less HiGHS's gap tolerance (1e-7 relative).
+//! A heuristic tree may be given as a full MIP start. HiGHS runs
+//! single-threaded by default (`threads = 1`, `parallel = off`) so that times
+//! compare fairly.
 
 pub mod highs_run;
 pub mod scenario;

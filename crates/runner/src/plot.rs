@@ -144,6 +144,16 @@ fn layout(tree: &PolicyTree) -> Layout {
     }
 }
 
+/// A probability for a label: three decimals, or two significant digits
+/// below 0.001 (so a rare fault does not read as 0.000).
+fn prob(p: f64) -> String {
+    if p >= 0.001 || p == 0.0 {
+        format!("{p:.3}")
+    } else {
+        format!("{p:.1e}")
+    }
+}
+
 fn shorten(s: &str, max: usize) -> String {
     if s.chars().count() <= max {
         s.to_string()
@@ -245,7 +255,7 @@ pub fn tree(inst: &Instance, tree: &PolicyTree, title: &str, path: &Path) -> Res
                         ))?;
                         area.draw(&Text::new(name, (x, y - 6), text.clone()))?;
                         area.draw(&Text::new(
-                            format!("P={:.3}", mass[id]),
+                            format!("P={}", prob(mass[id])),
                             (x, y + 8),
                             small.clone(),
                         ))?;
@@ -260,7 +270,7 @@ pub fn tree(inst: &Instance, tree: &PolicyTree, title: &str, path: &Path) -> Res
                         ))?;
                         area.draw(&Text::new(shorten(&f.name, 13), (x, y - 4), text.clone()))?;
                         area.draw(&Text::new(
-                            format!("p={:.3}", inst.probabilities()[*fault]),
+                            format!("p={}", prob(inst.probabilities()[*fault])),
                             (x, y + 26),
                             small.clone(),
                         ))?;

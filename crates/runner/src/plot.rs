@@ -341,17 +341,9 @@ fn methods_of(sizes: &BySize<'_>, keep: impl Fn(&str) -> bool) -> Vec<String> {
     v
 }
 
+/// The median of a sample (the report's).
 fn median(mut v: Vec<f64>) -> Option<f64> {
-    if v.is_empty() {
-        return None;
-    }
-    v.sort_by(|a, b| a.total_cmp(b));
-    let n = v.len();
-    Some(if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        (v[n / 2 - 1] + v[n / 2]) / 2.0
-    })
+    crate::report::median(&mut v)
 }
 
 fn mean(v: &[f64]) -> Option<f64> {
@@ -372,6 +364,20 @@ fn color(i: usize) -> RGBColor {
         RGBColor(23, 190, 207),
     ];
     C[i % C.len()]
+}
+
+/// The legend box every chart uses.
+fn legend<'a, DB: DrawingBackend + 'a, X: Ranged, Y: Ranged>(
+    chart: &mut ChartContext<'a, DB, Cartesian2d<X, Y>>,
+    at: SeriesLabelPosition,
+) -> DrawResult<DB::ErrorType> {
+    chart
+        .configure_series_labels()
+        .position(at)
+        .label_font((FONT, 15))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()
 }
 
 /// One line per series over the sizes (x = size index); None = no point.
@@ -437,13 +443,7 @@ fn draw_lines(l: &Lines, path: &Path) -> Result<(), PlotError> {
                     });
                 chart.draw_series(points.iter().map(|&p| Circle::new(p, 4, c.filled())))?;
             }
-            chart
-                .configure_series_labels()
-                .position(SeriesLabelPosition::UpperLeft)
-                .label_font((FONT, 15))
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK)
-                .draw()?;
+            legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
             Ok(())
         }};
     }
@@ -718,13 +718,7 @@ fn milp_chart(
                         .legend(move |(x, y)| Circle::new((x + 10, y), 6, c.filled()));
                 }
             }
-            chart
-                .configure_series_labels()
-                .position(SeriesLabelPosition::LowerRight)
-                .label_font((FONT, 15))
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK)
-                .draw()?;
+            legend(&mut chart, SeriesLabelPosition::LowerRight)?;
             Ok(())
         }
     )

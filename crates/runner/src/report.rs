@@ -183,7 +183,8 @@ pub fn table1(rows: &[Row], format: Format) -> String {
     render(format, &header, &out)
 }
 
-fn median(v: &mut [f64]) -> Option<f64> {
+/// The median of a sample (mean of the middle two for an even count).
+pub(crate) fn median(v: &mut [f64]) -> Option<f64> {
     if v.is_empty() {
         return None;
     }

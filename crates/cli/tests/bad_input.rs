@@ -224,34 +224,25 @@ fn nan_literals_unreadable_paths_and_bad_csv_headers_are_refused() {
     std::fs::write(&sig, "fault,prob,A,B\nok,0.5,0,0\nx,0.5,0,1\n").unwrap();
     std::fs::write(&dur, "from,home,A,B\nhome,0,1,2\nA,1,0,1\nB,2,1,0\n").unwrap();
     let out = d.join("out.json");
-    fails_cleanly(
-        &[
+    let (sig_s, dur_s, out_s) = (s(&sig), s(&dur), s(&out));
+    let convert = |expect: &[&str]| {
+        let args = [
             "convert",
             "--signatures",
-            &s(&sig),
+            &sig_s,
             "--durations",
-            &s(&dur),
+            &dur_s,
             "--out",
-            &s(&out),
-        ],
-        &[&s(&sig), "probability"],
-    );
+            &out_s,
+        ];
+        fails_cleanly(&args, expect);
+    };
+    convert(&[&s(&sig), "probability"]);
     assert!(!out.exists(), "no output file left behind");
     // A duration matrix whose header names other tasks.
     std::fs::write(&sig, "fault,probability,A,B\nok,0.5,0,0\nx,0.5,0,1\n").unwrap();
     std::fs::write(&dur, "from,home,A,C\nhome,0,1,2\nA,1,0,1\nC,2,1,0\n").unwrap();
-    fails_cleanly(
-        &[
-            "convert",
-            "--signatures",
-            &s(&sig),
-            "--durations",
-            &s(&dur),
-            "--out",
-            &s(&out),
-        ],
-        &[&s(&dur)],
-    );
+    convert(&[&s(&dur)]);
     assert!(!out.exists(), "no output file left behind");
 
     // A result CSV with a bad header, for report, plot and merge.

@@ -350,6 +350,17 @@ fn mean(v: &[f64]) -> Option<f64> {
     (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
 }
 
+/// Per size, the mean of `metric` over the instances that have it.
+fn per_size_mean(
+    sizes: &BySize<'_>,
+    metric: impl Fn(&BTreeMap<&str, &Row>) -> Option<f64>,
+) -> Vec<Option<f64>> {
+    sizes
+        .iter()
+        .map(|(_, l)| mean(&l.iter().filter_map(&metric).collect::<Vec<f64>>()))
+        .collect()
+}
+
 fn color(i: usize) -> RGBColor {
     const C: [RGBColor; 10] = [
         RGBColor(31, 119, 180),
@@ -530,20 +541,11 @@ pub fn charts(rows: &[Row], dir: &Path) -> Result<Vec<PathBuf>, PlotError> {
         series: heur
             .iter()
             .map(|m| {
-                let ys = sizes
-                    .iter()
-                    .map(|(_, l)| {
-                        let g: Vec<f64> = l
-                            .iter()
-                            .filter_map(|i| {
-                                let o = optimum(i)?;
-                                let v = ok(i.get(m.as_str())?)?;
-                                Some(if o > 0.0 { 100.0 * (v - o) / o } else { 0.0 })
-                            })
-                            .collect();
-                        mean(&g)
-                    })
-                    .collect();
+                let ys = per_size_mean(&sizes, |i| {
+                    let o = optimum(i)?;
+                    let v = ok(i.get(m.as_str())?)?;
+                    Some(if o > 0.0 { 100.0 * (v - o) / o } else { 0.0 })
+                });
                 (m.clone(), ys)
             })
             .collect(),
@@ -558,20 +560,11 @@ pub fn charts(rows: &[Row], dir: &Path) -> Result<Vec<PathBuf>, PlotError> {
         series: ["fixed-full", "fixed-stop"]
             .iter()
             .map(|base| {
-                let ys = sizes
-                    .iter()
-                    .map(|(_, l)| {
-                        let s: Vec<f64> = l
-                            .iter()
-                            .filter_map(|i| {
-                                let b = ok(i.get(base)?)?;
-                                let t = optimum(i).or_else(|| ok(i.get("ls")?))?;
-                                (b > 0.0).then(|| 100.0 * (b - t) / b)
-                            })
-                            .collect();
-                        mean(&s)
-                    })
-                    .collect();
+                let ys = per_size_mean(&sizes, |i| {
+                    let b = ok(i.get(base)?)?;
+                    let t = optimum(i).or_else(|| ok(i.get("ls")?))?;
+                    (b > 0.0).then(|| 100.0 * (b - t) / b)
+                });
                 (format!("vs {base}"), ys)
             })
             .collect(),

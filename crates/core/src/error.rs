@@ -40,9 +40,9 @@ pub enum ValidationError {
     },
     #[error("faults[{index}].probability = {value}: must be a finite number >= 0")]
     BadProbability { index: usize, value: f64 },
-    #[error("faults[].probability: the probabilities sum to {sum}, not 1 (tolerance 1e-6); use the normalise option to rescale")]
+    #[error("faults[].probability: the probabilities sum to {}, not 1 (tolerance 1e-6); pass --normalise to rescale them", sig(.sum))]
     ProbabilitySum { sum: f64 },
-    #[error("faults[].probability: the probabilities sum to {sum}; they cannot be normalised")]
+    #[error("faults[].probability: the probabilities sum to {}; they cannot be normalised", sig(.sum))]
     CannotNormalise { sum: f64 },
     #[error("durations: has {rows} rows, expected {expected} (N+1 with N = {tasks} tasks)")]
     DurationRows {
@@ -148,3 +148,14 @@ impl Error {
 
 /// Result alias of this crate.
 pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+/// A number in at most 10 significant digits, for messages (no
+/// `1.0999999999999999`).
+pub fn sig(x: &f64) -> String {
+    if !x.is_finite() || *x == 0.0 {
+        return format!("{x}");
+    }
+    let s = format!("{:.*e}", 9, x);
+    let v: f64 = s.parse().unwrap_or(*x);
+    format!("{v}")
+}

@@ -21,6 +21,7 @@ struct RawFault {
 }
 
 #[derive(Deserialize)]
+#[serde(expecting = "an instance object with name, tasks, faults and durations")]
 struct RawInstance {
     name: String,
     tasks: Vec<String>,
@@ -337,6 +338,19 @@ pub fn tree_from_value(instance: &Instance, v: &Value) -> Result<PolicyTree, Tre
 /// Parses a tree file's text for `instance`. The tree's structure is read
 /// here; its validity (splits, leaves) is checked by [`crate::evaluate`].
 pub fn tree_file_from_str(instance: &Instance, text: &str, path: &Path) -> Result<TreeFile, Error> {
+    tree_file_from_str_for(instance, text, path, true)
+}
+
+/// As [`tree_file_from_str`]; with `check_name`, a tree whose `instance`
+/// field names another instance is refused before its vertices are read
+/// (a tree of another instance would otherwise fail with a puzzling
+/// "unknown task" or "a leaf is missing").
+pub fn tree_file_from_str_for(
+    instance: &Instance,
+    text: &str,
+    path: &Path,
+    check_name: bool,
+) -> Result<TreeFile, Error> {
     let v: Value = parse(text, path)?;
     let mut obj = match v {
         Value::Object(m) => m,
@@ -364,6 +378,15 @@ pub fn tree_file_from_str(instance: &Instance, text: &str, path: &Path) -> Resul
             ))
         }
     };
+    if check_name && instance_name != instance.name() {
+        return Err(field_err(
+            "instance",
+            format!(
+                "the tree is for instance {instance_name:?}, not {:?}; give that instance, or --ignore-name to read it anyway",
+                instance.name()
+            ),
+        ));
+    }
     let method = match obj.remove("method") {
         Some(Value::String(s)) => s,
         None => String::new(),
@@ -400,6 +423,15 @@ pub fn tree_file_from_str(instance: &Instance, text: &str, path: &Path) -> Resul
 /// Reads a tree file for `instance`.
 pub fn read_tree(instance: &Instance, path: &Path) -> Result<TreeFile, Error> {
     tree_file_from_str(instance, &read_text(path)?, path)
+}
+
+/// Reads a tree file for `instance`; `check_name` as in [`tree_file_from_str_for`].
+pub fn read_tree_for(
+    instance: &Instance,
+    path: &Path,
+    check_name: bool,
+) -> Result<TreeFile, Error> {
+    tree_file_from_str_for(instance, &read_text(path)?, path, check_name)
 }
 
 /// A tree file's JSON text: instance, method, expected_duration, extras, tree.

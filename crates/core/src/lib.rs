@@ -34,6 +34,7 @@ pub mod instance;
 pub mod json;
 pub mod oracle;
 pub mod outcome;
+mod status_serde;
 pub mod tree;
 pub mod write;
 

@@ -11,36 +11,46 @@ use diagseq_core::{Instance, Status};
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use std::collections::{HashMap, HashSet};
-use std::io::Write;
+use std::collections::{BTreeSet, HashMap, HashSet};
+use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::time::Duration;
 
 /// One block of generated instances.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
 pub struct InstanceBlock {
     pub tasks: usize,
     pub faults: usize,
     pub count: usize,
     /// Methods for this block only (default: the config's methods).
-    pub methods: Option<Vec<String>>,
+    pub methods: Option<Vec<Method>>,
 }
 
-/// An experiment config (experiments/*.toml).
-#[derive(Debug, Clone, Deserialize)]
+/// An experiment config (experiments/*.toml). Unknown keys are an error
+/// (a typo such as `milp_time_limt` would otherwise run with the default).
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
 pub struct Config {
     pub name: String,
     pub seed: u64,
-    pub methods: Vec<String>,
+    pub methods: Vec<Method>,
     pub instances: Vec<InstanceBlock>,
     /// Seconds for the MILP (default 600, the paper's).
     pub milp_time_limit: Option<f64>,
     /// Seconds for the exact solver (default: none).
     pub exact_time_limit: Option<f64>,
     /// MIP start of the MILP: none, epc, ls (default none, as in the paper).
-    pub milp_warm_start: Option<String>,
+    pub milp_warm_start: Option<WarmStart>,
 }
+
+/// The MILP's time limit when neither the config nor the command line sets
+/// one: the paper's 600 s.
+pub const DEFAULT_MILP_TIME_LIMIT: f64 = 600.0;
+
+/// The longest time limit a config may set, in seconds.
+pub const MAX_TIME_LIMIT: f64 = 1e9;
 
 /// An error of the runner.
 #[derive(Debug, thiserror::Error)]
@@ -49,6 +59,16 @@ pub enum ExperimentError {
     Config { path: PathBuf, message: String },
     #[error("{}: {message}", path.display())]
     Io { path: PathBuf, message: String },
+    #[error("{}: {message}", path.display())]
+    Folder { path: PathBuf, message: String },
+    #[error("{first} and {second}: conflicting rows for {instance} {method}: {what}")]
+    Conflict {
+        first: String,
+        second: String,
+        instance: String,
+        method: String,
+        what: String,
+    },
     #[error(transparent)]
     Core(#[from] diagseq_core::Error),
 }
@@ -65,35 +85,65 @@ pub struct Row {
     pub lower_bound: Option<f64>,
     /// (value - lower_bound) / value, where there is a bound.
     pub gap: Option<f64>,
-    pub status: String,
+    pub status: Status,
     pub time_s: f64,
     pub message: String,
+    /// The first 16 hex digits of the SHA-256 of the instance's JSON: what
+    /// identifies the instance whatever its name (empty in older files).
+    #[serde(default)]
+    pub digest: String,
+    /// The method's settings that change its result (time limits, MIP
+    /// start), as `key=value;...` (empty where none apply).
+    #[serde(default)]
+    pub settings: String,
 }
 
+/// What identifies a run: the instance's content, the method and its settings.
+pub type RunKey = (String, String, String);
+
 impl Row {
-    pub fn key(&self) -> (String, String) {
-        (self.instance.clone(), self.method.clone())
+    /// The run this row is the result of.
+    pub fn key(&self) -> RunKey {
+        (
+            self.digest.clone(),
+            self.method.clone(),
+            self.settings.clone(),
+        )
+    }
+
+    /// Whether two rows report the same result (times and messages aside).
+    pub fn same_result(&self, other: &Row) -> bool {
+        let close = |a: Option<f64>, b: Option<f64>| match (a, b) {
+            (Some(x), Some(y)) => diagseq_core::values_agree(x, y, 1e-9),
+            (None, None) => true,
+            _ => false,
+        };
+        self.instance == other.instance
+            && self.status == other.status
+            && close(self.value, other.value)
+            && close(self.lower_bound, other.lower_bound)
     }
 }
 
-/// The position of a method in tables and in the canonical row order.
-pub fn method_rank(method: &str) -> usize {
-    const ORDER: [&str; 9] = [
-        "milp",
-        "milp-sg",
-        "epc",
-        "ls",
-        "ls-dup",
-        "ls-regen",
-        "exact",
-        "fixed-full",
-        "fixed-stop",
-    ];
-    ORDER
-        .iter()
-        .position(|&x| x == method)
-        .unwrap_or(ORDER.len())
+/// The relative gap (value - bound) / value, clamped at 0, where there is a
+/// bound (0 when the value is 0).
+pub fn relative_gap(value: Option<f64>, bound: Option<f64>) -> Option<f64> {
+    match (value, bound) {
+        (Some(v), Some(lb)) if v > 0.0 => Some(((v - lb) / v).max(0.0)),
+        (Some(_), Some(_)) => Some(0.0),
+        _ => None,
+    }
 }
+
+/// The content digest of an instance (see [`Row::digest`]).
+pub fn instance_digest(inst: &Instance) -> String {
+    use sha2::{Digest, Sha256};
+    let d = Sha256::digest(diagseq_core::json::instance_to_string(inst).as_bytes());
+    d.iter().take(8).map(|b| format!("{b:02x}")).collect()
+}
+
+/// The position of a method in tables and in the canonical row order.
+pub use crate::methods::method_rank;
 
 /// The canonical order of rows: by size, instance index, then method.
 pub fn canonical_sort(rows: &mut [Row]) {
@@ -103,63 +153,76 @@ pub fn canonical_sort(rows: &mut [Row]) {
             .and_then(|s| s.parse().ok())
             .unwrap_or(0)
     }
-    let m = method_rank;
-    rows.sort_by(|a, b| {
+    rows.sort_by_cached_key(|r| {
         (
-            a.tasks,
-            a.faults,
-            index(&a.instance),
-            a.instance.as_str(),
-            m(&a.method),
-            a.method.as_str(),
+            r.tasks,
+            r.faults,
+            index(&r.instance),
+            r.instance.clone(),
+            method_rank(&r.method),
+            r.method.clone(),
+            r.settings.clone(),
         )
-            .cmp(&(
-                b.tasks,
-                b.faults,
-                index(&b.instance),
-                b.instance.as_str(),
-                m(&b.method),
-                b.method.as_str(),
-            ))
     });
 }
 
-/// Reads a config file.
-pub fn read_config(path: &Path) -> Result<Config, ExperimentError> {
-    let text = std::fs::read_to_string(path).map_err(|e| ExperimentError::Config {
+fn config_error(path: &Path, message: String) -> ExperimentError {
+    ExperimentError::Config {
         path: path.into(),
-        message: e.to_string(),
-    })?;
-    let cfg: Config = toml::from_str(&text).map_err(|e| ExperimentError::Config {
-        path: path.into(),
-        message: e.to_string().replace('\n', " "),
-    })?;
-    for m in cfg.methods.iter().chain(
-        cfg.instances
-            .iter()
-            .flat_map(|b| b.methods.iter().flatten()),
-    ) {
-        Method::parse(m).map_err(|message| ExperimentError::Config {
-            path: path.into(),
-            message,
-        })?;
+        message,
     }
-    if let Some(w) = &cfg.milp_warm_start {
-        WarmStart::parse(w).map_err(|message| ExperimentError::Config {
-            path: path.into(),
-            message,
-        })?;
+}
+
+/// A TOML error as one line: `line L, column C: message`.
+fn toml_message(text: &str, e: &toml::de::Error) -> String {
+    let msg = e.message().trim().replace('\n', " ");
+    match e.span() {
+        Some(span) => {
+            let before = &text[..span.start.min(text.len())];
+            let line = before.matches('\n').count() + 1;
+            let col = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
+            format!("line {line}, column {col}: invalid TOML: {msg}")
+        }
+        None => format!("invalid TOML: {msg}"),
+    }
+}
+
+/// Reads a config file: unknown keys, bad methods, bad limits and sizes
+/// the generator cannot make are refused here, before any run.
+pub fn read_config(path: &Path) -> Result<Config, ExperimentError> {
+    let text = std::fs::read_to_string(path).map_err(|e| config_error(path, e.to_string()))?;
+    let cfg: Config =
+        toml::from_str(&text).map_err(|e| config_error(path, toml_message(&text, &e)))?;
+    for (key, v) in [
+        ("milp_time_limit", cfg.milp_time_limit),
+        ("exact_time_limit", cfg.exact_time_limit),
+    ] {
+        if let Some(t) = v {
+            if !(t.is_finite() && t > 0.0 && t <= MAX_TIME_LIMIT) {
+                return Err(config_error(
+                    path,
+                    format!("{key} = {t}: must be a positive number of seconds, at most {MAX_TIME_LIMIT:e}"),
+                ));
+            }
+        }
+    }
+    if cfg.methods.is_empty() {
+        return Err(config_error(path, "methods: the list is empty".into()));
     }
     for (i, b) in cfg.instances.iter().enumerate() {
+        let at = format!(
+            "instances[{i}] (tasks = {}, faults = {})",
+            b.tasks, b.faults
+        );
+        if b.count == 0 {
+            return Err(config_error(
+                path,
+                format!("{at}: count = 0: must be at least 1"),
+            ));
+        }
         GeneratorConfig::new(b.tasks, b.faults, cfg.seed)
             .check()
-            .map_err(|e| ExperimentError::Config {
-                path: path.into(),
-                message: format!(
-                    "instances[{i}] (tasks = {}, faults = {}): {e}",
-                    b.tasks, b.faults
-                ),
-            })?;
+            .map_err(|e| config_error(path, format!("{at}: {e}")))?;
     }
     Ok(cfg)
 }
@@ -173,12 +236,89 @@ pub struct ExperimentOptions {
     pub shard: Option<(usize, usize)>,
     pub milp_time_limit: Option<f64>,
     pub exact_time_limit: Option<f64>,
+    /// Show progress on stderr: a bar on a terminal, otherwise one line per
+    /// finished run (for Slurm logs).
     pub progress: bool,
 }
 
+/// One run of the experiment: an instance, a method and its options.
 struct Job {
     instance: usize,
     method: Method,
+    options: RunOptions,
+    /// [`Row::settings`].
+    settings: String,
+}
+
+/// The effective limits and start of a config's runs.
+struct Limits {
+    milp: f64,
+    exact: Option<f64>,
+    warm: WarmStart,
+}
+
+impl Limits {
+    fn new(cfg: &Config, opts: &ExperimentOptions) -> Limits {
+        Limits {
+            milp: opts
+                .milp_time_limit
+                .or(cfg.milp_time_limit)
+                .unwrap_or(DEFAULT_MILP_TIME_LIMIT),
+            exact: opts.exact_time_limit.or(cfg.exact_time_limit),
+            warm: cfg.milp_warm_start.unwrap_or(WarmStart::None),
+        }
+    }
+
+    /// The options of `method` and their `key=value` record.
+    fn for_method(&self, method: Method, seed: u64) -> (RunOptions, String) {
+        let mut ro = RunOptions {
+            warm_start: self.warm,
+            seed,
+            ..RunOptions::default()
+        };
+        let settings = match method {
+            Method::Milp { .. } => {
+                ro.time_limit = Some(Duration::from_secs_f64(self.milp));
+                format!("time_limit={};warm_start={}", self.milp, self.warm.as_str())
+            }
+            Method::Exact => {
+                ro.time_limit = self.exact.map(Duration::from_secs_f64);
+                match self.exact {
+                    Some(t) => format!("time_limit={t}"),
+                    None => "time_limit=none".into(),
+                }
+            }
+            _ => String::new(),
+        };
+        (ro, settings)
+    }
+}
+
+/// The instances of a config and all its runs (before sharding).
+fn plan(
+    cfg: &Config,
+    opts: &ExperimentOptions,
+) -> Result<(Vec<Instance>, Vec<Job>), ExperimentError> {
+    let limits = Limits::new(cfg, opts);
+    let mut instances: Vec<Instance> = Vec::new();
+    let mut jobs = Vec::new();
+    for block in &cfg.instances {
+        let g = GeneratorConfig::new(block.tasks, block.faults, cfg.seed);
+        let methods = block.methods.as_ref().unwrap_or(&cfg.methods);
+        for i in 1..=block.count {
+            instances.push(generate(&g, i)?);
+            for &method in methods {
+                let (options, settings) = limits.for_method(method, cfg.seed);
+                jobs.push(Job {
+                    instance: instances.len() - 1,
+                    method,
+                    options,
+                    settings,
+                });
+            }
+        }
+    }
+    Ok((instances, jobs))
 }
 
 /// Reads a result CSV (missing file: no rows).
@@ -229,59 +369,176 @@ pub fn write_rows(path: &Path, rows: &[Row]) -> Result<(), ExperimentError> {
     Ok(())
 }
 
-/// Flags rows that contradict a proven optimum (a value below it).
+/// Flags rows that contradict a proven optimum (a value below it, or a
+/// bound above it).
 pub fn cross_check(rows: &mut [Row]) {
     let mut optimum: HashMap<String, f64> = HashMap::new();
     for r in rows.iter() {
-        if r.status == "optimal" {
+        if r.status == Status::Optimal {
             if let Some(v) = r.value {
-                let e = optimum.entry(r.instance.clone()).or_insert(v);
+                let e = optimum.entry(r.digest.clone() + &r.instance).or_insert(v);
                 *e = e.min(v);
             }
         }
     }
     for r in rows.iter_mut() {
-        if let (Some(v), Some(&opt)) = (r.value, optimum.get(&r.instance)) {
-            if v < opt * (1.0 - 1e-6) && r.status != "error" {
-                r.message = format!("value {v} is below the proven optimum {opt}");
-                r.status = "error".into();
-            }
+        let Some(&opt) = optimum.get(&(r.digest.clone() + &r.instance)) else {
+            continue;
+        };
+        if r.status == Status::Error {
+            continue;
         }
-        if let (Some(lb), Some(&opt)) = (r.lower_bound, optimum.get(&r.instance)) {
-            if lb > opt * (1.0 + 1e-6) && r.status != "error" {
-                r.message = format!("lower bound {lb} is above the proven optimum {opt}");
-                r.status = "error".into();
-            }
+        if let Some(v) = r.value.filter(|&v| v < opt * (1.0 - 1e-6)) {
+            r.message = format!("value {v} is below the proven optimum {opt}");
+            r.status = Status::Error;
+        } else if let Some(lb) = r.lower_bound.filter(|&lb| lb > opt * (1.0 + 1e-6)) {
+            r.message = format!("lower bound {lb} is above the proven optimum {opt}");
+            r.status = Status::Error;
+        }
+    }
+}
+
+/// Refuses a results folder whose rows are not all runs of this config
+/// (another seed, size, method or limit): results are never mixed.
+fn check_folder(
+    csv_path: &Path,
+    existing: &[Row],
+    keys: &HashSet<RunKey>,
+) -> Result<(), ExperimentError> {
+    if let Some(r) = existing.iter().find(|r| !keys.contains(&r.key())) {
+        let extra = existing.iter().filter(|r| !keys.contains(&r.key())).count();
+        let what = if r.digest.is_empty() {
+            "made by an older diagseq (no instance digest)".to_string()
+        } else {
+            format!(
+                "e.g. {} {} {} is not a run of this config",
+                r.instance,
+                r.method,
+                if r.settings.is_empty() {
+                    ""
+                } else {
+                    &r.settings
+                }
+            )
+        };
+        return Err(ExperimentError::Folder {
+            path: csv_path.into(),
+            message: format!(
+                "holds {extra} rows of another config ({what}); use another --out folder or remove it"
+            ),
+        });
+    }
+    Ok(())
+}
+
+/// The CSV row of one finished (or failed) run.
+fn run_row(inst: &Instance, digest: &str, job: &Job, seed: u64) -> Row {
+    let start = std::time::Instant::now();
+    let mut row = Row {
+        instance: inst.name().into(),
+        tasks: inst.n_tasks(),
+        faults: inst.n_faults(),
+        seed,
+        method: job.method.name().into(),
+        value: None,
+        lower_bound: None,
+        gap: None,
+        status: Status::Error,
+        time_s: 0.0,
+        message: String::new(),
+        digest: digest.into(),
+        settings: job.settings.clone(),
+    };
+    match run(inst, job.method, &job.options) {
+        Ok(o) => {
+            row.gap = relative_gap(o.value, o.lower_bound);
+            row.value = o.value;
+            row.lower_bound = o.lower_bound;
+            row.status = o.status;
+            row.time_s = o.time_s;
+        }
+        Err(e) => {
+            row.time_s = start.elapsed().as_secs_f64();
+            row.message = e.to_string();
+        }
+    }
+    row
+}
+
+/// Progress on stderr: a ticking bar naming the running runs on a terminal,
+/// one line per finished run otherwise.
+struct Progress {
+    bar: ProgressBar,
+    lines: bool,
+    total: usize,
+    running: Mutex<(BTreeSet<String>, usize)>,
+}
+
+impl Progress {
+    fn new(show: bool, total: usize) -> Progress {
+        let terminal = std::io::stderr().is_terminal();
+        let bar = if show && terminal {
+            let b = ProgressBar::new(total as u64);
+            b.set_style(
+                ProgressStyle::with_template(
+                    "{elapsed_precise} [{bar:30}] {pos}/{len} runs, ETA {eta}; running: {msg}",
+                )
+                .unwrap_or_else(|_| ProgressStyle::default_bar()),
+            );
+            b.enable_steady_tick(Duration::from_secs(1));
+            b
+        } else {
+            ProgressBar::hidden()
+        };
+        Progress {
+            bar,
+            lines: show && !terminal,
+            total,
+            running: Mutex::new((BTreeSet::new(), 0)),
+        }
+    }
+
+    fn started(&self, what: &str) {
+        let mut r = self.running.lock().unwrap_or_else(|p| p.into_inner());
+        r.0.insert(what.to_string());
+        self.bar
+            .set_message(r.0.iter().cloned().collect::<Vec<_>>().join(", "));
+    }
+
+    fn finished(&self, what: &str, row: &Row) {
+        let mut r = self.running.lock().unwrap_or_else(|p| p.into_inner());
+        r.0.remove(what);
+        r.1 += 1;
+        self.bar
+            .set_message(r.0.iter().cloned().collect::<Vec<_>>().join(", "));
+        self.bar.inc(1);
+        if self.lines {
+            let value = row.value.map_or("-".to_string(), |v| format!("{v:.6}"));
+            eprintln!(
+                "[{}/{}] {} {}: value {value}, {}, {:.3} s",
+                r.1, self.total, row.instance, row.method, row.status, row.time_s
+            );
         }
     }
 }
 
 /// Runs (the rest of) an experiment; returns the rows of the whole file.
 pub fn run_experiment(cfg: &Config, opts: &ExperimentOptions) -> Result<Vec<Row>, ExperimentError> {
-    std::fs::create_dir_all(&opts.out).map_err(|e| ExperimentError::Io {
-        path: opts.out.clone(),
+    let io = |path: &Path, e: &dyn std::fmt::Display| ExperimentError::Io {
+        path: path.into(),
         message: e.to_string(),
-    })?;
+    };
+    std::fs::create_dir_all(&opts.out).map_err(|e| io(&opts.out, &e))?;
     let csv_path = opts.out.join("runs.csv");
-    let mut instances: Vec<Instance> = Vec::new();
-    let mut jobs = Vec::new();
-    for block in &cfg.instances {
-        let g = GeneratorConfig::new(block.tasks, block.faults, cfg.seed);
-        let methods = block.methods.as_ref().unwrap_or(&cfg.methods);
-        for i in 1..=block.count {
-            instances.push(generate(&g, i)?);
-            for m in methods {
-                let method = Method::parse(m).map_err(|message| ExperimentError::Config {
-                    path: "config".into(),
-                    message,
-                })?;
-                jobs.push(Job {
-                    instance: instances.len() - 1,
-                    method,
-                });
-            }
-        }
-    }
+    let (instances, jobs) = plan(cfg, opts)?;
+    let digests: Vec<String> = instances.iter().map(instance_digest).collect();
+    let key = |j: &Job| -> RunKey {
+        (
+            digests[j.instance].clone(),
+            j.method.name().to_string(),
+            j.settings.clone(),
+        )
+    };
     let jobs: Vec<Job> = jobs
         .into_iter()
         .enumerate()
@@ -289,44 +546,21 @@ pub fn run_experiment(cfg: &Config, opts: &ExperimentOptions) -> Result<Vec<Row>
         .map(|(_, j)| j)
         .collect();
     let existing = read_rows(&csv_path)?;
-    let done: HashSet<(String, String)> = existing.iter().map(Row::key).collect();
-    let todo: Vec<&Job> = jobs
-        .iter()
-        .filter(|j| {
-            !done.contains(&(
-                instances[j.instance].name().to_string(),
-                j.method.name().to_string(),
-            ))
-        })
-        .collect();
+    check_folder(&csv_path, &existing, &jobs.iter().map(key).collect())?;
+    let done: HashSet<RunKey> = existing.iter().map(Row::key).collect();
+    let todo: Vec<&Job> = jobs.iter().filter(|j| !done.contains(&key(j))).collect();
     // Rewrite what is there (drops a half-written last row), then append.
     write_rows(&csv_path, &existing)?;
     let file = std::fs::OpenOptions::new()
         .append(true)
         .open(&csv_path)
-        .map_err(|e| ExperimentError::Io {
-            path: csv_path.clone(),
-            message: e.to_string(),
-        })?;
-    let header_needed = existing.is_empty();
-    let writer = Mutex::new((
+        .map_err(|e| io(&csv_path, &e))?;
+    let writer = Mutex::new(
         csv::WriterBuilder::new()
-            .has_headers(header_needed)
+            .has_headers(existing.is_empty())
             .from_writer(file),
-        0usize,
-    ));
-    let bar = if opts.progress {
-        ProgressBar::new(todo.len() as u64)
-    } else {
-        ProgressBar::hidden()
-    };
-    bar.set_style(
-        ProgressStyle::with_template(
-            "{elapsed_precise} [{bar:30}] {pos}/{len} runs, ETA {eta} {msg}",
-        )
-        .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
-    if !done.is_empty() {
+    if !done.is_empty() && opts.progress {
         eprintln!(
             "{}: {} runs already done, {} to go",
             csv_path.display(),
@@ -337,88 +571,30 @@ pub fn run_experiment(cfg: &Config, opts: &ExperimentOptions) -> Result<Vec<Row>
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(opts.jobs.max(1))
         .build()
-        .map_err(|e| ExperimentError::Io {
-            path: opts.out.clone(),
-            message: e.to_string(),
-        })?;
-    let milp_limit = opts
-        .milp_time_limit
-        .or(cfg.milp_time_limit)
-        .unwrap_or(600.0);
-    let exact_limit = opts.exact_time_limit.or(cfg.exact_time_limit);
-    let warm = cfg
-        .milp_warm_start
-        .as_deref()
-        .map(WarmStart::parse)
-        .transpose()
-        .ok()
-        .flatten()
-        .unwrap_or(WarmStart::None);
+        .map_err(|e| io(&opts.out, &e))?;
+    let progress = Progress::new(opts.progress, todo.len());
     let write_error: Mutex<Option<String>> = Mutex::new(None);
     pool.install(|| {
         todo.par_iter().for_each(|job| {
             let inst = &instances[job.instance];
-            let mut ro = RunOptions {
-                warm_start: warm,
-                seed: cfg.seed,
-                ..RunOptions::default()
-            };
-            ro.time_limit = match job.method {
-                Method::Milp { .. } => Some(Duration::from_secs_f64(milp_limit)),
-                Method::Exact => exact_limit.map(Duration::from_secs_f64),
-                _ => None,
-            };
-            let start = std::time::Instant::now();
-            // The columns every row has; the outcome's or the error's after.
-            let mut row = Row {
-                instance: inst.name().into(),
-                tasks: inst.n_tasks(),
-                faults: inst.n_faults(),
-                seed: cfg.seed,
-                method: job.method.name().into(),
-                value: None,
-                lower_bound: None,
-                gap: None,
-                status: Status::Error.as_str().into(),
-                time_s: 0.0,
-                message: String::new(),
-            };
-            match run(inst, job.method, &ro) {
-                Ok(o) => {
-                    row.gap = match (o.value, o.lower_bound) {
-                        (Some(v), Some(lb)) if v > 0.0 => Some(((v - lb) / v).max(0.0)),
-                        (Some(_), Some(_)) => Some(0.0),
-                        _ => None,
-                    };
-                    row.value = o.value;
-                    row.lower_bound = o.lower_bound;
-                    row.status = o.status.as_str().into();
-                    row.time_s = o.time_s;
-                }
-                Err(e) => {
-                    row.time_s = start.elapsed().as_secs_f64();
-                    row.message = e.to_string();
-                }
-            }
+            let what = format!("{} {}", inst.name(), job.method);
+            progress.started(&what);
+            let row = run_row(inst, &digests[job.instance], job, cfg.seed);
             let mut w = writer.lock().unwrap_or_else(|p| p.into_inner());
-            let res =
-                w.0.serialize(&row)
-                    .and_then(|_| w.0.flush().map_err(csv::Error::from));
+            let res = w
+                .serialize(&row)
+                .and_then(|_| w.flush().map_err(csv::Error::from));
             if let Err(e) = res {
                 *write_error.lock().unwrap_or_else(|p| p.into_inner()) = Some(e.to_string());
             }
-            w.1 += 1;
-            bar.set_message(format!("{} {}", row.instance, row.method));
-            bar.inc(1);
+            drop(w);
+            progress.finished(&what, &row);
         });
     });
-    bar.finish_and_clear();
+    progress.bar.finish_and_clear();
     drop(writer);
     if let Some(e) = write_error.into_inner().unwrap_or(None) {
-        return Err(ExperimentError::Io {
-            path: csv_path,
-            message: e,
-        });
+        return Err(io(&csv_path, &e));
     }
     let mut rows = read_rows(&csv_path)?;
     cross_check(&mut rows);
@@ -427,10 +603,11 @@ pub fn run_experiment(cfg: &Config, opts: &ExperimentOptions) -> Result<Vec<Row>
     Ok(rows)
 }
 
-/// Joins shard CSVs: the rows of all, one per (instance, method), in
-/// canonical order.
+/// Joins result CSVs: one row per run, in canonical order. Rows of the same
+/// run that agree (times aside) merge; rows that disagree are an error
+/// naming both files.
 pub fn merge(inputs: &[PathBuf]) -> Result<Vec<Row>, ExperimentError> {
-    let mut seen = HashSet::new();
+    let mut seen: HashMap<RunKey, (Row, PathBuf)> = HashMap::new();
     let mut rows = Vec::new();
     for p in inputs {
         if !p.exists() {
@@ -440,8 +617,29 @@ pub fn merge(inputs: &[PathBuf]) -> Result<Vec<Row>, ExperimentError> {
             });
         }
         for r in read_rows(p)? {
-            if seen.insert(r.key()) {
-                rows.push(r);
+            let key = (
+                r.instance.clone() + "\u{0}" + &r.digest,
+                r.method.clone(),
+                r.settings.clone(),
+            );
+            match seen.get(&key) {
+                Some((old, from)) if !old.same_result(&r) => {
+                    return Err(ExperimentError::Conflict {
+                        first: from.display().to_string(),
+                        second: p.display().to_string(),
+                        instance: r.instance.clone(),
+                        method: r.method.clone(),
+                        what: format!(
+                            "value {:?} {} vs {:?} {}",
+                            old.value, old.status, r.value, r.status
+                        ),
+                    })
+                }
+                Some(_) => {}
+                None => {
+                    seen.insert(key, (r.clone(), p.clone()));
+                    rows.push(r);
+                }
             }
         }
     }
@@ -450,10 +648,8 @@ pub fn merge(inputs: &[PathBuf]) -> Result<Vec<Row>, ExperimentError> {
     Ok(rows)
 }
 
-/// Writes a `Write` sink's worth of text, for reports.
+/// Writes a report's text to a file, atomically.
 pub fn write_text(path: &Path, text: &str) -> Result<(), ExperimentError> {
-    let mut buf = Vec::new();
-    let _ = buf.write_all(text.as_bytes());
-    diagseq_core::write::write_atomic(path, &buf)?;
+    diagseq_core::write::write_atomic(path, text.as_bytes())?;
     Ok(())
 }

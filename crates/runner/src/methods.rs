@@ -20,43 +20,116 @@ pub enum Method {
     },
 }
 
+/// Every method, by its one spelling (command line, configs, CSV rows), in
+/// the order of tables and of the canonical row order. A new method is
+/// registered here and nowhere else.
+pub const METHODS: &[(&str, Method)] = &[
+    ("milp", Method::Milp { state_graph: false }),
+    ("milp-sg", Method::Milp { state_graph: true }),
+    ("epc", Method::Epc),
+    (
+        "ls",
+        Method::Ls(Operators {
+            duplication: true,
+            regeneration: true,
+        }),
+    ),
+    (
+        "ls-dup",
+        Method::Ls(Operators {
+            duplication: true,
+            regeneration: false,
+        }),
+    ),
+    (
+        "ls-regen",
+        Method::Ls(Operators {
+            duplication: false,
+            regeneration: true,
+        }),
+    ),
+    ("exact", Method::Exact),
+    ("fixed-full", Method::FixedFull),
+    ("fixed-stop", Method::FixedStop),
+];
+
 impl Method {
+    /// Every method's name, in table order.
+    pub fn names() -> impl Iterator<Item = &'static str> {
+        METHODS.iter().map(|(n, _)| *n)
+    }
+
     /// Parses a method name as used on the command line and in CSV files.
     pub fn parse(s: &str) -> Result<Method, String> {
-        Ok(match s {
-            "epc" => Method::Epc,
-            "ls" => Method::Ls(Operators::default()),
-            "ls-dup" => Method::Ls(Operators { duplication: true, regeneration: false }),
-            "ls-regen" => Method::Ls(Operators { duplication: false, regeneration: true }),
-            "fixed-full" => Method::FixedFull,
-            "fixed-stop" => Method::FixedStop,
-            "exact" => Method::Exact,
-            "milp" => Method::Milp { state_graph: false },
-            "milp-sg" => Method::Milp { state_graph: true },
-            other => {
-                return Err(format!(
-                    "unknown method {other:?}: expected epc, ls, ls-dup, ls-regen, fixed-full, fixed-stop, exact, milp or milp-sg"
-                ))
-            }
-        })
+        METHODS
+            .iter()
+            .find(|(n, _)| *n == s)
+            .map(|(_, m)| *m)
+            .ok_or_else(|| {
+                format!(
+                    "unknown method {s:?}: expected one of {}",
+                    Method::names().collect::<Vec<_>>().join(", ")
+                )
+            })
     }
 
     /// The name used in CSV rows.
     pub fn name(&self) -> &'static str {
-        match self {
-            Method::Epc => "epc",
-            Method::Ls(o) => o.method_name(),
-            Method::FixedFull => "fixed-full",
-            Method::FixedStop => "fixed-stop",
-            Method::Exact => "exact",
-            Method::Milp { state_graph: false } => "milp",
-            Method::Milp { state_graph: true } => "milp-sg",
-        }
+        METHODS
+            .iter()
+            .find(|(_, m)| m == self)
+            .map(|(n, _)| *n)
+            .unwrap_or("ls")
+    }
+
+    /// The position of this method in tables and in the canonical row order.
+    pub fn rank(&self) -> usize {
+        METHODS
+            .iter()
+            .position(|(_, m)| m == self)
+            .unwrap_or(METHODS.len())
+    }
+
+    /// Whether the method takes a time limit.
+    pub fn takes_time_limit(&self) -> bool {
+        matches!(self, Method::Exact | Method::Milp { .. })
+    }
+}
+
+/// The position of a method name in tables (unknown names last).
+pub fn method_rank(name: &str) -> usize {
+    Method::parse(name).map_or(METHODS.len(), |m| m.rank())
+}
+
+impl std::str::FromStr for Method {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Method, String> {
+        Method::parse(s)
+    }
+}
+
+impl std::fmt::Display for Method {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl serde::Serialize for Method {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(self.name())
+    }
+}
+
+impl<'de> serde::Deserialize<'de> for Method {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Method, D::Error> {
+        let s = String::deserialize(d)?;
+        Method::parse(&s).map_err(serde::de::Error::custom)
     }
 }
 
 /// Where a MILP's MIP start comes from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum WarmStart {
     None,
     Epc,
@@ -73,6 +146,15 @@ impl WarmStart {
             other => Err(format!(
                 "unknown warm start {other:?}: expected epc, ls or none"
             )),
+        }
+    }
+
+    /// The config/CSV spelling.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            WarmStart::None => "none",
+            WarmStart::Epc => "epc",
+            WarmStart::Ls => "ls",
         }
     }
 }

@@ -7,7 +7,7 @@
 //! and renamed when complete: an error never leaves half a picture.
 
 use crate::experiment::{method_rank, Row};
-use diagseq_core::{evaluate, Instance, PolicyTree, Vertex};
+use diagseq_core::{evaluate, Instance, PolicyTree, Status, Vertex};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
@@ -321,12 +321,12 @@ fn by_size(rows: &[Row]) -> BySize<'_> {
 }
 
 fn ok(r: &Row) -> Option<f64> {
-    (r.status != "error").then_some(r.value).flatten()
+    (r.status != Status::Error).then_some(r.value).flatten()
 }
 
 fn optimum(m: &BTreeMap<&str, &Row>) -> Option<f64> {
     m.get("exact")
-        .filter(|e| e.status == "optimal")
+        .filter(|e| e.status == Status::Optimal)
         .and_then(|e| e.value)
 }
 
@@ -520,7 +520,7 @@ pub fn charts(rows: &[Row], dir: &Path) -> Result<Vec<PathBuf>, PlotError> {
                         median(
                             l.iter()
                                 .filter_map(|i| i.get(m.as_str()))
-                                .filter(|r| r.status != "error")
+                                .filter(|r| r.status != Status::Error)
                                 .map(|r| r.time_s.max(1e-7))
                                 .collect(),
                         )

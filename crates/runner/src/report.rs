@@ -12,6 +12,7 @@
 //!   baselines.
 
 use crate::experiment::Row;
+use diagseq_core::Status;
 use std::collections::BTreeMap;
 use std::fmt::Write;
 
@@ -111,7 +112,8 @@ fn by_instance(rows: &[Row]) -> Vec<(String, BTreeMap<String, &Row>)> {
 }
 
 fn ok_value(r: Option<&&Row>) -> Option<f64> {
-    r.filter(|r| r.status != "error").and_then(|r| r.value)
+    r.filter(|r| r.status != Status::Error)
+        .and_then(|r| r.value)
 }
 
 /// The paper's Table 1, extended with the proven optimum.
@@ -142,7 +144,7 @@ pub fn table1(rows: &[Row], format: Format) -> String {
             |k: &str| ok_value(m.get(k)).map(|v| if best > 0.0 { (v - best) / best } else { 0.0 });
         let opt = m
             .get("exact")
-            .filter(|r| r.status == "optimal")
+            .filter(|r| r.status == Status::Optimal)
             .and_then(|r| r.value);
         let gap_opt = |k: &str| match (ok_value(m.get(k)), opt) {
             (Some(v), Some(o)) if o > 0.0 => Some((v - o) / o),
@@ -157,7 +159,7 @@ pub fn table1(rows: &[Row], format: Format) -> String {
         let milp_status = m
             .get("milp")
             .map(|r| {
-                if r.status == "optimal" {
+                if r.status == Status::Optimal {
                     ""
                 } else {
                     " (limit)"
@@ -230,17 +232,17 @@ pub fn sweep(rows: &[Row], format: Format) -> String {
             for m in list {
                 let Some(r) = m.get(meth) else { continue };
                 runs += 1;
-                if r.status == "error" {
+                if r.status == Status::Error {
                     errors += 1;
                     continue;
                 }
                 times.push(r.time_s);
-                if r.status == "optimal" {
+                if r.status == Status::Optimal {
                     optimal += 1;
                 }
                 let opt = m
                     .get("exact")
-                    .filter(|e| e.status == "optimal")
+                    .filter(|e| e.status == Status::Optimal)
                     .and_then(|e| e.value);
                 if let (Some(v), Some(o)) = (r.value, opt) {
                     gaps.push(if o > 0.0 { (v - o) / o } else { 0.0 });

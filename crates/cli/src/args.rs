@@ -1,0 +1,182 @@
+//! Argument types shared by several commands, and the validation of every
+//! number a user gives, done once here at the edge (so no library ever sees
+//! a negative, infinite or absurd limit).
+
+use clap::{Args, ValueEnum};
+use std::time::Duration;
+
+/// The longest time limit accepted, in seconds (about 31 years: anything
+/// longer is a typo, and would overflow a `Duration` deadline).
+pub const MAX_SECONDS: f64 = 1e9;
+
+/// Parses a positive, finite number of seconds of at most [`MAX_SECONDS`].
+pub fn seconds(s: &str) -> Result<f64, String> {
+    let t: f64 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("{s:?} is not a number of seconds"))?;
+    if !t.is_finite() || t <= 0.0 {
+        return Err(format!("{s}: must be a positive number of seconds"));
+    }
+    if t > MAX_SECONDS {
+        return Err(format!("{s}: at most {MAX_SECONDS:e} seconds"));
+    }
+    Ok(t)
+}
+
+/// [`seconds`] as a `Duration`.
+pub fn duration(s: &str) -> Result<Duration, String> {
+    seconds(s).map(Duration::from_secs_f64)
+}
+
+/// Parses a positive whole number of megabytes (at most 16 TiB).
+pub fn megabytes(s: &str) -> Result<u64, String> {
+    let mb: u64 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("{s:?} is not a whole number of megabytes"))?;
+    if mb == 0 || mb > 16 << 20 {
+        return Err(format!("{s}: must be between 1 and {} MB", 16u64 << 20));
+    }
+    Ok(mb)
+}
+
+/// Parses a count of at least 1.
+pub fn positive(s: &str) -> Result<usize, String> {
+    match s.trim().parse::<usize>() {
+        Ok(n) if n >= 1 => Ok(n),
+        _ => Err(format!("{s}: must be a whole number of at least 1")),
+    }
+}
+
+/// Parses a worker count: 0 means every core.
+pub fn jobs(s: &str) -> Result<usize, String> {
+    let n: usize = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("{s:?}: must be a whole number (0 = every core)"))?;
+    Ok(if n == 0 {
+        std::thread::available_parallelism().map_or(1, |n| n.get())
+    } else {
+        n
+    })
+}
+
+/// Parses a probability-like fraction in [0, 1].
+pub fn fraction(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(x) if (0.0..=1.0).contains(&x) => Ok(x),
+        _ => Err(format!("{s}: must be a number between 0 and 1")),
+    }
+}
+
+/// Parses a positive finite number.
+pub fn positive_f64(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(x) if x.is_finite() && x > 0.0 => Ok(x),
+        _ => Err(format!("{s}: must be a positive number")),
+    }
+}
+
+/// The exact solver's switches (each on by default).
+#[derive(Args, Debug, Clone, Default)]
+pub struct ExactArgs {
+    /// Exact: do not start from the local-search incumbent.
+    #[arg(long)]
+    pub no_incumbent: bool,
+    /// Exact: switch off the cheapest-move lower bound.
+    #[arg(long)]
+    pub no_move_bound: bool,
+    /// Exact: switch off the Huffman-depth lower bound.
+    #[arg(long)]
+    pub no_huffman_bound: bool,
+    /// Exact: try splitting tasks in the given order instead of by bound.
+    #[arg(long)]
+    pub no_child_ordering: bool,
+    /// Exact: do not memoise states.
+    #[arg(long)]
+    pub no_cache: bool,
+    /// Exact: do not solve two-fault sets in closed form.
+    #[arg(long)]
+    pub no_terminal: bool,
+}
+
+impl ExactArgs {
+    /// The switches as the exact crate takes them.
+    pub fn switches(&self) -> diagseq_exact::Switches {
+        diagseq_exact::Switches {
+            incumbent: !self.no_incumbent,
+            move_bound: !self.no_move_bound,
+            huffman_bound: !self.no_huffman_bound,
+            child_ordering: !self.no_child_ordering,
+            cache: !self.no_cache,
+            terminal: !self.no_terminal,
+        }
+    }
+
+    /// The flags given, as `--no-...` names (to refuse them for other methods).
+    pub fn given(&self) -> Vec<&'static str> {
+        [
+            (self.no_incumbent, "--no-incumbent"),
+            (self.no_move_bound, "--no-move-bound"),
+            (self.no_huffman_bound, "--no-huffman-bound"),
+            (self.no_child_ordering, "--no-child-ordering"),
+            (self.no_cache, "--no-cache"),
+            (self.no_terminal, "--no-terminal"),
+        ]
+        .into_iter()
+        .filter_map(|(on, name)| on.then_some(name))
+        .collect()
+    }
+}
+
+/// The MILP model.
+#[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ModelArg {
+    /// The scenario model (a reconstruction of the paper's, SPEC section 4).
+    Scenario,
+    /// The state-graph model (states = ambiguity set and last task).
+    StateGraph,
+}
+
+/// Where the MILP's MIP start comes from.
+#[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+pub enum WarmStartArg {
+    /// No MIP start.
+    None,
+    /// The EPC tree.
+    Epc,
+    /// The local-search tree.
+    Ls,
+}
+
+impl WarmStartArg {
+    /// The runner's value.
+    pub fn to_runner(self) -> diagseq_runner::WarmStart {
+        match self {
+            WarmStartArg::None => diagseq_runner::WarmStart::None,
+            WarmStartArg::Epc => diagseq_runner::WarmStart::Epc,
+            WarmStartArg::Ls => diagseq_runner::WarmStart::Ls,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn limits_are_refused_outside_their_range_with_the_value_named() {
+        assert_eq!(seconds("2.5"), Ok(2.5));
+        for bad in ["0", "-1", "nan", "inf", "1e20", "abc", ""] {
+            let e = seconds(bad).unwrap_err();
+            assert!(e.contains(bad), "{bad}: {e}");
+        }
+        assert!(megabytes("0").is_err());
+        assert_eq!(megabytes("64"), Ok(64));
+        assert!(jobs("0").unwrap() >= 1);
+        assert_eq!(jobs("3"), Ok(3));
+        assert!(positive("0").is_err());
+        assert!(fraction("1.5").is_err());
+    }
+}

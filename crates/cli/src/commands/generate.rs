@@ -1,0 +1,77 @@
+//! `diagseq generate`: seeded random instances.
+
+use crate::args;
+use anyhow::{bail, Result};
+use clap::Args;
+use diagseq_core::generator::{generate, GeneratorConfig};
+use diagseq_core::json;
+use std::path::PathBuf;
+
+/// Arguments of `generate`.
+#[derive(Args)]
+pub struct GenerateArgs {
+    /// Number of tasks N (probes).
+    #[arg(short = 'n', long, value_name = "N")]
+    tasks: usize,
+    /// Number of faults K (at most 2^N).
+    #[arg(short = 'k', long, value_name = "K")]
+    faults: usize,
+    /// The random seed: the same arguments and seed give byte-identical files.
+    #[arg(short, long)]
+    seed: u64,
+    /// How many instances to write (diag{N}x{K}_1 .. _{COUNT}).
+    #[arg(short, long, default_value_t = 1, value_parser = args::positive)]
+    count: usize,
+    /// The folder to write into (created if missing).
+    #[arg(short, long, value_name = "DIR", default_value = ".")]
+    out: PathBuf,
+    /// Overwrite an existing file that holds a different instance.
+    #[arg(long)]
+    force: bool,
+    /// Probability that a task fails under a random fault (signature density).
+    #[arg(long, default_value_t = 0.3, value_parser = args::fraction, value_name = "P")]
+    fail_density: f64,
+    /// Dirichlet concentration of the priors (1 = uniform over the simplex).
+    #[arg(long, default_value_t = 1.0, value_parser = args::positive_f64, value_name = "A")]
+    alpha: f64,
+    /// Do not include the fault-free (all pass) fault F1.
+    #[arg(long)]
+    no_fault_free: bool,
+    /// Do not include the dead-board (all fail) fault FK.
+    #[arg(long)]
+    no_dead_board: bool,
+}
+
+/// Writes the instances; refuses to replace a different file unless `--force`.
+pub fn run(a: GenerateArgs) -> Result<()> {
+    let mut cfg = GeneratorConfig::new(a.tasks, a.faults, a.seed);
+    cfg.fail_density = a.fail_density;
+    cfg.alpha = a.alpha;
+    cfg.fault_free = !a.no_fault_free;
+    cfg.dead_board = !a.no_dead_board;
+    cfg.check()?;
+    let mut files = Vec::new();
+    for i in 1..=a.count {
+        let inst = generate(&cfg, i)?;
+        let path = a.out.join(format!("{}.json", inst.name()));
+        let text = json::instance_to_string(&inst);
+        if !a.force {
+            if let Ok(old) = std::fs::read_to_string(&path) {
+                if old != text {
+                    bail!(
+                        "{}: exists and holds a different instance (another seed or generator setting); \
+                         use another --out folder, or --force to overwrite",
+                        path.display()
+                    );
+                }
+            }
+        }
+        files.push((path, text));
+    }
+    crate::output::create_parent_dir(&a.out.join("x"))?;
+    for (path, text) in files {
+        diagseq_core::write::write_atomic(&path, text.as_bytes())?;
+        crate::output::line(&path.display().to_string());
+    }
+    Ok(())
+}

@@ -1,0 +1,233 @@
+//! `validate`, `evaluate` and `convert`: reading, checking and converting
+//! instances, and judging a tree with the core evaluator.
+
+use crate::output::{self, line};
+use anyhow::{bail, Result};
+use clap::Args;
+use diagseq_core::json::{self, json_f64};
+use diagseq_core::write::write_atomic;
+use diagseq_core::{evaluate, Instance, ValidateOptions};
+use serde_json::{json, Map, Value};
+use std::path::{Path, PathBuf};
+
+/// Reads and validates an instance, printing the notes (e.g. normalisation).
+pub fn load(path: &Path, normalise: bool) -> Result<Instance> {
+    let (inst, notes) = json::read_instance(path, ValidateOptions { normalise })?;
+    for n in notes {
+        eprintln!("note: {}: {n}", path.display());
+    }
+    Ok(inst)
+}
+
+/// Reads a tree file for `inst` and checks it with the evaluator.
+pub fn load_tree(
+    inst: &Instance,
+    path: &Path,
+    ignore_name: bool,
+) -> Result<(json::TreeFile, diagseq_core::Evaluation)> {
+    let tf = json::read_tree_for(inst, path, !ignore_name)?;
+    let e = evaluate(inst, &tf.tree).map_err(|error| diagseq_core::Error::Tree {
+        path: path.to_path_buf(),
+        error,
+    })?;
+    Ok((tf, e))
+}
+
+/// Arguments of `validate`.
+#[derive(Args)]
+pub struct ValidateArgs {
+    /// The instance file (JSON).
+    #[arg(value_name = "INSTANCE")]
+    instance: PathBuf,
+    /// Rescale probabilities that do not sum to 1 (and say so).
+    #[arg(long)]
+    normalise: bool,
+    /// Write the metric closure of the durations to FILE (never applied silently).
+    #[arg(long, value_name = "FILE")]
+    repair_out: Option<PathBuf>,
+    /// Print the summary as one JSON object.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Prints an instance's summary; non-zero exit if invalid.
+pub fn validate(a: ValidateArgs) -> Result<()> {
+    if let Some(out) = &a.repair_out {
+        output::check_writable(out, "--repair-out")?;
+    }
+    let inst = load(&a.instance, a.normalise)?;
+    let v = inst.triangle_violations();
+    let mass: f64 = inst.probabilities().iter().sum();
+    if a.json {
+        let out = json!({
+            "instance": inst.name(), "tasks": inst.n_tasks(), "faults": inst.n_faults(),
+            "probability_mass": json_f64(mass), "triangle_violations": v.len(), "valid": true,
+        });
+        line(&out.to_string());
+    } else {
+        line(&format!("{}: valid", a.instance.display()));
+        line(&format!("  instance      {}", inst.name()));
+        line(&format!("  tasks         {}", inst.n_tasks()));
+        line(&format!("  faults        {}", inst.n_faults()));
+        line(&format!("  probability   {mass:.9} (sum of priors)"));
+        if v.is_empty() {
+            line("  triangle      ok (every t[i][k] <= t[i][j] + t[j][k])");
+        } else {
+            line(&format!("  triangle      {} violations (warning; --repair-out FILE writes the metric closure)", v.len()));
+            for x in v.iter().take(10) {
+                let p = |i| inst.position_name(i);
+                line(&format!(
+                    "    t[{}][{}] = {} > t[{}][{}] + t[{}][{}] = {}",
+                    p(x.from),
+                    p(x.to),
+                    x.direct,
+                    p(x.from),
+                    p(x.via),
+                    p(x.via),
+                    p(x.to),
+                    x.detour
+                ));
+            }
+        }
+    }
+    if !v.is_empty() {
+        eprintln!(
+            "warning: {}: {} triangle-inequality violations",
+            a.instance.display(),
+            v.len()
+        );
+    }
+    if let Some(out) = &a.repair_out {
+        let fixed = inst.metric_closure();
+        write_atomic(out, json::instance_to_string(&fixed).as_bytes())?;
+        eprintln!("wrote the metric closure to {}", out.display());
+    }
+    Ok(())
+}
+
+/// Arguments of `evaluate`.
+#[derive(Args)]
+pub struct EvaluateArgs {
+    /// The instance file (JSON).
+    #[arg(value_name = "INSTANCE")]
+    instance: PathBuf,
+    /// The policy tree file (JSON, as `solve --tree-out` writes it).
+    #[arg(value_name = "TREE")]
+    tree: PathBuf,
+    /// Print the result as one JSON object.
+    #[arg(long)]
+    json: bool,
+    /// Read a tree whose `instance` field names another instance.
+    #[arg(long)]
+    ignore_name: bool,
+}
+
+/// Prints a tree's expected duration and each fault's duration.
+pub fn evaluate_cmd(a: EvaluateArgs) -> Result<()> {
+    let inst = load(&a.instance, false)?;
+    let (_, e) = load_tree(&inst, &a.tree, a.ignore_name)?;
+    if a.json {
+        let per: Map<String, Value> = inst
+            .faults()
+            .iter()
+            .zip(&e.durations)
+            .map(|(f, d)| (f.name.clone(), json_f64(*d)))
+            .collect();
+        let depths: Map<String, Value> = inst
+            .faults()
+            .iter()
+            .zip(&e.depths)
+            .map(|(f, d)| (f.name.clone(), json!(d)))
+            .collect();
+        line(
+            &json!({"instance": inst.name(), "expected_duration": json_f64(e.expected_duration),
+            "durations": per, "tasks_executed": depths})
+            .to_string(),
+        );
+    } else {
+        line(&format!("expected duration {:.6} s", e.expected_duration));
+        line(&format!(
+            "{:<16} {:>12} {:>14} {:>6}",
+            "fault", "probability", "duration (s)", "tasks"
+        ));
+        for (k, f) in inst.faults().iter().enumerate() {
+            line(&format!(
+                "{:<16} {:>12.6} {:>14.6} {:>6}",
+                f.name, f.probability, e.durations[k], e.depths[k]
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Arguments of `convert`.
+#[derive(Args)]
+pub struct ConvertArgs {
+    /// A JSON instance to convert to the CSV pair; without it, the CSV pair is read.
+    #[arg(value_name = "INSTANCE")]
+    input: Option<PathBuf>,
+    /// The signature table (fault,probability,T1,...): written, or read without INSTANCE.
+    #[arg(long, value_name = "FILE")]
+    signatures: PathBuf,
+    /// The duration matrix (from,home,T1,...): written, or read without INSTANCE.
+    #[arg(long, value_name = "FILE")]
+    durations: PathBuf,
+    /// The JSON file to write (CSV to JSON).
+    #[arg(short, long, value_name = "FILE")]
+    out: Option<PathBuf>,
+    /// The instance name (CSV to JSON; default: the signature file's stem).
+    #[arg(long)]
+    name: Option<String>,
+    /// Rescale probabilities that do not sum to 1 (and say so).
+    #[arg(long)]
+    normalise: bool,
+}
+
+/// Converts JSON to the CSV pair or back; every output is checked first,
+/// so nothing is written when any of them cannot be.
+pub fn convert(a: ConvertArgs) -> Result<()> {
+    match &a.input {
+        Some(src) => {
+            if a.out.is_some() {
+                bail!("convert: --out is for CSV to JSON; with INSTANCE, give --signatures and --durations to write");
+            }
+            output::check_writable(&a.signatures, "--signatures")?;
+            output::check_writable(&a.durations, "--durations")?;
+            let inst = load(src, a.normalise)?;
+            let (s, d) = diagseq_core::csvform::instance_to_csv(&inst);
+            write_atomic(&a.signatures, s.as_bytes())?;
+            write_atomic(&a.durations, d.as_bytes())?;
+            eprintln!(
+                "wrote {} and {}",
+                a.signatures.display(),
+                a.durations.display()
+            );
+        }
+        None => {
+            let Some(out) = &a.out else {
+                bail!("convert: give a JSON INSTANCE to write CSV, or --out FILE.json to read CSV");
+            };
+            output::check_writable(out, "--out")?;
+            let name = a.name.clone().unwrap_or_else(|| {
+                a.signatures
+                    .file_stem()
+                    .map(|s| s.to_string_lossy().into_owned())
+                    .unwrap_or_else(|| "instance".into())
+            });
+            let (inst, notes) = diagseq_core::csvform::read_instance_csv(
+                &name,
+                &a.signatures,
+                &a.durations,
+                ValidateOptions {
+                    normalise: a.normalise,
+                },
+            )?;
+            for n in notes {
+                eprintln!("note: {n}");
+            }
+            write_atomic(out, json::instance_to_string(&inst).as_bytes())?;
+            eprintln!("wrote {}", out.display());
+        }
+    }
+    Ok(())
+}

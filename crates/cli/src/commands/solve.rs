@@ -1,0 +1,197 @@
+//! `diagseq solve`: one method on one instance, with the tree reported and
+//! optionally saved. Every option is checked against the method before the
+//! solve starts: an option that does not apply is an error naming the method.
+
+use crate::args::{self, ExactArgs, ModelArg, WarmStartArg};
+use crate::commands::inspect::load;
+use crate::output;
+use anyhow::{bail, Context, Result};
+use clap::builder::{PossibleValuesParser, TypedValueParser};
+use clap::Args;
+use diagseq_core::json::{self, json_f64};
+use diagseq_core::write::write_atomic;
+use diagseq_runner::{Method, RunOptions, WarmStart};
+use serde_json::{json, Map, Value};
+use std::path::PathBuf;
+use std::time::Duration;
+
+/// The `--method` parser: the runner's table of methods, as possible values.
+pub fn method_parser() -> impl TypedValueParser<Value = Method> {
+    PossibleValuesParser::new(Method::names()).try_map(|s| s.parse::<Method>())
+}
+
+/// Arguments of `solve`.
+#[derive(Args)]
+pub struct SolveArgs {
+    /// The instance file (JSON).
+    #[arg(value_name = "INSTANCE")]
+    instance: PathBuf,
+    /// The method (ls-dup and ls-regen are local search with one operator).
+    #[arg(short, long, default_value = "ls", value_parser = method_parser())]
+    method: Method,
+    /// Local search operators: duplication, regeneration, or both (ls only).
+    #[arg(long, value_name = "LIST")]
+    operators: Option<String>,
+    /// MILP model (milp only; default scenario).
+    #[arg(long, value_enum)]
+    model: Option<ModelArg>,
+    /// Wall-clock limit for the whole solve, in seconds (exact, milp).
+    #[arg(short, long, value_name = "SECONDS", value_parser = args::duration, allow_hyphen_values = true)]
+    time_limit: Option<Duration>,
+    /// Memory limit for the exact solver's state store, in MB (exact).
+    #[arg(long, value_name = "MB", value_parser = args::megabytes, allow_hyphen_values = true)]
+    memory_limit: Option<u64>,
+    /// MIP start (milp only; default ls).
+    #[arg(long, value_enum)]
+    warm_start: Option<WarmStartArg>,
+    /// Threads HiGHS may use (milp only; default 1, for fair times).
+    #[arg(long, value_name = "N", value_parser = args::positive, allow_hyphen_values = true)]
+    threads: Option<usize>,
+    /// HiGHS's random seed (milp only; default 0).
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Write the MILP to FILE.mps or FILE.lp (milp only).
+    #[arg(long, value_name = "FILE")]
+    write_model: Option<PathBuf>,
+    /// Most states the state-graph model may build (milp --model state-graph).
+    #[arg(long, value_name = "N", value_parser = args::positive, allow_hyphen_values = true)]
+    state_cap: Option<usize>,
+    #[command(flatten)]
+    exact: ExactArgs,
+    /// Write the tree to FILE (JSON; the format is in the README).
+    #[arg(short = 'o', long, value_name = "FILE")]
+    tree_out: Option<PathBuf>,
+    /// Print the result as one JSON object.
+    #[arg(long)]
+    json: bool,
+    /// Rescale probabilities that do not sum to 1 (and say so).
+    #[arg(long)]
+    normalise: bool,
+}
+
+/// Refuses `flag` unless the method takes it.
+fn applies(given: bool, flag: &str, ok: bool, method: Method, to: &str) -> Result<()> {
+    if given && !ok {
+        bail!("{flag} does not apply to --method {method}: it is for {to}");
+    }
+    Ok(())
+}
+
+/// The method and its options, every flag checked against the method.
+pub fn run_options(a: &SolveArgs) -> Result<(Method, RunOptions)> {
+    let mut method = a.method;
+    let m = method;
+    let milp = matches!(m, Method::Milp { .. });
+    applies(
+        a.operators.is_some(),
+        "--operators",
+        matches!(m, Method::Ls(_)),
+        m,
+        "ls",
+    )?;
+    applies(a.model.is_some(), "--model", milp, m, "milp")?;
+    applies(
+        a.time_limit.is_some(),
+        "--time-limit",
+        m.takes_time_limit(),
+        m,
+        "exact and milp",
+    )?;
+    applies(
+        a.memory_limit.is_some(),
+        "--memory-limit",
+        m == Method::Exact,
+        m,
+        "exact",
+    )?;
+    for (given, flag) in [
+        (a.warm_start.is_some(), "--warm-start"),
+        (a.threads.is_some(), "--threads"),
+        (a.seed.is_some(), "--seed"),
+        (a.write_model.is_some(), "--write-model"),
+        (a.state_cap.is_some(), "--state-cap"),
+    ] {
+        applies(given, flag, milp, m, "milp")?;
+    }
+    applies(
+        a.tree_out.is_some(),
+        "--tree-out",
+        m != Method::FixedFull,
+        m,
+        "methods that return a policy tree (fixed-full returns a task sequence)",
+    )?;
+    if let Some(flag) = a.exact.given().first() {
+        applies(true, flag, m == Method::Exact, m, "exact")?;
+    }
+    if let Some(ops) = &a.operators {
+        let o = diagseq_search::Operators::parse(ops)
+            .map_err(|e| anyhow::anyhow!("--operators: {e}"))?;
+        method = Method::Ls(o);
+    }
+    if let Some(model) = a.model {
+        method = Method::Milp {
+            state_graph: model == ModelArg::StateGraph,
+        };
+    }
+    if let Some(path) = &a.write_model {
+        output::check_writable(path, "--write-model")?;
+    }
+    let defaults = RunOptions::default();
+    let opts = RunOptions {
+        time_limit: a.time_limit,
+        memory_limit_bytes: a.memory_limit.map(|mb| mb * 1024 * 1024),
+        switches: a.exact.switches(),
+        warm_start: a.warm_start.map_or(WarmStart::Ls, WarmStartArg::to_runner),
+        threads: a.threads.map_or(1, |t| t as u32),
+        seed: a.seed.unwrap_or(0),
+        write_model: a.write_model.clone(),
+        state_cap: a.state_cap.unwrap_or(defaults.state_cap),
+    };
+    Ok((method, opts))
+}
+
+/// Solves, prints the outcome (text or `--json`) and writes `--tree-out`.
+pub fn run(a: SolveArgs) -> Result<()> {
+    let (method, opts) = run_options(&a)?;
+    if let Some(path) = &a.tree_out {
+        output::check_writable(path, "--tree-out")?;
+    }
+    let inst = load(&a.instance, a.normalise)?;
+    let mut o = diagseq_runner::run(&inst, method, &opts)
+        .with_context(|| a.instance.display().to_string())?;
+    // The process's peak resident memory (Linux), to check memory limits.
+    if let Some(mb) = crate::bench::peak_rss_mb() {
+        o.stats.insert("peak_rss_mb".into(), mb);
+    }
+    // The result is printed before the tree file is written, so a failing
+    // write never loses a long solve's answer.
+    if a.json {
+        output::line(&output::outcome_json(&inst, &o).to_string());
+    } else {
+        output::print_outcome(&inst, &o);
+    }
+    if let Some(path) = &a.tree_out {
+        match (&o.tree, o.value) {
+            (Some(t), Some(v)) => {
+                let mut extra = Map::new();
+                extra.insert("status".into(), json!(o.status.as_str()));
+                extra.insert(
+                    "lower_bound".into(),
+                    o.lower_bound.map(json_f64).unwrap_or(Value::Null),
+                );
+                write_atomic(
+                    path,
+                    json::tree_file_to_string(&inst, &o.method, v, &extra, t).as_bytes(),
+                )?;
+                eprintln!("wrote {}", path.display());
+            }
+            _ => bail!(
+                "{}: {} returns a task sequence, not a policy tree: nothing to write to {}",
+                a.instance.display(),
+                o.method,
+                path.display()
+            ),
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,197 @@
+//! What the commands print and write: numbers a reader can use, the
+//! outcome as JSON, the tree as indented text, and output paths checked
+//! before any long work starts.
+
+use anyhow::{Context, Result};
+use diagseq_core::json::{self, json_f64};
+use diagseq_core::{Instance, Outcome, PolicyTree, Vertex};
+use serde_json::{json, Map, Value};
+use std::path::Path;
+
+/// `x` in `digits` significant digits, without trailing zeros.
+pub fn sig(x: f64, digits: usize) -> String {
+    if !x.is_finite() {
+        return format!("{x}");
+    }
+    if x == 0.0 {
+        return "0".into();
+    }
+    let mag = x.abs().log10().floor() as i32;
+    let decimals = (digits as i32 - 1 - mag).max(0) as usize;
+    let s = format!("{x:.decimals$}");
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    }
+}
+
+/// A duration in seconds in engineering units (µs, ms, s), 3 significant digits.
+pub fn time(seconds: f64) -> String {
+    let s = seconds.abs();
+    if s == 0.0 {
+        "0 s".into()
+    } else if s < 1e-3 {
+        format!("{} µs", sig(seconds * 1e6, 3))
+    } else if s < 1.0 {
+        format!("{} ms", sig(seconds * 1e3, 3))
+    } else {
+        format!("{} s", sig(seconds, 3))
+    }
+}
+
+/// Prints one line of data to stdout. A closed pipe (`| head`) ends the
+/// process quietly: SIGPIPE has its default action (see `main`).
+pub fn line(s: &str) {
+    println!("{s}");
+}
+
+/// Creates the folder an output file goes into, if missing.
+pub fn create_parent_dir(path: &Path) -> Result<()> {
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("{}: cannot create the folder", dir.display()))?;
+    }
+    Ok(())
+}
+
+/// Checks, before any long work, that `path` can be written: creates its
+/// folder and a probe file beside it (removed at once). An existing
+/// directory at `path` is refused.
+pub fn check_writable(path: &Path, what: &str) -> Result<()> {
+    if path.is_dir() {
+        anyhow::bail!("{what} {}: is a folder, not a file", path.display());
+    }
+    create_parent_dir(path)?;
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => std::path::PathBuf::from("."),
+    };
+    let probe = dir.join(format!(".diagseq-probe-{}", std::process::id()));
+    std::fs::File::create(&probe)
+        .with_context(|| format!("{what} {}: cannot write there", path.display()))?;
+    let _ = std::fs::remove_file(&probe);
+    Ok(())
+}
+
+/// The gap (value - bound) / value, clamped at 0, where there is a bound.
+pub fn gap(value: Option<f64>, bound: Option<f64>) -> Option<f64> {
+    diagseq_runner::experiment::relative_gap(value, bound)
+}
+
+/// The JSON object of one outcome (`solve --json`).
+pub fn outcome_json(inst: &Instance, o: &Outcome) -> Value {
+    let mut m = Map::new();
+    m.insert("instance".into(), json!(inst.name()));
+    m.insert("tasks".into(), json!(inst.n_tasks()));
+    m.insert("faults".into(), json!(inst.n_faults()));
+    m.insert("method".into(), json!(o.method));
+    m.insert("value".into(), o.value.map(json_f64).unwrap_or(Value::Null));
+    m.insert(
+        "lower_bound".into(),
+        o.lower_bound.map(json_f64).unwrap_or(Value::Null),
+    );
+    m.insert(
+        "gap".into(),
+        gap(o.value, o.lower_bound)
+            .map(json_f64)
+            .unwrap_or(Value::Null),
+    );
+    m.insert("status".into(), json!(o.status.as_str()));
+    m.insert("time_s".into(), json_f64(o.time_s));
+    m.insert(
+        "stats".into(),
+        Value::Object(
+            o.stats
+                .iter()
+                .map(|(k, v)| (k.clone(), json_f64(*v)))
+                .collect(),
+        ),
+    );
+    if let Some(seq) = &o.sequence {
+        let names: Vec<&str> = seq.iter().map(|&i| inst.tasks()[i].as_str()).collect();
+        m.insert("sequence".into(), json!(names));
+    }
+    if let Some(t) = &o.tree {
+        m.insert("tree".into(), json::tree_to_value(inst, t));
+    }
+    Value::Object(m)
+}
+
+/// The human-readable report of one outcome (`solve` without `--json`).
+pub fn print_outcome(inst: &Instance, o: &Outcome) {
+    line(&format!(
+        "instance        {} ({} tasks, {} faults)",
+        inst.name(),
+        inst.n_tasks(),
+        inst.n_faults()
+    ));
+    line(&format!("method          {}", o.method));
+    match o.value {
+        Some(v) => line(&format!("expected        {v:.6} s")),
+        None => line("expected        (no solution)"),
+    }
+    if let Some(lb) = o.lower_bound {
+        line(&format!("lower bound     {lb:.6} s"));
+    }
+    if let Some(g) = gap(o.value, o.lower_bound) {
+        line(&format!("gap             {} %", sig(100.0 * g, 3)));
+    }
+    line(&format!("status          {}", o.status));
+    line(&format!("time            {}", time(o.time_s)));
+    if let Some(seq) = &o.sequence {
+        let names: Vec<&str> = seq.iter().map(|&i| inst.tasks()[i].as_str()).collect();
+        line(&format!("sequence        {}", names.join(" ")));
+    }
+    if let Some(t) = &o.tree {
+        line(&format!(
+            "tree            {} task vertices, {} leaves",
+            t.n_tests(),
+            inst.n_faults()
+        ));
+        print_tree(inst, t, t.root(), 0, "");
+    }
+    if !o.stats.is_empty() {
+        line("statistics");
+        for (k, v) in &o.stats {
+            let shown = if v.fract() == 0.0 && v.abs() < 1e15 {
+                format!("{v:.0}")
+            } else {
+                sig(*v, 6)
+            };
+            line(&format!("  {k:<26} {shown}"));
+        }
+    }
+}
+
+/// The tree as indented text, pass before fail.
+pub fn print_tree(inst: &Instance, t: &PolicyTree, id: usize, depth: usize, label: &str) {
+    let pad = "  ".repeat(depth + 1);
+    match t.get(id) {
+        Some(&Vertex::Test { task, pass, fail }) => {
+            line(&format!("{pad}{label}{}?", inst.tasks()[task]));
+            print_tree(inst, t, pass, depth + 1, "pass: ");
+            print_tree(inst, t, fail, depth + 1, "fail: ");
+        }
+        Some(&Vertex::Leaf { fault }) => {
+            line(&format!("{pad}{label}=> {}", inst.faults()[fault].name))
+        }
+        None => {}
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbers_print_in_significant_digits_and_engineering_units() {
+        assert_eq!(sig(12.341862753000001, 6), "12.3419");
+        assert_eq!(sig(10.48046875, 4), "10.48");
+        assert_eq!(sig(0.5, 3), "0.5");
+        assert_eq!(time(3.44e-6), "3.44 µs");
+        assert_eq!(time(0.0285), "28.5 ms");
+        assert_eq!(time(21.43), "21.4 s");
+        assert_eq!(time(0.0), "0 s");
+    }
+}

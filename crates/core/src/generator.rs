@@ -323,8 +323,12 @@ mod tests {
         assert_eq!(digest, GOLDEN_10X10_SEED2024_3, "generator output changed");
     }
 
+    /// The file's keys are written in the SPEC's order (name, tasks,
+    /// faults, durations, then the generator's fields) since the keys keep
+    /// their insertion order; the parsed content equals the files of the
+    /// earlier, alphabetical layout.
     const GOLDEN_10X10_SEED2024_3: &str =
-        "e0001e62413d34f4011acae8575897de3e1c3947fd91833c8e6d4994019d9742";
+        "7232fe202aedaaf4ee64adbfb755a078a191644944b6eec6ec93ec5c9024ee7b";
 
     #[test]
     fn too_many_faults_for_the_tasks_is_an_error() {

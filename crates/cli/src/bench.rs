@@ -15,18 +15,19 @@ pub(crate) struct BenchArgs {
     #[arg(long, default_value = "10x10,25x40,40x80")]
     sizes: String,
     /// Instances per size.
-    #[arg(long, default_value_t = 10)]
+    #[arg(long, default_value_t = 10, value_parser = crate::args::positive)]
     instances: usize,
+    /// The generator's seed of the instances.
     #[arg(long, default_value_t = 1)]
     seed: u64,
     /// Repetitions per instance (the minimum is kept, to reduce noise).
-    #[arg(long, default_value_t = 3)]
+    #[arg(long, default_value_t = 3, value_parser = crate::args::positive)]
     repeat: usize,
     /// Exact: do not hand over the local-search incumbent.
     #[arg(long)]
     no_incumbent: bool,
     /// A time limit per run, in seconds.
-    #[arg(long)]
+    #[arg(long, value_name = "SECONDS", value_parser = crate::args::seconds, allow_hyphen_values = true)]
     time_limit: Option<f64>,
 }
 

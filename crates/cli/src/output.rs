@@ -62,7 +62,7 @@ pub fn check_writable(path: &Path, what: &str) -> Result<()> {
     if path.is_dir() {
         anyhow::bail!("{what} {}: is a folder, not a file", path.display());
     }
-    create_parent_dir(path)?;
+    create_parent_dir(path).with_context(|| format!("{what} {}", path.display()))?;
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
         _ => std::path::PathBuf::from("."),

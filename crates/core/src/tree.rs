@@ -49,7 +49,7 @@ impl PolicyTree {
         PolicyTree { vertices, root }
     }
 
-    /// An empty arena to build into with [`PolicyTree::push`].
+    /// An empty arena to build into with [`TreeBuilder::push`].
     pub fn builder() -> TreeBuilder {
         TreeBuilder {
             vertices: Vec::new(),
@@ -175,31 +175,117 @@ pub struct Evaluation {
     pub depths: Vec<usize>,
 }
 
+/// One vertex to visit during evaluation: where it is and what is known there.
+struct Frame {
+    id: VertexId,
+    /// The ambiguity set F(v).
+    set: FaultSet,
+    /// The last position (0 = home, i + 1 = task i).
+    last: usize,
+    /// The time spent on the path so far.
+    time: f64,
+    /// The tasks on the path.
+    used: FaultSet,
+    depth: usize,
+    /// The vertex's path from the root, for messages (`tree.pass.fail`).
+    at: String,
+}
+
+/// Checks a task vertex (known task, not repeated, splitting F(v)) and
+/// returns its two children's frames (fail first, so pass is visited first).
+fn visit_test(
+    instance: &Instance,
+    f: Frame,
+    task: usize,
+    pass: VertexId,
+    fail: VertexId,
+) -> Result<[Frame; 2], TreeError> {
+    if task >= instance.n_tasks() {
+        return Err(TreeError::UnknownTask {
+            at: f.at,
+            name: format!("#{task}"),
+        });
+    }
+    if f.used.contains(task) {
+        return Err(TreeError::RepeatedTask {
+            at: f.at,
+            task: instance.tasks()[task].clone(),
+        });
+    }
+    if !instance.splits(&f.set, task) {
+        return Err(TreeError::RedundantTask {
+            at: f.at,
+            task: instance.tasks()[task].clone(),
+            faults: instance.fault_names(&f.set),
+        });
+    }
+    let (ps, fs) = instance.split(&f.set, task);
+    let time = f.time + instance.t(f.last, task + 1);
+    let mut used = f.used;
+    used.insert(task);
+    let child = |id, set, used, side: &str| Frame {
+        id,
+        set,
+        last: task + 1,
+        time,
+        used,
+        depth: f.depth + 1,
+        at: format!("{}.{side}", f.at),
+    };
+    Ok([
+        child(fail, fs, used.clone(), "fail"),
+        child(pass, ps, used, "pass"),
+    ])
+}
+
+/// Checks a leaf (known fault, the only one of F(v)) and returns its
+/// fault's duration.
+fn visit_leaf(instance: &Instance, f: &Frame, fault: usize) -> Result<f64, TreeError> {
+    if fault >= instance.n_faults() {
+        return Err(TreeError::UnknownFault {
+            at: f.at.clone(),
+            name: format!("#{fault}"),
+        });
+    }
+    let name = instance.faults()[fault].name.clone();
+    if f.set.len() != 1 {
+        return Err(TreeError::AmbiguousLeaf {
+            at: f.at.clone(),
+            fault: name,
+            faults: instance.fault_names(&f.set),
+        });
+    }
+    let only = f.set.first().unwrap_or(usize::MAX);
+    if only != fault {
+        return Err(TreeError::WrongLeaf {
+            at: f.at.clone(),
+            fault: name,
+            reached: instance.faults()[only].name.clone(),
+        });
+    }
+    // K = 1: the tree is a single leaf, no task, duration 0.
+    Ok(if f.depth == 0 {
+        0.0
+    } else {
+        f.time + instance.t(f.last, 0)
+    })
+}
+
 /// Validates `tree` against `instance` and computes its cost (SPEC section 1).
 pub fn evaluate(instance: &Instance, tree: &PolicyTree) -> Result<Evaluation, TreeError> {
     let k = instance.n_faults();
-    let n = instance.n_tasks();
     if tree.vertices.is_empty() {
         return Err(TreeError::Empty);
     }
     let mut durations = vec![f64::NAN; k];
     let mut depths = vec![0usize; k];
     let mut reached = vec![false; k];
-    struct Frame {
-        id: VertexId,
-        set: FaultSet,
-        last: usize,
-        time: f64,
-        used: FaultSet,
-        depth: usize,
-        at: String,
-    }
     let mut stack = vec![Frame {
         id: tree.root,
         set: instance.all_faults(),
         last: 0,
         time: 0.0,
-        used: FaultSet::empty(n),
+        used: FaultSet::empty(instance.n_tasks()),
         depth: 0,
         at: "tree".to_string(),
     }];
@@ -210,77 +296,12 @@ pub fn evaluate(instance: &Instance, tree: &PolicyTree) -> Result<Evaluation, Tr
         })?;
         match *v {
             Vertex::Test { task, pass, fail } => {
-                if task >= n {
-                    return Err(TreeError::UnknownTask {
-                        at: f.at,
-                        name: format!("#{task}"),
-                    });
-                }
-                if f.used.contains(task) {
-                    return Err(TreeError::RepeatedTask {
-                        at: f.at,
-                        task: instance.tasks()[task].clone(),
-                    });
-                }
-                if !instance.splits(&f.set, task) {
-                    return Err(TreeError::RedundantTask {
-                        at: f.at,
-                        task: instance.tasks()[task].clone(),
-                        faults: instance.fault_names(&f.set),
-                    });
-                }
-                let (ps, fs) = instance.split(&f.set, task);
-                let time = f.time + instance.t(f.last, task + 1);
-                let mut used = f.used.clone();
-                used.insert(task);
-                stack.push(Frame {
-                    id: fail,
-                    set: fs,
-                    last: task + 1,
-                    time,
-                    used: used.clone(),
-                    depth: f.depth + 1,
-                    at: format!("{}.fail", f.at),
-                });
-                stack.push(Frame {
-                    id: pass,
-                    set: ps,
-                    last: task + 1,
-                    time,
-                    used,
-                    depth: f.depth + 1,
-                    at: format!("{}.pass", f.at),
-                });
+                stack.extend(visit_test(instance, f, task, pass, fail)?);
             }
             Vertex::Leaf { fault } => {
-                if fault >= k {
-                    return Err(TreeError::UnknownFault {
-                        at: f.at,
-                        name: format!("#{fault}"),
-                    });
-                }
-                let name = instance.faults()[fault].name.clone();
-                if f.set.len() != 1 {
-                    return Err(TreeError::AmbiguousLeaf {
-                        at: f.at,
-                        fault: name,
-                        faults: instance.fault_names(&f.set),
-                    });
-                }
-                let only = f.set.first().unwrap_or(usize::MAX);
-                if only != fault {
-                    return Err(TreeError::WrongLeaf {
-                        at: f.at,
-                        fault: name,
-                        reached: instance.faults()[only].name.clone(),
-                    });
-                }
+                let d = visit_leaf(instance, &f, fault)?;
+                durations[fault] = d;
                 reached[fault] = true;
-                durations[fault] = if f.depth == 0 {
-                    0.0
-                } else {
-                    f.time + instance.t(f.last, 0)
-                };
                 depths[fault] = f.depth;
             }
         }
@@ -446,8 +467,19 @@ mod tests {
     #[test]
     fn canonical_form_drops_unreachable_vertices() {
         let t = t2_t3_tree();
-        let c = t.canonical();
+        // The same tree in an arena with two vertices no path reaches.
+        let mut vertices = t.vertices().to_vec();
+        vertices.push(Vertex::Leaf { fault: 0 });
+        vertices.push(Vertex::Test {
+            task: 0,
+            pass: 0,
+            fail: 1,
+        });
+        let padded = PolicyTree::from_parts(vertices, t.root());
+        assert_eq!(padded.vertices().len(), t.vertices().len() + 2);
+        let c = padded.canonical();
         assert_eq!(c.vertices().len(), 7);
+        assert_eq!(c, t.canonical());
         assert_eq!(c.root(), 0);
         assert_eq!(
             evaluate(&sample(), &c).unwrap(),

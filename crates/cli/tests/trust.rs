@@ -99,8 +99,14 @@ fn an_experiment_folder_of_another_config_is_refused_not_mixed() {
     };
     let c3 = cfg("seed3.toml", CONFIG.replace("SEED", "3"));
     let c4 = cfg("seed4.toml", CONFIG.replace("SEED", "4"));
-    let o = run(&["experiment", &c3, "--out", &out, "-q"]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // Off a terminal (a Slurm log), one line per finished run.
+    let o = run(&["experiment", &c3, "--out", &out, "--jobs", "0"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    for i in 1..=4 {
+        assert!(err.contains(&format!("[{i}/4] diag5x6_")), "no line for run {i}: {err}");
+    }
+    assert!(err.contains(" epc: value ") && err.contains(", heuristic, "), "{err}");
     let csv = d.join("out/runs.csv");
     let before = std::fs::read(&csv).unwrap();
     // The same config again: everything is done, nothing rerun.

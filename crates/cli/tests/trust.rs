@@ -104,9 +104,15 @@ fn an_experiment_folder_of_another_config_is_refused_not_mixed() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success(), "{err}");
     for i in 1..=4 {
-        assert!(err.contains(&format!("[{i}/4] diag5x6_")), "no line for run {i}: {err}");
+        assert!(
+            err.contains(&format!("[{i}/4] diag5x6_")),
+            "no line for run {i}: {err}"
+        );
     }
-    assert!(err.contains(" epc: value ") && err.contains(", heuristic, "), "{err}");
+    assert!(
+        err.contains(" epc: value ") && err.contains(", heuristic, "),
+        "{err}"
+    );
     let csv = d.join("out/runs.csv");
     let before = std::fs::read(&csv).unwrap();
     // The same config again: everything is done, nothing rerun.

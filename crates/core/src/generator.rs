@@ -323,12 +323,12 @@ mod tests {
         assert_eq!(digest, GOLDEN_10X10_SEED2024_3, "generator output changed");
     }
 
-    /// The file's keys are written in the SPEC's order (name, tasks,
+    /// The file is laid out by serde_json (keys in the SPEC's order: name, tasks,
     /// faults, durations, then the generator's fields) since the keys keep
     /// their insertion order; the parsed content equals the files of the
     /// earlier, alphabetical layout.
     const GOLDEN_10X10_SEED2024_3: &str =
-        "7232fe202aedaaf4ee64adbfb755a078a191644944b6eec6ec93ec5c9024ee7b";
+        "14b1770cf530eee7f7fea0f7c626d9efef1078aa7f79e866eec3df7be00364d9";
 
     #[test]
     fn too_many_faults_for_the_tasks_is_an_error() {

@@ -170,56 +170,103 @@ pub fn instance_to_string(instance: &Instance) -> String {
     s
 }
 
-/// Pretty JSON, but with arrays of numbers (matrix rows) on one line.
-fn compact_rows(v: &Value) -> String {
-    fn go(v: &Value, indent: usize, out: &mut String) {
-        let pad = "  ".repeat(indent + 1);
-        match v {
-            Value::Array(a) if a.iter().all(|x| x.is_number()) => {
-                out.push_str(&serde_json::to_string(v).unwrap_or_default());
-                let _ = a;
-            }
-            Value::Array(a) if a.is_empty() => out.push_str("[]"),
-            Value::Array(a) if a.iter().all(|x| x.is_string()) => {
-                out.push_str(&serde_json::to_string(v).unwrap_or_default());
-            }
-            Value::Array(a) => {
-                out.push_str("[\n");
-                for (i, x) in a.iter().enumerate() {
-                    out.push_str(&pad);
-                    go(x, indent + 1, out);
-                    if i + 1 < a.len() {
-                        out.push(',');
-                    }
-                    out.push('\n');
-                }
-                out.push_str(&"  ".repeat(indent));
-                out.push(']');
-            }
-            Value::Object(m) if m.values().all(|x| !x.is_array() && !x.is_object()) => {
-                out.push_str(&serde_json::to_string(v).unwrap_or_default());
-            }
-            Value::Object(m) => {
-                out.push_str("{\n");
-                for (i, (k, x)) in m.iter().enumerate() {
-                    out.push_str(&pad);
-                    out.push_str(&serde_json::to_string(k).unwrap_or_default());
-                    out.push_str(": ");
-                    go(x, indent + 1, out);
-                    if i + 1 < m.len() {
-                        out.push(',');
-                    }
-                    out.push('\n');
-                }
-                out.push_str(&"  ".repeat(indent));
-                out.push('}');
-            }
-            other => out.push_str(&serde_json::to_string(other).unwrap_or_default()),
-        }
+/// serde_json's pretty layout for the outer two levels of containers and
+/// the compact one inside them: an instance file shows one fault, one
+/// matrix row or one location per line.
+struct OuterPretty {
+    depth: usize,
+    /// Whether the container at each open depth has had a value yet.
+    pretty_open: Vec<bool>,
+}
+
+const PRETTY_LEVELS: usize = 2;
+
+impl OuterPretty {
+    fn pretty(&self) -> bool {
+        self.depth <= PRETTY_LEVELS
     }
-    let mut out = String::new();
-    go(v, 0, &mut out);
-    out
+    fn newline_indent<W: ?Sized + std::io::Write>(
+        &self,
+        w: &mut W,
+        depth: usize,
+    ) -> std::io::Result<()> {
+        w.write_all(b"\n")?;
+        for _ in 0..depth {
+            w.write_all(b"  ")?;
+        }
+        Ok(())
+    }
+    fn begin<W: ?Sized + std::io::Write>(&mut self, w: &mut W, open: &[u8]) -> std::io::Result<()> {
+        self.depth += 1;
+        self.pretty_open.push(false);
+        w.write_all(open)
+    }
+    fn end<W: ?Sized + std::io::Write>(&mut self, w: &mut W, close: &[u8]) -> std::io::Result<()> {
+        let had_values = self.pretty_open.pop().unwrap_or(false);
+        let pretty = self.pretty();
+        self.depth -= 1;
+        if pretty && had_values {
+            self.newline_indent(w, self.depth)?;
+        }
+        w.write_all(close)
+    }
+    fn item<W: ?Sized + std::io::Write>(&mut self, w: &mut W, first: bool) -> std::io::Result<()> {
+        if let Some(seen) = self.pretty_open.last_mut() {
+            *seen = true;
+        }
+        if !first {
+            w.write_all(b",")?;
+        }
+        if self.pretty() {
+            self.newline_indent(w, self.depth)?;
+        }
+        Ok(())
+    }
+}
+
+impl serde_json::ser::Formatter for OuterPretty {
+    fn begin_array<W: ?Sized + std::io::Write>(&mut self, w: &mut W) -> std::io::Result<()> {
+        self.begin(w, b"[")
+    }
+    fn end_array<W: ?Sized + std::io::Write>(&mut self, w: &mut W) -> std::io::Result<()> {
+        self.end(w, b"]")
+    }
+    fn begin_array_value<W: ?Sized + std::io::Write>(
+        &mut self,
+        w: &mut W,
+        first: bool,
+    ) -> std::io::Result<()> {
+        self.item(w, first)
+    }
+    fn begin_object<W: ?Sized + std::io::Write>(&mut self, w: &mut W) -> std::io::Result<()> {
+        self.begin(w, b"{")
+    }
+    fn end_object<W: ?Sized + std::io::Write>(&mut self, w: &mut W) -> std::io::Result<()> {
+        self.end(w, b"}")
+    }
+    fn begin_object_key<W: ?Sized + std::io::Write>(
+        &mut self,
+        w: &mut W,
+        first: bool,
+    ) -> std::io::Result<()> {
+        self.item(w, first)
+    }
+    fn begin_object_value<W: ?Sized + std::io::Write>(&mut self, w: &mut W) -> std::io::Result<()> {
+        w.write_all(if self.pretty() { b": " } else { b":" })
+    }
+}
+
+/// An instance's JSON text in the [`OuterPretty`] layout.
+fn compact_rows(v: &Value) -> String {
+    let mut out = Vec::new();
+    let fmt = OuterPretty {
+        depth: 0,
+        pretty_open: Vec::new(),
+    };
+    let mut ser = serde_json::Serializer::with_formatter(&mut out, fmt);
+    // Serialising a Value into memory cannot fail.
+    let _ = serde::Serialize::serialize(v, &mut ser);
+    String::from_utf8(out).unwrap_or_default()
 }
 
 /// A policy tree file: the tree plus what produced it.

@@ -3,7 +3,9 @@
 //! It enumerates every policy tree: at each ambiguity set every splitting
 //! task is tried and the cheapest subtrees are combined. There is no
 //! memoisation and no bound, so it is exponential and independent of the
-//! exact solver's machinery; use it for N, K <= 6 or so.
+//! exact solver's machinery. It accepts at most [`BRUTE_FORCE_MAX_TASKS`]
+//! (8) tasks and returns `None` above; the number of faults is not capped,
+//! but the work grows exponentially with both, so keep instances tiny.
 
 use crate::faultset::FaultSet;
 use crate::instance::Instance;

@@ -41,7 +41,8 @@ pub struct Config {
     pub milp_time_limit: Option<f64>,
     /// Seconds for the exact solver (default: none).
     pub exact_time_limit: Option<f64>,
-    /// MIP start of the MILP: none, epc, ls (default none, as in the paper).
+    /// MIP start of the MILP: none, epc, ls (default none: our inference of
+    /// the paper's run, which does not say).
     pub milp_warm_start: Option<WarmStart>,
 }
 

@@ -92,118 +92,12 @@ impl Instance {
     ) -> Result<(Instance, Vec<String>), ValidationError> {
         let n = data.tasks.len();
         let k = data.faults.len();
-        let mut notes = Vec::new();
-        if n == 0 {
-            return Err(ValidationError::NoTasks);
-        }
-        if k == 0 {
-            return Err(ValidationError::NoFaults);
-        }
-        if n > MAX_TASKS {
-            return Err(ValidationError::TaskLimit {
-                tasks: n,
-                max: MAX_TASKS,
-            });
-        }
-        if k > MAX_FAULTS {
-            return Err(ValidationError::FaultLimit {
-                faults: k,
-                max: MAX_FAULTS,
-            });
-        }
-        if n < 63 && k as u64 > (1u64 << n) {
-            return Err(ValidationError::TooManyFaults {
-                faults: k,
-                tasks: n,
-            });
-        }
+        check_sizes(n, k)?;
         check_names("tasks", data.tasks.iter().map(|s| s.as_str()))?;
         check_names("faults", data.faults.iter().map(|f| f.0.as_str()))?;
-
-        let mut faults = Vec::with_capacity(k);
-        let mut seen: HashMap<&str, usize> = HashMap::new();
-        for (index, (name, p, sig)) in data.faults.iter().enumerate() {
-            let len = sig.chars().count();
-            if len != n {
-                return Err(ValidationError::SignatureLength {
-                    index,
-                    value: sig.clone(),
-                    len,
-                    expected: n,
-                });
-            }
-            let mut signature = Vec::with_capacity(n);
-            for (position, c) in sig.chars().enumerate() {
-                match c {
-                    '0' => signature.push(false),
-                    '1' => signature.push(true),
-                    found => {
-                        return Err(ValidationError::SignatureCharacter {
-                            index,
-                            value: sig.clone(),
-                            position,
-                            found,
-                        })
-                    }
-                }
-            }
-            if let Some(&other) = seen.get(sig.as_str()) {
-                return Err(ValidationError::SameSignature {
-                    first: data.faults[other].0.clone(),
-                    second: name.clone(),
-                    signature: sig.clone(),
-                });
-            }
-            seen.insert(sig.as_str(), index);
-            if !p.is_finite() || *p < 0.0 {
-                return Err(ValidationError::BadProbability { index, value: *p });
-            }
-            faults.push(Fault {
-                name: name.clone(),
-                probability: *p,
-                signature,
-            });
-        }
-        let sum: f64 = faults.iter().map(|f| f.probability).sum();
-        if (sum - 1.0).abs() > PROBABILITY_TOLERANCE {
-            if !opts.normalise {
-                return Err(ValidationError::ProbabilitySum { sum });
-            }
-            if !(sum > 0.0 && sum.is_finite()) {
-                return Err(ValidationError::CannotNormalise { sum });
-            }
-            for f in &mut faults {
-                f.probability /= sum;
-            }
-            notes.push(format!(
-                "probabilities summed to {sum}; rescaled to sum to 1 (--normalise)"
-            ));
-        }
-
-        if data.durations.len() != n + 1 {
-            return Err(ValidationError::DurationRows {
-                rows: data.durations.len(),
-                expected: n + 1,
-                tasks: n,
-            });
-        }
-        let mut durations = Vec::with_capacity((n + 1) * (n + 1));
-        for (row, r) in data.durations.iter().enumerate() {
-            if r.len() != n + 1 {
-                return Err(ValidationError::DurationRowLength {
-                    row,
-                    len: r.len(),
-                    expected: n + 1,
-                });
-            }
-            for (col, &value) in r.iter().enumerate() {
-                if !value.is_finite() || value < 0.0 {
-                    return Err(ValidationError::BadDuration { row, col, value });
-                }
-                durations.push(value);
-            }
-        }
-
+        let mut faults = read_faults(&data.faults, n)?;
+        let notes = check_probabilities(&mut faults, opts)?;
+        let durations = read_durations(&data.durations, n)?;
         let fail_sets = (0..n)
             .map(|i| {
                 FaultSet::from_iter_width(
@@ -419,6 +313,141 @@ fn check_names<'a>(
         }
     }
     Ok(())
+}
+
+/// The sizes: at least one task and one fault, within the limits, K <= 2^N.
+fn check_sizes(n: usize, k: usize) -> Result<(), ValidationError> {
+    if n == 0 {
+        return Err(ValidationError::NoTasks);
+    }
+    if k == 0 {
+        return Err(ValidationError::NoFaults);
+    }
+    if n > MAX_TASKS {
+        return Err(ValidationError::TaskLimit {
+            tasks: n,
+            max: MAX_TASKS,
+        });
+    }
+    if k > MAX_FAULTS {
+        return Err(ValidationError::FaultLimit {
+            faults: k,
+            max: MAX_FAULTS,
+        });
+    }
+    if n < 63 && k as u64 > (1u64 << n) {
+        return Err(ValidationError::TooManyFaults {
+            faults: k,
+            tasks: n,
+        });
+    }
+    Ok(())
+}
+
+/// One signature string as outcomes (`true` = fail).
+fn read_signature(index: usize, sig: &str, n: usize) -> Result<Vec<bool>, ValidationError> {
+    let len = sig.chars().count();
+    if len != n {
+        return Err(ValidationError::SignatureLength {
+            index,
+            value: sig.to_string(),
+            len,
+            expected: n,
+        });
+    }
+    sig.chars()
+        .enumerate()
+        .map(|(position, c)| match c {
+            '0' => Ok(false),
+            '1' => Ok(true),
+            found => Err(ValidationError::SignatureCharacter {
+                index,
+                value: sig.to_string(),
+                position,
+                found,
+            }),
+        })
+        .collect()
+}
+
+/// The faults: signatures of N outcomes, pairwise distinct, priors finite
+/// and non-negative.
+fn read_faults(raw: &[(String, f64, String)], n: usize) -> Result<Vec<Fault>, ValidationError> {
+    let mut faults = Vec::with_capacity(raw.len());
+    let mut seen: HashMap<&str, usize> = HashMap::new();
+    for (index, (name, p, sig)) in raw.iter().enumerate() {
+        let signature = read_signature(index, sig, n)?;
+        if let Some(&other) = seen.get(sig.as_str()) {
+            return Err(ValidationError::SameSignature {
+                first: raw[other].0.clone(),
+                second: name.clone(),
+                signature: sig.clone(),
+            });
+        }
+        seen.insert(sig.as_str(), index);
+        if !p.is_finite() || *p < 0.0 {
+            return Err(ValidationError::BadProbability { index, value: *p });
+        }
+        faults.push(Fault {
+            name: name.clone(),
+            probability: *p,
+            signature,
+        });
+    }
+    Ok(faults)
+}
+
+/// The priors sum to 1 within the tolerance, or are rescaled when
+/// `opts.normalise` says so (returned as a note).
+fn check_probabilities(
+    faults: &mut [Fault],
+    opts: ValidateOptions,
+) -> Result<Vec<String>, ValidationError> {
+    let sum: f64 = faults.iter().map(|f| f.probability).sum();
+    if (sum - 1.0).abs() <= PROBABILITY_TOLERANCE {
+        return Ok(Vec::new());
+    }
+    if !opts.normalise {
+        return Err(ValidationError::ProbabilitySum { sum });
+    }
+    if !(sum > 0.0 && sum.is_finite()) {
+        return Err(ValidationError::CannotNormalise { sum });
+    }
+    for f in faults.iter_mut() {
+        f.probability /= sum;
+    }
+    Ok(vec![format!(
+        "probabilities summed to {}; rescaled to sum to 1 (--normalise)",
+        crate::error::sig(&sum)
+    )])
+}
+
+/// The (N+1) x (N+1) duration matrix, row-major, every entry finite and >= 0.
+fn read_durations(rows: &[Vec<f64>], n: usize) -> Result<Vec<f64>, ValidationError> {
+    if rows.len() != n + 1 {
+        return Err(ValidationError::DurationRows {
+            rows: rows.len(),
+            expected: n + 1,
+            tasks: n,
+        });
+    }
+    let mut durations = Vec::with_capacity((n + 1) * (n + 1));
+    for (row, r) in rows.iter().enumerate() {
+        if r.len() != n + 1 {
+            return Err(ValidationError::DurationRowLength {
+                row,
+                len: r.len(),
+                expected: n + 1,
+            });
+        }
+        for (col, &value) in r.iter().enumerate() {
+            if !value.is_finite() || value < 0.0 {
+                return Err(ValidationError::BadDuration { row, col, value });
+            }
+            durations.push(value);
+        }
+    }
+    Ok(durations)
 }
 
 /// Builders for small instances in tests, benches and docs.

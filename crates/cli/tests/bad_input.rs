@@ -2,12 +2,11 @@
 //! one-line error naming the problem, a non-zero exit, no panic, and no
 //! output file left behind.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 
-fn bin() -> PathBuf {
-    PathBuf::from(env!("CARGO_BIN_EXE_diagseq"))
-}
+mod common;
+use common::{bin, fails_cleanly};
 
 const GOOD: &str = r#"{"name": "g", "tasks": ["A", "B"],
  "faults": [{"name": "ok", "probability": 0.5, "signature": "00"},
@@ -186,24 +185,6 @@ fn generate_writes_identical_bytes_for_the_same_seed_and_evaluate_json_agrees_wi
     let ev: serde_json::Value = serde_json::from_slice(&e.stdout).unwrap();
     assert_eq!(sv["value"], ev["expected_duration"]);
     assert_eq!(sv["status"], "optimal");
-}
-
-/// Runs the binary and checks the one-line, non-zero, no-panic contract;
-/// returns stderr.
-fn fails_cleanly(args: &[&str], expect: &[&str]) -> String {
-    let out = Command::new(bin()).args(args).output().unwrap();
-    let err = String::from_utf8_lossy(&out.stderr).to_string();
-    assert_eq!(out.status.code(), Some(1), "{args:?}: {err}");
-    assert!(!err.contains("panicked"), "{args:?}: {err}");
-    assert_eq!(
-        err.trim().lines().count(),
-        1,
-        "{args:?}: not one line: {err}"
-    );
-    for e in expect {
-        assert!(err.contains(e), "{args:?}: {err:?} lacks {e:?}");
-    }
-    err
 }
 
 #[test]

@@ -6,12 +6,11 @@
 //! named as such.
 
 use std::io::Read;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Output, Stdio};
 
-fn bin() -> PathBuf {
-    PathBuf::from(env!("CARGO_BIN_EXE_diagseq"))
-}
+mod common;
+use common::{bin, fails_cleanly};
 
 fn run(args: &[&str]) -> Output {
     Command::new(bin()).args(args).output().unwrap()
@@ -19,23 +18,6 @@ fn run(args: &[&str]) -> Output {
 
 fn s(p: &Path) -> String {
     p.to_str().unwrap().to_string()
-}
-
-/// Runs and expects exit 1 with one line on stderr containing `expect`.
-fn refused(args: &[&str], expect: &[&str]) -> String {
-    let o = run(args);
-    let err = String::from_utf8_lossy(&o.stderr).to_string();
-    assert_eq!(o.status.code(), Some(1), "{args:?}: {err}");
-    assert!(!err.contains("panicked"), "{args:?}: {err}");
-    assert_eq!(
-        err.trim().lines().count(),
-        1,
-        "{args:?}: not one line: {err}"
-    );
-    for e in expect {
-        assert!(err.contains(e), "{args:?}: {err:?} lacks {e:?}");
-    }
-    err
 }
 
 /// A usage error: exit 2 (clap), the message naming the flag and value.
@@ -120,7 +102,7 @@ fn an_experiment_folder_of_another_config_is_refused_not_mixed() {
     assert!(o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("0 to go"));
     // Another seed into the same folder: refused, the CSV untouched.
-    refused(
+    fails_cleanly(
         &["experiment", &c4, "--out", &out],
         &["runs.csv", "another config"],
     );
@@ -136,7 +118,7 @@ fn an_experiment_folder_of_another_config_is_refused_not_mixed() {
     assert!(run(&["experiment", &ce, "--out", &oe, "-q"])
         .status
         .success());
-    refused(
+    fails_cleanly(
         &["experiment", &ce, "--out", &oe, "--time-limit", "30"],
         &["another config"],
     );
@@ -174,7 +156,7 @@ fn merge_refuses_conflicting_rows_and_joins_identical_ones() {
     let c = d.join("c.csv");
     std::fs::write(&c, lines.join("\n") + "\n").unwrap();
     let merged2 = d.join("m2.csv");
-    refused(
+    fails_cleanly(
         &["merge", &s(&a), &s(&c), "--out", &s(&merged2)],
         &[&s(&a), &s(&c), "conflicting"],
     );
@@ -221,7 +203,7 @@ fn config_typos_and_bad_limits_are_refused_naming_the_key() {
         let cfg = d.join(format!("{name}.toml"));
         std::fs::write(&cfg, text.replace("SEED", "1")).unwrap();
         let out = d.join(format!("out-{name}"));
-        refused(&["experiment", &s(&cfg), "--out", &s(&out)], &[expect]);
+        fails_cleanly(&["experiment", &s(&cfg), "--out", &s(&out)], &[expect]);
         assert!(!out.join("runs.csv").exists(), "{name}: a CSV was started");
     }
 }
@@ -263,7 +245,7 @@ fn limits_and_options_are_checked_at_the_edge_without_a_panic() {
     ] {
         let mut a = vec!["solve", pcb, "-m", method, flag];
         a.extend(value);
-        refused(&a, &[flag, method]);
+        fails_cleanly(&a, &[flag, method]);
     }
 }
 
@@ -314,8 +296,8 @@ fn outputs_are_checked_before_solving_and_nothing_is_half_written() {
     let file = d.join("afile");
     std::fs::write(&file, "x").unwrap();
     let bad = s(&file.join("t.json"));
-    refused(&["solve", pcb, "-m", "exact", "--tree-out", &bad], &[&bad]);
-    refused(
+    fails_cleanly(&["solve", pcb, "-m", "exact", "--tree-out", &bad], &[&bad]);
+    fails_cleanly(
         &[
             "solve",
             pcb,
@@ -329,7 +311,7 @@ fn outputs_are_checked_before_solving_and_nothing_is_half_written() {
     assert!(!d.join("f.json").exists());
     // convert: the second output is unwritable, so the first is not written.
     let sig = d.join("a.csv");
-    refused(
+    fails_cleanly(
         &[
             "convert",
             pcb,
@@ -346,7 +328,7 @@ fn outputs_are_checked_before_solving_and_nothing_is_half_written() {
     assert!(run(&["draw", pcb, tree, "--out", &s(&png)])
         .status
         .success());
-    refused(
+    fails_cleanly(
         &["draw", pcb, tree, "--out", &s(&file.join("t.png"))],
         &["t.png"],
     );
@@ -368,7 +350,7 @@ fn a_tree_of_another_instance_is_named_as_such() {
     );
     let t1 = s(&d.join("t1.json"));
     assert!(run(&["solve", &i1, "-m", "ls", "-o", &t1]).status.success());
-    refused(
+    fails_cleanly(
         &["evaluate", &i2, &t1],
         &["diag5x5_1", "diag5x5_2", "--ignore-name"],
     );
@@ -380,8 +362,8 @@ fn report_of_an_empty_csv_is_an_error_like_plot() {
     let dir = tempfile::tempdir().unwrap();
     let empty = dir.path().join("empty.csv");
     std::fs::write(&empty, "").unwrap();
-    refused(&["report", &s(&empty)], &["no rows"]);
-    refused(
+    fails_cleanly(&["report", &s(&empty)], &["no rows"]);
+    fails_cleanly(
         &["plot", &s(&empty), "--out", &s(&dir.path().join("p"))],
         &["no rows"],
     );

@@ -163,6 +163,8 @@ pub fn instance_data_from_csv(
         tasks,
         faults,
         durations: matrix,
+        ambiguity_groups: false,
+        max_faults: None,
         extra: Map::new(),
     })
 }

@@ -32,7 +32,7 @@ pub enum ValidationError {
         position: usize,
         found: char,
     },
-    #[error("faults {first:?} and {second:?} have the same signature {signature:?}: they can never be told apart")]
+    #[error("faults {first:?} and {second:?} have the same signature {signature:?}: they can never be told apart (set \"ambiguity_groups\": true to allow such groups)")]
     SameSignature {
         first: String,
         second: String,
@@ -64,6 +64,19 @@ pub enum ValidationError {
     FaultLimit { faults: usize, max: usize },
     #[error("tasks: N = {tasks} exceeds the supported maximum of {max}")]
     TaskLimit { tasks: usize, max: usize },
+    #[error("max_faults = 0: must be at least 1")]
+    MaxFaultsZero,
+    #[error("faults[{index}].probability = {value}: with max_faults, a fault's probability is its marginal rate and must be strictly between 0 and 1")]
+    MarginalProbability { index: usize, value: f64 },
+    #[error("faults[{index}].name = {name:?}: '+' joins the faults of a hypothesis, so it may not stand in a fault's name when max_faults is set")]
+    PlusInName { index: usize, name: String },
+    #[error("max_faults = {m} with {faults} faults gives {count} hypotheses; at most {max} are supported")]
+    TooManyHypotheses {
+        m: usize,
+        faults: usize,
+        count: u128,
+        max: usize,
+    },
 }
 
 /// What is wrong with a policy tree for a given instance. `at` is the path of
@@ -93,6 +106,18 @@ pub enum TreeError {
         at: String,
         fault: String,
         reached: String,
+    },
+    #[error("{at}: the leaf lists {listed:?}, but {missing:?} has the same signature: an ambiguity group has one leaf, listing every member")]
+    GroupIncomplete {
+        at: String,
+        listed: Vec<String>,
+        missing: String,
+    },
+    #[error("{at}: the leaf lists {first:?} and {second:?}, which have different signatures: a leaf holds one ambiguity group")]
+    MixedGroup {
+        at: String,
+        first: String,
+        second: String,
     },
     #[error("{at}: {what}")]
     Malformed { at: String, what: String },

@@ -289,6 +289,7 @@ pub fn generate(cfg: &GeneratorConfig, index: usize) -> Result<Instance, Error> 
             .map(|i| (0..n1).map(|j| t[i * n1 + j] as f64 / 1000.0).collect())
             .collect(),
         extra,
+        ..InstanceData::default()
     };
     Instance::new(data, ValidateOptions::default())
         .map(|(i, _)| i)

@@ -47,6 +47,13 @@ pub struct InstanceData {
     /// (name, probability, signature string)
     pub faults: Vec<(String, f64, String)>,
     pub durations: Vec<Vec<f64>>,
+    /// `ambiguity_groups`: faults with identical signatures are allowed (and
+    /// form groups that a leaf names together).
+    pub ambiguity_groups: bool,
+    /// `max_faults`: up to this many faults at once, `probability` being
+    /// each fault's marginal rate; the instance is then expanded into its
+    /// hypotheses by [`crate::multifault::expand`].
+    pub max_faults: Option<usize>,
     /// Fields the SPEC does not define (`description`, `generator`,
     /// `locations`, ...), kept so that a rewrite does not lose them.
     pub extra: Map<String, Value>,
@@ -80,6 +87,13 @@ pub struct Instance {
     probabilities: Vec<f64>,
     /// `fail_sets[i]`: the faults under which task `i` fails.
     fail_sets: Vec<FaultSet>,
+    /// Whether identical signatures are allowed.
+    ambiguity_groups: bool,
+    /// `representative[k]`: the first fault (in file order) with k's
+    /// signature; k's ambiguity group is every fault with the same one.
+    representative: Vec<usize>,
+    /// Whether some group has two or more members.
+    has_groups: bool,
     extra: Map<String, Value>,
 }
 
@@ -90,12 +104,17 @@ impl Instance {
         data: InstanceData,
         opts: ValidateOptions,
     ) -> Result<(Instance, Vec<String>), ValidationError> {
+        let data = match data.max_faults {
+            Some(_) => crate::multifault::expand(&data)?,
+            None => data,
+        };
         let n = data.tasks.len();
         let k = data.faults.len();
-        check_sizes(n, k)?;
+        check_sizes(n, k, data.ambiguity_groups)?;
         check_names("tasks", data.tasks.iter().map(|s| s.as_str()))?;
         check_names("faults", data.faults.iter().map(|f| f.0.as_str()))?;
-        let mut faults = read_faults(&data.faults, n)?;
+        let (mut faults, representative) = read_faults(&data.faults, n, data.ambiguity_groups)?;
+        let has_groups = representative.iter().enumerate().any(|(i, &r)| r != i);
         let notes = check_probabilities(&mut faults, opts)?;
         let durations = read_durations(&data.durations, n)?;
         let fail_sets = (0..n)
@@ -119,10 +138,50 @@ impl Instance {
                 durations,
                 probabilities,
                 fail_sets,
+                ambiguity_groups: data.ambiguity_groups,
+                representative,
+                has_groups,
                 extra: data.extra,
             },
             notes,
         ))
+    }
+
+    /// Whether the instance allows ambiguity groups (`ambiguity_groups`).
+    pub fn ambiguity_groups(&self) -> bool {
+        self.ambiguity_groups
+    }
+
+    /// Whether some faults share a signature (groups of two or more).
+    pub fn has_groups(&self) -> bool {
+        self.has_groups
+    }
+
+    /// The first fault (in file order) of `fault`'s ambiguity group.
+    pub fn representative(&self, fault: usize) -> usize {
+        self.representative[fault]
+    }
+
+    /// The ambiguity group of `fault`: every fault with its signature.
+    pub fn group(&self, fault: usize) -> FaultSet {
+        let r = self.representative[fault];
+        FaultSet::from_iter_width(
+            self.n_faults(),
+            (0..self.n_faults()).filter(|&j| self.representative[j] == r),
+        )
+    }
+
+    /// Whether `set` is one group (or one fault): no task splits it, so a
+    /// policy stops there with a leaf.
+    pub fn is_terminal(&self, set: &FaultSet) -> bool {
+        let mut it = set.iter();
+        match it.next() {
+            None => false,
+            Some(first) => {
+                let r = self.representative[first];
+                it.all(|j| self.representative[j] == r)
+            }
+        }
     }
 
     /// The instance back as raw data (the inverse of [`Instance::new`]).
@@ -137,6 +196,8 @@ impl Instance {
                 .map(|f| (f.name.clone(), f.probability, f.signature_string()))
                 .collect(),
             durations: self.durations.chunks(n1).map(|r| r.to_vec()).collect(),
+            ambiguity_groups: self.ambiguity_groups,
+            max_faults: None,
             extra: self.extra.clone(),
         }
     }
@@ -316,7 +377,7 @@ fn check_names<'a>(
 }
 
 /// The sizes: at least one task and one fault, within the limits, K <= 2^N.
-fn check_sizes(n: usize, k: usize) -> Result<(), ValidationError> {
+fn check_sizes(n: usize, k: usize, groups: bool) -> Result<(), ValidationError> {
     if n == 0 {
         return Err(ValidationError::NoTasks);
     }
@@ -335,7 +396,7 @@ fn check_sizes(n: usize, k: usize) -> Result<(), ValidationError> {
             max: MAX_FAULTS,
         });
     }
-    if n < 63 && k as u64 > (1u64 << n) {
+    if !groups && n < 63 && k as u64 > (1u64 << n) {
         return Err(ValidationError::TooManyFaults {
             faults: k,
             tasks: n,
@@ -370,21 +431,33 @@ fn read_signature(index: usize, sig: &str, n: usize) -> Result<Vec<bool>, Valida
         .collect()
 }
 
-/// The faults: signatures of N outcomes, pairwise distinct, priors finite
-/// and non-negative.
-fn read_faults(raw: &[(String, f64, String)], n: usize) -> Result<Vec<Fault>, ValidationError> {
+/// The faults: signatures of N outcomes, pairwise distinct unless `groups`
+/// allows identical ones, priors finite and non-negative; with each fault's
+/// group representative.
+fn read_faults(
+    raw: &[(String, f64, String)],
+    n: usize,
+    groups: bool,
+) -> Result<(Vec<Fault>, Vec<usize>), ValidationError> {
     let mut faults = Vec::with_capacity(raw.len());
+    let mut representative = Vec::with_capacity(raw.len());
     let mut seen: HashMap<&str, usize> = HashMap::new();
     for (index, (name, p, sig)) in raw.iter().enumerate() {
         let signature = read_signature(index, sig, n)?;
-        if let Some(&other) = seen.get(sig.as_str()) {
-            return Err(ValidationError::SameSignature {
-                first: raw[other].0.clone(),
-                second: name.clone(),
-                signature: sig.clone(),
-            });
+        match seen.get(sig.as_str()) {
+            Some(&other) if !groups => {
+                return Err(ValidationError::SameSignature {
+                    first: raw[other].0.clone(),
+                    second: name.clone(),
+                    signature: sig.clone(),
+                })
+            }
+            Some(&other) => representative.push(other),
+            None => {
+                seen.insert(sig.as_str(), index);
+                representative.push(index);
+            }
         }
-        seen.insert(sig.as_str(), index);
         if !p.is_finite() || *p < 0.0 {
             return Err(ValidationError::BadProbability { index, value: *p });
         }
@@ -394,7 +467,7 @@ fn read_faults(raw: &[(String, f64, String)], n: usize) -> Result<Vec<Fault>, Va
             signature,
         });
     }
-    Ok(faults)
+    Ok((faults, representative))
 }
 
 /// The priors sum to 1 within the tolerance, or are rescaled when
@@ -473,6 +546,8 @@ pub mod build {
                 .map(|(k, (s, &p))| (format!("F{}", k + 1), p, s.to_string()))
                 .collect(),
             durations,
+            ambiguity_groups: false,
+            max_faults: None,
             extra: Map::new(),
         };
         Instance::new(data, ValidateOptions::default()).map(|(i, _)| i)
@@ -502,6 +577,7 @@ mod tests {
             ],
             durations: uniform_durations(2, 1.0),
             extra: Map::new(),
+            ..InstanceData::default()
         }
     }
 

@@ -27,6 +27,10 @@ struct RawInstance {
     tasks: Vec<String>,
     faults: Vec<RawFault>,
     durations: Vec<Vec<f64>>,
+    #[serde(default)]
+    ambiguity_groups: bool,
+    #[serde(default)]
+    max_faults: Option<usize>,
     #[serde(flatten)]
     extra: Map<String, Value>,
 }
@@ -115,6 +119,8 @@ pub fn instance_data_from_str(text: &str, path: &Path) -> Result<InstanceData, E
             .map(|f| (f.name, f.probability, f.signature))
             .collect(),
         durations: raw.durations,
+        ambiguity_groups: raw.ambiguity_groups,
+        max_faults: raw.max_faults,
         extra: raw.extra,
     })
 }
@@ -160,6 +166,9 @@ pub fn instance_to_string(instance: &Instance) -> String {
         .map(|i| Value::from((0..n1).map(|j| instance.t(i, j)).collect::<Vec<f64>>()))
         .collect();
     m.insert("durations".into(), Value::Array(rows));
+    if instance.ambiguity_groups() {
+        m.insert("ambiguity_groups".into(), Value::Bool(true));
+    }
     for (k, v) in instance.extra() {
         if !m.contains_key(k) {
             m.insert(k.clone(), v.clone());
@@ -294,20 +303,66 @@ pub fn tree_to_value(instance: &Instance, tree: &PolicyTree) -> Value {
                 m.insert("fail".into(), go(instance, tree, *fail));
                 Value::Object(m)
             }
-            Some(Vertex::Leaf { fault }) => {
+            Some(Vertex::Leaf { fault }) if *fault < instance.n_faults() => {
                 let mut m = Map::new();
-                let name = instance
-                    .faults()
-                    .get(*fault)
-                    .map(|f| f.name.clone())
-                    .unwrap_or_default();
-                m.insert("fault".into(), Value::from(name));
+                let group = instance.group(*fault);
+                if group.len() > 1 {
+                    m.insert("faults".into(), Value::from(instance.fault_names(&group)));
+                } else {
+                    m.insert(
+                        "fault".into(),
+                        Value::from(instance.faults()[*fault].name.clone()),
+                    );
+                }
                 Value::Object(m)
             }
+            Some(Vertex::Leaf { .. }) => Value::Null,
             None => Value::Null,
         }
     }
     go(instance, tree, tree.root())
+}
+
+/// A group leaf's `faults` list: known faults, one signature, the whole
+/// group; the leaf is stored by the group's representative.
+fn group_leaf(instance: &Instance, list: &Value, at: &str) -> Result<usize, TreeError> {
+    let names: Vec<&str> = list
+        .as_array()
+        .filter(|a| !a.is_empty())
+        .and_then(|a| a.iter().map(|x| x.as_str()).collect::<Option<Vec<_>>>())
+        .ok_or_else(|| TreeError::Malformed {
+            at: format!("{at}.faults"),
+            what: format!("expected a non-empty list of fault names, found {list}"),
+        })?;
+    let mut members = Vec::with_capacity(names.len());
+    for name in &names {
+        let k = instance
+            .fault_index(name)
+            .ok_or_else(|| TreeError::UnknownFault {
+                at: at.to_string(),
+                name: name.to_string(),
+            })?;
+        members.push(k);
+    }
+    let first = members[0];
+    if let Some(&other) = members
+        .iter()
+        .find(|&&j| instance.representative(j) != instance.representative(first))
+    {
+        return Err(TreeError::MixedGroup {
+            at: at.to_string(),
+            first: names[0].to_string(),
+            second: instance.faults()[other].name.clone(),
+        });
+    }
+    if let Some(missing) = instance.group(first).iter().find(|j| !members.contains(j)) {
+        return Err(TreeError::GroupIncomplete {
+            at: at.to_string(),
+            listed: names.iter().map(|s| s.to_string()).collect(),
+            missing: instance.faults()[missing].name.clone(),
+        });
+    }
+    Ok(instance.representative(first))
 }
 
 /// Reads the nested tree JSON against an instance's names.
@@ -322,6 +377,15 @@ pub fn tree_from_value(instance: &Instance, v: &Value) -> Result<PolicyTree, Tre
             at: at.clone(),
             what: format!("expected an object with \"task\" or \"fault\", found {v}"),
         })?;
+        if let Some(list) = obj.get("faults") {
+            if obj.contains_key("task") || obj.contains_key("fault") {
+                return Err(TreeError::Malformed {
+                    at,
+                    what: "has \"faults\" beside \"task\" or \"fault\"".into(),
+                });
+            }
+            return Ok(b.leaf(group_leaf(instance, list, &at)?));
+        }
         match (obj.get("task"), obj.get("fault")) {
             (Some(_), Some(_)) => Err(TreeError::Malformed {
                 at,
@@ -338,6 +402,14 @@ pub fn tree_from_value(instance: &Instance, v: &Value) -> Result<PolicyTree, Tre
                         at: at.clone(),
                         name: name.to_string(),
                     })?;
+                let group = instance.group(k);
+                if let Some(missing) = group.iter().find(|&j| j != k) {
+                    return Err(TreeError::GroupIncomplete {
+                        at,
+                        listed: vec![name.to_string()],
+                        missing: instance.faults()[missing].name.clone(),
+                    });
+                }
                 Ok(b.leaf(k))
             }
             (Some(t), None) => {

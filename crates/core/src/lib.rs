@@ -32,6 +32,7 @@ pub mod faultset;
 pub mod generator;
 pub mod instance;
 pub mod json;
+pub mod multifault;
 pub mod oracle;
 pub mod outcome;
 mod status_serde;

@@ -1,7 +1,8 @@
 //! A brute-force reference optimum for tiny instances (tests and benches).
 //!
 //! It enumerates every policy tree: at each ambiguity set every splitting
-//! task is tried and the cheapest subtrees are combined. There is no
+//! task is tried and the cheapest subtrees are combined, down to a single
+//! fault or ambiguity group (SPEC 7.3). There is no
 //! memoisation and no bound, so it is exponential and independent of the
 //! exact solver's machinery. It accepts at most [`BRUTE_FORCE_MAX_TASKS`]
 //! (8) tasks and returns `None` above; the number of faults is not capped,
@@ -21,10 +22,14 @@ enum Plan {
 }
 
 fn best(inst: &Instance, set: &FaultSet, last: usize) -> (f64, Plan) {
-    if set.len() == 1 {
+    if inst.is_terminal(set) {
+        // One fault, or one ambiguity group: a leaf, the group's mass home.
         let k = set.first().unwrap_or(0);
         let home = if last == 0 { 0.0 } else { inst.t(last, 0) };
-        return (inst.probabilities()[k] * home, Plan::Leaf(k));
+        return (
+            inst.probability(set) * home,
+            Plan::Leaf(inst.representative(k)),
+        );
     }
     let p = inst.probability(set);
     let mut out: Option<(f64, Plan)> = None;
@@ -60,7 +65,7 @@ pub fn brute_force(inst: &Instance) -> Option<(f64, PolicyTree)> {
     if inst.n_tasks() > BRUTE_FORCE_MAX_TASKS {
         return None;
     }
-    if inst.n_faults() == 1 {
+    if inst.is_terminal(&inst.all_faults()) {
         return Some((0.0, PolicyTree::leaf(0)));
     }
     let (v, plan) = best(inst, &inst.all_faults(), 0);

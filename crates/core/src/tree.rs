@@ -238,8 +238,9 @@ fn visit_test(
     ])
 }
 
-/// Checks a leaf (known fault, the only one of F(v)) and returns its
-/// fault's duration.
+/// Checks a leaf (a known fault whose ambiguity group is exactly F(v): the
+/// fault alone, or its group where the instance has groups) and returns
+/// the duration of each of its faults.
 fn visit_leaf(instance: &Instance, f: &Frame, fault: usize) -> Result<f64, TreeError> {
     if fault >= instance.n_faults() {
         return Err(TreeError::UnknownFault {
@@ -248,22 +249,25 @@ fn visit_leaf(instance: &Instance, f: &Frame, fault: usize) -> Result<f64, TreeE
         });
     }
     let name = instance.faults()[fault].name.clone();
-    if f.set.len() != 1 {
+    if !instance.is_terminal(&f.set) {
         return Err(TreeError::AmbiguousLeaf {
             at: f.at.clone(),
             fault: name,
             faults: instance.fault_names(&f.set),
         });
     }
-    let only = f.set.first().unwrap_or(usize::MAX);
-    if only != fault {
+    if !f.set.contains(fault) {
+        let reached = f.set.first().unwrap_or(usize::MAX);
         return Err(TreeError::WrongLeaf {
             at: f.at.clone(),
             fault: name,
-            reached: instance.faults()[only].name.clone(),
+            reached: instance
+                .faults()
+                .get(reached)
+                .map_or_else(String::new, |x| x.name.clone()),
         });
     }
-    // K = 1: the tree is a single leaf, no task, duration 0.
+    // K = 1 (or a single group): the tree is a single leaf, no task, duration 0.
     Ok(if f.depth == 0 {
         0.0
     } else {
@@ -300,9 +304,21 @@ pub fn evaluate(instance: &Instance, tree: &PolicyTree) -> Result<Evaluation, Tr
             }
             Vertex::Leaf { fault } => {
                 let d = visit_leaf(instance, &f, fault)?;
-                durations[fault] = d;
-                reached[fault] = true;
-                depths[fault] = f.depth;
+                // Every fault of the leaf's set (its group) ends here.
+                for member in f.set.iter() {
+                    if reached[member] {
+                        return Err(TreeError::Malformed {
+                            at: f.at.clone(),
+                            what: format!(
+                                "fault {:?} has two leaves",
+                                instance.faults()[member].name
+                            ),
+                        });
+                    }
+                    durations[member] = d;
+                    reached[member] = true;
+                    depths[member] = f.depth;
+                }
             }
         }
     }

@@ -96,6 +96,18 @@ impl Method {
     }
 }
 
+/// Refuses an instance that uses a model field the method does not support
+/// (SPEC 7: one line naming the field, never a silent wrong answer).
+pub fn check_supported(inst: &Instance, method: Method) -> Result<(), RunError> {
+    if inst.has_groups() {
+        return Err(RunError::Unsupported {
+            method: method.name().into(),
+            field: "ambiguity_groups (faults with identical signatures; from max_faults too)",
+        });
+    }
+    Ok(())
+}
+
 /// The position of a method name in tables (unknown names last).
 pub fn method_rank(name: &str) -> usize {
     Method::parse(name).map_or(METHODS.len(), |m| m.rank())
@@ -195,6 +207,8 @@ pub enum RunError {
     Check(#[from] CheckError),
     #[error("{method}: {message}")]
     Backend { method: String, message: String },
+    #[error("--method {method} does not support the instance field {field} yet")]
+    Unsupported { method: String, field: &'static str },
     #[error("{0}: this build has no MILP support (rebuild with the default `milp` feature)")]
     NoMilp(String),
 }
@@ -204,6 +218,7 @@ pub const VALUE_TOLERANCE: f64 = 1e-9;
 
 /// Runs `method` on `inst` and verifies the outcome with the evaluator.
 pub fn run(inst: &Instance, method: Method, opts: &RunOptions) -> Result<Outcome, RunError> {
+    check_supported(inst, method)?;
     let start = std::time::Instant::now();
     let mut out = match method {
         Method::Epc => diagseq_search::epc(inst),

@@ -87,6 +87,7 @@ fn permuted(inst: &Instance, task_perm: &[usize], fault_perm: &[usize]) -> Insta
         faults,
         durations,
         extra: d.extra.clone(),
+        ..InstanceData::default()
     };
     Instance::new(data, ValidateOptions::default()).unwrap().0
 }

@@ -194,6 +194,12 @@ pub fn convert(a: ConvertArgs) -> Result<()> {
             output::check_writable(&a.signatures, "--signatures")?;
             output::check_writable(&a.durations, "--durations")?;
             let inst = load(src, a.normalise)?;
+            if inst.ambiguity_groups() {
+                bail!(
+                    "{}: the CSV pair has no field for ambiguity_groups (or max_faults): keep this instance in JSON",
+                    src.display()
+                );
+            }
             let (s, d) = diagseq_core::csvform::instance_to_csv(&inst);
             write_atomic(&a.signatures, s.as_bytes())?;
             write_atomic(&a.durations, d.as_bytes())?;

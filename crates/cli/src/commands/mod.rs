@@ -2,6 +2,7 @@
 //! them all.
 
 pub mod draw;
+pub mod expand;
 pub mod generate;
 pub mod inspect;
 pub mod results;
@@ -33,6 +34,9 @@ pub enum Cmd {
         after_help = "Examples:\n  diagseq convert examples/pcb4.json --signatures sig.csv --durations dur.csv\n  diagseq convert --signatures sig.csv --durations dur.csv --out pcb4.json --name pcb4"
     )]
     Convert(inspect::ConvertArgs),
+    /// Expand a multi-fault instance (max_faults) into the single-fault instance over its hypotheses.
+    #[command(after_help = "Example:\n  diagseq expand board-mf.json --out board-hypotheses.json")]
+    Expand(expand::ExpandArgs),
     /// Draw a policy tree as a picture (.svg or .png) or as Graphviz DOT (.dot).
     #[command(
         after_help = "Examples:\n  diagseq draw examples/pcb4.json examples/pcb4.tree.json --out tree.svg\n  diagseq solve inst.json --method exact --tree-out t.json && diagseq draw inst.json t.json --out t.png"
@@ -79,6 +83,7 @@ pub fn dispatch(cmd: Cmd) -> Result<()> {
         Cmd::Evaluate(a) => inspect::evaluate_cmd(a),
         Cmd::Convert(a) => inspect::convert(a),
         Cmd::Draw(a) => draw::run(a),
+        Cmd::Expand(a) => expand::run(a),
         Cmd::Solve(a) => solve::run(a),
         Cmd::Experiment(a) => results::experiment(a),
         Cmd::Report(a) => results::report(a),

@@ -1,0 +1,82 @@
+//! Multiple faults through the binary: `expand` writes the hypotheses as a
+//! plain instance that reads back with the same optimum; `solve` takes a
+//! max_faults instance directly and names hypotheses; methods that do not
+//! yet support ambiguity groups refuse such instances in one line.
+
+mod common;
+use common::{bin, fails_cleanly};
+use std::process::Command;
+
+const MF: &str = r#"{"name": "mf", "tasks": ["A", "B", "C"], "max_faults": 2,
+ "faults": [{"name": "F1", "probability": 0.1, "signature": "100"},
+            {"name": "F2", "probability": 0.2, "signature": "010"},
+            {"name": "F3", "probability": 0.05, "signature": "001"}],
+ "durations": [[0, 1, 2, 3], [1, 0, 1, 2], [2, 1, 0, 1], [3, 2, 1, 0]]}"#;
+
+fn json(args: &[&str]) -> serde_json::Value {
+    let o = Command::new(bin()).args(args).output().unwrap();
+    assert!(
+        o.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    serde_json::from_slice(&o.stdout).unwrap()
+}
+
+#[test]
+fn expand_writes_the_hypotheses_and_solving_either_file_agrees() {
+    let dir = tempfile::tempdir().unwrap();
+    let mf = dir.path().join("mf.json");
+    std::fs::write(&mf, MF).unwrap();
+    let out = dir.path().join("sub/mfx.json");
+    let (mf_s, out_s) = (mf.to_str().unwrap(), out.to_str().unwrap());
+    let o = Command::new(bin())
+        .args(["expand", mf_s, "-o", out_s])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(&out).unwrap();
+    assert!(!text.contains("max_faults") && text.contains("\"ambiguity_groups\": true"));
+    for name in ["F1+F2", "F1+F3", "F2+F3"] {
+        assert!(text.contains(name), "{name} missing");
+    }
+    let a = json(&["solve", mf_s, "-m", "exact", "--json"]);
+    let b = json(&["solve", out_s, "-m", "exact", "--json"]);
+    assert_eq!(a["value"], b["value"]);
+    assert_eq!(a["faults"], 6);
+    assert!(a["tree"].to_string().contains("F1+F2"));
+    // A plain instance has nothing to expand.
+    let pcb = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/pcb4.json");
+    fails_cleanly(&["expand", pcb, "-o", out_s], &["max_faults"]);
+}
+
+#[test]
+fn group_instances_are_refused_by_methods_that_do_not_support_them_yet() {
+    let dir = tempfile::tempdir().unwrap();
+    // F2 and F3 share a signature: a group.
+    let g = dir.path().join("g.json");
+    std::fs::write(
+        &g,
+        MF.replace("\"max_faults\": 2,", "\"ambiguity_groups\": true,")
+            .replace("\"001\"", "\"010\"")
+            .replace("0.1,", "0.5,")
+            .replace("0.2,", "0.3,")
+            .replace("0.05,", "0.2,"),
+    )
+    .unwrap();
+    let gs = g.to_str().unwrap();
+    for m in ["epc", "ls", "exact", "fixed-stop"] {
+        fails_cleanly(&["solve", gs, "-m", m], &[m, "ambiguity_groups"]);
+    }
+    // Too many hypotheses: the count is named.
+    let big: Vec<String> = (0..60)
+        .map(|i| format!(r#"{{"name": "F{i}", "probability": 0.01, "signature": "100"}}"#))
+        .collect();
+    let text = format!(
+        r#"{{"name": "big", "tasks": ["A", "B", "C"], "max_faults": 2, "faults": [{}], "durations": [[0, 1, 2, 3], [1, 0, 1, 2], [2, 1, 0, 1], [3, 2, 1, 0]]}}"#,
+        big.join(", ")
+    );
+    let b = dir.path().join("big.json");
+    std::fs::write(&b, text).unwrap();
+    fails_cleanly(&["validate", b.to_str().unwrap()], &["1830 hypotheses"]);
+}

@@ -1,0 +1,229 @@
+//! Multiple faults with OR signatures (SPEC section 7.4): the expansion of
+//! an instance with `max_faults: m` into the equivalent single-fault
+//! instance over hypotheses.
+//!
+//! Faults occur independently, fault k with marginal probability p_k
+//! (0 < p_k < 1). A hypothesis is a set S of 1..m faults; its prior is
+//! proportional to prod_{k in S} p_k prod_{k not in S} (1 - p_k), which,
+//! after dividing by the common factor prod_k (1 - p_k), is
+//! prod_{k in S} p_k / (1 - p_k): that is what is computed, then normalised
+//! over the hypotheses. A task fails under S if it fails under any member
+//! (the OR of the members' signatures). Hypotheses are named by joining
+//! the members' names with `+` in file order and listed by size, then in
+//! lexicographic order of the members' file positions. Identical OR
+//! signatures are common (masking), so the expanded instance has
+//! `ambiguity_groups: true`; it keeps the original name and extra fields.
+//!
+//! With m = 1 the hypotheses are the faults themselves with priors
+//! proportional to p_k / (1 - p_k) (SPEC 7.6).
+
+use crate::error::ValidationError;
+use crate::instance::{InstanceData, MAX_FAULTS};
+
+/// The number of hypotheses of `k` faults with at most `m` at once,
+/// sum_{s=1}^{m} C(k, s) (saturating).
+pub fn hypothesis_count(k: usize, m: usize) -> u128 {
+    let mut total: u128 = 0;
+    let mut c: u128 = 1;
+    for s in 1..=m.min(k) {
+        // C(k, s) = C(k, s-1) * (k - s + 1) / s, exact in integers.
+        c = c.saturating_mul((k - s + 1) as u128) / s as u128;
+        total = total.saturating_add(c);
+    }
+    total
+}
+
+/// Checks the multi-fault fields of `data` (m >= 1, marginal rates in
+/// (0, 1), no `+` in names, a supported number of hypotheses).
+fn check(data: &InstanceData, m: usize) -> Result<(), ValidationError> {
+    if m == 0 {
+        return Err(ValidationError::MaxFaultsZero);
+    }
+    for (index, (name, p, _)) in data.faults.iter().enumerate() {
+        if name.contains('+') {
+            return Err(ValidationError::PlusInName {
+                index,
+                name: name.clone(),
+            });
+        }
+        if !(p.is_finite() && *p > 0.0 && *p < 1.0) {
+            return Err(ValidationError::MarginalProbability { index, value: *p });
+        }
+    }
+    let k = data.faults.len();
+    let count = hypothesis_count(k, m);
+    if count > MAX_FAULTS as u128 {
+        return Err(ValidationError::TooManyHypotheses {
+            m,
+            faults: k,
+            count,
+            max: MAX_FAULTS,
+        });
+    }
+    Ok(())
+}
+
+/// The OR of the members' signatures ('1' wherever a member fails).
+fn or_signature(data: &InstanceData, members: &[usize]) -> String {
+    let n = data.faults.first().map_or(0, |f| f.2.chars().count());
+    let mut out = vec!['0'; n];
+    for &k in members {
+        for (i, c) in data.faults[k].2.chars().enumerate().take(n) {
+            if c != '0' {
+                // '1' (and any other character, which validation of the
+                // expanded instance then names) wins over '0'.
+                out[i] = if out[i] == '0' { c } else { out[i] };
+            }
+        }
+    }
+    out.into_iter().collect()
+}
+
+/// Every set of `size` fault indices of 0..k, in lexicographic order.
+fn combinations(k: usize, size: usize, mut visit: impl FnMut(&[usize])) {
+    let mut idx: Vec<usize> = (0..size).collect();
+    if size > k {
+        return;
+    }
+    loop {
+        visit(&idx);
+        // The rightmost index that can still move right.
+        let Some(i) = (0..size).rev().find(|&i| idx[i] < k - size + i) else {
+            return;
+        };
+        idx[i] += 1;
+        for j in i + 1..size {
+            idx[j] = idx[j - 1] + 1;
+        }
+    }
+}
+
+/// The single-fault instance over the hypotheses of `data` (which has
+/// `max_faults`); its data, to be validated by [`crate::Instance::new`].
+pub fn expand(data: &InstanceData) -> Result<InstanceData, ValidationError> {
+    let m = data.max_faults.unwrap_or(1);
+    check(data, m)?;
+    let k = data.faults.len();
+    let odds: Vec<f64> = data.faults.iter().map(|f| f.1 / (1.0 - f.1)).collect();
+    let mut hyps: Vec<(String, f64, String)> = Vec::new();
+    for size in 1..=m.min(k) {
+        combinations(k, size, |members| {
+            let name = members
+                .iter()
+                .map(|&j| data.faults[j].0.as_str())
+                .collect::<Vec<_>>()
+                .join("+");
+            let weight = members.iter().map(|&j| odds[j]).product::<f64>();
+            hyps.push((name, weight, or_signature(data, members)));
+        });
+    }
+    let total: f64 = hyps.iter().map(|h| h.1).sum();
+    for h in &mut hyps {
+        h.1 /= total;
+    }
+    let mut extra = data.extra.clone();
+    extra.remove("max_faults");
+    extra.remove("ambiguity_groups");
+    Ok(InstanceData {
+        name: data.name.clone(),
+        tasks: data.tasks.clone(),
+        faults: hyps,
+        durations: data.durations.clone(),
+        ambiguity_groups: true,
+        max_faults: None,
+        extra,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn data(m: usize) -> InstanceData {
+        InstanceData {
+            name: "mf".into(),
+            tasks: vec!["A".into(), "B".into()],
+            faults: vec![
+                ("F1".into(), 0.1, "10".into()),
+                ("F2".into(), 0.2, "01".into()),
+                ("F3".into(), 0.5, "11".into()),
+            ],
+            durations: vec![vec![0.0, 1.0, 1.0]; 3],
+            ambiguity_groups: false,
+            max_faults: Some(m),
+            extra: Default::default(),
+        }
+    }
+
+    #[test]
+    fn hypotheses_are_named_ordered_and_priced_as_the_spec_says() {
+        let e = expand(&data(2)).unwrap();
+        let names: Vec<&str> = e.faults.iter().map(|f| f.0.as_str()).collect();
+        assert_eq!(names, ["F1", "F2", "F3", "F1+F2", "F1+F3", "F2+F3"]);
+        let sigs: Vec<&str> = e.faults.iter().map(|f| f.2.as_str()).collect();
+        assert_eq!(sigs, ["10", "01", "11", "11", "11", "11"]);
+        // Hand-computed: weights prod p/(1-p) over members, normalised.
+        let (o1, o2, o3) = (0.1 / 0.9, 0.2 / 0.8, 0.5 / 0.5);
+        let w = [o1, o2, o3, o1 * o2, o1 * o3, o2 * o3];
+        let total: f64 = w.iter().sum();
+        for (h, wi) in e.faults.iter().zip(w) {
+            assert!(
+                (h.1 - wi / total).abs() < 1e-15,
+                "{}: {} vs {}",
+                h.0,
+                h.1,
+                wi / total
+            );
+        }
+        // The same from the SPEC's formula with every factor written out.
+        let p = [0.1, 0.2, 0.5];
+        let full = |s: &[usize]| -> f64 {
+            (0..3)
+                .map(|k| if s.contains(&k) { p[k] } else { 1.0 - p[k] })
+                .product()
+        };
+        let sets: [&[usize]; 6] = [&[0], &[1], &[2], &[0, 1], &[0, 2], &[1, 2]];
+        let z: f64 = sets.iter().map(|s| full(s)).sum();
+        for (h, s) in e.faults.iter().zip(sets) {
+            assert!((h.1 - full(s) / z).abs() < 1e-12);
+        }
+        assert!(e.ambiguity_groups);
+    }
+
+    #[test]
+    fn one_fault_at_a_time_gives_priors_proportional_to_the_odds() {
+        let e = expand(&data(1)).unwrap();
+        let odds = [0.1 / 0.9, 0.2 / 0.8, 1.0];
+        let total: f64 = odds.iter().sum();
+        for (h, o) in e.faults.iter().zip(odds) {
+            assert!((h.1 - o / total).abs() < 1e-15);
+        }
+        // m > K means m = K: the full set F1+F2+F3 is the last hypothesis.
+        let all = expand(&data(9)).unwrap();
+        assert_eq!(all.faults.len(), 7);
+        assert_eq!(all.faults[6].0, "F1+F2+F3");
+    }
+
+    #[test]
+    fn bad_multi_fault_data_is_refused_naming_the_field() {
+        let mut d = data(2);
+        d.faults[1].1 = 1.0;
+        let e = expand(&d).unwrap_err().to_string();
+        assert!(e.contains("faults[1].probability = 1"), "{e}");
+        let mut d = data(2);
+        d.faults[0].0 = "F1+x".into();
+        assert!(expand(&d).unwrap_err().to_string().contains("'+'"));
+        assert_eq!(
+            expand(&data(0)).unwrap_err(),
+            ValidationError::MaxFaultsZero
+        );
+        assert_eq!(hypothesis_count(40, 2), 820);
+        assert_eq!(hypothesis_count(60, 2), 1830);
+        let mut big = data(3);
+        big.faults = (0..30)
+            .map(|i| (format!("F{i}"), 0.1, "10".into()))
+            .collect();
+        let e = expand(&big).unwrap_err().to_string();
+        assert!(e.contains("4525 hypotheses"), "{e}");
+    }
+}

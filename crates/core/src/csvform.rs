@@ -165,6 +165,7 @@ pub fn instance_data_from_csv(
         durations: matrix,
         ambiguity_groups: false,
         max_faults: None,
+        uncertain: Default::default(),
         extra: Map::new(),
     })
 }

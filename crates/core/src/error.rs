@@ -64,6 +64,10 @@ pub enum ValidationError {
     FaultLimit { faults: usize, max: usize },
     #[error("tasks: N = {tasks} exceeds the supported maximum of {max}")]
     TaskLimit { tasks: usize, max: usize },
+    #[error("{field}: {message}")]
+    UncertainField { field: String, message: String },
+    #[error("misdiagnosis_cost: missing; the uncertain model (a signature 'x', fail_probability, false_alarm or missed_detection) needs the cost of a wrong diagnosis")]
+    MissingMisdiagnosisCost,
     #[error("max_faults = 0: must be at least 1")]
     MaxFaultsZero,
     #[error("faults[{index}].probability = {value}: with max_faults, a fault's probability is its marginal rate and must be strictly between 0 and 1")]
@@ -118,6 +122,12 @@ pub enum TreeError {
         at: String,
         first: String,
         second: String,
+    },
+    #[error("{at}: task {task:?} cannot {outcome} here (probability 0 given the path): every task vertex needs both outcomes possible")]
+    ImpossibleOutcome {
+        at: String,
+        task: String,
+        outcome: &'static str,
     },
     #[error("{at}: {what}")]
     Malformed { at: String, what: String },

@@ -54,6 +54,8 @@ pub struct InstanceData {
     /// each fault's marginal rate; the instance is then expanded into its
     /// hypotheses by [`crate::multifault::expand`].
     pub max_faults: Option<usize>,
+    /// The uncertain-outcome fields (SPEC 7.5), empty when absent.
+    pub uncertain: crate::uncertain::UncertainData,
     /// Fields the SPEC does not define (`description`, `generator`,
     /// `locations`, ...), kept so that a rewrite does not lose them.
     pub extra: Map<String, Value>,
@@ -94,6 +96,8 @@ pub struct Instance {
     representative: Vec<usize>,
     /// Whether some group has two or more members.
     has_groups: bool,
+    /// The uncertain model, where the instance has `misdiagnosis_cost`.
+    uncertain: Option<crate::uncertain::Uncertain>,
     extra: Map<String, Value>,
 }
 
@@ -113,7 +117,13 @@ impl Instance {
         check_sizes(n, k, data.ambiguity_groups)?;
         check_names("tasks", data.tasks.iter().map(|s| s.as_str()))?;
         check_names("faults", data.faults.iter().map(|f| f.0.as_str()))?;
-        let (mut faults, representative) = read_faults(&data.faults, n, data.ambiguity_groups)?;
+        let uncertain = read_uncertain(&data)?;
+        let (mut faults, representative) = match &uncertain {
+            // The deterministic reading (each entry's likelier outcome)
+            // fills the signatures; the model itself is `uncertain`.
+            Some(u) => read_faults(&likelier_reading(&data, u), n, true)?,
+            None => read_faults(&data.faults, n, data.ambiguity_groups)?,
+        };
         let has_groups = representative.iter().enumerate().any(|(i, &r)| r != i);
         let notes = check_probabilities(&mut faults, opts)?;
         let durations = read_durations(&data.durations, n)?;
@@ -140,11 +150,17 @@ impl Instance {
                 fail_sets,
                 ambiguity_groups: data.ambiguity_groups,
                 representative,
-                has_groups,
+                has_groups: has_groups && uncertain.is_none(),
+                uncertain,
                 extra: data.extra,
             },
             notes,
         ))
+    }
+
+    /// The uncertain model (SPEC 7.5), where the instance has one.
+    pub fn uncertain(&self) -> Option<&crate::uncertain::Uncertain> {
+        self.uncertain.as_ref()
     }
 
     /// Whether the instance allows ambiguity groups (`ambiguity_groups`).
@@ -198,6 +214,11 @@ impl Instance {
             durations: self.durations.chunks(n1).map(|r| r.to_vec()).collect(),
             ambiguity_groups: self.ambiguity_groups,
             max_faults: None,
+            uncertain: self
+                .uncertain
+                .as_ref()
+                .map(|u| u.data.clone())
+                .unwrap_or_default(),
             extra: self.extra.clone(),
         }
     }
@@ -376,6 +397,46 @@ fn check_names<'a>(
     Ok(())
 }
 
+/// The uncertain model, where the data has an uncertain field or an `x`.
+fn read_uncertain(
+    data: &InstanceData,
+) -> Result<Option<crate::uncertain::Uncertain>, ValidationError> {
+    let has_x = data.faults.iter().any(|f| f.2.contains('x'));
+    if !has_x && data.uncertain.is_empty() {
+        return Ok(None);
+    }
+    let n = data.tasks.len();
+    for (index, (_, _, sig)) in data.faults.iter().enumerate() {
+        // Length and characters first, with '0', '1' and 'x' allowed.
+        read_signature(index, &sig.replace('x', "0"), n)?;
+    }
+    crate::uncertain::build(
+        &data.tasks,
+        &data.faults,
+        &data.uncertain,
+        data.ambiguity_groups,
+    )
+    .map(Some)
+}
+
+/// The faults with each signature entry read as its likelier outcome.
+fn likelier_reading(
+    data: &InstanceData,
+    u: &crate::uncertain::Uncertain,
+) -> Vec<(String, f64, String)> {
+    let n = data.tasks.len();
+    data.faults
+        .iter()
+        .enumerate()
+        .map(|(k, (name, p, _))| {
+            let sig = (0..n)
+                .map(|i| if u.fail[k * n + i] > 0.5 { '1' } else { '0' })
+                .collect();
+            (name.clone(), *p, sig)
+        })
+        .collect()
+}
+
 /// The sizes: at least one task and one fault, within the limits, K <= 2^N.
 fn check_sizes(n: usize, k: usize, groups: bool) -> Result<(), ValidationError> {
     if n == 0 {
@@ -546,9 +607,8 @@ pub mod build {
                 .map(|(k, (s, &p))| (format!("F{}", k + 1), p, s.to_string()))
                 .collect(),
             durations,
-            ambiguity_groups: false,
-            max_faults: None,
             extra: Map::new(),
+            ..InstanceData::default()
         };
         Instance::new(data, ValidateOptions::default()).map(|(i, _)| i)
     }

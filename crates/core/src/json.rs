@@ -31,8 +31,44 @@ struct RawInstance {
     ambiguity_groups: bool,
     #[serde(default)]
     max_faults: Option<usize>,
+    #[serde(default)]
+    misdiagnosis_cost: Option<f64>,
+    #[serde(default)]
+    fail_probability: Pairs<Pairs<f64>>,
+    #[serde(default)]
+    false_alarm: Pairs<f64>,
+    #[serde(default)]
+    missed_detection: Pairs<f64>,
     #[serde(flatten)]
     extra: Map<String, Value>,
+}
+
+/// A JSON object read as its (key, value) pairs in file order, duplicates
+/// kept (so that a pair given twice can be reported, not silently dropped).
+#[derive(Debug, Default)]
+struct Pairs<V>(Vec<(String, V)>);
+
+impl<'de, V: Deserialize<'de>> Deserialize<'de> for Pairs<V> {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Visit<V>(std::marker::PhantomData<V>);
+        impl<'de, V: Deserialize<'de>> serde::de::Visitor<'de> for Visit<V> {
+            type Value = Pairs<V>;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("an object")
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(
+                self,
+                mut m: A,
+            ) -> Result<Pairs<V>, A::Error> {
+                let mut out = Vec::new();
+                while let Some((k, v)) = m.next_entry::<String, V>()? {
+                    out.push((k, v));
+                }
+                Ok(Pairs(out))
+            }
+        }
+        d.deserialize_map(Visit(std::marker::PhantomData))
+    }
 }
 
 #[derive(Serialize)]
@@ -121,6 +157,17 @@ pub fn instance_data_from_str(text: &str, path: &Path) -> Result<InstanceData, E
         durations: raw.durations,
         ambiguity_groups: raw.ambiguity_groups,
         max_faults: raw.max_faults,
+        uncertain: crate::uncertain::UncertainData {
+            misdiagnosis_cost: raw.misdiagnosis_cost,
+            fail_probability: raw
+                .fail_probability
+                .0
+                .into_iter()
+                .map(|(f, row)| (f, row.0))
+                .collect(),
+            false_alarm: raw.false_alarm.0,
+            missed_detection: raw.missed_detection.0,
+        },
         extra: raw.extra,
     })
 }
@@ -160,6 +207,15 @@ pub fn instance_to_string(instance: &Instance) -> String {
             .unwrap_or(Value::Null)
         })
         .collect();
+    let mut faults = faults;
+    if let Some(u) = instance.uncertain() {
+        // The signatures as given, with their don't-care entries.
+        for (f, sig) in faults.iter_mut().zip(&u.signatures) {
+            if let Some(obj) = f.as_object_mut() {
+                obj.insert("signature".into(), Value::from(sig.clone()));
+            }
+        }
+    }
     m.insert("faults".into(), Value::Array(faults));
     let n1 = instance.n_tasks() + 1;
     let rows: Vec<Value> = (0..n1)
@@ -168,6 +224,9 @@ pub fn instance_to_string(instance: &Instance) -> String {
     m.insert("durations".into(), Value::Array(rows));
     if instance.ambiguity_groups() {
         m.insert("ambiguity_groups".into(), Value::Bool(true));
+    }
+    if let Some(u) = instance.uncertain() {
+        uncertain_fields(&u.data, &mut m);
     }
     for (k, v) in instance.extra() {
         if !m.contains_key(k) {
@@ -276,6 +335,35 @@ fn compact_rows(v: &Value) -> String {
     // Serialising a Value into memory cannot fail.
     let _ = serde::Serialize::serialize(v, &mut ser);
     String::from_utf8(out).unwrap_or_default()
+}
+
+/// The uncertain model's fields as given (SPEC 7.5).
+fn uncertain_fields(d: &crate::uncertain::UncertainData, m: &mut Map<String, Value>) {
+    let obj = |pairs: &[(String, f64)]| {
+        Value::Object(
+            pairs
+                .iter()
+                .map(|(k, v)| (k.clone(), json_f64(*v)))
+                .collect(),
+        )
+    };
+    if let Some(c) = d.misdiagnosis_cost {
+        m.insert("misdiagnosis_cost".into(), json_f64(c));
+    }
+    if !d.fail_probability.is_empty() {
+        let fp = d
+            .fail_probability
+            .iter()
+            .map(|(f, row)| (f.clone(), obj(row)))
+            .collect();
+        m.insert("fail_probability".into(), Value::Object(fp));
+    }
+    if !d.false_alarm.is_empty() {
+        m.insert("false_alarm".into(), obj(&d.false_alarm));
+    }
+    if !d.missed_detection.is_empty() {
+        m.insert("missed_detection".into(), obj(&d.missed_detection));
+    }
 }
 
 /// A policy tree file: the tree plus what produced it.

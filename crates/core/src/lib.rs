@@ -37,6 +37,7 @@ pub mod oracle;
 pub mod outcome;
 mod status_serde;
 pub mod tree;
+pub mod uncertain;
 pub mod write;
 
 pub use error::{Error, Result, TreeError, ValidationError};

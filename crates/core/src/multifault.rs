@@ -39,6 +39,12 @@ fn check(data: &InstanceData, m: usize) -> Result<(), ValidationError> {
     if m == 0 {
         return Err(ValidationError::MaxFaultsZero);
     }
+    if !data.uncertain.is_empty() || data.faults.iter().any(|f| f.2.contains('x')) {
+        return Err(ValidationError::UncertainField {
+            field: "max_faults".into(),
+            message: "multiple faults with uncertain outcomes are not supported yet".into(),
+        });
+    }
     for (index, (name, p, _)) in data.faults.iter().enumerate() {
         if name.contains('+') {
             return Err(ValidationError::PlusInName {
@@ -131,6 +137,7 @@ pub fn expand(data: &InstanceData) -> Result<InstanceData, ValidationError> {
         durations: data.durations.clone(),
         ambiguity_groups: true,
         max_faults: None,
+        uncertain: Default::default(),
         extra,
     })
 }
@@ -151,7 +158,7 @@ mod tests {
             durations: vec![vec![0.0, 1.0, 1.0]; 3],
             ambiguity_groups: false,
             max_faults: Some(m),
-            extra: Default::default(),
+            ..InstanceData::default()
         }
     }
 

@@ -171,8 +171,23 @@ pub struct Evaluation {
     pub expected_duration: f64,
     /// `durations[k]`: home -> tasks on k's path -> home.
     pub durations: Vec<f64>,
-    /// `depths[k]`: the number of tasks executed under fault k.
+    /// `depths[k]`: the number of tasks executed under fault k (0 in the
+    /// uncertain model, where it depends on the outcomes).
     pub depths: Vec<usize>,
+    /// Under the uncertain model (SPEC 7.5): the misdiagnosis probability,
+    /// the objective and the confusion; `durations` are then expectations.
+    pub uncertain: Option<crate::uncertain::UncertainEvaluation>,
+}
+
+impl Evaluation {
+    /// What a method minimises: the expected duration, plus the
+    /// misdiagnosis cost times the misdiagnosis probability in the
+    /// uncertain model.
+    pub fn objective(&self) -> f64 {
+        self.uncertain
+            .as_ref()
+            .map_or(self.expected_duration, |u| u.objective)
+    }
 }
 
 /// One vertex to visit during evaluation: where it is and what is known there.
@@ -281,6 +296,15 @@ pub fn evaluate(instance: &Instance, tree: &PolicyTree) -> Result<Evaluation, Tr
     if tree.vertices.is_empty() {
         return Err(TreeError::Empty);
     }
+    if let Some(u) = instance.uncertain() {
+        let e = crate::uncertain::evaluate(instance, u, tree)?;
+        return Ok(Evaluation {
+            expected_duration: e.expected_duration,
+            durations: e.durations.clone(),
+            depths: vec![0; k],
+            uncertain: Some(e),
+        });
+    }
     let mut durations = vec![f64::NAN; k];
     let mut depths = vec![0usize; k];
     let mut reached = vec![false; k];
@@ -342,6 +366,7 @@ pub fn evaluate(instance: &Instance, tree: &PolicyTree) -> Result<Evaluation, Tr
         expected_duration,
         durations,
         depths,
+        uncertain: None,
     })
 }
 

@@ -99,6 +99,12 @@ impl Method {
 /// Refuses an instance that uses a model field the method does not support
 /// (SPEC 7: one line naming the field, never a silent wrong answer).
 pub fn check_supported(inst: &Instance, method: Method) -> Result<(), RunError> {
+    if inst.uncertain().is_some() {
+        return Err(RunError::Unsupported {
+            method: method.name().into(),
+            field: "misdiagnosis_cost (uncertain outcomes)",
+        });
+    }
     if inst.has_groups() {
         return Err(RunError::Unsupported {
             method: method.name().into(),

@@ -139,11 +139,20 @@ pub fn evaluate_cmd(a: EvaluateArgs) -> Result<()> {
             .zip(&e.depths)
             .map(|(f, d)| (f.name.clone(), json!(d)))
             .collect();
-        line(
-            &json!({"instance": inst.name(), "expected_duration": json_f64(e.expected_duration),
-            "durations": per, "tasks_executed": depths})
-            .to_string(),
-        );
+        let mut out = json!({"instance": inst.name(), "expected_duration": json_f64(e.expected_duration),
+            "durations": per, "tasks_executed": depths});
+        if let (Some(u), Some(obj)) = (&e.uncertain, out.as_object_mut()) {
+            obj.insert(
+                "misdiagnosis_probability".into(),
+                json_f64(u.misdiagnosis_probability),
+            );
+            obj.insert("objective".into(), json_f64(u.objective));
+            obj.insert("confusion".into(), confusion_json(&inst, u));
+            obj.remove("tasks_executed");
+        }
+        line(&out.to_string());
+    } else if let Some(u) = &e.uncertain {
+        print_uncertain(&inst, u);
     } else {
         line(&format!("expected duration {:.6} s", e.expected_duration));
         line(&format!(
@@ -158,6 +167,54 @@ pub fn evaluate_cmd(a: EvaluateArgs) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// `confusion[present][diagnosed]` as nested JSON objects (non-zero entries).
+fn confusion_json(inst: &Instance, u: &diagseq_core::uncertain::UncertainEvaluation) -> Value {
+    let names: Vec<&str> = inst.faults().iter().map(|f| f.name.as_str()).collect();
+    Value::Object(
+        u.confusion
+            .iter()
+            .enumerate()
+            .map(|(k, row)| {
+                let m: Map<String, Value> = row
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, p)| **p > 0.0)
+                    .map(|(d, p)| (names[d].to_string(), json_f64(*p)))
+                    .collect();
+                (names[k].to_string(), Value::Object(m))
+            })
+            .collect(),
+    )
+}
+
+/// The uncertain model's report: objective, its parts, and the confusion.
+fn print_uncertain(inst: &Instance, u: &diagseq_core::uncertain::UncertainEvaluation) {
+    let c = inst.uncertain().map_or(0.0, |m| m.misdiagnosis_cost);
+    line(&format!("objective                {:.6}", u.objective));
+    line(&format!(
+        "expected duration        {:.6} s",
+        u.expected_duration
+    ));
+    line(&format!(
+        "misdiagnosis probability {:.6} (cost {c} each)",
+        u.misdiagnosis_probability
+    ));
+    line("confusion (present fault -> diagnosed fault: probability)");
+    for (k, row) in u.confusion.iter().enumerate() {
+        let cells: Vec<String> = row
+            .iter()
+            .enumerate()
+            .filter(|(_, p)| **p > 0.0)
+            .map(|(d, p)| format!("{} {:.4}", inst.faults()[d].name, p))
+            .collect();
+        line(&format!(
+            "  {:<16} -> {}",
+            inst.faults()[k].name,
+            cells.join(", ")
+        ));
+    }
 }
 
 /// Arguments of `convert`.
@@ -194,7 +251,7 @@ pub fn convert(a: ConvertArgs) -> Result<()> {
             output::check_writable(&a.signatures, "--signatures")?;
             output::check_writable(&a.durations, "--durations")?;
             let inst = load(src, a.normalise)?;
-            if inst.ambiguity_groups() {
+            if inst.ambiguity_groups() || inst.uncertain().is_some() {
                 bail!(
                     "{}: the CSV pair has no field for ambiguity_groups (or max_faults): keep this instance in JSON",
                     src.display()

@@ -1,0 +1,320 @@
+//! Uncertain outcomes (SPEC section 7.5): don't-care signature entries
+//! (`x`), per-pair fail probabilities, per-task false alarms and missed
+//! detections, and the misdiagnosis cost that makes the model apply; the
+//! validation of these fields and the evaluator of a tree under them.
+//!
+//! q[k][i] = P(task i fails | fault k): 1 for a '1' entry (1 - missed
+//! detection of i where given), 0 for a '0' (the false alarm of i where
+//! given), 0.5 for an 'x'; an explicit `fail_probability` pair overrides
+//! all of these. Outcomes are independent given the fault.
+//!
+//! A tree's objective is E[duration] + c P(the diagnosis at the reached
+//! leaf is not the present fault). The duration of a path is the same
+//! under every fault (the robot's moves depend only on the outcomes), so
+//! both expectations are sums over the leaves of P(leaf | k) times the
+//! path's duration or the 0/1 misdiagnosis.
+
+use crate::error::{TreeError, ValidationError};
+use crate::instance::Instance;
+use crate::tree::{PolicyTree, Vertex};
+
+/// The uncertain fields as read from a file, names unresolved; pairs keep
+/// the file's order and duplicates, so a pair given twice can be named.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct UncertainData {
+    /// `misdiagnosis_cost`: required for the model to apply.
+    pub misdiagnosis_cost: Option<f64>,
+    /// `fail_probability`: fault -> (task -> P(fail | fault)).
+    pub fail_probability: Vec<(String, Vec<(String, f64)>)>,
+    /// `false_alarm`: task -> P(fail | a fault whose entry is 0).
+    pub false_alarm: Vec<(String, f64)>,
+    /// `missed_detection`: task -> P(pass | a fault whose entry is 1).
+    pub missed_detection: Vec<(String, f64)>,
+}
+
+impl UncertainData {
+    /// Whether any uncertain field is present.
+    pub fn is_empty(&self) -> bool {
+        self.misdiagnosis_cost.is_none()
+            && self.fail_probability.is_empty()
+            && self.false_alarm.is_empty()
+            && self.missed_detection.is_empty()
+    }
+}
+
+/// The validated uncertain model of an instance.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Uncertain {
+    /// The cost c of a wrong diagnosis.
+    pub misdiagnosis_cost: f64,
+    /// q[k * N + i] = P(task i fails | fault k).
+    pub fail: Vec<f64>,
+    /// The signatures as given (with `x`), for writing the file back.
+    pub signatures: Vec<String>,
+    /// The fields as given, for writing the file back.
+    pub data: UncertainData,
+}
+
+fn bad(field: String, value: f64) -> ValidationError {
+    ValidationError::UncertainField {
+        field,
+        message: format!("{value} is not a probability in [0, 1]"),
+    }
+}
+
+fn field_error(field: String, message: String) -> ValidationError {
+    ValidationError::UncertainField { field, message }
+}
+
+/// Builds the fail-probability matrix from the signatures (as strings of
+/// '0', '1', 'x', already length-checked) and the fields.
+pub fn build(
+    tasks: &[String],
+    faults: &[(String, f64, String)],
+    data: &UncertainData,
+    groups: bool,
+) -> Result<Uncertain, ValidationError> {
+    let n = tasks.len();
+    let Some(c) = data.misdiagnosis_cost else {
+        return Err(ValidationError::MissingMisdiagnosisCost);
+    };
+    if !(c.is_finite() && c >= 0.0) {
+        return Err(field_error(
+            "misdiagnosis_cost".into(),
+            format!("{c} must be a finite number >= 0"),
+        ));
+    }
+    let task = |field: &str, name: &str| {
+        tasks
+            .iter()
+            .position(|t| t == name)
+            .ok_or_else(|| field_error(field.to_string(), format!("unknown task {name:?}")))
+    };
+    let column = |i: usize, ch: char| faults.iter().any(|f| f.2.chars().nth(i) == Some(ch));
+    let mut q = vec![0.0; faults.len() * n];
+    for (k, f) in faults.iter().enumerate() {
+        for (i, ch) in f.2.chars().enumerate() {
+            q[k * n + i] = match ch {
+                '1' => 1.0,
+                'x' => 0.5,
+                _ => 0.0,
+            };
+        }
+    }
+    let mut seen = std::collections::HashSet::new();
+    for (name, p) in &data.false_alarm {
+        let i = task("false_alarm", name)?;
+        let field = format!("false_alarm.{name}");
+        if !(0.0..=1.0).contains(p) {
+            return Err(bad(field, *p));
+        }
+        if !seen.insert(("fa", i)) {
+            return Err(field_error(field, "given twice".into()));
+        }
+        if !column(i, '0') {
+            return Err(field_error(
+                field,
+                format!(
+                    "no fault passes {name} (its column has no 0): there is no false alarm to have"
+                ),
+            ));
+        }
+        for (k, f) in faults.iter().enumerate() {
+            if f.2.chars().nth(i) == Some('0') {
+                q[k * n + i] = *p;
+            }
+        }
+    }
+    for (name, p) in &data.missed_detection {
+        let i = task("missed_detection", name)?;
+        let field = format!("missed_detection.{name}");
+        if !(0.0..=1.0).contains(p) {
+            return Err(bad(field, *p));
+        }
+        if !seen.insert(("md", i)) {
+            return Err(field_error(field, "given twice".into()));
+        }
+        if !column(i, '1') {
+            return Err(field_error(
+                field,
+                format!(
+                    "no fault fails {name} (its column has no 1): there is no detection to miss"
+                ),
+            ));
+        }
+        for (k, f) in faults.iter().enumerate() {
+            if f.2.chars().nth(i) == Some('1') {
+                q[k * n + i] = 1.0 - *p;
+            }
+        }
+    }
+    let mut pairs = std::collections::HashSet::new();
+    for (fname, row) in &data.fail_probability {
+        let k = faults.iter().position(|f| &f.0 == fname).ok_or_else(|| {
+            field_error(
+                "fail_probability".into(),
+                format!("unknown fault {fname:?}"),
+            )
+        })?;
+        for (tname, p) in row {
+            let i = task(&format!("fail_probability.{fname}"), tname)?;
+            let field = format!("fail_probability.{fname}.{tname}");
+            if !(0.0..=1.0).contains(p) {
+                return Err(bad(field, *p));
+            }
+            if !pairs.insert((k, i)) {
+                return Err(field_error(
+                    field,
+                    "this fault-task pair is given twice".into(),
+                ));
+            }
+            q[k * n + i] = *p;
+        }
+    }
+    if !groups {
+        for a in 0..faults.len() {
+            for b in a + 1..faults.len() {
+                if q[a * n..(a + 1) * n] == q[b * n..(b + 1) * n] {
+                    return Err(field_error(
+                        "faults".into(),
+                        format!(
+                            "{:?} and {:?} have the same fail probability for every task: they can never be told apart (set \"ambiguity_groups\": true to allow it)",
+                            faults[a].0, faults[b].0
+                        ),
+                    ));
+                }
+            }
+        }
+    }
+    Ok(Uncertain {
+        misdiagnosis_cost: c,
+        fail: q,
+        signatures: faults.iter().map(|f| f.2.clone()).collect(),
+        data: data.clone(),
+    })
+}
+
+/// A tree judged under the uncertain model.
+#[derive(Debug, Clone, PartialEq)]
+pub struct UncertainEvaluation {
+    /// E[duration], over the prior and the outcomes.
+    pub expected_duration: f64,
+    /// P(the diagnosis is not the present fault).
+    pub misdiagnosis_probability: f64,
+    /// expected_duration + c * misdiagnosis_probability.
+    pub objective: f64,
+    /// `confusion[k][d]` = P(diagnosis d | fault k present).
+    pub confusion: Vec<Vec<f64>>,
+    /// `durations[k]` = E[duration | fault k].
+    pub durations: Vec<f64>,
+}
+
+/// One vertex to visit: the probability of reaching it under each fault.
+struct Frame {
+    id: usize,
+    reach: Vec<f64>,
+    last: usize,
+    time: f64,
+    used: Vec<bool>,
+    depth: usize,
+    at: String,
+}
+
+/// Validates `tree` under the uncertain model of `inst` (both outcomes
+/// possible at every task vertex, no task repeated, leaves name one fault)
+/// and computes its objective.
+pub fn evaluate(
+    inst: &Instance,
+    u: &Uncertain,
+    tree: &PolicyTree,
+) -> Result<UncertainEvaluation, TreeError> {
+    let (n, k) = (inst.n_tasks(), inst.n_faults());
+    let prior = inst.probabilities();
+    let mut confusion = vec![vec![0.0; k]; k];
+    let mut durations = vec![0.0; k];
+    let mut stack = vec![Frame {
+        id: tree.root(),
+        reach: vec![1.0; k],
+        last: 0,
+        time: 0.0,
+        used: vec![false; n],
+        depth: 0,
+        at: "tree".into(),
+    }];
+    while let Some(f) = stack.pop() {
+        let v = tree.get(f.id).ok_or(TreeError::DanglingVertex {
+            at: f.at.clone(),
+            id: f.id,
+        })?;
+        match *v {
+            Vertex::Leaf { fault } => {
+                if fault >= k {
+                    return Err(TreeError::UnknownFault {
+                        at: f.at,
+                        name: format!("#{fault}"),
+                    });
+                }
+                let d = if f.depth == 0 {
+                    0.0
+                } else {
+                    f.time + inst.t(f.last, 0)
+                };
+                for j in 0..k {
+                    confusion[j][fault] += f.reach[j];
+                    durations[j] += f.reach[j] * d;
+                }
+            }
+            Vertex::Test { task, pass, fail } => {
+                if task >= n {
+                    return Err(TreeError::UnknownTask {
+                        at: f.at,
+                        name: format!("#{task}"),
+                    });
+                }
+                if f.used[task] {
+                    return Err(TreeError::RepeatedTask {
+                        at: f.at,
+                        task: inst.tasks()[task].clone(),
+                    });
+                }
+                let q = |j: usize| u.fail[j * n + task];
+                let p_fail: f64 = (0..k).map(|j| prior[j] * f.reach[j] * q(j)).sum();
+                let p_pass: f64 = (0..k).map(|j| prior[j] * f.reach[j] * (1.0 - q(j))).sum();
+                if p_fail <= 0.0 || p_pass <= 0.0 {
+                    return Err(TreeError::ImpossibleOutcome {
+                        at: f.at,
+                        task: inst.tasks()[task].clone(),
+                        outcome: if p_fail <= 0.0 { "fail" } else { "pass" },
+                    });
+                }
+                let mut used = f.used.clone();
+                used[task] = true;
+                let time = f.time + inst.t(f.last, task + 1);
+                let child = |id, side: &str, fails: bool| Frame {
+                    id,
+                    reach: (0..k)
+                        .map(|j| f.reach[j] * if fails { q(j) } else { 1.0 - q(j) })
+                        .collect(),
+                    last: task + 1,
+                    time,
+                    used: used.clone(),
+                    depth: f.depth + 1,
+                    at: format!("{}.{side}", f.at),
+                };
+                stack.push(child(fail, "fail", true));
+                stack.push(child(pass, "pass", false));
+            }
+        }
+    }
+    let expected_duration: f64 = (0..k).map(|j| prior[j] * durations[j]).sum();
+    let misdiagnosis_probability: f64 = (0..k)
+        .map(|j| prior[j] * (1.0 - confusion[j][j]).max(0.0))
+        .sum();
+    Ok(UncertainEvaluation {
+        expected_duration,
+        misdiagnosis_probability,
+        objective: expected_duration + u.misdiagnosis_cost * misdiagnosis_probability,
+        confusion,
+        durations,
+    })
+}

@@ -106,7 +106,6 @@ fn bad_uncertain_fields_are_refused_naming_the_field() {
                 "\"false_alarm\": {\"B\": 0.1}",
                 "\"false_alarm\": {\"A\": 0.1}",
             )
-            .replace("\"1x\"", "\"1x\"")
             .replace("\"00\"", "\"10\"")
             .replace("\"01\"", "\"11\""),
             "no fault passes A",

@@ -12,6 +12,8 @@
 //!   re-evaluation that keeps solvers honest.
 //! - [`json`], [`csvform`], [`dot`]: the SPEC's file formats.
 //! - [`generator`]: the seeded instance generator.
+//! - [`walk`]: running a tree one outcome at a time (posterior, expected
+//!   remaining time, undo) and its flat lookup table.
 //!
 //! ```
 //! use diagseq_core::{instance::build, evaluate, PolicyTree};
@@ -35,6 +37,7 @@ pub mod json;
 pub mod oracle;
 pub mod outcome;
 pub mod tree;
+pub mod walk;
 pub mod write;
 
 pub use error::{Error, Result, TreeError, ValidationError};
@@ -42,3 +45,4 @@ pub use faultset::FaultSet;
 pub use instance::{Fault, Instance, InstanceData, ValidateOptions, MAX_FAULTS, MAX_TASKS};
 pub use outcome::{CheckError, Outcome, Statistics, Status};
 pub use tree::{evaluate, values_agree, Evaluation, PolicyTree, TreeBuilder, Vertex, VertexId};
+pub use walk::{Observation, Position, TaskOutcome, Walk, WalkError};

@@ -4,6 +4,8 @@
 //! naming the file, field and value, with a non-zero exit.
 
 mod bench;
+mod export;
+mod run;
 
 use anyhow::{bail, Context, Result};
 use clap::{Args, Parser, Subcommand};
@@ -148,6 +150,16 @@ enum Cmd {
         after_help = "Example:\n  diagseq bench --method exact --sizes 10x10,25x40,30x60 --instances 10"
     )]
     Bench(bench::BenchArgs),
+    /// Step through a policy tree: interactive, JSON lines (--jsonl) or one shot (--outcomes).
+    #[command(
+        after_help = "Examples:\n  diagseq run examples/pcb4.json examples/pcb4.tree.json\n  diagseq run inst.json tree.json --outcomes T1=pass,T2=fail\n  diagseq run inst.json tree.json --outcomes pf --json\n  controller | diagseq run inst.json tree.json --jsonl\nExit codes: 0 diagnosis (or next task with --outcomes), 1 bad input, 2 usage,\n  3 outcomes no known fault explains, 4 ended before a diagnosis."
+    )]
+    Run(run::RunArgs),
+    /// Export a policy tree as a flat lookup table (one row per reachable state).
+    #[command(
+        after_help = "Examples:\n  diagseq export examples/pcb4.json examples/pcb4.tree.json --format csv\n  diagseq export inst.json tree.json --format json-table --out table.json"
+    )]
+    Export(export::ExportArgs),
 }
 
 #[derive(Args)]
@@ -310,6 +322,8 @@ fn run(cli: Cli) -> Result<()> {
         }
         Cmd::Solve(a) => cmd_solve(a),
         Cmd::Bench(a) => bench::run(a),
+        Cmd::Run(a) => run::run(a),
+        Cmd::Export(a) => export::export(a),
         Cmd::Experiment {
             config,
             out,

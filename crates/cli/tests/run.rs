@@ -1,0 +1,436 @@
+//! `diagseq run` and `diagseq export` through the binary: every fault's
+//! signature ends at its leaf with the tree's duration; contradicting
+//! outcomes get the message and exit code 3; a whole JSON-lines session
+//! round-trips (with undo); the exported table reproduces `run` on every
+//! state; the interactive prompt works in a real pseudo-terminal.
+
+use serde_json::Value;
+use std::io::{BufRead, BufReader, Write};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+
+fn bin() -> PathBuf {
+    PathBuf::from(env!("CARGO_BIN_EXE_diagseq"))
+}
+
+fn example(name: &str) -> String {
+    format!("{}/../../examples/{name}", env!("CARGO_MANIFEST_DIR"))
+}
+
+fn diagseq(args: &[&str]) -> Output {
+    Command::new(bin())
+        .args(args)
+        .stdin(Stdio::null())
+        .output()
+        .unwrap()
+}
+
+fn ok_json(args: &[&str]) -> Value {
+    let out = diagseq(args);
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+/// Random instances and a tree of each method for them: (instance, tree) paths.
+fn random_trees(dir: &Path) -> Vec<(String, String)> {
+    let mut out = Vec::new();
+    for (n, k, seed) in [("5", "7", "3"), ("8", "12", "11")] {
+        let gen = diagseq(
+            &[
+                "generate", "--tasks", n, "--faults", k, "--seed", seed, "--count", "2", "--out",
+            ]
+            .iter()
+            .copied()
+            .chain([dir.to_str().unwrap()])
+            .collect::<Vec<_>>(),
+        );
+        assert!(gen.status.success());
+        for inst in String::from_utf8(gen.stdout).unwrap().lines() {
+            for method in ["epc", "ls", "exact"] {
+                let tree = format!("{inst}.{method}.tree.json");
+                let s = diagseq(&["solve", inst, "--method", method, "--tree-out", &tree]);
+                assert!(s.status.success(), "{}", String::from_utf8_lossy(&s.stderr));
+                out.push((inst.to_string(), tree));
+            }
+        }
+    }
+    out
+}
+
+fn close(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 1e-9 * a.abs().max(b.abs()).max(1.0)
+}
+
+#[test]
+fn every_faults_signature_ends_at_its_leaf_with_the_trees_path_duration() {
+    let dir = tempfile::tempdir().unwrap();
+    for (inst, tree) in random_trees(dir.path()) {
+        let eval = ok_json(&["evaluate", &inst, &tree, "--json"]);
+        let data: Value = serde_json::from_str(&std::fs::read_to_string(&inst).unwrap()).unwrap();
+        let tasks: Vec<&str> = data["tasks"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|t| t.as_str().unwrap())
+            .collect();
+        for f in data["faults"].as_array().unwrap() {
+            let (name, sig) = (
+                f["name"].as_str().unwrap(),
+                f["signature"].as_str().unwrap(),
+            );
+            // Every task's outcome, last task first: the walk takes what the tree asks.
+            let named: Vec<String> = tasks
+                .iter()
+                .zip(sig.chars())
+                .collect::<Vec<_>>()
+                .into_iter()
+                .rev()
+                .map(|(t, c)| format!("{t}={}", if c == '1' { "fail" } else { "pass" }))
+                .collect();
+            let s = ok_json(&[
+                "run",
+                &inst,
+                &tree,
+                "--outcomes",
+                &named.join(","),
+                "--json",
+            ]);
+            assert_eq!(s["diagnosis"], name, "{inst} {tree}: {s}");
+            let want = eval["durations"][name].as_f64().unwrap();
+            assert!(
+                close(s["elapsed"].as_f64().unwrap(), want),
+                "{tree} {name}: {s} vs {want}"
+            );
+            assert_eq!(
+                s["path"].as_array().unwrap().len() as u64,
+                eval["tasks_executed"][name].as_u64().unwrap()
+            );
+            // The same path as a tree-order string gives the same answer.
+            let order: String = s["path"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|o| if o["outcome"] == "fail" { 'f' } else { 'p' })
+                .collect();
+            let t = ok_json(&["run", &inst, &tree, "--outcomes", &order, "--json"]);
+            assert_eq!(
+                (&t["diagnosis"], &t["elapsed"]),
+                (&s["diagnosis"], &s["elapsed"])
+            );
+        }
+    }
+}
+
+#[test]
+fn contradicting_outcomes_name_the_faults_each_rules_out_and_exit_3() {
+    let (i, t) = (example("pcb4.json"), example("pcb4.tree.json"));
+    // T1 fails only under the dead board F4, and F4 fails T4 too.
+    let out = diagseq(&["run", &i, &t, "--outcomes", "T1=fail,T4=pass"]);
+    assert_eq!(out.status.code(), Some(3));
+    assert!(out.stdout.is_empty(), "no diagnosis is made up");
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert_eq!(err.lines().count(), 1, "{err}");
+    for part in [
+        "no known fault explains the outcomes T1=fail,T4=pass",
+        "T1=fail rules out F1 F2 F3",
+        "T4=pass rules out F4",
+        "only F4 remained",
+    ] {
+        assert!(err.contains(part), "{part:?} not in {err}");
+    }
+    let out = diagseq(&["run", &i, &t, "--outcomes", "T4=pass,T1=fail", "--json"]);
+    assert_eq!(out.status.code(), Some(3));
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["contradiction"]["outcomes"][1]["rules_out"][0], "F4");
+    assert!(v.get("diagnosis").is_none());
+}
+
+/// A controller's side of a `--jsonl` session.
+struct Session {
+    child: std::process::Child,
+    out: BufReader<std::process::ChildStdout>,
+}
+
+impl Session {
+    fn start(inst: &str, tree: &str) -> (Session, Value) {
+        let mut child = Command::new(bin())
+            .args(["run", inst, tree, "--jsonl"])
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let out = BufReader::new(child.stdout.take().unwrap());
+        let mut s = Session { child, out };
+        let first = s.read();
+        (s, first)
+    }
+    fn read(&mut self) -> Value {
+        let mut line = String::new();
+        self.out.read_line(&mut line).unwrap();
+        serde_json::from_str(&line).unwrap_or_else(|e| panic!("{e}: {line:?}"))
+    }
+    fn send(&mut self, msg: &str) -> Value {
+        let stdin = self.child.stdin.as_mut().unwrap();
+        writeln!(stdin, "{msg}").unwrap();
+        stdin.flush().unwrap();
+        self.read()
+    }
+}
+
+fn outcome(fails: bool) -> String {
+    format!(
+        r#"{{"outcome": "{}"}}"#,
+        if fails { "fail" } else { "pass" }
+    )
+}
+
+#[test]
+fn a_json_lines_session_round_trips_with_undo_and_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    for (inst, tree) in random_trees(dir.path()).iter().step_by(4) {
+        let eval = ok_json(&["evaluate", inst, tree, "--json"]);
+        let data: Value = serde_json::from_str(&std::fs::read_to_string(inst).unwrap()).unwrap();
+        let tasks: Vec<String> = serde_json::from_value(data["tasks"].clone()).unwrap();
+        for f in data["faults"].as_array().unwrap() {
+            let (name, sig) = (
+                f["name"].as_str().unwrap(),
+                f["signature"].as_str().unwrap(),
+            );
+            let (mut s, mut state) = Session::start(inst, tree);
+            assert!(close(
+                state["expected_remaining"].as_f64().unwrap(),
+                eval["expected_duration"].as_f64().unwrap()
+            ));
+            let bad = s.send(r#"{"outcome": "maybe"}"#);
+            assert!(
+                bad["error"]
+                    .as_str()
+                    .unwrap()
+                    .starts_with("line 1: expected"),
+                "{bad}"
+            );
+            let mut steps = 0;
+            while let Some(task) = state["next"]["task"].as_str() {
+                let i = tasks.iter().position(|t| t == task).unwrap();
+                let fails = sig.as_bytes()[i] == b'1';
+                let possible = state["possible"].as_array().unwrap();
+                assert!(possible.iter().any(|p| p["fault"] == name), "{state}");
+                let p: f64 = possible
+                    .iter()
+                    .map(|p| p["probability"].as_f64().unwrap())
+                    .sum();
+                assert!(close(p, 1.0), "posteriors sum to {p}");
+                let next = s.send(&outcome(fails));
+                steps += 1;
+                if next.get("next").is_some() {
+                    // Undo gives the state back exactly; redoing gives the same next state.
+                    assert_eq!(s.send(r#"{"undo": true}"#), state);
+                    assert_eq!(s.send(&outcome(fails)), next);
+                }
+                state = next;
+            }
+            assert_eq!(state["diagnosis"], name, "{state}");
+            assert_eq!(state["path"].as_array().unwrap().len(), steps);
+            let want = eval["durations"][name].as_f64().unwrap();
+            assert!(close(state["elapsed"].as_f64().unwrap(), want));
+            // The session ends at the diagnosis: nothing more is written, exit 0.
+            let mut rest = String::new();
+            s.out.read_line(&mut rest).unwrap();
+            assert_eq!(rest, "");
+            assert!(s.child.wait().unwrap().success());
+        }
+    }
+}
+
+#[test]
+fn a_json_lines_contradiction_is_reported_at_once_and_undone() {
+    let (i, t) = (example("pcb4.json"), example("pcb4.tree.json"));
+    let (mut s, _) = Session::start(&i, &t);
+    // T4 fails only under F4; the tree still asks T1, and a pass there rules F4 out.
+    let st = s.send(r#"{"task": "T4", "outcome": "fail"}"#);
+    assert_eq!(st["next"]["task"], "T1");
+    assert_eq!(st["possible"][0]["fault"], "F4");
+    let c = s.send(r#"{"outcome": "pass"}"#);
+    let msg = c["contradiction"]["message"].as_str().unwrap();
+    assert!(
+        msg.contains("T4=fail,T1=pass") && msg.contains("T1=pass rules out F4"),
+        "{msg}"
+    );
+    let refused = s.send(r#"{"outcome": "fail"}"#);
+    assert!(
+        refused["error"].as_str().unwrap().contains("undo"),
+        "{refused}"
+    );
+    drop(s.child.stdin.take());
+    assert_eq!(s.child.wait().unwrap().code(), Some(3));
+
+    let (mut s, first) = Session::start(&i, &t);
+    s.send(r#"{"task": "T4", "outcome": "fail"}"#);
+    s.send(r#"{"outcome": "pass"}"#);
+    s.send(r#"{"undo": true}"#);
+    let back = s.send(r#"{"undo": true}"#);
+    assert_eq!(back, first);
+    drop(s.child.stdin.take());
+    assert_eq!(
+        s.child.wait().unwrap().code(),
+        Some(4),
+        "ended before a diagnosis"
+    );
+}
+
+fn csv_rows(text: &str) -> Vec<std::collections::HashMap<String, String>> {
+    let mut r = csv::Reader::from_reader(text.as_bytes());
+    let head: Vec<String> = r.headers().unwrap().iter().map(String::from).collect();
+    r.records()
+        .map(|rec| {
+            head.iter()
+                .cloned()
+                .zip(rec.unwrap().iter().map(String::from))
+                .collect()
+        })
+        .collect()
+}
+
+#[test]
+fn the_exported_table_reproduces_run_on_every_reachable_state() {
+    let dir = tempfile::tempdir().unwrap();
+    for (inst, tree) in random_trees(dir.path()).iter().step_by(2) {
+        let k = serde_json::from_str::<Value>(&std::fs::read_to_string(inst).unwrap()).unwrap()
+            ["faults"]
+            .as_array()
+            .unwrap()
+            .len();
+        let out = diagseq(&["export", inst, tree, "--format", "csv"]);
+        assert!(out.status.success());
+        let rows = csv_rows(&String::from_utf8(out.stdout).unwrap());
+        let table = ok_json(&["export", inst, tree, "--format", "json-table"]);
+        let jrows = table["rows"].as_array().unwrap();
+        assert_eq!(rows.len(), 2 * k - 1, "one row per tree vertex");
+        assert_eq!(jrows.len(), rows.len());
+        for (row, j) in rows.iter().zip(jrows) {
+            for key in [&row["outcomes"], &row["tree_order"]] {
+                let s = ok_json(&["run", inst, tree, "--outcomes", key, "--json"]);
+                assert_eq!(s["next"]["task"].as_str().unwrap_or(""), row["next_task"]);
+                assert_eq!(s["diagnosis"].as_str().unwrap_or(""), row["diagnosis"]);
+                let elapsed: f64 = row["elapsed"].parse().unwrap();
+                assert!(close(s["elapsed"].as_f64().unwrap(), elapsed), "{key}");
+                let rem: f64 = row["expected_remaining"].parse().unwrap();
+                assert!(
+                    close(s["expected_remaining"].as_f64().unwrap_or(0.0), rem),
+                    "{key}"
+                );
+            }
+            assert_eq!(j["outcomes"].as_str().unwrap(), row["outcomes"]);
+            assert_eq!(j["next"]["task"].as_str().unwrap_or(""), row["next_task"]);
+            assert_eq!(j["diagnosis"].as_str().unwrap_or(""), row["diagnosis"]);
+            // The pass and fail links lead to the rows one outcome further.
+            for link in ["pass", "fail"] {
+                if let Ok(child) = row[link].parse::<usize>() {
+                    let c = &rows[child]["tree_order"];
+                    assert_eq!(c, &format!("{}{}", row["tree_order"], &link[..1]));
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn bad_outcomes_and_bad_trees_get_one_line_errors_and_exit_1() {
+    let dir = tempfile::tempdir().unwrap();
+    let (i, t) = (example("pcb4.json"), example("pcb4.tree.json"));
+    let cases: [(&[&str], &str); 5] = [
+        (&["--outcomes", "T9=pass"], "unknown task \"T9\""),
+        (
+            &["--outcomes", "T1=maybe"],
+            "\"T1=maybe\": expected pass or fail",
+        ),
+        (&["--outcomes", "pfpp"], "the diagnosis \"F3\" is reached"),
+        (
+            &["--outcomes", "T1=pass,T1=fail"],
+            "\"T1\" already has the outcome pass",
+        ),
+        (&["--outcomes", "pz"], "\"z\": expected pass or fail"),
+    ];
+    for (extra, want) in cases {
+        let mut args = vec!["run", i.as_str(), t.as_str()];
+        args.extend_from_slice(extra);
+        let out = diagseq(&args);
+        let err = String::from_utf8(out.stderr).unwrap();
+        assert_eq!(out.status.code(), Some(1), "{extra:?}: {err}");
+        assert_eq!(err.lines().count(), 1, "{err}");
+        assert!(err.contains(want), "{want:?} not in {err}");
+    }
+    let bad = dir.path().join("bad.tree.json");
+    std::fs::write(&bad, r#"{"tree": {"fault": "F1"}}"#).unwrap();
+    let b = bad.to_str().unwrap();
+    let table = dir.path().join("t.csv");
+    for args in [
+        vec!["run", &i, b, "--outcomes", ""],
+        vec!["export", &i, b, "--out", table.to_str().unwrap()],
+    ] {
+        let out = diagseq(&args);
+        let err = String::from_utf8(out.stderr).unwrap();
+        assert_eq!(out.status.code(), Some(1));
+        assert!(err.contains("bad.tree.json") && err.contains("F1"), "{err}");
+    }
+    assert!(!table.exists(), "no table written from a bad tree");
+    let usage = diagseq(&["run", &i, &t, "--jsonl", "--outcomes", "p"]);
+    assert_eq!(usage.status.code(), Some(2));
+}
+
+/// The operator's prompt in a real pseudo-terminal, undo included.
+#[cfg(unix)]
+#[test]
+fn the_interactive_prompt_works_in_a_terminal_with_undo() {
+    use rexpect::process::WaitStatus;
+    let (i, t) = (example("pcb4.json"), example("pcb4.tree.json"));
+    let mut cmd = Command::new(bin());
+    cmd.args(["run", &i, &t]);
+    let mut p = rexpect::session::spawn_command(cmd, Some(20_000)).unwrap();
+    p.exp_string("expected duration 6.375").unwrap();
+    p.exp_string("step 1: run T1").unwrap();
+    p.exp_string("F1 0.400  F2 0.250  F3 0.200  F4 0.150")
+        .unwrap();
+    p.exp_string("T1 outcome?").unwrap();
+    p.send_line("p").unwrap();
+    p.exp_string("step 2: run T2 (from T1: 1.500 s)").unwrap();
+    p.exp_string("T2 outcome?").unwrap();
+    p.send_line("f").unwrap();
+    p.exp_string("possible    F2 0.556  F3 0.444").unwrap();
+    p.exp_string("T3 outcome?").unwrap();
+    p.send_line("u").unwrap();
+    p.exp_string("step 2: run T2").unwrap();
+    p.exp_string("path        T1=pass\r\n").unwrap();
+    p.exp_string("T2 outcome?").unwrap();
+    p.send_line("0").unwrap();
+    p.exp_string("diagnosis     F1").unwrap();
+    p.exp_string("elapsed     6.000 s planned").unwrap();
+    p.exp_string("path        T1=pass,T2=pass").unwrap();
+    p.exp_string("Enter to finish").unwrap();
+    p.send_line("").unwrap();
+    p.exp_eof().unwrap();
+    assert!(matches!(
+        p.process().wait().unwrap(),
+        WaitStatus::Exited(_, 0)
+    ));
+
+    // Quitting before a diagnosis: exit 4, and the outcomes so far are shown.
+    let mut cmd = Command::new(bin());
+    cmd.args(["run", &i, &t]);
+    let mut p = rexpect::session::spawn_command(cmd, Some(20_000)).unwrap();
+    p.exp_string("T1 outcome?").unwrap();
+    p.send_line("pass").unwrap();
+    p.exp_string("T2 outcome?").unwrap();
+    p.send_line("q").unwrap();
+    p.exp_string("stopped before a diagnosis; the outcomes so far: T1=pass")
+        .unwrap();
+    p.exp_eof().unwrap();
+    assert!(matches!(
+        p.process().wait().unwrap(),
+        WaitStatus::Exited(_, 4)
+    ));
+}

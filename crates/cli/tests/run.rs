@@ -145,7 +145,10 @@ fn contradicting_outcomes_name_the_faults_each_rules_out_and_exit_3() {
     let out = diagseq(&["run", &i, &t, "--outcomes", "T4=pass,T1=fail", "--json"]);
     assert_eq!(out.status.code(), Some(3));
     let v: Value = serde_json::from_slice(&out.stdout).unwrap();
-    assert_eq!(v["contradiction"]["outcomes"][1]["rules_out"][0], "F4");
+    let each = &v["contradiction"]["outcomes"];
+    assert_eq!(each[0]["task"], "T4");
+    assert_eq!(each[0]["rules_out"], serde_json::json!(["F4"]));
+    assert_eq!(each[1]["rules_out"], serde_json::json!(["F1", "F2", "F3"]));
     assert!(v.get("diagnosis").is_none());
 }
 

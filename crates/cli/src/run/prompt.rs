@@ -14,8 +14,8 @@ use std::io::{BufRead, Write};
 /// The most faults listed in a state; the rest are counted.
 const SHOWN: usize = 8;
 
-const HELP: &str = "enter p (pass) or f (fail), also 0/1; u undoes the last outcome; \
-q quits; TASK=p|f records the outcome of another task; ? shows this";
+const HELP: &str = "p pass, f fail (also 0/1), u undo the last outcome, q quit;\n\
+TASK=p|f records a task the tree did not ask for; ? shows this";
 
 fn probability(p: Option<f64>) -> String {
     match p {
@@ -194,7 +194,7 @@ pub(super) fn interactive(walk: &mut Walk<'_>, title: &str) -> Result<i32> {
                 }
             }
             Command::Unknown(msg) => {
-                writeln!(out, "{msg}; {HELP}")?;
+                writeln!(out, "{msg} (? for help)")?;
                 show = false;
             }
         }

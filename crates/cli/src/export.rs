@@ -7,7 +7,7 @@
 //! `pass` and `fail` give the row reached by each outcome, so the table is
 //! also a state machine.
 
-use crate::run::{diagnosis_name, load_pair, start};
+use crate::run::{diagnosis_json, diagnosis_name, load_pair, start};
 use anyhow::Result;
 use clap::{Args, ValueEnum};
 use diagseq_core::walk::{lookup_table, outcomes_key, TableRow};
@@ -141,7 +141,7 @@ struct RowJson<'a> {
     #[serde(skip_serializing_if = "Option::is_none")]
     next: Option<NextJson<'a>>,
     #[serde(skip_serializing_if = "Option::is_none")]
-    diagnosis: Option<String>,
+    diagnosis: Option<serde_json::Value>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pass: Option<usize>,
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -160,7 +160,7 @@ fn row_json<'a>(inst: &'a Instance, r: &TableRow) -> RowJson<'a> {
             }),
             None,
         ),
-        Position::Diagnosis(d) => (None, Some(diagnosis_name(inst, &d.faults))),
+        Position::Diagnosis(d) => (None, Some(diagnosis_json(inst, &d.faults))),
         Position::Contradiction(_) => (None, None),
     };
     RowJson {

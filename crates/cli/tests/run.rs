@@ -428,8 +428,23 @@ fn the_interactive_prompt_works_in_a_terminal_with_undo() {
     p.exp_string("T1 outcome?").unwrap();
     p.send_line("pass").unwrap();
     p.exp_string("T2 outcome?").unwrap();
+    // An outcome the tree did not ask for, then one that contradicts it; undo.
+    p.send_line("T3=f").unwrap(); // only F2 fails T3
+    p.exp_string("possible    F2 1.000").unwrap();
+    p.exp_string("off path    T3=fail").unwrap();
+    p.exp_string("T2 outcome?").unwrap();
+    p.send_line("p").unwrap(); // but F2 fails T2
+    p.exp_string("contradiction: no known fault explains T1=pass,T3=fail,T2=pass")
+        .unwrap();
+    p.exp_string("before T2=pass only F2 remained").unwrap();
+    p.exp_string("T2=pass rules out F2 F3 F4").unwrap();
+    p.exp_string("[u]ndo the last outcome or [q]uit").unwrap();
+    p.send_line("p").unwrap();
+    p.exp_string("undo one first").unwrap();
+    p.send_line("u").unwrap();
+    p.exp_string("T2 outcome?").unwrap();
     p.send_line("q").unwrap();
-    p.exp_string("stopped before a diagnosis; the outcomes so far: T1=pass")
+    p.exp_string("stopped before a diagnosis; the outcomes so far: T1=pass,T3=fail")
         .unwrap();
     p.exp_eof().unwrap();
     assert!(matches!(

@@ -304,7 +304,7 @@ impl<'a> Walk<'a> {
             .map(|&k| self.instance.faults()[k].name.as_str())
             .collect();
         WalkError::Finished {
-            fault: names.join("+"),
+            fault: names.join(" or "),
         }
     }
 

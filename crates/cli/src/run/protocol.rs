@@ -63,7 +63,7 @@ enum State<'a> {
         off_path: Vec<Obs<'a>>,
     },
     Diagnosis {
-        diagnosis: String,
+        diagnosis: serde_json::Value,
         elapsed: f64,
         path: Vec<Obs<'a>>,
         #[serde(skip_serializing_if = "Vec::is_empty")]
@@ -132,7 +132,7 @@ pub(crate) fn state_line(walk: &Walk<'_>) -> String {
             off_path,
         },
         Position::Diagnosis(d) => State::Diagnosis {
-            diagnosis: super::diagnosis_name(inst, &d.faults),
+            diagnosis: super::diagnosis_json(inst, &d.faults),
             elapsed: walk.elapsed(),
             path,
             off_path,

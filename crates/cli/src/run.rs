@@ -97,7 +97,7 @@ pub fn run(a: RunArgs) -> Result<()> {
 
 fn one_shot(walk: &mut Walk<'_>, text: &str, as_json: bool) -> Result<i32> {
     let outcomes = Outcomes::parse(walk.instance(), text).with_context(|| "--outcomes")?;
-    outcomes
+    let used = outcomes
         .apply(walk)
         .with_context(|| format!("--outcomes {text:?}"))?;
     let mut out = std::io::stdout().lock();
@@ -107,7 +107,13 @@ fn one_shot(walk: &mut Walk<'_>, text: &str, as_json: bool) -> Result<i32> {
         write!(out, "{}", prompt::state_text(walk))?;
     }
     if let Position::Contradiction(c) = walk.position() {
-        eprintln!("error: --outcomes: {}", c.message(walk.instance()));
+        let rest = outcomes.len() - used;
+        let unused = match rest {
+            0 => String::new(),
+            1 => "; the outcome after it was not used".into(),
+            n => format!("; the {n} outcomes after it were not used"),
+        };
+        eprintln!("error: --outcomes: {}{unused}", c.message(walk.instance()));
         return Ok(EXIT_CONTRADICTION);
     }
     Ok(0)

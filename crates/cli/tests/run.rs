@@ -129,7 +129,7 @@ fn every_faults_signature_ends_at_its_leaf_with_the_trees_path_duration() {
 fn contradicting_outcomes_name_the_faults_each_rules_out_and_exit_3() {
     let (i, t) = (example("pcb4.json"), example("pcb4.tree.json"));
     // T1 fails only under the dead board F4, and F4 fails T4 too.
-    let out = diagseq(&["run", &i, &t, "--outcomes", "T1=fail,T4=pass"]);
+    let out = diagseq(&["run", &i, &t, "--outcomes", "T1=fail,T4=pass,T2=fail"]);
     assert_eq!(out.status.code(), Some(3));
     assert!(out.stdout.is_empty(), "no diagnosis is made up");
     let err = String::from_utf8(out.stderr).unwrap();
@@ -139,6 +139,7 @@ fn contradicting_outcomes_name_the_faults_each_rules_out_and_exit_3() {
         "T1=fail rules out F1 F2 F3",
         "T4=pass rules out F4",
         "only F4 remained",
+        "the outcome after it was not used",
     ] {
         assert!(err.contains(part), "{part:?} not in {err}");
     }

@@ -1,7 +1,7 @@
 //! Outcomes written down: the `--outcomes` syntax (`T3=fail,T1=pass` or a
 //! tree-order string such as `pfp`) and the contradiction message.
 
-use super::{Contradiction, Observation, TaskOutcome, Walk, WalkError};
+use super::{Contradiction, Observation, Position, TaskOutcome, Walk, WalkError};
 use crate::instance::Instance;
 use std::fmt;
 
@@ -46,14 +46,34 @@ impl Outcomes {
         Ok(Outcomes::Named(out))
     }
 
-    /// Records these outcomes on `walk`, stopping at the first error.
-    pub fn apply(&self, walk: &mut Walk<'_>) -> Result<(), WalkError> {
+    /// The number of outcomes.
+    pub fn len(&self) -> usize {
         match self {
-            Outcomes::TreeOrder(v) => v.iter().try_for_each(|&o| walk.record(o)),
-            Outcomes::Named(v) => v
-                .iter()
-                .try_for_each(|o| walk.record_task(o.task, o.outcome)),
+            Outcomes::TreeOrder(v) => v.len(),
+            Outcomes::Named(v) => v.len(),
         }
+    }
+
+    /// Whether there is none (the root state).
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Records these outcomes on `walk`, stopping at the first error or at
+    /// the first contradiction (reported at once: the outcomes after it are
+    /// not recorded). Returns how many were recorded.
+    pub fn apply(&self, walk: &mut Walk<'_>) -> Result<usize, WalkError> {
+        let n = self.len();
+        for i in 0..n {
+            if let Position::Contradiction(_) = walk.position() {
+                return Ok(i);
+            }
+            match self {
+                Outcomes::TreeOrder(v) => walk.record(v[i])?,
+                Outcomes::Named(v) => walk.record_task(v[i].task, v[i].outcome)?,
+            }
+        }
+        Ok(n)
     }
 }
 

@@ -150,6 +150,11 @@ fn outcomes_no_fault_explains_are_a_contradiction_naming_each_outcome() {
     assert!(msg.contains("T1=fail rules out F1 F2 F3"), "{msg}");
     assert!(msg.contains("T4=pass rules out F4"), "{msg}");
     assert_eq!(w.record(TaskOutcome::Pass), Err(WalkError::Contradicted));
+    // Given in one piece, the outcomes stop at the contradiction.
+    let mut v = Walk::new(&inst, &tree).unwrap();
+    let o = Outcomes::parse(&inst, "T1=fail,T4=pass,T2=fail").unwrap();
+    assert_eq!(o.apply(&mut v), Ok(2));
+    assert_eq!(v.position(), w.position());
     assert_eq!(w.expected_remaining(), None);
     assert!(w.undo());
     assert_eq!(

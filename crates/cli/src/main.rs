@@ -8,7 +8,9 @@
 mod args;
 mod bench;
 mod commands;
+mod export;
 mod output;
+mod run;
 
 use clap::Parser;
 use std::process::ExitCode;

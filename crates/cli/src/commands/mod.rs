@@ -73,6 +73,16 @@ pub enum Cmd {
         after_help = "Example:\n  diagseq bench --method exact --sizes 10x10,25x40,30x60 --instances 10"
     )]
     Bench(crate::bench::BenchArgs),
+    /// Step through a policy tree: interactive, JSON lines (--jsonl) or one shot (--outcomes).
+    #[command(
+        after_help = "Examples:\n  diagseq run examples/pcb4.json examples/pcb4.tree.json\n  diagseq run inst.json tree.json --outcomes T1=pass,T2=fail\n  diagseq run inst.json tree.json --outcomes pf --json\n  diagseq run inst.json tree.json --jsonl < outcomes.jsonl\nExit codes: 0 diagnosis (or next task with --outcomes), 1 bad input, 2 usage,\n  3 outcomes no known fault explains, 4 ended before a diagnosis."
+    )]
+    Run(crate::run::RunArgs),
+    /// Export a policy tree as a flat lookup table (one row per reachable state).
+    #[command(
+        after_help = "Examples:\n  diagseq export examples/pcb4.json examples/pcb4.tree.json --format csv\n  diagseq export inst.json tree.json --format json-table --out table.json"
+    )]
+    Export(crate::export::ExportArgs),
 }
 
 /// Runs one subcommand.
@@ -90,5 +100,7 @@ pub fn dispatch(cmd: Cmd) -> Result<()> {
         Cmd::Plot(a) => results::plot(a),
         Cmd::Merge(a) => results::merge(a),
         Cmd::Bench(a) => crate::bench::run(a),
+        Cmd::Run(a) => crate::run::run(a),
+        Cmd::Export(a) => crate::export::export(a),
     }
 }

@@ -85,6 +85,11 @@ enum Cmd {
         tree: PathBuf,
         #[arg(long)]
         out: PathBuf,
+        /// tidy: top-down, leaves side by side; compact: left to right, one
+        /// leaf per row (a 60-leaf tree fits a page); auto: tidy up to about
+        /// 20 leaves, else compact. Pictures only.
+        #[arg(long, default_value = "auto", value_parser = ["auto", "tidy", "compact"])]
+        layout: String,
     },
     /// Solve an instance with one method and report (and optionally save) the tree.
     #[command(
@@ -123,6 +128,10 @@ enum Cmd {
         /// table1 or sweep.
         #[arg(long, default_value = "table1")]
         table: String,
+        /// Sweep only: the methods to show, comma separated, in that order
+        /// (default: every method in the CSV).
+        #[arg(long, value_name = "M,M,...")]
+        methods: Option<String>,
     },
     /// Draw the charts of a result CSV (SVG and PNG): time, gap to the
     /// optimum and savings per size and method, MILP bound against local search.
@@ -281,6 +290,7 @@ fn run(cli: Cli) -> Result<()> {
             instance,
             tree,
             out,
+            layout,
         } => {
             let inst = load(&instance, false)?;
             let tf = json::read_tree(&inst, &tree)?;
@@ -290,15 +300,13 @@ fn run(cli: Cli) -> Result<()> {
             })?;
             let ext = out.extension().and_then(|e| e.to_str()).unwrap_or("");
             match ext.to_ascii_lowercase().as_str() {
-                "dot" | "gv" => {
-                    write_atomic(&out, diagseq_core::dot::to_dot(&inst, &tf.tree).as_bytes())?
-                }
+                "dot" | "gv" => write_atomic(
+                    &out,
+                    diagseq_core::dot::to_dot(&inst, &tf.tree, &tf.method).as_bytes(),
+                )?,
                 "svg" | "png" => {
-                    let title = tree
-                        .file_name()
-                        .map(|n| n.to_string_lossy().into_owned())
-                        .unwrap_or_default();
-                    diagseq_runner::plot::tree(&inst, &tf.tree, &title, &out)?
+                    let layout = layout.parse().map_err(anyhow::Error::msg)?;
+                    diagseq_runner::plot::tree(&inst, &tf.tree, &tf.method, layout, &out)?
                 }
                 _ => bail!(
                     "{}: unsupported picture format {ext:?}: use .svg, .png or .dot",
@@ -381,6 +389,7 @@ fn run(cli: Cli) -> Result<()> {
             runs,
             format,
             table,
+            methods,
         } => {
             use diagseq_runner::report::*;
             let f = Format::parse(&format).map_err(|e| anyhow::anyhow!("--format: {e}"))?;
@@ -388,11 +397,17 @@ fn run(cli: Cli) -> Result<()> {
                 bail!("{}: no such file", runs.display());
             }
             let rows = diagseq_runner::experiment::read_rows(&runs)?;
+            let methods: Option<Vec<String>> =
+                methods.map(|m| m.split(',').map(|s| s.trim().to_string()).collect());
             let text = match table.as_str() {
+                "table1" if methods.is_some() => {
+                    bail!("--methods applies to --table sweep (table1 has the paper's columns)")
+                }
                 "table1" => table1(&rows, f),
-                "sweep" => sweep(&rows, f),
+                "sweep" => sweep(&rows, f, methods.as_deref()),
                 other => bail!("--table {other:?}: expected table1 or sweep"),
-            };
+            }
+            .map_err(|e| anyhow::anyhow!("{}: {e}", runs.display()))?;
             print!("{text}");
             Ok(())
         }

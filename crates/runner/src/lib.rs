@@ -3,11 +3,13 @@
 //! The workbench: [`methods`] runs any method and re-checks its tree with the
 //! core evaluator; [`experiment`] runs configs in parallel into a result CSV
 //! (resumable, shardable); [`report`] renders tables from that CSV alone;
-//! [`plot`] draws its charts and pictures of policy trees (SVG, PNG).
+//! [`plot`] draws its charts and pictures of policy trees (SVG, PNG);
+//! [`summary`] defines the metrics both use (gaps, medians, optima).
 
 pub mod experiment;
 pub mod methods;
 pub mod plot;
 pub mod report;
+pub mod summary;
 
 pub use methods::{run, Method, RunError, RunOptions, WarmStart};

@@ -1,29 +1,36 @@
-//! Tables rendered from a result CSV alone.
+//! Tables rendered from a result CSV alone, each followed by the definition
+//! of every column (Markdown and LaTeX) and by the methods it leaves out.
 //!
 //! - [`table1`]: the paper's Table 1 layout — Prob | MILP Sol, Gap, Time |
 //!   Initial Sol, Gap | Local search Sol, Gap — with Gap as the paper defines
-//!   it (relative to the best value any algorithm delivered on the instance),
-//!   plus what the paper could not show: the exact optimum and its time, the
-//!   MILP's bound, and local search's gap to the proven optimum.
+//!   it (relative to the best of the MILP, the initial solution and local
+//!   search; [`crate::summary::InstanceRuns::paper_gap`]), plus what the
+//!   paper could not show: the MILP's bound, the exact optimum and its time,
+//!   and each method's gap to that optimum.
 //! - [`sweep`]: per size and method, the count of runs that proved their
-//!   value optimal ("Optimal") and of runs whose value is the proven optimum
-//!   (to 1e-9, "At the optimum"), the mean and max gap to the optimum, the
-//!   median time; and the savings of the policy tree over the fixed-sequence
-//!   baselines.
+//!   value optimal and of runs at the proven optimum, the mean and max gap to
+//!   the optimum, the median time; then the savings of the optimal policy
+//!   tree over the fixed-sequence baselines.
+//!
+//! The metrics are [`crate::summary`]'s; this module only lays them out.
 
 use crate::experiment::Row;
-use std::collections::BTreeMap;
+use crate::summary::{self, InstanceRuns};
 use std::fmt::Write;
 
 /// Output format of a table.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Format {
+    /// A Markdown pipe table, definitions as a list below it.
     Markdown,
+    /// A LaTeX `tabular`, definitions as a paragraph below it.
     Latex,
+    /// CSV: the header and the cells only.
     Csv,
 }
 
 impl Format {
+    /// Parses `md`/`markdown`, `latex`/`tex` or `csv`.
     pub fn parse(s: &str) -> Result<Format, String> {
         match s {
             "md" | "markdown" => Ok(Format::Markdown),
@@ -36,267 +43,408 @@ impl Format {
     }
 }
 
-fn render(format: Format, header: &[&str], rows: &[Vec<String>]) -> String {
+/// A table that cannot be made.
+#[derive(Debug, thiserror::Error)]
+pub enum ReportError {
+    /// The CSV has no rows.
+    #[error("no rows to report")]
+    Empty,
+    /// `--methods` names a method the CSV has no row of.
+    #[error("--methods: no row of method {0:?} in the CSV")]
+    UnknownMethod(String),
+}
+
+/// A rendered table: header, cells, column definitions and notes.
+struct Table {
+    header: Vec<&'static str>,
+    rows: Vec<Vec<String>>,
+    /// (column, definition), printed under the table.
+    defs: Vec<(&'static str, String)>,
+    /// Further sentences printed under the definitions.
+    notes: Vec<String>,
+}
+
+fn latex_escape(s: &str) -> String {
+    s.replace('\\', "\\textbackslash{}")
+        .replace('%', "\\%")
+        .replace('_', "\\_")
+        .replace('&', "\\&")
+        .replace('#', "\\#")
+        .replace('µ', "$\\mu$")
+        .replace('–', "--")
+        .replace('−', "$-$")
+}
+
+fn render_markdown(t: &Table, s: &mut String) {
+    let _ = writeln!(s, "| {} |", t.header.join(" | "));
+    let _ = writeln!(s, "|{}|", vec!["---"; t.header.len()].join("|"));
+    for r in &t.rows {
+        let _ = writeln!(s, "| {} |", r.join(" | "));
+    }
+    if !t.defs.is_empty() {
+        s.push('\n');
+        for (col, def) in &t.defs {
+            let _ = writeln!(s, "- **{col}**: {def}");
+        }
+    }
+    for n in &t.notes {
+        let _ = writeln!(s, "\n{n}");
+    }
+}
+
+fn render_latex(t: &Table, s: &mut String) {
+    let line = |cells: Vec<String>| {
+        cells
+            .iter()
+            .map(|c| latex_escape(c))
+            .collect::<Vec<_>>()
+            .join(" & ")
+    };
+    let _ = writeln!(
+        s,
+        "\\begin{{tabular}}{{l{}}}",
+        "r".repeat(t.header.len() - 1)
+    );
+    let _ = writeln!(s, "\\hline");
+    let head = t.header.iter().map(|h| h.to_string()).collect();
+    let _ = writeln!(s, "{} \\\\\n\\hline", line(head));
+    for r in &t.rows {
+        let _ = writeln!(s, "{} \\\\", line(r.clone()));
+    }
+    let _ = writeln!(s, "\\hline\n\\end{{tabular}}");
+    if !t.defs.is_empty() {
+        let _ = writeln!(s, "\n\\par\\smallskip\\noindent{{\\footnotesize");
+        for (col, def) in &t.defs {
+            let _ = writeln!(
+                s,
+                "\\textbf{{{}}}: {}.\\\\",
+                latex_escape(col),
+                latex_escape(def.trim_end_matches('.'))
+            );
+        }
+        for n in &t.notes {
+            let _ = writeln!(s, "{}", latex_escape(n));
+        }
+        let _ = writeln!(s, "}}");
+    }
+}
+
+fn render_csv(t: &Table, s: &mut String) {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let _ = w.write_record(&t.header);
+    for r in &t.rows {
+        let _ = w.write_record(r);
+    }
+    s.push_str(&String::from_utf8_lossy(
+        &w.into_inner().unwrap_or_default(),
+    ));
+}
+
+fn render(format: Format, t: &Table) -> String {
     let mut s = String::new();
     match format {
-        Format::Markdown => {
-            let _ = writeln!(s, "| {} |", header.join(" | "));
-            let _ = writeln!(
-                s,
-                "|{}|",
-                header.iter().map(|_| "---").collect::<Vec<_>>().join("|")
-            );
-            for r in rows {
-                let _ = writeln!(s, "| {} |", r.join(" | "));
-            }
-        }
-        Format::Latex => {
-            let _ = writeln!(s, "\\begin{{tabular}}{{l{}}}", "r".repeat(header.len() - 1));
-            let _ = writeln!(s, "\\hline");
-            let _ = writeln!(
-                s,
-                "{} \\\\",
-                header.join(" & ").replace('%', "\\%").replace('_', "\\_")
-            );
-            let _ = writeln!(s, "\\hline");
-            for r in rows {
-                let _ = writeln!(
-                    s,
-                    "{} \\\\",
-                    r.join(" & ").replace('%', "\\%").replace('_', "\\_")
-                );
-            }
-            let _ = writeln!(s, "\\hline\n\\end{{tabular}}");
-        }
-        Format::Csv => {
-            let mut w = csv::Writer::from_writer(Vec::new());
-            let _ = w.write_record(header);
-            for r in rows {
-                let _ = w.write_record(r);
-            }
-            s = String::from_utf8_lossy(&w.into_inner().unwrap_or_default()).into_owned();
-        }
+        Format::Markdown => render_markdown(t, &mut s),
+        Format::Latex => render_latex(t, &mut s),
+        Format::Csv => render_csv(t, &mut s),
     }
     s
 }
 
-fn pct(x: Option<f64>) -> String {
+/// A fraction as a percentage with two decimals; "–" when undefined.
+pub fn pct(x: Option<f64>) -> String {
     x.map(|g| format!("{:.2}%", 100.0 * g))
         .unwrap_or_else(|| "–".into())
 }
-/// A time in seconds to three significant digits (600, 0.741, 0.000128).
-fn secs(t: f64) -> String {
-    if t.is_nan() || t <= 0.0 || t.is_infinite() {
-        return format!("{t}");
+
+/// A number to three significant digits (at least the units digit).
+fn sig3(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return format!("{x}");
     }
-    let d = (2 - t.log10().floor() as i32).max(0) as usize;
-    format!("{t:.d$}")
+    let d = (2 - x.abs().log10().floor() as i32).max(0) as usize;
+    format!("{x:.d$}")
 }
 
-fn num(x: Option<f64>, d: usize) -> String {
-    x.map(|v| format!("{v:.d$}")).unwrap_or_else(|| "–".into())
-}
-
-fn by_instance(rows: &[Row]) -> Vec<(String, BTreeMap<String, &Row>)> {
-    let mut out: Vec<(String, BTreeMap<String, &Row>)> = Vec::new();
-    for r in rows {
-        if out.last().is_none_or(|(n, _)| n != &r.instance) {
-            out.push((r.instance.clone(), BTreeMap::new()));
-        }
-        if let Some(last) = out.last_mut() {
-            last.1.insert(r.method.clone(), r);
-        }
+/// A duration in seconds in engineering units with three significant
+/// digits: "34.7 µs", "741 ms", "600 s".
+pub fn duration(t: f64) -> String {
+    if !t.is_finite() || t <= 0.0 {
+        return format!("{t} s");
     }
-    out
+    let (v, unit) = if t < 1e-3 {
+        (t * 1e6, "µs")
+    } else if t < 1.0 {
+        (t * 1e3, "ms")
+    } else {
+        (t, "s")
+    };
+    // Rounding can carry into the next unit (999.96 µs -> 1000 µs).
+    let s = sig3(v);
+    if s.starts_with("1000") && unit != "s" {
+        return duration(t * 1.0005);
+    }
+    format!("{s} {unit}")
 }
 
-fn ok_value(r: Option<&&Row>) -> Option<f64> {
-    r.filter(|r| r.status != "error").and_then(|r| r.value)
+fn num(x: Option<f64>) -> String {
+    x.map(|v| format!("{v:.2}")).unwrap_or_else(|| "–".into())
 }
 
-/// The paper's Table 1, extended with the proven optimum.
-pub fn table1(rows: &[Row], format: Format) -> String {
-    let header = [
+/// The methods present in `rows` that a table does not show.
+fn left_out(rows: &[Row], shown: &[&str], hint: &str) -> Option<String> {
+    let out: Vec<String> = summary::methods(rows)
+        .into_iter()
+        .filter(|m| !shown.contains(&m.as_str()))
+        .collect();
+    (!out.is_empty()).then(|| format!("Not shown: the rows of {} ({hint}).", out.join(", ")))
+}
+
+fn table1_defs() -> Vec<(&'static str, String)> {
+    vec![
+        ("Prob", "the instance (N tasks x K faults, index).".into()),
+        ("Sol", "the expected duration (s) of the method's policy tree: MILP = the scenario MILP's incumbent, Initial = the entropy-per-cost (EPC) construction, Local search = EPC improved by insertion local search.".into()),
+        ("Gap", "the paper's gap: (Sol - best) / best, where best is the lowest Sol of MILP, Initial and Local search on that instance (the exact solver is not among them).".into()),
+        ("MILP time", "the MILP's wall time; \"(limit)\" marks a run stopped at its time limit, whose Sol is an incumbent and not proven.".into()),
+        ("MILP bound", "the MILP's dual (lower) bound on the optimum.".into()),
+        ("Exact Sol", "the proven optimum (the exact solver's value, or an optimal MILP's); \"–\" when no run proved one.".into()),
+        ("Exact time", "the exact solver's wall time.".into()),
+        ("MILP / Initial / LS gap to opt", "(Sol - Exact Sol) / Exact Sol, the gap to the proven optimum.".into()),
+    ]
+}
+
+/// The paper's Table 1, extended with the proven optimum; an error for no
+/// rows.
+pub fn table1(rows: &[Row], format: Format) -> Result<String, ReportError> {
+    if rows.is_empty() {
+        return Err(ReportError::Empty);
+    }
+    let header = vec![
         "Prob",
         "MILP Sol",
         "Gap",
-        "Time (s)",
+        "MILP time",
         "MILP bound",
         "Initial Sol",
         "Gap",
         "Local search Sol",
         "Gap",
         "Exact Sol",
-        "Time (s)",
-        "LS gap to opt",
+        "Exact time",
+        "MILP gap to opt",
         "Initial gap to opt",
+        "LS gap to opt",
     ];
-    let mut out = Vec::new();
-    for (name, m) in by_instance(rows) {
-        let vals: Vec<f64> = ["milp", "epc", "ls", "exact"]
-            .iter()
-            .filter_map(|k| ok_value(m.get(*k)))
-            .collect();
-        let best = vals.iter().copied().fold(f64::INFINITY, f64::min);
-        let gap_best =
-            |k: &str| ok_value(m.get(k)).map(|v| if best > 0.0 { (v - best) / best } else { 0.0 });
-        let opt = m
-            .get("exact")
-            .filter(|r| r.status == "optimal")
-            .and_then(|r| r.value);
-        let gap_opt = |k: &str| match (ok_value(m.get(k)), opt) {
-            (Some(v), Some(o)) if o > 0.0 => Some((v - o) / o),
-            (Some(_), Some(_)) => Some(0.0),
-            _ => None,
-        };
-        let time = |k: &str| {
-            m.get(k)
-                .map(|r| secs(r.time_s))
-                .unwrap_or_else(|| "–".into())
-        };
-        let milp_status = m
-            .get("milp")
-            .map(|r| {
-                if r.status == "optimal" {
-                    ""
-                } else {
-                    " (limit)"
-                }
-            })
-            .unwrap_or("");
-        out.push(vec![
-            name.clone(),
-            num(ok_value(m.get("milp")), 2),
-            pct(gap_best("milp")),
-            format!("{}{}", time("milp"), milp_status),
-            num(m.get("milp").and_then(|r| r.lower_bound), 2),
-            num(ok_value(m.get("epc")), 2),
-            pct(gap_best("epc")),
-            num(ok_value(m.get("ls")), 2),
-            pct(gap_best("ls")),
-            num(opt, 2),
-            time("exact"),
-            pct(gap_opt("ls")),
-            pct(gap_opt("epc")),
-        ]);
-    }
-    render(format, &header, &out)
+    let time = |i: &InstanceRuns<'_>, k: &str| match i.get(k) {
+        Some(r) if summary::hit_limit(r) => format!("{} (limit)", duration(r.time_s)),
+        Some(r) => duration(r.time_s),
+        None => "–".into(),
+    };
+    let out = summary::by_instance(rows)
+        .iter()
+        .map(|i| {
+            vec![
+                i.name.to_string(),
+                num(i.value("milp")),
+                pct(i.paper_gap("milp")),
+                time(i, "milp"),
+                num(i.get("milp").and_then(|r| r.lower_bound)),
+                num(i.value("epc")),
+                pct(i.paper_gap("epc")),
+                num(i.value("ls")),
+                pct(i.paper_gap("ls")),
+                num(i.optimum()),
+                time(i, "exact"),
+                pct(i.gap_to_optimum("milp")),
+                pct(i.gap_to_optimum("epc")),
+                pct(i.gap_to_optimum("ls")),
+            ]
+        })
+        .collect();
+    let notes = left_out(
+        rows,
+        &["milp", "epc", "ls", "exact"],
+        "`diagseq report --table sweep` shows every method",
+    )
+    .into_iter()
+    .collect();
+    Ok(render(
+        format,
+        &Table {
+            header,
+            rows: out,
+            defs: table1_defs(),
+            notes,
+        },
+    ))
 }
 
-/// The median of a sample (mean of the middle two for an even count).
-pub(crate) fn median(v: &mut [f64]) -> Option<f64> {
-    if v.is_empty() {
-        return None;
-    }
-    v.sort_by(|a, b| a.total_cmp(b));
-    let n = v.len();
-    Some(if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        (v[n / 2 - 1] + v[n / 2]) / 2.0
+/// One row of the sweep table: `meth` over the instances of one size.
+fn sweep_row(size: &str, meth: &str, list: &[InstanceRuns<'_>]) -> Vec<String> {
+    let rows: Vec<(&InstanceRuns<'_>, &Row)> = list
+        .iter()
+        .filter_map(|i| Some((i, i.get(meth)?)))
+        .collect();
+    let fine: Vec<_> = rows.iter().filter(|(_, r)| !summary::is_error(r)).collect();
+    let gaps: Vec<f64> = fine
+        .iter()
+        .filter_map(|(i, _)| i.gap_to_optimum(meth))
+        .collect();
+    let times: Vec<f64> = fine.iter().map(|(_, r)| r.time_s).collect();
+    let count = |f: &dyn Fn(&InstanceRuns<'_>, &Row) -> bool| {
+        fine.iter().filter(|(i, r)| f(i, r)).count().to_string()
+    };
+    vec![
+        size.to_string(),
+        meth.to_string(),
+        rows.len().to_string(),
+        count(&|_, r| summary::is_optimal(r)),
+        count(&|_, r| summary::hit_limit(r)),
+        count(&|i, _| i.at_optimum(meth) == Some(true)),
+        pct(summary::mean(&gaps)),
+        pct(summary::max(&gaps)),
+        summary::median(&times)
+            .map(duration)
+            .unwrap_or_else(|| "–".into()),
+        (rows.len() - fine.len()).to_string(),
+    ]
+}
+
+fn sweep_defs() -> Vec<(&'static str, String)> {
+    vec![
+        (
+            "Runs",
+            "the instances of that size the method ran on.".into(),
+        ),
+        ("Optimal", "runs that proved their value optimal.".into()),
+        (
+            "Limit",
+            "runs stopped at a time or memory limit (their value is an incumbent).".into(),
+        ),
+        (
+            "At the optimum",
+            format!(
+                "runs whose value is the proven optimum (within a relative {:e}).",
+                summary::AT_OPTIMUM_TOLERANCE
+            ),
+        ),
+        (
+            "Mean / Max gap to opt",
+            "over the instances with a proven optimum, (value - optimum) / optimum.".into(),
+        ),
+        (
+            "Median time",
+            "the median wall time of the runs that did not fail.".into(),
+        ),
+        ("Errors", "runs that failed (no value).".into()),
+    ]
+}
+
+/// The savings table: per size, the mean saving of the proven optimum over
+/// each fixed-sequence baseline; `None` when no row has a baseline.
+fn savings(sizes: &[((usize, usize), Vec<InstanceRuns<'_>>)]) -> Option<Table> {
+    let bases = ["fixed-full", "fixed-stop"];
+    let mean_saving = |list: &[InstanceRuns<'_>], base: &str| {
+        let v: Vec<f64> = list
+            .iter()
+            .filter_map(|i| summary::saving(i.value(base)?, i.optimum()?))
+            .collect();
+        summary::mean(&v)
+    };
+    let rows: Vec<Vec<String>> = sizes
+        .iter()
+        .map(|((n, k), list)| {
+            let mut r = vec![format!("{n}x{k}")];
+            r.extend(bases.iter().map(|b| pct(mean_saving(list, b))));
+            r
+        })
+        .collect();
+    rows.iter().any(|r| r[1..].iter().any(|c| c != "–")).then(|| Table {
+        header: vec!["Size", "Saving vs fixed-full", "Saving vs fixed-stop"],
+        rows,
+        defs: vec![
+            ("Saving vs B", "the mean over the size's instances of (B - optimum) / B: the expected duration the optimal policy tree (the exact optimum) saves over baseline B.".into()),
+            ("fixed-full", "every task whatever the outcomes, in a short tour order: the shortest for N <= 12, so that no fixed full sequence is faster (the paper's cell uses an expert's order).".into()),
+            ("fixed-stop", "one task order for every board, skipping tasks that tell nothing and stopping once the fault is identified (ours, not the paper's).".into()),
+        ],
+        notes: Vec::new(),
     })
 }
 
-/// The sweep report: per size and method.
-pub fn sweep(rows: &[Row], format: Format) -> String {
-    let inst = by_instance(rows);
-    let mut sizes: BTreeMap<(usize, usize), Vec<&BTreeMap<String, &Row>>> = BTreeMap::new();
-    for (_, m) in &inst {
-        if let Some(r) = m.values().next() {
-            sizes.entry((r.tasks, r.faults)).or_default().push(m);
+/// The sweep report: per size and method (all methods, or `methods` in
+/// that order), then the savings over the fixed sequences; an error for no
+/// rows or a method the rows do not have.
+pub fn sweep(
+    rows: &[Row],
+    format: Format,
+    methods: Option<&[String]>,
+) -> Result<String, ReportError> {
+    if rows.is_empty() {
+        return Err(ReportError::Empty);
+    }
+    let present = summary::methods(rows);
+    let chosen: Vec<String> = match methods {
+        Some(list) => {
+            if let Some(m) = list.iter().find(|m| !present.contains(m)) {
+                return Err(ReportError::UnknownMethod(m.clone()));
+            }
+            list.to_vec()
+        }
+        None => present,
+    };
+    let sizes = summary::by_size(rows);
+    let mut out = Vec::new();
+    for ((n, k), list) in &sizes {
+        for meth in &chosen {
+            if list.iter().any(|i| i.get(meth).is_some()) {
+                out.push(sweep_row(&format!("{n}x{k}"), meth, list));
+            }
         }
     }
-    let header = [
+    let shown: Vec<&str> = chosen.iter().map(String::as_str).collect();
+    let header = vec![
         "Size",
         "Method",
         "Runs",
         "Optimal",
+        "Limit",
         "At the optimum",
         "Mean gap to opt",
         "Max gap to opt",
-        "Median time (s)",
+        "Median time",
         "Errors",
     ];
-    let mut out = Vec::new();
-    let mut savings = Vec::new();
-    for ((n, k), list) in &sizes {
-        let mut methods: Vec<String> = list.iter().flat_map(|m| m.keys().cloned()).collect();
-        methods.sort_by_key(|m| crate::experiment::method_rank(m));
-        methods.dedup();
-        for meth in &methods {
-            let (mut gaps, mut times, mut runs, mut optimal, mut errors) =
-                (Vec::new(), Vec::new(), 0, 0, 0);
-            let mut at_opt = 0;
-            for m in list {
-                let Some(r) = m.get(meth) else { continue };
-                runs += 1;
-                if r.status == "error" {
-                    errors += 1;
-                    continue;
-                }
-                times.push(r.time_s);
-                if r.status == "optimal" {
-                    optimal += 1;
-                }
-                let opt = m
-                    .get("exact")
-                    .filter(|e| e.status == "optimal")
-                    .and_then(|e| e.value);
-                if let (Some(v), Some(o)) = (r.value, opt) {
-                    gaps.push(if o > 0.0 { (v - o) / o } else { 0.0 });
-                    if v <= o * (1.0 + 1e-9) + 1e-12 {
-                        at_opt += 1;
-                    }
-                }
-            }
-            let mean = (!gaps.is_empty()).then(|| gaps.iter().sum::<f64>() / gaps.len() as f64);
-            let max = gaps
-                .iter()
-                .copied()
-                .fold(None, |a: Option<f64>, g| Some(a.map_or(g, |a| a.max(g))));
-            out.push(vec![
-                format!("{n}x{k}"),
-                meth.clone(),
-                runs.to_string(),
-                optimal.to_string(),
-                at_opt.to_string(),
-                pct(mean),
-                pct(max),
-                median(&mut times).map(secs).unwrap_or_else(|| "–".into()),
-                errors.to_string(),
-            ]);
-        }
-        let save = |base: &str| {
-            let v: Vec<f64> = list
-                .iter()
-                .filter_map(|m| {
-                    match (
-                        ok_value(m.get(base)),
-                        ok_value(m.get("exact")).or(ok_value(m.get("ls"))),
-                    ) {
-                        (Some(b), Some(t)) if b > 0.0 => Some((b - t) / b),
-                        _ => None,
-                    }
-                })
-                .collect();
-            (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
-        };
-        savings.push(vec![
-            format!("{n}x{k}"),
-            pct(save("fixed-full")),
-            pct(save("fixed-stop")),
-        ]);
+    let main = Table {
+        header,
+        rows: out,
+        defs: sweep_defs(),
+        notes: left_out(rows, &shown, "left out by `--methods`")
+            .into_iter()
+            .collect(),
+    };
+    let mut s = render(format, &main);
+    if let Some(t) = savings(&sizes) {
+        s.push('\n');
+        s.push_str(&render(format, &t));
     }
-    let mut s = render(format, &header, &out);
-    s.push('\n');
-    s.push_str(&render(
-        format,
-        &[
-            "Size",
-            "Policy tree saves vs fixed-full (mean)",
-            "vs fixed-stop (mean)",
-        ],
-        &savings,
-    ));
-    s
+    Ok(s)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn durations_in_engineering_units() {
+        assert_eq!(duration(0.0000347), "34.7 µs");
+        assert_eq!(duration(0.741), "741 ms");
+        assert_eq!(duration(600.0), "600 s");
+        assert_eq!(duration(1.5), "1.50 s");
+        assert_eq!(duration(0.0009999), "1.00 ms");
+        assert_eq!(duration(1234.0), "1234 s");
+    }
+
+    #[test]
+    fn latex_escapes_what_latex_would_choke_on() {
+        assert_eq!(latex_escape("a_1 & 5% µs"), "a\\_1 \\& 5\\% $\\mu$s");
+    }
 }

@@ -1,0 +1,201 @@
+//! The charts of a result CSV, per size and method: median time, mean gap
+//! to the proven optimum and the savings of the exact optimum over the
+//! fixed sequences; and, through [`super::milp`], the MILP charts.
+
+use super::chart::{self, Chart, Marker, Point, Series, YAxis};
+use super::common::PlotError;
+use crate::experiment::Row;
+use crate::summary::{self, InstanceRuns};
+use std::path::{Path, PathBuf};
+
+/// Instances per size, as [`summary::by_size`] gives them.
+pub(crate) type Sizes<'a> = [((usize, usize), Vec<InstanceRuns<'a>>)];
+
+/// What a hollow marker means on the per-size charts.
+const SOME_AT_LIMIT: &str = "some runs of that size stopped\nat their time limit (limit)";
+
+/// The smallest gap the gap chart resolves (%): a gap at or below it is
+/// drawn on the bottom line, marked "0".
+const GAP_FLOOR: f64 = 1e-3;
+
+/// The x offset of series `i` of `n`, so equal values do not hide each
+/// other.
+fn dodge(i: usize, n: usize) -> f64 {
+    if n <= 1 {
+        0.0
+    } else {
+        (i as f64 - (n - 1) as f64 / 2.0) * (0.3 / n as f64).min(0.06)
+    }
+}
+
+/// Per size with data: (x, the metric's samples, whether a run behind them
+/// stopped at a limit).
+fn per_size(
+    sizes: &Sizes<'_>,
+    method: &str,
+    metric: impl Fn(&InstanceRuns<'_>) -> Option<f64>,
+) -> Vec<(usize, Vec<f64>, bool)> {
+    sizes
+        .iter()
+        .enumerate()
+        .filter_map(|(x, (_, list))| {
+            let with: Vec<&InstanceRuns<'_>> =
+                list.iter().filter(|i| metric(i).is_some()).collect();
+            let limited = with
+                .iter()
+                .any(|i| i.get(method).is_some_and(summary::hit_limit));
+            let v: Vec<f64> = with.iter().filter_map(|i| metric(i)).collect();
+            (!v.is_empty()).then_some((x, v, limited))
+        })
+        .collect()
+}
+
+fn time_chart(sizes: &Sizes<'_>, methods: &[String], x_labels: &[String]) -> Chart {
+    let n = methods.len();
+    let series = methods
+        .iter()
+        .enumerate()
+        .map(|(si, m)| {
+            let pts: Vec<Point> = per_size(sizes, m, |i| {
+                i.get(m)
+                    .filter(|r| !summary::is_error(r))
+                    .map(|r| r.time_s.max(1e-7))
+            })
+            .into_iter()
+            .filter_map(|(x, v, lim)| Some((x as f64 + dodge(si, n), summary::median(&v)?, lim)))
+            .collect();
+            Series::new(m.clone(), si, Marker::Line, pts)
+        })
+        .collect();
+    Chart {
+        title: "Median wall time per method and size".into(),
+        x_desc: "instance size (tasks x faults)".into(),
+        y_desc: "median wall time per instance (log scale)".into(),
+        x_labels: x_labels.to_vec(),
+        y: YAxis::Log { floor: None },
+        y_fmt: chart::seconds_tick,
+        series,
+        bars: Vec::new(),
+        hollow: SOME_AT_LIMIT,
+    }
+}
+
+fn gap_chart(sizes: &Sizes<'_>, methods: &[String], x_labels: &[String]) -> Chart {
+    let heur: Vec<&String> = methods
+        .iter()
+        .filter(|m| *m != "exact" && !m.starts_with("fixed"))
+        .collect();
+    let n = heur.len();
+    let series = heur
+        .iter()
+        .enumerate()
+        .map(|(si, m)| {
+            let pts = per_size(sizes, m, |i| i.gap_to_optimum(m).map(|g| 100.0 * g))
+                .into_iter()
+                .filter_map(|(x, v, lim)| Some((x as f64 + dodge(si, n), summary::mean(&v)?, lim)))
+                .collect();
+            Series::new(m.as_str(), si, Marker::Line, pts)
+        })
+        .collect();
+    Chart {
+        title: "Mean gap to the proven optimum".into(),
+        x_desc: "instance size (tasks x faults)".into(),
+        y_desc: format!("mean (value - optimum) / optimum (log; 0 = below {GAP_FLOOR} %)"),
+        x_labels: x_labels.to_vec(),
+        y: YAxis::Log {
+            floor: Some(GAP_FLOOR),
+        },
+        y_fmt: chart::percent_tick,
+        series,
+        bars: Vec::new(),
+        hollow: SOME_AT_LIMIT,
+    }
+}
+
+fn savings_chart(sizes: &Sizes<'_>, x_labels: &[String]) -> Chart {
+    let series = ["fixed-full", "fixed-stop"]
+        .iter()
+        .enumerate()
+        .map(|(si, base)| {
+            let pts = per_size(sizes, base, |i| {
+                summary::saving(i.value(base)?, i.optimum()?).map(|s| 100.0 * s)
+            })
+            .into_iter()
+            .filter_map(|(x, v, lim)| Some((x as f64, summary::mean(&v)?, lim)))
+            .collect();
+            Series::new(format!("exact optimum vs {base}"), si, Marker::Line, pts)
+        })
+        .collect();
+    Chart {
+        title: "Expected duration the exact optimum saves over a fixed sequence".into(),
+        x_desc: "instance size (tasks x faults)".into(),
+        y_desc: "mean (fixed - optimum) / fixed (%)".into(),
+        x_labels: x_labels.to_vec(),
+        y: YAxis::Linear,
+        y_fmt: chart::percent_tick,
+        series,
+        bars: Vec::new(),
+        hollow: SOME_AT_LIMIT,
+    }
+}
+
+/// Writes `c` as `DIR/NAME.svg` and `DIR/NAME.png` unless it is empty.
+pub(crate) fn emit(
+    c: &Chart,
+    dir: &Path,
+    name: &str,
+    written: &mut Vec<PathBuf>,
+) -> Result<(), PlotError> {
+    if c.is_empty() {
+        return Ok(());
+    }
+    for ext in ["svg", "png"] {
+        let p = dir.join(format!("{name}.{ext}"));
+        chart::draw(c, &p)?;
+        written.push(p);
+    }
+    Ok(())
+}
+
+/// The charts of a result CSV, each as `DIR/NAME.svg` and `DIR/NAME.png`,
+/// for the ones the rows have data for: `time` (median time per method and
+/// size, log scale), `gap` (mean gap to the proven optimum, log scale),
+/// `savings` (the exact optimum against the fixed sequences) and
+/// `milp-NxK` (per instance up to 10x10: the MILP's incumbent and bound,
+/// local search and the optimum). A median or mean over runs of which some
+/// stopped at their time limit is drawn hollow. Returns the files written.
+pub fn charts(rows: &[Row], dir: &Path) -> Result<Vec<PathBuf>, PlotError> {
+    std::fs::create_dir_all(dir).map_err(|e| PlotError::Io {
+        path: dir.to_path_buf(),
+        message: e.to_string(),
+    })?;
+    let sizes = summary::by_size(rows);
+    let x_labels: Vec<String> = sizes.iter().map(|((n, k), _)| format!("{n}x{k}")).collect();
+    let methods = summary::methods(rows);
+    let mut written = Vec::new();
+    emit(
+        &time_chart(&sizes, &methods, &x_labels),
+        dir,
+        "time",
+        &mut written,
+    )?;
+    emit(
+        &gap_chart(&sizes, &methods, &x_labels),
+        dir,
+        "gap",
+        &mut written,
+    )?;
+    emit(
+        &savings_chart(&sizes, &x_labels),
+        dir,
+        "savings",
+        &mut written,
+    )?;
+    for ((n, k), list) in &sizes {
+        if *n <= 10 && list.iter().any(|i| i.get("milp").is_some()) {
+            let c = super::milp::chart(*n, *k, list);
+            emit(&c, dir, &format!("milp-{n}x{k}"), &mut written)?;
+        }
+    }
+    Ok(written)
+}

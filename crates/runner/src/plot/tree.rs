@@ -1,0 +1,382 @@
+//! Pictures of a policy tree, in two layouts ([`TreeLayout`]): `tidy`
+//! (top-down, leaves side by side) and `compact` (left to right, one leaf
+//! per row, so a 60-leaf tree fits a page). The labels are
+//! [`diagseq_core::dot`]'s, so DOT and pictures agree.
+
+use super::common::{px, render, Area, DrawResult, PlotError, FONT};
+use diagseq_core::dot::{prob_label, reach_probabilities, seconds_label, title, LEGEND};
+use diagseq_core::{evaluate, Evaluation, Instance, PolicyTree, Vertex};
+use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
+
+/// How a tree picture is laid out.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum TreeLayout {
+    /// Top-down: leaves side by side in order, each task centred over its
+    /// two subtrees (about 110 px per leaf).
+    Tidy,
+    /// Left to right: one leaf per row (30 px), one column per depth.
+    Compact,
+    /// Tidy unless that would be wider than [`AUTO_WIDTH`] pixels.
+    #[default]
+    Auto,
+}
+
+/// The widest tidy picture [`TreeLayout::Auto`] draws (about 20 leaves).
+pub const AUTO_WIDTH: f64 = 2400.0;
+
+impl std::str::FromStr for TreeLayout {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "tidy" => Ok(TreeLayout::Tidy),
+            "compact" => Ok(TreeLayout::Compact),
+            "auto" => Ok(TreeLayout::Auto),
+            other => Err(format!(
+                "unknown layout {other:?}: expected auto, tidy or compact"
+            )),
+        }
+    }
+}
+
+/// Per vertex its leaf slot (in-order leaves 0, 1, ...; a task midway
+/// between its children's) and depth.
+struct Slots {
+    pos: Vec<(f64, usize)>,
+    leaves: usize,
+    depth: usize,
+    /// Vertices reachable from the root, parents first.
+    preorder: Vec<usize>,
+}
+
+fn slots(tree: &PolicyTree) -> Slots {
+    let n = tree.vertices().len();
+    let mut pos = vec![(0.0, 0); n];
+    let (mut next, mut depth) = (0usize, 0usize);
+    let mut preorder = Vec::with_capacity(n);
+    // Iterative post-order: (vertex, depth, children done).
+    let mut stack = vec![(tree.root(), 0usize, false)];
+    while let Some((id, d, done)) = stack.pop() {
+        depth = depth.max(d);
+        match tree.get(id) {
+            Some(Vertex::Test { pass, fail, .. }) if done => {
+                pos[id] = ((pos[*pass].0 + pos[*fail].0) / 2.0, d);
+            }
+            Some(Vertex::Test { pass, fail, .. }) => {
+                preorder.push(id);
+                stack.push((id, d, true));
+                stack.push((*fail, d + 1, false));
+                stack.push((*pass, d + 1, false));
+            }
+            Some(Vertex::Leaf { .. }) => {
+                preorder.push(id);
+                pos[id] = (next as f64, d);
+                next += 1;
+            }
+            None => {}
+        }
+    }
+    Slots {
+        pos,
+        leaves: next,
+        depth,
+        preorder,
+    }
+}
+
+/// Pixel geometry of one layout.
+struct Geometry {
+    compact: bool,
+    /// Centre of each vertex (tidy) or its left edge's middle (compact).
+    xy: Vec<(i32, i32)>,
+    size: (u32, u32),
+}
+
+const TOP: f64 = 96.0;
+const MARGIN: f64 = 40.0;
+const SLOT: f64 = 112.0;
+const ROW: f64 = 124.0;
+const COL: f64 = 178.0;
+const LINE: f64 = 30.0;
+/// Half the size of a task box: tidy (two lines), compact (one line).
+const BOX: (i32, i32) = (54, 21);
+const CBOX: (i32, i32) = (64, 12);
+const RADIUS: i32 = 22;
+
+fn tidy_width(s: &Slots) -> f64 {
+    (MARGIN * 2.0 + SLOT * s.leaves.max(1) as f64).max(1000.0)
+}
+
+fn geometry(s: &Slots, layout: TreeLayout) -> Geometry {
+    let compact = match layout {
+        TreeLayout::Tidy => false,
+        TreeLayout::Compact => true,
+        TreeLayout::Auto => tidy_width(s) > AUTO_WIDTH,
+    };
+    let (w, h, f): (f64, f64, Box<dyn Fn(f64, usize) -> (f64, f64)>) = if compact {
+        (
+            (MARGIN * 2.0 + COL * s.depth as f64 + 260.0).max(1000.0),
+            TOP + 20.0 + LINE * s.leaves.max(1) as f64 + MARGIN,
+            Box::new(|slot, d| (MARGIN + COL * d as f64, TOP + 20.0 + LINE * (slot + 0.5))),
+        )
+    } else {
+        (
+            tidy_width(s),
+            TOP + 40.0 + ROW * s.depth as f64 + 70.0,
+            Box::new(|slot, d| (MARGIN + SLOT * (slot + 0.5), TOP + 40.0 + ROW * d as f64)),
+        )
+    };
+    let xy = s
+        .pos
+        .iter()
+        .map(|&(slot, d)| {
+            let (x, y) = f(slot, d);
+            (x.round() as i32, y.round() as i32)
+        })
+        .collect();
+    Geometry {
+        compact,
+        xy,
+        size: (w.ceil() as u32, h.ceil() as u32),
+    }
+}
+
+const PASS: RGBColor = RGBColor(0, 140, 60);
+const FAIL: RGBColor = RGBColor(200, 30, 30);
+
+fn style(em: f64, h: HPos, v: VPos) -> TextStyle<'static> {
+    TextStyle::from((FONT, px(em)).into_font()).pos(Pos::new(h, v))
+}
+
+/// The edges of test `id`: elbows, with "pass"/"fail" beside the last
+/// segment into the child (never across a line).
+fn edges(area: &Area<'_, '_>, g: &Geometry, id: usize, pass: usize, fail: usize) -> DrawResult {
+    let (x, y) = g.xy[id];
+    for (child, color, label, side) in [(pass, PASS, "pass", -1), (fail, FAIL, "fail", 1)] {
+        let (cx, cy) = g.xy[child];
+        let text = style(13.0, HPos::Left, VPos::Bottom).color(&color);
+        let (points, at, text) = if g.compact {
+            let (sx, sy) = (x + 2 * CBOX.0, y + side * 5);
+            let bus = sx + 12;
+            (
+                vec![(sx, sy), (bus, sy), (bus, cy), (cx, cy)],
+                (bus + 5, cy - 2),
+                text,
+            )
+        } else {
+            let (sx, sy) = (x + side * 16, y + BOX.1);
+            let bus = (sy + cy - RADIUS) / 2;
+            let (h, dx) = if side < 0 {
+                (HPos::Right, -5)
+            } else {
+                (HPos::Left, 5)
+            };
+            let text = style(13.0, h, VPos::Center).color(&color);
+            (
+                vec![(sx, sy), (sx, bus), (cx, bus), (cx, cy - RADIUS)],
+                (cx + dx, (bus + cy - RADIUS) / 2),
+                text,
+            )
+        };
+        area.draw(&PathElement::new(points, color.stroke_width(2)))?;
+        area.draw(&Text::new(label, at, text))?;
+    }
+    Ok(())
+}
+
+fn shorten(s: &str, max: usize) -> String {
+    if s.chars().count() <= max {
+        s.to_string()
+    } else {
+        let mut t: String = s.chars().take(max.saturating_sub(1)).collect();
+        t.push('…');
+        t
+    }
+}
+
+/// A task box: its name and the probability of reaching it.
+fn task(area: &Area<'_, '_>, g: &Geometry, id: usize, name: &str, mass: f64) -> DrawResult {
+    let (x, y) = g.xy[id];
+    let (rect, lines) = if g.compact {
+        let r = [(x, y - CBOX.1), (x + 2 * CBOX.0, y + CBOX.1)];
+        let t = format!("{}  P={}", shorten(name, 7), prob_label(mass));
+        (r, vec![(t, (x + CBOX.0, y), 13.0)])
+    } else {
+        let r = [(x - BOX.0, y - BOX.1), (x + BOX.0, y + BOX.1)];
+        let p = format!("P={}", prob_label(mass));
+        (
+            r,
+            vec![
+                (shorten(name, 12), (x, y - 9), 13.5),
+                (p, (x, y + 10), 13.0),
+            ],
+        )
+    };
+    area.draw(&Rectangle::new(rect, RGBColor(225, 235, 250).filled()))?;
+    area.draw(&Rectangle::new(rect, RGBColor(40, 70, 140).stroke_width(1)))?;
+    for (t, at, em) in lines {
+        area.draw(&Text::new(t, at, style(em, HPos::Center, VPos::Center)))?;
+    }
+    Ok(())
+}
+
+/// A fault leaf: a circle with its name, its prior and its duration.
+fn leaf(area: &Area<'_, '_>, g: &Geometry, id: usize, name: &str, p: f64, t: f64) -> DrawResult {
+    let (x, y) = g.xy[id];
+    let fill = RGBColor(250, 240, 215).filled();
+    let line = RGBColor(150, 110, 30).stroke_width(1);
+    if g.compact {
+        let c = (x + 8, y);
+        area.draw(&Circle::new(c, 8, fill))?;
+        area.draw(&Circle::new(c, 8, line))?;
+        let label = format!(
+            "{}  p={}  t={}",
+            shorten(name, 10),
+            prob_label(p),
+            seconds_label(t)
+        );
+        area.draw(&Text::new(
+            label,
+            (x + 22, y),
+            style(13.0, HPos::Left, VPos::Center),
+        ))?;
+    } else {
+        area.draw(&Circle::new((x, y), RADIUS as u32, fill))?;
+        area.draw(&Circle::new((x, y), RADIUS as u32, line))?;
+        let centre = style(13.5, HPos::Center, VPos::Center);
+        area.draw(&Text::new(shorten(name, 5), (x, y), centre))?;
+        let below = style(13.0, HPos::Center, VPos::Top);
+        area.draw(&Text::new(
+            format!("p={}", prob_label(p)),
+            (x, y + RADIUS + 4),
+            below.clone(),
+        ))?;
+        area.draw(&Text::new(
+            format!("t={}", seconds_label(t)),
+            (x, y + RADIUS + 21),
+            below,
+        ))?;
+    }
+    Ok(())
+}
+
+fn paint(
+    area: &Area<'_, '_>,
+    inst: &Instance,
+    tree: &PolicyTree,
+    eval: &Evaluation,
+    s: &Slots,
+    g: &Geometry,
+    heading: &str,
+) -> DrawResult {
+    area.fill(&WHITE)?;
+    area.draw(&Text::new(
+        heading,
+        (20, 16),
+        style(17.0, HPos::Left, VPos::Top),
+    ))?;
+    let legend = style(13.0, HPos::Left, VPos::Top);
+    let (a, b) = LEGEND.split_once("; green").unwrap_or((LEGEND, ""));
+    area.draw(&Text::new(format!("{a};"), (20, 44), legend.clone()))?;
+    area.draw(&Text::new(format!("green{b}"), (20, 64), legend))?;
+    for &id in &s.preorder {
+        if let Some(Vertex::Test { pass, fail, .. }) = tree.get(id) {
+            edges(area, g, id, *pass, *fail)?;
+        }
+    }
+    let mass = reach_probabilities(inst, tree);
+    for &id in &s.preorder {
+        match tree.get(id) {
+            Some(Vertex::Test { task: t, .. }) => task(area, g, id, &inst.tasks()[*t], mass[id])?,
+            Some(Vertex::Leaf { fault }) => {
+                let f = &inst.faults()[*fault];
+                leaf(
+                    area,
+                    g,
+                    id,
+                    &f.name,
+                    inst.probabilities()[*fault],
+                    eval.durations[*fault],
+                )?
+            }
+            None => {}
+        }
+    }
+    Ok(())
+}
+
+/// Draws `tree` for `inst` into `path` (.svg or .png) in `layout`: tasks as
+/// boxes with the probability of reaching them, faults as circles with their
+/// prior and their duration, pass edges green, fail edges red, and a title
+/// naming the instance, `method` (may be empty) and the expected duration.
+pub fn tree(
+    inst: &Instance,
+    tree: &PolicyTree,
+    method: &str,
+    layout: TreeLayout,
+    path: &std::path::Path,
+) -> Result<(), PlotError> {
+    let eval = evaluate(inst, tree)?;
+    let s = slots(tree);
+    let g = geometry(&s, layout);
+    let heading = title(inst, tree, method);
+    render(path, g.size, "; try --layout compact", |area| {
+        paint(area, inst, tree, &eval, &s, &g, &heading)
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use diagseq_core::generator::{generate, GeneratorConfig};
+
+    #[test]
+    fn leaves_take_slots_in_order_and_parents_centre() {
+        let inst = generate(&GeneratorConfig::new(6, 8, 2), 1).unwrap();
+        let t = diagseq_search::epc(&inst).tree.unwrap();
+        let s = slots(&t);
+        assert_eq!(s.leaves, 8);
+        assert_eq!(s.preorder.len(), t.vertices().len());
+        let mut xs: Vec<f64> = t
+            .vertices()
+            .iter()
+            .enumerate()
+            .filter(|(_, v)| matches!(v, Vertex::Leaf { .. }))
+            .map(|(i, _)| s.pos[i].0)
+            .collect();
+        xs.sort_by(|a, b| a.total_cmp(b));
+        assert_eq!(xs, (0..8).map(|i| i as f64).collect::<Vec<_>>());
+        for (i, v) in t.vertices().iter().enumerate() {
+            if let &Vertex::Test { pass, fail, .. } = v {
+                assert!(s.pos[pass].0 < s.pos[i].0 && s.pos[i].0 < s.pos[fail].0);
+                assert_eq!(s.pos[pass].1, s.pos[i].1 + 1);
+            }
+        }
+    }
+
+    #[test]
+    fn auto_turns_compact_for_wide_trees_and_compact_is_one_row_per_leaf() {
+        let inst = generate(&GeneratorConfig::new(30, 60, 1), 1).unwrap();
+        let t = diagseq_search::epc(&inst).tree.unwrap();
+        let s = slots(&t);
+        assert_eq!(s.leaves, 60);
+        let tidy = geometry(&s, TreeLayout::Tidy);
+        let auto = geometry(&s, TreeLayout::Auto);
+        assert!(!tidy.compact && auto.compact);
+        assert!(f64::from(tidy.size.0) > AUTO_WIDTH);
+        assert_eq!(
+            auto.size.1 as f64,
+            (TOP + 20.0 + LINE * 60.0 + MARGIN).ceil()
+        );
+        let mut ys: Vec<i32> = t
+            .vertices()
+            .iter()
+            .enumerate()
+            .filter(|(_, v)| matches!(v, Vertex::Leaf { .. }))
+            .map(|(i, _)| auto.xy[i].1)
+            .collect();
+        ys.sort();
+        ys.dedup();
+        assert_eq!(ys.len(), 60, "one row per leaf");
+    }
+}

@@ -1,9 +1,13 @@
-//! `diagseq bench`: medians of a method's wall time over generated instances.
+//! `diagseq bench`: medians of a method's wall time over generated instances,
+//! with one progress line per instance on stderr when it is not a terminal
+//! (a log file, a Slurm job), and the largest gap of a run to its own bound
+//! ("–" for a method without a bound).
 
 use anyhow::{bail, Result};
 use clap::Args;
 use diagseq_core::generator::{generate, GeneratorConfig};
-use diagseq_runner::{Method, RunOptions};
+use diagseq_runner::{report, summary, Method, RunOptions};
+use std::io::IsTerminal;
 use std::time::Instant;
 
 #[derive(Args)]
@@ -37,11 +41,83 @@ pub(crate) fn peak_rss_mb() -> Option<f64> {
     Some(kb / 1024.0)
 }
 
+/// One size's measurements.
+struct SizeResult {
+    /// Per instance, the fastest of the repetitions (ms).
+    times_ms: Vec<f64>,
+    /// Instances whose runs proved optimality.
+    optimal: usize,
+    /// The largest bound gap (%) over the runs; `None` when no run has a
+    /// bound (local search, EPC, the fixed sequences).
+    max_gap: Option<f64>,
+}
+
+fn bench_size(
+    a: &BenchArgs,
+    method: Method,
+    opts: &RunOptions,
+    size: &str,
+    n: usize,
+    k: usize,
+) -> Result<SizeResult> {
+    let cfg = GeneratorConfig::new(n, k, a.seed);
+    let progress = !std::io::stderr().is_terminal();
+    let mut r = SizeResult {
+        times_ms: Vec::new(),
+        optimal: 0,
+        max_gap: None,
+    };
+    for i in 1..=a.instances {
+        let inst = generate(&cfg, i)?;
+        let mut best = f64::INFINITY;
+        let mut last = None;
+        for _ in 0..a.repeat.max(1) {
+            let t = Instant::now();
+            let o = diagseq_runner::run(&inst, method, opts)?;
+            best = best.min(t.elapsed().as_secs_f64());
+            if let Some(g) = summary::bound_gap(o.value, o.lower_bound) {
+                r.max_gap = Some(r.max_gap.map_or(g, |m: f64| m.max(g)));
+            }
+            last = Some(o);
+        }
+        if last
+            .as_ref()
+            .is_some_and(|o| o.status == diagseq_core::Status::Optimal)
+        {
+            r.optimal += 1;
+        }
+        if progress {
+            let (value, status) = last
+                .map(|o| {
+                    (
+                        o.value.map_or("–".into(), |v| format!("{v:.4}")),
+                        o.status.as_str(),
+                    )
+                })
+                .unwrap_or(("–".into(), "–"));
+            eprintln!(
+                "bench: {size} instance {i}/{}: {}, value {value}, {status}",
+                a.instances,
+                report::duration(best)
+            );
+        }
+        r.times_ms.push(best * 1e3);
+    }
+    Ok(r)
+}
+
 pub(crate) fn run(a: BenchArgs) -> Result<()> {
     let method = Method::parse(&a.method).map_err(anyhow::Error::msg)?;
     let mut opts = RunOptions::default();
     opts.switches.incumbent = !a.no_incumbent;
-    opts.time_limit = a.time_limit.map(std::time::Duration::from_secs_f64);
+    opts.time_limit = match a.time_limit {
+        Some(t) if t > 0.0 && t <= 1e9 => Some(std::time::Duration::from_secs_f64(t)),
+        Some(t) => bail!("--time-limit {t}: expected seconds above 0 and at most 1e9"),
+        None => None,
+    };
+    if a.instances == 0 {
+        bail!("--instances must be at least 1");
+    }
     println!(
         "method {} seed {} instances {} (minimum of {} runs each)",
         method.name(),
@@ -58,42 +134,17 @@ pub(crate) fn run(a: BenchArgs) -> Result<()> {
             bail!("--sizes: {size:?} is not NxK")
         };
         let (n, k): (usize, usize) = (n.trim().parse()?, k.trim().parse()?);
-        let cfg = GeneratorConfig::new(n, k, a.seed);
-        let mut times = Vec::new();
-        let mut optimal = 0;
-        let mut max_gap: f64 = 0.0;
-        for i in 1..=a.instances {
-            let inst = generate(&cfg, i)?;
-            let mut best = f64::INFINITY;
-            for _ in 0..a.repeat.max(1) {
-                let t = Instant::now();
-                let o = diagseq_runner::run(&inst, method, &opts)?;
-                best = best.min(t.elapsed().as_secs_f64());
-                if o.status == diagseq_core::Status::Optimal {
-                    optimal += 1;
-                }
-                if let (Some(v), Some(lb)) = (o.value, o.lower_bound) {
-                    if v > 0.0 {
-                        max_gap = max_gap.max(100.0 * (v - lb).max(0.0) / v);
-                    }
-                }
-            }
-            times.push(best * 1e3);
-        }
-        times.sort_by(|x, y| x.total_cmp(y));
-        let median = if times.len() % 2 == 1 {
-            times[times.len() / 2]
-        } else {
-            (times[times.len() / 2 - 1] + times[times.len() / 2]) / 2.0
-        };
+        let r = bench_size(&a, method, &opts, size, n, k)?;
+        let t = &r.times_ms;
         println!(
-            "{:>8} {:>12.3} {:>12.3} {:>12.3} {:>10} {:>12.4} {:>12.0}",
+            "{:>8} {:>12.3} {:>12.3} {:>12.3} {:>10} {:>12} {:>12.0}",
             size,
-            median,
-            times[0],
-            times[times.len() - 1],
-            optimal / a.repeat.max(1),
-            max_gap,
+            summary::median(t).unwrap_or(f64::NAN),
+            t.iter().copied().reduce(f64::min).unwrap_or(f64::NAN),
+            summary::max(t).unwrap_or(f64::NAN),
+            r.optimal,
+            r.max_gap
+                .map_or("–".to_string(), |g| format!("{:.4}", 100.0 * g)),
             peak_rss_mb().unwrap_or(f64::NAN)
         );
     }

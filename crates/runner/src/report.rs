@@ -71,6 +71,7 @@ fn latex_escape(s: &str) -> String {
         .replace('&', "\\&")
         .replace('#', "\\#")
         .replace('µ', "$\\mu$")
+        .replace('`', "")
         .replace('–', "--")
         .replace('−', "$-$")
 }

@@ -104,7 +104,8 @@ impl Chart {
         });
         match self.y {
             _ if !lo.is_finite() => (0.0, 1.0),
-            YAxis::Log { .. } => ((lo - 0.3).floor(), (hi + 0.3).ceil()),
+            YAxis::Log { floor: Some(f) } => (f.log10() - 0.25, (hi + 0.3).ceil()),
+            YAxis::Log { floor: None } => ((lo - 0.3).floor(), (hi + 0.3).ceil()),
             YAxis::Linear => {
                 let pad = ((hi - lo.min(0.0)) * 0.08).max(1e-9);
                 (if lo >= 0.0 { 0.0 } else { lo - pad }, hi + pad)
@@ -168,7 +169,7 @@ fn legend(area: &Area<'_, '_>, c: &Chart) -> DrawResult {
     }
     if c.series.iter().any(|s| s.points.iter().any(|p| p.2)) {
         y += 8;
-        marker_at(area, Marker::Dot, BLACK.into(), (26, y), true)?;
+        marker_at(area, Marker::Dot, BLACK, (26, y), true)?;
         for (i, line) in c.hollow.split('\n').enumerate() {
             area.draw(&Text::new(
                 line.to_string(),
@@ -225,6 +226,7 @@ fn paint(area: &Area<'_, '_>, c: &Chart) -> DrawResult {
         .y_labels(y_ticks)
         .y_label_formatter(&fmt_y)
         .disable_x_mesh()
+        .light_line_style(RGBColor(245, 245, 245))
         .x_desc(c.x_desc.as_str())
         .y_desc(c.y_desc.as_str())
         .label_style((FONT, px(13.0)))

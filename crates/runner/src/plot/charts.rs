@@ -24,7 +24,7 @@ fn dodge(i: usize, n: usize) -> f64 {
     if n <= 1 {
         0.0
     } else {
-        (i as f64 - (n - 1) as f64 / 2.0) * (0.3 / n as f64).min(0.06)
+        (i as f64 - (n - 1) as f64 / 2.0) * (0.7 / n as f64).min(0.1)
     }
 }
 

@@ -28,7 +28,7 @@ pub(crate) fn chart(n: usize, k: usize, list: &[InstanceRuns<'_>]) -> Chart {
     };
     let at_limit = |i: &InstanceRuns<'_>| i.get("milp").is_some_and(summary::hit_limit);
     let never = |_: &InstanceRuns<'_>| false;
-    let (xb, xi, xl) = (-0.2, -0.07, 0.12);
+    let (xb, xi, xl) = (-0.27, -0.05, 0.17);
     let bars = list
         .iter()
         .enumerate()
@@ -54,7 +54,7 @@ pub(crate) fn chart(n: usize, k: usize, list: &[InstanceRuns<'_>]) -> Chart {
             points(list, xl, |i| i.value("ls"), never),
         ),
         Series {
-            color: plotters::style::BLACK.into(),
+            color: plotters::style::BLACK,
             ..Series::new(
                 "proven optimum",
                 0,

@@ -107,13 +107,18 @@ fn tidy_width(s: &Slots) -> f64 {
     (MARGIN * 2.0 + SLOT * s.leaves.max(1) as f64).max(1000.0)
 }
 
+/// Pixel position of a (leaf slot, depth).
+type Place = dyn Fn(f64, usize) -> (f64, f64);
+
 fn geometry(s: &Slots, layout: TreeLayout) -> Geometry {
     let compact = match layout {
         TreeLayout::Tidy => false,
         TreeLayout::Compact => true,
         TreeLayout::Auto => tidy_width(s) > AUTO_WIDTH,
     };
-    let (w, h, f): (f64, f64, Box<dyn Fn(f64, usize) -> (f64, f64)>) = if compact {
+    // A tidy tree narrower than the picture's minimum width is centred.
+    let shift = (tidy_width(s) - (MARGIN * 2.0 + SLOT * s.leaves.max(1) as f64)) / 2.0;
+    let (w, h, f): (f64, f64, Box<Place>) = if compact {
         (
             (MARGIN * 2.0 + COL * s.depth as f64 + 260.0).max(1000.0),
             TOP + 20.0 + LINE * s.leaves.max(1) as f64 + MARGIN,
@@ -123,7 +128,12 @@ fn geometry(s: &Slots, layout: TreeLayout) -> Geometry {
         (
             tidy_width(s),
             TOP + 40.0 + ROW * s.depth as f64 + 70.0,
-            Box::new(|slot, d| (MARGIN + SLOT * (slot + 0.5), TOP + 40.0 + ROW * d as f64)),
+            Box::new(move |slot, d| {
+                (
+                    shift + MARGIN + SLOT * (slot + 0.5),
+                    TOP + 40.0 + ROW * d as f64,
+                )
+            }),
         )
     };
     let xy = s
@@ -378,5 +388,38 @@ mod tests {
         ys.sort();
         ys.dedup();
         assert_eq!(ys.len(), 60, "one row per leaf");
+    }
+
+    #[test]
+    fn pictures_are_written_whole_and_bad_extensions_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        let inst = generate(&GeneratorConfig::new(8, 12, 4), 1).unwrap();
+        let t = diagseq_search::epc(&inst).tree.unwrap();
+        for ext in ["svg", "png"] {
+            let p = dir.path().join(format!("t.{ext}"));
+            tree(&inst, &t, "epc", TreeLayout::Auto, &p).unwrap();
+            let bytes = std::fs::read(&p).unwrap();
+            if ext == "svg" {
+                let s = String::from_utf8(bytes).unwrap();
+                assert!(s.contains("— epc: expected duration") && s.trim_end().ends_with("</svg>"));
+            } else {
+                assert_eq!(&bytes[1..4], b"PNG");
+            }
+        }
+        let bad = dir.path().join("t.jpg");
+        let e = tree(&inst, &t, "epc", TreeLayout::Auto, &bad).unwrap_err();
+        assert!(e.to_string().contains("unsupported picture format"), "{e}");
+        let missing = dir.path().join("no/such/dir/t.png");
+        let e = tree(&inst, &t, "epc", TreeLayout::Auto, &missing).unwrap_err();
+        assert!(
+            e.to_string().starts_with(&missing.display().to_string()),
+            "{e}"
+        );
+        let mut names: Vec<_> = std::fs::read_dir(dir.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name().into_string().unwrap())
+            .collect();
+        names.sort();
+        assert_eq!(names, ["t.png", "t.svg"], "no temporary left");
     }
 }

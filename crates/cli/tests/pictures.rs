@@ -1,0 +1,297 @@
+//! What a reader sees, through the `diagseq` binary: Table 1's columns (the
+//! paper's Gap without the exact solver, the gap to the optimum apart, every
+//! column defined, left-out methods named, times with units), `report` of
+//! an empty CSV, `bench`'s "–" for a method without a bound and its progress
+//! lines, tree pictures (title, legend, units, layouts) and DOT, and the
+//! charts' legends and axes.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn bin() -> PathBuf {
+    PathBuf::from(env!("CARGO_BIN_EXE_diagseq"))
+}
+
+fn run(args: &[&str]) -> Output {
+    Command::new(bin()).args(args).output().unwrap()
+}
+
+fn ok(args: &[&str]) -> String {
+    let o = run(args);
+    assert!(
+        o.status.success(),
+        "{args:?} failed: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    String::from_utf8(o.stdout).unwrap()
+}
+
+const HEADER: &str =
+    "instance,tasks,faults,seed,method,value,lower_bound,gap,status,time_s,message\n";
+
+/// One 10x10 instance where local search is the best of the paper's three
+/// methods (8.0) but the exact optimum is lower (7.6), a time-limited MILP,
+/// and a milp-sg row Table 1 does not show.
+fn write_runs(dir: &Path) -> PathBuf {
+    let rows = "\
+d_1,10,10,1,milp,9.0,4.0,0.5555,time_limit,600.0,
+d_1,10,10,1,milp-sg,7.6,7.6,0.0,optimal,2.5,
+d_1,10,10,1,epc,8.8,,,heuristic,0.0000347,
+d_1,10,10,1,ls,8.0,,,local_optimum,0.000123,
+d_1,10,10,1,exact,7.6,7.6,0.0,optimal,0.741,
+d_1,10,10,1,fixed-full,12.0,,,heuristic,0.0001,
+d_1,10,10,1,fixed-stop,10.0,,,heuristic,0.0001,
+";
+    let p = dir.join("runs.csv");
+    std::fs::write(&p, format!("{HEADER}{rows}")).unwrap();
+    p
+}
+
+fn cells<'a>(table: &'a str, row: &str) -> Vec<&'a str> {
+    let line = table
+        .lines()
+        .find(|l| l.starts_with(&format!("| {row} ")))
+        .unwrap();
+    line.trim_matches('|').split('|').map(str::trim).collect()
+}
+
+#[test]
+fn table1_has_the_papers_gap_and_the_gap_to_the_optimum_apart_with_definitions() {
+    let dir = tempfile::tempdir().unwrap();
+    let runs = write_runs(dir.path());
+    let md = ok(&["report", runs.to_str().unwrap()]);
+    let header = cells(&md, "Prob");
+    let row = cells(&md, "d_1");
+    let col = |name: &str, nth: usize| {
+        let i = header
+            .iter()
+            .enumerate()
+            .filter(|(_, h)| **h == name)
+            .nth(nth)
+            .unwrap()
+            .0;
+        row[i]
+    };
+    // The paper's Gap: relative to the best of MILP, EPC and LS (8.0).
+    assert_eq!(
+        col("Gap", 2),
+        "0.00%",
+        "LS is the best of the paper's methods"
+    );
+    assert_eq!(col("Gap", 0), "12.50%", "MILP 9.0 against 8.0");
+    assert_eq!(col("Gap", 1), "10.00%", "EPC 8.8 against 8.0");
+    // The gap to the optimum in its own columns.
+    assert_eq!(col("LS gap to opt", 0), "5.26%");
+    assert_eq!(col("Exact Sol", 0), "7.60");
+    // Times in engineering units, the limit marked.
+    assert_eq!(col("MILP time", 0), "600 s (limit)");
+    assert_eq!(col("Exact time", 0), "741 ms");
+    assert!(!md.contains("0.0000347"), "{md}");
+    // Every column defined, the left-out methods named.
+    for h in ["Gap", "MILP bound", "Exact Sol", "MILP time"] {
+        assert!(md.contains(&format!("- **{h}**")), "{h} undefined:\n{md}");
+    }
+    assert!(
+        md.contains("Not shown: the rows of milp-sg, fixed-full, fixed-stop"),
+        "{md}"
+    );
+    let tex = ok(&["report", runs.to_str().unwrap(), "--format", "latex"]);
+    assert!(
+        tex.contains("\\textbf{Gap}") && tex.contains("741 ms"),
+        "{tex}"
+    );
+    assert!(
+        tex.contains("34.7 $\\mu$s") || tex.contains("Exact time"),
+        "{tex}"
+    );
+}
+
+#[test]
+fn an_empty_csv_is_an_error_for_report_as_for_plot() {
+    let dir = tempfile::tempdir().unwrap();
+    let runs = dir.path().join("empty.csv");
+    std::fs::write(&runs, HEADER).unwrap();
+    for table in ["table1", "sweep"] {
+        let o = run(&["report", runs.to_str().unwrap(), "--table", table]);
+        assert_eq!(o.status.code(), Some(1));
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            err.contains("empty.csv") && err.contains("no rows"),
+            "{err}"
+        );
+        assert!(o.stdout.is_empty());
+    }
+}
+
+#[test]
+fn sweep_methods_select_and_unknown_ones_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let runs = write_runs(dir.path());
+    let r = runs.to_str().unwrap();
+    let md = ok(&["report", r, "--table", "sweep", "--methods", "exact,ls"]);
+    let methods: Vec<&str> = md
+        .lines()
+        .filter(|l| l.starts_with("| 10x10"))
+        .map(|l| cells(l, "10x10")[1])
+        .collect();
+    assert_eq!(methods[..2], ["exact", "ls"]);
+    assert!(md.contains("left out by `--methods`") && md.contains("Saving vs fixed-full"));
+    // (12 - 7.6) / 12 = 36.67 %
+    assert!(md.contains("36.67%"), "{md}");
+    let o = run(&["report", r, "--table", "sweep", "--methods", "lss"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("\"lss\""));
+}
+
+#[test]
+fn bench_shows_no_gap_for_local_search_and_a_line_per_instance() {
+    let o = run(&[
+        "bench",
+        "--method",
+        "ls",
+        "--sizes",
+        "5x5",
+        "--instances",
+        "3",
+        "--repeat",
+        "1",
+    ]);
+    assert!(o.status.success());
+    let out = String::from_utf8_lossy(&o.stdout);
+    let row = out
+        .lines()
+        .find(|l| l.trim_start().starts_with("5x5"))
+        .unwrap();
+    assert_eq!(row.split_whitespace().nth(5), Some("–"), "{out}");
+    let err = String::from_utf8_lossy(&o.stderr);
+    let lines: Vec<&str> = err
+        .lines()
+        .filter(|l| l.starts_with("bench: 5x5 instance"))
+        .collect();
+    assert_eq!(lines.len(), 3, "{err}");
+    assert!(
+        lines[2].contains("3/3") && lines[2].contains("local_optimum"),
+        "{err}"
+    );
+}
+
+fn png_size(p: &Path) -> (u32, u32) {
+    let b = std::fs::read(p).unwrap();
+    assert_eq!(&b[1..4], b"PNG");
+    let be = |i: usize| u32::from_be_bytes([b[i], b[i + 1], b[i + 2], b[i + 3]]);
+    (be(16), be(20))
+}
+
+#[test]
+fn tree_pictures_name_instance_and_method_use_units_and_fit_a_page() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let s = |p: &Path| p.to_str().unwrap().to_string();
+    ok(&[
+        "generate",
+        "--tasks",
+        "30",
+        "--faults",
+        "60",
+        "--seed",
+        "1",
+        "--out",
+        &s(d),
+    ]);
+    let inst = std::fs::read_dir(d)
+        .unwrap()
+        .next()
+        .unwrap()
+        .unwrap()
+        .path();
+    let tree = d.join("t.json");
+    ok(&[
+        "solve",
+        &s(&inst),
+        "--method",
+        "ls",
+        "--tree-out",
+        &s(&tree),
+    ]);
+    let svg = d.join("t.svg");
+    ok(&["draw", &s(&inst), &s(&tree), "--out", &s(&svg)]);
+    let text = std::fs::read_to_string(&svg)
+        .unwrap()
+        .replace("\n</text>", "</text>");
+    let name = inst.file_stem().unwrap().to_str().unwrap();
+    assert!(
+        text.contains(&format!("{name} — ls: expected duration")),
+        "title"
+    );
+    assert!(text.contains("circles: faults") && !text.contains("ovals"));
+    assert!(text.contains(" s</text>"), "durations carry their unit");
+    // 60 leaves: auto picks the compact layout, which fits a page.
+    let (auto, tidy) = (d.join("a.png"), d.join("b.png"));
+    ok(&["draw", &s(&inst), &s(&tree), "--out", &s(&auto)]);
+    ok(&[
+        "draw",
+        &s(&inst),
+        &s(&tree),
+        "--out",
+        &s(&tidy),
+        "--layout",
+        "tidy",
+    ]);
+    let (w, h) = png_size(&auto);
+    assert!(w <= 2600 && h <= 2600, "compact {w}x{h}");
+    assert!(png_size(&tidy).0 > 6000, "tidy is one slot per leaf");
+    let dot = d.join("t.dot");
+    ok(&["draw", &s(&inst), &s(&tree), "--out", &s(&dot)]);
+    let text = std::fs::read_to_string(&dot).unwrap();
+    assert!(
+        text.contains(&format!("{name} — ls")) && text.contains("P=1.000") && text.contains(" s\"")
+    );
+    let o = run(&[
+        "draw",
+        &s(&inst),
+        &s(&tree),
+        "--out",
+        &s(&svg),
+        "--layout",
+        "wide",
+    ]);
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "an unknown layout is a usage error"
+    );
+}
+
+#[test]
+fn charts_mark_limits_in_the_legend_and_label_axes_with_units() {
+    let dir = tempfile::tempdir().unwrap();
+    let runs = write_runs(dir.path());
+    let plots = dir.path().join("plots");
+    let o = run(&[
+        "plot",
+        runs.to_str().unwrap(),
+        "--out",
+        plots.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let read = |n: &str| {
+        std::fs::read_to_string(plots.join(n))
+            .unwrap()
+            .replace("\n</text>", "</text>")
+    };
+    let time = read("time.svg");
+    assert!(time.contains("(limit)"), "the hollow-marker legend entry");
+    assert!(
+        time.contains(" ms</text>") || time.contains(" s</text>"),
+        "seconds ticks"
+    );
+    let exponent = time
+        .as_bytes()
+        .windows(3)
+        .any(|w| w[0].is_ascii_digit() && w[1] == b'e' && (w[2] == b'-' || w[2].is_ascii_digit()));
+    assert!(!exponent, "no exponent ticks");
+    assert!(read("savings.svg").contains("exact optimum vs fixed-full"));
+    assert!(read("gap.svg").contains(" %</text>"));
+    let milp = read("milp-10x10.svg");
+    assert!(milp.contains("expected duration (s)") && milp.contains("time limit"));
+}

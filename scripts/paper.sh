@@ -8,7 +8,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build --release --quiet
-bin=target/release/diagseq
+bin=${CARGO_TARGET_DIR:-target}/release/diagseq
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 table() { "$bin" report "$1" --table "$2" --format md; }

@@ -166,25 +166,28 @@ fn sig3(x: f64) -> String {
     format!("{x:.d$}")
 }
 
+/// A positive duration in seconds rounded to three significant digits,
+/// scaled to the unit it reads best in: (34.7, "µs"), (741, "ms"), (600, "s").
+pub fn engineering(t: f64) -> (f64, &'static str) {
+    let e = 10f64.powi((t.abs().log10().floor() as i32 - 2).min(0));
+    let r = (t / e).round() * e;
+    if r < 1e-3 {
+        (r * 1e6, "µs")
+    } else if r < 1.0 {
+        (r * 1e3, "ms")
+    } else {
+        (r, "s")
+    }
+}
+
 /// A duration in seconds in engineering units with three significant
 /// digits: "34.7 µs", "741 ms", "600 s".
 pub fn duration(t: f64) -> String {
     if !t.is_finite() || t <= 0.0 {
         return format!("{t} s");
     }
-    let (v, unit) = if t < 1e-3 {
-        (t * 1e6, "µs")
-    } else if t < 1.0 {
-        (t * 1e3, "ms")
-    } else {
-        (t, "s")
-    };
-    // Rounding can carry into the next unit (999.96 µs -> 1000 µs).
-    let s = sig3(v);
-    if s.starts_with("1000") && unit != "s" {
-        return duration(t * 1.0005);
-    }
-    format!("{s} {unit}")
+    let (v, unit) = engineering(t);
+    format!("{} {unit}", sig3(v))
 }
 
 fn num(x: Option<f64>) -> String {

@@ -273,13 +273,7 @@ pub(crate) fn draw(c: &Chart, path: &std::path::Path) -> Result<(), PlotError> {
 
 /// A duration tick in engineering units: "10 µs", "1 ms", "100 s".
 pub(crate) fn seconds_tick(t: f64, _: usize) -> String {
-    let (v, u) = if t < 1e-3 {
-        (t * 1e6, "µs")
-    } else if t < 1.0 {
-        (t * 1e3, "ms")
-    } else {
-        (t, "s")
-    };
+    let (v, u) = crate::report::engineering(t);
     let v = format!("{v:.3}");
     let v = v.trim_end_matches('0').trim_end_matches('.');
     format!("{v} {u}")

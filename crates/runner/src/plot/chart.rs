@@ -104,8 +104,8 @@ impl Chart {
         });
         match self.y {
             _ if !lo.is_finite() => (0.0, 1.0),
-            YAxis::Log { floor: Some(f) } => (f.log10() - 0.25, (hi + 0.3).ceil()),
-            YAxis::Log { floor: None } => ((lo - 0.3).floor(), (hi + 0.3).ceil()),
+            YAxis::Log { floor: Some(f) } => (f.log10() - 0.25, (hi + 0.1).ceil()),
+            YAxis::Log { floor: None } => ((lo - 0.1).floor(), (hi + 0.1).ceil()),
             YAxis::Linear => {
                 let pad = ((hi - lo.min(0.0)) * 0.08).max(1e-9);
                 (if lo >= 0.0 { 0.0 } else { lo - pad }, hi + pad)

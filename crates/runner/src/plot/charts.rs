@@ -1,6 +1,6 @@
 //! The charts of a result CSV, per size and method: median time, mean gap
 //! to the proven optimum and the savings of the exact optimum over the
-//! fixed sequences; and, through [`super::milp`], the MILP charts.
+//! fixed sequences; and, through the `milp` module, the MILP charts.
 
 use super::chart::{self, Chart, Marker, Point, Series, YAxis};
 use super::common::PlotError;

@@ -1,9 +1,9 @@
 //! What every picture shares: the error type, the font, the canvas (SVG or
-//! PNG, one backend type) with its own PNG text path, and [`render`], which
+//! PNG, one backend type) with its own PNG text path, and `render`, which
 //! draws a picture in memory and writes it atomically.
 //!
 //! Text sizes are plotters' font sizes; a size `s` is set at an em of
-//! `s / 1.24` pixels in both formats (plotters' SVG convention). [`px`]
+//! `s / 1.24` pixels in both formats (plotters' SVG convention). `px`
 //! converts an em in pixels to such a size.
 
 use ab_glyph::{point, Font, FontRef, Glyph, PxScale, ScaleFont};
@@ -107,7 +107,7 @@ fn conv<E: std::error::Error + Send + Sync>(
     }
 }
 
-/// An SVG or PNG drawing in memory. The PNG text is set by [`layout`]
+/// An SVG or PNG drawing in memory. The PNG text is set by `layout`
 /// (plotters' bitmap text drops each glyph's side bearing, which spaces
 /// digits apart and misplaces points); SVG text is left to the viewer.
 pub enum Canvas<'a> {

@@ -34,7 +34,17 @@ pub(crate) fn chart(n: usize, k: usize, list: &[InstanceRuns<'_>]) -> Chart {
         .enumerate()
         .filter_map(|(x, i)| Some((x as f64 + xb, bound(i)?, i.value("milp")?, color(0))))
         .collect();
+    // The optimum first, so the markers of the runs are drawn over it.
     let series = vec![
+        Series {
+            color: plotters::style::BLACK,
+            ..Series::new(
+                "proven optimum",
+                0,
+                Marker::Bar,
+                points(list, 0.0, |i| i.optimum(), never),
+            )
+        },
         Series::new(
             "MILP dual bound",
             0,
@@ -53,15 +63,6 @@ pub(crate) fn chart(n: usize, k: usize, list: &[InstanceRuns<'_>]) -> Chart {
             Marker::Dot,
             points(list, xl, |i| i.value("ls"), never),
         ),
-        Series {
-            color: plotters::style::BLACK,
-            ..Series::new(
-                "proven optimum",
-                0,
-                Marker::Bar,
-                points(list, 0.0, |i| i.optimum(), never),
-            )
-        },
     ];
     Chart {
         title: format!("MILP incumbent and bound against local search, {n}x{k}"),

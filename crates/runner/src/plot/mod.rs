@@ -1,5 +1,5 @@
 //! Pictures with plotters, as SVG or PNG (chosen by the file's extension):
-//! the charts of a result CSV ([`charts`]) and a policy tree ([`tree`]).
+//! the charts of a result CSV ([`charts()`]) and a policy tree ([`tree()`]).
 //!
 //! Text is set in DejaVu Sans, compiled into the binary (`assets/`, with its
 //! licence), so a PNG has its labels on a machine without any font

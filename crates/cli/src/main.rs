@@ -87,9 +87,9 @@ enum Cmd {
         out: PathBuf,
         /// tidy: top-down, leaves side by side; compact: left to right, one
         /// leaf per row (a 60-leaf tree fits a page); auto: tidy up to about
-        /// 20 leaves, else compact. Pictures only.
-        #[arg(long, default_value = "auto", value_parser = ["auto", "tidy", "compact"])]
-        layout: String,
+        /// 20 leaves, else compact (the default). Pictures only.
+        #[arg(long, value_parser = ["auto", "tidy", "compact"])]
+        layout: Option<String>,
     },
     /// Solve an instance with one method and report (and optionally save) the tree.
     #[command(
@@ -300,12 +300,19 @@ fn run(cli: Cli) -> Result<()> {
             })?;
             let ext = out.extension().and_then(|e| e.to_str()).unwrap_or("");
             match ext.to_ascii_lowercase().as_str() {
+                "dot" | "gv" if layout.is_some() => {
+                    bail!("--layout applies to .svg and .png pictures, not to DOT (Graphviz lays it out)")
+                }
                 "dot" | "gv" => write_atomic(
                     &out,
                     diagseq_core::dot::to_dot(&inst, &tf.tree, &tf.method).as_bytes(),
                 )?,
                 "svg" | "png" => {
-                    let layout = layout.parse().map_err(anyhow::Error::msg)?;
+                    let layout = layout
+                        .as_deref()
+                        .unwrap_or("auto")
+                        .parse()
+                        .map_err(anyhow::Error::msg)?;
                     diagseq_runner::plot::tree(&inst, &tf.tree, &tf.method, layout, &out)?
                 }
                 _ => bail!(

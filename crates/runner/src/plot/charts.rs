@@ -50,93 +50,116 @@ fn per_size(
         .collect()
 }
 
-fn time_chart(sizes: &Sizes<'_>, methods: &[String], x_labels: &[String]) -> Chart {
-    let n = methods.len();
-    let series = methods
+/// One line per method over the sizes: `aggregate` of `metric` per size,
+/// dodged apart when `dodged`, labelled by `name`.
+fn lines(
+    sizes: &Sizes<'_>,
+    methods: &[&str],
+    dodged: bool,
+    metric: impl Fn(&InstanceRuns<'_>, &str) -> Option<f64>,
+    aggregate: fn(&[f64]) -> Option<f64>,
+    name: impl Fn(&str) -> String,
+) -> Vec<Series> {
+    let n = if dodged { methods.len() } else { 1 };
+    methods
         .iter()
         .enumerate()
         .map(|(si, m)| {
-            let pts: Vec<Point> = per_size(sizes, m, |i| {
-                i.get(m)
-                    .filter(|r| !summary::is_error(r))
-                    .map(|r| r.time_s.max(1e-7))
-            })
-            .into_iter()
-            .filter_map(|(x, v, lim)| Some((x as f64 + dodge(si, n), summary::median(&v)?, lim)))
-            .collect();
-            Series::new(m.clone(), si, Marker::Line, pts)
+            let pts: Vec<Point> = per_size(sizes, m, |i| metric(i, m))
+                .into_iter()
+                .filter_map(|(x, v, lim)| Some((x as f64 + dodge(si, n), aggregate(&v)?, lim)))
+                .collect();
+            Series::new(name(m), si, Marker::Line, pts)
         })
-        .collect();
+        .collect()
+}
+
+/// A per-size chart with the common x axis and limit legend.
+fn per_size_chart(
+    title: &str,
+    y_desc: String,
+    y: YAxis,
+    y_fmt: fn(f64, usize) -> String,
+    x_labels: &[String],
+    series: Vec<Series>,
+) -> Chart {
     Chart {
-        title: "Median wall time per method and size".into(),
+        title: title.into(),
         x_desc: "instance size (tasks x faults)".into(),
-        y_desc: "median wall time per instance (log scale)".into(),
+        y_desc,
         x_labels: x_labels.to_vec(),
-        y: YAxis::Log { floor: None },
-        y_fmt: chart::seconds_tick,
+        y,
+        y_fmt,
         series,
         bars: Vec::new(),
         hollow: SOME_AT_LIMIT,
     }
 }
 
-fn gap_chart(sizes: &Sizes<'_>, methods: &[String], x_labels: &[String]) -> Chart {
-    let heur: Vec<&String> = methods
+fn time_chart(sizes: &Sizes<'_>, methods: &[&str], x_labels: &[String]) -> Chart {
+    let time = |i: &InstanceRuns<'_>, m: &str| {
+        i.get(m)
+            .filter(|r| !summary::is_error(r))
+            .map(|r| r.time_s.max(1e-7))
+    };
+    let series = lines(sizes, methods, true, time, summary::median, str::to_string);
+    let y_desc = "median wall time per instance (log scale)".into();
+    let y = YAxis::Log { floor: None };
+    per_size_chart(
+        "Median wall time per method and size",
+        y_desc,
+        y,
+        chart::seconds_tick,
+        x_labels,
+        series,
+    )
+}
+
+fn gap_chart(sizes: &Sizes<'_>, methods: &[&str], x_labels: &[String]) -> Chart {
+    let heur: Vec<&str> = methods
         .iter()
+        .copied()
         .filter(|m| *m != "exact" && !m.starts_with("fixed"))
         .collect();
-    let n = heur.len();
-    let series = heur
-        .iter()
-        .enumerate()
-        .map(|(si, m)| {
-            let pts = per_size(sizes, m, |i| i.gap_to_optimum(m).map(|g| 100.0 * g))
-                .into_iter()
-                .filter_map(|(x, v, lim)| Some((x as f64 + dodge(si, n), summary::mean(&v)?, lim)))
-                .collect();
-            Series::new(m.as_str(), si, Marker::Line, pts)
-        })
-        .collect();
-    Chart {
-        title: "Mean gap to the proven optimum".into(),
-        x_desc: "instance size (tasks x faults)".into(),
-        y_desc: format!("mean (value - optimum) / optimum (log; 0 = below {GAP_FLOOR} %)"),
-        x_labels: x_labels.to_vec(),
-        y: YAxis::Log {
-            floor: Some(GAP_FLOOR),
-        },
-        y_fmt: chart::percent_tick,
+    let gap = |i: &InstanceRuns<'_>, m: &str| i.gap_to_optimum(m).map(|g| 100.0 * g);
+    let series = lines(sizes, &heur, true, gap, summary::mean, str::to_string);
+    let y_desc = format!("mean (value - optimum) / optimum (log; 0 = below {GAP_FLOOR} %)");
+    let y = YAxis::Log {
+        floor: Some(GAP_FLOOR),
+    };
+    per_size_chart(
+        "Mean gap to the proven optimum",
+        y_desc,
+        y,
+        chart::percent_tick,
+        x_labels,
         series,
-        bars: Vec::new(),
-        hollow: SOME_AT_LIMIT,
-    }
+    )
 }
 
 fn savings_chart(sizes: &Sizes<'_>, x_labels: &[String]) -> Chart {
-    let series = ["fixed-full", "fixed-stop"]
-        .iter()
-        .enumerate()
-        .map(|(si, base)| {
-            let pts = per_size(sizes, base, |i| {
-                summary::saving(i.value(base)?, i.optimum()?).map(|s| 100.0 * s)
-            })
-            .into_iter()
-            .filter_map(|(x, v, lim)| Some((x as f64, summary::mean(&v)?, lim)))
-            .collect();
-            Series::new(format!("exact optimum vs {base}"), si, Marker::Line, pts)
-        })
-        .collect();
-    Chart {
-        title: "Expected duration the exact optimum saves over a fixed sequence".into(),
-        x_desc: "instance size (tasks x faults)".into(),
-        y_desc: "mean (fixed - optimum) / fixed (%)".into(),
-        x_labels: x_labels.to_vec(),
-        y: YAxis::Linear,
-        y_fmt: chart::percent_tick,
+    let save = |i: &InstanceRuns<'_>, base: &str| {
+        summary::saving(i.value(base)?, i.optimum()?).map(|s| 100.0 * s)
+    };
+    let name = |base: &str| format!("exact optimum vs {base}");
+    let series = lines(
+        sizes,
+        &["fixed-full", "fixed-stop"],
+        false,
+        save,
+        summary::mean,
+        name,
+    );
+    let title = "Expected duration the exact optimum saves over a fixed sequence";
+    let y_desc = "mean (fixed - optimum) / fixed (%)".into();
+    per_size_chart(
+        title,
+        y_desc,
+        YAxis::Linear,
+        chart::percent_tick,
+        x_labels,
         series,
-        bars: Vec::new(),
-        hollow: SOME_AT_LIMIT,
-    }
+    )
 }
 
 /// Writes `c` as `DIR/NAME.svg` and `DIR/NAME.png` unless it is empty.
@@ -172,6 +195,7 @@ pub fn charts(rows: &[Row], dir: &Path) -> Result<Vec<PathBuf>, PlotError> {
     let sizes = summary::by_size(rows);
     let x_labels: Vec<String> = sizes.iter().map(|((n, k), _)| format!("{n}x{k}")).collect();
     let methods = summary::methods(rows);
+    let methods: Vec<&str> = methods.iter().map(String::as_str).collect();
     let mut written = Vec::new();
     emit(
         &time_chart(&sizes, &methods, &x_labels),

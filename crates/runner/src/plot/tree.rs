@@ -422,4 +422,18 @@ mod tests {
         names.sort();
         assert_eq!(names, ["t.png", "t.svg"], "no temporary left");
     }
+
+    #[test]
+    fn a_tidy_picture_too_wide_is_refused_with_the_compact_hint() {
+        let inst = generate(&GeneratorConfig::new(60, 300, 1), 1).unwrap();
+        let t = diagseq_search::epc(&inst).tree.unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("t.png");
+        let e = tree(&inst, &t, "epc", TreeLayout::Tidy, &p).unwrap_err();
+        assert!(matches!(e, PlotError::TooLarge { .. }), "{e}");
+        assert!(e.to_string().contains("--layout compact"), "{e}");
+        assert!(!p.exists());
+        tree(&inst, &t, "epc", TreeLayout::Auto, &p).unwrap();
+        assert!(p.exists());
+    }
 }

@@ -29,8 +29,8 @@ pub(crate) struct BenchArgs {
     /// Exact: do not hand over the local-search incumbent.
     #[arg(long)]
     no_incumbent: bool,
-    /// A time limit per run, in seconds.
-    #[arg(long)]
+    /// A time limit per run, in seconds (above 0, at most 1e9).
+    #[arg(long, value_name = "SECONDS", allow_negative_numbers = true)]
     time_limit: Option<f64>,
 }
 

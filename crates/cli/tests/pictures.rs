@@ -175,6 +175,25 @@ fn bench_shows_no_gap_for_local_search_and_a_line_per_instance() {
     );
 }
 
+#[test]
+fn bench_refuses_a_negative_time_limit_in_one_line() {
+    let o = run(&[
+        "bench",
+        "--time-limit",
+        "-1",
+        "--sizes",
+        "5x5",
+        "--instances",
+        "1",
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("--time-limit -1") && err.lines().count() == 1,
+        "{err}"
+    );
+}
+
 fn png_size(p: &Path) -> (u32, u32) {
     let b = std::fs::read(p).unwrap();
     assert_eq!(&b[1..4], b"PNG");

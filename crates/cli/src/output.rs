@@ -76,7 +76,7 @@ pub fn check_writable(path: &Path, what: &str) -> Result<()> {
 
 /// The gap (value - bound) / value, clamped at 0, where there is a bound.
 pub fn gap(value: Option<f64>, bound: Option<f64>) -> Option<f64> {
-    diagseq_runner::experiment::relative_gap(value, bound)
+    diagseq_runner::summary::bound_gap(value, bound)
 }
 
 /// The JSON object of one outcome (`solve --json`).

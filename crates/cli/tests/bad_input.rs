@@ -39,7 +39,7 @@ fn every_kind_of_bad_instance_gets_a_one_line_error_and_a_non_zero_exit() {
         ("wrong_size", GOOD.replace(", [2, 1.5, 0]]", "]"), "durations: has 2 rows"),
         ("ragged", GOOD.replace("[1, 0, 1.5]", "[1, 0]"), "durations[1]: has 2 values"),
         ("sig_length", GOOD.replace("\"01\"", "\"011\""), "faults[1].signature"),
-        ("sig_char", GOOD.replace("\"01\"", "\"0x\""), "expected '0' or '1'"),
+        ("sig_char", GOOD.replace("\"01\"", "\"0y\""), "expected '0' or '1'"),
         ("dup_task", GOOD.replace("[\"A\", \"B\"]", "[\"A\", \"A\"]"), "\"A\" is used twice"),
         ("dup_fault", GOOD.replace("\"name\": \"x\"", "\"name\": \"ok\""), "\"ok\" is used twice"),
         ("same_signature", GOOD.replace("\"01\"", "\"00\""), "\"ok\" and \"x\" have the same signature"),

@@ -31,6 +31,9 @@ const COMMANDS: &[&str] = &[
     "report",
     "plot",
     "merge",
+    "expand",
+    "run",
+    "export",
 ];
 
 const WORDS: &[&str] = &[
@@ -92,6 +95,13 @@ const WORDS: &[&str] = &[
     "--repair-out",
     "--ignore-name",
     "--force",
+    "--jsonl",
+    "--outcomes",
+    "pf",
+    "T1=fail",
+    "--layout",
+    "compact",
+    "json-table",
     "0",
     "1",
     "2",

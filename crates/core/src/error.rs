@@ -25,7 +25,7 @@ pub enum ValidationError {
         len: usize,
         expected: usize,
     },
-    #[error("faults[{index}].signature = {value:?}: character {position} is {found:?}, expected '0' or '1'")]
+    #[error("faults[{index}].signature = {value:?}: character {position} is {found:?}, expected '0' or '1' (or 'x', a don't-care, with misdiagnosis_cost)")]
     SignatureCharacter {
         index: usize,
         value: String,

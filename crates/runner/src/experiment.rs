@@ -126,16 +126,6 @@ impl Row {
     }
 }
 
-/// The relative gap (value - bound) / value, clamped at 0, where there is a
-/// bound (0 when the value is 0).
-pub fn relative_gap(value: Option<f64>, bound: Option<f64>) -> Option<f64> {
-    match (value, bound) {
-        (Some(v), Some(lb)) if v > 0.0 => Some(((v - lb) / v).max(0.0)),
-        (Some(_), Some(_)) => Some(0.0),
-        _ => None,
-    }
-}
-
 /// The content digest of an instance (see [`Row::digest`]).
 pub fn instance_digest(inst: &Instance) -> String {
     use sha2::{Digest, Sha256};
@@ -452,7 +442,7 @@ fn run_row(inst: &Instance, digest: &str, job: &Job, seed: u64) -> Row {
     };
     match run(inst, job.method, &job.options) {
         Ok(o) => {
-            row.gap = relative_gap(o.value, o.lower_bound);
+            row.gap = crate::summary::bound_gap(o.value, o.lower_bound);
             row.value = o.value;
             row.lower_bound = o.lower_bound;
             row.status = o.status;

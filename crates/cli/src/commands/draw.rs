@@ -22,6 +22,11 @@ pub struct DrawArgs {
     /// Read a tree whose `instance` field names another instance.
     #[arg(long)]
     ignore_name: bool,
+    /// tidy: top-down, leaves side by side; compact: left to right, one
+    /// leaf per row (a 60-leaf tree fits a page); auto: tidy up to about
+    /// 20 leaves, else compact (the default). Pictures only.
+    #[arg(long, value_parser = ["auto", "tidy", "compact"])]
+    layout: Option<String>,
 }
 
 /// Draws the tree into `--out`, chosen by the file's extension.
@@ -38,21 +43,25 @@ pub fn run(a: DrawArgs) -> Result<()> {
             a.out.display()
         );
     }
+    if (ext == "dot" || ext == "gv") && a.layout.is_some() {
+        bail!("--layout applies to .svg and .png pictures, not to DOT (Graphviz lays it out)");
+    }
     output::check_writable(&a.out, "--out")?;
     let inst = load(&a.instance, false)?;
     let (tf, _) = load_tree(&inst, &a.tree, a.ignore_name)?;
     if ext == "dot" || ext == "gv" {
         write_atomic(
             &a.out,
-            diagseq_core::dot::to_dot(&inst, &tf.tree).as_bytes(),
+            diagseq_core::dot::to_dot(&inst, &tf.tree, &tf.method).as_bytes(),
         )?;
     } else {
-        let title = if tf.method.is_empty() {
-            inst.name().to_string()
-        } else {
-            format!("{} — {}", inst.name(), tf.method)
-        };
-        diagseq_runner::plot::tree(&inst, &tf.tree, &title, &a.out)?;
+        let layout = a
+            .layout
+            .as_deref()
+            .unwrap_or("auto")
+            .parse()
+            .map_err(anyhow::Error::msg)?;
+        diagseq_runner::plot::tree(&inst, &tf.tree, &tf.method, layout, &a.out)?;
     }
     eprintln!("wrote {}", a.out.display());
     Ok(())

@@ -123,6 +123,10 @@ pub struct ReportArgs {
     /// The table.
     #[arg(long, value_enum, default_value = "table1")]
     table: TableArg,
+    /// Sweep only: the methods to show, comma separated, in that order
+    /// (default: every method in the CSV).
+    #[arg(long, value_name = "M,M,...")]
+    methods: Option<String>,
 }
 
 fn read_some_rows(path: &std::path::Path) -> Result<Vec<experiment::Row>> {
@@ -145,10 +149,18 @@ pub fn report(a: ReportArgs) -> Result<()> {
         FormatArg::Latex => Format::Latex,
         FormatArg::Csv => Format::Csv,
     };
+    let methods: Option<Vec<String>> = a
+        .methods
+        .as_ref()
+        .map(|m| m.split(',').map(|s| s.trim().to_string()).collect());
     let text = match a.table {
+        TableArg::Table1 if methods.is_some() => {
+            bail!("--methods applies to --table sweep (table1 has the paper's columns)")
+        }
         TableArg::Table1 => table1(&rows, f),
-        TableArg::Sweep => sweep(&rows, f),
-    };
+        TableArg::Sweep => sweep(&rows, f, methods.as_deref()),
+    }
+    .map_err(|e| anyhow::anyhow!("{}: {e}", a.runs.display()))?;
     print!("{text}");
     Ok(())
 }

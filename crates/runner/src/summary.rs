@@ -231,9 +231,11 @@ mod tests {
             value: Some(value),
             lower_bound: None,
             gap: None,
-            status: status.into(),
+            status: status.parse().unwrap(),
             time_s: 0.1,
             message: String::new(),
+            digest: String::new(),
+            settings: String::new(),
         }
     }
 

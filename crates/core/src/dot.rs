@@ -65,9 +65,10 @@ pub fn reach_probabilities(instance: &Instance, tree: &PolicyTree) -> Vec<f64> {
     let mut mass = vec![0.0; n];
     for &id in order.iter().rev() {
         mass[id] = match tree.get(id) {
-            Some(Vertex::Leaf { fault }) => {
-                instance.probabilities().get(*fault).copied().unwrap_or(0.0)
+            Some(Vertex::Leaf { fault }) if *fault < instance.n_faults() => {
+                instance.leaf_probability(*fault)
             }
+            Some(Vertex::Leaf { .. }) => 0.0,
             Some(Vertex::Test { pass, fail, .. }) => {
                 mass.get(*pass).unwrap_or(&0.0) + mass.get(*fail).unwrap_or(&0.0)
             }
@@ -113,11 +114,14 @@ pub fn to_dot(instance: &Instance, tree: &PolicyTree, method: &str) -> String {
                 let _ = writeln!(out, "  v{id} -> v{fail} [label=\"fail\", style=dashed, color=\"#c81e1e\", fontcolor=\"#c81e1e\"];");
             }
             Vertex::Leaf { fault } => {
-                let (name, p) = instance
-                    .faults()
-                    .get(*fault)
-                    .map(|f| (f.name.as_str(), f.probability))
-                    .unwrap_or(("?", f64::NAN));
+                let (name, p) = if *fault < instance.n_faults() {
+                    (
+                        instance.leaf_name(*fault),
+                        instance.leaf_probability(*fault),
+                    )
+                } else {
+                    ("?".to_string(), f64::NAN)
+                };
                 let t = durations
                     .as_ref()
                     .and_then(|d| d.get(*fault))

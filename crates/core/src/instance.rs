@@ -187,6 +187,16 @@ impl Instance {
         )
     }
 
+    /// A leaf's label: its fault's name, or its group's names joined by ", ".
+    pub fn leaf_name(&self, fault: usize) -> String {
+        self.fault_names(&self.group(fault)).join(", ")
+    }
+
+    /// A leaf's probability: its fault's prior, or its group's mass.
+    pub fn leaf_probability(&self, fault: usize) -> f64 {
+        self.probability(&self.group(fault))
+    }
+
     /// Whether `set` is one group (or one fault): no task splits it, so a
     /// policy stops there with a leaf.
     pub fn is_terminal(&self, set: &FaultSet) -> bool {

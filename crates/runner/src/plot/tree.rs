@@ -298,17 +298,14 @@ fn paint(
     for &id in &s.preorder {
         match tree.get(id) {
             Some(Vertex::Test { task: t, .. }) => task(area, g, id, &inst.tasks()[*t], mass[id])?,
-            Some(Vertex::Leaf { fault }) => {
-                let f = &inst.faults()[*fault];
-                leaf(
-                    area,
-                    g,
-                    id,
-                    &f.name,
-                    inst.probabilities()[*fault],
-                    eval.durations[*fault],
-                )?
-            }
+            Some(Vertex::Leaf { fault }) => leaf(
+                area,
+                g,
+                id,
+                &inst.leaf_name(*fault),
+                inst.leaf_probability(*fault),
+                eval.durations[*fault],
+            )?,
             None => {}
         }
     }

@@ -62,6 +62,8 @@ pub fn validate(a: ValidateArgs) -> Result<()> {
         let out = json!({
             "instance": inst.name(), "tasks": inst.n_tasks(), "faults": inst.n_faults(),
             "probability_mass": json_f64(mass), "triangle_violations": v.len(), "valid": true,
+            "ambiguity_groups": groups(&inst),
+            "misdiagnosis_cost": inst.uncertain().map(|u| json_f64(u.misdiagnosis_cost)),
         });
         line(&out.to_string());
     } else {
@@ -70,6 +72,18 @@ pub fn validate(a: ValidateArgs) -> Result<()> {
         line(&format!("  tasks         {}", inst.n_tasks()));
         line(&format!("  faults        {}", inst.n_faults()));
         line(&format!("  probability   {mass:.9} (sum of priors)"));
+        if inst.has_groups() {
+            line(&format!(
+                "  groups        {} ambiguity groups of two or more faults",
+                groups(&inst)
+            ));
+        }
+        if let Some(u) = inst.uncertain() {
+            line(&format!(
+                "  uncertain     outcomes with probabilities; misdiagnosis cost {}",
+                u.misdiagnosis_cost
+            ));
+        }
         if v.is_empty() {
             line("  triangle      ok (every t[i][k] <= t[i][j] + t[j][k])");
         } else {
@@ -103,6 +117,13 @@ pub fn validate(a: ValidateArgs) -> Result<()> {
         eprintln!("wrote the metric closure to {}", out.display());
     }
     Ok(())
+}
+
+/// The number of ambiguity groups with two or more faults.
+fn groups(inst: &Instance) -> usize {
+    (0..inst.n_faults())
+        .filter(|&k| inst.representative(k) == k && inst.group(k).len() > 1)
+        .count()
 }
 
 /// Arguments of `evaluate`.

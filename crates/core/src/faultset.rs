@@ -233,6 +233,28 @@ impl FaultSet {
         }
     }
 
+    /// The set of `width` elements whose bit `i` is bit `i % 64` of
+    /// `words[i / 64]` (missing words are zero, bits at or beyond `width`
+    /// are ignored): the inverse of [`FaultSet::to_words`]. The result has
+    /// the same representation as every other set of that width, so it
+    /// compares and hashes equal to them.
+    pub fn from_words(width: usize, words: &[u64]) -> Self {
+        let word = |i: usize| -> u64 {
+            let w = words.get(i).copied().unwrap_or(0);
+            let live = width.saturating_sub(i * 64);
+            if live >= 64 {
+                w
+            } else {
+                w & ((1u64 << live) - 1)
+            }
+        };
+        if width <= 128 {
+            FaultSet::Small(word(0) as u128 | (word(1) as u128) << 64)
+        } else {
+            FaultSet::Large((0..width.div_ceil(64)).map(word).collect())
+        }
+    }
+
     /// The set as `u64` words, least significant first (at least one word).
     pub fn to_words(&self, n_words: usize) -> Vec<u64> {
         (0..n_words).map(|i| self.word(i)).collect()
@@ -298,6 +320,18 @@ mod tests {
         assert_eq!(v(a.union(&b)), v(la.union(&lb)));
         assert_eq!(a.first(), Some(1));
         assert_eq!(lb.first(), Some(3));
+    }
+
+    #[test]
+    fn sets_rebuilt_from_their_words_are_equal_to_the_originals() {
+        for width in [1, 63, 64, 100, 128, 129, 400, 1500] {
+            let s = FaultSet::from_iter_width(width, (0..width).filter(|i| i % 3 != 1));
+            let back = FaultSet::from_words(width, &s.to_words(width.div_ceil(64)));
+            assert_eq!(back, s, "width {width}");
+            // Bits beyond the width are dropped.
+            let over = FaultSet::from_words(width, &vec![u64::MAX; width.div_ceil(64) + 1]);
+            assert_eq!(over, FaultSet::full(width), "width {width}");
+        }
     }
 
     proptest! {

@@ -37,16 +37,50 @@ pub struct Epc<'a> {
     memo: FxHashMap<(FaultSet, u32), (f64, u32)>,
     /// Memo look-ups that found a stored subtree.
     pub hits: u64,
+    deadline: Option<Instant>,
+    late: bool,
+    choices: u64,
 }
 
 impl<'a> Epc<'a> {
     /// An empty memo for `inst`.
     pub fn new(inst: &'a Instance) -> Self {
+        Self::with_deadline(inst, None)
+    }
+
+    /// An empty memo for `inst` whose construction honours `deadline`: once
+    /// it has passed, every vertex still to be built gets the first (lowest
+    /// index) task that splits its set instead of the EPC choice, so a valid
+    /// tree is finished quickly. Without a deadline this is [`Epc::new`].
+    pub fn with_deadline(inst: &'a Instance, deadline: Option<Instant>) -> Self {
         Epc {
             inst,
             memo: FxHashMap::default(),
             hits: 0,
+            deadline,
+            late: false,
+            choices: 0,
         }
+    }
+
+    /// Whether the deadline passed while subtrees were being chosen (the
+    /// tree is then not EPC's everywhere).
+    pub fn was_late(&self) -> bool {
+        self.late
+    }
+
+    /// The EPC choice, or the first splitting task once the deadline passed.
+    fn pick(&mut self, set: &FaultSet, parent: usize) -> Option<usize> {
+        if let Some(d) = self.deadline {
+            self.choices += 1;
+            if !self.late && self.choices % 32 == 0 && Instant::now() >= d {
+                self.late = true;
+            }
+            if self.late {
+                return (0..self.inst.n_tasks()).find(|&i| self.inst.splits(set, i));
+            }
+        }
+        self.choose(set, parent)
     }
 
     /// The task EPC executes at a vertex with set `set` whose parent is at
@@ -105,7 +139,7 @@ impl<'a> Epc<'a> {
             self.hits += 1;
             return e;
         }
-        let e = match self.choose(set, parent) {
+        let e = match self.pick(set, parent) {
             Some(i) => {
                 let (ps, fs) = self.inst.split(set, i);
                 let c = self.inst.probability(set) * self.inst.t(parent, i + 1)
@@ -150,10 +184,22 @@ impl<'a> Epc<'a> {
 
 /// Runs EPC on `inst`: status heuristic.
 pub fn epc(inst: &Instance) -> Outcome {
+    epc_until(inst, None)
+}
+
+/// Runs EPC on `inst` under `deadline`: status heuristic, or time_limit when
+/// the deadline passed and the tree was finished by the first splitting task
+/// (see [`Epc::with_deadline`]).
+pub fn epc_until(inst: &Instance, deadline: Option<Instant>) -> Outcome {
     let start = Instant::now();
-    let mut e = Epc::new(inst);
+    let mut e = Epc::with_deadline(inst, deadline);
     let (tree, value) = e.tree();
-    let mut out = Outcome::with_tree("epc", tree, value, Status::Heuristic);
+    let status = if e.was_late() {
+        Status::TimeLimit
+    } else {
+        Status::Heuristic
+    };
+    let mut out = Outcome::with_tree("epc", tree, value, status);
     out.time_s = start.elapsed().as_secs_f64();
     out
 }

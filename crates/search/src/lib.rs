@@ -20,11 +20,14 @@
 //! assert!(best.value.unwrap() <= start.value.unwrap());
 //! ```
 
+pub mod climb;
 pub mod epc;
+pub mod flat;
 pub mod insertion;
 pub mod local;
+pub mod reference;
 pub mod sequence;
 
-pub use epc::{epc, Epc};
-pub use local::{local_search, ls, Operators, SearchStats};
+pub use epc::{epc, epc_until, Epc};
+pub use local::{local_search, ls, ls_until, Operators, SearchStats};
 pub use sequence::{fixed_full, fixed_stop};

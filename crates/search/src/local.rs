@@ -1,12 +1,15 @@
 //! Best-improvement hill climbing over the insertion neighbourhood (SPEC
 //! section 2; the paper's local search).
 //!
-//! Each iteration prices every neighbour — every internal vertex v (root
+//! Each iteration considers every neighbour — every internal vertex v (root
 //! included), every task i that splits F(v) and is not on v's path, every
 //! operator switched on — *without building it*: only v's subtree
-//! contribution changes, and it is priced by [`restricted_cost`] for
-//! duplication and by the memoised EPC costs for regeneration. The best
-//! neighbour is then built once. The search stops when no neighbour improves
+//! contribution changes, and it is priced by the cost of the restricted
+//! copy for duplication and by the memoised EPC costs for regeneration.
+//! Prices are kept between iterations and only those an insertion can
+//! change are recomputed ([`crate::climb`]; the from-scratch version is
+//! [`crate::reference`], the test oracle). The best neighbour is then built
+//! once. The search stops when no neighbour improves
 //! the incumbent by more than [`RELATIVE_EPSILON`] of its value.
 //!
 //! Ties between equally good neighbours go to the first in the scan order
@@ -21,9 +24,9 @@
 //! clearly better optima than either alone (see the closing figures in the
 //! README).
 
+use crate::climb::climb;
 use crate::epc::Epc;
-use crate::insertion::{insert, restricted_cost, vertex_infos, Operator};
-use diagseq_core::{Instance, Outcome, PolicyTree, Status, Vertex};
+use diagseq_core::{Instance, Outcome, PolicyTree, Status};
 use std::time::Instant;
 
 /// A neighbour must improve the incumbent by more than this fraction of its
@@ -95,71 +98,38 @@ pub struct SearchStats {
 
 /// Improves `start` to a local optimum; returns the tree, its value and the
 /// counters. `epc` supplies (and memoises) the regenerated subtrees.
-pub fn local_search(
-    inst: &Instance,
+pub fn local_search<'a>(
+    inst: &'a Instance,
     start: PolicyTree,
     ops: Operators,
-    epc: &mut Epc<'_>,
+    epc: &mut Epc<'a>,
 ) -> (PolicyTree, f64, SearchStats) {
-    let mut tree = start;
-    let mut stats = SearchStats::default();
-    loop {
-        let infos = vertex_infos(inst, &tree);
-        let total = infos.first().map(|i| i.cost).unwrap_or(0.0);
-        let mut best: Option<(f64, usize, usize, Operator)> = None;
-        for info in &infos {
-            if !matches!(tree.get(info.id), Some(Vertex::Test { .. })) {
-                continue;
-            }
-            let mass = inst.probability(&info.set);
-            for i in 0..inst.n_tasks() {
-                if info.path.contains(i) || !inst.splits(&info.set, i) {
-                    continue;
-                }
-                let (ps, fs) = inst.split(&info.set, i);
-                let base = mass * inst.t(info.parent, i + 1);
-                let mut consider = |value: f64, op: Operator| {
-                    stats.neighbours += 1;
-                    let delta = value - info.cost;
-                    if best.as_ref().is_none_or(|b| delta < b.0) {
-                        best = Some((delta, info.id, i, op));
-                    }
-                };
-                if ops.duplication {
-                    let v = base
-                        + restricted_cost(inst, &tree, info.id, &ps, i + 1)
-                        + restricted_cost(inst, &tree, info.id, &fs, i + 1);
-                    consider(v, Operator::Duplication);
-                }
-                if ops.regeneration {
-                    let v = base + epc.cost(&ps, i + 1) + epc.cost(&fs, i + 1);
-                    consider(v, Operator::Regeneration);
-                }
-            }
-        }
-        match best {
-            Some((delta, v, i, op))
-                if delta < -RELATIVE_EPSILON * total.abs().max(f64::MIN_POSITIVE) =>
-            {
-                tree = insert(inst, &tree, v, i, op, epc);
-                stats.iterations += 1;
-                match op {
-                    Operator::Duplication => stats.improvements_duplication += 1,
-                    Operator::Regeneration => stats.improvements_regeneration += 1,
-                }
-            }
-            _ => return (tree, total, stats),
-        }
-    }
+    let c = climb(inst, start, ops, epc, None);
+    (c.tree, c.value, c.stats)
 }
 
 /// EPC followed by local search with `ops`: status local_optimum.
 pub fn ls(inst: &Instance, ops: Operators) -> Outcome {
+    ls_until(inst, ops, None)
+}
+
+/// EPC followed by local search with `ops`, stopped at `deadline`: the best
+/// tree so far, status time_limit when the deadline stopped it and
+/// local_optimum otherwise. When the deadline passes during EPC, EPC
+/// finishes its tree with the first splitting task at each remaining vertex
+/// (see [`Epc::with_deadline`]) so that a valid tree is always returned.
+pub fn ls_until(inst: &Instance, ops: Operators, deadline: Option<Instant>) -> Outcome {
     let start = Instant::now();
-    let mut epc = Epc::new(inst);
+    let mut epc = Epc::with_deadline(inst, deadline);
     let (initial, initial_value) = epc.tree();
-    let (tree, value, s) = local_search(inst, initial, ops, &mut epc);
-    let mut out = Outcome::with_tree(ops.method_name(), tree, value, Status::LocalOptimum);
+    let c = climb(inst, initial, ops, &mut epc, deadline);
+    let status = if c.stopped || epc.was_late() {
+        Status::TimeLimit
+    } else {
+        Status::LocalOptimum
+    };
+    let s = c.stats;
+    let mut out = Outcome::with_tree(ops.method_name(), c.tree, c.value, status);
     out.time_s = start.elapsed().as_secs_f64();
     out.stats.insert("initial_value".into(), initial_value);
     out.stats.insert("iterations".into(), s.iterations as f64);

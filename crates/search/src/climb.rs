@@ -1,0 +1,350 @@
+//! The local search's engine: best-improvement hill climbing over the
+//! insertion neighbourhood with incremental neighbour pricing.
+//!
+//! Every candidate (vertex v, task i, operator) is priced once and kept. An
+//! insertion at v changes nothing outside v's subtree except the costs of
+//! v's ancestors, so after it
+//! - the candidates of v's new subtree are priced from scratch;
+//! - the ancestors' *duplication* prices are recomputed (their subtrees
+//!   changed), their regeneration prices are kept (they depend only on the
+//!   vertex's set, parent and path, which did not change);
+//! - every other vertex keeps its prices (its set, parent, path and subtree
+//!   are the same; the pre-order shifts them by the change in size).
+//!
+//! Prices are computed with the same floating-point operations as the
+//! straightforward search ([`crate::reference`]), deltas are taken against
+//! the current subtree costs, and the scan order and tie rule are the same,
+//! so both searches take the same moves and reach the same local optimum.
+
+use crate::epc::Epc;
+use crate::flat::{FailWords, Flat, Node};
+use crate::insertion::{insert, Operator};
+use crate::local::{Operators, SearchStats, RELATIVE_EPSILON};
+use diagseq_core::{Instance, PolicyTree};
+use std::time::Instant;
+
+/// One priced neighbour family: task `task` inserted above a vertex, with
+/// the value of v's subtree after duplication and after regeneration (NaN
+/// for an operator that is switched off).
+#[derive(Debug, Clone, Copy)]
+struct Cand {
+    task: usize,
+    dup: f64,
+    regen: f64,
+}
+
+struct Climber<'a, 'b> {
+    inst: &'a Instance,
+    ops: Operators,
+    fw: FailWords,
+    epc: &'b mut Epc<'a>,
+    deadline: Option<Instant>,
+}
+
+impl Climber<'_, '_> {
+    fn late(&self) -> bool {
+        self.deadline.is_some_and(|d| Instant::now() >= d)
+    }
+
+    fn dup_value(&self, flat: &Flat, v: usize, i: usize, base: f64) -> f64 {
+        base + flat.dup_cost(self.inst, &self.fw, v, i, false, i + 1)
+            + flat.dup_cost(self.inst, &self.fw, v, i, true, i + 1)
+    }
+
+    /// Every neighbour of vertex `v`, priced.
+    fn price(&mut self, flat: &Flat, v: usize) -> Vec<Cand> {
+        if !matches!(flat.node[v], Node::Test { .. }) {
+            return Vec::new();
+        }
+        let inst = self.inst;
+        let n = inst.n_tasks();
+        let on_path = flat.path(n, v);
+        let set = self.ops.regeneration.then(|| flat.fault_set(inst, v));
+        let mut out = Vec::new();
+        for i in 0..n {
+            if on_path[i] || !flat.splits(&self.fw, v, i) {
+                continue;
+            }
+            let base = flat.mass[v] * inst.t(flat.parent_pos[v], i + 1);
+            let dup = if self.ops.duplication {
+                self.dup_value(flat, v, i, base)
+            } else {
+                f64::NAN
+            };
+            let regen = match &set {
+                Some(s) => {
+                    let (ps, fs) = inst.split(s, i);
+                    base + self.epc.cost(&ps, i + 1) + self.epc.cost(&fs, i + 1)
+                }
+                None => f64::NAN,
+            };
+            out.push(Cand {
+                task: i,
+                dup,
+                regen,
+            });
+        }
+        out
+    }
+
+    /// The best neighbour in scan order: (delta, vertex, task, operator).
+    fn best(
+        &self,
+        flat: &Flat,
+        cands: &[Vec<Cand>],
+        stats: &mut SearchStats,
+    ) -> Option<(f64, usize, usize, Operator)> {
+        let mut best: Option<(f64, usize, usize, Operator)> = None;
+        for (v, list) in cands.iter().enumerate() {
+            let cost = flat.cost[v];
+            for c in list {
+                let mut consider = |value: f64, op: Operator| {
+                    stats.neighbours += 1;
+                    let delta = value - cost;
+                    if best.as_ref().is_none_or(|b| delta < b.0) {
+                        best = Some((delta, v, c.task, op));
+                    }
+                };
+                if self.ops.duplication {
+                    consider(c.dup, Operator::Duplication);
+                }
+                if self.ops.regeneration {
+                    consider(c.regen, Operator::Regeneration);
+                }
+            }
+        }
+        best
+    }
+}
+
+/// The incumbent with its flattened form and every neighbour's price.
+struct State {
+    tree: PolicyTree,
+    flat: Flat,
+    cands: Vec<Vec<Cand>>,
+}
+
+impl Climber<'_, '_> {
+    /// Prices every vertex of `tree`; `None` when the deadline passed.
+    fn start(&mut self, tree: PolicyTree) -> Result<State, PolicyTree> {
+        let flat = Flat::new(self.inst, &self.fw, &tree);
+        let mut cands = Vec::with_capacity(flat.len());
+        for v in 0..flat.len() {
+            if self.late() {
+                return Err(tree);
+            }
+            cands.push(self.price(&flat, v));
+        }
+        Ok(State { tree, flat, cands })
+    }
+
+    /// Applies the move (v, i, op) and re-prices what it changed; false when
+    /// the deadline stopped the re-pricing (the state's tree is then the new
+    /// tree, its prices incomplete).
+    fn apply(&mut self, st: &mut State, v: usize, i: usize, op: Operator) -> bool {
+        let inst = self.inst;
+        st.tree = insert(inst, &st.tree, st.flat.id[v], i, op, self.epc);
+        let old_size = st.flat.size[v];
+        st.flat = Flat::new(inst, &self.fw, &st.tree);
+        let flat = &st.flat;
+        let tail = st.cands.split_off(v + old_size);
+        st.cands.truncate(v);
+        for u in v..v + flat.size[v] {
+            if self.late() {
+                return false;
+            }
+            st.cands.push(self.price(flat, u));
+        }
+        st.cands.extend(tail);
+        if self.ops.duplication {
+            let mut u = flat.up[v];
+            while u != usize::MAX {
+                for k in 0..st.cands[u].len() {
+                    let i = st.cands[u][k].task;
+                    let base = flat.mass[u] * inst.t(flat.parent_pos[u], i + 1);
+                    st.cands[u][k].dup = self.dup_value(flat, u, i, base);
+                }
+                u = flat.up[u];
+            }
+        }
+        true
+    }
+}
+
+/// What [`climb`] returns: the tree, its value, the counters, and whether
+/// the deadline stopped the search before a local optimum.
+pub struct Climbed {
+    pub tree: PolicyTree,
+    pub value: f64,
+    pub stats: SearchStats,
+    pub stopped: bool,
+}
+
+/// Improves `start` until a local optimum or `deadline`, whichever first.
+pub fn climb<'a>(
+    inst: &'a Instance,
+    start: PolicyTree,
+    ops: Operators,
+    epc: &mut Epc<'a>,
+    deadline: Option<Instant>,
+) -> Climbed {
+    let mut c = Climber {
+        inst,
+        ops,
+        fw: FailWords::new(inst),
+        epc,
+        deadline,
+    };
+    let mut stats = SearchStats::default();
+    let mut st = match c.start(start) {
+        Ok(st) => st,
+        Err(tree) => {
+            let value = Flat::new(inst, &c.fw, &tree).cost[0];
+            return Climbed {
+                tree,
+                value,
+                stats,
+                stopped: true,
+            };
+        }
+    };
+    loop {
+        let total = st.flat.cost[0];
+        let late = c.late();
+        let best = if late {
+            None
+        } else {
+            c.best(&st.flat, &st.cands, &mut stats)
+        };
+        match best {
+            Some((delta, v, i, op))
+                if delta < -RELATIVE_EPSILON * total.abs().max(f64::MIN_POSITIVE) =>
+            {
+                stats.iterations += 1;
+                match op {
+                    Operator::Duplication => stats.improvements_duplication += 1,
+                    Operator::Regeneration => stats.improvements_regeneration += 1,
+                }
+                if !c.apply(&mut st, v, i, op) {
+                    return Climbed {
+                        value: st.flat.cost[0],
+                        tree: st.tree,
+                        stats,
+                        stopped: true,
+                    };
+                }
+            }
+            _ => {
+                return Climbed {
+                    tree: st.tree,
+                    value: total,
+                    stats,
+                    stopped: late,
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::insertion::{restricted_cost, vertex_infos};
+    use diagseq_core::generator::{generate, GeneratorConfig};
+    use diagseq_core::Vertex;
+
+    /// The price list of every vertex, computed from scratch on the tree
+    /// (the straightforward search's pricing).
+    fn full_prices(inst: &Instance, tree: &PolicyTree, epc: &mut Epc<'_>) -> Vec<Vec<Cand>> {
+        let mut out = Vec::new();
+        for info in vertex_infos(inst, tree) {
+            let mut list = Vec::new();
+            if matches!(tree.get(info.id), Some(Vertex::Test { .. })) {
+                let mass = inst.probability(&info.set);
+                for i in 0..inst.n_tasks() {
+                    if info.path.contains(i) || !inst.splits(&info.set, i) {
+                        continue;
+                    }
+                    let (ps, fs) = inst.split(&info.set, i);
+                    let base = mass * inst.t(info.parent, i + 1);
+                    let dup = base
+                        + restricted_cost(inst, tree, info.id, &ps, i + 1)
+                        + restricted_cost(inst, tree, info.id, &fs, i + 1);
+                    let regen = base + epc.cost(&ps, i + 1) + epc.cost(&fs, i + 1);
+                    list.push(Cand {
+                        task: i,
+                        dup,
+                        regen,
+                    });
+                }
+            }
+            out.push(list);
+        }
+        out
+    }
+
+    #[test]
+    fn incremental_prices_equal_full_re_evaluation_after_random_moves() {
+        // 30x150 uses the word-vector sets beyond 128 faults.
+        for (n, k, seed) in [(6, 12, 1), (12, 30, 2), (20, 60, 3), (30, 150, 4)] {
+            let inst = generate(&GeneratorConfig::new(n, k, seed), 1).unwrap();
+            let mut epc = Epc::new(&inst);
+            let (t0, _) = epc.tree();
+            let mut c = Climber {
+                inst: &inst,
+                ops: Operators::default(),
+                fw: FailWords::new(&inst),
+                epc: &mut epc,
+                deadline: None,
+            };
+            let Ok(mut st) = c.start(t0) else {
+                panic!("no deadline")
+            };
+            let mut r = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
+            for _ in 0..12 {
+                r ^= r << 13;
+                r ^= r >> 7;
+                r ^= r << 17;
+                let moves: Vec<(usize, usize)> = (st.cands.iter().enumerate())
+                    .flat_map(|(v, l)| l.iter().map(move |c| (v, c.task)))
+                    .collect();
+                let (v, i) = moves[(r % moves.len() as u64) as usize];
+                let op = if r & (1 << 40) == 0 {
+                    Operator::Duplication
+                } else {
+                    Operator::Regeneration
+                };
+                assert!(c.apply(&mut st, v, i, op));
+                let full = full_prices(&inst, &st.tree, c.epc);
+                let infos = vertex_infos(&inst, &st.tree);
+                assert_eq!(full.len(), st.cands.len(), "{n}x{k}");
+                for (u, (a, b)) in full.iter().zip(&st.cands).enumerate() {
+                    assert_eq!(infos[u].cost.to_bits(), st.flat.cost[u].to_bits());
+                    assert_eq!(a.len(), b.len(), "{n}x{k} vertex {u}");
+                    for (x, y) in a.iter().zip(b) {
+                        assert_eq!(x.task, y.task);
+                        assert_eq!(x.dup.to_bits(), y.dup.to_bits(), "{n}x{k} dup {u}");
+                        assert_eq!(x.regen.to_bits(), y.regen.to_bits(), "{n}x{k} regen {u}");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_passed_deadline_returns_the_start_tree_as_time_limited() {
+        let inst = generate(&GeneratorConfig::new(20, 40, 5), 1).unwrap();
+        let mut epc = Epc::new(&inst);
+        let (t0, v0) = epc.tree();
+        let c = climb(
+            &inst,
+            t0.clone(),
+            Operators::default(),
+            &mut epc,
+            Some(Instant::now()),
+        );
+        assert!(c.stopped);
+        assert_eq!(c.tree, t0);
+        assert_eq!(c.value, v0);
+    }
+}

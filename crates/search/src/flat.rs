@@ -1,0 +1,269 @@
+//! A policy tree flattened in pre-order with each vertex's ambiguity set as
+//! plain `u64` words, for pricing insertion neighbours without allocating.
+//!
+//! [`Flat::dup_cost`] is [`crate::insertion::restricted_cost`] computed on
+//! these words, with the same floating-point operations in the same order
+//! (so the same bits), and two shortcuts that change no value:
+//! - the faults of F(w) that reach w in a restricted copy are exactly
+//!   `F(w) ∩ side` (a skipped vertex sends all of them the same way), so no
+//!   set is carried down the walk;
+//! - when `F(w) ∩ side = F(w)`, the copy of w's subtree is w's subtree, so
+//!   its cost is the stored one (re-priced at the top for a new parent).
+
+use diagseq_core::{FaultSet, Instance, PolicyTree, Vertex, VertexId};
+
+/// A vertex of a [`Flat`] tree; children are pre-order indices.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Node {
+    Leaf(usize),
+    Test {
+        task: usize,
+        pass: usize,
+        fail: usize,
+    },
+}
+
+/// The fail sets of an instance as words: `fail[i * w..(i + 1) * w]`.
+pub struct FailWords {
+    pub w: usize,
+    pub fail: Vec<u64>,
+}
+
+impl FailWords {
+    /// The fail set of every task of `inst`.
+    pub fn new(inst: &Instance) -> FailWords {
+        let w = inst.n_faults().div_ceil(64).max(1);
+        let mut fail = Vec::with_capacity(w * inst.n_tasks());
+        for i in 0..inst.n_tasks() {
+            fail.extend(inst.fail_set(i).to_words(w));
+        }
+        FailWords { w, fail }
+    }
+
+    /// The words of task `i`'s fail set.
+    #[inline]
+    pub fn of(&self, i: usize) -> &[u64] {
+        &self.fail[i * self.w..(i + 1) * self.w]
+    }
+}
+
+/// The sum of the priors of the members of `words`, in index order (the
+/// same sum as [`Instance::probability`]).
+#[inline]
+pub fn mass_of(p: &[f64], words: impl Iterator<Item = u64>) -> f64 {
+    words
+        .enumerate()
+        .flat_map(|(j, mut b)| {
+            std::iter::from_fn(move || {
+                (b != 0).then(|| {
+                    let t = b.trailing_zeros() as usize;
+                    b &= b - 1;
+                    j * 64 + t
+                })
+            })
+        })
+        .map(|k| p[k])
+        .sum()
+}
+
+/// A tree in pre-order (pass before fail) with per-vertex data.
+pub struct Flat {
+    pub w: usize,
+    /// The vertex's id in the [`PolicyTree`].
+    pub id: Vec<VertexId>,
+    pub node: Vec<Node>,
+    /// F(v) of vertex `v`: `sets[v * w..(v + 1) * w]`.
+    pub sets: Vec<u64>,
+    /// P(F(v)).
+    pub mass: Vec<f64>,
+    /// v's subtree contribution to the expected duration.
+    pub cost: Vec<f64>,
+    /// Position of the parent's task (0 = home for the root).
+    pub parent_pos: Vec<usize>,
+    /// Index of the parent vertex (`usize::MAX` for the root).
+    pub up: Vec<usize>,
+    /// Number of vertices in v's subtree, v included.
+    pub size: Vec<usize>,
+}
+
+impl Flat {
+    /// Flattens a valid tree of `inst`.
+    pub fn new(inst: &Instance, fw: &FailWords, tree: &PolicyTree) -> Flat {
+        let n = tree.vertices().len();
+        let mut f = Flat {
+            w: fw.w,
+            id: Vec::with_capacity(n),
+            node: Vec::with_capacity(n),
+            sets: Vec::with_capacity(n * fw.w),
+            mass: Vec::with_capacity(n),
+            cost: Vec::with_capacity(n),
+            parent_pos: Vec::with_capacity(n),
+            up: Vec::with_capacity(n),
+            size: Vec::with_capacity(n),
+        };
+        let all = inst.all_faults().to_words(fw.w);
+        f.go(inst, fw, tree, tree.root(), &all, 0, usize::MAX);
+        f
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn go(
+        &mut self,
+        inst: &Instance,
+        fw: &FailWords,
+        tree: &PolicyTree,
+        id: VertexId,
+        set: &[u64],
+        parent: usize,
+        up: usize,
+    ) -> f64 {
+        let me = self.id.len();
+        let p = inst.probabilities();
+        self.id.push(id);
+        self.node.push(Node::Leaf(usize::MAX));
+        self.sets.extend_from_slice(set);
+        self.mass.push(mass_of(p, set.iter().copied()));
+        self.cost.push(0.0);
+        self.parent_pos.push(parent);
+        self.up.push(up);
+        self.size.push(1);
+        let cost = match tree.get(id) {
+            Some(&Vertex::Test { task, pass, fail }) => {
+                let fs = fw.of(task);
+                let ps: Vec<u64> = set.iter().zip(fs).map(|(a, b)| a & !b).collect();
+                let fl: Vec<u64> = set.iter().zip(fs).map(|(a, b)| a & b).collect();
+                let pi = self.id.len();
+                let cp = self.go(inst, fw, tree, pass, &ps, task + 1, me);
+                let fi = self.id.len();
+                let cf = self.go(inst, fw, tree, fail, &fl, task + 1, me);
+                self.node[me] = Node::Test {
+                    task,
+                    pass: pi,
+                    fail: fi,
+                };
+                self.mass[me] * inst.t(parent, task + 1) + cp + cf
+            }
+            Some(&Vertex::Leaf { fault }) => {
+                self.node[me] = Node::Leaf(fault);
+                if parent != 0 {
+                    p[fault] * inst.t(parent, 0)
+                } else {
+                    0.0
+                }
+            }
+            None => f64::INFINITY,
+        };
+        self.cost[me] = cost;
+        self.size[me] = self.id.len() - me;
+        cost
+    }
+
+    /// The number of vertices.
+    pub fn len(&self) -> usize {
+        self.id.len()
+    }
+
+    /// Whether the tree has no vertex (never, for a valid tree).
+    pub fn is_empty(&self) -> bool {
+        self.id.is_empty()
+    }
+
+    /// F(v) as words.
+    #[inline]
+    pub fn set(&self, v: usize) -> &[u64] {
+        &self.sets[v * self.w..(v + 1) * self.w]
+    }
+
+    /// F(v) as a [`FaultSet`] of `inst`.
+    pub fn fault_set(&self, inst: &Instance, v: usize) -> FaultSet {
+        FaultSet::from_words(inst.n_faults(), self.set(v))
+    }
+
+    /// Whether task `i` splits F(v).
+    #[inline]
+    pub fn splits(&self, fw: &FailWords, v: usize, i: usize) -> bool {
+        let (mut pass, mut fail) = (false, false);
+        for (a, b) in self.set(v).iter().zip(fw.of(i)) {
+            pass |= a & !b != 0;
+            fail |= a & b != 0;
+        }
+        pass && fail
+    }
+
+    /// The tasks on the path from the root to v (v's own task excluded).
+    pub fn path(&self, n_tasks: usize, v: usize) -> Vec<bool> {
+        let mut on = vec![false; n_tasks];
+        let mut u = self.up[v];
+        while u != usize::MAX {
+            if let Node::Test { task, .. } = self.node[u] {
+                on[task] = true;
+            }
+            u = self.up[u];
+        }
+        on
+    }
+
+    /// The cost of v's subtree restricted to `F(v) ∩ side`, where side is
+    /// the faults that fail task `i` (`fail_side`) or pass it, below position
+    /// `parent`: [`crate::insertion::restricted_cost`] on these words.
+    pub fn dup_cost(
+        &self,
+        inst: &Instance,
+        fw: &FailWords,
+        mut v: usize,
+        i: usize,
+        fail_side: bool,
+        parent: usize,
+    ) -> f64 {
+        let fi = fw.of(i);
+        loop {
+            match self.node[v] {
+                Node::Leaf(fault) => {
+                    return if parent == 0 {
+                        0.0
+                    } else {
+                        inst.probabilities()[fault] * inst.t(parent, 0)
+                    }
+                }
+                Node::Test { task, pass, fail } => {
+                    let ft = fw.of(task);
+                    let fv = self.set(v);
+                    let (mut has_p, mut has_f, mut whole) = (false, false, true);
+                    for j in 0..self.w {
+                        let s = if fail_side {
+                            fv[j] & fi[j]
+                        } else {
+                            fv[j] & !fi[j]
+                        };
+                        has_p |= s & !ft[j] != 0;
+                        has_f |= s & ft[j] != 0;
+                        whole &= s == fv[j];
+                    }
+                    if !has_p {
+                        v = fail;
+                    } else if !has_f {
+                        v = pass;
+                    } else if whole {
+                        return if parent == self.parent_pos[v] {
+                            self.cost[v]
+                        } else {
+                            self.mass[v] * inst.t(parent, task + 1)
+                                + self.cost[pass]
+                                + self.cost[fail]
+                        };
+                    } else {
+                        let m = mass_of(
+                            inst.probabilities(),
+                            fv.iter()
+                                .zip(fi)
+                                .map(|(a, b)| if fail_side { a & b } else { a & !b }),
+                        );
+                        return m * inst.t(parent, task + 1)
+                            + self.dup_cost(inst, fw, pass, i, fail_side, task + 1)
+                            + self.dup_cost(inst, fw, fail, i, fail_side, task + 1);
+                    }
+                }
+            }
+        }
+    }
+}

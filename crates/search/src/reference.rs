@@ -1,0 +1,70 @@
+//! The straightforward local search, kept as the test oracle of the
+//! incremental one ([`crate::climb`]): every iteration walks the whole tree
+//! and prices every neighbour from scratch with
+//! [`crate::insertion::restricted_cost`] and the EPC memo. Same scan order,
+//! same tie rule, same stopping rule; it is slow beyond a few hundred faults.
+
+use crate::epc::Epc;
+use crate::insertion::{insert, restricted_cost, vertex_infos, Operator};
+use crate::local::{Operators, SearchStats, RELATIVE_EPSILON};
+use diagseq_core::{Instance, PolicyTree, Vertex};
+
+/// Improves `start` to a local optimum by full re-pricing; returns the
+/// tree, its value and the counters. `epc` supplies (and memoises) the regenerated subtrees.
+pub fn local_search_reference(
+    inst: &Instance,
+    start: PolicyTree,
+    ops: Operators,
+    epc: &mut Epc<'_>,
+) -> (PolicyTree, f64, SearchStats) {
+    let mut tree = start;
+    let mut stats = SearchStats::default();
+    loop {
+        let infos = vertex_infos(inst, &tree);
+        let total = infos.first().map(|i| i.cost).unwrap_or(0.0);
+        let mut best: Option<(f64, usize, usize, Operator)> = None;
+        for info in &infos {
+            if !matches!(tree.get(info.id), Some(Vertex::Test { .. })) {
+                continue;
+            }
+            let mass = inst.probability(&info.set);
+            for i in 0..inst.n_tasks() {
+                if info.path.contains(i) || !inst.splits(&info.set, i) {
+                    continue;
+                }
+                let (ps, fs) = inst.split(&info.set, i);
+                let base = mass * inst.t(info.parent, i + 1);
+                let mut consider = |value: f64, op: Operator| {
+                    stats.neighbours += 1;
+                    let delta = value - info.cost;
+                    if best.as_ref().is_none_or(|b| delta < b.0) {
+                        best = Some((delta, info.id, i, op));
+                    }
+                };
+                if ops.duplication {
+                    let v = base
+                        + restricted_cost(inst, &tree, info.id, &ps, i + 1)
+                        + restricted_cost(inst, &tree, info.id, &fs, i + 1);
+                    consider(v, Operator::Duplication);
+                }
+                if ops.regeneration {
+                    let v = base + epc.cost(&ps, i + 1) + epc.cost(&fs, i + 1);
+                    consider(v, Operator::Regeneration);
+                }
+            }
+        }
+        match best {
+            Some((delta, v, i, op))
+                if delta < -RELATIVE_EPSILON * total.abs().max(f64::MIN_POSITIVE) =>
+            {
+                tree = insert(inst, &tree, v, i, op, epc);
+                stats.iterations += 1;
+                match op {
+                    Operator::Duplication => stats.improvements_duplication += 1,
+                    Operator::Regeneration => stats.improvements_regeneration += 1,
+                }
+            }
+            _ => return (tree, total, stats),
+        }
+    }
+}

@@ -67,8 +67,10 @@ impl FaultSet {
         s
     }
 
+    /// Word `i` of the set: bit `b` is member `64 * i + b` (zero beyond the
+    /// stored words).
     #[inline]
-    fn word(&self, i: usize) -> u64 {
+    pub fn word(&self, i: usize) -> u64 {
         match self {
             FaultSet::Small(b) => match i {
                 0 => *b as u64,

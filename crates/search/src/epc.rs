@@ -19,6 +19,7 @@
 //! search's insertion-with-regeneration asks for the same subtrees again and
 //! again, and a subtree's EPC cost depends on nothing else.
 
+use crate::flat::{mass_of, FailWords};
 use diagseq_core::{FaultSet, Instance, Outcome, PolicyTree, Status, TreeBuilder, VertexId};
 use rustc_hash::FxHashMap;
 use std::time::Instant;
@@ -40,6 +41,10 @@ pub struct Epc<'a> {
     deadline: Option<Instant>,
     late: bool,
     choices: u64,
+    fw: FailWords,
+    /// `order[j]`: the tasks by ascending `t[j][i + 1]` (then index), made
+    /// when position j is first a parent.
+    order: Vec<Vec<u32>>,
 }
 
 impl<'a> Epc<'a> {
@@ -60,6 +65,8 @@ impl<'a> Epc<'a> {
             deadline,
             late: false,
             choices: 0,
+            fw: FailWords::new(inst),
+            order: vec![Vec::new(); inst.n_tasks() + 1],
         }
     }
 
@@ -80,7 +87,71 @@ impl<'a> Epc<'a> {
                 return (0..self.inst.n_tasks()).find(|&i| self.inst.splits(set, i));
             }
         }
-        self.choose(set, parent)
+        self.choose_fast(set, parent)
+    }
+
+    /// [`Epc::choose`] with the same result, faster: tasks are tried by
+    /// ascending cost from `parent`, and the scan stops once even an entropy
+    /// of 1 bit could not beat the best ratio found (entropy never exceeds
+    /// 1). The ratios are computed with the same operations, ties still go
+    /// to the lowest index.
+    pub fn choose_fast(&mut self, set: &FaultSet, parent: usize) -> Option<usize> {
+        if set.len() < 2 {
+            return None;
+        }
+        let inst = self.inst;
+        if self.order[parent].is_empty() {
+            let mut o: Vec<u32> = (0..inst.n_tasks() as u32).collect();
+            o.sort_by(|&a, &b| {
+                inst.t(parent, a as usize + 1)
+                    .total_cmp(&inst.t(parent, b as usize + 1))
+            });
+            self.order[parent] = o;
+        }
+        let p = inst.probabilities();
+        let mass = inst.probability(set);
+        let uniform = mass <= 0.0;
+        let total = if uniform { set.len() as f64 } else { mass };
+        let w = self.fw.w;
+        let mut best: Option<(bool, f64, usize)> = None;
+        for &i in &self.order[parent] {
+            let i = i as usize;
+            let c = inst.t(parent, i + 1);
+            if let Some((z, v, _)) = best {
+                if c > 0.0 && (z || (1.0 + 1e-12) / c < v) {
+                    break;
+                }
+            }
+            let f = self.fw.of(i);
+            let (mut any_pass, mut any_fail) = (false, false);
+            for (j, &fj) in f.iter().enumerate().take(w) {
+                let s = set.word(j);
+                any_pass |= s & !fj != 0;
+                any_fail |= s & fj != 0;
+            }
+            if !(any_pass && any_fail) {
+                continue;
+            }
+            let wf: f64 = if uniform {
+                (0..w)
+                    .map(|j| (set.word(j) & f[j]).count_ones() as usize)
+                    .sum::<usize>() as f64
+            } else {
+                mass_of(p, (0..w).map(|j| set.word(j) & f[j]))
+            };
+            let h = binary_entropy((wf / total).clamp(0.0, 1.0));
+            let key = if c == 0.0 { (true, h) } else { (false, h / c) };
+            let better = match best {
+                None => true,
+                Some((z, v, b)) => {
+                    (key.0 && !z) || (key.0 == z && (key.1 > v || (key.1 == v && i < b)))
+                }
+            };
+            if better {
+                best = Some((key.0, key.1, i));
+            }
+        }
+        best.map(|b| b.2)
     }
 
     /// The task EPC executes at a vertex with set `set` whose parent is at
@@ -235,6 +306,35 @@ mod tests {
         // both cost 1.0: the tie goes to the lower index, T1.
         let s = FaultSet::from_iter_width(3, [0, 1]);
         assert_eq!(e.choose(&s, 3), Some(0));
+    }
+
+    #[test]
+    fn the_fast_choice_is_the_plain_rules_choice_on_random_sets() {
+        use diagseq_core::generator::{generate, GeneratorConfig};
+        for (n, k, seed) in [(8, 20, 1), (30, 60, 2), (40, 200, 3)] {
+            let mut inst = generate(&GeneratorConfig::new(n, k, seed), 1).unwrap();
+            if seed == 3 {
+                // Zero-cost moves and equal costs: the tie and zero rules.
+                inst = inst.scaled(0.0);
+            }
+            let mut e = Epc::new(&inst);
+            let mut r: u64 = 0x2545_F491_4F6C_DD1D ^ seed;
+            for _ in 0..300 {
+                r ^= r << 13;
+                r ^= r >> 7;
+                r ^= r << 17;
+                let set = FaultSet::from_iter_width(
+                    k,
+                    (0..k).filter(|&f| (r >> (f % 61)) & 1 == 1 || f % 7 == (r % 7) as usize),
+                );
+                let parent = (r % (n as u64 + 1)) as usize;
+                assert_eq!(
+                    e.choose_fast(&set, parent),
+                    e.choose(&set, parent),
+                    "{n}x{k}"
+                );
+            }
+        }
     }
 
     #[test]

@@ -17,7 +17,7 @@
 //! so both searches take the same moves and reach the same local optimum.
 
 use crate::epc::Epc;
-use crate::flat::{FailWords, Flat, Node};
+use crate::flat::{DupMemo, FailWords, Flat, Node};
 use crate::insertion::{insert, Operator};
 use crate::local::{Operators, SearchStats, RELATIVE_EPSILON};
 use diagseq_core::{Instance, PolicyTree};
@@ -46,13 +46,13 @@ impl Climber<'_, '_> {
         self.deadline.is_some_and(|d| Instant::now() >= d)
     }
 
-    fn dup_value(&self, flat: &Flat, v: usize, i: usize, base: f64) -> f64 {
-        base + flat.dup_cost(self.inst, &self.fw, v, i, false, i + 1)
-            + flat.dup_cost(self.inst, &self.fw, v, i, true, i + 1)
+    fn dup_value(&self, flat: &Flat, memo: &mut DupMemo, v: usize, i: usize, base: f64) -> f64 {
+        base + flat.dup_cost(self.inst, &self.fw, memo, v, i, false, i + 1)
+            + flat.dup_cost(self.inst, &self.fw, memo, v, i, true, i + 1)
     }
 
     /// Every neighbour of vertex `v`, priced.
-    fn price(&mut self, flat: &Flat, v: usize) -> Vec<Cand> {
+    fn price(&mut self, flat: &Flat, memo: &mut DupMemo, v: usize) -> Vec<Cand> {
         if !matches!(flat.node[v], Node::Test { .. }) {
             return Vec::new();
         }
@@ -67,7 +67,7 @@ impl Climber<'_, '_> {
             }
             let base = flat.mass[v] * inst.t(flat.parent_pos[v], i + 1);
             let dup = if self.ops.duplication {
-                self.dup_value(flat, v, i, base)
+                self.dup_value(flat, memo, v, i, base)
             } else {
                 f64::NAN
             };
@@ -122,6 +122,7 @@ struct State {
     tree: PolicyTree,
     flat: Flat,
     cands: Vec<Vec<Cand>>,
+    memo: DupMemo,
 }
 
 impl Climber<'_, '_> {
@@ -129,13 +130,21 @@ impl Climber<'_, '_> {
     fn start(&mut self, tree: PolicyTree) -> Result<State, PolicyTree> {
         let flat = Flat::new(self.inst, &self.fw, &tree);
         let mut cands = Vec::with_capacity(flat.len());
-        for v in 0..flat.len() {
+        let mut memo = DupMemo((0..flat.len()).map(|_| Vec::new()).collect());
+        // Children first, so that their walks are in the memo for the parents.
+        for v in (0..flat.len()).rev() {
             if self.late() {
                 return Err(tree);
             }
-            cands.push(self.price(&flat, v));
+            cands.push(self.price(&flat, &mut memo, v));
         }
-        Ok(State { tree, flat, cands })
+        cands.reverse();
+        Ok(State {
+            tree,
+            flat,
+            cands,
+            memo,
+        })
     }
 
     /// Applies the move (v, i, op) and re-prices what it changed; false when
@@ -147,22 +156,35 @@ impl Climber<'_, '_> {
         let old_size = st.flat.size[v];
         st.flat = Flat::new(inst, &self.fw, &st.tree);
         let flat = &st.flat;
+        let new_size = flat.size[v];
         let tail = st.cands.split_off(v + old_size);
+        let memo_tail = st.memo.0.split_off(v + old_size);
         st.cands.truncate(v);
-        for u in v..v + flat.size[v] {
+        st.memo.0.truncate(v);
+        st.memo.0.extend((0..new_size).map(|_| Vec::new()));
+        st.memo.0.extend(memo_tail);
+        let mut fresh = Vec::with_capacity(new_size);
+        for u in (v..v + new_size).rev() {
             if self.late() {
                 return false;
             }
-            st.cands.push(self.price(flat, u));
+            fresh.push(self.price(flat, &mut st.memo, u));
         }
+        st.cands.extend(fresh.into_iter().rev());
         st.cands.extend(tail);
+        // The ancestors' subtrees changed: forget their walks, re-price.
+        let mut u = flat.up[v];
+        while u != usize::MAX {
+            st.memo.0[u].clear();
+            u = flat.up[u];
+        }
         if self.ops.duplication {
             let mut u = flat.up[v];
             while u != usize::MAX {
                 for k in 0..st.cands[u].len() {
                     let i = st.cands[u][k].task;
                     let base = flat.mass[u] * inst.t(flat.parent_pos[u], i + 1);
-                    st.cands[u][k].dup = self.dup_value(flat, u, i, base);
+                    st.cands[u][k].dup = self.dup_value(flat, &mut st.memo, u, i, base);
                 }
                 u = flat.up[u];
             }

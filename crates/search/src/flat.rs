@@ -66,6 +66,12 @@ pub fn mass_of(p: &[f64], words: impl Iterator<Item = u64>) -> f64 {
         .sum()
 }
 
+/// Memoised restricted-copy costs, by pre-order vertex: entry `2 i + side`
+/// of vertex v is (parent position, cost), `u32::MAX` when unknown. The
+/// owner keeps it in step with the tree (see [`crate::climb`]).
+#[derive(Debug, Default)]
+pub struct DupMemo(pub Vec<Vec<(u32, f64)>>);
+
 /// A tree in pre-order (pass before fail) with per-vertex data.
 pub struct Flat {
     pub w: usize,
@@ -205,17 +211,54 @@ impl Flat {
 
     /// The cost of v's subtree restricted to `F(v) ∩ side`, where side is
     /// the faults that fail task `i` (`fail_side`) or pass it, below position
-    /// `parent`: [`crate::insertion::restricted_cost`] on these words.
+    /// `parent`: [`crate::insertion::restricted_cost`] on these words. The
+    /// result of every internal vertex's walk is kept in `memo` (it depends
+    /// only on the vertex's subtree, `i`, the side and `parent`).
+    #[allow(clippy::too_many_arguments)]
     pub fn dup_cost(
         &self,
         inst: &Instance,
         fw: &FailWords,
+        memo: &mut DupMemo,
+        v: usize,
+        i: usize,
+        fail_side: bool,
+        parent: usize,
+    ) -> f64 {
+        let slot = 2 * i + fail_side as usize;
+        let internal = matches!(self.node[v], Node::Test { .. });
+        if internal {
+            if let Some(&(p, value)) = memo.0[v].get(slot) {
+                if p == parent as u32 {
+                    return value;
+                }
+            }
+        }
+        let value = self.dup_walk(inst, fw, memo, v, i, fail_side, parent);
+        if internal {
+            let m = &mut memo.0[v];
+            if m.is_empty() {
+                m.resize(2 * inst.n_tasks(), (u32::MAX, 0.0));
+            }
+            m[slot] = (parent as u32, value);
+        }
+        value
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn dup_walk(
+        &self,
+        inst: &Instance,
+        fw: &FailWords,
+        memo: &mut DupMemo,
         mut v: usize,
         i: usize,
         fail_side: bool,
         parent: usize,
     ) -> f64 {
         let fi = fw.of(i);
+        // side = fail_i (fail_side) or its complement: fi ^ flip.
+        let flip = if fail_side { 0 } else { u64::MAX };
         loop {
             match self.node[v] {
                 Node::Leaf(fault) => {
@@ -228,17 +271,14 @@ impl Flat {
                 Node::Test { task, pass, fail } => {
                     let ft = fw.of(task);
                     let fv = self.set(v);
-                    let (mut has_p, mut has_f, mut whole) = (false, false, true);
-                    for j in 0..self.w {
-                        let s = if fail_side {
-                            fv[j] & fi[j]
-                        } else {
-                            fv[j] & !fi[j]
-                        };
-                        has_p |= s & !ft[j] != 0;
-                        has_f |= s & ft[j] != 0;
-                        whole &= s == fv[j];
+                    let (mut has_p, mut has_f, mut out) = (0u64, 0u64, 0u64);
+                    for ((&a, &b), &t) in fv.iter().zip(fi).zip(ft) {
+                        let s = a & (b ^ flip);
+                        has_p |= s & !t;
+                        has_f |= s & t;
+                        out |= a & !(b ^ flip);
                     }
+                    let (has_p, has_f, whole) = (has_p != 0, has_f != 0, out == 0);
                     if !has_p {
                         v = fail;
                     } else if !has_f {
@@ -254,13 +294,11 @@ impl Flat {
                     } else {
                         let m = mass_of(
                             inst.probabilities(),
-                            fv.iter()
-                                .zip(fi)
-                                .map(|(a, b)| if fail_side { a & b } else { a & !b }),
+                            fv.iter().zip(fi).map(|(a, b)| a & (b ^ flip)),
                         );
                         return m * inst.t(parent, task + 1)
-                            + self.dup_cost(inst, fw, pass, i, fail_side, task + 1)
-                            + self.dup_cost(inst, fw, fail, i, fail_side, task + 1);
+                            + self.dup_cost(inst, fw, memo, pass, i, fail_side, task + 1)
+                            + self.dup_cost(inst, fw, memo, fail, i, fail_side, task + 1);
                     }
                 }
             }

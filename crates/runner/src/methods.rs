@@ -3,7 +3,7 @@
 
 use diagseq_core::{CheckError, Instance, Outcome, Status};
 use diagseq_exact::{ExactConfig, Switches};
-use diagseq_search::Operators;
+use diagseq_search::{Operators, RolloutConfig};
 use std::time::Duration;
 
 /// A method with its operator or model choice.
@@ -11,6 +11,10 @@ use std::time::Duration;
 pub enum Method {
     Epc,
     Ls(Operators),
+    /// Rollout with exact small subtrees and local search: `rollout`,
+    /// `rollout:leaf=S,starts=M,rounds=R,deep`, and `best` (the strongest
+    /// heuristic by default).
+    Rollout(RolloutConfig),
     FixedFull,
     FixedStop,
     Exact,
@@ -28,6 +32,10 @@ impl Method {
             "ls" => Method::Ls(Operators::default()),
             "ls-dup" => Method::Ls(Operators { duplication: true, regeneration: false }),
             "ls-regen" => Method::Ls(Operators { duplication: false, regeneration: true }),
+            "rollout" | "best" => Method::Rollout(RolloutConfig::default()),
+            r if r.starts_with("rollout:") => {
+                Method::Rollout(RolloutConfig::parse(&r["rollout:".len()..])?)
+            }
             "fixed-full" => Method::FixedFull,
             "fixed-stop" => Method::FixedStop,
             "exact" => Method::Exact,
@@ -35,7 +43,7 @@ impl Method {
             "milp-sg" => Method::Milp { state_graph: true },
             other => {
                 return Err(format!(
-                    "unknown method {other:?}: expected epc, ls, ls-dup, ls-regen, fixed-full, fixed-stop, exact, milp or milp-sg"
+                    "unknown method {other:?}: expected epc, ls, ls-dup, ls-regen, rollout, rollout:PARAMS, best, fixed-full, fixed-stop, exact, milp or milp-sg"
                 ))
             }
         })
@@ -46,6 +54,7 @@ impl Method {
         match self {
             Method::Epc => "epc",
             Method::Ls(o) => o.method_name(),
+            Method::Rollout(_) => "rollout",
             Method::FixedFull => "fixed-full",
             Method::FixedStop => "fixed-stop",
             Method::Exact => "exact",
@@ -123,9 +132,11 @@ pub const VALUE_TOLERANCE: f64 = 1e-9;
 /// Runs `method` on `inst` and verifies the outcome with the evaluator.
 pub fn run(inst: &Instance, method: Method, opts: &RunOptions) -> Result<Outcome, RunError> {
     let start = std::time::Instant::now();
+    let deadline = opts.time_limit.map(|d| start + d);
     let mut out = match method {
-        Method::Epc => diagseq_search::epc(inst),
-        Method::Ls(ops) => diagseq_search::ls(inst, ops),
+        Method::Epc => diagseq_search::epc_until(inst, deadline),
+        Method::Ls(ops) => diagseq_search::ls_until(inst, ops, deadline),
+        Method::Rollout(cfg) => diagseq_search::rollout_until(inst, cfg, deadline),
         Method::FixedFull => diagseq_search::fixed_full(inst),
         Method::FixedStop => diagseq_search::fixed_stop(inst),
         Method::Exact => {

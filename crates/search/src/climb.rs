@@ -16,9 +16,8 @@
 //! the current subtree costs, and the scan order and tie rule are the same,
 //! so both searches take the same moves and reach the same local optimum.
 
-use crate::epc::Epc;
 use crate::flat::{DupMemo, FailWords, Flat, Node};
-use crate::insertion::{insert, Operator};
+use crate::insertion::{insert, Operator, Regenerate};
 use crate::local::{Operators, SearchStats, RELATIVE_EPSILON};
 use diagseq_core::{Instance, PolicyTree};
 use std::time::Instant;
@@ -33,15 +32,15 @@ struct Cand {
     regen: f64,
 }
 
-struct Climber<'a, 'b> {
+struct Climber<'a, 'b, R: Regenerate> {
     inst: &'a Instance,
     ops: Operators,
     fw: FailWords,
-    epc: &'b mut Epc<'a>,
+    epc: &'b mut R,
     deadline: Option<Instant>,
 }
 
-impl Climber<'_, '_> {
+impl<R: Regenerate> Climber<'_, '_, R> {
     fn late(&self) -> bool {
         self.deadline.is_some_and(|d| Instant::now() >= d)
     }
@@ -61,8 +60,8 @@ impl Climber<'_, '_> {
         let on_path = flat.path(n, v);
         let set = self.ops.regeneration.then(|| flat.fault_set(inst, v));
         let mut out = Vec::new();
-        for i in 0..n {
-            if on_path[i] || !flat.splits(&self.fw, v, i) {
+        for (i, &on) in on_path.iter().enumerate() {
+            if on || !flat.splits(&self.fw, v, i) {
                 continue;
             }
             let base = flat.mass[v] * inst.t(flat.parent_pos[v], i + 1);
@@ -125,7 +124,7 @@ struct State {
     memo: DupMemo,
 }
 
-impl Climber<'_, '_> {
+impl<R: Regenerate> Climber<'_, '_, R> {
     /// Prices every vertex of `tree`; `None` when the deadline passed.
     fn start(&mut self, tree: PolicyTree) -> Result<State, PolicyTree> {
         let flat = Flat::new(self.inst, &self.fw, &tree);
@@ -203,11 +202,13 @@ pub struct Climbed {
 }
 
 /// Improves `start` until a local optimum or `deadline`, whichever first.
-pub fn climb<'a>(
-    inst: &'a Instance,
+/// Regenerated children come from `epc` (the paper's EPC, or any other
+/// [`Regenerate`]).
+pub fn climb<R: Regenerate>(
+    inst: &Instance,
     start: PolicyTree,
     ops: Operators,
-    epc: &mut Epc<'a>,
+    epc: &mut R,
     deadline: Option<Instant>,
 ) -> Climbed {
     let mut c = Climber {
@@ -271,6 +272,7 @@ pub fn climb<'a>(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::epc::Epc;
     use crate::insertion::{restricted_cost, vertex_infos};
     use diagseq_core::generator::{generate, GeneratorConfig};
     use diagseq_core::Vertex;

@@ -32,10 +32,28 @@ pub fn binary_entropy(q: f64) -> f64 {
     h(q) + h(1.0 - q)
 }
 
+/// The memo entries of one set: (parent, cost, task) per parent position.
+struct Slot {
+    first: (u32, f64, u32),
+    more: Vec<(u32, f64, u32)>,
+}
+
+impl Slot {
+    fn get(&self, parent: u32) -> Option<(f64, u32)> {
+        std::iter::once(&self.first)
+            .chain(&self.more)
+            .find(|e| e.0 == parent)
+            .map(|e| (e.1, e.2))
+    }
+}
+
 /// The EPC rule and a memo of EPC subtrees for one instance.
 pub struct Epc<'a> {
     inst: &'a Instance,
-    memo: FxHashMap<(FaultSet, u32), (f64, u32)>,
+    /// By set: the (parent, cost, task) of each parent seen with it (most
+    /// sets are met below one parent only, so the first is inline).
+    memo: FxHashMap<FaultSet, Slot>,
+    entries: usize,
     /// Memo look-ups that found a stored subtree.
     pub hits: u64,
     deadline: Option<Instant>,
@@ -61,6 +79,7 @@ impl<'a> Epc<'a> {
         Epc {
             inst,
             memo: FxHashMap::default(),
+            entries: 0,
             hits: 0,
             deadline,
             late: false,
@@ -80,7 +99,7 @@ impl<'a> Epc<'a> {
     fn pick(&mut self, set: &FaultSet, parent: usize) -> Option<usize> {
         if let Some(d) = self.deadline {
             self.choices += 1;
-            if !self.late && self.choices % 32 == 0 && Instant::now() >= d {
+            if !self.late && self.choices.is_multiple_of(32) && Instant::now() >= d {
                 self.late = true;
             }
             if self.late {
@@ -205,8 +224,8 @@ impl<'a> Epc<'a> {
             };
             return (c, LEAF);
         }
-        let key = (set.clone(), parent as u32);
-        if let Some(&e) = self.memo.get(&key) {
+        let parent32 = parent as u32;
+        if let Some(e) = self.memo.get(set).and_then(|s| s.get(parent32)) {
             self.hits += 1;
             return e;
         }
@@ -222,7 +241,17 @@ impl<'a> Epc<'a> {
             // distinct, so some task splits any set of two or more).
             None => (f64::INFINITY, LEAF),
         };
-        self.memo.insert(key, e);
+        self.entries += 1;
+        match self.memo.get_mut(set) {
+            Some(slot) => slot.more.push((parent32, e.0, e.1)),
+            None => {
+                let slot = Slot {
+                    first: (parent32, e.0, e.1),
+                    more: Vec::new(),
+                };
+                self.memo.insert(set.clone(), slot);
+            }
+        }
         e
     }
 
@@ -249,7 +278,7 @@ impl<'a> Epc<'a> {
 
     /// The number of stored subtrees.
     pub fn memo_len(&self) -> usize {
-        self.memo.len()
+        self.entries
     }
 }
 

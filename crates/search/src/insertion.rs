@@ -16,6 +16,25 @@
 use crate::epc::Epc;
 use diagseq_core::{FaultSet, Instance, PolicyTree, TreeBuilder, Vertex, VertexId};
 
+/// What builds (and prices) the children of insertion-with-regeneration:
+/// the paper's EPC ([`Epc`]), or another sequentially consistent heuristic
+/// (one whose subtree depends only on the ambiguity set and the parent).
+pub trait Regenerate {
+    /// The cost of the subtree for `set` below position `parent`.
+    fn cost(&mut self, set: &FaultSet, parent: usize) -> f64;
+    /// Builds that subtree into `b`.
+    fn build(&mut self, set: &FaultSet, parent: usize, b: &mut TreeBuilder) -> VertexId;
+}
+
+impl Regenerate for Epc<'_> {
+    fn cost(&mut self, set: &FaultSet, parent: usize) -> f64 {
+        Epc::cost(self, set, parent)
+    }
+    fn build(&mut self, set: &FaultSet, parent: usize, b: &mut TreeBuilder) -> VertexId {
+        Epc::build(self, set, parent, b)
+    }
+}
+
 /// What a walk from the root knows about each vertex.
 #[derive(Debug, Clone)]
 pub struct VertexInfo {
@@ -154,21 +173,21 @@ pub enum Operator {
 /// The tree with `task` inserted above vertex `v` by `op`. The caller
 /// guarantees that `task` splits F(v) and is not on v's path; otherwise the
 /// tree is returned unchanged.
-pub fn insert(
+pub fn insert<R: Regenerate + ?Sized>(
     inst: &Instance,
     tree: &PolicyTree,
     v: VertexId,
     task: usize,
     op: Operator,
-    epc: &mut Epc<'_>,
+    epc: &mut R,
 ) -> PolicyTree {
-    fn go(
+    fn go<R: Regenerate + ?Sized>(
         inst: &Instance,
         tree: &PolicyTree,
         id: VertexId,
         set: &FaultSet,
         target: (VertexId, usize, Operator),
-        epc: &mut Epc<'_>,
+        epc: &mut R,
         b: &mut TreeBuilder,
     ) -> VertexId {
         let (v, task, op) = target;

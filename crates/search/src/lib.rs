@@ -5,6 +5,8 @@
 //! - [`epc`]: the entropy-per-cost top-down construction;
 //! - [`local`]: best-improvement hill climbing over the insertion
 //!   neighbourhood, with the operators of [`insertion`];
+//! - [`rollout`]: rollout over EPC with exact small subtrees, polished by
+//!   local search (the strongest heuristic here, `--method best`);
 //! - [`sequence`]: the `fixed-full` and `fixed-stop` baselines.
 //!
 //! Every function returns a [`diagseq_core::Outcome`]; callers re-check it with
@@ -26,8 +28,10 @@ pub mod flat;
 pub mod insertion;
 pub mod local;
 pub mod reference;
+pub mod rollout;
 pub mod sequence;
 
 pub use epc::{epc, epc_until, Epc};
 pub use local::{local_search, ls, ls_until, Operators, SearchStats};
+pub use rollout::{rollout, rollout_until, RolloutConfig};
 pub use sequence::{fixed_full, fixed_stop};

@@ -98,11 +98,11 @@ pub struct SearchStats {
 
 /// Improves `start` to a local optimum; returns the tree, its value and the
 /// counters. `epc` supplies (and memoises) the regenerated subtrees.
-pub fn local_search<'a>(
-    inst: &'a Instance,
+pub fn local_search(
+    inst: &Instance,
     start: PolicyTree,
     ops: Operators,
-    epc: &mut Epc<'a>,
+    epc: &mut Epc<'_>,
 ) -> (PolicyTree, f64, SearchStats) {
     let c = climb(inst, start, ops, epc, None);
     (c.tree, c.value, c.stats)

@@ -1,0 +1,490 @@
+//! Rollout over a hybrid base heuristic, polished by local search: the
+//! stronger method beside the paper's (issue 16; Tu and Pattipati,
+//! "Rollout strategies for sequential fault diagnosis", 2003).
+//!
+//! The **base heuristic** H(F, j) builds a subtree for ambiguity set F below
+//! position j: exactly (a memoised dynamic program over (set, parent)) when
+//! |F| <= `leaf_size`, otherwise by the EPC choice at F and H on both
+//! children. H is *sequentially consistent* (its subtree for (F, j) depends
+//! on nothing else), so **rollout** over it — at each vertex, execute the
+//! task i minimising `P(F) t[j][i] + H(F_pass, i) + H(F_fail, i)` and recurse —
+//! is never worse than H itself, which is never worse than EPC.
+//!
+//! The rollout tree is then improved by the paper's local search (both
+//! operators); the local optimum's small subtrees (|F| <= `leaf_size`) are
+//! replaced by exact ones where that is cheaper, and local search runs
+//! again, until a round changes nothing (at most `rounds` rounds). The
+//! paper's LS from EPC runs too, and the best tree is returned, so the
+//! method is never worse than EPC or LS.
+//!
+//! Everything is deterministic (no random choice; ties go to the lowest task
+//! index), so the seed does not matter. Under a deadline every phase stops
+//! and the best complete tree so far is returned with status time_limit.
+
+use crate::climb::climb;
+use crate::epc::Epc;
+use crate::flat::{FailWords, Flat, Node};
+use crate::insertion::Regenerate;
+use crate::local::Operators;
+use diagseq_core::{FaultSet, Instance, Outcome, PolicyTree, Status, TreeBuilder, VertexId};
+use rustc_hash::FxHashMap;
+use std::time::Instant;
+
+const LEAF: u32 = u32::MAX;
+
+/// The rollout method's parameters.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct RolloutConfig {
+    /// Subtrees of at most this many faults are solved exactly.
+    pub leaf_size: usize,
+    /// Most rounds of (local search, exact leaves) per start.
+    pub rounds: usize,
+    /// Starts: the best `starts` root tasks by rollout value, each with
+    /// rollout below it, then local search.
+    pub starts: usize,
+    /// Regenerate by rollout in the local search (stronger, about N times
+    /// slower) instead of by the base heuristic.
+    pub deep: bool,
+}
+
+impl Default for RolloutConfig {
+    fn default() -> Self {
+        RolloutConfig {
+            leaf_size: 6,
+            rounds: 4,
+            starts: 3,
+            deep: false,
+        }
+    }
+}
+
+impl RolloutConfig {
+    /// Parses the parameters after `rollout:` on the command line: a comma
+    /// list of `leaf=S` (1 to 16), `starts=M` (1 to 64), `rounds=R` (1 to
+    /// 100) and `deep`; an empty string gives the defaults.
+    pub fn parse(spec: &str) -> Result<RolloutConfig, String> {
+        let mut c = RolloutConfig::default();
+        for part in spec.split(',').map(str::trim).filter(|p| !p.is_empty()) {
+            if part == "deep" {
+                c.deep = true;
+                continue;
+            }
+            let (key, value) = part.split_once('=').unwrap_or((part, ""));
+            let range = match key {
+                "leaf" => 1..=16,
+                "starts" => 1..=64,
+                "rounds" => 1..=100,
+                _ => {
+                    return Err(format!(
+                        "rollout parameter {part:?}: expected leaf=S, starts=M, rounds=R or deep"
+                    ))
+                }
+            };
+            let v = value
+                .parse::<usize>()
+                .ok()
+                .filter(|v| range.contains(v))
+                .ok_or_else(|| {
+                    format!(
+                        "rollout parameter {key}: {value:?} is not a whole number from {} to {}",
+                        range.start(),
+                        range.end()
+                    )
+                })?;
+            match key {
+                "leaf" => c.leaf_size = v,
+                "starts" => c.starts = v,
+                _ => c.rounds = v,
+            }
+        }
+        Ok(c)
+    }
+}
+
+/// The hybrid base heuristic: exact below `leaf_size` faults, EPC above.
+pub struct Hybrid<'a> {
+    inst: &'a Instance,
+    epc: Epc<'a>,
+    leaf_size: usize,
+    /// (set, parent) -> (cost, task) of the base heuristic.
+    memo: FxHashMap<(FaultSet, u32), (f64, u32)>,
+    /// Tasks by ascending duration from each position, made on first use.
+    order: Vec<Vec<u32>>,
+    /// The least duration from any task back home.
+    min_return: f64,
+    deadline: Option<Instant>,
+    late: bool,
+    steps: u64,
+    /// (set, parent) -> (cost, task) of rollout over the base heuristic.
+    rmemo: FxHashMap<(FaultSet, u32), (f64, u32)>,
+}
+
+impl<'a> Hybrid<'a> {
+    /// An empty memo for `inst`.
+    pub fn new(inst: &'a Instance, leaf_size: usize, deadline: Option<Instant>) -> Self {
+        let min_return = (1..=inst.n_tasks())
+            .map(|p| inst.t(p, 0))
+            .fold(f64::INFINITY, f64::min);
+        Hybrid {
+            inst,
+            epc: Epc::new(inst),
+            leaf_size,
+            memo: FxHashMap::default(),
+            order: vec![Vec::new(); inst.n_tasks() + 1],
+            min_return: if min_return.is_finite() {
+                min_return
+            } else {
+                0.0
+            },
+            deadline,
+            late: false,
+            steps: 0,
+            rmemo: FxHashMap::default(),
+        }
+    }
+
+    /// Whether the deadline has passed (checked every few hundred steps).
+    pub fn late(&mut self) -> bool {
+        if !self.late {
+            if let Some(d) = self.deadline {
+                self.steps += 1;
+                if self.steps.is_multiple_of(256) && Instant::now() >= d {
+                    self.late = true;
+                }
+            }
+        }
+        self.late
+    }
+
+    fn leaf_cost(&self, set: &FaultSet, parent: usize) -> f64 {
+        match set.first() {
+            Some(k) if parent != 0 => self.inst.probabilities()[k] * self.inst.t(parent, 0),
+            _ => 0.0,
+        }
+    }
+
+    fn order(&mut self, parent: usize) -> &[u32] {
+        if self.order[parent].is_empty() {
+            let inst = self.inst;
+            let mut o: Vec<u32> = (0..inst.n_tasks() as u32).collect();
+            o.sort_by(|&a, &b| {
+                inst.t(parent, a as usize + 1)
+                    .total_cmp(&inst.t(parent, b as usize + 1))
+            });
+            self.order[parent] = o;
+        }
+        &self.order[parent]
+    }
+
+    /// The base heuristic's cost and root task for (set, parent).
+    pub fn entry(&mut self, set: &FaultSet, parent: usize) -> (f64, u32) {
+        if set.len() <= 1 {
+            return (self.leaf_cost(set, parent), LEAF);
+        }
+        let key = (set.clone(), parent as u32);
+        if let Some(&e) = self.memo.get(&key) {
+            return e;
+        }
+        // Past the deadline the exact part is skipped: whatever is built
+        // then is only finished, not kept (the callers stop).
+        let e = if set.len() <= self.leaf_size && !self.late() {
+            self.exact(set, parent)
+        } else {
+            match self.epc.choose_fast(set, parent) {
+                Some(i) => (self.with_task(set, parent, i), i as u32),
+                None => (f64::INFINITY, LEAF),
+            }
+        };
+        self.memo.insert(key, e);
+        e
+    }
+
+    /// `P(set) t[parent][i] + H(pass) + H(fail)`.
+    pub fn with_task(&mut self, set: &FaultSet, parent: usize, i: usize) -> f64 {
+        let (ps, fs) = self.inst.split(set, i);
+        self.inst.probability(set) * self.inst.t(parent, i + 1)
+            + self.entry(&ps, i + 1).0
+            + self.entry(&fs, i + 1).0
+    }
+
+    /// The optimum for a small set: every splitting task, cheapest first,
+    /// until even its own move plus the cheapest return home cannot win.
+    fn exact(&mut self, set: &FaultSet, parent: usize) -> (f64, u32) {
+        let mass = self.inst.probability(set);
+        let order = self.order(parent).to_vec();
+        let mut best = (f64::INFINITY, LEAF);
+        for i in order {
+            let i = i as usize;
+            let c = self.inst.t(parent, i + 1);
+            if mass * (c + self.min_return) > best.0 {
+                break;
+            }
+            if !self.inst.splits(set, i) {
+                continue;
+            }
+            let v = self.with_task(set, parent, i);
+            if v < best.0 || (v == best.0 && (i as u32) < best.1) {
+                best = (v, i as u32);
+            }
+        }
+        best
+    }
+
+    /// Builds the base heuristic's subtree for (set, parent).
+    pub fn build(&mut self, set: &FaultSet, parent: usize, b: &mut TreeBuilder) -> VertexId {
+        let (_, task) = self.entry(set, parent);
+        if task == LEAF {
+            return b.leaf(set.first().unwrap_or(0));
+        }
+        let i = task as usize;
+        let (ps, fs) = self.inst.split(set, i);
+        let p = self.build(&ps, i + 1, b);
+        let f = self.build(&fs, i + 1, b);
+        b.test(i, p, f)
+    }
+
+    /// The rollout choice at (set, parent): the splitting task with the
+    /// cheapest one-step look-ahead over the base heuristic.
+    fn rollout_choice(&mut self, set: &FaultSet, parent: usize) -> Option<usize> {
+        let mut best: Option<(f64, usize)> = None;
+        for i in 0..self.inst.n_tasks() {
+            if !self.inst.splits(set, i) {
+                continue;
+            }
+            let v = self.with_task(set, parent, i);
+            if best.is_none_or(|b| v < b.0) {
+                best = Some((v, i));
+            }
+        }
+        best.map(|b| b.1)
+    }
+
+    /// The rollout subtree's cost and root task for (set, parent): rollout
+    /// is sequentially consistent too, so it is memoised like the base.
+    pub fn rollout_entry(&mut self, set: &FaultSet, parent: usize) -> (f64, u32) {
+        if set.len() <= self.leaf_size.max(1) {
+            return self.entry(set, parent);
+        }
+        let key = (set.clone(), parent as u32);
+        if let Some(&e) = self.rmemo.get(&key) {
+            return e;
+        }
+        let e = match self.rollout_choice(set, parent) {
+            Some(i) => {
+                let (ps, fs) = self.inst.split(set, i);
+                let c = self.inst.probability(set) * self.inst.t(parent, i + 1)
+                    + self.rollout_entry(&ps, i + 1).0
+                    + self.rollout_entry(&fs, i + 1).0;
+                (c, i as u32)
+            }
+            None => (f64::INFINITY, LEAF),
+        };
+        self.rmemo.insert(key, e);
+        e
+    }
+
+    /// Builds the rollout subtree for (set, parent).
+    pub fn rollout_build(
+        &mut self,
+        set: &FaultSet,
+        parent: usize,
+        b: &mut TreeBuilder,
+    ) -> VertexId {
+        let (_, task) = self.rollout_entry(set, parent);
+        if task == LEAF {
+            return b.leaf(set.first().unwrap_or(0));
+        }
+        let i = task as usize;
+        let (ps, fs) = self.inst.split(set, i);
+        let p = self.rollout_build(&ps, i + 1, b);
+        let f = self.rollout_build(&fs, i + 1, b);
+        b.test(i, p, f)
+    }
+
+    fn rollout_into(
+        &mut self,
+        set: &FaultSet,
+        parent: usize,
+        b: &mut TreeBuilder,
+    ) -> Option<VertexId> {
+        if set.len() <= self.leaf_size.max(1) {
+            return Some(self.build(set, parent, b));
+        }
+        if self.late() {
+            return None;
+        }
+        let i = self.rollout_choice(set, parent)?;
+        let (ps, fs) = self.inst.split(set, i);
+        let p = self.rollout_into(&ps, i + 1, b)?;
+        let f = self.rollout_into(&fs, i + 1, b)?;
+        Some(b.test(i, p, f))
+    }
+
+    /// The rollout tree, or `None` when the deadline stopped it.
+    pub fn rollout(&mut self) -> Option<PolicyTree> {
+        let mut b = PolicyTree::builder();
+        let root = self.rollout_into(&self.inst.all_faults(), 0, &mut b)?;
+        Some(b.finish(root))
+    }
+
+    /// `tree` with every subtree of at most `leaf_size` faults replaced by
+    /// the exact one where that is cheaper; `None` when nothing changed.
+    pub fn exact_leaves(&mut self, tree: &PolicyTree) -> Option<PolicyTree> {
+        let fw = FailWords::new(self.inst);
+        let flat = Flat::new(self.inst, &fw, tree);
+        let mut b = PolicyTree::builder();
+        let mut changed = false;
+        let root = self.leaves_into(&flat, 0, &mut b, &mut changed);
+        changed.then(|| b.finish(root))
+    }
+
+    fn leaves_into(
+        &mut self,
+        flat: &Flat,
+        v: usize,
+        b: &mut TreeBuilder,
+        changed: &mut bool,
+    ) -> VertexId {
+        match flat.node[v] {
+            Node::Leaf(fault) => b.leaf(fault),
+            Node::Test { task, pass, fail } => {
+                let set = flat.fault_set(self.inst, v);
+                if set.len() <= self.leaf_size && !self.late() {
+                    let parent = flat.parent_pos[v];
+                    let (best, _) = self.entry(&set, parent);
+                    if best < flat.cost[v] * (1.0 - 1e-12) {
+                        *changed = true;
+                        return self.build(&set, parent, b);
+                    }
+                }
+                let p = self.leaves_into(flat, pass, b, changed);
+                let f = self.leaves_into(flat, fail, b, changed);
+                b.test(task, p, f)
+            }
+        }
+    }
+}
+
+impl Regenerate for Hybrid<'_> {
+    fn cost(&mut self, set: &FaultSet, parent: usize) -> f64 {
+        self.entry(set, parent).0
+    }
+    fn build(&mut self, set: &FaultSet, parent: usize, b: &mut TreeBuilder) -> VertexId {
+        Hybrid::build(self, set, parent, b)
+    }
+}
+
+/// Insertion-with-regeneration by rollout (children built by rollout over
+/// the base heuristic).
+pub struct ByRollout<'h, 'a>(pub &'h mut Hybrid<'a>);
+
+impl Regenerate for ByRollout<'_, '_> {
+    fn cost(&mut self, set: &FaultSet, parent: usize) -> f64 {
+        self.0.rollout_entry(set, parent).0
+    }
+    fn build(&mut self, set: &FaultSet, parent: usize, b: &mut TreeBuilder) -> VertexId {
+        self.0.rollout_build(set, parent, b)
+    }
+}
+
+/// Local search rounds from `tree` (see the module docs): LS, then exact
+/// small subtrees, until a round changes nothing. Returns the best tree,
+/// its value and whether the deadline stopped it.
+fn polish(
+    inst: &Instance,
+    cfg: RolloutConfig,
+    hybrid: &mut Hybrid<'_>,
+    mut tree: PolicyTree,
+    deadline: Option<Instant>,
+) -> (PolicyTree, f64, bool) {
+    let ops = Operators::default();
+    let fw = FailWords::new(inst);
+    let mut value = Flat::new(inst, &fw, &tree).cost[0];
+    for _ in 0..cfg.rounds.max(1) {
+        let c = if cfg.deep {
+            climb(inst, tree, ops, &mut ByRollout(hybrid), deadline)
+        } else {
+            climb(inst, tree, ops, hybrid, deadline)
+        };
+        (tree, value) = (c.tree, c.value);
+        if c.stopped {
+            return (tree, value, true);
+        }
+        match hybrid.exact_leaves(&tree) {
+            Some(t) => {
+                value = Flat::new(inst, &fw, &t).cost[0];
+                tree = t;
+            }
+            None => break,
+        }
+    }
+    (tree, value, false)
+}
+
+/// Rollout, local search and exact leaves (see the module docs) under
+/// `deadline`: status heuristic, or time_limit when the deadline stopped it.
+pub fn rollout_until(inst: &Instance, cfg: RolloutConfig, deadline: Option<Instant>) -> Outcome {
+    let start = Instant::now();
+    let mut epc = Epc::with_deadline(inst, deadline);
+    let (initial, initial_value) = epc.tree();
+    let mut stopped = epc.was_late();
+    let mut best = (initial.clone(), initial_value);
+    let keep = |t: PolicyTree, v: f64, best: &mut (PolicyTree, f64)| {
+        if v < best.1 {
+            *best = (t, v);
+        }
+    };
+    // The paper's LS from EPC: the method is never worse than it.
+    let ls = climb(inst, initial, Operators::default(), &mut epc, deadline);
+    stopped |= ls.stopped;
+    let ls_value = ls.value;
+    keep(ls.tree, ls.value, &mut best);
+    let mut hybrid = Hybrid::new(inst, cfg.leaf_size, deadline);
+    // The root tasks by their rollout value; each of the first `starts`
+    // gives a start: that task at the root, rollout below, then polish.
+    let all = inst.all_faults();
+    let mut roots: Vec<(f64, usize)> = (0..inst.n_tasks())
+        .filter(|&i| all.len() > 1 && inst.splits(&all, i))
+        .map(|i| (hybrid.with_task(&all, 0, i), i))
+        .collect();
+    roots.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    let mut tried = 0;
+    for &(_, i) in roots.iter().take(cfg.starts.max(1)) {
+        if stopped || hybrid.late() {
+            break;
+        }
+        let (ps, fs) = inst.split(&all, i);
+        let mut b = PolicyTree::builder();
+        let (Some(p), Some(f)) = (
+            hybrid.rollout_into(&ps, i + 1, &mut b),
+            hybrid.rollout_into(&fs, i + 1, &mut b),
+        ) else {
+            break;
+        };
+        let root = b.test(i, p, f);
+        let (t, v, late) = polish(inst, cfg, &mut hybrid, b.finish(root), deadline);
+        stopped |= late;
+        tried += 1;
+        keep(t, v, &mut best);
+    }
+    stopped |= hybrid.late;
+    let status = if stopped {
+        Status::TimeLimit
+    } else {
+        Status::Heuristic
+    };
+    let mut out = Outcome::with_tree("rollout", best.0, best.1, status);
+    out.time_s = start.elapsed().as_secs_f64();
+    out.stats.insert("initial_value".into(), initial_value);
+    out.stats.insert("ls_value".into(), ls_value);
+    out.stats.insert("starts".into(), tried as f64);
+    out.stats.insert("leaf_size".into(), cfg.leaf_size as f64);
+    out.stats
+        .insert("hybrid_memo".into(), hybrid.memo.len() as f64);
+    out
+}
+
+/// [`rollout_until`] without a deadline.
+pub fn rollout(inst: &Instance, cfg: RolloutConfig) -> Outcome {
+    rollout_until(inst, cfg, None)
+}

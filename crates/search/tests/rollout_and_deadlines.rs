@@ -1,0 +1,124 @@
+//! The rollout method against EPC and the brute-force optimum, its
+//! determinism, and every heuristic's deadline.
+
+use diagseq_core::generator::{generate, GeneratorConfig};
+use diagseq_core::oracle::brute_force;
+use diagseq_core::{Outcome, Status};
+use diagseq_search::{
+    epc, epc_until, ls, ls_until, rollout, rollout_until, Operators, RolloutConfig,
+};
+use proptest::prelude::*;
+use std::time::{Duration, Instant};
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(60))]
+    #[test]
+    fn rollout_is_never_worse_than_epc_or_ls_and_never_below_the_optimum(
+        n in 2usize..=6, k in 2usize..=6, seed in 0u64..1000, leaf in 1usize..=4
+    ) {
+        prop_assume!(k <= 1 << n);
+        let inst = generate(&GeneratorConfig::new(n, k, seed), 1).unwrap();
+        let (opt, _) = brute_force(&inst).unwrap();
+        let cfg = RolloutConfig { leaf_size: leaf, ..RolloutConfig::default() };
+        let mut out = rollout(&inst, cfg);
+        out.verify(&inst, 1e-9).unwrap();
+        let v = out.value.unwrap();
+        prop_assert!(v >= opt - 1e-9 * opt.max(1.0), "{v} < optimum {opt}");
+        prop_assert!(v <= epc(&inst).value.unwrap() + 1e-12, "worse than EPC");
+        prop_assert!(v <= ls(&inst, Operators::default()).value.unwrap() + 1e-12, "worse than LS");
+        prop_assert_eq!(out.status, Status::Heuristic);
+    }
+}
+
+#[test]
+fn rollout_solves_small_instances_exactly_when_every_subtree_is_small() {
+    // leaf = K: the base heuristic is the exact dynamic program.
+    for seed in 0..20 {
+        let inst = generate(&GeneratorConfig::new(6, 6, seed), 1).unwrap();
+        let (opt, _) = brute_force(&inst).unwrap();
+        let cfg = RolloutConfig {
+            leaf_size: 6,
+            ..RolloutConfig::default()
+        };
+        let v = rollout(&inst, cfg).value.unwrap();
+        assert!((v - opt).abs() <= 1e-9 * opt, "seed {seed}: {v} vs {opt}");
+    }
+}
+
+#[test]
+fn rollout_is_deterministic() {
+    let inst = generate(&GeneratorConfig::new(25, 40, 3), 2).unwrap();
+    let a = rollout(&inst, RolloutConfig::default());
+    let b = rollout(&inst, RolloutConfig::default());
+    assert_eq!(a.tree.unwrap().canonical(), b.tree.unwrap().canonical());
+    assert_eq!(a.value.unwrap().to_bits(), b.value.unwrap().to_bits());
+}
+
+fn check_stopped(
+    mut out: Outcome,
+    inst: &diagseq_core::Instance,
+    started: Instant,
+    limit: Duration,
+) {
+    assert_eq!(out.status, Status::TimeLimit, "{}", out.method);
+    out.verify(inst, 1e-9).unwrap();
+    // A valid tree, well within the limit plus the time to finish a tree.
+    assert!(
+        started.elapsed() < limit + Duration::from_secs(2),
+        "{}",
+        out.method
+    );
+}
+
+#[test]
+fn every_heuristic_returns_a_valid_tree_with_status_time_limit_at_its_deadline() {
+    let inst = generate(&GeneratorConfig::new(150, 300, 1), 1).unwrap();
+    let limit = Duration::from_millis(30);
+    // EPC takes a few ms here: only a passed deadline stops it.
+    let t = Instant::now();
+    check_stopped(epc_until(&inst, Some(t)), &inst, t, Duration::ZERO);
+    let t = Instant::now();
+    check_stopped(
+        ls_until(&inst, Operators::default(), Some(t + limit)),
+        &inst,
+        t,
+        limit,
+    );
+    let t = Instant::now();
+    check_stopped(
+        rollout_until(&inst, RolloutConfig::default(), Some(t + limit)),
+        &inst,
+        t,
+        limit,
+    );
+    // An already-passed deadline still gives a valid tree.
+    let t = Instant::now();
+    check_stopped(
+        ls_until(&inst, Operators::default(), Some(t)),
+        &inst,
+        t,
+        Duration::ZERO,
+    );
+}
+
+#[test]
+fn without_a_deadline_ls_until_is_ls() {
+    let inst = generate(&GeneratorConfig::new(20, 30, 4), 1).unwrap();
+    let a = ls(&inst, Operators::default());
+    let b = ls_until(&inst, Operators::default(), None);
+    assert_eq!(a.tree, b.tree);
+    assert_eq!(a.status, Status::LocalOptimum);
+    assert_eq!(b.status, Status::LocalOptimum);
+}
+
+#[test]
+fn rollout_parameters_are_parsed_and_bad_ones_named() {
+    let c = RolloutConfig::parse("leaf=4,starts=2,deep").unwrap();
+    assert_eq!((c.leaf_size, c.starts, c.deep), (4, 2, true));
+    assert_eq!(RolloutConfig::parse("").unwrap(), RolloutConfig::default());
+    let e = RolloutConfig::parse("leaf=40").unwrap_err();
+    assert!(e.contains("leaf") && e.contains("\"40\""), "{e}");
+    assert!(RolloutConfig::parse("width=3")
+        .unwrap_err()
+        .contains("width=3"));
+}

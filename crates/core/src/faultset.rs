@@ -4,7 +4,7 @@
 //! of the sizes real repair shops have (K <= 128) are `Copy`-cheap to clone
 //! and every operation is a couple of instructions. Wider universes spill to
 //! a boxed slice of `u64` words: slower, but correct for any K (the core
-//! validates K <= 1024 per instance, see [`crate::MAX_FAULTS`]).
+//! sizes sets at run time for each instance's K, see [`crate::MAX_FAULTS`]).
 //!
 //! All sets of one instance have the same width, so the variant is the same
 //! for every operand; the mixed case is still handled (word by word) so that

@@ -22,6 +22,12 @@
 //! so every machine computes the same numbers), and the 1 ms rounding
 //! slack is removed by an exact integer shortest-path closure.
 //!
+//! **Fast mode**, for N or K above [`FAST_ABOVE`] (sizes the generator
+//! refused before, so no earlier instance changes): travel times are rounded
+//! *up* to whole milliseconds, which keeps the triangle inequality
+//! (`ceil(a + b) <= ceil(a) + ceil(b)`), and the O(N^3) closure is skipped;
+//! the rest is the same.
+//!
 //! Signatures: with `fault_free` (default on) F1 passes every task; with
 //! `dead_board` (default on) FK fails every task; the others are drawn
 //! bit by bit with P(fail) = `fail_density` (default 0.3), redrawn until all
@@ -129,6 +135,10 @@ impl GeneratorConfig {
     }
 }
 
+/// Sizes beyond this many tasks or faults use the fast mode (module docs);
+/// no instance up to it changes.
+pub const FAST_ABOVE: usize = 1024;
+
 /// The name of instance `index` (1-based) of a batch: `diag{N}x{K}_{index}`.
 pub fn instance_name(tasks: usize, faults: usize, index: usize) -> String {
     format!("diag{tasks}x{faults}_{index}")
@@ -159,6 +169,7 @@ pub fn generate(cfg: &GeneratorConfig, index: usize) -> Result<Instance, Error> 
         .chain((0..n).map(|_| rng.gen_range(ms(cfg.own_min_s)..=ms(cfg.own_max_s))))
         .collect();
     let n1 = n + 1;
+    let fast = n > FAST_ABOVE || k > FAST_ABOVE;
     let mut t = vec![0i64; n1 * n1];
     for i in 0..n1 {
         for j in 0..n1 {
@@ -166,7 +177,12 @@ pub fn generate(cfg: &GeneratorConfig, index: usize) -> Result<Instance, Error> 
                 continue;
             }
             let (dx, dy) = (xy[i].0 - xy[j].0, xy[i].1 - xy[j].1);
-            let travel = ms((dx * dx + dy * dy).sqrt() / cfg.speed_mm_per_s);
+            let secs = (dx * dx + dy * dy).sqrt() / cfg.speed_mm_per_s;
+            let travel = if fast {
+                (secs * 1000.0).ceil() as i64
+            } else {
+                ms(secs)
+            };
             let change = match (kind[i], kind[j]) {
                 (a, b) if a == b => 0,
                 (usize::MAX, _) | (_, usize::MAX) => ms(cfg.changeover_s / 2.0),
@@ -175,8 +191,9 @@ pub fn generate(cfg: &GeneratorConfig, index: usize) -> Result<Instance, Error> 
             t[i * n1 + j] = travel + change + own[j];
         }
     }
-    // Exact integer closure removes the rounding slack of the travel times.
-    for m in 0..n1 {
+    // Exact integer closure removes the rounding slack of the travel times
+    // (the fast mode has none: rounding up keeps the metric).
+    for m in (0..n1).filter(|_| !fast) {
         for i in 0..n1 {
             for j in 0..n1 {
                 let via = t[i * n1 + m] + t[m * n1 + j];
@@ -325,6 +342,17 @@ mod tests {
 
     const GOLDEN_10X10_SEED2024_3: &str =
         "e0001e62413d34f4011acae8575897de3e1c3947fd91833c8e6d4994019d9742";
+
+    #[test]
+    fn the_fast_mode_for_large_sizes_is_metric_and_beyond_the_old_limit() {
+        let inst = generate(&GeneratorConfig::new(40, 1500, 3), 1).unwrap();
+        assert_eq!(inst.n_faults(), 1500);
+        assert!(inst.triangle_violations().is_empty());
+        let t = std::time::Instant::now();
+        let big = generate(&GeneratorConfig::new(1100, 2000, 3), 1).unwrap();
+        assert_eq!((big.n_tasks(), big.n_faults()), (1100, 2000));
+        assert!(t.elapsed().as_secs_f64() < 20.0, "{:?}", t.elapsed());
+    }
 
     #[test]
     fn too_many_faults_for_the_tasks_is_an_error() {

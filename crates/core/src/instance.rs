@@ -13,10 +13,13 @@ use crate::faultset::FaultSet;
 use serde_json::{Map, Value};
 use std::collections::HashMap;
 
-/// The largest number of faults an instance may have.
-pub const MAX_FAULTS: usize = 1024;
-/// The largest number of tasks an instance may have.
-pub const MAX_TASKS: usize = 1024;
+/// The largest number of faults an instance may have. Fault sets are sized
+/// at run time, so this is a sanity bound, not a width; a solver with fixed
+/// widths (the exact solver: 1,024) refuses larger instances itself.
+pub const MAX_FAULTS: usize = 100_000;
+/// The largest number of tasks an instance may have (the duration matrix
+/// is (N+1)^2 numbers: 3.2 GB at this bound).
+pub const MAX_TASKS: usize = 20_000;
 /// Probabilities must sum to 1 within this tolerance.
 pub const PROBABILITY_TOLERANCE: f64 = 1e-6;
 

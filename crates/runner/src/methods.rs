@@ -126,6 +126,9 @@ pub enum RunError {
     NoMilp(String),
 }
 
+/// The most faults the exact solver holds (its sets have fixed widths).
+pub const EXACT_MAX_FAULTS: usize = 1024;
+
 /// Relative tolerance between a solver's value and the evaluator's.
 pub const VALUE_TOLERANCE: f64 = 1e-9;
 
@@ -139,6 +142,15 @@ pub fn run(inst: &Instance, method: Method, opts: &RunOptions) -> Result<Outcome
         Method::Rollout(cfg) => diagseq_search::rollout_until(inst, cfg, deadline),
         Method::FixedFull => diagseq_search::fixed_full(inst),
         Method::FixedStop => diagseq_search::fixed_stop(inst),
+        Method::Exact if inst.n_faults() > EXACT_MAX_FAULTS => {
+            return Err(RunError::Backend {
+                method: "exact".into(),
+                message: format!(
+                    "at most {EXACT_MAX_FAULTS} faults (the solver's fixed set width); this instance has K = {}",
+                    inst.n_faults()
+                ),
+            })
+        }
         Method::Exact => {
             // The incumbent comes from local search, handed over here so
             // that the exact crate stays independent of the heuristics.

@@ -58,7 +58,9 @@ impl<R: Regenerate> Climber<'_, '_, R> {
         let inst = self.inst;
         let n = inst.n_tasks();
         let on_path = flat.path(n, v);
-        let set = self.ops.regeneration.then(|| flat.fault_set(inst, v));
+        let k = inst.n_faults();
+        let w = self.fw.w;
+        let (mut pw, mut fw) = (vec![0u64; w], vec![0u64; w]);
         let mut out = Vec::new();
         for (i, &on) in on_path.iter().enumerate() {
             if on || !flat.splits(&self.fw, v, i) {
@@ -70,12 +72,15 @@ impl<R: Regenerate> Climber<'_, '_, R> {
             } else {
                 f64::NAN
             };
-            let regen = match &set {
-                Some(s) => {
-                    let (ps, fs) = inst.split(s, i);
-                    base + self.epc.cost(&ps, i + 1) + self.epc.cost(&fs, i + 1)
+            let regen = if self.ops.regeneration {
+                let (set, fail) = (flat.set(v), self.fw.of(i));
+                for j in 0..w {
+                    pw[j] = set[j] & !fail[j];
+                    fw[j] = set[j] & fail[j];
                 }
-                None => f64::NAN,
+                base + self.epc.cost_words(&pw, k, i + 1) + self.epc.cost_words(&fw, k, i + 1)
+            } else {
+                f64::NAN
             };
             out.push(Cand {
                 task: i,

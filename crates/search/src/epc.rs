@@ -52,7 +52,10 @@ pub struct Epc<'a> {
     inst: &'a Instance,
     /// By set: the (parent, cost, task) of each parent seen with it (most
     /// sets are met below one parent only, so the first is inline).
-    memo: FxHashMap<FaultSet, Slot>,
+    /// Keyed by the set's words (see [`FailWords`]), so that a look-up
+    /// can be made from words without building a set.
+    memo: FxHashMap<Box<[u64]>, Slot>,
+    keybuf: Vec<u64>,
     entries: usize,
     /// Memo look-ups that found a stored subtree.
     pub hits: u64,
@@ -79,6 +82,7 @@ impl<'a> Epc<'a> {
         Epc {
             inst,
             memo: FxHashMap::default(),
+            keybuf: Vec::new(),
             entries: 0,
             hits: 0,
             deadline,
@@ -225,8 +229,12 @@ impl<'a> Epc<'a> {
             return (c, LEAF);
         }
         let parent32 = parent as u32;
-        if let Some(e) = self.memo.get(set).and_then(|s| s.get(parent32)) {
+        let mut key = std::mem::take(&mut self.keybuf);
+        key.clear();
+        key.extend((0..self.fw.w).map(|j| set.word(j)));
+        if let Some(e) = self.memo.get(&key[..]).and_then(|s| s.get(parent32)) {
             self.hits += 1;
+            self.keybuf = key;
             return e;
         }
         let e = match self.pick(set, parent) {
@@ -242,17 +250,31 @@ impl<'a> Epc<'a> {
             None => (f64::INFINITY, LEAF),
         };
         self.entries += 1;
-        match self.memo.get_mut(set) {
+        match self.memo.get_mut(&key[..]) {
             Some(slot) => slot.more.push((parent32, e.0, e.1)),
             None => {
                 let slot = Slot {
                     first: (parent32, e.0, e.1),
                     more: Vec::new(),
                 };
-                self.memo.insert(set.clone(), slot);
+                self.memo.insert(key.into_boxed_slice(), slot);
             }
         }
         e
+    }
+
+    /// [`Epc::cost`] of the set whose words (as [`FailWords`] lays them
+    /// out) are `words`: a stored subtree is found without building the set.
+    pub fn cost_words(&mut self, words: &[u64], parent: usize) -> f64 {
+        let n: u32 = words.iter().map(|w| w.count_ones()).sum();
+        if n >= 2 && words.len() == self.fw.w {
+            if let Some((c, _)) = self.memo.get(words).and_then(|s| s.get(parent as u32)) {
+                self.hits += 1;
+                return c;
+            }
+        }
+        let set = FaultSet::from_words(self.inst.n_faults(), words);
+        self.entry(&set, parent).0
     }
 
     /// Builds the EPC subtree for `set` below `parent` into `b`.

@@ -24,6 +24,11 @@ pub trait Regenerate {
     fn cost(&mut self, set: &FaultSet, parent: usize) -> f64;
     /// Builds that subtree into `b`.
     fn build(&mut self, set: &FaultSet, parent: usize, b: &mut TreeBuilder) -> VertexId;
+    /// [`Regenerate::cost`] of the set of `width` elements with these
+    /// words (bit `i % 64` of word `i / 64`).
+    fn cost_words(&mut self, words: &[u64], width: usize, parent: usize) -> f64 {
+        self.cost(&FaultSet::from_words(width, words), parent)
+    }
 }
 
 impl Regenerate for Epc<'_> {
@@ -32,6 +37,9 @@ impl Regenerate for Epc<'_> {
     }
     fn build(&mut self, set: &FaultSet, parent: usize, b: &mut TreeBuilder) -> VertexId {
         Epc::build(self, set, parent, b)
+    }
+    fn cost_words(&mut self, words: &[u64], _width: usize, parent: usize) -> f64 {
+        Epc::cost_words(self, words, parent)
     }
 }
 

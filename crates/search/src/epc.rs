@@ -132,16 +132,23 @@ impl<'a> Epc<'a> {
             self.order[parent] = o;
         }
         let p = inst.probabilities();
-        let mass = inst.probability(set);
+        let (mass, top) = set
+            .iter()
+            .fold((0.0, 0.0f64), |(m, t), k| (m + p[k], t.max(p[k])));
         let uniform = mass <= 0.0;
         let total = if uniform { set.len() as f64 } else { mass };
+        // No split's entropy exceeds that of the largest fault alone on one
+        // side (1 bit when it has at most half the mass); a small margin
+        // covers rounding.
+        let q = if uniform { 1.0 / total } else { top / total };
+        let cap = if q > 0.5 { binary_entropy(q) } else { 1.0 } * (1.0 + 1e-9) + 1e-12;
         let w = self.fw.w;
         let mut best: Option<(bool, f64, usize)> = None;
         for &i in &self.order[parent] {
             let i = i as usize;
             let c = inst.t(parent, i + 1);
             if let Some((z, v, _)) = best {
-                if c > 0.0 && (z || (1.0 + 1e-12) / c < v) {
+                if c > 0.0 && (z || cap / c < v) {
                     break;
                 }
             }

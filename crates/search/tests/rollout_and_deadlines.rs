@@ -114,7 +114,8 @@ fn without_a_deadline_ls_until_is_ls() {
 #[test]
 fn rollout_parameters_are_parsed_and_bad_ones_named() {
     let c = RolloutConfig::parse("leaf=4,starts=2,deep").unwrap();
-    assert_eq!((c.leaf_size, c.starts, c.deep), (4, 2, true));
+    assert_eq!((c.leaf_size, c.starts, c.deep), (4, 2, usize::MAX));
+    assert_eq!(RolloutConfig::parse("deep=12").unwrap().deep, 12);
     assert_eq!(RolloutConfig::parse("").unwrap(), RolloutConfig::default());
     let e = RolloutConfig::parse("leaf=40").unwrap_err();
     assert!(e.contains("leaf") && e.contains("\"40\""), "{e}");

@@ -215,10 +215,10 @@ impl<'a> Hybrid<'a> {
     /// until even its own move plus the cheapest return home cannot win.
     fn exact(&mut self, set: &FaultSet, parent: usize) -> (f64, u32) {
         let mass = self.inst.probability(set);
-        let order = self.order(parent).to_vec();
+        self.order(parent);
         let mut best = (f64::INFINITY, LEAF);
-        for i in order {
-            let i = i as usize;
+        for idx in 0..self.inst.n_tasks() {
+            let i = self.order[parent][idx] as usize;
             let c = self.inst.t(parent, i + 1);
             if mass * (c + self.min_return) > best.0 {
                 break;

@@ -395,6 +395,38 @@ mod tests {
         }
     }
 
+    /// EPC's cost computed with the plain rule at every vertex, no memo.
+    fn plain_cost(inst: &Instance, e: &Epc<'_>, set: &FaultSet, parent: usize) -> f64 {
+        match e.choose(set, parent) {
+            None => match set.first() {
+                Some(k) if parent != 0 => inst.probabilities()[k] * inst.t(parent, 0),
+                _ => 0.0,
+            },
+            Some(i) => {
+                let (ps, fs) = inst.split(set, i);
+                inst.probability(set) * inst.t(parent, i + 1)
+                    + plain_cost(inst, e, &ps, i + 1)
+                    + plain_cost(inst, e, &fs, i + 1)
+            }
+        }
+    }
+
+    #[test]
+    fn the_fast_epc_tree_is_the_plain_rules_tree_on_small_and_large_instances() {
+        use diagseq_core::generator::{generate, GeneratorConfig};
+        for (n, k, seed) in [(10, 10, 1), (40, 150, 2), (120, 400, 3), (30, 1500, 4)] {
+            let inst = generate(&GeneratorConfig::new(n, k, seed), 1).unwrap();
+            let mut e = Epc::new(&inst);
+            let all = inst.all_faults();
+            let fast = e.cost(&all, 0);
+            assert_eq!(
+                fast.to_bits(),
+                plain_cost(&inst, &e, &all, 0).to_bits(),
+                "{n}x{k}"
+            );
+        }
+    }
+
     #[test]
     fn a_zero_cost_task_wins_without_producing_nan() {
         let inst = build::instance(

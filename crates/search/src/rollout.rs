@@ -185,6 +185,9 @@ impl<'a> Hybrid<'a> {
         if set.len() <= 1 {
             return (self.leaf_cost(set, parent), LEAF);
         }
+        if set.len() == 2 {
+            return self.pair(set, parent);
+        }
         let key = (set.clone(), parent as u32);
         if let Some(&e) = self.memo.get(&key) {
             return e;
@@ -209,6 +212,40 @@ impl<'a> Hybrid<'a> {
         self.inst.probability(set) * self.inst.t(parent, i + 1)
             + self.entry(&ps, i + 1).0
             + self.entry(&fs, i + 1).0
+    }
+
+    /// The optimum for two faults, without the memo: one task that tells
+    /// them apart, then home from it.
+    fn pair(&mut self, set: &FaultSet, parent: usize) -> (f64, u32) {
+        let inst = self.inst;
+        let p = inst.probabilities();
+        let (a, b) = {
+            let mut it = set.iter();
+            (it.next().unwrap_or(0), it.next().unwrap_or(0))
+        };
+        let mass = inst.probability(set);
+        self.order(parent);
+        let mut best = (f64::INFINITY, LEAF);
+        for idx in 0..inst.n_tasks() {
+            let i = self.order[parent][idx] as usize;
+            let c = inst.t(parent, i + 1);
+            if mass * (c + self.min_return) > best.0 {
+                break;
+            }
+            let fails = inst.fail_set(i);
+            let (fa, fb) = (fails.contains(a), fails.contains(b));
+            if fa == fb {
+                continue;
+            }
+            // The pass child first, as `with_task` adds them.
+            let (first, second) = if fa { (b, a) } else { (a, b) };
+            let home = inst.t(i + 1, 0);
+            let v = mass * c + p[first] * home + p[second] * home;
+            if v < best.0 || (v == best.0 && (i as u32) < best.1) {
+                best = (v, i as u32);
+            }
+        }
+        best
     }
 
     /// The optimum for a small set: every splitting task, cheapest first,

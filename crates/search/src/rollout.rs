@@ -116,6 +116,9 @@ pub struct Hybrid<'a> {
     order: Vec<Vec<u32>>,
     /// The least duration from any task back home.
     min_return: f64,
+    /// The least duration from each position to another task (NaN until
+    /// first needed).
+    min_move: Vec<f64>,
     deadline: Option<Instant>,
     late: bool,
     steps: u64,
@@ -140,6 +143,7 @@ impl<'a> Hybrid<'a> {
             } else {
                 0.0
             },
+            min_move: vec![f64::NAN; inst.n_tasks() + 1],
             deadline,
             late: false,
             steps: 0,
@@ -251,24 +255,48 @@ impl<'a> Hybrid<'a> {
     /// The optimum for a small set: every splitting task, cheapest first,
     /// until even its own move plus the cheapest return home cannot win.
     fn exact(&mut self, set: &FaultSet, parent: usize) -> (f64, u32) {
-        let mass = self.inst.probability(set);
+        let inst = self.inst;
+        let mass = inst.probability(set);
         self.order(parent);
         let mut best = (f64::INFINITY, LEAF);
-        for idx in 0..self.inst.n_tasks() {
+        for idx in 0..inst.n_tasks() {
             let i = self.order[parent][idx] as usize;
-            let c = self.inst.t(parent, i + 1);
+            let c = inst.t(parent, i + 1);
             if mass * (c + self.min_return) > best.0 {
                 break;
             }
-            if !self.inst.splits(set, i) {
+            if !inst.splits(set, i) {
                 continue;
             }
-            let v = self.with_task(set, parent, i);
+            let (ps, fs) = inst.split(set, i);
+            // Skip the task when even the cheapest completion of both
+            // children cannot beat the best so far (no new states).
+            let lb = mass * c + self.lower(&ps, i + 1) + self.lower(&fs, i + 1);
+            if lb > best.0 {
+                continue;
+            }
+            let v = mass * c + self.entry(&ps, i + 1).0 + self.entry(&fs, i + 1).0;
             if v < best.0 || (v == best.0 && (i as u32) < best.1) {
                 best = (v, i as u32);
             }
         }
         best
+    }
+
+    /// A lower bound on any subtree for (set, parent): a leaf's exact cost,
+    /// or at least one move from `parent` and one return home per fault.
+    fn lower(&mut self, set: &FaultSet, parent: usize) -> f64 {
+        if set.len() <= 1 {
+            return self.leaf_cost(set, parent);
+        }
+        if self.min_move[parent].is_nan() {
+            let inst = self.inst;
+            self.min_move[parent] = (0..inst.n_tasks())
+                .filter(|&i| i + 1 != parent)
+                .map(|i| inst.t(parent, i + 1))
+                .fold(f64::INFINITY, f64::min);
+        }
+        self.inst.probability(set) * (self.min_move[parent] + self.min_return)
     }
 
     /// Builds the base heuristic's subtree for (set, parent).
@@ -288,9 +316,18 @@ impl<'a> Hybrid<'a> {
     /// cheapest one-step look-ahead over the base heuristic.
     fn rollout_choice(&mut self, set: &FaultSet, parent: usize) -> Option<usize> {
         let mut best: Option<(f64, usize)> = None;
+        let mass = self.inst.probability(set);
         for i in 0..self.inst.n_tasks() {
             if !self.inst.splits(set, i) {
                 continue;
+            }
+            if let Some((b, _)) = best {
+                // No subtree beats the bound: the look-ahead cannot win.
+                let (ps, fs) = self.inst.split(set, i);
+                let c = mass * self.inst.t(parent, i + 1);
+                if c + self.lower(&ps, i + 1) + self.lower(&fs, i + 1) > b {
+                    continue;
+                }
             }
             let v = self.with_task(set, parent, i);
             if best.is_none_or(|b| v < b.0) {

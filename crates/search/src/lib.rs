@@ -26,6 +26,7 @@ pub mod climb;
 pub mod epc;
 pub mod flat;
 pub mod insertion;
+pub mod kick;
 pub mod local;
 pub mod reference;
 pub mod rollout;

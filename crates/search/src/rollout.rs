@@ -42,6 +42,8 @@ pub struct RolloutConfig {
     /// Starts: the best `starts` root tasks by rollout value, each with
     /// rollout below it, then local search.
     pub starts: usize,
+    /// Kicks after the starts (see [`crate::kick`]).
+    pub kicks: usize,
     /// In the local search, regenerate sets of at most this many faults by
     /// rollout (stronger, up to N times slower per set), larger ones by the
     /// base heuristic; 0 = never.
@@ -54,6 +56,7 @@ impl Default for RolloutConfig {
             leaf_size: 6,
             rounds: 4,
             starts: 3,
+            kicks: 8,
             deep: 0,
         }
     }
@@ -61,7 +64,8 @@ impl Default for RolloutConfig {
 
 impl RolloutConfig {
     /// Parses the parameters after `rollout:` on the command line: a comma
-    /// list of `leaf=S` (1 to 16), `starts=M` (1 to 64), `rounds=R` (1 to
+    /// list of `leaf=S` (1 to 16), `starts=M` (1 to 64), `kicks=K` (0 to
+    /// 1000), `rounds=R` (1 to
     /// 100), `deep=D` (0 to 100000) and `deep` (every set); an empty string
     /// gives the defaults.
     pub fn parse(spec: &str) -> Result<RolloutConfig, String> {
@@ -75,11 +79,12 @@ impl RolloutConfig {
             let range = match key {
                 "leaf" => 1..=16,
                 "starts" => 1..=64,
+                "kicks" => 0..=1000,
                 "rounds" => 1..=100,
                 "deep" => 0..=100_000,
                 _ => {
                     return Err(format!(
-                        "rollout parameter {part:?}: expected leaf=S, starts=M, rounds=R, deep=D or deep"
+                        "rollout parameter {part:?}: expected leaf=S, starts=M, kicks=K, rounds=R, deep=D or deep"
                     ))
                 }
             };
@@ -97,6 +102,7 @@ impl RolloutConfig {
             match key {
                 "leaf" => c.leaf_size = v,
                 "starts" => c.starts = v,
+                "kicks" => c.kicks = v,
                 "deep" => c.deep = v,
                 _ => c.rounds = v,
             }
@@ -379,7 +385,7 @@ impl<'a> Hybrid<'a> {
         b.test(i, p, f)
     }
 
-    fn rollout_into(
+    pub(crate) fn rollout_into(
         &mut self,
         set: &FaultSet,
         parent: usize,
@@ -477,7 +483,7 @@ impl Regenerate for ByRollout<'_, '_> {
 /// Local search rounds from `tree` (see the module docs): LS, then exact
 /// small subtrees, until a round changes nothing. Returns the best tree,
 /// its value and whether the deadline stopped it.
-fn polish(
+pub(crate) fn polish(
     inst: &Instance,
     cfg: RolloutConfig,
     hybrid: &mut Hybrid<'_>,
@@ -553,6 +559,9 @@ pub fn rollout_until(inst: &Instance, cfg: RolloutConfig, deadline: Option<Insta
         stopped |= late;
         tried += 1;
         keep(t, v, &mut best);
+    }
+    if !stopped {
+        stopped |= crate::kick::kick(inst, cfg, &mut hybrid, &mut best, deadline);
     }
     stopped |= hybrid.late;
     let status = if stopped {

@@ -1,0 +1,102 @@
+//! Kicks for the rollout method: the local search's optimum is perturbed at
+//! its heaviest vertices and polished again, and the change is kept when it
+//! is cheaper (an iterated local search without randomness).
+//!
+//! Kick number k takes the k-th heaviest internal vertex v of the current
+//! best tree with more than `leaf_size` faults, replaces v's task by the
+//! best *other* task by rollout look-ahead (not on v's path), builds both
+//! children by rollout, and polishes the whole tree (local search, exact
+//! small subtrees). Local search alone does not make such a move when it
+//! costs more before the children below are improved.
+
+use crate::flat::{FailWords, Flat, Node};
+use crate::rollout::{polish, Hybrid, RolloutConfig};
+use diagseq_core::{Instance, PolicyTree, TreeBuilder, VertexId};
+use std::time::Instant;
+
+/// Copies `flat`'s tree with the subtree at `v` replaced by task `task`
+/// and rollout children; `None` when the deadline stopped the rollout.
+fn replace_at(
+    h: &mut Hybrid<'_>,
+    inst: &Instance,
+    flat: &Flat,
+    at: (usize, usize),
+    u: usize,
+    b: &mut TreeBuilder,
+) -> Option<VertexId> {
+    let (v, task) = at;
+    if u == v {
+        let set = flat.fault_set(inst, v);
+        let (ps, fs) = inst.split(&set, task);
+        let p = h.rollout_into(&ps, task + 1, b)?;
+        let f = h.rollout_into(&fs, task + 1, b)?;
+        return Some(b.test(task, p, f));
+    }
+    match flat.node[u] {
+        Node::Leaf(fault) => Some(b.leaf(fault)),
+        Node::Test {
+            task: t,
+            pass,
+            fail,
+        } => {
+            let p = replace_at(h, inst, flat, at, pass, b)?;
+            let f = replace_at(h, inst, flat, at, fail, b)?;
+            Some(b.test(t, p, f))
+        }
+    }
+}
+
+/// Applies `cfg.kicks` kicks to `best` (tree, value), keeping improvements;
+/// returns whether the deadline stopped them.
+pub(crate) fn kick(
+    inst: &Instance,
+    cfg: RolloutConfig,
+    h: &mut Hybrid<'_>,
+    best: &mut (PolicyTree, f64),
+    deadline: Option<Instant>,
+) -> bool {
+    let fw = FailWords::new(inst);
+    for k in 0..cfg.kicks {
+        if h.late() {
+            return true;
+        }
+        let flat = Flat::new(inst, &fw, &best.0);
+        let mut heavy: Vec<usize> = (0..flat.len())
+            .filter(|&v| matches!(flat.node[v], Node::Test { .. }))
+            .filter(|&v| flat.fault_set(inst, v).len() > cfg.leaf_size)
+            .collect();
+        heavy.sort_by(|&a, &b| flat.mass[b].total_cmp(&flat.mass[a]).then(a.cmp(&b)));
+        let Some(&v) = heavy.get(k) else {
+            return false;
+        };
+        let Node::Test { task: now, .. } = flat.node[v] else {
+            continue;
+        };
+        let set = flat.fault_set(inst, v);
+        let parent = flat.parent_pos[v];
+        let on_path = flat.path(inst.n_tasks(), v);
+        let mut alt: Option<(f64, usize)> = None;
+        for i in (0..inst.n_tasks()).filter(|&i| i != now && !on_path[i]) {
+            if !inst.splits(&set, i) {
+                continue;
+            }
+            let value = h.with_task(&set, parent, i);
+            if alt.is_none_or(|a| value < a.0) {
+                alt = Some((value, i));
+            }
+        }
+        let Some((_, task)) = alt else { continue };
+        let mut b = PolicyTree::builder();
+        let Some(root) = replace_at(h, inst, &flat, (v, task), 0, &mut b) else {
+            return true;
+        };
+        let (t, value, late) = polish(inst, cfg, h, b.finish(root), deadline);
+        if value < best.1 * (1.0 - 1e-12) {
+            *best = (t, value);
+        }
+        if late {
+            return true;
+        }
+    }
+    false
+}

@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """Gap of heuristics to the proven optimum on generated instances.
 
-usage: results/bench/quality.py DIAGSEQ METHODS SIZES [WORKDIR]
-  e.g. results/bench/quality.py target/release/diagseq ls,rollout 25x40,30x60 /tmp/q
+usage: results/bench/quality.py DIAGSEQ "METHOD ..." SIZES [WORKDIR]
+  e.g. results/bench/quality.py target/release/diagseq "ls rollout rollout:starts=6,kicks=16" 25x40,30x60 /tmp/q
 
 Generates seed-1 instances 1..10 of each size into WORKDIR/NxK/ (the same
 instances as `diagseq bench`), solves each with `--method exact --time-limit
@@ -13,7 +13,7 @@ are left out (n says how many remain).
 """
 import json, os, statistics, subprocess, sys
 
-d, methods, sizes = sys.argv[1], sys.argv[2].split(","), sys.argv[3].split(",")
+d, methods, sizes = sys.argv[1], sys.argv[2].split(), sys.argv[3].split(",")
 work = sys.argv[4] if len(sys.argv) > 4 else "quality-work"
 os.makedirs(f"{work}/exact", exist_ok=True)
 

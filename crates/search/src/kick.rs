@@ -2,11 +2,11 @@
 //! its heaviest vertices and polished again, and the change is kept when it
 //! is cheaper (an iterated local search without randomness).
 //!
-//! Kick number k takes the k-th heaviest internal vertex v of the current
-//! best tree with more than `leaf_size` faults, replaces v's task by the
-//! best *other* task by rollout look-ahead (not on v's path), builds both
-//! children by rollout, and polishes the whole tree (local search, exact
-//! small subtrees). Local search alone does not make such a move when it
+//! The kicks go over the `kicks / alts` heaviest internal vertices of the
+//! current best tree with more than `leaf_size` faults, `alts` times: the
+//! j-th time, v's task is replaced by the j-th best *other* task by rollout
+//! look-ahead (not on v's path), both children are built by rollout, and the
+//! whole tree is polished (local search, exact small subtrees). Local search alone does not make such a move when it
 //! costs more before the children below are improved.
 
 use crate::flat::{FailWords, Flat, Node};
@@ -66,8 +66,10 @@ pub(crate) fn kick(
             .filter(|&v| flat.fault_set(inst, v).len() > cfg.leaf_size)
             .collect();
         heavy.sort_by(|&a, &b| flat.mass[b].total_cmp(&flat.mass[a]).then(a.cmp(&b)));
-        let Some(&v) = heavy.get(k) else {
-            return false;
+        // Kick k: vertex k % per of the heaviest, its (k / per)-th other task.
+        let per = cfg.kicks.div_ceil(cfg.alts.max(1)).max(1);
+        let Some(&v) = heavy.get(k % per) else {
+            continue;
         };
         let Node::Test { task: now, .. } = flat.node[v] else {
             continue;
@@ -75,17 +77,16 @@ pub(crate) fn kick(
         let set = flat.fault_set(inst, v);
         let parent = flat.parent_pos[v];
         let on_path = flat.path(inst.n_tasks(), v);
-        let mut alt: Option<(f64, usize)> = None;
+        let mut alts: Vec<(f64, usize)> = Vec::new();
         for i in (0..inst.n_tasks()).filter(|&i| i != now && !on_path[i]) {
-            if !inst.splits(&set, i) {
-                continue;
-            }
-            let value = h.with_task(&set, parent, i);
-            if alt.is_none_or(|a| value < a.0) {
-                alt = Some((value, i));
+            if inst.splits(&set, i) {
+                alts.push((h.with_task(&set, parent, i), i));
             }
         }
-        let Some((_, task)) = alt else { continue };
+        alts.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        let Some(&(_, task)) = alts.get(k / per) else {
+            continue;
+        };
         let mut b = PolicyTree::builder();
         let Some(root) = replace_at(h, inst, &flat, (v, task), 0, &mut b) else {
             return true;

@@ -44,6 +44,8 @@ pub struct RolloutConfig {
     pub starts: usize,
     /// Kicks after the starts (see [`crate::kick`]).
     pub kicks: usize,
+    /// Other tasks tried per kicked vertex.
+    pub alts: usize,
     /// In the local search, regenerate sets of at most this many faults by
     /// rollout (stronger, up to N times slower per set), larger ones by the
     /// base heuristic; 0 = never.
@@ -56,7 +58,8 @@ impl Default for RolloutConfig {
             leaf_size: 6,
             rounds: 4,
             starts: 3,
-            kicks: 8,
+            kicks: 24,
+            alts: 3,
             deep: 0,
         }
     }
@@ -65,7 +68,7 @@ impl Default for RolloutConfig {
 impl RolloutConfig {
     /// Parses the parameters after `rollout:` on the command line: a comma
     /// list of `leaf=S` (1 to 16), `starts=M` (1 to 64), `kicks=K` (0 to
-    /// 1000), `rounds=R` (1 to
+    /// 1000), `alts=A` (1 to 64), `rounds=R` (1 to
     /// 100), `deep=D` (0 to 100000) and `deep` (every set); an empty string
     /// gives the defaults.
     pub fn parse(spec: &str) -> Result<RolloutConfig, String> {
@@ -80,11 +83,12 @@ impl RolloutConfig {
                 "leaf" => 1..=16,
                 "starts" => 1..=64,
                 "kicks" => 0..=1000,
+                "alts" => 1..=64,
                 "rounds" => 1..=100,
                 "deep" => 0..=100_000,
                 _ => {
                     return Err(format!(
-                        "rollout parameter {part:?}: expected leaf=S, starts=M, kicks=K, rounds=R, deep=D or deep"
+                        "rollout parameter {part:?}: expected leaf=S, starts=M, kicks=K, alts=A, rounds=R, deep=D or deep"
                     ))
                 }
             };
@@ -103,6 +107,7 @@ impl RolloutConfig {
                 "leaf" => c.leaf_size = v,
                 "starts" => c.starts = v,
                 "kicks" => c.kicks = v,
+                "alts" => c.alts = v,
                 "deep" => c.deep = v,
                 _ => c.rounds = v,
             }

@@ -217,3 +217,41 @@ fn run_milp(_inst: &Instance, state_graph: bool, _opts: &RunOptions) -> Result<O
         if state_graph { "milp-sg" } else { "milp" }.into(),
     ))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use diagseq_core::generator::{generate, GeneratorConfig};
+
+    #[test]
+    fn best_is_rollout_and_bad_rollout_parameters_are_named() {
+        assert_eq!(
+            Method::parse("best").unwrap(),
+            Method::Rollout(RolloutConfig::default())
+        );
+        assert_eq!(Method::parse("rollout:leaf=4").unwrap().name(), "rollout");
+        let e = Method::parse("rollout:leaf=99").unwrap_err();
+        assert!(e.contains("leaf") && e.contains("99"), "{e}");
+    }
+
+    #[test]
+    fn the_exact_solver_refuses_more_faults_than_it_holds_and_heuristics_run() {
+        let inst = generate(&GeneratorConfig::new(12, 1100, 1), 1).unwrap();
+        let e = run(&inst, Method::Exact, &RunOptions::default()).unwrap_err();
+        assert!(e.to_string().contains("1100"), "{e}");
+        let out = run(&inst, Method::Epc, &RunOptions::default()).unwrap();
+        assert!(out.value.unwrap() > 0.0);
+    }
+
+    #[test]
+    fn a_time_limit_stops_local_search_with_a_valid_tree() {
+        let inst = generate(&GeneratorConfig::new(150, 300, 2), 1).unwrap();
+        let opts = RunOptions {
+            time_limit: Some(Duration::from_millis(20)),
+            ..RunOptions::default()
+        };
+        // run() verifies the tree with the evaluator.
+        let out = run(&inst, Method::Ls(Operators::default()), &opts).unwrap();
+        assert_eq!(out.status, Status::TimeLimit);
+    }
+}

@@ -6,7 +6,10 @@
 //! - [`local`]: best-improvement hill climbing over the insertion
 //!   neighbourhood, with the operators of [`insertion`];
 //! - [`rollout`]: rollout over EPC with exact small subtrees, polished by
-//!   local search (the strongest heuristic here, `--method best`);
+//!   local search, with [`kick`]s (the strongest heuristic here,
+//!   `--method best`);
+//! - [`climb`], [`flat`]: the local search's incremental engine;
+//!   [`reference`](mod@reference): the straightforward one, kept as its test oracle;
 //! - [`sequence`]: the `fixed-full` and `fixed-stop` baselines.
 //!
 //! Every function returns a [`diagseq_core::Outcome`]; callers re-check it with
@@ -25,6 +28,7 @@
 pub mod climb;
 pub mod epc;
 pub mod flat;
+pub mod hybrid;
 pub mod insertion;
 pub mod kick;
 pub mod local;

@@ -1,0 +1,390 @@
+//! The base heuristic of the rollout method and rollout over it (see
+//! [`crate::rollout`] for the method).
+
+use crate::epc::Epc;
+use crate::flat::{FailWords, Flat, Node};
+use crate::insertion::Regenerate;
+use diagseq_core::{FaultSet, Instance, PolicyTree, TreeBuilder, VertexId};
+use rustc_hash::FxHashMap;
+use std::time::Instant;
+
+const LEAF: u32 = u32::MAX;
+
+/// The hybrid base heuristic: exact below `leaf_size` faults, EPC above.
+pub struct Hybrid<'a> {
+    inst: &'a Instance,
+    epc: Epc<'a>,
+    leaf_size: usize,
+    /// (set, parent) -> (cost, task) of the base heuristic.
+    memo: FxHashMap<(FaultSet, u32), (f64, u32)>,
+    /// Tasks by ascending duration from each position, made on first use.
+    order: Vec<Vec<u32>>,
+    /// The least duration from any task back home.
+    min_return: f64,
+    /// The least duration from each position to another task (NaN until
+    /// first needed).
+    min_move: Vec<f64>,
+    deadline: Option<Instant>,
+    late: bool,
+    steps: u64,
+    /// (set, parent) -> (cost, task) of rollout over the base heuristic.
+    rmemo: FxHashMap<(FaultSet, u32), (f64, u32)>,
+}
+
+impl<'a> Hybrid<'a> {
+    /// An empty memo for `inst`.
+    pub fn new(inst: &'a Instance, leaf_size: usize, deadline: Option<Instant>) -> Self {
+        let min_return = (1..=inst.n_tasks())
+            .map(|p| inst.t(p, 0))
+            .fold(f64::INFINITY, f64::min);
+        Hybrid {
+            inst,
+            epc: Epc::new(inst),
+            leaf_size,
+            memo: FxHashMap::default(),
+            order: vec![Vec::new(); inst.n_tasks() + 1],
+            min_return: if min_return.is_finite() {
+                min_return
+            } else {
+                0.0
+            },
+            min_move: vec![f64::NAN; inst.n_tasks() + 1],
+            deadline,
+            late: false,
+            steps: 0,
+            rmemo: FxHashMap::default(),
+        }
+    }
+
+    /// Whether the deadline was found passed (no new check).
+    pub fn was_late(&self) -> bool {
+        self.late
+    }
+
+    /// The number of stored base-heuristic subtrees.
+    pub fn memo_len(&self) -> usize {
+        self.memo.len()
+    }
+
+    /// Whether the deadline has passed (checked every few hundred steps).
+    pub fn late(&mut self) -> bool {
+        if !self.late {
+            if let Some(d) = self.deadline {
+                self.steps += 1;
+                if self.steps.is_multiple_of(256) && Instant::now() >= d {
+                    self.late = true;
+                }
+            }
+        }
+        self.late
+    }
+
+    fn leaf_cost(&self, set: &FaultSet, parent: usize) -> f64 {
+        match set.first() {
+            Some(k) if parent != 0 => self.inst.probabilities()[k] * self.inst.t(parent, 0),
+            _ => 0.0,
+        }
+    }
+
+    fn order(&mut self, parent: usize) -> &[u32] {
+        if self.order[parent].is_empty() {
+            let inst = self.inst;
+            let mut o: Vec<u32> = (0..inst.n_tasks() as u32).collect();
+            o.sort_by(|&a, &b| {
+                inst.t(parent, a as usize + 1)
+                    .total_cmp(&inst.t(parent, b as usize + 1))
+            });
+            self.order[parent] = o;
+        }
+        &self.order[parent]
+    }
+
+    /// The base heuristic's cost and root task for (set, parent).
+    pub fn entry(&mut self, set: &FaultSet, parent: usize) -> (f64, u32) {
+        if set.len() <= 1 {
+            return (self.leaf_cost(set, parent), LEAF);
+        }
+        if set.len() == 2 {
+            return self.pair(set, parent);
+        }
+        let key = (set.clone(), parent as u32);
+        if let Some(&e) = self.memo.get(&key) {
+            return e;
+        }
+        // Past the deadline the exact part is skipped: whatever is built
+        // then is only finished, not kept (the callers stop).
+        let e = if set.len() <= self.leaf_size && !self.late() {
+            self.exact(set, parent)
+        } else {
+            match self.epc.choose_fast(set, parent) {
+                Some(i) => (self.with_task(set, parent, i), i as u32),
+                None => (f64::INFINITY, LEAF),
+            }
+        };
+        self.memo.insert(key, e);
+        e
+    }
+
+    /// `P(set) t[parent][i] + H(pass) + H(fail)`.
+    pub fn with_task(&mut self, set: &FaultSet, parent: usize, i: usize) -> f64 {
+        let (ps, fs) = self.inst.split(set, i);
+        self.inst.probability(set) * self.inst.t(parent, i + 1)
+            + self.entry(&ps, i + 1).0
+            + self.entry(&fs, i + 1).0
+    }
+
+    /// The optimum for two faults, without the memo: one task that tells
+    /// them apart, then home from it.
+    fn pair(&mut self, set: &FaultSet, parent: usize) -> (f64, u32) {
+        let inst = self.inst;
+        let p = inst.probabilities();
+        let (a, b) = {
+            let mut it = set.iter();
+            (it.next().unwrap_or(0), it.next().unwrap_or(0))
+        };
+        let mass = inst.probability(set);
+        self.order(parent);
+        let mut best = (f64::INFINITY, LEAF);
+        for idx in 0..inst.n_tasks() {
+            let i = self.order[parent][idx] as usize;
+            let c = inst.t(parent, i + 1);
+            if mass * (c + self.min_return) > best.0 {
+                break;
+            }
+            let fails = inst.fail_set(i);
+            let (fa, fb) = (fails.contains(a), fails.contains(b));
+            if fa == fb {
+                continue;
+            }
+            // The pass child first, as `with_task` adds them.
+            let (first, second) = if fa { (b, a) } else { (a, b) };
+            let home = inst.t(i + 1, 0);
+            let v = mass * c + p[first] * home + p[second] * home;
+            if v < best.0 || (v == best.0 && (i as u32) < best.1) {
+                best = (v, i as u32);
+            }
+        }
+        best
+    }
+
+    /// The optimum for a small set: every splitting task, cheapest first,
+    /// until even its own move plus the cheapest return home cannot win.
+    fn exact(&mut self, set: &FaultSet, parent: usize) -> (f64, u32) {
+        let inst = self.inst;
+        let mass = inst.probability(set);
+        self.order(parent);
+        let mut best = (f64::INFINITY, LEAF);
+        for idx in 0..inst.n_tasks() {
+            let i = self.order[parent][idx] as usize;
+            let c = inst.t(parent, i + 1);
+            if mass * (c + self.min_return) > best.0 {
+                break;
+            }
+            if !inst.splits(set, i) {
+                continue;
+            }
+            let (ps, fs) = inst.split(set, i);
+            // Skip the task when even the cheapest completion of both
+            // children cannot beat the best so far (no new states).
+            let lb = mass * c + self.lower(&ps, i + 1) + self.lower(&fs, i + 1);
+            if lb > best.0 {
+                continue;
+            }
+            let v = mass * c + self.entry(&ps, i + 1).0 + self.entry(&fs, i + 1).0;
+            if v < best.0 || (v == best.0 && (i as u32) < best.1) {
+                best = (v, i as u32);
+            }
+        }
+        best
+    }
+
+    /// A lower bound on any subtree for (set, parent): a leaf's exact cost,
+    /// or at least one move from `parent` and one return home per fault.
+    fn lower(&mut self, set: &FaultSet, parent: usize) -> f64 {
+        if set.len() <= 1 {
+            return self.leaf_cost(set, parent);
+        }
+        if self.min_move[parent].is_nan() {
+            let inst = self.inst;
+            self.min_move[parent] = (0..inst.n_tasks())
+                .filter(|&i| i + 1 != parent)
+                .map(|i| inst.t(parent, i + 1))
+                .fold(f64::INFINITY, f64::min);
+        }
+        self.inst.probability(set) * (self.min_move[parent] + self.min_return)
+    }
+
+    /// Builds the base heuristic's subtree for (set, parent).
+    pub fn build(&mut self, set: &FaultSet, parent: usize, b: &mut TreeBuilder) -> VertexId {
+        let (_, task) = self.entry(set, parent);
+        if task == LEAF {
+            return b.leaf(set.first().unwrap_or(0));
+        }
+        let i = task as usize;
+        let (ps, fs) = self.inst.split(set, i);
+        let p = self.build(&ps, i + 1, b);
+        let f = self.build(&fs, i + 1, b);
+        b.test(i, p, f)
+    }
+
+    /// The rollout choice at (set, parent): the splitting task with the
+    /// cheapest one-step look-ahead over the base heuristic.
+    fn rollout_choice(&mut self, set: &FaultSet, parent: usize) -> Option<usize> {
+        let mut best: Option<(f64, usize)> = None;
+        let mass = self.inst.probability(set);
+        for i in 0..self.inst.n_tasks() {
+            if !self.inst.splits(set, i) {
+                continue;
+            }
+            if let Some((b, _)) = best {
+                // No subtree beats the bound: the look-ahead cannot win.
+                let (ps, fs) = self.inst.split(set, i);
+                let c = mass * self.inst.t(parent, i + 1);
+                if c + self.lower(&ps, i + 1) + self.lower(&fs, i + 1) > b {
+                    continue;
+                }
+            }
+            let v = self.with_task(set, parent, i);
+            if best.is_none_or(|b| v < b.0) {
+                best = Some((v, i));
+            }
+        }
+        best.map(|b| b.1)
+    }
+
+    /// The rollout subtree's cost and root task for (set, parent): rollout
+    /// is sequentially consistent too, so it is memoised like the base.
+    pub fn rollout_entry(&mut self, set: &FaultSet, parent: usize) -> (f64, u32) {
+        if set.len() <= self.leaf_size.max(1) {
+            return self.entry(set, parent);
+        }
+        let key = (set.clone(), parent as u32);
+        if let Some(&e) = self.rmemo.get(&key) {
+            return e;
+        }
+        let e = match self.rollout_choice(set, parent) {
+            Some(i) => {
+                let (ps, fs) = self.inst.split(set, i);
+                let c = self.inst.probability(set) * self.inst.t(parent, i + 1)
+                    + self.rollout_entry(&ps, i + 1).0
+                    + self.rollout_entry(&fs, i + 1).0;
+                (c, i as u32)
+            }
+            None => (f64::INFINITY, LEAF),
+        };
+        self.rmemo.insert(key, e);
+        e
+    }
+
+    /// Builds the rollout subtree for (set, parent).
+    pub fn rollout_build(
+        &mut self,
+        set: &FaultSet,
+        parent: usize,
+        b: &mut TreeBuilder,
+    ) -> VertexId {
+        let (_, task) = self.rollout_entry(set, parent);
+        if task == LEAF {
+            return b.leaf(set.first().unwrap_or(0));
+        }
+        let i = task as usize;
+        let (ps, fs) = self.inst.split(set, i);
+        let p = self.rollout_build(&ps, i + 1, b);
+        let f = self.rollout_build(&fs, i + 1, b);
+        b.test(i, p, f)
+    }
+
+    pub(crate) fn rollout_into(
+        &mut self,
+        set: &FaultSet,
+        parent: usize,
+        b: &mut TreeBuilder,
+    ) -> Option<VertexId> {
+        if set.len() <= self.leaf_size.max(1) {
+            return Some(self.build(set, parent, b));
+        }
+        if self.late() {
+            return None;
+        }
+        let i = self.rollout_choice(set, parent)?;
+        let (ps, fs) = self.inst.split(set, i);
+        let p = self.rollout_into(&ps, i + 1, b)?;
+        let f = self.rollout_into(&fs, i + 1, b)?;
+        Some(b.test(i, p, f))
+    }
+
+    /// The rollout tree, or `None` when the deadline stopped it.
+    pub fn rollout(&mut self) -> Option<PolicyTree> {
+        let mut b = PolicyTree::builder();
+        let root = self.rollout_into(&self.inst.all_faults(), 0, &mut b)?;
+        Some(b.finish(root))
+    }
+
+    /// `tree` with every subtree of at most `leaf_size` faults replaced by
+    /// the exact one where that is cheaper; `None` when nothing changed.
+    pub fn exact_leaves(&mut self, tree: &PolicyTree) -> Option<PolicyTree> {
+        let fw = FailWords::new(self.inst);
+        let flat = Flat::new(self.inst, &fw, tree);
+        let mut b = PolicyTree::builder();
+        let mut changed = false;
+        let root = self.leaves_into(&flat, 0, &mut b, &mut changed);
+        changed.then(|| b.finish(root))
+    }
+
+    fn leaves_into(
+        &mut self,
+        flat: &Flat,
+        v: usize,
+        b: &mut TreeBuilder,
+        changed: &mut bool,
+    ) -> VertexId {
+        match flat.node[v] {
+            Node::Leaf(fault) => b.leaf(fault),
+            Node::Test { task, pass, fail } => {
+                let set = flat.fault_set(self.inst, v);
+                if set.len() <= self.leaf_size && !self.late() {
+                    let parent = flat.parent_pos[v];
+                    let (best, _) = self.entry(&set, parent);
+                    if best < flat.cost[v] * (1.0 - 1e-12) {
+                        *changed = true;
+                        return self.build(&set, parent, b);
+                    }
+                }
+                let p = self.leaves_into(flat, pass, b, changed);
+                let f = self.leaves_into(flat, fail, b, changed);
+                b.test(task, p, f)
+            }
+        }
+    }
+}
+
+impl Regenerate for Hybrid<'_> {
+    fn cost(&mut self, set: &FaultSet, parent: usize) -> f64 {
+        self.entry(set, parent).0
+    }
+    fn build(&mut self, set: &FaultSet, parent: usize, b: &mut TreeBuilder) -> VertexId {
+        Hybrid::build(self, set, parent, b)
+    }
+}
+
+/// Insertion-with-regeneration by rollout (children built by rollout over
+/// the base heuristic).
+/// Sets of more than `.1` faults are regenerated by the base heuristic.
+pub struct ByRollout<'h, 'a>(pub &'h mut Hybrid<'a>, pub usize);
+
+impl Regenerate for ByRollout<'_, '_> {
+    fn cost(&mut self, set: &FaultSet, parent: usize) -> f64 {
+        if set.len() <= self.1 {
+            self.0.rollout_entry(set, parent).0
+        } else {
+            self.0.entry(set, parent).0
+        }
+    }
+    fn build(&mut self, set: &FaultSet, parent: usize, b: &mut TreeBuilder) -> VertexId {
+        if set.len() <= self.1 {
+            self.0.rollout_build(set, parent, b)
+        } else {
+            Hybrid::build(self.0, set, parent, b)
+        }
+    }
+}

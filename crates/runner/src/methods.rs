@@ -32,7 +32,8 @@ impl Method {
             "ls" => Method::Ls(Operators::default()),
             "ls-dup" => Method::Ls(Operators { duplication: true, regeneration: false }),
             "ls-regen" => Method::Ls(Operators { duplication: false, regeneration: true }),
-            "rollout" | "best" => Method::Rollout(RolloutConfig::default()),
+            "rollout" => Method::Rollout(RolloutConfig::default()),
+            "best" => Method::Rollout(RolloutConfig::best()),
             r if r.starts_with("rollout:") => {
                 Method::Rollout(RolloutConfig::parse(&r["rollout:".len()..])?)
             }
@@ -227,7 +228,7 @@ mod tests {
     fn best_is_rollout_and_bad_rollout_parameters_are_named() {
         assert_eq!(
             Method::parse("best").unwrap(),
-            Method::Rollout(RolloutConfig::default())
+            Method::Rollout(RolloutConfig::best())
         );
         assert_eq!(Method::parse("rollout:leaf=4").unwrap().name(), "rollout");
         let e = Method::parse("rollout:leaf=99").unwrap_err();

@@ -47,7 +47,14 @@ pub struct RolloutConfig {
     /// rollout (stronger, up to N times slower per set), larger ones by the
     /// base heuristic; 0 = never.
     pub deep: usize,
+    /// Above [`LIGHT_ABOVE`] faults, use [`RolloutConfig::light`] instead
+    /// (what `--method best` does: rollout's work grows steeply with size).
+    pub scaled: bool,
 }
+
+/// Instances with more faults than this get the light settings when
+/// [`RolloutConfig::scaled`] is set.
+pub const LIGHT_ABOVE: usize = 100;
 
 impl Default for RolloutConfig {
     fn default() -> Self {
@@ -58,11 +65,32 @@ impl Default for RolloutConfig {
             kicks: 24,
             alts: 3,
             deep: 0,
+            scaled: false,
         }
     }
 }
 
 impl RolloutConfig {
+    /// The settings `--method best` uses: the defaults up to
+    /// [`LIGHT_ABOVE`] faults, [`RolloutConfig::light`] above.
+    pub fn best() -> RolloutConfig {
+        RolloutConfig {
+            scaled: true,
+            ..RolloutConfig::default()
+        }
+    }
+
+    /// One start, no kicks, exact subtrees of at most 4 faults: about 20
+    /// times faster than the defaults at 100x200.
+    pub fn light() -> RolloutConfig {
+        RolloutConfig {
+            leaf_size: 4,
+            starts: 1,
+            kicks: 0,
+            ..RolloutConfig::default()
+        }
+    }
+
     /// Parses the parameters after `rollout:` on the command line: a comma
     /// list of `leaf=S` (1 to 16), `starts=M` (1 to 64), `kicks=K` (0 to
     /// 1000), `alts=A` (1 to 64), `rounds=R` (1 to
@@ -150,6 +178,11 @@ pub(crate) fn polish(
 /// Rollout, local search and exact leaves (see the module docs) under
 /// `deadline`: status heuristic, or time_limit when the deadline stopped it.
 pub fn rollout_until(inst: &Instance, cfg: RolloutConfig, deadline: Option<Instant>) -> Outcome {
+    let cfg = if cfg.scaled && inst.n_faults() > LIGHT_ABOVE {
+        RolloutConfig::light()
+    } else {
+        cfg
+    };
     let start = Instant::now();
     let mut epc = Epc::with_deadline(inst, deadline);
     let (initial, initial_value) = epc.tree();

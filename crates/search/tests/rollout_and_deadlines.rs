@@ -46,6 +46,19 @@ fn rollout_solves_small_instances_exactly_when_every_subtree_is_small() {
 }
 
 #[test]
+fn the_best_settings_are_the_defaults_up_to_100_faults_and_light_above() {
+    let small = generate(&GeneratorConfig::new(20, 40, 6), 1).unwrap();
+    let a = rollout(&small, RolloutConfig::best());
+    let b = rollout(&small, RolloutConfig::default());
+    assert_eq!(a.tree, b.tree);
+    let big = generate(&GeneratorConfig::new(60, 120, 6), 1).unwrap();
+    let a = rollout(&big, RolloutConfig::best());
+    let b = rollout(&big, RolloutConfig::light());
+    assert_eq!(a.tree, b.tree);
+    assert!(a.value.unwrap() <= ls(&big, Operators::default()).value.unwrap());
+}
+
+#[test]
 fn rollout_is_deterministic() {
     let inst = generate(&GeneratorConfig::new(25, 40, 3), 2).unwrap();
     let a = rollout(&inst, RolloutConfig::default());

@@ -229,7 +229,7 @@ fn limits_and_options_are_checked_at_the_edge_without_a_panic() {
         &["solve", pcb, "-m", "exact", "--memory-limit", "-3"],
         &["-3"],
     );
-    usage_error(&["solve", pcb, "-m", "lss"], &["lss", "possible values"]);
+    usage_error(&["solve", pcb, "-m", "lss"], &["lss", "expected one of"]);
     usage_error(
         &["solve", pcb, "-m", "milp", "--model", "scenaro"],
         &["scenaro"],

@@ -279,6 +279,8 @@ impl Limits {
                     None => "time_limit=none".into(),
                 }
             }
+            // A rollout's parameters change its result.
+            Method::Rollout(c) => format!("{c:?}"),
             _ => String::new(),
         };
         (ro, settings)

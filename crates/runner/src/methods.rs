@@ -3,7 +3,7 @@
 
 use diagseq_core::{CheckError, Instance, Outcome, Status};
 use diagseq_exact::{ExactConfig, Switches};
-use diagseq_search::Operators;
+use diagseq_search::{Operators, RolloutConfig};
 use std::time::Duration;
 
 /// A method with its operator or model choice.
@@ -11,6 +11,10 @@ use std::time::Duration;
 pub enum Method {
     Epc,
     Ls(Operators),
+    /// Rollout with exact small subtrees and local search: `rollout`,
+    /// `rollout:leaf=S,starts=M,rounds=R,deep`, and `best` (the strongest
+    /// heuristic by default).
+    Rollout(RolloutConfig),
     FixedFull,
     FixedStop,
     Exact,
@@ -23,34 +27,31 @@ pub enum Method {
 /// Every method, by its one spelling (command line, configs, CSV rows), in
 /// the order of tables and of the canonical row order. A new method is
 /// registered here and nowhere else.
-pub const METHODS: &[(&str, Method)] = &[
-    ("milp", Method::Milp { state_graph: false }),
-    ("milp-sg", Method::Milp { state_graph: true }),
-    ("epc", Method::Epc),
-    (
-        "ls",
-        Method::Ls(Operators {
-            duplication: true,
-            regeneration: true,
-        }),
-    ),
-    (
-        "ls-dup",
+/// A row of [`METHODS`]: a name and the method it stands for.
+pub type MethodEntry = (&'static str, fn() -> Method);
+
+pub const METHODS: &[MethodEntry] = &[
+    ("milp", || Method::Milp { state_graph: false }),
+    ("milp-sg", || Method::Milp { state_graph: true }),
+    ("epc", || Method::Epc),
+    ("ls", || Method::Ls(Operators::default())),
+    ("ls-dup", || {
         Method::Ls(Operators {
             duplication: true,
             regeneration: false,
-        }),
-    ),
-    (
-        "ls-regen",
+        })
+    }),
+    ("ls-regen", || {
         Method::Ls(Operators {
             duplication: false,
             regeneration: true,
-        }),
-    ),
-    ("exact", Method::Exact),
-    ("fixed-full", Method::FixedFull),
-    ("fixed-stop", Method::FixedStop),
+        })
+    }),
+    ("rollout", || Method::Rollout(RolloutConfig::default())),
+    ("best", || Method::Rollout(RolloutConfig::best())),
+    ("exact", || Method::Exact),
+    ("fixed-full", || Method::FixedFull),
+    ("fixed-stop", || Method::FixedStop),
 ];
 
 impl Method {
@@ -61,13 +62,16 @@ impl Method {
 
     /// Parses a method name as used on the command line and in CSV files.
     pub fn parse(s: &str) -> Result<Method, String> {
+        if let Some(params) = s.strip_prefix("rollout:") {
+            return RolloutConfig::parse(params).map(Method::Rollout);
+        }
         METHODS
             .iter()
             .find(|(n, _)| *n == s)
-            .map(|(_, m)| *m)
+            .map(|(_, m)| m())
             .ok_or_else(|| {
                 format!(
-                    "unknown method {s:?}: expected one of {}",
+                    "unknown method {s:?}: expected one of {}, or rollout:PARAMS",
                     Method::names().collect::<Vec<_>>().join(", ")
                 )
             })
@@ -75,24 +79,31 @@ impl Method {
 
     /// The name used in CSV rows.
     pub fn name(&self) -> &'static str {
-        METHODS
-            .iter()
-            .find(|(_, m)| m == self)
-            .map(|(n, _)| *n)
-            .unwrap_or("ls")
+        match self {
+            Method::Epc => "epc",
+            Method::Ls(o) => o.method_name(),
+            Method::Rollout(c) if *c == RolloutConfig::best() => "best",
+            Method::Rollout(_) => "rollout",
+            Method::FixedFull => "fixed-full",
+            Method::FixedStop => "fixed-stop",
+            Method::Exact => "exact",
+            Method::Milp { state_graph: false } => "milp",
+            Method::Milp { state_graph: true } => "milp-sg",
+        }
     }
 
     /// The position of this method in tables and in the canonical row order.
     pub fn rank(&self) -> usize {
+        let name = self.name();
         METHODS
             .iter()
-            .position(|(_, m)| m == self)
+            .position(|(n, _)| *n == name)
             .unwrap_or(METHODS.len())
     }
 
-    /// Whether the method takes a time limit.
+    /// Whether the method takes a time limit (the fixed sequences do not).
     pub fn takes_time_limit(&self) -> bool {
-        matches!(self, Method::Exact | Method::Milp { .. })
+        !matches!(self, Method::FixedFull | Method::FixedStop)
     }
 }
 
@@ -219,6 +230,9 @@ pub enum RunError {
     NoMilp(String),
 }
 
+/// The most faults the exact solver holds (its sets have fixed widths).
+pub const EXACT_MAX_FAULTS: usize = 1024;
+
 /// Relative tolerance between a solver's value and the evaluator's.
 pub const VALUE_TOLERANCE: f64 = 1e-9;
 
@@ -226,11 +240,22 @@ pub const VALUE_TOLERANCE: f64 = 1e-9;
 pub fn run(inst: &Instance, method: Method, opts: &RunOptions) -> Result<Outcome, RunError> {
     check_supported(inst, method)?;
     let start = std::time::Instant::now();
+    let deadline = opts.time_limit.map(|d| start + d);
     let mut out = match method {
-        Method::Epc => diagseq_search::epc(inst),
-        Method::Ls(ops) => diagseq_search::ls(inst, ops),
+        Method::Epc => diagseq_search::epc_until(inst, deadline),
+        Method::Ls(ops) => diagseq_search::ls_until(inst, ops, deadline),
+        Method::Rollout(cfg) => diagseq_search::rollout_until(inst, cfg, deadline),
         Method::FixedFull => diagseq_search::fixed_full(inst),
         Method::FixedStop => diagseq_search::fixed_stop(inst),
+        Method::Exact if inst.n_faults() > EXACT_MAX_FAULTS => {
+            return Err(RunError::Backend {
+                method: "exact".into(),
+                message: format!(
+                    "at most {EXACT_MAX_FAULTS} faults (the solver's fixed set width); this instance has K = {}",
+                    inst.n_faults()
+                ),
+            })
+        }
         Method::Exact => {
             // The incumbent comes from local search, handed over here so
             // that the exact crate stays independent of the heuristics.
@@ -296,4 +321,42 @@ fn run_milp(_inst: &Instance, state_graph: bool, _opts: &RunOptions) -> Result<O
     Err(RunError::NoMilp(
         if state_graph { "milp-sg" } else { "milp" }.into(),
     ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use diagseq_core::generator::{generate, GeneratorConfig};
+
+    #[test]
+    fn best_is_rollout_and_bad_rollout_parameters_are_named() {
+        assert_eq!(
+            Method::parse("best").unwrap(),
+            Method::Rollout(RolloutConfig::best())
+        );
+        assert_eq!(Method::parse("rollout:leaf=4").unwrap().name(), "rollout");
+        let e = Method::parse("rollout:leaf=99").unwrap_err();
+        assert!(e.contains("leaf") && e.contains("99"), "{e}");
+    }
+
+    #[test]
+    fn the_exact_solver_refuses_more_faults_than_it_holds_and_heuristics_run() {
+        let inst = generate(&GeneratorConfig::new(12, 1100, 1), 1).unwrap();
+        let e = run(&inst, Method::Exact, &RunOptions::default()).unwrap_err();
+        assert!(e.to_string().contains("1100"), "{e}");
+        let out = run(&inst, Method::Epc, &RunOptions::default()).unwrap();
+        assert!(out.value.unwrap() > 0.0);
+    }
+
+    #[test]
+    fn a_time_limit_stops_local_search_with_a_valid_tree() {
+        let inst = generate(&GeneratorConfig::new(150, 300, 2), 1).unwrap();
+        let opts = RunOptions {
+            time_limit: Some(Duration::from_millis(20)),
+            ..RunOptions::default()
+        };
+        // run() verifies the tree with the evaluator.
+        let out = run(&inst, Method::Ls(Operators::default()), &opts).unwrap();
+        assert_eq!(out.status, Status::TimeLimit);
+    }
 }

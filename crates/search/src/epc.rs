@@ -19,6 +19,7 @@
 //! search's insertion-with-regeneration asks for the same subtrees again and
 //! again, and a subtree's EPC cost depends on nothing else.
 
+use crate::flat::{mass_of, FailWords};
 use diagseq_core::{FaultSet, Instance, Outcome, PolicyTree, Status, TreeBuilder, VertexId};
 use rustc_hash::FxHashMap;
 use std::time::Instant;
@@ -31,22 +32,156 @@ pub fn binary_entropy(q: f64) -> f64 {
     h(q) + h(1.0 - q)
 }
 
+/// The memo entries of one set: (parent, cost, task) per parent position.
+struct Slot {
+    first: (u32, f64, u32),
+    more: Vec<(u32, f64, u32)>,
+}
+
+impl Slot {
+    fn get(&self, parent: u32) -> Option<(f64, u32)> {
+        std::iter::once(&self.first)
+            .chain(&self.more)
+            .find(|e| e.0 == parent)
+            .map(|e| (e.1, e.2))
+    }
+}
+
 /// The EPC rule and a memo of EPC subtrees for one instance.
 pub struct Epc<'a> {
     inst: &'a Instance,
-    memo: FxHashMap<(FaultSet, u32), (f64, u32)>,
+    /// By set: the (parent, cost, task) of each parent seen with it (most
+    /// sets are met below one parent only, so the first is inline).
+    /// Keyed by the set's words (see [`FailWords`]), so that a look-up
+    /// can be made from words without building a set.
+    memo: FxHashMap<Box<[u64]>, Slot>,
+    keybuf: Vec<u64>,
+    entries: usize,
     /// Memo look-ups that found a stored subtree.
     pub hits: u64,
+    deadline: Option<Instant>,
+    late: bool,
+    choices: u64,
+    fw: FailWords,
+    /// `order[j]`: the tasks by ascending `t[j][i + 1]` (then index), made
+    /// when position j is first a parent.
+    order: Vec<Vec<u32>>,
 }
 
 impl<'a> Epc<'a> {
     /// An empty memo for `inst`.
     pub fn new(inst: &'a Instance) -> Self {
+        Self::with_deadline(inst, None)
+    }
+
+    /// An empty memo for `inst` whose construction honours `deadline`: once
+    /// it has passed, every vertex still to be built gets the first (lowest
+    /// index) task that splits its set instead of the EPC choice, so a valid
+    /// tree is finished quickly. Without a deadline this is [`Epc::new`].
+    pub fn with_deadline(inst: &'a Instance, deadline: Option<Instant>) -> Self {
         Epc {
             inst,
             memo: FxHashMap::default(),
+            keybuf: Vec::new(),
+            entries: 0,
             hits: 0,
+            deadline,
+            late: false,
+            choices: 0,
+            fw: FailWords::new(inst),
+            order: vec![Vec::new(); inst.n_tasks() + 1],
         }
+    }
+
+    /// Whether the deadline passed while subtrees were being chosen (the
+    /// tree is then not EPC's everywhere).
+    pub fn was_late(&self) -> bool {
+        self.late
+    }
+
+    /// The EPC choice, or the first splitting task once the deadline passed.
+    fn pick(&mut self, set: &FaultSet, parent: usize) -> Option<usize> {
+        if let Some(d) = self.deadline {
+            self.choices += 1;
+            if !self.late && self.choices.is_multiple_of(32) && Instant::now() >= d {
+                self.late = true;
+            }
+            if self.late {
+                return (0..self.inst.n_tasks()).find(|&i| self.inst.splits(set, i));
+            }
+        }
+        self.choose_fast(set, parent)
+    }
+
+    /// [`Epc::choose`] with the same result, faster: tasks are tried by
+    /// ascending cost from `parent`, and the scan stops once even an entropy
+    /// of 1 bit could not beat the best ratio found (entropy never exceeds
+    /// 1). The ratios are computed with the same operations, ties still go
+    /// to the lowest index.
+    pub fn choose_fast(&mut self, set: &FaultSet, parent: usize) -> Option<usize> {
+        if set.len() < 2 {
+            return None;
+        }
+        let inst = self.inst;
+        if self.order[parent].is_empty() {
+            let mut o: Vec<u32> = (0..inst.n_tasks() as u32).collect();
+            o.sort_by(|&a, &b| {
+                inst.t(parent, a as usize + 1)
+                    .total_cmp(&inst.t(parent, b as usize + 1))
+            });
+            self.order[parent] = o;
+        }
+        let p = inst.probabilities();
+        let (mass, top) = set
+            .iter()
+            .fold((0.0, 0.0f64), |(m, t), k| (m + p[k], t.max(p[k])));
+        let uniform = mass <= 0.0;
+        let total = if uniform { set.len() as f64 } else { mass };
+        // No split's entropy exceeds that of the largest fault alone on one
+        // side (1 bit when it has at most half the mass); a small margin
+        // covers rounding.
+        let q = if uniform { 1.0 / total } else { top / total };
+        let cap = if q > 0.5 { binary_entropy(q) } else { 1.0 } * (1.0 + 1e-9) + 1e-12;
+        let w = self.fw.w;
+        let mut best: Option<(bool, f64, usize)> = None;
+        for &i in &self.order[parent] {
+            let i = i as usize;
+            let c = inst.t(parent, i + 1);
+            if let Some((z, v, _)) = best {
+                if c > 0.0 && (z || cap / c < v) {
+                    break;
+                }
+            }
+            let f = self.fw.of(i);
+            let (mut any_pass, mut any_fail) = (false, false);
+            for (j, &fj) in f.iter().enumerate().take(w) {
+                let s = set.word(j);
+                any_pass |= s & !fj != 0;
+                any_fail |= s & fj != 0;
+            }
+            if !(any_pass && any_fail) {
+                continue;
+            }
+            let wf: f64 = if uniform {
+                (0..w)
+                    .map(|j| (set.word(j) & f[j]).count_ones() as usize)
+                    .sum::<usize>() as f64
+            } else {
+                mass_of(p, (0..w).map(|j| set.word(j) & f[j]))
+            };
+            let h = binary_entropy((wf / total).clamp(0.0, 1.0));
+            let key = if c == 0.0 { (true, h) } else { (false, h / c) };
+            let better = match best {
+                None => true,
+                Some((z, v, b)) => {
+                    (key.0 && !z) || (key.0 == z && (key.1 > v || (key.1 == v && i < b)))
+                }
+            };
+            if better {
+                best = Some((key.0, key.1, i));
+            }
+        }
+        best.map(|b| b.2)
     }
 
     /// The task EPC executes at a vertex with set `set` whose parent is at
@@ -100,12 +235,16 @@ impl<'a> Epc<'a> {
             };
             return (c, LEAF);
         }
-        let key = (set.clone(), parent as u32);
-        if let Some(&e) = self.memo.get(&key) {
+        let parent32 = parent as u32;
+        let mut key = std::mem::take(&mut self.keybuf);
+        key.clear();
+        key.extend((0..self.fw.w).map(|j| set.word(j)));
+        if let Some(e) = self.memo.get(&key[..]).and_then(|s| s.get(parent32)) {
             self.hits += 1;
+            self.keybuf = key;
             return e;
         }
-        let e = match self.choose(set, parent) {
+        let e = match self.pick(set, parent) {
             Some(i) => {
                 let (ps, fs) = self.inst.split(set, i);
                 let c = self.inst.probability(set) * self.inst.t(parent, i + 1)
@@ -117,8 +256,32 @@ impl<'a> Epc<'a> {
             // distinct, so some task splits any set of two or more).
             None => (f64::INFINITY, LEAF),
         };
-        self.memo.insert(key, e);
+        self.entries += 1;
+        match self.memo.get_mut(&key[..]) {
+            Some(slot) => slot.more.push((parent32, e.0, e.1)),
+            None => {
+                let slot = Slot {
+                    first: (parent32, e.0, e.1),
+                    more: Vec::new(),
+                };
+                self.memo.insert(key.into_boxed_slice(), slot);
+            }
+        }
         e
+    }
+
+    /// [`Epc::cost`] of the set whose words (as [`FailWords`] lays them
+    /// out) are `words`: a stored subtree is found without building the set.
+    pub fn cost_words(&mut self, words: &[u64], parent: usize) -> f64 {
+        let n: u32 = words.iter().map(|w| w.count_ones()).sum();
+        if n >= 2 && words.len() == self.fw.w {
+            if let Some((c, _)) = self.memo.get(words).and_then(|s| s.get(parent as u32)) {
+                self.hits += 1;
+                return c;
+            }
+        }
+        let set = FaultSet::from_words(self.inst.n_faults(), words);
+        self.entry(&set, parent).0
     }
 
     /// Builds the EPC subtree for `set` below `parent` into `b`.
@@ -144,16 +307,28 @@ impl<'a> Epc<'a> {
 
     /// The number of stored subtrees.
     pub fn memo_len(&self) -> usize {
-        self.memo.len()
+        self.entries
     }
 }
 
 /// Runs EPC on `inst`: status heuristic.
 pub fn epc(inst: &Instance) -> Outcome {
+    epc_until(inst, None)
+}
+
+/// Runs EPC on `inst` under `deadline`: status heuristic, or time_limit when
+/// the deadline passed and the tree was finished by the first splitting task
+/// (see [`Epc::with_deadline`]).
+pub fn epc_until(inst: &Instance, deadline: Option<Instant>) -> Outcome {
     let start = Instant::now();
-    let mut e = Epc::new(inst);
+    let mut e = Epc::with_deadline(inst, deadline);
     let (tree, value) = e.tree();
-    let mut out = Outcome::with_tree("epc", tree, value, Status::Heuristic);
+    let status = if e.was_late() {
+        Status::TimeLimit
+    } else {
+        Status::Heuristic
+    };
+    let mut out = Outcome::with_tree("epc", tree, value, status);
     out.time_s = start.elapsed().as_secs_f64();
     out
 }
@@ -189,6 +364,67 @@ mod tests {
         // both cost 1.0: the tie goes to the lower index, T1.
         let s = FaultSet::from_iter_width(3, [0, 1]);
         assert_eq!(e.choose(&s, 3), Some(0));
+    }
+
+    #[test]
+    fn the_fast_choice_is_the_plain_rules_choice_on_random_sets() {
+        use diagseq_core::generator::{generate, GeneratorConfig};
+        for (n, k, seed) in [(8, 20, 1), (30, 60, 2), (40, 200, 3)] {
+            let mut inst = generate(&GeneratorConfig::new(n, k, seed), 1).unwrap();
+            if seed == 3 {
+                // Zero-cost moves and equal costs: the tie and zero rules.
+                inst = inst.scaled(0.0);
+            }
+            let mut e = Epc::new(&inst);
+            let mut r: u64 = 0x2545_F491_4F6C_DD1D ^ seed;
+            for _ in 0..300 {
+                r ^= r << 13;
+                r ^= r >> 7;
+                r ^= r << 17;
+                let set = FaultSet::from_iter_width(
+                    k,
+                    (0..k).filter(|&f| (r >> (f % 61)) & 1 == 1 || f % 7 == (r % 7) as usize),
+                );
+                let parent = (r % (n as u64 + 1)) as usize;
+                assert_eq!(
+                    e.choose_fast(&set, parent),
+                    e.choose(&set, parent),
+                    "{n}x{k}"
+                );
+            }
+        }
+    }
+
+    /// EPC's cost computed with the plain rule at every vertex, no memo.
+    fn plain_cost(inst: &Instance, e: &Epc<'_>, set: &FaultSet, parent: usize) -> f64 {
+        match e.choose(set, parent) {
+            None => match set.first() {
+                Some(k) if parent != 0 => inst.probabilities()[k] * inst.t(parent, 0),
+                _ => 0.0,
+            },
+            Some(i) => {
+                let (ps, fs) = inst.split(set, i);
+                inst.probability(set) * inst.t(parent, i + 1)
+                    + plain_cost(inst, e, &ps, i + 1)
+                    + plain_cost(inst, e, &fs, i + 1)
+            }
+        }
+    }
+
+    #[test]
+    fn the_fast_epc_tree_is_the_plain_rules_tree_on_small_and_large_instances() {
+        use diagseq_core::generator::{generate, GeneratorConfig};
+        for (n, k, seed) in [(10, 10, 1), (40, 150, 2), (120, 400, 3), (30, 1500, 4)] {
+            let inst = generate(&GeneratorConfig::new(n, k, seed), 1).unwrap();
+            let mut e = Epc::new(&inst);
+            let all = inst.all_faults();
+            let fast = e.cost(&all, 0);
+            assert_eq!(
+                fast.to_bits(),
+                plain_cost(&inst, &e, &all, 0).to_bits(),
+                "{n}x{k}"
+            );
+        }
     }
 
     #[test]

@@ -5,6 +5,11 @@
 //! - [`epc`]: the entropy-per-cost top-down construction;
 //! - [`local`]: best-improvement hill climbing over the insertion
 //!   neighbourhood, with the operators of [`insertion`];
+//! - [`rollout`]: rollout over EPC with exact small subtrees, polished by
+//!   local search, with [`kick`]s (the strongest heuristic here,
+//!   `--method best`);
+//! - [`climb`], [`flat`]: the local search's incremental engine;
+//!   [`reference`](mod@reference): the straightforward one, kept as its test oracle;
 //! - [`sequence`]: the `fixed-full` and `fixed-stop` baselines.
 //!
 //! Every function returns a [`diagseq_core::Outcome`]; callers re-check it with
@@ -20,11 +25,18 @@
 //! assert!(best.value.unwrap() <= start.value.unwrap());
 //! ```
 
+pub mod climb;
 pub mod epc;
+pub mod flat;
+pub mod hybrid;
 pub mod insertion;
+pub mod kick;
 pub mod local;
+pub mod reference;
+pub mod rollout;
 pub mod sequence;
 
-pub use epc::{epc, Epc};
-pub use local::{local_search, ls, Operators, SearchStats};
+pub use epc::{epc, epc_until, Epc};
+pub use local::{local_search, ls, ls_until, Operators, SearchStats};
+pub use rollout::{rollout, rollout_until, RolloutConfig};
 pub use sequence::{fixed_full, fixed_stop};

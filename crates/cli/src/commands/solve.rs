@@ -6,7 +6,6 @@ use crate::args::{self, ExactArgs, ModelArg, WarmStartArg};
 use crate::commands::inspect::load;
 use crate::output;
 use anyhow::{bail, Context, Result};
-use clap::builder::{PossibleValuesParser, TypedValueParser};
 use clap::Args;
 use diagseq_core::json::{self, json_f64};
 use diagseq_core::write::write_atomic;
@@ -15,9 +14,9 @@ use serde_json::{json, Map, Value};
 use std::path::PathBuf;
 use std::time::Duration;
 
-/// The `--method` parser: the runner's table of methods, as possible values.
-pub fn method_parser() -> impl TypedValueParser<Value = Method> {
-    PossibleValuesParser::new(Method::names()).try_map(|s| s.parse::<Method>())
+/// The `--method` parser: a name of the runner's table, or `rollout:PARAMS`.
+pub fn method_parser(s: &str) -> Result<Method, String> {
+    s.parse::<Method>()
 }
 
 /// Arguments of `solve`.
@@ -26,8 +25,10 @@ pub struct SolveArgs {
     /// The instance file (JSON).
     #[arg(value_name = "INSTANCE")]
     instance: PathBuf,
-    /// The method (ls-dup and ls-regen are local search with one operator).
-    #[arg(short, long, default_value = "ls", value_parser = method_parser())]
+    /// The method: epc, ls, ls-dup, ls-regen (local search with one operator),
+    /// rollout (or rollout:leaf=S,starts=M,rounds=R,deep=D), best (the
+    /// strongest heuristic), fixed-full, fixed-stop, exact, milp, milp-sg.
+    #[arg(short, long, default_value = "ls", value_parser = method_parser, value_name = "METHOD")]
     method: Method,
     /// Local search operators: duplication, regeneration, or both (ls only).
     #[arg(long, value_name = "LIST")]

@@ -1,0 +1,252 @@
+//! Rollout over a hybrid base heuristic, polished by local search: the
+//! stronger method beside the paper's (issue 16; Tu and Pattipati,
+//! "Rollout strategies for sequential fault diagnosis", 2003).
+//!
+//! The **base heuristic** H(F, j) builds a subtree for ambiguity set F below
+//! position j: exactly (a memoised dynamic program over (set, parent)) when
+//! |F| <= `leaf_size`, otherwise by the EPC choice at F and H on both
+//! children. H is *sequentially consistent* (its subtree for (F, j) depends
+//! on nothing else), so **rollout** over it — at each vertex, execute the
+//! task i minimising `P(F) t[j][i] + H(F_pass, i) + H(F_fail, i)` and recurse —
+//! is never worse than H itself, which is never worse than EPC.
+//!
+//! The rollout tree is then improved by the paper's local search (both
+//! operators); the local optimum's small subtrees (|F| <= `leaf_size`) are
+//! replaced by exact ones where that is cheaper, and local search runs
+//! again, until a round changes nothing (at most `rounds` rounds). The
+//! paper's LS from EPC runs too, and the best tree is returned, so the
+//! method is never worse than EPC or LS.
+//!
+//! Everything is deterministic (no random choice; ties go to the lowest task
+//! index), so the seed does not matter. Under a deadline every phase stops
+//! and the best complete tree so far is returned with status time_limit.
+
+use crate::climb::climb;
+use crate::epc::Epc;
+use crate::flat::{FailWords, Flat};
+pub use crate::hybrid::{ByRollout, Hybrid};
+use crate::local::Operators;
+use diagseq_core::{Instance, Outcome, PolicyTree, Status};
+use std::time::Instant;
+
+/// The rollout method's parameters.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct RolloutConfig {
+    /// Subtrees of at most this many faults are solved exactly.
+    pub leaf_size: usize,
+    /// Most rounds of (local search, exact leaves) per start.
+    pub rounds: usize,
+    /// Starts: the best `starts` root tasks by rollout value, each with
+    /// rollout below it, then local search.
+    pub starts: usize,
+    /// Kicks after the starts (see [`crate::kick`]).
+    pub kicks: usize,
+    /// Other tasks tried per kicked vertex.
+    pub alts: usize,
+    /// In the local search, regenerate sets of at most this many faults by
+    /// rollout (stronger, up to N times slower per set), larger ones by the
+    /// base heuristic; 0 = never.
+    pub deep: usize,
+    /// Above [`LIGHT_ABOVE`] faults, use [`RolloutConfig::light`] instead
+    /// (what `--method best` does: rollout's work grows steeply with size).
+    pub scaled: bool,
+}
+
+/// Instances with more faults than this get the light settings when
+/// [`RolloutConfig::scaled`] is set.
+pub const LIGHT_ABOVE: usize = 100;
+
+impl Default for RolloutConfig {
+    fn default() -> Self {
+        RolloutConfig {
+            leaf_size: 6,
+            rounds: 4,
+            starts: 3,
+            kicks: 24,
+            alts: 3,
+            deep: 0,
+            scaled: false,
+        }
+    }
+}
+
+impl RolloutConfig {
+    /// The settings `--method best` uses: the defaults up to
+    /// [`LIGHT_ABOVE`] faults, [`RolloutConfig::light`] above.
+    pub fn best() -> RolloutConfig {
+        RolloutConfig {
+            scaled: true,
+            ..RolloutConfig::default()
+        }
+    }
+
+    /// One start, no kicks, exact subtrees of at most 4 faults: about 20
+    /// times faster than the defaults at 100x200.
+    pub fn light() -> RolloutConfig {
+        RolloutConfig {
+            leaf_size: 4,
+            starts: 1,
+            kicks: 0,
+            ..RolloutConfig::default()
+        }
+    }
+
+    /// Parses the parameters after `rollout:` on the command line: a comma
+    /// list of `leaf=S` (1 to 16), `starts=M` (1 to 64), `kicks=K` (0 to
+    /// 1000), `alts=A` (1 to 64), `rounds=R` (1 to
+    /// 100), `deep=D` (0 to 100000) and `deep` (every set); an empty string
+    /// gives the defaults.
+    pub fn parse(spec: &str) -> Result<RolloutConfig, String> {
+        let mut c = RolloutConfig::default();
+        for part in spec.split(',').map(str::trim).filter(|p| !p.is_empty()) {
+            if part == "deep" {
+                c.deep = usize::MAX;
+                continue;
+            }
+            let (key, value) = part.split_once('=').unwrap_or((part, ""));
+            let range = match key {
+                "leaf" => 1..=16,
+                "starts" => 1..=64,
+                "kicks" => 0..=1000,
+                "alts" => 1..=64,
+                "rounds" => 1..=100,
+                "deep" => 0..=100_000,
+                _ => {
+                    return Err(format!(
+                        "rollout parameter {part:?}: expected leaf=S, starts=M, kicks=K, alts=A, rounds=R, deep=D or deep"
+                    ))
+                }
+            };
+            let v = value
+                .parse::<usize>()
+                .ok()
+                .filter(|v| range.contains(v))
+                .ok_or_else(|| {
+                    format!(
+                        "rollout parameter {key}: {value:?} is not a whole number from {} to {}",
+                        range.start(),
+                        range.end()
+                    )
+                })?;
+            match key {
+                "leaf" => c.leaf_size = v,
+                "starts" => c.starts = v,
+                "kicks" => c.kicks = v,
+                "alts" => c.alts = v,
+                "deep" => c.deep = v,
+                _ => c.rounds = v,
+            }
+        }
+        Ok(c)
+    }
+}
+
+/// Local search rounds from `tree` (see the module docs): LS, then exact
+/// small subtrees, until a round changes nothing. Returns the best tree,
+/// its value and whether the deadline stopped it.
+pub(crate) fn polish(
+    inst: &Instance,
+    cfg: RolloutConfig,
+    hybrid: &mut Hybrid<'_>,
+    mut tree: PolicyTree,
+    deadline: Option<Instant>,
+) -> (PolicyTree, f64, bool) {
+    let ops = Operators::default();
+    let fw = FailWords::new(inst);
+    let mut value = Flat::new(inst, &fw, &tree).cost[0];
+    for _ in 0..cfg.rounds.max(1) {
+        let c = if cfg.deep > 0 {
+            climb(inst, tree, ops, &mut ByRollout(hybrid, cfg.deep), deadline)
+        } else {
+            climb(inst, tree, ops, hybrid, deadline)
+        };
+        (tree, value) = (c.tree, c.value);
+        if c.stopped {
+            return (tree, value, true);
+        }
+        match hybrid.exact_leaves(&tree) {
+            Some(t) => {
+                value = Flat::new(inst, &fw, &t).cost[0];
+                tree = t;
+            }
+            None => break,
+        }
+    }
+    (tree, value, false)
+}
+
+/// Rollout, local search and exact leaves (see the module docs) under
+/// `deadline`: status heuristic, or time_limit when the deadline stopped it.
+pub fn rollout_until(inst: &Instance, cfg: RolloutConfig, deadline: Option<Instant>) -> Outcome {
+    let cfg = if cfg.scaled && inst.n_faults() > LIGHT_ABOVE {
+        RolloutConfig::light()
+    } else {
+        cfg
+    };
+    let start = Instant::now();
+    let mut epc = Epc::with_deadline(inst, deadline);
+    let (initial, initial_value) = epc.tree();
+    let mut stopped = epc.was_late();
+    let mut best = (initial.clone(), initial_value);
+    let keep = |t: PolicyTree, v: f64, best: &mut (PolicyTree, f64)| {
+        if v < best.1 {
+            *best = (t, v);
+        }
+    };
+    // The paper's LS from EPC: the method is never worse than it.
+    let ls = climb(inst, initial, Operators::default(), &mut epc, deadline);
+    stopped |= ls.stopped;
+    let ls_value = ls.value;
+    keep(ls.tree, ls.value, &mut best);
+    let mut hybrid = Hybrid::new(inst, cfg.leaf_size, deadline);
+    // The root tasks by their rollout value; each of the first `starts`
+    // gives a start: that task at the root, rollout below, then polish.
+    let all = inst.all_faults();
+    let mut roots: Vec<(f64, usize)> = (0..inst.n_tasks())
+        .filter(|&i| all.len() > 1 && inst.splits(&all, i))
+        .map(|i| (hybrid.with_task(&all, 0, i), i))
+        .collect();
+    roots.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    let mut tried = 0;
+    for &(_, i) in roots.iter().take(cfg.starts.max(1)) {
+        if stopped || hybrid.late() {
+            break;
+        }
+        let (ps, fs) = inst.split(&all, i);
+        let mut b = PolicyTree::builder();
+        let (Some(p), Some(f)) = (
+            hybrid.rollout_into(&ps, i + 1, &mut b),
+            hybrid.rollout_into(&fs, i + 1, &mut b),
+        ) else {
+            break;
+        };
+        let root = b.test(i, p, f);
+        let (t, v, late) = polish(inst, cfg, &mut hybrid, b.finish(root), deadline);
+        stopped |= late;
+        tried += 1;
+        keep(t, v, &mut best);
+    }
+    if !stopped {
+        stopped |= crate::kick::kick(inst, cfg, &mut hybrid, &mut best, deadline);
+    }
+    stopped |= hybrid.was_late();
+    let status = if stopped {
+        Status::TimeLimit
+    } else {
+        Status::Heuristic
+    };
+    let mut out = Outcome::with_tree("rollout", best.0, best.1, status);
+    out.time_s = start.elapsed().as_secs_f64();
+    out.stats.insert("initial_value".into(), initial_value);
+    out.stats.insert("ls_value".into(), ls_value);
+    out.stats.insert("starts".into(), tried as f64);
+    out.stats.insert("leaf_size".into(), cfg.leaf_size as f64);
+    out.stats
+        .insert("hybrid_memo".into(), hybrid.memo_len() as f64);
+    out
+}
+
+/// [`rollout_until`] without a deadline.
+pub fn rollout(inst: &Instance, cfg: RolloutConfig) -> Outcome {
+    rollout_until(inst, cfg, None)
+}

@@ -40,5 +40,8 @@ pub mod write;
 pub use error::{Error, Result, TreeError, ValidationError};
 pub use faultset::FaultSet;
 pub use instance::{Fault, Instance, InstanceData, ValidateOptions, MAX_FAULTS, MAX_TASKS};
-pub use outcome::{CheckError, Outcome, Statistics, Status};
+pub use outcome::{
+    flatten_stats, CheckError, Control, Outcome, Progress, ProgressSink, Statistics, Status,
+    PROGRESS_INTERVAL,
+};
 pub use tree::{evaluate, values_agree, Evaluation, PolicyTree, TreeBuilder, Vertex, VertexId};

@@ -24,7 +24,7 @@
 use crate::bits::Bits;
 use crate::bounds::Bounds;
 use crate::{ExactConfig, Switches};
-use diagseq_core::{PolicyTree, TreeBuilder, VertexId};
+use diagseq_core::{Control, PolicyTree, Progress, TreeBuilder, VertexId, PROGRESS_INTERVAL};
 use rustc_hash::FxHashMap;
 use std::time::Instant;
 
@@ -61,7 +61,11 @@ pub(crate) const CAND_BYTES: f64 = 10.0;
 pub(crate) enum Abort {
     Time,
     Memory,
+    Interrupt,
 }
+
+/// Expanded states between two looks at the clock and the interrupt flag.
+const CHECK_EVERY: u64 = 256;
 
 #[derive(Default, Debug, Clone)]
 pub(crate) struct Counters {
@@ -82,7 +86,13 @@ pub(crate) struct Engine<'a, const W: usize> {
     pub ctask: Vec<u16>,
     pub counters: Counters,
     pub abort: Option<Abort>,
-    deadline: Option<Instant>,
+    control: Control,
+    start: Instant,
+    next_report: Instant,
+    /// The incumbent's value, for progress lines.
+    pub incumbent_value: Option<f64>,
+    /// The root set, for the global bound in progress lines.
+    root: Bits<W>,
     max_bytes: f64,
     /// Scratch for candidate ordering, one buffer per depth.
     order: Vec<Vec<(f64, u16)>>,
@@ -91,7 +101,7 @@ pub(crate) struct Engine<'a, const W: usize> {
 }
 
 impl<'a, const W: usize> Engine<'a, W> {
-    pub fn new(b: &'a Bounds<W>, cfg: &ExactConfig, start: Instant) -> Self {
+    pub fn new(b: &'a Bounds<W>, cfg: &ExactConfig, start: Instant, root: Bits<W>) -> Self {
         Engine {
             b,
             sw: cfg.switches,
@@ -100,7 +110,11 @@ impl<'a, const W: usize> Engine<'a, W> {
             ctask: Vec::new(),
             counters: Counters::default(),
             abort: None,
-            deadline: cfg.time_limit.map(|d| start + d),
+            control: cfg.control.clone(),
+            start,
+            next_report: start + PROGRESS_INTERVAL,
+            incumbent_value: None,
+            root,
             max_bytes: cfg
                 .memory_limit_bytes
                 .map(|m| m as f64)
@@ -136,15 +150,41 @@ impl<'a, const W: usize> Engine<'a, W> {
         if self.abort.is_some() {
             return true;
         }
-        if self.counters.expanded.is_multiple_of(256) {
-            if let Some(d) = self.deadline {
-                if Instant::now() >= d {
-                    self.abort = Some(Abort::Time);
-                    return true;
-                }
+        if self.counters.expanded.is_multiple_of(CHECK_EVERY) {
+            if self.control.interrupted() {
+                self.abort = Some(Abort::Interrupt);
+                return true;
+            }
+            let now = Instant::now();
+            if self.control.deadline.is_some_and(|d| now >= d) {
+                self.abort = Some(Abort::Time);
+                return true;
+            }
+            if self.control.progress.is_some() && now >= self.next_report {
+                self.next_report = now + PROGRESS_INTERVAL;
+                self.control.report(&self.progress(now));
             }
         }
         false
+    }
+
+    /// The search's state now: the best tree's value (the incumbent's or a
+    /// root candidate proven since), the global bound, the store's size.
+    fn progress(&self, now: Instant) -> Progress {
+        let root_exact = self.root_best(self.root).map(|(v, _)| v);
+        let incumbent = match (self.incumbent_value, root_exact) {
+            (Some(a), Some(b)) => Some(a.min(b)),
+            (a, b) => a.or(b),
+        };
+        let bound = self.root_bound(self.root);
+        Progress {
+            elapsed: now - self.start,
+            incumbent,
+            bound: Some(incumbent.map_or(bound, |v| bound.min(v))),
+            states: Some(self.memo.len() as u64),
+            nodes: None,
+            store_bytes: Some(self.store_bytes() as u64),
+        }
     }
 
     /// Exact W(F', i) for |F'| <= 2 (no store needed), else None.

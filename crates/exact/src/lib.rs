@@ -26,11 +26,12 @@
 //! root's candidates. The memory limit caps the store's allocated bytes,
 //! counting the moment a growing table holds its old and new allocation.
 //!
-//! Statistics (in [`diagseq_core::Outcome::stats`]): `states_expanded`,
-//! `sets_stored`, `candidates_stored`, `memo_hits`, `bound_prunes` (a visit
-//! whose least candidate bound reached the budget), `candidate_prunes`,
-//! `terminal_solves` (two-fault sets priced from the table) and
-//! `store_bytes`.
+//! Statistics: [`ExactStats`], flattened into
+//! [`diagseq_core::Outcome::stats`]. The reported value is the search's own
+//! (the DP value of the rebuilt tree), so [`diagseq_core::Outcome::verify`]
+//! is a real check of the rebuilt tree. [`ExactConfig::control`] carries the
+//! deadline (checked every 256 expanded states), an interrupt flag (status
+//! `interrupted`) and a progress sink called about every second.
 //!
 //! Measured on this project's 2-core machine (`diagseq bench --method exact
 //! --sizes 10x10,25x40,30x60,40x80,50x100 --instances 10 --repeat 1
@@ -38,8 +39,7 @@
 //! `results/bench/exact.txt`.
 //!
 //! The solver does not depend on the heuristics; a caller may pass an
-//! incumbent tree and its value ([`ExactConfig::upper_bound`]) to prune from
-//! the start.
+//! incumbent tree ([`ExactConfig::incumbent`]) to prune from the start.
 //!
 //! ```
 //! use diagseq_core::generator::{generate, GeneratorConfig};
@@ -47,8 +47,8 @@
 //! let inst = generate(&GeneratorConfig::new(8, 10, 3), 1).unwrap();
 //! let mut out = solve(&inst, &ExactConfig::default());
 //! assert_eq!(out.status, diagseq_core::Status::Optimal);
-//! out.verify(&inst, 1e-9).unwrap();
-//! assert_eq!(out.lower_bound, out.value);
+//! assert_eq!(out.lower_bound, out.value); // the DP value, both
+//! out.verify(&inst, 1e-9).unwrap(); // the evaluator agrees with it
 //! ```
 
 mod bits;
@@ -57,7 +57,7 @@ pub mod engine;
 
 use bits::Bits;
 use bounds::Bounds;
-use diagseq_core::{evaluate, Instance, Outcome, PolicyTree, Status};
+use diagseq_core::{evaluate, Control, Instance, Outcome, PolicyTree, Status};
 use engine::{Abort, Engine};
 use std::time::{Duration, Instant};
 
@@ -94,12 +94,46 @@ impl Default for Switches {
 /// Limits and options of an exact solve.
 #[derive(Debug, Clone, Default)]
 pub struct ExactConfig {
-    pub time_limit: Option<Duration>,
+    /// Deadline, interrupt flag and progress sink.
+    pub control: Control,
     /// A cap on the bytes of the state store.
     pub memory_limit_bytes: Option<u64>,
     pub switches: Switches,
-    /// An incumbent tree and its value, from any source.
-    pub upper_bound: Option<(PolicyTree, f64)>,
+    /// An incumbent tree from any source (its value is the evaluator's).
+    pub incumbent: Option<PolicyTree>,
+}
+
+impl ExactConfig {
+    /// A configuration whose deadline lies `limit` from now.
+    pub fn with_time_limit(limit: Duration) -> Self {
+        let mut cfg = ExactConfig::default();
+        cfg.control.deadline = Control::deadline_after(Instant::now(), Some(limit));
+        cfg
+    }
+}
+
+/// The exact search's counters (flattened into
+/// [`diagseq_core::Outcome::stats`] by [`diagseq_core::flatten_stats`]).
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct ExactStats {
+    /// States whose candidates were searched.
+    pub states_expanded: u64,
+    /// Fault sets in the store.
+    pub sets_stored: u64,
+    /// Candidates (set, task) in the store.
+    pub candidates_stored: u64,
+    /// Visits answered from the store.
+    pub memo_hits: u64,
+    /// Visits whose least candidate bound reached the budget.
+    pub bound_prunes: u64,
+    /// Candidates skipped by their bound.
+    pub candidate_prunes: u64,
+    /// Two-fault sets priced from the table.
+    pub terminal_solves: u64,
+    /// Bytes allocated by the store at the end.
+    pub store_bytes: u64,
+    /// The incumbent's value, when one was given.
+    pub incumbent_value: Option<f64>,
 }
 
 /// The largest K the solver accepts (the core's limit).
@@ -117,6 +151,12 @@ pub fn solve(inst: &Instance, cfg: &ExactConfig) -> Outcome {
     }
 }
 
+/// A budget slightly above the incumbent's value, so that an optimum equal
+/// to it is proven and its tree rebuilt by the search.
+fn budget_above(v: f64) -> f64 {
+    v + 1e-9 * v.abs().max(f64::MIN_POSITIVE) + f64::MIN_POSITIVE
+}
+
 fn run<const W: usize>(inst: &Instance, cfg: &ExactConfig) -> Outcome {
     let start = Instant::now();
     let k = inst.n_faults();
@@ -127,81 +167,93 @@ fn run<const W: usize>(inst: &Instance, cfg: &ExactConfig) -> Outcome {
         return o;
     }
     let b = Bounds::<W>::new(inst);
-    let mut eng = Engine::<W>::new(&b, cfg, start);
     let all = Bits::<W>::full(k);
+    let mut eng = Engine::<W>::new(&b, cfg, start, all);
     let incumbent = cfg
-        .upper_bound
+        .incumbent
         .as_ref()
         .filter(|_| cfg.switches.incumbent)
-        .and_then(|(t, _)| {
+        .and_then(|t| {
             evaluate(inst, t)
                 .ok()
                 .map(|e| (t.clone(), e.expected_duration))
         });
-    let budget = match &incumbent {
-        // Slightly above the incumbent, so an optimum equal to it is proven
-        // and its tree rebuilt here.
-        Some((_, v)) => v + 1e-9 * v.abs().max(1e-300) + f64::MIN_POSITIVE,
-        None => f64::INFINITY,
-    };
+    eng.incumbent_value = incumbent.as_ref().map(|(_, v)| *v);
+    let budget = incumbent
+        .as_ref()
+        .map_or(f64::INFINITY, |(_, v)| budget_above(*v));
     let (value, exact) = eng.solve(all, 0, budget, 0);
-    let mut stats = diagseq_core::Statistics::new();
     let c = &eng.counters;
-    stats.insert("states_expanded".into(), c.expanded as f64);
-    stats.insert("sets_stored".into(), eng.memo.len() as f64);
-    stats.insert("candidates_stored".into(), eng.cval.len() as f64);
-    stats.insert("memo_hits".into(), c.memo_hits as f64);
-    stats.insert("bound_prunes".into(), c.bound_prunes as f64);
-    stats.insert("candidate_prunes".into(), c.candidate_prunes as f64);
-    stats.insert("terminal_solves".into(), c.terminal as f64);
-    stats.insert("store_bytes".into(), eng.store_bytes());
-
+    let stats = ExactStats {
+        states_expanded: c.expanded,
+        sets_stored: eng.memo.len() as u64,
+        candidates_stored: eng.cval.len() as u64,
+        memo_hits: c.memo_hits,
+        bound_prunes: c.bound_prunes,
+        candidate_prunes: c.candidate_prunes,
+        terminal_solves: c.terminal,
+        store_bytes: eng.store_bytes() as u64,
+        incumbent_value: eng.incumbent_value,
+    };
+    // The value reported is the search's own (the DP value, or the
+    // incumbent's): `Outcome::verify` compares it with the evaluator's.
     let (tree, tree_value, lower_bound, status) = if exact && eng.abort.is_none() {
-        let t = eng.tree(all);
-        (t, value, value, Status::Optimal)
+        (eng.tree(all), value, value, Status::Optimal)
     } else if eng.abort.is_none() {
         // Not below the budget: the incumbent is optimal (within 1e-9).
-        let (t, v) = incumbent
-            .clone()
-            .unwrap_or_else(|| (eng.tree(all), f64::INFINITY));
-        (t, v, value.min(v), Status::Optimal)
-    } else {
-        // Every root candidate's recorded cost is a lower bound (or exact).
-        let lb = eng.root_bound(all);
-        let mut best: Option<(PolicyTree, f64)> = incumbent.clone();
-        if let Some((v, task)) = eng.root_best(all) {
-            if best.as_ref().is_none_or(|b| v < b.1) {
-                let mut tb = PolicyTree::builder();
-                let root = eng.build_with(all, task, &mut tb);
-                best = Some((tb.finish(root), v));
+        match incumbent {
+            Some((t, v)) => (t, v, value.min(v), Status::Optimal),
+            None => {
+                let t = eng.tree(all);
+                let v = value_of(inst, &t);
+                (t, v, value.min(v), Status::Optimal)
             }
         }
-        let (t, v) = best.unwrap_or_else(|| {
-            let t = eng.tree(all);
-            let v = evaluate(inst, &t)
-                .map(|e| e.expected_duration)
-                .unwrap_or(f64::INFINITY);
-            (t, v)
-        });
-        let status = match eng.abort {
-            Some(Abort::Memory) => Status::MemoryLimit,
-            _ => Status::TimeLimit,
-        };
-        let lb = if lb.is_finite() { lb.min(v) } else { 0.0 };
-        (t, v, lb, status)
+    } else {
+        stopped_early(inst, &mut eng, all, incumbent)
     };
     let mut out = Outcome::with_tree("exact", tree, tree_value, status);
     out.lower_bound = Some(lower_bound);
-    out.stats = stats;
+    out.stats = diagseq_core::flatten_stats(&stats);
     out.time_s = start.elapsed().as_secs_f64();
-    // Re-evaluate here: the memo's values were summed in another order.
-    if let Some(t) = &out.tree {
-        if let Ok(e) = evaluate(inst, t) {
-            out.value = Some(e.expected_duration);
+    out
+}
+
+/// The evaluator's value of a tree the search did not price.
+fn value_of(inst: &Instance, t: &PolicyTree) -> f64 {
+    evaluate(inst, t)
+        .map(|e| e.expected_duration)
+        .unwrap_or(f64::INFINITY)
+}
+
+/// After a limit or an interrupt: the best of the incumbent and the best
+/// root candidate proven exact, else a tree chosen by the bounds; the
+/// global bound is the least recorded cost over the root's candidates.
+fn stopped_early<const W: usize>(
+    inst: &Instance,
+    eng: &mut Engine<'_, W>,
+    all: Bits<W>,
+    incumbent: Option<(PolicyTree, f64)>,
+) -> (PolicyTree, f64, f64, Status) {
+    let lb = eng.root_bound(all);
+    let mut best = incumbent;
+    if let Some((v, task)) = eng.root_best(all) {
+        if best.as_ref().is_none_or(|b| v < b.1) {
+            let mut tb = PolicyTree::builder();
+            let root = eng.build_with(all, task, &mut tb);
+            best = Some((tb.finish(root), v));
         }
     }
-    if status == Status::Optimal {
-        out.lower_bound = out.value;
-    }
-    out
+    let (t, v) = best.unwrap_or_else(|| {
+        let t = eng.tree(all);
+        let v = value_of(inst, &t);
+        (t, v)
+    });
+    let status = match eng.abort {
+        Some(Abort::Memory) => Status::MemoryLimit,
+        Some(Abort::Interrupt) => Status::Interrupted,
+        _ => Status::TimeLimit,
+    };
+    let lb = if lb.is_finite() { lb.min(v) } else { 0.0 };
+    (t, v, lb, status)
 }

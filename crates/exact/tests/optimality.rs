@@ -4,9 +4,11 @@
 use diagseq_core::generator::{generate, GeneratorConfig};
 use diagseq_core::instance::build;
 use diagseq_core::oracle::brute_force;
-use diagseq_core::{evaluate, Instance, Status};
+use diagseq_core::{evaluate, CheckError, Control, Instance, Status};
 use diagseq_exact::{solve, ExactConfig, Switches};
 use proptest::prelude::*;
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 fn all_switch_combinations() -> Vec<Switches> {
@@ -23,21 +25,18 @@ fn all_switch_combinations() -> Vec<Switches> {
 }
 
 fn optimum(inst: &Instance, sw: Switches, ub: bool) -> f64 {
-    let upper_bound = ub.then(|| {
-        let o = diagseq_search::ls(inst, Default::default());
-        (o.tree.unwrap(), o.value.unwrap())
-    });
+    let incumbent = ub.then(|| diagseq_search::ls(inst, Default::default()).tree.unwrap());
     let mut out = solve(
         inst,
         &ExactConfig {
             switches: sw,
-            upper_bound,
+            incumbent,
             ..Default::default()
         },
     );
     assert_eq!(out.status, Status::Optimal);
+    // The solver's own value (the DP's) against the evaluator's.
     out.verify(inst, 1e-9).unwrap();
-    assert_eq!(out.lower_bound, out.value);
     out.value.unwrap()
 }
 
@@ -132,13 +131,7 @@ fn a_time_limited_run_returns_a_valid_tree_and_a_bound_within_the_limit() {
     let inst = generate(&GeneratorConfig::new(50, 100, 9), 1).unwrap();
     let limit = Duration::from_millis(300);
     let t = Instant::now();
-    let mut out = solve(
-        &inst,
-        &ExactConfig {
-            time_limit: Some(limit),
-            ..Default::default()
-        },
-    );
+    let mut out = solve(&inst, &ExactConfig::with_time_limit(limit));
     let wall = t.elapsed();
     // Stated slack: 0.5 s (building the tree and one state's expansion).
     assert!(wall < limit + Duration::from_millis(500), "{wall:?}");
@@ -185,5 +178,66 @@ fn wide_fault_sets_beyond_128_faults_are_solved_exactly() {
         let v = optimum(&inst, Switches::default(), true);
         let ls = diagseq_search::ls(&inst, Default::default()).value.unwrap();
         assert!(v <= ls * (1.0 + 1e-9), "K = {k}: exact {v} > ls {ls}");
+    }
+}
+
+/// A bug in rebuilding the tree would be caught: swap the solver's tree for
+/// another (the EPC tree, dearer here) and verify must fail.
+#[test]
+fn verify_rejects_a_tree_that_is_not_the_one_the_solver_priced() {
+    let inst = generate(&GeneratorConfig::new(12, 20, 3), 1).unwrap();
+    let mut out = solve(&inst, &ExactConfig::default());
+    let epc = diagseq_search::epc(&inst);
+    let wrong = epc.tree.unwrap();
+    assert!(epc.value.unwrap() > out.value.unwrap() * (1.0 + 1e-6));
+    out.tree = Some(wrong);
+    match out.verify(&inst, 1e-9) {
+        Err(CheckError::ValueMismatch { .. }) => {}
+        other => panic!("expected a value mismatch, got {other:?}"),
+    }
+}
+
+#[test]
+fn a_set_interrupt_flag_stops_the_search_with_status_interrupted() {
+    let inst = generate(&GeneratorConfig::new(60, 120, 9), 1).unwrap();
+    let flag = Arc::new(AtomicBool::new(true));
+    let incumbent = diagseq_search::epc(&inst).tree;
+    let t = Instant::now();
+    let mut out = solve(
+        &inst,
+        &ExactConfig {
+            control: Control {
+                interrupt: Some(flag),
+                ..Default::default()
+            },
+            incumbent,
+            ..Default::default()
+        },
+    );
+    assert!(t.elapsed() < Duration::from_secs(2), "{:?}", t.elapsed());
+    assert_eq!(out.status, Status::Interrupted);
+    out.verify(&inst, 1e-9).unwrap();
+    assert!(out.lower_bound.unwrap() <= out.value.unwrap());
+}
+
+#[test]
+fn progress_is_reported_about_every_second_with_a_bound_below_the_incumbent() {
+    let inst = generate(&GeneratorConfig::new(60, 120, 9), 1).unwrap();
+    let seen = Arc::new(std::sync::Mutex::new(Vec::new()));
+    let sink = seen.clone();
+    let mut cfg = ExactConfig::with_time_limit(Duration::from_millis(2500));
+    cfg.incumbent = diagseq_search::epc(&inst).tree;
+    cfg.control.progress = Some(Arc::new(move |p: &diagseq_core::Progress| {
+        sink.lock().unwrap().push(p.clone())
+    }));
+    let out = solve(&inst, &cfg);
+    let seen = seen.lock().unwrap();
+    if out.status == Status::Optimal && seen.is_empty() {
+        return; // solved within the first second: nothing to report
+    }
+    assert!((1..=3).contains(&seen.len()), "{} reports", seen.len());
+    for p in seen.iter() {
+        let (v, lb) = (p.incumbent.unwrap(), p.bound.unwrap());
+        assert!(lb <= v && p.states.unwrap() > 0, "{p:?}");
     }
 }

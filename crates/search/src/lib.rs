@@ -26,5 +26,5 @@ pub mod local;
 pub mod sequence;
 
 pub use epc::{epc, Epc};
-pub use local::{local_search, ls, Operators, SearchStats};
+pub use local::{local_search, ls, ls_until, Operators, SearchStats};
 pub use sequence::{fixed_full, fixed_stop};

@@ -101,9 +101,29 @@ pub fn local_search(
     ops: Operators,
     epc: &mut Epc<'_>,
 ) -> (PolicyTree, f64, SearchStats) {
+    let (tree, value, stats, _) = local_search_until(inst, start, ops, epc, None);
+    (tree, value, stats)
+}
+
+/// [`local_search`] that stops at `deadline` (checked before each
+/// iteration); the last flag tells whether it stopped there.
+fn local_search_until(
+    inst: &Instance,
+    start: PolicyTree,
+    ops: Operators,
+    epc: &mut Epc<'_>,
+    deadline: Option<Instant>,
+) -> (PolicyTree, f64, SearchStats, bool) {
     let mut tree = start;
     let mut stats = SearchStats::default();
     loop {
+        if deadline.is_some_and(|d| Instant::now() >= d) {
+            let value = vertex_infos(inst, &tree)
+                .first()
+                .map(|i| i.cost)
+                .unwrap_or(0.0);
+            return (tree, value, stats, true);
+        }
         let infos = vertex_infos(inst, &tree);
         let total = infos.first().map(|i| i.cost).unwrap_or(0.0);
         let mut best: Option<(f64, usize, usize, Operator)> = None;
@@ -148,18 +168,29 @@ pub fn local_search(
                     Operator::Regeneration => stats.improvements_regeneration += 1,
                 }
             }
-            _ => return (tree, total, stats),
+            _ => return (tree, total, stats, false),
         }
     }
 }
 
 /// EPC followed by local search with `ops`: status local_optimum.
 pub fn ls(inst: &Instance, ops: Operators) -> Outcome {
+    ls_until(inst, ops, None)
+}
+
+/// [`ls`] that stops improving at `deadline`: the tree is then the best
+/// found so far (EPC's at worst) with status time_limit.
+pub fn ls_until(inst: &Instance, ops: Operators, deadline: Option<Instant>) -> Outcome {
     let start = Instant::now();
     let mut epc = Epc::new(inst);
     let (initial, initial_value) = epc.tree();
-    let (tree, value, s) = local_search(inst, initial, ops, &mut epc);
-    let mut out = Outcome::with_tree(ops.method_name(), tree, value, Status::LocalOptimum);
+    let (tree, value, s, stopped) = local_search_until(inst, initial, ops, &mut epc, deadline);
+    let status = if stopped {
+        Status::TimeLimit
+    } else {
+        Status::LocalOptimum
+    };
+    let mut out = Outcome::with_tree(ops.method_name(), tree, value, status);
     out.time_s = start.elapsed().as_secs_f64();
     out.stats.insert("initial_value".into(), initial_value);
     out.stats.insert("iterations".into(), s.iterations as f64);

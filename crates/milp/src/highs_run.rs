@@ -1,8 +1,9 @@
 //! Solving a built model with HiGHS: options, MIP start, limits, and the
 //! information good_lp does not expose (dual bound, node count).
 
-use crate::{Built, MilpConfig, MilpError};
-use diagseq_core::{Statistics, Status};
+use crate::callback::{install, solve_watched, Watch};
+use crate::{Built, MilpConfig, MilpError, MilpStats};
+use diagseq_core::Status;
 use highs::{HighsModelStatus, HighsSolutionStatus};
 use std::ffi::CString;
 use std::time::Instant;
@@ -12,8 +13,13 @@ pub(crate) struct RunResult {
     pub objective: Option<f64>,
     pub dual_bound: Option<f64>,
     pub columns: Option<Vec<f64>>,
-    pub stats: Statistics,
+    /// The objective coefficient of every column.
+    pub costs: Vec<f64>,
+    pub stats: MilpStats,
 }
+
+/// Limits beyond this many seconds are no limit (HiGHS's default is inf).
+const UNLIMITED_S: f64 = 1e12;
 
 /// HiGHS's relative and absolute MIP gap tolerances, as set here.
 pub(crate) const MIP_REL_GAP: f64 = 1e-7;
@@ -23,7 +29,14 @@ fn opt_err(name: &str) -> MilpError {
     MilpError::Backend(format!("cannot set option {name}"))
 }
 
-pub(crate) fn run(built: Built, cfg: &MilpConfig, build_s: f64) -> Result<RunResult, MilpError> {
+/// Solves `built` under `cfg`'s options and control; `t0` is when the
+/// solve began (for progress), `build_s` the model building's seconds.
+pub(crate) fn run(
+    built: Built,
+    cfg: &MilpConfig,
+    t0: Instant,
+    build_s: f64,
+) -> Result<RunResult, MilpError> {
     let Built {
         problem,
         start,
@@ -34,7 +47,15 @@ pub(crate) fn run(built: Built, cfg: &MilpConfig, build_s: f64) -> Result<RunRes
     let mut model = problem
         .try_into_inner()
         .map_err(|e| MilpError::Backend(e.to_string()))?;
-    model.make_quiet();
+    if cfg.solver_log {
+        for name in ["output_flag", "log_to_console"] {
+            model
+                .try_set_option(name, true)
+                .map_err(|_| opt_err(name))?;
+        }
+    } else {
+        model.make_quiet();
+    }
     let threads = cfg.threads.max(1) as i32;
     model
         .try_set_option("threads", threads)
@@ -52,9 +73,10 @@ pub(crate) fn run(built: Built, cfg: &MilpConfig, build_s: f64) -> Result<RunRes
     model
         .try_set_option("mip_abs_gap", MIP_ABS_GAP)
         .map_err(|_| opt_err("mip_abs_gap"))?;
-    if let Some(limit) = cfg.time_limit {
+    if let Some(left) = cfg.control.remaining() {
+        let secs = left.as_secs_f64().min(UNLIMITED_S);
         model
-            .try_set_option("time_limit", limit.as_secs_f64())
+            .try_set_option("time_limit", secs)
             .map_err(|_| opt_err("time_limit"))?;
     }
     let mut used_start = false;
@@ -69,11 +91,18 @@ pub(crate) fn run(built: Built, cfg: &MilpConfig, build_s: f64) -> Result<RunRes
     if let Some(path) = &cfg.write_model {
         write_model(&mut model, path)?;
     }
+    let mut watch = Watch::new(cfg.control.clone(), t0);
+    // SAFETY: `watch` lives on this frame, unmoved, until after the solve.
+    if !unsafe { install(&mut model, &mut watch) } {
+        return Err(MilpError::Backend(
+            "cannot install the interrupt callback".into(),
+        ));
+    }
     let t = Instant::now();
-    let solved = model
-        .try_solve()
+    let solved = solve_watched(model, &cfg.control)
         .map_err(|e| MilpError::Backend(format!("solve failed: {e:?}")))?;
     let solve_s = t.elapsed().as_secs_f64();
+    let interrupted = cfg.control.interrupted();
     let hs = solved.status();
     let has_solution = matches!(
         solved.primal_solution_status(),
@@ -84,13 +113,11 @@ pub(crate) fn run(built: Built, cfg: &MilpConfig, build_s: f64) -> Result<RunRes
         HighsModelStatus::ReachedTimeLimit
         | HighsModelStatus::ReachedIterationLimit
         | HighsModelStatus::ReachedSolutionLimit
-        | HighsModelStatus::ReachedInterrupt => {
-            if has_solution {
-                Status::TimeLimit
-            } else {
-                Status::NoSolution
-            }
-        }
+        | HighsModelStatus::ReachedInterrupt => match (interrupted, has_solution) {
+            (true, _) => Status::Interrupted,
+            (_, true) => Status::TimeLimit,
+            (_, false) => Status::NoSolution,
+        },
         other => return Err(MilpError::Backend(format!("model status {other:?}"))),
     };
     let dual_bound = solved.double_info_value(c"mip_dual_bound").ok();
@@ -100,32 +127,33 @@ pub(crate) fn run(built: Built, cfg: &MilpConfig, build_s: f64) -> Result<RunRes
     unsafe {
         highs_sys::Highs_getInt64InfoValue(solved.as_ptr(), key.as_ptr(), &mut nodes);
     }
-    let mut stats = Statistics::new();
-    stats.insert("columns".into(), n_cols as f64);
-    stats.insert("rows".into(), n_rows as f64);
-    stats.insert("nodes".into(), nodes as f64);
-    stats.insert("build_s".into(), build_s);
-    stats.insert("highs_s".into(), solve_s);
-    stats.insert("mip_start".into(), if used_start { 1.0 } else { 0.0 });
+    let mut stats = MilpStats {
+        columns: n_cols as u64,
+        rows: n_rows as u64,
+        nodes: nodes.max(0) as u64,
+        build_s,
+        highs_s: solve_s,
+        mip_start: used_start,
+        ..Default::default()
+    };
     // The objective is recomputed from the solution and the model's costs:
     // HiGHS 1.16 reports 0 when a MIP start is proven optimal in presolve.
     let (objective, columns) = if has_solution {
         let sol = solved.get_solution();
         let cols = sol.columns().to_vec();
         let obj: f64 = costs.iter().zip(&cols).map(|(c, x)| c * x).sum();
-        stats.insert("highs_objective".into(), solved.objective_value());
+        stats.highs_objective = Some(solved.objective_value());
         (Some(obj), Some(cols))
     } else {
         (None, None)
     };
-    if let Some(o) = objective {
-        stats.insert("incumbent".into(), o);
-    }
+    stats.objective = objective;
     Ok(RunResult {
         status,
         objective,
         dual_bound,
         columns,
+        costs,
         stats,
     })
 }

@@ -16,27 +16,36 @@
 //!   (ambiguity set, last task, next task) with flow conservation over the
 //!   AND/OR state graph. Its LP relaxation is far tighter (see paper/milp.md).
 //!
-//! Either way the solution is turned back into a policy tree and re-evaluated
-//! by the core evaluator; the reported value is the evaluator's. The
-//! objective is recomputed from the solution and the model's costs (HiGHS
-//! 1.16 reports 0 when a MIP start is proven optimal in presolve; its own
-//! figure is kept as the `highs_objective` statistic). At a proven optimum it
-//! must agree with the evaluated tree to 1e-6 (relative), and a tree dearer
-//! than the objective is always an error; the extraction skips any task that
-//! no longer splits, so a tree may be cheaper than an incumbent's objective.
+//! Either way the solution is turned back into a policy tree. The reported
+//! value is the model's own: the objective, recomputed from the solution and
+//! the model's costs (HiGHS 1.16 reports 0 when a MIP start is proven
+//! optimal in presolve; its own figure is kept as `highs_objective`), or,
+//! below a limit, the model's cost of the extracted tree, which skips any
+//! task that no longer splits and may be cheaper than the incumbent's
+//! objective (a dearer tree, or any disagreement at a proven optimum, is an
+//! error here). The caller's `Outcome::verify` compares that value with the
+//! evaluator's.
+//!
+//! Limits ([`MilpConfig::control`]): the deadline covers building (checked
+//! between constraint families), HiGHS (its `time_limit` is the time left,
+//! and an interrupt callback enforces it) and extraction; the interrupt
+//! flag stops HiGHS through the same callback (status `interrupted`). A
+//! model whose estimated memory ([`ModelSize::bytes`]) exceeds
+//! [`MilpConfig::memory_limit_bytes`] is refused before it is built.
 //! The lower bound is HiGHS's dual bound (at least 0), and at a proven
 //! optimum at least the value less HiGHS's gap tolerance (1e-7 relative).
 //! A heuristic tree may be given as a full MIP start. HiGHS runs
 //! single-threaded by default (`threads = 1`, `parallel = off`) so that times
 //! compare fairly.
 
+mod callback;
 pub mod highs_run;
 pub mod scenario;
 pub mod stategraph;
 
-use diagseq_core::{evaluate, values_agree, Instance, Outcome, PolicyTree, Status};
+use diagseq_core::{evaluate, values_agree, Control, Instance, Outcome, PolicyTree, Status};
 use std::path::PathBuf;
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 /// Which formulation to build.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -50,8 +59,11 @@ pub enum Model {
 #[derive(Debug, Clone)]
 pub struct MilpConfig {
     pub model: Model,
-    /// HiGHS's time limit (model building is timed separately).
-    pub time_limit: Option<Duration>,
+    /// The deadline covers building, solving and extraction; the interrupt
+    /// flag stops HiGHS through its callback; progress about every second.
+    pub control: Control,
+    /// Refuse to build a model whose estimated peak memory exceeds this.
+    pub memory_limit_bytes: Option<u64>,
     pub threads: u32,
     pub seed: u64,
     /// A heuristic tree, translated into a full MIP start.
@@ -60,19 +72,70 @@ pub struct MilpConfig {
     pub write_model: Option<PathBuf>,
     /// Most states the state-graph model may enumerate.
     pub state_cap: usize,
+    /// Let HiGHS print its own log (to stdout, HiGHS's choice).
+    pub solver_log: bool,
 }
 
 impl Default for MilpConfig {
     fn default() -> Self {
         MilpConfig {
             model: Model::Scenario,
-            time_limit: None,
+            control: Control::default(),
+            memory_limit_bytes: None,
             threads: 1,
             seed: 0,
             warm_start: None,
             write_model: None,
             state_cap: 200_000,
+            solver_log: false,
         }
+    }
+}
+
+/// The MILP's statistics (flattened into [`diagseq_core::Outcome::stats`]).
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct MilpStats {
+    /// Columns and rows of the model.
+    pub columns: u64,
+    pub rows: u64,
+    /// Constraint-matrix nonzeros, as estimated before building.
+    pub nonzeros: u64,
+    /// The estimated peak memory of building and solving, MB.
+    pub estimated_mb: f64,
+    /// Branch-and-bound nodes HiGHS explored.
+    pub nodes: u64,
+    /// Seconds spent building the model and inside HiGHS.
+    pub build_s: f64,
+    pub highs_s: f64,
+    /// Whether HiGHS was given a full MIP start.
+    pub mip_start: bool,
+    /// The incumbent's objective, recomputed from the model's costs.
+    pub objective: Option<f64>,
+    /// HiGHS's own figure (0 when presolve proves a MIP start optimal).
+    pub highs_objective: Option<f64>,
+}
+
+/// The size of a model, known before it is built.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ModelSize {
+    pub columns: u64,
+    pub rows: u64,
+    pub nonzeros: u64,
+}
+
+/// Peak bytes per constraint nonzero while good_lp builds the model and
+/// HiGHS copies and presolves it (measured: see [`ModelSize::bytes`]).
+pub const BYTES_PER_NONZERO: f64 = 200.0;
+/// Peak bytes per column and per row besides the nonzeros.
+pub const BYTES_PER_LINE: f64 = 400.0;
+
+impl ModelSize {
+    /// The estimated peak memory of building and solving the model. The
+    /// constants were fitted to the peak resident memory of `diagseq solve
+    /// --method milp` on generated 10x10 to 30x60 instances.
+    pub fn bytes(&self) -> f64 {
+        self.nonzeros as f64 * BYTES_PER_NONZERO
+            + (self.columns + self.rows) as f64 * BYTES_PER_LINE
     }
 }
 
@@ -83,6 +146,14 @@ pub enum MilpError {
         "the state graph has more than {cap} states (raise --state-cap, or use the scenario model)"
     )]
     StateCap { cap: usize },
+    #[error("the {model} model ({columns} columns, {nonzeros} nonzeros) needs about {estimate_mb:.0} MB, above the memory limit of {limit_mb:.0} MB: not built")]
+    MemoryLimit {
+        model: &'static str,
+        columns: u64,
+        nonzeros: u64,
+        estimate_mb: f64,
+        limit_mb: f64,
+    },
     #[error("HiGHS: {0}")]
     Backend(String),
     #[error("the model's solution does not form a valid tree: {0}")]
@@ -103,6 +174,46 @@ pub(crate) struct Built {
     pub n_rows: usize,
 }
 
+/// Either formulation, built or about to be.
+enum Formulation {
+    Scenario(scenario::ScenarioModel),
+    StateGraph(stategraph::StateGraph),
+}
+
+impl Formulation {
+    fn size(&self, inst: &Instance) -> ModelSize {
+        match self {
+            Formulation::Scenario(m) => m.size(inst),
+            Formulation::StateGraph(g) => g.model_size(),
+        }
+    }
+    fn build(
+        &self,
+        inst: &Instance,
+        start: Option<&PolicyTree>,
+        stop: &dyn Fn() -> bool,
+    ) -> Option<Built> {
+        match self {
+            Formulation::Scenario(m) => m.build(inst, start, stop),
+            Formulation::StateGraph(g) => g.build(inst, start, stop),
+        }
+    }
+    fn extract(&self, inst: &Instance, cols: &[f64]) -> Result<PolicyTree, MilpError> {
+        match self {
+            Formulation::Scenario(m) => m.extract(inst, cols),
+            Formulation::StateGraph(g) => g.extract(inst, cols),
+        }
+    }
+    /// The model's cost of a tree: its columns priced by the objective.
+    fn tree_cost(&self, inst: &Instance, tree: &PolicyTree, costs: &[f64]) -> Option<f64> {
+        let cols = match self {
+            Formulation::Scenario(m) => Some(m.encode(inst, tree)),
+            Formulation::StateGraph(g) => g.encode(inst, tree),
+        }?;
+        Some(costs.iter().zip(&cols).map(|(c, x)| c * x).sum())
+    }
+}
+
 /// Solves the MILP of `cfg.model` for `inst`.
 pub fn solve(inst: &Instance, cfg: &MilpConfig) -> Result<Outcome, MilpError> {
     let t0 = Instant::now();
@@ -115,82 +226,171 @@ pub fn solve(inst: &Instance, cfg: &MilpConfig) -> Result<Outcome, MilpError> {
         o.lower_bound = Some(0.0);
         return Ok(o);
     }
-    let (result, tree) = match cfg.model {
-        Model::Scenario => {
-            let m = scenario::ScenarioModel::new(inst);
-            let built = m.build(inst, cfg.warm_start.as_ref());
-            let build_s = t0.elapsed().as_secs_f64();
-            let r = highs_run::run(built, cfg, build_s)?;
-            let tree = r.columns.as_ref().map(|c| m.extract(inst, c)).transpose()?;
-            (r, tree)
-        }
+    let form = match cfg.model {
+        Model::Scenario => Formulation::Scenario(scenario::ScenarioModel::new(inst)),
         Model::StateGraph => {
-            let g = stategraph::StateGraph::new(inst, cfg.state_cap)?;
-            let built = g.build(inst, cfg.warm_start.as_ref());
-            let build_s = t0.elapsed().as_secs_f64();
-            let r = highs_run::run(built, cfg, build_s)?;
-            let tree = r.columns.as_ref().map(|c| g.extract(inst, c)).transpose()?;
-            (r, tree)
+            Formulation::StateGraph(stategraph::StateGraph::new(inst, cfg.state_cap)?)
         }
     };
-    let mut out = Outcome {
-        method: method.to_string(),
-        tree: None,
-        value: None,
-        // Durations are >= 0, so 0 is a valid bound when HiGHS stopped before
-        // it had one (a dual bound of -infinity).
-        lower_bound: Some(
-            result
-                .dual_bound
-                .filter(|b| !b.is_nan())
-                .unwrap_or(0.0)
-                .max(0.0),
-        ),
-        status: result.status,
-        time_s: t0.elapsed().as_secs_f64(),
-        stats: result.stats,
-        sequence: None,
+    let size = form.size(inst);
+    let mut stats = MilpStats {
+        columns: size.columns,
+        rows: size.rows,
+        nonzeros: size.nonzeros,
+        estimated_mb: size.bytes() / MB,
+        ..Default::default()
     };
-    if let Some(tree) = tree {
-        let e = evaluate(inst, &tree).map_err(|e| MilpError::Extraction(e.to_string()))?;
-        if let Some(obj) = result.objective {
-            // An incumbent stopped by the time limit may still run tasks that
-            // no longer split (they only add cost): the extracted tree drops
-            // them and is then cheaper than HiGHS's objective. That is fine;
-            // a tree *dearer* than the objective, or any disagreement at a
-            // proven optimum, is a bug and reported as one.
-            if !values_agree(obj, e.expected_duration, 1e-6)
-                && (result.status == Status::Optimal || e.expected_duration > obj)
-            {
-                return Err(MilpError::Mismatch {
-                    objective: obj,
-                    evaluated: e.expected_duration,
-                });
-            }
-        }
-        out.value = Some(e.expected_duration);
-        out.tree = Some(tree);
-        if out.status == Status::Optimal {
-            // HiGHS proved the gap closed to its tolerance (relative 1e-7,
-            // absolute 1e-9), so the value less that tolerance is a bound even
-            // where HiGHS's reported dual bound is stale (as after a start
-            // that presolve alone proves optimal).
-            let v = e.expected_duration;
-            let proven = v - (highs_run::MIP_REL_GAP * v.abs()).max(highs_run::MIP_ABS_GAP);
-            out.lower_bound = Some(out.lower_bound.map_or(v, |b| b.max(proven).min(v)));
-        }
-        if let Some(lb) = out.lower_bound {
-            out.stats.insert(
-                "gap".into(),
-                if e.expected_duration > 0.0 {
-                    (e.expected_duration - lb).max(0.0) / e.expected_duration
+    if let Some(limit) = cfg.memory_limit_bytes {
+        if size.bytes() > limit as f64 {
+            return Err(MilpError::MemoryLimit {
+                model: if cfg.model == Model::Scenario {
+                    "scenario"
                 } else {
-                    0.0
+                    "state-graph"
                 },
-            );
+                columns: size.columns,
+                nonzeros: size.nonzeros,
+                estimate_mb: size.bytes() / MB,
+                limit_mb: limit as f64 / MB,
+            });
         }
-    } else if out.status != Status::Optimal {
-        out.status = Status::NoSolution;
     }
-    Ok(out)
+    let stop = || cfg.control.interrupted() || cfg.control.past_deadline();
+    let Some(built) = form.build(inst, cfg.warm_start.as_ref(), &stop) else {
+        stats.build_s = t0.elapsed().as_secs_f64();
+        return Ok(fallback(inst, method, cfg, stats, t0));
+    };
+    stats.build_s = t0.elapsed().as_secs_f64();
+    let result = highs_run::run(built, cfg, t0, stats.build_s)?;
+    stats = MilpStats {
+        nonzeros: stats.nonzeros,
+        estimated_mb: stats.estimated_mb,
+        ..result.stats.clone()
+    };
+    let Some(cols) = &result.columns else {
+        return Ok(if result.status == Status::Optimal {
+            outcome(method, None, None, Some(0.0), Status::Optimal, &stats, t0)
+        } else {
+            let mut o = fallback(inst, method, cfg, stats, t0);
+            o.status = match result.status {
+                Status::Interrupted => Status::Interrupted,
+                _ => o.status,
+            };
+            o
+        });
+    };
+    let tree = form.extract(inst, cols)?;
+    finish(inst, method, &form, tree, &result, stats, t0)
+}
+
+const MB: f64 = 1024.0 * 1024.0;
+
+/// The outcome of a solve that produced a solution: the reported value is
+/// the model's own cost of the extracted tree (the objective at a proven
+/// optimum), for `Outcome::verify` to compare with the evaluator's.
+fn finish(
+    inst: &Instance,
+    method: &str,
+    form: &Formulation,
+    tree: PolicyTree,
+    result: &highs_run::RunResult,
+    stats: MilpStats,
+    t0: Instant,
+) -> Result<Outcome, MilpError> {
+    let objective = result.objective.unwrap_or(f64::INFINITY);
+    let tree_cost = form.tree_cost(inst, &tree, &result.costs);
+    // An incumbent stopped by a limit may still run tasks that no longer
+    // split (they only add cost): the extracted tree drops them and is then
+    // cheaper than the objective. A tree *dearer* than the objective, or any
+    // disagreement at a proven optimum, is a bug and reported as one.
+    if let Some(c) = tree_cost {
+        if !values_agree(objective, c, 1e-6) && (result.status == Status::Optimal || c > objective)
+        {
+            return Err(MilpError::Mismatch {
+                objective,
+                evaluated: c,
+            });
+        }
+    }
+    let value = match (result.status, tree_cost) {
+        (Status::Optimal, _) | (_, None) => objective,
+        (_, Some(c)) => c,
+    };
+    // Durations are >= 0, so 0 is a valid bound when HiGHS stopped before
+    // it had one (a dual bound of -infinity).
+    let mut lb = result
+        .dual_bound
+        .filter(|b| !b.is_nan())
+        .unwrap_or(0.0)
+        .max(0.0);
+    if result.status == Status::Optimal {
+        // HiGHS proved the gap closed to its tolerance (relative 1e-7,
+        // absolute 1e-9), so the value less that tolerance is a bound even
+        // where HiGHS's reported dual bound is stale (as after a start that
+        // presolve alone proves optimal).
+        let proven = value - (highs_run::MIP_REL_GAP * value.abs()).max(highs_run::MIP_ABS_GAP);
+        lb = lb.max(proven).min(value);
+    }
+    Ok(outcome(
+        method,
+        Some(tree),
+        Some(value),
+        Some(lb),
+        result.status,
+        &stats,
+        t0,
+    ))
+}
+
+/// Stopped before HiGHS had a solution: the warm start, if any, is the best
+/// tree known (valued by the evaluator), else no solution.
+fn fallback(
+    inst: &Instance,
+    method: &str,
+    cfg: &MilpConfig,
+    stats: MilpStats,
+    t0: Instant,
+) -> Outcome {
+    let status = if cfg.control.interrupted() {
+        Status::Interrupted
+    } else {
+        Status::NoSolution
+    };
+    let start = cfg.warm_start.as_ref().and_then(|t| {
+        evaluate(inst, t)
+            .ok()
+            .map(|e| (t.clone(), e.expected_duration))
+    });
+    match start {
+        Some((t, v)) => {
+            let status = if status == Status::Interrupted {
+                status
+            } else {
+                Status::TimeLimit
+            };
+            outcome(method, Some(t), Some(v), Some(0.0), status, &stats, t0)
+        }
+        None => outcome(method, None, None, None, status, &stats, t0),
+    }
+}
+
+fn outcome(
+    method: &str,
+    tree: Option<PolicyTree>,
+    value: Option<f64>,
+    lower_bound: Option<f64>,
+    status: Status,
+    stats: &MilpStats,
+    t0: Instant,
+) -> Outcome {
+    Outcome {
+        method: method.to_string(),
+        tree,
+        value,
+        lower_bound,
+        status,
+        time_s: t0.elapsed().as_secs_f64(),
+        stats: diagseq_core::flatten_stats(stats),
+        sequence: None,
+    }
 }

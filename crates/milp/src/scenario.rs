@@ -84,7 +84,42 @@ impl ScenarioModel {
         (0..sa.len()).filter(|&i| sa[i] != sb[i]).collect()
     }
 
-    pub(crate) fn build(&self, inst: &Instance, start: Option<&PolicyTree>) -> Built {
+    /// Columns, rows and nonzeros of the model for `inst`, without building
+    /// it (the row families of [`ScenarioModel::build`], counted).
+    pub fn size(&self, inst: &Instance) -> crate::ModelSize {
+        let (k, n, rr) = (self.k as u64, self.n as u64, self.r as u64);
+        let d_sum: u64 = self
+            .pairs
+            .iter()
+            .map(|&(a, b)| Self::differ(inst, a, b).len() as u64)
+            .sum();
+        let q = self.pairs.len() as u64;
+        let per_scenario_rows = rr + (rr - 1) + n + n * rr + n * (n - 1) * (rr - 1);
+        let per_scenario_nz = rr * n
+            + (rr - 1) * 2 * n
+            + n * rr
+            + n * rr * 2
+            + (rr - 1) * n * n
+            + n * (n - 1) * (rr - 1) * 3;
+        let pair_rows = 2 + (rr - 1) * 3 + rr * 2 * n;
+        let pair_nz = 2 * rr * d_sum + q * ((rr - 1) * 7 + rr * 2 * n * 3) + (rr - 1) * 2 * d_sum;
+        let split_rows = k * n * rr;
+        let split_nz = split_rows + rr * 2 * d_sum;
+        crate::ModelSize {
+            columns: self.n_cols as u64,
+            rows: k * per_scenario_rows + q * pair_rows + split_rows,
+            nonzeros: k * per_scenario_nz + pair_nz + split_nz,
+        }
+    }
+
+    /// Builds the model (with `start` as a full MIP start); None when `stop`
+    /// says so between constraint families (deadline or interrupt).
+    pub(crate) fn build(
+        &self,
+        inst: &Instance,
+        start: Option<&PolicyTree>,
+        stop: &dyn Fn() -> bool,
+    ) -> Option<Built> {
         let (k, n, rr) = (self.k, self.n, self.r);
         let mut vars = ProblemVariables::new();
         let mut cols: Vec<Variable> = Vec::with_capacity(self.n_cols);
@@ -132,6 +167,9 @@ impl ScenarioModel {
             rows += 1;
         };
         for a in 0..k {
+            if stop() {
+                return None;
+            }
             for r in 0..rr {
                 let pos: Expression = (0..n).map(|i| x(a, i, r)).sum();
                 add(&mut problem, pos.clone().leq(1.0));
@@ -163,6 +201,9 @@ impl ScenarioModel {
             }
         }
         for (q, &(a, b)) in self.pairs.iter().enumerate() {
+            if q % 64 == 0 && stop() {
+                return None;
+            }
             let d = Self::differ(inst, a, b);
             for s in [a, b] {
                 let ident: Expression = d
@@ -207,6 +248,9 @@ impl ScenarioModel {
         }
         let sigs: Vec<&[bool]> = inst.faults().iter().map(|f| &f.signature[..]).collect();
         for a in 0..k {
+            if stop() {
+                return None;
+            }
             for (i, &own) in sigs[a].iter().enumerate().take(n) {
                 for r in 0..rr {
                     let mut together = Expression::default();
@@ -221,18 +265,18 @@ impl ScenarioModel {
                 }
             }
         }
-        let start = start.map(|t| self.start(inst, t));
-        Built {
+        let start = start.map(|t| self.encode(inst, t));
+        Some(Built {
             problem,
             start,
             costs,
             n_cols: self.n_cols,
             n_rows: rows,
-        }
+        })
     }
 
     /// The full assignment of every column for a tree.
-    fn start(&self, inst: &Instance, tree: &PolicyTree) -> Vec<f64> {
+    pub(crate) fn encode(&self, inst: &Instance, tree: &PolicyTree) -> Vec<f64> {
         let (k, rr) = (self.k, self.r);
         let paths = tree.paths(k);
         let mut s = vec![0.0; self.n_cols];

@@ -98,7 +98,25 @@ impl StateGraph {
         (self.states.len(), self.all_arcs.len())
     }
 
-    pub(crate) fn build(&self, inst: &Instance, start: Option<&PolicyTree>) -> Built {
+    /// Columns (arcs), rows (states) and nonzeros (each arc leaves one
+    /// state and enters its children) of the model.
+    pub fn model_size(&self) -> crate::ModelSize {
+        let children: usize = self.all_arcs.iter().map(|a| a.children.len()).sum();
+        crate::ModelSize {
+            columns: self.all_arcs.len() as u64,
+            rows: self.states.len() as u64,
+            nonzeros: (self.all_arcs.len() + children) as u64,
+        }
+    }
+
+    /// Builds the model (with `start` as a full MIP start); None when `stop`
+    /// says so before the flow constraints.
+    pub(crate) fn build(
+        &self,
+        inst: &Instance,
+        start: Option<&PolicyTree>,
+        stop: &dyn Fn() -> bool,
+    ) -> Option<Built> {
         let mut vars = ProblemVariables::new();
         let z: Vec<Variable> = (0..self.all_arcs.len())
             .map(|_| vars.add(variable().binary()))
@@ -114,6 +132,9 @@ impl StateGraph {
                 inflow[c].add_mul(1.0, z[a]);
             }
         }
+        if stop() {
+            return None;
+        }
         for (s, arcs) in self.arcs.iter().enumerate() {
             let out: Expression = arcs.iter().map(|&a| z[a]).sum();
             if s == 0 {
@@ -122,17 +143,18 @@ impl StateGraph {
                 problem.add_constraint(out.eq(std::mem::take(&mut inflow[s])));
             }
         }
-        let start = start.and_then(|t| self.start(inst, t));
-        Built {
+        let start = start.and_then(|t| self.encode(inst, t));
+        Some(Built {
             problem,
             start,
             costs: self.all_arcs.iter().map(|a| a.cost).collect(),
             n_cols: self.all_arcs.len(),
             n_rows: self.states.len(),
-        }
+        })
     }
 
-    fn start(&self, inst: &Instance, tree: &PolicyTree) -> Option<Vec<f64>> {
+    /// The arcs a tree uses (None when it leaves the enumerated graph).
+    pub(crate) fn encode(&self, inst: &Instance, tree: &PolicyTree) -> Option<Vec<f64>> {
         let mut s = vec![0.0; self.all_arcs.len()];
         let mut stack = vec![(tree.root(), inst.all_faults(), 0usize)];
         while let Some((id, set, j)) = stack.pop() {

@@ -2,9 +2,22 @@
 
 use diagseq_core::generator::{generate, GeneratorConfig};
 use diagseq_core::oracle::brute_force;
-use diagseq_core::{evaluate, Status};
-use diagseq_milp::{solve, MilpConfig, Model};
+use diagseq_core::{evaluate, CheckError, Control, Status};
+use diagseq_milp::{solve, MilpConfig, MilpError, Model};
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
 use std::time::{Duration, Instant};
+
+/// A configuration whose deadline lies `limit` from now.
+fn limited(limit: Duration) -> MilpConfig {
+    MilpConfig {
+        control: Control {
+            deadline: Control::deadline_after(Instant::now(), Some(limit)),
+            ..Default::default()
+        },
+        ..Default::default()
+    }
+}
 
 #[test]
 fn both_models_reach_the_brute_force_optimum_on_small_instances() {
@@ -28,9 +41,11 @@ fn both_models_reach_the_brute_force_optimum_on_small_instances() {
             )
             .unwrap();
             assert_eq!(out.status, Status::Optimal, "{model:?} {n}x{k}");
+            // The model's objective against the evaluator's value.
+            let mut checked = out.clone();
+            checked.verify(&inst, 1e-6).unwrap();
             let tree = out.tree.as_ref().unwrap();
             let e = evaluate(&inst, tree).unwrap();
-            assert!((e.expected_duration - out.value.unwrap()).abs() < 1e-12);
             assert!(
                 (e.expected_duration - bf).abs() <= 1e-6 * bf,
                 "{model:?} {n}x{k}: {} vs {bf}",
@@ -50,15 +65,14 @@ fn a_time_limited_10x10_run_returns_a_tree_and_a_bound_within_the_limit() {
     let out = solve(
         &inst,
         &MilpConfig {
-            time_limit: Some(limit),
             warm_start: Some(start_tree),
-            ..Default::default()
+            ..limited(limit)
         },
     )
     .unwrap();
-    // Stated slack: 1.5 s for model building and HiGHS's shutdown.
+    // Stated slack: 2 % + 0.5 s, building included.
     assert!(
-        t.elapsed() < limit + Duration::from_millis(1500),
+        t.elapsed() < limit.mul_f64(1.02) + Duration::from_millis(500),
         "{:?}",
         t.elapsed()
     );
@@ -74,9 +88,8 @@ fn a_mip_start_is_used_the_incumbent_is_no_worse_than_the_start() {
     let out = solve(
         &inst,
         &MilpConfig {
-            time_limit: Some(Duration::from_millis(300)),
             warm_start: epc.tree.clone(),
-            ..Default::default()
+            ..limited(Duration::from_millis(300))
         },
     )
     .unwrap();
@@ -102,4 +115,77 @@ fn the_state_graph_cap_is_a_clear_error() {
     )
     .unwrap_err();
     assert!(e.to_string().contains("more than 10 states"), "{e}");
+}
+
+#[test]
+fn verify_rejects_a_tree_that_is_not_the_one_the_model_priced() {
+    let inst = generate(&GeneratorConfig::new(6, 8, 4), 1).unwrap();
+    let mut out = solve(&inst, &MilpConfig::default()).unwrap();
+    let epc = diagseq_search::epc(&inst);
+    if epc.value.unwrap() <= out.value.unwrap() * (1.0 + 1e-5) {
+        panic!("the fixture needs an EPC tree dearer than the optimum");
+    }
+    out.tree = epc.tree;
+    assert!(matches!(
+        out.verify(&inst, 1e-6),
+        Err(CheckError::ValueMismatch { .. })
+    ));
+}
+
+#[test]
+fn a_model_above_the_memory_limit_is_refused_before_it_is_built() {
+    let inst = generate(&GeneratorConfig::new(30, 60, 1), 1).unwrap();
+    let t = Instant::now();
+    let e = solve(
+        &inst,
+        &MilpConfig {
+            memory_limit_bytes: Some(100 << 20),
+            ..Default::default()
+        },
+    )
+    .unwrap_err();
+    assert!(matches!(e, MilpError::MemoryLimit { .. }), "{e}");
+    assert!(
+        e.to_string().contains("above the memory limit of 100 MB"),
+        "{e}"
+    );
+    assert!(t.elapsed() < Duration::from_secs(1), "{:?}", t.elapsed());
+}
+
+#[test]
+fn an_interrupt_during_highs_stops_it_with_status_interrupted() {
+    let inst = generate(&GeneratorConfig::new(20, 30, 1), 5).unwrap();
+    let epc = diagseq_search::epc(&inst);
+    let flag = Arc::new(AtomicBool::new(false));
+    let setter = flag.clone();
+    // After the model is built (about 1-2 s), during HiGHS's presolve, which
+    // never calls the interrupt callback (the time-limit trick stops it).
+    let when = std::thread::spawn(move || {
+        std::thread::sleep(Duration::from_millis(3000));
+        setter.store(true, std::sync::atomic::Ordering::Relaxed);
+        Instant::now()
+    });
+    let mut out = solve(
+        &inst,
+        &MilpConfig {
+            control: Control {
+                interrupt: Some(flag),
+                ..Default::default()
+            },
+            warm_start: epc.tree.clone(),
+            solver_log: std::env::var("DBG").is_ok(),
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let set_at = when.join().unwrap();
+    let late = set_at.elapsed();
+    assert!(
+        late < Duration::from_secs(1),
+        "stopped {late:?} after the flag"
+    );
+    assert_eq!(out.status, Status::Interrupted);
+    assert!(out.stats["highs_s"] > 0.0, "HiGHS ran: {:?}", out.stats);
+    out.verify(&inst, 1e-6).unwrap();
+    assert!(out.value.unwrap() <= epc.value.unwrap() * (1.0 + 1e-9));
 }

@@ -4,6 +4,8 @@
 //! naming the file, field and value, with a non-zero exit.
 
 mod bench;
+mod interrupt;
+mod progress;
 
 use anyhow::{bail, Context, Result};
 use clap::{Args, Parser, Subcommand};
@@ -188,10 +190,10 @@ pub(crate) struct SolveArgs {
     /// MILP model: scenario (the paper's) or state-graph.
     #[arg(long, default_value = "scenario")]
     model: String,
-    /// Wall-clock limit in seconds (exact, milp).
+    /// Wall-clock limit in seconds for the whole solve (ls, exact, milp).
     #[arg(long)]
     time_limit: Option<f64>,
-    /// Memory limit for exact's state store, in MB.
+    /// Memory limit in MB: the exact search's state store; the MILP refuses a model estimated above it.
     #[arg(long)]
     memory_limit: Option<u64>,
     /// MIP start: epc, ls or none.
@@ -227,6 +229,15 @@ pub(crate) struct SolveArgs {
     json: bool,
     #[arg(long)]
     normalise: bool,
+    /// Progress on stderr (exact, milp) even when stderr is not a terminal.
+    #[arg(short, long, conflicts_with = "quiet")]
+    verbose: bool,
+    /// No progress lines.
+    #[arg(short, long)]
+    quiet: bool,
+    /// Show HiGHS's own log (milp).
+    #[arg(long)]
+    solver_log: bool,
 }
 
 fn load(path: &Path, normalise: bool) -> Result<Instance> {
@@ -600,6 +611,8 @@ pub(crate) fn run_options(a: &SolveArgs) -> Result<(Method, RunOptions)> {
         seed: a.seed,
         write_model: a.write_model.clone(),
         state_cap: a.state_cap,
+        control: diagseq_core::Control::default(),
+        solver_log: a.solver_log,
     };
     Ok((method, opts))
 }
@@ -650,7 +663,9 @@ pub(crate) fn outcome_json(inst: &Instance, o: &Outcome) -> Value {
 
 fn cmd_solve(a: SolveArgs) -> Result<()> {
     let inst = load(&a.instance, a.normalise)?;
-    let (method, opts) = run_options(&a)?;
+    let (method, mut opts) = run_options(&a)?;
+    opts.control.interrupt = Some(interrupt::install()?);
+    opts.control.progress = progress::sink(a.verbose, a.quiet);
     let mut o = diagseq_runner::run(&inst, method, &opts)
         .with_context(|| a.instance.display().to_string())?;
     // The process's peak resident memory (Linux), to check memory limits.
@@ -682,6 +697,7 @@ fn cmd_solve(a: SolveArgs) -> Result<()> {
     }
     if a.json {
         println!("{}", outcome_json(&inst, &o));
+        interrupt::exit_if_interrupted(&o);
         return Ok(());
     }
     println!(
@@ -715,6 +731,7 @@ fn cmd_solve(a: SolveArgs) -> Result<()> {
     for (k, v) in &o.stats {
         println!("  {k:<26} {v}");
     }
+    interrupt::exit_if_interrupted(&o);
     Ok(())
 }
 

@@ -2,7 +2,7 @@
 //! information good_lp does not expose (dual bound, node count).
 
 use crate::callback::{install, solve_watched, Watch};
-use crate::{Built, MilpConfig, MilpError, MilpStats};
+use crate::{Built, MilpConfig, MilpError, MilpStats, ModelSize};
 use diagseq_core::Status;
 use highs::{HighsModelStatus, HighsSolutionStatus};
 use std::ffi::CString;
@@ -30,12 +30,15 @@ fn opt_err(name: &str) -> MilpError {
 }
 
 /// Solves `built` under `cfg`'s options and control; `t0` is when the
-/// solve began (for progress), `build_s` the model building's seconds.
+/// solve began (for progress), `build_s` the model building's seconds,
+/// `size` the model's (for the time kept back from HiGHS for its overrun,
+/// and whether presolve can finish in the time left).
 pub(crate) fn run(
     built: Built,
     cfg: &MilpConfig,
     t0: Instant,
     build_s: f64,
+    size: &ModelSize,
 ) -> Result<RunResult, MilpError> {
     let Built {
         problem,
@@ -74,7 +77,8 @@ pub(crate) fn run(
         .try_set_option("mip_abs_gap", MIP_ABS_GAP)
         .map_err(|_| opt_err("mip_abs_gap"))?;
     if let Some(left) = cfg.control.remaining() {
-        let secs = left.as_secs_f64().min(UNLIMITED_S);
+        let left = left.as_secs_f64();
+        let secs = (left - size.highs_margin_seconds().min(0.25 * left)).min(UNLIMITED_S);
         model
             .try_set_option("time_limit", secs)
             .map_err(|_| opt_err("time_limit"))?;

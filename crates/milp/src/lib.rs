@@ -27,11 +27,17 @@
 //! evaluator's.
 //!
 //! Limits ([`MilpConfig::control`]): the deadline covers building (checked
-//! between constraint families), HiGHS (its `time_limit` is the time left,
-//! and an interrupt callback enforces it) and extraction; the interrupt
-//! flag stops HiGHS through the same callback (status `interrupted`). A
-//! model whose estimated memory ([`ModelSize::bytes`]) exceeds
-//! [`MilpConfig::memory_limit_bytes`] is refused before it is built.
+//! between constraint families), HiGHS (its `time_limit` is the time left
+//! less a margin for its overrun, and an interrupt callback enforces it)
+//! and extraction. HiGHS's setup before its first time check is not
+//! interruptible (16-21 s at 30x60), so a model that could not be built and
+//! set up in the time left ([`ModelSize::build_seconds`],
+//! [`ModelSize::setup_seconds`]) is not started: the warm start is then the
+//! answer (status `time_limit`, statistic `model_built` 0). The interrupt
+//! flag stops HiGHS through the callback and a time-limit trick (status
+//! `interrupted`; see the `callback` module). A model whose estimated
+//! memory ([`ModelSize::bytes`]) exceeds [`MilpConfig::memory_limit_bytes`]
+//! is refused before it is built.
 //! The lower bound is HiGHS's dual bound (at least 0), and at a proven
 //! optimum at least the value less HiGHS's gap tolerance (1e-7 relative).
 //! A heuristic tree may be given as a full MIP start. HiGHS runs
@@ -102,6 +108,10 @@ pub struct MilpStats {
     pub nonzeros: u64,
     /// The estimated peak memory of building and solving, MB.
     pub estimated_mb: f64,
+    /// False when the model was not built: it and HiGHS's setup would not
+    /// have been ready before the deadline ([`ModelSize::build_seconds`],
+    /// [`ModelSize::setup_seconds`]), or an interrupt came first.
+    pub model_built: bool,
     /// Branch-and-bound nodes HiGHS explored.
     pub nodes: u64,
     /// Seconds spent building the model and inside HiGHS.
@@ -125,17 +135,44 @@ pub struct ModelSize {
 
 /// Peak bytes per constraint nonzero while good_lp builds the model and
 /// HiGHS copies and presolves it (measured: see [`ModelSize::bytes`]).
-pub const BYTES_PER_NONZERO: f64 = 200.0;
+pub const BYTES_PER_NONZERO: f64 = 175.0;
 /// Peak bytes per column and per row besides the nonzeros.
-pub const BYTES_PER_LINE: f64 = 400.0;
+pub const BYTES_PER_LINE: f64 = 50.0;
+/// Seconds of model building per nonzero (measured as for the bytes: 0.2 to
+/// 0.45 microseconds on the project's shared 2-core machine).
+pub const BUILD_SECONDS_PER_NONZERO: f64 = 3e-7;
+/// The share of HiGHS's time that its own time checks may overrun, as a
+/// fixed part and a part per nonzero (0.8-1.5 s seen at 4 M nonzeros): HiGHS is
+/// given the time left less this margin (at most a quarter of it).
+pub const HIGHS_MARGIN_S: f64 = 0.1;
+/// See [`HIGHS_MARGIN_S`].
+pub const HIGHS_MARGIN_S_PER_NONZERO: f64 = 4e-7;
+/// Seconds per nonzero that HiGHS spends in its MIP setup and presolve
+/// before its first time check (16-21 s at 30x60's 20 M nonzeros, with or
+/// without presolve, whatever its time limit).
+pub const SETUP_SECONDS_PER_NONZERO: f64 = 1e-6;
 
 impl ModelSize {
     /// The estimated peak memory of building and solving the model. The
     /// constants were fitted to the peak resident memory of `diagseq solve
-    /// --method milp` on generated 10x10 to 30x60 instances.
+    /// --method milp` on generated 15x30 to 30x60 instances (170-190 bytes
+    /// per nonzero; 3.5 GB at 30x60, 20.5 M nonzeros), so the estimate errs
+    /// on the high side by about a tenth.
     pub fn bytes(&self) -> f64 {
         self.nonzeros as f64 * BYTES_PER_NONZERO
             + (self.columns + self.rows) as f64 * BYTES_PER_LINE
+    }
+    /// The estimated seconds to build the model.
+    pub fn build_seconds(&self) -> f64 {
+        self.nonzeros as f64 * BUILD_SECONDS_PER_NONZERO
+    }
+    /// The estimated seconds before HiGHS first looks at the clock.
+    pub fn setup_seconds(&self) -> f64 {
+        self.nonzeros as f64 * SETUP_SECONDS_PER_NONZERO
+    }
+    /// The time HiGHS is not given of what is left, for its overrun.
+    pub fn highs_margin_seconds(&self) -> f64 {
+        HIGHS_MARGIN_S + self.nonzeros as f64 * HIGHS_MARGIN_S_PER_NONZERO
     }
 }
 
@@ -255,16 +292,26 @@ pub fn solve(inst: &Instance, cfg: &MilpConfig) -> Result<Outcome, MilpError> {
             });
         }
     }
+    // A model that cannot be built and set up by HiGHS in the time left is
+    // not started (HiGHS's setup would overrun the limit): the warm start,
+    // if any, is the answer (status time_limit).
+    let left = cfg.control.remaining().map(|d| d.as_secs_f64());
+    let needs = size.build_seconds() + size.setup_seconds();
+    if left.is_some_and(|l| needs > l) || cfg.control.interrupted() {
+        return Ok(fallback(inst, method, cfg, stats, t0));
+    }
+    stats.model_built = true;
     let stop = || cfg.control.interrupted() || cfg.control.past_deadline();
     let Some(built) = form.build(inst, cfg.warm_start.as_ref(), &stop) else {
         stats.build_s = t0.elapsed().as_secs_f64();
         return Ok(fallback(inst, method, cfg, stats, t0));
     };
     stats.build_s = t0.elapsed().as_secs_f64();
-    let result = highs_run::run(built, cfg, t0, stats.build_s)?;
+    let result = highs_run::run(built, cfg, t0, stats.build_s, &size)?;
     stats = MilpStats {
         nonzeros: stats.nonzeros,
         estimated_mb: stats.estimated_mb,
+        model_built: true,
         ..result.stats.clone()
     };
     let Some(cols) = &result.columns else {

@@ -34,24 +34,38 @@ fn value(inst: &Instance, method: &str) -> f64 {
             "{method}: bound {lb} > {v}"
         );
     }
-    let Some(tree) = out.tree else {
-        // The full fixed sequence is a sequence, not a tree (run() has
-        // checked its value against the core's sequence evaluator).
+    // run() has checked the solver's own value against the evaluator's
+    // (the tree's, or the sequence's for the full fixed sequence).
+    if out.tree.is_none() {
         assert_eq!(method, "fixed-full", "every other method returns a tree");
         assert!(out.sequence.is_some());
-        return v;
-    };
-    let e = evaluate(inst, &tree).expect("a valid tree");
-    assert!(
-        (e.expected_duration - v).abs() <= 1e-9 * v.abs().max(1.0),
-        "{method}: reported {v}, evaluated {}",
-        e.expected_duration
-    );
+    }
     v
 }
 
 fn close(a: f64, b: f64, rel: f64) -> bool {
     (a - b).abs() <= rel * a.abs().max(b.abs()).max(1e-300)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(40))]
+    /// The check inside `run` can fail: an outcome whose tree is not the one
+    /// its value was computed for (here EPC's tree under the optimum's
+    /// value) is rejected with a value mismatch.
+    #[test]
+    fn verify_rejects_a_tree_swapped_for_another(inst in instance()) {
+        let exact = run(&inst, Method::Exact, &RunOptions::default()).unwrap();
+        let epc = run(&inst, Method::Epc, &RunOptions::default()).unwrap();
+        let (ve, vp) = (exact.value.unwrap(), epc.value.unwrap());
+        prop_assume!(!close(ve, vp, 1e-6));
+        let mut forged = exact.clone();
+        forged.tree = epc.tree.clone();
+        let rejected = matches!(
+            forged.verify(&inst, diagseq_runner::methods::VALUE_TOLERANCE),
+            Err(diagseq_core::CheckError::ValueMismatch { .. })
+        );
+        prop_assert!(rejected);
+    }
 }
 
 /// A random instance from the seeded generator, N x K with 2^N >= K.

@@ -105,8 +105,8 @@ pub fn local_search(
     (tree, value, stats)
 }
 
-/// [`local_search`] that stops at `deadline` (checked before each
-/// iteration); the last flag tells whether it stopped there.
+/// [`local_search`] that stops at `deadline` (checked at each vertex of an
+/// iteration's scan); the last flag tells whether it stopped there.
 fn local_search_until(
     inst: &Instance,
     start: PolicyTree,
@@ -117,17 +117,15 @@ fn local_search_until(
     let mut tree = start;
     let mut stats = SearchStats::default();
     loop {
-        if deadline.is_some_and(|d| Instant::now() >= d) {
-            let value = vertex_infos(inst, &tree)
-                .first()
-                .map(|i| i.cost)
-                .unwrap_or(0.0);
-            return (tree, value, stats, true);
-        }
         let infos = vertex_infos(inst, &tree);
         let total = infos.first().map(|i| i.cost).unwrap_or(0.0);
         let mut best: Option<(f64, usize, usize, Operator)> = None;
         for info in &infos {
+            // One iteration prices every neighbour (seconds at 200x400):
+            // look at the clock per vertex, dropping the unfinished scan.
+            if deadline.is_some_and(|d| Instant::now() >= d) {
+                return (tree, total, stats, true);
+            }
             if !matches!(tree.get(info.id), Some(Vertex::Test { .. })) {
                 continue;
             }

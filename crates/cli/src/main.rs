@@ -587,7 +587,8 @@ pub(crate) fn run_options(a: &SolveArgs) -> Result<(Method, RunOptions)> {
         Some(t) if !(t.is_finite() && t > 0.0) => {
             bail!("--time-limit {t}: must be a positive number of seconds")
         }
-        Some(t) => Some(Duration::from_secs_f64(t)),
+        // Beyond Duration's range (1e20 s): no limit.
+        Some(t) => Duration::try_from_secs_f64(t).ok(),
         None => None,
     };
     if a.threads == 0 {

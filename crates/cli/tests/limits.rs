@@ -64,3 +64,193 @@ fn the_exact_memory_limit_holds_for_the_process() {
         );
     }
 }
+
+/// Generates the seeded instance `tasks` x `faults` into `dir`.
+fn instance(dir: &std::path::Path, tasks: usize, faults: usize) -> PathBuf {
+    let o = Command::new(bin())
+        .args(["generate", "--seed", "1"])
+        .args([
+            "--tasks",
+            &tasks.to_string(),
+            "--faults",
+            &faults.to_string(),
+        ])
+        .arg("--out")
+        .arg(dir)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    dir.join(format!("diag{tasks}x{faults}_1.json"))
+}
+
+/// The stated slack of every time limit: 2 % + 0.5 s, for the whole process.
+fn slack(limit_s: f64) -> f64 {
+    limit_s * 1.02 + 0.5
+}
+
+/// Runs `solve` with `args`; returns the JSON, stderr and the wall seconds.
+fn timed_solve(inst: &std::path::Path, args: &[&str]) -> (serde_json::Value, String, f64) {
+    let t = std::time::Instant::now();
+    let o = Command::new(bin())
+        .arg("solve")
+        .arg(inst)
+        .arg("--json")
+        .args(args)
+        .output()
+        .unwrap();
+    let wall = t.elapsed().as_secs_f64();
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert!(o.status.success(), "{err}");
+    (serde_json::from_slice(&o.stdout).unwrap(), err, wall)
+}
+
+/// The local-search incumbent is inside the limit: before, it ran first and
+/// 200x400 took 47.9 s under a 30 s limit.
+#[test]
+fn the_exact_time_limit_covers_the_incumbent_at_100x200_and_200x400() {
+    let dir = tempfile::tempdir().unwrap();
+    for (n, k, limit) in [(100, 200, 2.0), (200, 400, 2.0)] {
+        let inst = instance(dir.path(), n, k);
+        let (r, err, wall) = timed_solve(
+            &inst,
+            &[
+                "--method",
+                "exact",
+                "--time-limit",
+                &limit.to_string(),
+                "-v",
+            ],
+        );
+        assert!(
+            wall <= slack(limit),
+            "{n}x{k}: {wall} s for a {limit} s limit"
+        );
+        assert_eq!(r["status"], "time_limit", "{n}x{k}");
+        assert!(r["tree"].is_object() && r["lower_bound"].as_f64().unwrap() > 0.0);
+        // -v: progress lines on stderr although it is not a terminal.
+        let lines: Vec<&str> = err.lines().filter(|l| l.contains("incumbent")).collect();
+        assert!(!lines.is_empty(), "no progress in {err:?}");
+        assert!(
+            lines[0].contains("bound") && lines[0].contains("gap"),
+            "{}",
+            lines[0]
+        );
+        assert!(
+            lines[0].contains("states") && lines[0].contains("rss"),
+            "{}",
+            lines[0]
+        );
+    }
+}
+
+#[test]
+fn the_scenario_milp_time_limit_holds_at_30x60_and_15x30() {
+    let dir = tempfile::tempdir().unwrap();
+    // 30x60: 20 M nonzeros; the model cannot be built and set up by HiGHS in
+    // 3 s, so it is not started and the warm start is the answer. 15x30: it
+    // is built and HiGHS runs until the limit.
+    for (n, k, built) in [(30, 60, 0.0), (15, 30, 1.0)] {
+        let inst = instance(dir.path(), n, k);
+        let (r, err, wall) = timed_solve(&inst, &["--method", "milp", "--time-limit", "3", "-q"]);
+        assert!(wall <= slack(3.0), "{n}x{k}: {wall} s for a 3 s limit");
+        assert_eq!(r["status"], "time_limit", "{n}x{k}");
+        assert_eq!(r["stats"]["model_built"], built, "{n}x{k}");
+        assert!(r["tree"].is_object(), "{n}x{k}: the best tree so far");
+        assert!(err.lines().all(|l| !l.contains("incumbent")), "-q: {err}");
+    }
+}
+
+#[test]
+fn a_milp_above_the_memory_limit_is_refused_with_a_clear_message() {
+    let dir = tempfile::tempdir().unwrap();
+    let inst = instance(dir.path(), 30, 60);
+    let o = Command::new(bin())
+        .arg("solve")
+        .arg(&inst)
+        .args(["--method", "milp", "--memory-limit", "1000"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("needs about") && err.contains("above the memory limit of 1000 MB"),
+        "{err}"
+    );
+}
+
+#[test]
+fn a_time_limit_of_1e20_is_no_limit_not_a_panic() {
+    let dir = tempfile::tempdir().unwrap();
+    let inst = instance(dir.path(), 5, 6);
+    for m in ["exact", "milp", "ls"] {
+        let (r, _, _) = timed_solve(&inst, &["--method", m, "--time-limit", "1e20"]);
+        assert!(r["value"].is_number(), "{m}");
+    }
+}
+
+/// Starts `solve` with `args`, the child with SIGINT's default disposition
+/// (a test harness or CI shell may ignore it) and stderr piped.
+fn spawn_solve(inst: &std::path::Path, args: &[&str]) -> std::process::Child {
+    use std::os::unix::process::CommandExt;
+    let mut c = Command::new(bin());
+    c.arg("solve").arg(inst).arg("--json").args(args);
+    c.stdout(std::process::Stdio::piped());
+    c.stderr(std::process::Stdio::piped());
+    // SAFETY: signal() is async-signal-safe, called between fork and exec.
+    unsafe {
+        c.pre_exec(|| {
+            libc::signal(libc::SIGINT, libc::SIG_DFL);
+            Ok(())
+        });
+    }
+    c.spawn().unwrap()
+}
+
+/// SIGINT to the child; the result must come within `within` seconds.
+fn interrupt(child: std::process::Child, within: f64) -> (Option<i32>, serde_json::Value) {
+    let t = std::time::Instant::now();
+    // SAFETY: kill with a valid pid and signal.
+    unsafe { libc::kill(child.id() as i32, libc::SIGINT) };
+    let out = child.wait_with_output().unwrap();
+    let took = t.elapsed().as_secs_f64();
+    assert!(took < within, "{took} s after SIGINT");
+    let v = serde_json::from_slice(&out.stdout).unwrap_or_else(|e| {
+        panic!("{e}: {}", String::from_utf8_lossy(&out.stdout));
+    });
+    (out.status.code(), v)
+}
+
+#[test]
+fn ctrl_c_during_exact_reports_the_best_tree_as_interrupted_and_exits_130() {
+    use std::io::BufRead;
+    let dir = tempfile::tempdir().unwrap();
+    let inst = instance(dir.path(), 100, 200);
+    let mut child = spawn_solve(&inst, &["--method", "exact", "-v"]);
+    // Wait for the search's first progress line: it is past the incumbent.
+    let stderr = child.stderr.take().unwrap();
+    let mut lines = std::io::BufReader::new(stderr).lines();
+    let first = lines.find_map(|l| l.ok().filter(|l| l.contains("incumbent")));
+    assert!(first.is_some(), "no progress line");
+    std::thread::spawn(move || lines.for_each(drop));
+    let (code, r) = interrupt(child, 2.0);
+    assert_eq!(code, Some(130));
+    assert_eq!(r["status"], "interrupted");
+    let (v, lb) = (
+        r["value"].as_f64().unwrap(),
+        r["lower_bound"].as_f64().unwrap(),
+    );
+    assert!(r["tree"].is_object() && 0.0 < lb && lb <= v, "{lb} {v}");
+}
+
+#[test]
+fn ctrl_c_during_the_milp_reports_the_incumbent_as_interrupted_and_exits_130() {
+    let dir = tempfile::tempdir().unwrap();
+    let inst = instance(dir.path(), 15, 30);
+    let child = spawn_solve(&inst, &["--method", "milp", "-q"]);
+    // Past building (about 0.5 s), inside HiGHS.
+    std::thread::sleep(std::time::Duration::from_millis(2500));
+    let (code, r) = interrupt(child, 2.0);
+    assert_eq!(code, Some(130));
+    assert_eq!(r["status"], "interrupted");
+    assert!(r["tree"].is_object() && r["value"].is_number());
+}

@@ -140,7 +140,7 @@ pub(crate) fn solve_watched(
                     };
                     return;
                 }
-                std::thread::sleep(WATCH_EVERY);
+                std::thread::park_timeout(WATCH_EVERY);
             }
         });
         let solved = model.try_solve();

@@ -189,3 +189,24 @@ fn an_interrupt_during_highs_stops_it_with_status_interrupted() {
     out.verify(&inst, 1e-6).unwrap();
     assert!(out.value.unwrap() <= epc.value.unwrap() * (1.0 + 1e-9));
 }
+
+/// The interrupt watcher must not slow a solve that is never interrupted.
+#[test]
+fn an_unset_interrupt_flag_changes_nothing() {
+    let inst = generate(&GeneratorConfig::new(5, 6, 1), 1).unwrap();
+    let t = Instant::now();
+    let out = solve(
+        &inst,
+        &MilpConfig {
+            control: Control {
+                interrupt: Some(Arc::new(AtomicBool::new(false))),
+                ..Default::default()
+            },
+            warm_start: diagseq_search::ls(&inst, Default::default()).tree,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(out.status, Status::Optimal);
+    assert!(t.elapsed() < Duration::from_secs(10), "{:?}", t.elapsed());
+}

@@ -8,7 +8,7 @@
 //! durations, durations up to 1e9, and many exact ties.
 
 use diagseq_core::generator::{generate, GeneratorConfig};
-use diagseq_core::{evaluate, oracle, Instance, InstanceData, Status, ValidateOptions};
+use diagseq_core::{oracle, Instance, InstanceData, Status, ValidateOptions};
 use diagseq_runner::{run, Method, RunOptions};
 use proptest::prelude::*;
 

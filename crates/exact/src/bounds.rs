@@ -3,10 +3,10 @@
 //! Every task used below a state splits F: a task that splits a subset of F
 //! splits F. Let, over the tasks splitting F,
 //!
-//! - `first(F, j)` = min t[j][i]      (the first move, shared by all of F),
-//! - `ret(F)`      = min t[i][0]      (each fault's final move home),
+//! - `first(F, j)` = min `t[j][i]` (the first move, shared by all of F),
+//! - `ret(F)`      = min `t[i][0]` (each fault's final move home),
 //! - `a_1 <= a_2 <= ...` the sorted values of in(i) = min over splitting
-//!   i' != i of t[i'][i] (the cheapest way into task i from another), and
+//!   i' != i of `t[i'][i]` (the cheapest way into task i from another), and
 //!   `arr = a_1`,
 //! - `H(F)`        = the Huffman cost of the priors of F, the least possible
 //!   sum_k p_k d_k over binary trees with the faults of F as leaves.

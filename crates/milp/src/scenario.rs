@@ -85,7 +85,7 @@ impl ScenarioModel {
     }
 
     /// Columns, rows and nonzeros of the model for `inst`, without building
-    /// it (the row families of [`ScenarioModel::build`], counted).
+    /// it (the row families of the model's build, counted).
     pub fn size(&self, inst: &Instance) -> crate::ModelSize {
         let (k, n, rr) = (self.k as u64, self.n as u64, self.r as u64);
         let d_sum: u64 = self

@@ -594,6 +594,15 @@ pub(crate) fn run_options(a: &SolveArgs) -> Result<(Method, RunOptions)> {
     if a.threads == 0 {
         bail!("--threads 0: must be at least 1");
     }
+    if a.solver_log && !matches!(method, Method::Milp { .. }) {
+        bail!(
+            "--solver-log applies to --method milp only, not {}",
+            method.name()
+        );
+    }
+    if a.solver_log && a.json {
+        bail!("--solver-log: HiGHS writes its log to stdout, so it cannot be combined with --json");
+    }
     let sw = diagseq_exact::Switches {
         incumbent: !a.no_incumbent,
         move_bound: !a.no_move_bound,

@@ -259,3 +259,26 @@ fn ctrl_c_during_the_milp_reports_the_incumbent_as_interrupted_and_exits_130() {
     assert_eq!(r["status"], "interrupted");
     assert!(r["tree"].is_object() && r["value"].is_number());
 }
+
+#[test]
+fn solver_log_is_refused_where_it_does_not_apply() {
+    let dir = tempfile::tempdir().unwrap();
+    let inst = instance(dir.path(), 5, 6);
+    for (args, says) in [
+        (&["--method", "exact", "--solver-log"][..], "not exact"),
+        (
+            &["--method", "milp", "--solver-log", "--json"][..],
+            "--json",
+        ),
+    ] {
+        let o = Command::new(bin())
+            .arg("solve")
+            .arg(&inst)
+            .args(args)
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(1), "{args:?}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains("--solver-log") && err.contains(says), "{err}");
+    }
+}

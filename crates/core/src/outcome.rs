@@ -298,3 +298,58 @@ impl Outcome {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[derive(serde::Serialize)]
+    struct Inner {
+        depth: u32,
+    }
+    #[derive(serde::Serialize)]
+    struct Typed {
+        nodes: u64,
+        start: bool,
+        objective: Option<f64>,
+        skipped: Option<f64>,
+        inner: Inner,
+    }
+
+    #[test]
+    fn typed_statistics_flatten_to_named_numbers() {
+        let s = flatten_stats(&Typed {
+            nodes: 12,
+            start: true,
+            objective: Some(2.5),
+            skipped: None,
+            inner: Inner { depth: 3 },
+        });
+        let want: Statistics = [
+            ("nodes", 12.0),
+            ("start", 1.0),
+            ("objective", 2.5),
+            ("inner.depth", 3.0),
+        ]
+        .into_iter()
+        .map(|(k, v)| (k.to_string(), v))
+        .collect();
+        assert_eq!(s, want);
+    }
+
+    #[test]
+    fn status_spellings_round_trip_through_serde_and_parse() {
+        for st in [Status::Interrupted, Status::TimeLimit, Status::Optimal] {
+            let json = serde_json::to_string(&st).unwrap();
+            assert_eq!(json, format!("\"{}\"", st.as_str()));
+            assert_eq!(Status::parse(st.as_str()), Some(st));
+        }
+    }
+
+    #[test]
+    fn a_deadline_beyond_the_clock_is_no_deadline() {
+        let now = Instant::now();
+        assert_eq!(Control::deadline_after(now, Some(Duration::MAX)), None);
+        assert!(Control::deadline_after(now, Some(Duration::from_secs(1))).is_some());
+    }
+}

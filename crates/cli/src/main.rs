@@ -9,7 +9,9 @@ mod args;
 mod bench;
 mod commands;
 mod export;
+mod interrupt;
 mod output;
+mod progress;
 mod run;
 
 use clap::Parser;

@@ -1,5 +1,5 @@
-//! [`Status`] in text form: serde and `FromStr`, by the CSV/JSON spelling
-//! of [`Status::as_str`], so result files and configs hold one spelling.
+//! [`Status`] in text form: `FromStr` by the CSV/JSON spelling of
+//! [`Status::as_str`], which serde's snake_case spelling equals (tested).
 
 use crate::outcome::Status;
 
@@ -7,19 +7,6 @@ impl std::str::FromStr for Status {
     type Err = String;
     fn from_str(s: &str) -> Result<Status, String> {
         Status::parse(s).ok_or_else(|| format!("unknown status {s:?}"))
-    }
-}
-
-impl serde::Serialize for Status {
-    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        s.serialize_str(self.as_str())
-    }
-}
-
-impl<'de> serde::Deserialize<'de> for Status {
-    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Status, D::Error> {
-        let s = String::deserialize(d)?;
-        Status::parse(&s).ok_or_else(|| serde::de::Error::custom(format!("unknown status {s:?}")))
     }
 }
 
@@ -37,6 +24,7 @@ mod tests {
             Status::Heuristic,
             Status::NoSolution,
             Status::Error,
+            Status::Interrupted,
         ] {
             let text = serde_json::to_string(&s).unwrap();
             assert_eq!(text, format!("\"{}\"", s.as_str()));

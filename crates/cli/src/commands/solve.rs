@@ -36,10 +36,12 @@ pub struct SolveArgs {
     /// MILP model (milp only; default scenario).
     #[arg(long, value_enum)]
     model: Option<ModelArg>,
-    /// Wall-clock limit for the whole solve, in seconds (exact, milp).
+    /// Wall-clock limit for the whole solve (incumbent, model building, solving,
+    /// extraction), in seconds; every method but the fixed sequences.
     #[arg(short, long, value_name = "SECONDS", value_parser = args::duration, allow_hyphen_values = true)]
     time_limit: Option<Duration>,
-    /// Memory limit for the exact solver's state store, in MB (exact).
+    /// Memory limit in MB: the exact search's state store; the MILP refuses a
+    /// model estimated above it (exact, milp).
     #[arg(long, value_name = "MB", value_parser = args::megabytes, allow_hyphen_values = true)]
     memory_limit: Option<u64>,
     /// MIP start (milp only; default ls).
@@ -68,6 +70,15 @@ pub struct SolveArgs {
     /// Rescale probabilities that do not sum to 1 (and say so).
     #[arg(long)]
     normalise: bool,
+    /// Progress on stderr (exact, milp) even when stderr is not a terminal.
+    #[arg(short, long, conflicts_with = "quiet")]
+    verbose: bool,
+    /// No progress lines.
+    #[arg(short, long)]
+    quiet: bool,
+    /// Show HiGHS's own log (milp; HiGHS writes it to stdout).
+    #[arg(long)]
+    solver_log: bool,
 }
 
 /// Refuses `flag` unless the method takes it.
@@ -96,15 +107,19 @@ pub fn run_options(a: &SolveArgs) -> Result<(Method, RunOptions)> {
         "--time-limit",
         m.takes_time_limit(),
         m,
-        "exact and milp",
+        "every method but the fixed sequences",
     )?;
     applies(
         a.memory_limit.is_some(),
         "--memory-limit",
-        m == Method::Exact,
+        m == Method::Exact || milp,
         m,
-        "exact",
+        "exact and milp",
     )?;
+    applies(a.solver_log, "--solver-log", milp, m, "milp")?;
+    if a.solver_log && a.json {
+        bail!("--solver-log: HiGHS writes its log to stdout, so it cannot be combined with --json");
+    }
     for (given, flag) in [
         (a.warm_start.is_some(), "--warm-start"),
         (a.threads.is_some(), "--threads"),
@@ -147,6 +162,8 @@ pub fn run_options(a: &SolveArgs) -> Result<(Method, RunOptions)> {
         seed: a.seed.unwrap_or(0),
         write_model: a.write_model.clone(),
         state_cap: a.state_cap.unwrap_or(defaults.state_cap),
+        control: diagseq_core::Control::default(),
+        solver_log: a.solver_log,
     };
     Ok((method, opts))
 }
@@ -158,6 +175,9 @@ pub fn run(a: SolveArgs) -> Result<()> {
         output::check_writable(path, "--tree-out")?;
     }
     let inst = load(&a.instance, a.normalise)?;
+    let mut opts = opts;
+    opts.control.interrupt = Some(crate::interrupt::install()?);
+    opts.control.progress = crate::progress::sink(a.verbose, a.quiet);
     let mut o = diagseq_runner::run(&inst, method, &opts)
         .with_context(|| a.instance.display().to_string())?;
     // The process's peak resident memory (Linux), to check memory limits.
@@ -194,5 +214,7 @@ pub fn run(a: SolveArgs) -> Result<()> {
             ),
         }
     }
+    // After Ctrl-C the best tree so far is printed and saved, then exit 130.
+    crate::interrupt::exit_if_interrupted(&o);
     Ok(())
 }

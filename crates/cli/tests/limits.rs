@@ -5,6 +5,14 @@
 use std::path::PathBuf;
 use std::process::Command;
 
+/// The tests that measure wall time run one at a time (the others in this
+/// file would otherwise share the two cores with them and inflate it).
+static TIMING: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+fn timing() -> std::sync::MutexGuard<'static, ()> {
+    TIMING.lock().unwrap_or_else(|p| p.into_inner())
+}
+
 fn bin() -> PathBuf {
     PathBuf::from(env!("CARGO_BIN_EXE_diagseq"))
 }
@@ -16,6 +24,7 @@ const BASELINE_MB: f64 = 24.0;
 
 #[test]
 fn the_exact_memory_limit_holds_for_the_process() {
+    let _serial = timing();
     let dir = tempfile::tempdir().unwrap();
     let o = Command::new(bin())
         .args(["generate", "--tasks", "40", "--faults", "80", "--seed", "1"])
@@ -108,6 +117,7 @@ fn timed_solve(inst: &std::path::Path, args: &[&str]) -> (serde_json::Value, Str
 /// 200x400 took 47.9 s under a 30 s limit.
 #[test]
 fn the_exact_time_limit_covers_the_incumbent_at_100x200_and_200x400() {
+    let _serial = timing();
     let dir = tempfile::tempdir().unwrap();
     // The search starts after the incumbent's half of the limit and reports
     // a second later: progress is checked where it has time to show.
@@ -150,6 +160,7 @@ fn the_exact_time_limit_covers_the_incumbent_at_100x200_and_200x400() {
 
 #[test]
 fn the_scenario_milp_time_limit_holds_at_30x60_and_15x30() {
+    let _serial = timing();
     let dir = tempfile::tempdir().unwrap();
     // 30x60: 20 M nonzeros; the model cannot be built and set up by HiGHS in
     // 3 s, so it is not started and the warm start is the answer. 15x30: it
@@ -167,6 +178,7 @@ fn the_scenario_milp_time_limit_holds_at_30x60_and_15x30() {
 
 #[test]
 fn a_milp_above_the_memory_limit_is_refused_with_a_clear_message() {
+    let _serial = timing();
     let dir = tempfile::tempdir().unwrap();
     let inst = instance(dir.path(), 30, 60);
     let o = Command::new(bin())
@@ -184,12 +196,19 @@ fn a_milp_above_the_memory_limit_is_refused_with_a_clear_message() {
 }
 
 #[test]
-fn a_time_limit_of_1e20_is_no_limit_not_a_panic() {
+fn a_time_limit_of_1e20_is_a_usage_error_not_a_panic() {
     let dir = tempfile::tempdir().unwrap();
     let inst = instance(dir.path(), 5, 6);
     for m in ["exact", "milp", "ls"] {
-        let (r, _, _) = timed_solve(&inst, &["--method", m, "--time-limit", "1e20"]);
-        assert!(r["value"].is_number(), "{m}");
+        let o = Command::new(bin())
+            .arg("solve")
+            .arg(&inst)
+            .args(["--method", m, "--time-limit", "1e20"])
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{m}: {err}");
+        assert!(err.contains("at most 1e9") && !err.contains("panicked"), "{m}: {err}");
     }
 }
 
@@ -227,6 +246,7 @@ fn interrupt(child: std::process::Child, within: f64) -> (Option<i32>, serde_jso
 
 #[test]
 fn ctrl_c_during_exact_reports_the_best_tree_as_interrupted_and_exits_130() {
+    let _serial = timing();
     use std::io::BufRead;
     let dir = tempfile::tempdir().unwrap();
     let inst = instance(dir.path(), 100, 200);
@@ -249,6 +269,7 @@ fn ctrl_c_during_exact_reports_the_best_tree_as_interrupted_and_exits_130() {
 
 #[test]
 fn ctrl_c_during_the_milp_reports_the_incumbent_as_interrupted_and_exits_130() {
+    let _serial = timing();
     let dir = tempfile::tempdir().unwrap();
     let inst = instance(dir.path(), 15, 30);
     let child = spawn_solve(&inst, &["--method", "milp", "-q"]);
@@ -265,7 +286,7 @@ fn solver_log_is_refused_where_it_does_not_apply() {
     let dir = tempfile::tempdir().unwrap();
     let inst = instance(dir.path(), 5, 6);
     for (args, says) in [
-        (&["--method", "exact", "--solver-log"][..], "not exact"),
+        (&["--method", "exact", "--solver-log"][..], "--method exact"),
         (
             &["--method", "milp", "--solver-log", "--json"][..],
             "--json",

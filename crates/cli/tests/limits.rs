@@ -208,7 +208,10 @@ fn a_time_limit_of_1e20_is_a_usage_error_not_a_panic() {
             .unwrap();
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(2), "{m}: {err}");
-        assert!(err.contains("at most 1e9") && !err.contains("panicked"), "{m}: {err}");
+        assert!(
+            err.contains("at most 1e9") && !err.contains("panicked"),
+            "{m}: {err}"
+        );
     }
 }
 

@@ -2,7 +2,7 @@
 //!
 //! [`ValidationError`] says what is wrong with an instance, naming the field
 //! and the value; [`TreeError`] what is wrong with a policy tree, naming the
-//! vertex by its path from the root; [`Error`] adds the file it came from.
+//! vertex by its path from the root; [`Error`](enum@Error) adds the file it came from.
 
 use std::path::PathBuf;
 use thiserror::Error;

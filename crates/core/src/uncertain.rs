@@ -3,12 +3,12 @@
 //! detections, and the misdiagnosis cost that makes the model apply; the
 //! validation of these fields and the evaluator of a tree under them.
 //!
-//! q[k][i] = P(task i fails | fault k): 1 for a '1' entry (1 - missed
+//! `q[k][i]` = P(task i fails | fault k): 1 for a '1' entry (1 - missed
 //! detection of i where given), 0 for a '0' (the false alarm of i where
 //! given), 0.5 for an 'x'; an explicit `fail_probability` pair overrides
 //! all of these. Outcomes are independent given the fault.
 //!
-//! A tree's objective is E[duration] + c P(the diagnosis at the reached
+//! A tree's objective is `E[duration]` + c P(the diagnosis at the reached
 //! leaf is not the present fault). The duration of a path is the same
 //! under every fault (the robot's moves depend only on the outcomes), so
 //! both expectations are sums over the leaves of P(leaf | k) times the
@@ -47,7 +47,7 @@ impl UncertainData {
 pub struct Uncertain {
     /// The cost c of a wrong diagnosis.
     pub misdiagnosis_cost: f64,
-    /// q[k * N + i] = P(task i fails | fault k).
+    /// `q[k * N + i]` = P(task i fails | fault k).
     pub fail: Vec<f64>,
     /// The signatures as given (with `x`), for writing the file back.
     pub signatures: Vec<String>,
@@ -197,7 +197,7 @@ pub fn build(
 /// A tree judged under the uncertain model.
 #[derive(Debug, Clone, PartialEq)]
 pub struct UncertainEvaluation {
-    /// E[duration], over the prior and the outcomes.
+    /// `E[duration]`, over the prior and the outcomes.
     pub expected_duration: f64,
     /// P(the diagnosis is not the present fault).
     pub misdiagnosis_probability: f64,
@@ -205,7 +205,7 @@ pub struct UncertainEvaluation {
     pub objective: f64,
     /// `confusion[k][d]` = P(diagnosis d | fault k present).
     pub confusion: Vec<Vec<f64>>,
-    /// `durations[k]` = E[duration | fault k].
+    /// `durations[k]` = `E[duration | fault k]`.
     pub durations: Vec<f64>,
 }
 

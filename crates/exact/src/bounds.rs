@@ -66,9 +66,9 @@ pub(crate) struct Bounds<const W: usize> {
     pub to_orig: Vec<usize>,
     pub fails: Vec<Bits<W>>,
     t: Vec<f64>,
-    /// For each task, the other tasks by t[task][other] ascending.
+    /// For each task, the other tasks by `t[task][other]` ascending.
     out_sorted: Vec<Vec<u16>>,
-    /// For each task, the other tasks by t[other][task] ascending.
+    /// For each task, the other tasks by `t[other][task]` ascending.
     in_sorted: Vec<Vec<u16>>,
     scratch: RefCell<(Vec<f64>, Vec<f64>)>,
     k: usize,
@@ -185,7 +185,7 @@ impl<const W: usize> Bounds<W> {
         (mass * unit, task)
     }
 
-    /// min over tasks i distinguishing faults a and b of t[j][i] + t[i][0].
+    /// min over tasks i distinguishing faults a and b of `t[j][i]` + `t[i][0]`.
     fn pair_unit(&self, a: usize, b: usize, j: usize) -> (f64, u16) {
         let mut best = (f64::INFINITY, u16::MAX);
         for i in 0..self.n {
@@ -208,7 +208,7 @@ impl<const W: usize> Bounds<W> {
 
     /// Huffman cost sum_k p_k d_k of the set (two-queue merge: members
     /// iterate in ascending prior order), and the depth term
-    /// sum over m >= 2 of incr[m - 2] * L_m, with L_m the mass of all but the
+    /// sum over m >= 2 of `incr[m - 2]` * L_m, with L_m the mass of all but the
     /// 2^m largest priors (module docs).
     /// Also returns the set's mass, summed on the way: (mass, H, extra).
     pub fn huffman(&self, set: &Bits<W>, incr: &[f64]) -> (f64, f64, f64) {

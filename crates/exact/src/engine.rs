@@ -410,7 +410,7 @@ impl<'a, const W: usize> Engine<'a, W> {
         (mass * (first + parent.ret - parent.arr) + parent.arr * h).max(0.0)
     }
 
-    /// min over the stored candidates of P(F) t[j][i] + C(F, i), if stored.
+    /// min over the stored candidates of P(F) `t[j][i]` + C(F, i), if stored.
     #[inline]
     fn record_bound(&self, set: &Bits<W>, j: usize) -> Option<f64> {
         let r = self.memo.get(set)?;

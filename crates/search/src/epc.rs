@@ -221,8 +221,8 @@ impl<'a> Epc<'a> {
     }
 
     /// The expected-duration contribution of the EPC subtree for `set` below
-    /// position `parent`: P(F) t[parent][i] + both children (a leaf for fault
-    /// k contributes p_k t[parent][0]).
+    /// position `parent`: P(F) `t[parent][i]` + both children (a leaf for fault
+    /// k contributes p_k `t[parent][0]`).
     pub fn cost(&mut self, set: &FaultSet, parent: usize) -> f64 {
         self.entry(set, parent).0
     }

@@ -1,5 +1,5 @@
 //! The base heuristic of the rollout method and rollout over it (see
-//! [`crate::rollout`] for the method).
+//! [`crate::rollout()`] for the method).
 
 use crate::epc::Epc;
 use crate::flat::{FailWords, Flat, Node};

@@ -2,10 +2,10 @@
 //!
 //! The paper's heuristics and the baselines they are compared with:
 //!
-//! - [`epc`]: the entropy-per-cost top-down construction;
+//! - [`epc()`]: the entropy-per-cost top-down construction;
 //! - [`local`]: best-improvement hill climbing over the insertion
 //!   neighbourhood, with the operators of [`insertion`];
-//! - [`rollout`]: rollout over EPC with exact small subtrees, polished by
+//! - [`rollout()`]: rollout over EPC with exact small subtrees, polished by
 //!   local search, with [`kick`]s (the strongest heuristic here,
 //!   `--method best`);
 //! - [`climb`], [`flat`]: the local search's incremental engine;

@@ -68,15 +68,15 @@ fn group_instances_are_refused_by_methods_that_do_not_support_them_yet() {
     for m in ["epc", "ls", "exact", "fixed-stop"] {
         fails_cleanly(&["solve", gs, "-m", m], &[m, "ambiguity_groups"]);
     }
-    // Too many hypotheses: the count is named.
-    let big: Vec<String> = (0..60)
+    // Too many hypotheses (100 faults, 3 at once): the count is named.
+    let big: Vec<String> = (0..100)
         .map(|i| format!(r#"{{"name": "F{i}", "probability": 0.01, "signature": "100"}}"#))
         .collect();
     let text = format!(
-        r#"{{"name": "big", "tasks": ["A", "B", "C"], "max_faults": 2, "faults": [{}], "durations": [[0, 1, 2, 3], [1, 0, 1, 2], [2, 1, 0, 1], [3, 2, 1, 0]]}}"#,
+        r#"{{"name": "big", "tasks": ["A", "B", "C"], "max_faults": 3, "faults": [{}], "durations": [[0, 1, 2, 3], [1, 0, 1, 2], [2, 1, 0, 1], [3, 2, 1, 0]]}}"#,
         big.join(", ")
     );
     let b = dir.path().join("big.json");
     std::fs::write(&b, text).unwrap();
-    fails_cleanly(&["validate", b.to_str().unwrap()], &["1830 hypotheses"]);
+    fails_cleanly(&["validate", b.to_str().unwrap()], &["166750 hypotheses"]);
 }

@@ -238,7 +238,7 @@ fn limits_and_options_are_checked_at_the_edge_without_a_panic() {
     for (method, flag, value) in [
         ("exact", "--model", Some("scenario")),
         ("exact", "--write-model", Some("m.lp")),
-        ("ls", "--time-limit", Some("5")),
+        ("fixed-full", "--time-limit", Some("5")),
         ("epc", "--no-cache", None),
         ("exact", "--warm-start", Some("ls")),
         ("milp", "--operators", Some("duplication")),

@@ -226,11 +226,12 @@ mod tests {
         );
         assert_eq!(hypothesis_count(40, 2), 820);
         assert_eq!(hypothesis_count(60, 2), 1830);
+        // 100 faults, at most 3 at once: 100 + 4950 + 161700 hypotheses.
         let mut big = data(3);
-        big.faults = (0..30)
+        big.faults = (0..100)
             .map(|i| (format!("F{i}"), 0.1, "10".into()))
             .collect();
         let e = expand(&big).unwrap_err().to_string();
-        assert!(e.contains("4525 hypotheses"), "{e}");
+        assert!(e.contains("166750 hypotheses"), "{e}");
     }
 }

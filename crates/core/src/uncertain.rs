@@ -66,6 +66,118 @@ fn field_error(field: String, message: String) -> ValidationError {
     ValidationError::UncertainField { field, message }
 }
 
+/// The names of an instance, to resolve the fields' keys.
+struct Names<'a> {
+    tasks: &'a [String],
+    faults: &'a [(String, f64, String)],
+}
+
+impl Names<'_> {
+    fn task(&self, field: &str, name: &str) -> Result<usize, ValidationError> {
+        self.tasks
+            .iter()
+            .position(|t| t == name)
+            .ok_or_else(|| field_error(field.to_string(), format!("unknown task {name:?}")))
+    }
+    /// Whether some fault's entry for task `i` is `ch`.
+    fn column_has(&self, i: usize, ch: char) -> bool {
+        self.faults.iter().any(|f| f.2.chars().nth(i) == Some(ch))
+    }
+}
+
+/// Applies a per-task shorthand (`false_alarm` to the '0' entries,
+/// `missed_detection` to the '1' entries) to `q`.
+fn apply_shorthand(
+    names: &Names,
+    q: &mut [f64],
+    key: &str,
+    entries: &[(String, f64)],
+    on: char,
+) -> Result<(), ValidationError> {
+    let n = names.tasks.len();
+    let mut seen = std::collections::HashSet::new();
+    for (name, p) in entries {
+        let i = names.task(key, name)?;
+        let field = format!("{key}.{name}");
+        if !(0.0..=1.0).contains(p) {
+            return Err(bad(field, *p));
+        }
+        if !seen.insert(i) {
+            return Err(field_error(field, "given twice".into()));
+        }
+        if !names.column_has(i, on) {
+            let what = if on == '0' {
+                format!(
+                    "no fault passes {name} (its column has no 0): there is no false alarm to have"
+                )
+            } else {
+                format!(
+                    "no fault fails {name} (its column has no 1): there is no detection to miss"
+                )
+            };
+            return Err(field_error(field, what));
+        }
+        for (k, f) in names.faults.iter().enumerate() {
+            if f.2.chars().nth(i) == Some(on) {
+                q[k * n + i] = if on == '0' { *p } else { 1.0 - *p };
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Applies the explicit `fail_probability` pairs, which override the rest.
+fn apply_pairs(names: &Names, q: &mut [f64], data: &UncertainData) -> Result<(), ValidationError> {
+    let n = names.tasks.len();
+    let mut pairs = std::collections::HashSet::new();
+    for (fname, row) in &data.fail_probability {
+        let k = names
+            .faults
+            .iter()
+            .position(|f| &f.0 == fname)
+            .ok_or_else(|| {
+                field_error(
+                    "fail_probability".into(),
+                    format!("unknown fault {fname:?}"),
+                )
+            })?;
+        for (tname, p) in row {
+            let i = names.task(&format!("fail_probability.{fname}"), tname)?;
+            let field = format!("fail_probability.{fname}.{tname}");
+            if !(0.0..=1.0).contains(p) {
+                return Err(bad(field, *p));
+            }
+            if !pairs.insert((k, i)) {
+                return Err(field_error(
+                    field,
+                    "this fault-task pair is given twice".into(),
+                ));
+            }
+            q[k * n + i] = *p;
+        }
+    }
+    Ok(())
+}
+
+/// Two faults with the same fail probabilities can never be told apart.
+fn check_distinct(names: &Names, q: &[f64]) -> Result<(), ValidationError> {
+    let (n, faults) = (names.tasks.len(), names.faults);
+    for a in 0..faults.len() {
+        for b in a + 1..faults.len() {
+            if q[a * n..(a + 1) * n] == q[b * n..(b + 1) * n] {
+                return Err(field_error(
+                    "faults".into(),
+                    format!(
+                        "{:?} and {:?} have the same fail probability for every task: they can never be told apart (set \"ambiguity_groups\": true to allow it)",
+                        faults[a].0, faults[b].0
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
 /// Builds the fail-probability matrix from the signatures (as strings of
 /// '0', '1', 'x', already length-checked) and the fields.
 pub fn build(
@@ -84,16 +196,10 @@ pub fn build(
             format!("{c} must be a finite number >= 0"),
         ));
     }
-    let task = |field: &str, name: &str| {
-        tasks
-            .iter()
-            .position(|t| t == name)
-            .ok_or_else(|| field_error(field.to_string(), format!("unknown task {name:?}")))
-    };
-    let column = |i: usize, ch: char| faults.iter().any(|f| f.2.chars().nth(i) == Some(ch));
+    let names = Names { tasks, faults };
     let mut q = vec![0.0; faults.len() * n];
     for (k, f) in faults.iter().enumerate() {
-        for (i, ch) in f.2.chars().enumerate() {
+        for (i, ch) in f.2.chars().enumerate().take(n) {
             q[k * n + i] = match ch {
                 '1' => 1.0,
                 'x' => 0.5,
@@ -101,90 +207,17 @@ pub fn build(
             };
         }
     }
-    let mut seen = std::collections::HashSet::new();
-    for (name, p) in &data.false_alarm {
-        let i = task("false_alarm", name)?;
-        let field = format!("false_alarm.{name}");
-        if !(0.0..=1.0).contains(p) {
-            return Err(bad(field, *p));
-        }
-        if !seen.insert(("fa", i)) {
-            return Err(field_error(field, "given twice".into()));
-        }
-        if !column(i, '0') {
-            return Err(field_error(
-                field,
-                format!(
-                    "no fault passes {name} (its column has no 0): there is no false alarm to have"
-                ),
-            ));
-        }
-        for (k, f) in faults.iter().enumerate() {
-            if f.2.chars().nth(i) == Some('0') {
-                q[k * n + i] = *p;
-            }
-        }
-    }
-    for (name, p) in &data.missed_detection {
-        let i = task("missed_detection", name)?;
-        let field = format!("missed_detection.{name}");
-        if !(0.0..=1.0).contains(p) {
-            return Err(bad(field, *p));
-        }
-        if !seen.insert(("md", i)) {
-            return Err(field_error(field, "given twice".into()));
-        }
-        if !column(i, '1') {
-            return Err(field_error(
-                field,
-                format!(
-                    "no fault fails {name} (its column has no 1): there is no detection to miss"
-                ),
-            ));
-        }
-        for (k, f) in faults.iter().enumerate() {
-            if f.2.chars().nth(i) == Some('1') {
-                q[k * n + i] = 1.0 - *p;
-            }
-        }
-    }
-    let mut pairs = std::collections::HashSet::new();
-    for (fname, row) in &data.fail_probability {
-        let k = faults.iter().position(|f| &f.0 == fname).ok_or_else(|| {
-            field_error(
-                "fail_probability".into(),
-                format!("unknown fault {fname:?}"),
-            )
-        })?;
-        for (tname, p) in row {
-            let i = task(&format!("fail_probability.{fname}"), tname)?;
-            let field = format!("fail_probability.{fname}.{tname}");
-            if !(0.0..=1.0).contains(p) {
-                return Err(bad(field, *p));
-            }
-            if !pairs.insert((k, i)) {
-                return Err(field_error(
-                    field,
-                    "this fault-task pair is given twice".into(),
-                ));
-            }
-            q[k * n + i] = *p;
-        }
-    }
+    apply_shorthand(&names, &mut q, "false_alarm", &data.false_alarm, '0')?;
+    apply_shorthand(
+        &names,
+        &mut q,
+        "missed_detection",
+        &data.missed_detection,
+        '1',
+    )?;
+    apply_pairs(&names, &mut q, data)?;
     if !groups {
-        for a in 0..faults.len() {
-            for b in a + 1..faults.len() {
-                if q[a * n..(a + 1) * n] == q[b * n..(b + 1) * n] {
-                    return Err(field_error(
-                        "faults".into(),
-                        format!(
-                            "{:?} and {:?} have the same fail probability for every task: they can never be told apart (set \"ambiguity_groups\": true to allow it)",
-                            faults[a].0, faults[b].0
-                        ),
-                    ));
-                }
-            }
-        }
+        check_distinct(&names, &q)?;
     }
     Ok(Uncertain {
         misdiagnosis_cost: c,

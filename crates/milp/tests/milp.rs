@@ -181,7 +181,9 @@ fn an_interrupt_during_highs_stops_it_with_status_interrupted() {
     let set_at = when.join().unwrap();
     let late = set_at.elapsed();
     assert!(
-        late < Duration::from_secs(1),
+        // HiGHS polls the stop between its own work units; 3 s leaves room
+        // for a loaded machine (about 1 s was seen with the other tests).
+        late < Duration::from_secs(3),
         "stopped {late:?} after the flag"
     );
     assert_eq!(out.status, Status::Interrupted);

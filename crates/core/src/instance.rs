@@ -601,6 +601,41 @@ fn read_durations(rows: &[Vec<f64>], n: usize) -> Result<Vec<f64>, ValidationErr
 pub mod build {
     use super::*;
 
+    /// The tests' 4-task, 4-fault example: fault-free (F1), two broken
+    /// parts, a dead board (F4); tasks on a line, one unit apart.
+    pub fn sample() -> Instance {
+        instance(
+            "sample",
+            &["0000", "0110", "0100", "1111"],
+            &[0.4, 0.3, 0.2, 0.1],
+            vec![
+                vec![0.0, 2.0, 3.0, 4.0, 5.0],
+                vec![2.0, 0.0, 1.0, 2.0, 3.0],
+                vec![3.0, 1.0, 0.0, 1.0, 2.0],
+                vec![4.0, 2.0, 1.0, 0.0, 1.0],
+                vec![5.0, 3.0, 2.0, 1.0, 0.0],
+            ],
+        )
+        .expect("a valid instance")
+    }
+
+    /// `examples/pcb4.json`: the README's worked example (optimum 6.375).
+    pub fn pcb4() -> Instance {
+        instance(
+            "pcb4",
+            &["0000", "0110", "0100", "1111"],
+            &[0.40, 0.25, 0.20, 0.15],
+            vec![
+                vec![0.0, 2.0, 3.0, 3.5, 4.0],
+                vec![2.0, 0.0, 1.5, 2.0, 2.5],
+                vec![2.5, 1.5, 0.0, 1.0, 2.0],
+                vec![3.0, 2.0, 1.0, 0.0, 1.5],
+                vec![3.5, 2.5, 2.0, 1.5, 0.0],
+            ],
+        )
+        .expect("a valid instance")
+    }
+
     /// An instance with tasks `T1..TN`, faults `F1..FK`, the given
     /// signatures and probabilities, and the given (N+1)x(N+1) matrix.
     pub fn instance(

@@ -395,21 +395,9 @@ mod tests {
     use super::*;
     use crate::instance::build::*;
 
-    /// The 4-fault, 4-task example: fault-free, two broken parts, dead board.
+    /// The 4-fault, 4-task example (shared with the other crates' tests).
     pub(crate) fn sample() -> Instance {
-        instance(
-            "sample",
-            &["0000", "0110", "0100", "1111"],
-            &[0.4, 0.3, 0.2, 0.1],
-            vec![
-                vec![0.0, 2.0, 3.0, 4.0, 5.0],
-                vec![2.0, 0.0, 1.0, 2.0, 3.0],
-                vec![3.0, 1.0, 0.0, 1.0, 2.0],
-                vec![4.0, 2.0, 1.0, 0.0, 1.0],
-                vec![5.0, 3.0, 2.0, 1.0, 0.0],
-            ],
-        )
-        .unwrap()
+        crate::instance::build::sample()
     }
 
     fn t2_t3_tree() -> PolicyTree {

@@ -268,21 +268,9 @@ mod tests {
     use diagseq_core::evaluate;
     use diagseq_core::instance::build;
 
-    /// Fault-free, two broken components, a dead board.
+    /// Fault-free, two broken components, a dead board (core's test example).
     fn sample() -> Instance {
-        build::instance(
-            "fig",
-            &["0000", "0110", "0100", "1111"],
-            &[0.4, 0.3, 0.2, 0.1],
-            vec![
-                vec![0.0, 2.0, 3.0, 4.0, 5.0],
-                vec![2.0, 0.0, 1.0, 2.0, 3.0],
-                vec![3.0, 1.0, 0.0, 1.0, 2.0],
-                vec![4.0, 2.0, 1.0, 0.0, 1.0],
-                vec![5.0, 3.0, 2.0, 1.0, 0.0],
-            ],
-        )
-        .unwrap()
+        build::sample()
     }
 
     /// T2: pass F1; fail T3: pass F3; fail T4: pass F2, fail F4.

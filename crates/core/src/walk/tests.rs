@@ -3,19 +3,7 @@ use crate::instance::build::instance;
 
 /// pcb4: fault-free, two broken parts, a dead board.
 fn pcb4() -> Instance {
-    instance(
-        "pcb4",
-        &["0000", "0110", "0100", "1111"],
-        &[0.40, 0.25, 0.20, 0.15],
-        vec![
-            vec![0.0, 2.0, 3.0, 3.5, 4.0],
-            vec![2.0, 0.0, 1.5, 2.0, 2.5],
-            vec![2.5, 1.5, 0.0, 1.0, 2.0],
-            vec![3.0, 2.0, 1.0, 0.0, 1.5],
-            vec![3.5, 2.5, 2.0, 1.5, 0.0],
-        ],
-    )
-    .unwrap()
+    crate::instance::build::pcb4()
 }
 
 /// The optimal tree: T1? pass -> T2? (pass F1, fail T3? (pass F3, fail F2)); fail -> F4.

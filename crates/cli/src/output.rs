@@ -147,7 +147,7 @@ pub fn print_outcome(inst: &Instance, o: &Outcome) {
         line(&format!(
             "tree            {} task vertices, {} leaves",
             t.n_tests(),
-            inst.n_faults()
+            t.n_tests() + 1
         ));
         print_tree(inst, t, t.root(), 0, "");
     }
@@ -173,9 +173,7 @@ pub fn print_tree(inst: &Instance, t: &PolicyTree, id: usize, depth: usize, labe
             print_tree(inst, t, pass, depth + 1, "pass: ");
             print_tree(inst, t, fail, depth + 1, "fail: ");
         }
-        Some(&Vertex::Leaf { fault }) => {
-            line(&format!("{pad}{label}=> {}", inst.faults()[fault].name))
-        }
+        Some(&Vertex::Leaf { fault }) => line(&format!("{pad}{label}=> {}", inst.leaf_name(fault))),
         None => {}
     }
 }

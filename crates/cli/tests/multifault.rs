@@ -51,7 +51,7 @@ fn expand_writes_the_hypotheses_and_solving_either_file_agrees() {
 }
 
 #[test]
-fn group_instances_are_refused_by_methods_that_do_not_support_them_yet() {
+fn every_method_solves_a_group_instance_and_names_the_group() {
     let dir = tempfile::tempdir().unwrap();
     // F2 and F3 share a signature: a group.
     let g = dir.path().join("g.json");
@@ -65,8 +65,18 @@ fn group_instances_are_refused_by_methods_that_do_not_support_them_yet() {
     )
     .unwrap();
     let gs = g.to_str().unwrap();
-    for m in ["epc", "ls", "exact", "fixed-stop"] {
-        fails_cleanly(&["solve", gs, "-m", m], &[m, "ambiguity_groups"]);
+    let exact = json(&["solve", gs, "-m", "exact", "--json"]);
+    for m in ["epc", "ls", "best", "exact", "fixed-stop", "milp-sg"] {
+        let o = json(&["solve", gs, "-m", m, "--json"]);
+        assert!(
+            o["value"].as_f64().unwrap() >= exact["value"].as_f64().unwrap() - 1e-9,
+            "{m}"
+        );
+        assert!(
+            o["tree"].to_string().contains(r#"{"faults":["F2","F3"]}"#),
+            "{m}: {}",
+            o["tree"]
+        );
     }
     // Too many hypotheses (100 faults, 3 at once): the count is named.
     let big: Vec<String> = (0..100)

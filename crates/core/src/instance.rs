@@ -190,6 +190,35 @@ impl Instance {
         )
     }
 
+    /// The quotient of an instance with ambiguity groups: one fault per
+    /// group, with the group's mass and its (shared) signature, and the map
+    /// from a quotient fault to its group's representative. The problem is
+    /// the same: a policy stops at a group exactly where the quotient stops
+    /// at its fault, every member's duration is the leaf's path, so a tree's
+    /// expected duration is equal in both and every method solves the
+    /// quotient; [`PolicyTree::map_leaves`](crate::PolicyTree::map_leaves)
+    /// takes its tree back.
+    pub fn quotient(&self) -> Result<(Instance, Vec<usize>), ValidationError> {
+        let reps: Vec<usize> = (0..self.n_faults())
+            .filter(|&k| self.representative[k] == k)
+            .collect();
+        let mut data = self.to_data();
+        data.ambiguity_groups = false;
+        data.faults = reps
+            .iter()
+            .map(|&r| {
+                (
+                    self.leaf_name(r),
+                    self.leaf_probability(r),
+                    self.faults[r].signature_string(),
+                )
+            })
+            .collect();
+        data.extra = Map::new();
+        let (q, _) = Instance::new(data, ValidateOptions { normalise: false })?;
+        Ok((q, reps))
+    }
+
     /// A leaf's label: its fault's name, or its group's names joined by ", ".
     pub fn leaf_name(&self, fault: usize) -> String {
         self.fault_names(&self.group(fault)).join(", ")

@@ -49,6 +49,25 @@ impl PolicyTree {
         PolicyTree { vertices, root }
     }
 
+    /// The same tree with every leaf's fault `k` replaced by `map[k]` (a
+    /// quotient instance's tree taken back to the instance with groups).
+    pub fn map_leaves(&self, map: &[usize]) -> PolicyTree {
+        let vertices = self
+            .vertices
+            .iter()
+            .map(|v| match *v {
+                Vertex::Leaf { fault } => Vertex::Leaf {
+                    fault: map.get(fault).copied().unwrap_or(fault),
+                },
+                t => t,
+            })
+            .collect();
+        PolicyTree {
+            vertices,
+            root: self.root,
+        }
+    }
+
     /// An empty arena to build into with [`TreeBuilder::push`].
     pub fn builder() -> TreeBuilder {
         TreeBuilder {

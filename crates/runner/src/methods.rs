@@ -116,12 +116,7 @@ pub fn check_supported(inst: &Instance, method: Method) -> Result<(), RunError> 
             field: "misdiagnosis_cost (uncertain outcomes)",
         });
     }
-    if inst.has_groups() {
-        return Err(RunError::Unsupported {
-            method: method.name().into(),
-            field: "ambiguity_groups (faults with identical signatures; from max_faults too)",
-        });
-    }
+    let _ = method;
     Ok(())
 }
 
@@ -269,6 +264,9 @@ fn phase_deadline(start: Instant, opts: &RunOptions, ctl: &Control, share: f64) 
 /// is a [`RunError::Check`]). The time limit covers the whole run.
 pub fn run(inst: &Instance, method: Method, opts: &RunOptions) -> Result<Outcome, RunError> {
     check_supported(inst, method)?;
+    if inst.has_groups() {
+        return run_on_quotient(inst, method, opts);
+    }
     let start = Instant::now();
     let mut ctl = opts.control.clone();
     ctl.deadline = match (
@@ -323,6 +321,28 @@ pub fn run(inst: &Instance, method: Method, opts: &RunOptions) -> Result<Outcome
     if out.status == Status::Optimal && out.lower_bound.is_none() {
         out.lower_bound = out.value;
     }
+    Ok(out)
+}
+
+/// An instance with ambiguity groups is solved as its quotient (one fault
+/// per group, see [`Instance::quotient`]) by any method; the tree is taken
+/// back to the groups and checked by the evaluator on the instance itself.
+fn run_on_quotient(
+    inst: &Instance,
+    method: Method,
+    opts: &RunOptions,
+) -> Result<Outcome, RunError> {
+    let (q, reps) = inst.quotient().map_err(|e| RunError::Backend {
+        method: method.name().into(),
+        message: format!("the quotient of the ambiguity groups: {e}"),
+    })?;
+    let mut out = run(&q, method, opts)?;
+    out.tree = out.tree.map(|t| t.map_leaves(&reps));
+    let tol = match method {
+        Method::Milp { .. } => 1e-6,
+        _ => VALUE_TOLERANCE,
+    };
+    out.verify(inst, tol)?;
     Ok(out)
 }
 

@@ -65,6 +65,15 @@ pub struct GeneratorConfig {
     pub alpha: f64,
     pub fault_free: bool,
     pub dead_board: bool,
+    /// Ambiguity groups to plant: this many of the random faults copy the
+    /// signature of another random fault (the instance then has
+    /// `ambiguity_groups: true`). 0, the default, changes nothing.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub groups: usize,
+}
+
+fn is_zero(x: &usize) -> bool {
+    *x == 0
 }
 
 impl GeneratorConfig {
@@ -85,6 +94,7 @@ impl GeneratorConfig {
             alpha: 1.0,
             fault_free: true,
             dead_board: true,
+            groups: 0,
         }
     }
 
@@ -97,7 +107,17 @@ impl GeneratorConfig {
         if self.faults == 0 {
             return bad("--faults must be at least 1".into());
         }
-        if self.tasks < 63 && self.faults as u64 > (1u64 << self.tasks) {
+        let reserved = (self.fault_free && self.faults >= 1) as usize
+            + (self.dead_board && self.faults >= 2) as usize;
+        if self.groups > 0 && self.groups + reserved >= self.faults {
+            return bad(format!(
+                "--groups {}: needs at least {} faults (a copy needs a random fault to copy)",
+                self.groups,
+                self.groups + reserved + 1
+            ));
+        }
+        let distinct = self.faults - self.groups;
+        if self.tasks < 63 && distinct as u64 > (1u64 << self.tasks) {
             return bad(format!(
                 "--faults {} > 2^{} = {}: that many faults cannot have distinct signatures over {} tasks",
                 self.faults,
@@ -215,7 +235,7 @@ pub fn generate(cfg: &GeneratorConfig, index: usize) -> Result<Instance, Error> 
     if reserved_db {
         seen.insert(vec![true; n]);
     }
-    let random = k - reserved_ff as usize - reserved_db as usize;
+    let random = k - reserved_ff as usize - reserved_db as usize - cfg.groups;
     let space = if n < 63 { 1u64 << n } else { u64::MAX };
     if n < 63 && (k as u64) * 2 > space {
         let mut codes: Vec<u64> = (0..space)
@@ -235,6 +255,12 @@ pub fn generate(cfg: &GeneratorConfig, index: usize) -> Result<Instance, Error> 
                 sigs.push(s);
             }
         }
+    }
+    // Planted groups: copies of random faults' signatures (no draw at all
+    // when there are none, so the default instances stay byte-identical).
+    for _ in 0..cfg.groups {
+        let of = rng.gen_range(0..random);
+        sigs.push(sigs[of].clone());
     }
     if reserved_ff {
         sigs.insert(0, vec![false; n]);
@@ -306,6 +332,7 @@ pub fn generate(cfg: &GeneratorConfig, index: usize) -> Result<Instance, Error> 
             .map(|i| (0..n1).map(|j| t[i * n1 + j] as f64 / 1000.0).collect())
             .collect(),
         extra,
+        ambiguity_groups: cfg.groups > 0,
         ..InstanceData::default()
     };
     Instance::new(data, ValidateOptions::default())
@@ -357,6 +384,23 @@ mod tests {
         let big = generate(&GeneratorConfig::new(1100, 2000, 3), 1).unwrap();
         assert_eq!((big.n_tasks(), big.n_faults()), (1100, 2000));
         assert!(t.elapsed().as_secs_f64() < 20.0, "{:?}", t.elapsed());
+    }
+
+    #[test]
+    fn planted_groups_share_signatures_and_stay_reproducible() {
+        let mut cfg = GeneratorConfig::new(8, 12, 5);
+        cfg.groups = 3;
+        let a = generate(&cfg, 1).unwrap();
+        assert!(a.ambiguity_groups() && a.has_groups());
+        let distinct: HashSet<String> = a.faults().iter().map(|f| f.signature_string()).collect();
+        assert_eq!(distinct.len(), 9);
+        assert_eq!(
+            instance_to_string(&a),
+            instance_to_string(&generate(&cfg, 1).unwrap())
+        );
+        assert!(instance_to_string(&a).contains("\"groups\": 3"));
+        cfg.groups = 11;
+        assert!(generate(&cfg, 1).is_err());
     }
 
     #[test]

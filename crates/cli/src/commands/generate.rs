@@ -40,6 +40,10 @@ pub struct GenerateArgs {
     /// Do not include the dead-board (all fail) fault FK.
     #[arg(long)]
     no_dead_board: bool,
+    /// Plant G ambiguity groups: G random faults copy another random fault's
+    /// signature (the instance gets "ambiguity_groups": true).
+    #[arg(long, value_name = "G", default_value_t = 0)]
+    groups: usize,
 }
 
 /// Writes the instances; refuses to replace a different file unless `--force`.
@@ -49,6 +53,7 @@ pub fn run(a: GenerateArgs) -> Result<()> {
     cfg.alpha = a.alpha;
     cfg.fault_free = !a.no_fault_free;
     cfg.dead_board = !a.no_dead_board;
+    cfg.groups = a.groups;
     cfg.check()?;
     let mut files = Vec::new();
     for i in 1..=a.count {

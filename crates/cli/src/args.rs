@@ -5,6 +5,19 @@
 use clap::{Args, ValueEnum};
 use std::time::Duration;
 
+/// A usage error found after clap's parsing (an option that does not apply
+/// to the method, a malformed list): exit code 2, like clap's own.
+#[derive(Debug)]
+pub struct Usage(pub String);
+
+impl std::fmt::Display for Usage {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for Usage {}
+
 /// The longest time limit accepted, in seconds (about 31 years: anything
 /// longer is a typo, and would overflow a `Duration` deadline).
 pub const MAX_SECONDS: f64 = 1e9;

@@ -3,7 +3,7 @@
 //! (a log file, a Slurm job), and the largest gap of a run to its own bound
 //! ("–" for a method without a bound).
 
-use anyhow::{bail, Result};
+use anyhow::Result;
 use clap::Args;
 use diagseq_core::generator::{generate, GeneratorConfig};
 use diagseq_runner::{report, summary, Method, RunOptions};
@@ -108,7 +108,27 @@ fn bench_size(
 }
 
 pub(crate) fn run(a: BenchArgs) -> Result<()> {
-    let method = Method::parse(&a.method).map_err(anyhow::Error::msg)?;
+    let method =
+        Method::parse(&a.method).map_err(|e| crate::args::Usage(format!("--method: {e}")))?;
+    // Every size is read before anything is printed.
+    let mut sizes = Vec::new();
+    for size in a.sizes.split(',') {
+        let parsed = size.split_once('x').and_then(|(n, k)| {
+            Some((
+                n.trim().parse::<usize>().ok()?,
+                k.trim().parse::<usize>().ok()?,
+            ))
+        });
+        match parsed {
+            Some((n, k)) => sizes.push((size, n, k)),
+            None => {
+                return Err(crate::args::Usage(format!(
+                    "--sizes: {size:?} is not NxK (e.g. 10x10)"
+                ))
+                .into())
+            }
+        }
+    }
     let mut opts = RunOptions::default();
     opts.switches.incumbent = !a.no_incumbent;
     // Validated at the edge (crate::args::seconds).
@@ -124,11 +144,7 @@ pub(crate) fn run(a: BenchArgs) -> Result<()> {
         "{:>8} {:>12} {:>12} {:>12} {:>10} {:>12} {:>12}",
         "size", "median_ms", "min_ms", "max_ms", "optimal", "max_gap_%", "peak_rss_mb"
     );
-    for size in a.sizes.split(',') {
-        let Some((n, k)) = size.split_once('x') else {
-            bail!("--sizes: {size:?} is not NxK")
-        };
-        let (n, k): (usize, usize) = (n.trim().parse()?, k.trim().parse()?);
+    for (size, n, k) in sizes {
         let r = bench_size(&a, method, &opts, size, n, k)?;
         let t = &r.times_ms;
         println!(

@@ -36,9 +36,12 @@ pub struct ExportArgs {
     /// The table's format.
     #[arg(short, long, value_enum, default_value = "csv")]
     format: Format,
-    /// Write the table to FILE (default: stdout).
+    /// Write the table to FILE (default: stdout; folder created if missing).
     #[arg(short, long, value_name = "FILE")]
     out: Option<PathBuf>,
+    /// Read a tree whose `instance` field names another instance.
+    #[arg(long)]
+    ignore_name: bool,
 }
 
 /// The CSV columns, in order.
@@ -59,7 +62,10 @@ pub const COLUMNS: [&str; 12] = [
 
 /// Runs `diagseq export`.
 pub fn export(a: ExportArgs) -> Result<()> {
-    let (inst, tf) = load_pair(&a.instance, &a.tree)?;
+    if let Some(path) = &a.out {
+        crate::output::check_writable(path, "--out")?;
+    }
+    let (inst, tf) = load_pair(&a.instance, &a.tree, a.ignore_name)?;
     let mut walk = start(&inst, &tf.tree, &a.tree)?;
     let rows = lookup_table(&mut walk)?;
     let text = match a.format {

@@ -135,6 +135,8 @@ pub fn print_outcome(inst: &Instance, o: &Outcome) {
         line(&format!("lower bound     {lb:.6} s"));
     }
     if let Some(g) = gap(o.value, o.lower_bound) {
+        // Below 1e-9 the gap is the rounding of two sums, not a gap.
+        let g = if g < 1e-9 { 0.0 } else { g };
         line(&format!("gap             {} %", sig(100.0 * g, 3)));
     }
     line(&format!("status          {}", o.status));

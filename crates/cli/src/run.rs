@@ -44,10 +44,17 @@ pub struct RunArgs {
     /// With --outcomes: print the state as one JSON object.
     #[arg(long, requires = "outcomes")]
     json: bool,
+    /// Read a tree whose `instance` field names another instance.
+    #[arg(long)]
+    ignore_name: bool,
 }
 
 /// Reads the instance and the tree, naming the file of any error.
-pub(crate) fn load_pair(ipath: &Path, tpath: &Path) -> Result<(Instance, json::TreeFile)> {
+pub(crate) fn load_pair(
+    ipath: &Path,
+    tpath: &Path,
+    ignore_name: bool,
+) -> Result<(Instance, json::TreeFile)> {
     let (inst, _) = json::read_instance(ipath, ValidateOptions::default())?;
     if inst.uncertain().is_some() {
         anyhow::bail!(
@@ -55,7 +62,7 @@ pub(crate) fn load_pair(ipath: &Path, tpath: &Path) -> Result<(Instance, json::T
             ipath.display()
         );
     }
-    let tf = json::read_tree(&inst, tpath)?;
+    let tf = json::read_tree_for(&inst, tpath, !ignore_name)?;
     Ok((inst, tf))
 }
 
@@ -71,7 +78,7 @@ pub(crate) fn start<'a>(
 /// Runs `diagseq run`. Ends the process with [`EXIT_CONTRADICTION`] or
 /// [`EXIT_UNFINISHED`] where those apply (stdout flushed first).
 pub fn run(a: RunArgs) -> Result<()> {
-    let (inst, tf) = load_pair(&a.instance, &a.tree)?;
+    let (inst, tf) = load_pair(&a.instance, &a.tree, a.ignore_name)?;
     let mut walk = start(&inst, &tf.tree, &a.tree)?;
     let code = if let Some(text) = &a.outcomes {
         one_shot(&mut walk, text, a.json)?

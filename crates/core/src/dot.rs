@@ -37,7 +37,7 @@ pub fn title(instance: &Instance, tree: &PolicyTree, method: &str) -> String {
     };
     match evaluate(instance, tree) {
         Ok(e) => format!(
-            "{who}: expected duration {:.4} s, {} tasks in the tree, {} faults",
+            "{who}: expected duration {:.4} s, {} task vertices, {} faults",
             e.expected_duration,
             tree.n_tests(),
             instance.n_faults()

@@ -40,7 +40,7 @@ pub enum ValidationError {
     },
     #[error("faults[{index}].probability = {value}: must be a finite number >= 0")]
     BadProbability { index: usize, value: f64 },
-    #[error("faults[].probability: the probabilities sum to {}, not 1 (tolerance 1e-6); pass --normalise to rescale them", sig(.sum))]
+    #[error("faults[].probability: the probabilities sum to {}, not 1 (tolerance 1e-6); `validate`, `solve` and `convert` take --normalise to rescale them", sig(.sum))]
     ProbabilitySum { sum: f64 },
     #[error("faults[].probability: the probabilities sum to {}; they cannot be normalised", sig(.sum))]
     CannotNormalise { sum: f64 },

@@ -109,11 +109,11 @@ impl GeneratorConfig {
         }
         let reserved = (self.fault_free && self.faults >= 1) as usize
             + (self.dead_board && self.faults >= 2) as usize;
-        if self.groups > 0 && self.groups + reserved >= self.faults {
+        if self.groups > 0 && 2 * self.groups + reserved > self.faults {
             return bad(format!(
-                "--groups {}: needs at least {} faults (a copy needs a random fault to copy)",
+                "--groups {}: needs at least {} faults (each group is a random fault and its copy)",
                 self.groups,
-                self.groups + reserved + 1
+                2 * self.groups + reserved
             ));
         }
         let distinct = self.faults - self.groups;
@@ -258,9 +258,11 @@ pub fn generate(cfg: &GeneratorConfig, index: usize) -> Result<Instance, Error> 
     }
     // Planted groups: copies of random faults' signatures (no draw at all
     // when there are none, so the default instances stay byte-identical).
-    for _ in 0..cfg.groups {
-        let of = rng.gen_range(0..random);
-        sigs.push(sigs[of].clone());
+    if cfg.groups > 0 {
+        // G distinct random faults are copied: G groups of two.
+        for of in rand::seq::index::sample(&mut rng, random, cfg.groups).into_vec() {
+            sigs.push(sigs[of].clone());
+        }
     }
     if reserved_ff {
         sigs.insert(0, vec![false; n]);
@@ -394,12 +396,16 @@ mod tests {
         assert!(a.ambiguity_groups() && a.has_groups());
         let distinct: HashSet<String> = a.faults().iter().map(|f| f.signature_string()).collect();
         assert_eq!(distinct.len(), 9);
+        let groups = (0..12)
+            .filter(|&k| a.representative(k) == k && a.group(k).len() == 2)
+            .count();
+        assert_eq!(groups, 3, "three groups of two");
         assert_eq!(
             instance_to_string(&a),
             instance_to_string(&generate(&cfg, 1).unwrap())
         );
         assert!(instance_to_string(&a).contains("\"groups\": 3"));
-        cfg.groups = 11;
+        cfg.groups = 6;
         assert!(generate(&cfg, 1).is_err());
     }
 

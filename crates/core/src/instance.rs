@@ -127,6 +127,12 @@ impl Instance {
             Some(u) => read_faults(&likelier_reading(&data, u), n, true)?,
             None => read_faults(&data.faults, n, data.ambiguity_groups)?,
         };
+        // The uncertain model has no group leaves (a leaf names one fault),
+        // whatever the likelier reading's signatures share.
+        let representative = match &uncertain {
+            Some(_) => (0..k).collect(),
+            None => representative,
+        };
         let has_groups = representative.iter().enumerate().any(|(i, &r)| r != i);
         let notes = check_probabilities(&mut faults, opts)?;
         let durations = read_durations(&data.durations, n)?;

@@ -280,7 +280,10 @@ impl Limits {
                 }
             }
             // A rollout's parameters change its result.
-            Method::Rollout(c) => format!("{c:?}"),
+            Method::Rollout(c) => format!(
+                "leaf={};starts={};kicks={};alts={};rounds={};deep={};scaled={}",
+                c.leaf_size, c.starts, c.kicks, c.alts, c.rounds, c.deep, c.scaled
+            ),
             _ => String::new(),
         };
         (ro, settings)
@@ -330,6 +333,23 @@ pub fn read_rows(path: &Path) -> Result<Vec<Row>, ExperimentError> {
         bytes.truncate(keep);
     }
     let mut r = csv::Reader::from_reader(bytes.as_slice());
+    if !bytes.is_empty() {
+        // A file that is not a result CSV is refused even without rows.
+        let headers = r.headers().map_err(|e| ExperimentError::Io {
+            path: path.into(),
+            message: e.to_string(),
+        })?;
+        let missing: Vec<&str> = ["instance", "method", "value", "status"]
+            .into_iter()
+            .filter(|c| !headers.iter().any(|h| h == *c))
+            .collect();
+        if !missing.is_empty() {
+            return Err(ExperimentError::Io {
+                path: path.into(),
+                message: format!("not a result CSV: the header lacks {}", missing.join(", ")),
+            });
+        }
+    }
     let mut rows = Vec::new();
     for (i, rec) in r.deserialize::<Row>().enumerate() {
         match rec {
@@ -622,10 +642,17 @@ pub fn merge(inputs: &[PathBuf]) -> Result<Vec<Row>, ExperimentError> {
                         second: p.display().to_string(),
                         instance: r.instance.clone(),
                         method: r.method.clone(),
-                        what: format!(
-                            "value {:?} {} vs {:?} {}",
-                            old.value, old.status, r.value, r.status
-                        ),
+                        what: {
+                            let v =
+                                |x: Option<f64>| x.map_or("none".to_string(), |v| v.to_string());
+                            format!(
+                                "value {} ({}) vs {} ({})",
+                                v(old.value),
+                                old.status,
+                                v(r.value),
+                                r.status
+                            )
+                        },
                     })
                 }
                 Some(_) => {}

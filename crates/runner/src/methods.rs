@@ -321,6 +321,13 @@ pub fn run(inst: &Instance, method: Method, opts: &RunOptions) -> Result<Outcome
     if out.status == Status::Optimal && out.lower_bound.is_none() {
         out.lower_bound = out.value;
     }
+    // A bound a rounding above the verified value (the solver's own sum
+    // against the evaluator's) is the value.
+    if let (Some(v), Some(lb)) = (out.value, out.lower_bound) {
+        if lb > v {
+            out.lower_bound = Some(v);
+        }
+    }
     Ok(out)
 }
 

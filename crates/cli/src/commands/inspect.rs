@@ -74,7 +74,7 @@ pub fn validate(a: ValidateArgs) -> Result<()> {
         line(&format!("  probability   {mass:.9} (sum of priors)"));
         if inst.has_groups() {
             line(&format!(
-                "  groups        {} ambiguity groups of two or more faults",
+                "  groups        {} ambiguity group(s) of two or more faults",
                 groups(&inst)
             ));
         }
@@ -273,8 +273,13 @@ pub fn convert(a: ConvertArgs) -> Result<()> {
             output::check_writable(&a.durations, "--durations")?;
             let inst = load(src, a.normalise)?;
             if inst.ambiguity_groups() || inst.uncertain().is_some() {
+                let field = if inst.uncertain().is_some() {
+                    "the uncertain outcomes (misdiagnosis_cost, x, fail_probability, false_alarm, missed_detection)"
+                } else {
+                    "ambiguity_groups (or max_faults)"
+                };
                 bail!(
-                    "{}: the CSV pair has no field for ambiguity_groups (or max_faults): keep this instance in JSON",
+                    "{}: the CSV pair has no field for {field}: keep this instance in JSON",
                     src.display()
                 );
             }

@@ -41,7 +41,7 @@ fn parse_shard(s: &str) -> Result<(usize, usize)> {
         .and_then(|(i, n)| Some((i.parse::<usize>().ok()?, n.parse::<usize>().ok()?)));
     match parsed {
         Some((i, n)) if n >= 1 && (1..=n).contains(&i) => Ok((i, n)),
-        _ => bail!("--shard {s:?}: expected I/N with 1 <= I <= N"),
+        _ => Err(args::Usage(format!("--shard {s:?}: expected I/N with 1 <= I <= N")).into()),
     }
 }
 

@@ -84,7 +84,10 @@ pub struct SolveArgs {
 /// Refuses `flag` unless the method takes it.
 fn applies(given: bool, flag: &str, ok: bool, method: Method, to: &str) -> Result<()> {
     if given && !ok {
-        bail!("{flag} does not apply to --method {method}: it is for {to}");
+        return Err(args::Usage(format!(
+            "{flag} does not apply to --method {method}: it is for {to}"
+        ))
+        .into());
     }
     Ok(())
 }
@@ -141,7 +144,7 @@ pub fn run_options(a: &SolveArgs) -> Result<(Method, RunOptions)> {
     }
     if let Some(ops) = &a.operators {
         let o = diagseq_search::Operators::parse(ops)
-            .map_err(|e| anyhow::anyhow!("--operators: {e}"))?;
+            .map_err(|e| args::Usage(format!("--operators: {e}")))?;
         method = Method::Ls(o);
     }
     if let Some(model) = a.model {

@@ -245,7 +245,7 @@ fn limits_and_options_are_checked_at_the_edge_without_a_panic() {
     ] {
         let mut a = vec!["solve", pcb, "-m", method, flag];
         a.extend(value);
-        fails_cleanly(&a, &[flag, method]);
+        usage_error(&a, &[flag, method]);
     }
 }
 
@@ -297,7 +297,7 @@ fn outputs_are_checked_before_solving_and_nothing_is_half_written() {
     std::fs::write(&file, "x").unwrap();
     let bad = s(&file.join("t.json"));
     fails_cleanly(&["solve", pcb, "-m", "exact", "--tree-out", &bad], &[&bad]);
-    fails_cleanly(
+    usage_error(
         &[
             "solve",
             pcb,

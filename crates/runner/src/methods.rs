@@ -116,7 +116,6 @@ pub fn check_supported(inst: &Instance, method: Method) -> Result<(), RunError> 
             field: "misdiagnosis_cost (uncertain outcomes)",
         });
     }
-    let _ = method;
     Ok(())
 }
 
@@ -313,11 +312,7 @@ pub fn run(inst: &Instance, method: Method, opts: &RunOptions) -> Result<Outcome
     };
     // The reported time includes the incumbent or warm start.
     out.time_s = start.elapsed().as_secs_f64();
-    let tol = match method {
-        Method::Milp { .. } => 1e-6,
-        _ => VALUE_TOLERANCE,
-    };
-    out.verify(inst, tol)?;
+    out.verify(inst, tolerance(method))?;
     if out.status == Status::Optimal && out.lower_bound.is_none() {
         out.lower_bound = out.value;
     }
@@ -329,6 +324,15 @@ pub fn run(inst: &Instance, method: Method, opts: &RunOptions) -> Result<Outcome
         }
     }
     Ok(out)
+}
+
+/// The relative tolerance between a method's own value and the evaluator's
+/// (HiGHS works to 1e-6).
+fn tolerance(method: Method) -> f64 {
+    match method {
+        Method::Milp { .. } => 1e-6,
+        _ => VALUE_TOLERANCE,
+    }
 }
 
 /// An instance with ambiguity groups is solved as its quotient (one fault
@@ -345,11 +349,7 @@ fn run_on_quotient(
     })?;
     let mut out = run(&q, method, opts)?;
     out.tree = out.tree.map(|t| t.map_leaves(&reps));
-    let tol = match method {
-        Method::Milp { .. } => 1e-6,
-        _ => VALUE_TOLERANCE,
-    };
-    out.verify(inst, tol)?;
+    out.verify(inst, tolerance(method))?;
     Ok(out)
 }
 

@@ -216,14 +216,25 @@ impl<'a> Hybrid<'a> {
 
     /// Builds the base heuristic's subtree for (set, parent).
     pub fn build(&mut self, set: &FaultSet, parent: usize, b: &mut TreeBuilder) -> VertexId {
-        let (_, task) = self.entry(set, parent);
+        self.build_by(set, parent, b, Self::entry)
+    }
+
+    /// Builds the subtree that `entry`'s memo chose for (set, parent).
+    fn build_by(
+        &mut self,
+        set: &FaultSet,
+        parent: usize,
+        b: &mut TreeBuilder,
+        entry: fn(&mut Self, &FaultSet, usize) -> (f64, u32),
+    ) -> VertexId {
+        let (_, task) = entry(self, set, parent);
         if task == LEAF {
             return b.leaf(set.first().unwrap_or(0));
         }
         let i = task as usize;
         let (ps, fs) = self.inst.split(set, i);
-        let p = self.build(&ps, i + 1, b);
-        let f = self.build(&fs, i + 1, b);
+        let p = self.build_by(&ps, i + 1, b, entry);
+        let f = self.build_by(&fs, i + 1, b, entry);
         b.test(i, p, f)
     }
 
@@ -283,15 +294,7 @@ impl<'a> Hybrid<'a> {
         parent: usize,
         b: &mut TreeBuilder,
     ) -> VertexId {
-        let (_, task) = self.rollout_entry(set, parent);
-        if task == LEAF {
-            return b.leaf(set.first().unwrap_or(0));
-        }
-        let i = task as usize;
-        let (ps, fs) = self.inst.split(set, i);
-        let p = self.rollout_build(&ps, i + 1, b);
-        let f = self.rollout_build(&fs, i + 1, b);
-        b.test(i, p, f)
+        self.build_by(set, parent, b, Self::rollout_entry)
     }
 
     pub(crate) fn rollout_into(

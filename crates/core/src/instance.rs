@@ -306,6 +306,62 @@ impl Instance {
         self.durations[from * (self.tasks.len() + 1) + to]
     }
 
+    /// Number of robot positions: home (0) and one per robotic pose. Every
+    /// method prices moves through [`Instance::cost`], [`Instance::after`]
+    /// and [`Instance::return_cost`], never by assuming that task `i` is
+    /// position `i + 1` (it is not once an instance has stationary tasks or
+    /// poses, SPEC 7.1-7.2).
+    #[inline]
+    pub fn n_positions(&self) -> usize {
+        self.tasks.len() + 1
+    }
+
+    /// Time to execute `task` right after being at position `pos`.
+    #[inline]
+    pub fn cost(&self, pos: usize, task: usize) -> f64 {
+        self.t(pos, task + 1)
+    }
+
+    /// The robot's position after executing `task` from position `pos`
+    /// (a stationary task leaves it where it was).
+    #[inline]
+    pub fn after(&self, _pos: usize, task: usize) -> usize {
+        task + 1
+    }
+
+    /// Time to return home from position `pos`: 0 from home (a robot that
+    /// never left returns at no cost).
+    #[inline]
+    pub fn return_cost(&self, pos: usize) -> f64 {
+        if pos == 0 {
+            0.0
+        } else {
+            self.t(pos, 0)
+        }
+    }
+
+    /// The fixed position of a robotic task (`None` for a stationary task,
+    /// which runs wherever the robot is).
+    #[inline]
+    pub fn position_of(&self, task: usize) -> Option<usize> {
+        Some(task + 1)
+    }
+
+    /// The duration of a stationary task, `None` for a robotic one.
+    #[inline]
+    pub fn stationary_duration(&self, _task: usize) -> Option<f64> {
+        None
+    }
+
+    /// The task of the user's instance that `task` stands for. Equal to
+    /// `task` except in an instance compiled from poses, where each
+    /// (task, pose) pair is a task of its own; a fixed sequence visits each
+    /// class once.
+    #[inline]
+    pub fn task_class(&self, task: usize) -> usize {
+        task
+    }
+
     /// The faults under which task `task` fails.
     #[inline]
     pub fn fail_set(&self, task: usize) -> &FaultSet {

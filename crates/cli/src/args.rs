@@ -83,6 +83,14 @@ pub fn fraction(s: &str) -> Result<f64, String> {
     }
 }
 
+/// Parses a rate in (0, 1].
+pub fn rate(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(x) if x > 0.0 && x <= 1.0 => Ok(x),
+        _ => Err(format!("{s}: must be a number in (0, 1]")),
+    }
+}
+
 /// Parses a positive finite number.
 pub fn positive_f64(s: &str) -> Result<f64, String> {
     match s.trim().parse::<f64>() {

@@ -90,3 +90,74 @@ fn every_method_solves_a_group_instance_and_names_the_group() {
     std::fs::write(&b, text).unwrap();
     fails_cleanly(&["validate", b.to_str().unwrap()], &["166750 hypotheses"]);
 }
+
+#[test]
+fn generate_writes_multi_fault_instances_and_single_fault_cost_judges_them() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path().to_str().unwrap();
+    let gen = |out: &str| {
+        let o = Command::new(bin())
+            .args(["generate", "-n", "6", "-k", "6", "-s", "3", "-c", "2"])
+            .args(["--max-faults", "2", "--fault-rate", "0.5", "-o", out])
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    };
+    gen(d);
+    let f = dir.path().join("diag6x6_1.json");
+    let text = std::fs::read_to_string(&f).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    assert_eq!(v["max_faults"], 2);
+    // No fault-free fault; marginals sum to the fault rate (rounding aside).
+    let faults = v["faults"].as_array().unwrap();
+    assert!(faults.iter().all(|f| f["signature"] != "000000"));
+    let rate: f64 = faults
+        .iter()
+        .map(|f| f["probability"].as_f64().unwrap())
+        .sum();
+    assert!((rate - 0.5).abs() < 1e-6, "{rate}");
+    // Byte-identical per seed (a second run into another folder).
+    let again = dir.path().join("again");
+    gen(again.to_str().unwrap());
+    assert_eq!(
+        std::fs::read(again.join("diag6x6_1.json")).unwrap(),
+        text.as_bytes()
+    );
+    // Solved directly: 6 + 15 hypotheses.
+    let s = json(&["solve", f.to_str().unwrap(), "-m", "exact", "--json"]);
+    assert_eq!(s["status"], "optimal");
+    let csv = dir.path().join("cost.csv");
+    let g2 = dir.path().join("diag6x6_2.json");
+    let o = Command::new(bin())
+        .args([
+            "single-fault-cost",
+            f.to_str().unwrap(),
+            g2.to_str().unwrap(),
+        ])
+        .args(["--csv", csv.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let mut r = csv::Reader::from_path(&csv).unwrap();
+    let heads = r.headers().unwrap().clone();
+    let col = |name: &str| heads.iter().position(|h| h == name).unwrap();
+    let rows: Vec<csv::StringRecord> = r.records().map(|x| x.unwrap()).collect();
+    assert_eq!(rows.len(), 2);
+    for row in rows {
+        let get = |name: &str| row[col(name)].parse::<f64>().unwrap();
+        assert_eq!(get("hypotheses"), 21.0);
+        let total = get("single_correct") + get("single_incomplete") + get("single_wrong");
+        assert!((total - 1.0).abs() < 1e-9);
+        // Exactly the single-fault hypotheses are diagnosed correctly.
+        assert!((get("single_correct") - (1.0 - get("p_several"))).abs() < 1e-9);
+        // The multi-fault optimum is the value `solve` gives the world.
+        assert_eq!(&row[col("multi_status")], "optimal");
+    }
+    // A single-fault instance is refused in one line.
+    let plain = dir.path().join("plain.json");
+    std::fs::write(&plain, MF.replace("\"max_faults\": 2,", "")).unwrap();
+    fails_cleanly(
+        &["single-fault-cost", plain.to_str().unwrap()],
+        &["no max_faults"],
+    );
+}

@@ -325,6 +325,14 @@ impl serde_json::ser::Formatter for OuterPretty {
 }
 
 /// An instance's JSON text in the [`OuterPretty`] layout.
+/// A JSON value in the layout of instance files (pretty outer levels, one
+/// fault or matrix row per line), with a final newline.
+pub fn value_to_file_string(v: &Value) -> String {
+    let mut s = compact_rows(v);
+    s.push('\n');
+    s
+}
+
 fn compact_rows(v: &Value) -> String {
     let mut out = Vec::new();
     let fmt = OuterPretty {

@@ -33,6 +33,23 @@ pub fn hypothesis_count(k: usize, m: usize) -> u128 {
     total
 }
 
+/// The generator's multi-fault model: fault k is present independently with
+/// marginal probability `rate * prior_k`, where `prior_k` is its
+/// single-fault prior in `data` (summing to 1), so `rate` is the expected
+/// number of faults present on a board (before conditioning on at least one).
+/// The result has `max_faults: m` and those marginals; signatures, durations
+/// and names are `data`'s. Marginals are rounded to 9 decimals (at least
+/// 1e-9, so none is 0); `rate` must lie in (0, 1] so every marginal is below
+/// 1 (priors of 1 aside: K = 1).
+pub fn with_marginal_rates(data: &InstanceData, m: usize, rate: f64) -> InstanceData {
+    let mut out = data.clone();
+    for f in &mut out.faults {
+        f.1 = ((f.1 * rate * 1e9).round() / 1e9).clamp(1e-9, 1.0 - 1e-9);
+    }
+    out.max_faults = Some(m);
+    out
+}
+
 /// Checks the multi-fault fields of `data` (m >= 1, marginal rates in
 /// (0, 1), no `+` in names, a supported number of hypotheses).
 fn check(data: &InstanceData, m: usize) -> Result<(), ValidationError> {

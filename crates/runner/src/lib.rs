@@ -4,12 +4,14 @@
 //! core evaluator; [`experiment`] runs configs in parallel into a result CSV
 //! (resumable, shardable); [`report`] renders tables from that CSV alone;
 //! [`plot`] draws its charts and pictures of policy trees (SVG, PNG);
-//! [`summary`] defines the metrics both use (gaps, medians, optima).
+//! [`summary`] defines the metrics both use (gaps, medians, optima);
+//! [`single_fault`] measures what the single-fault assumption costs.
 
 pub mod experiment;
 pub mod methods;
 pub mod plot;
 pub mod report;
+pub mod single_fault;
 pub mod summary;
 
 pub use methods::{run, Method, RunError, RunOptions, WarmStart};

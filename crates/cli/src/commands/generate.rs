@@ -4,8 +4,9 @@ use crate::args;
 use anyhow::{bail, Result};
 use clap::Args;
 use diagseq_core::generator::{generate, GeneratorConfig};
-use diagseq_core::json;
-use std::path::PathBuf;
+use diagseq_core::{json, multifault, Instance};
+use serde_json::{Map, Value};
+use std::path::{Path, PathBuf};
 
 /// Arguments of `generate`.
 #[derive(Args)]
@@ -44,6 +45,47 @@ pub struct GenerateArgs {
     /// signature (the instance gets "ambiguity_groups": true).
     #[arg(long, value_name = "G", default_value_t = 0)]
     groups: usize,
+    /// Write multi-fault instances (`"max_faults": M`): faults occur
+    /// independently, fault k with marginal probability RATE x prior_k (the
+    /// single-fault prior the generator draws), and up to M at once. F1 (the
+    /// fault-free board) is left out: a hypothesis has 1..M faults.
+    #[arg(long, value_name = "M", value_parser = args::positive)]
+    max_faults: Option<usize>,
+    /// With --max-faults: the expected number of faults present on a board,
+    /// in (0, 1].
+    #[arg(long, value_name = "RATE", default_value_t = 0.3, value_parser = args::rate)]
+    fault_rate: f64,
+}
+
+/// The instance file of `inst` read as a multi-fault instance (SPEC 7.4):
+/// marginal rates `rate x prior`, `"max_faults": m` after the durations;
+/// checked by reading it back (the number of hypotheses is bounded).
+fn multi_fault_text(inst: &Instance, m: usize, rate: f64, path: &Path) -> Result<String> {
+    let multi = multifault::with_marginal_rates(&inst.to_data(), m, rate);
+    let single: Value = serde_json::from_str(&json::instance_to_string(inst))?;
+    let Value::Object(fields) = single else {
+        bail!("internal: an instance file is not a JSON object");
+    };
+    let mut out = Map::new();
+    for (key, mut value) in fields {
+        if key == "faults" {
+            if let Value::Array(faults) = &mut value {
+                for (f, (_, p, _)) in faults.iter_mut().zip(&multi.faults) {
+                    if let Some(obj) = f.as_object_mut() {
+                        obj.insert("probability".into(), json::json_f64(*p));
+                    }
+                }
+            }
+        }
+        let after_durations = key == "durations";
+        out.insert(key, value);
+        if after_durations {
+            out.insert("max_faults".into(), Value::from(m));
+        }
+    }
+    let text = json::value_to_file_string(&Value::Object(out));
+    json::instance_from_str(&text, path, Default::default())?;
+    Ok(text)
 }
 
 /// Writes the instances; refuses to replace a different file unless `--force`.
@@ -51,7 +93,7 @@ pub fn run(a: GenerateArgs) -> Result<()> {
     let mut cfg = GeneratorConfig::new(a.tasks, a.faults, a.seed);
     cfg.fail_density = a.fail_density;
     cfg.alpha = a.alpha;
-    cfg.fault_free = !a.no_fault_free;
+    cfg.fault_free = !a.no_fault_free && a.max_faults.is_none();
     cfg.dead_board = !a.no_dead_board;
     cfg.groups = a.groups;
     cfg.check()?;
@@ -59,7 +101,10 @@ pub fn run(a: GenerateArgs) -> Result<()> {
     for i in 1..=a.count {
         let inst = generate(&cfg, i)?;
         let path = a.out.join(format!("{}.json", inst.name()));
-        let text = json::instance_to_string(&inst);
+        let text = match a.max_faults {
+            Some(m) => multi_fault_text(&inst, m, a.fault_rate, &path)?,
+            None => json::instance_to_string(&inst),
+        };
         if !a.force {
             if let Ok(old) = std::fs::read_to_string(&path) {
                 if old != text {

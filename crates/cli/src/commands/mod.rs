@@ -6,6 +6,7 @@ pub mod expand;
 pub mod generate;
 pub mod inspect;
 pub mod results;
+pub mod single_fault;
 pub mod solve;
 
 use anyhow::Result;
@@ -37,6 +38,13 @@ pub enum Cmd {
     /// Expand a multi-fault instance (max_faults) into the single-fault instance over its hypotheses.
     #[command(after_help = "Example:\n  diagseq expand board-mf.json --out board-hypotheses.json")]
     Expand(expand::ExpandArgs),
+    /// What the single-fault assumption costs on multi-fault instances: the
+    /// single-fault optimal policy run where several faults occur (wrong and
+    /// incomplete diagnoses, time) against the multi-fault optimal policy.
+    #[command(
+        after_help = "Example:\n  diagseq generate -n 10 -k 12 -s 1 -c 5 --max-faults 2 -o mf/\n  diagseq single-fault-cost mf/*.json --csv mf/cost.csv"
+    )]
+    SingleFaultCost(single_fault::SingleFaultArgs),
     /// Draw a policy tree as a picture (.svg or .png) or as Graphviz DOT (.dot).
     #[command(
         after_help = "Examples:\n  diagseq draw examples/pcb4.json examples/pcb4.tree.json --out tree.svg\n  diagseq solve inst.json --method exact --tree-out t.json && diagseq draw inst.json t.json --out t.png"
@@ -94,6 +102,7 @@ pub fn dispatch(cmd: Cmd) -> Result<()> {
         Cmd::Convert(a) => inspect::convert(a),
         Cmd::Draw(a) => draw::run(a),
         Cmd::Expand(a) => expand::run(a),
+        Cmd::SingleFaultCost(a) => single_fault::run(a),
         Cmd::Solve(a) => solve::run(a),
         Cmd::Experiment(a) => results::experiment(a),
         Cmd::Report(a) => results::report(a),

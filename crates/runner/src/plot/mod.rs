@@ -12,12 +12,14 @@
 //! - `chart`: the one chart drawer (legend beside the plot, hollow markers
 //!   for runs at a limit, one tick format per axis);
 //! - [`charts`](mod@charts): the time, gap and savings charts; `milp`: the
-//!   MILP chart per size.
+//!   MILP chart per size; [`single_fault`](mod@single_fault): what the
+//!   single-fault assumption costs.
 
 mod chart;
 pub mod charts;
 pub mod common;
 mod milp;
+pub mod single_fault;
 pub mod tree;
 
 pub use charts::charts;

@@ -50,6 +50,22 @@ pub fn with_marginal_rates(data: &InstanceData, m: usize, rate: f64) -> Instance
     out
 }
 
+/// Generated instance `index` of `cfg` read as a multi-fault instance with
+/// at most `m` faults and fault rate `rate` ([`with_marginal_rates`]); the
+/// fault-free F1 is left out (a hypothesis has 1..m faults), whatever
+/// `cfg.fault_free` says. The data still has `max_faults` (not expanded).
+pub fn generated(
+    cfg: &crate::generator::GeneratorConfig,
+    index: usize,
+    m: usize,
+    rate: f64,
+) -> Result<InstanceData, crate::Error> {
+    let mut cfg = cfg.clone();
+    cfg.fault_free = false;
+    let single = crate::generator::generate(&cfg, index)?;
+    Ok(with_marginal_rates(&single.to_data(), m, rate))
+}
+
 /// Checks the multi-fault fields of `data` (m >= 1, marginal rates in
 /// (0, 1), no `+` in names, a supported number of hypotheses).
 fn check(data: &InstanceData, m: usize) -> Result<(), ValidationError> {

@@ -4,7 +4,7 @@ use crate::args;
 use anyhow::{bail, Result};
 use clap::Args;
 use diagseq_core::generator::{generate, GeneratorConfig};
-use diagseq_core::{json, multifault, Instance};
+use diagseq_core::{json, multifault, Instance, InstanceData, ValidateOptions};
 use serde_json::{Map, Value};
 use std::path::{Path, PathBuf};
 
@@ -57,12 +57,19 @@ pub struct GenerateArgs {
     fault_rate: f64,
 }
 
-/// The instance file of `inst` read as a multi-fault instance (SPEC 7.4):
-/// marginal rates `rate x prior`, `"max_faults": m` after the durations;
-/// checked by reading it back (the number of hypotheses is bounded).
-fn multi_fault_text(inst: &Instance, m: usize, rate: f64, path: &Path) -> Result<String> {
-    let multi = multifault::with_marginal_rates(&inst.to_data(), m, rate);
-    let single: Value = serde_json::from_str(&json::instance_to_string(inst))?;
+/// The file of a multi-fault instance (SPEC 7.4): the single-fault layout
+/// with the marginal rates and `"max_faults"` after the durations; checked
+/// by reading it back (the number of hypotheses is bounded).
+fn multi_fault_text(multi: &InstanceData, path: &Path) -> Result<String> {
+    let Some(m) = multi.max_faults else {
+        bail!("internal: a multi-fault instance without max_faults");
+    };
+    let mut plain = multi.clone();
+    plain.max_faults = None;
+    // Read as one fault at a time, the marginals need not sum to 1.
+    let opts = ValidateOptions { normalise: true };
+    let (inst, _) = Instance::new(plain, opts)?;
+    let single: Value = serde_json::from_str(&json::instance_to_string(&inst))?;
     let Value::Object(fields) = single else {
         bail!("internal: an instance file is not a JSON object");
     };
@@ -93,17 +100,24 @@ pub fn run(a: GenerateArgs) -> Result<()> {
     let mut cfg = GeneratorConfig::new(a.tasks, a.faults, a.seed);
     cfg.fail_density = a.fail_density;
     cfg.alpha = a.alpha;
-    cfg.fault_free = !a.no_fault_free && a.max_faults.is_none();
+    cfg.fault_free = !a.no_fault_free;
     cfg.dead_board = !a.no_dead_board;
     cfg.groups = a.groups;
     cfg.check()?;
     let mut files = Vec::new();
     for i in 1..=a.count {
-        let inst = generate(&cfg, i)?;
-        let path = a.out.join(format!("{}.json", inst.name()));
-        let text = match a.max_faults {
-            Some(m) => multi_fault_text(&inst, m, a.fault_rate, &path)?,
-            None => json::instance_to_string(&inst),
+        let (path, text) = match a.max_faults {
+            Some(m) => {
+                let data = multifault::generated(&cfg, i, m, a.fault_rate)?;
+                let path = a.out.join(format!("{}.json", data.name));
+                let text = multi_fault_text(&data, &path)?;
+                (path, text)
+            }
+            None => {
+                let inst = generate(&cfg, i)?;
+                let path = a.out.join(format!("{}.json", inst.name()));
+                (path, json::instance_to_string(&inst))
+            }
         };
         if !a.force {
             if let Ok(old) = std::fs::read_to_string(&path) {

@@ -75,11 +75,11 @@ pub fn jobs(s: &str) -> Result<usize, String> {
     })
 }
 
-/// Parses a probability-like fraction in [0, 1].
-pub fn fraction(s: &str) -> Result<f64, String> {
+/// Parses a probability strictly between 0 and 1.
+pub fn open_fraction(s: &str) -> Result<f64, String> {
     match s.trim().parse::<f64>() {
-        Ok(x) if (0.0..=1.0).contains(&x) => Ok(x),
-        _ => Err(format!("{s}: must be a number between 0 and 1")),
+        Ok(x) if x > 0.0 && x < 1.0 => Ok(x),
+        _ => Err(format!("{s}: must be a number strictly between 0 and 1")),
     }
 }
 

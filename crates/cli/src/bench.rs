@@ -32,14 +32,14 @@ pub(crate) struct BenchArgs {
     no_incumbent: bool,
     /// The generator's signature density (probability that a task fails
     /// under a fault).
-    #[arg(long, default_value_t = 0.3, value_parser = crate::args::fraction, value_name = "P")]
+    #[arg(long, default_value_t = 0.3, value_parser = crate::args::open_fraction, value_name = "P")]
     fail_density: f64,
     /// Multi-fault instances: up to M faults at once (as `generate
     /// --max-faults`), solved over their hypotheses.
     #[arg(long, value_name = "M", value_parser = crate::args::positive)]
     max_faults: Option<usize>,
     /// With --max-faults: the expected number of faults on a board.
-    #[arg(long, value_name = "RATE", default_value_t = 0.3, value_parser = crate::args::rate)]
+    #[arg(long, value_name = "RATE", default_value_t = 0.3, value_parser = crate::args::rate, requires = "max_faults")]
     fault_rate: f64,
     /// A time limit per run, in seconds.
     #[arg(long, value_name = "SECONDS", value_parser = crate::args::seconds, allow_hyphen_values = true)]

@@ -230,6 +230,31 @@ fn limits_and_options_are_checked_at_the_edge_without_a_panic() {
         &["-3"],
     );
     usage_error(&["solve", pcb, "-m", "lss"], &["lss", "expected one of"]);
+    // Generator settings out of range are usage errors too, before any file.
+    for (flag, v) in [
+        ("--fail-density", "0"),
+        ("--fail-density", "1"),
+        ("--fault-rate", "0"),
+        ("--fault-rate", "1.5"),
+        ("--max-faults", "0"),
+    ] {
+        let mut a = vec![
+            "generate",
+            "-n",
+            "5",
+            "-k",
+            "5",
+            "-s",
+            "1",
+            "-o",
+            "/nonexistent/x",
+        ];
+        a.extend([flag, v]);
+        if flag == "--fault-rate" {
+            a.extend(["--max-faults", "2"]);
+        }
+        usage_error(&a, &[flag, v]);
+    }
     usage_error(
         &["solve", pcb, "-m", "milp", "--model", "scenaro"],
         &["scenaro"],

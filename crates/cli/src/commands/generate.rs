@@ -30,7 +30,7 @@ pub struct GenerateArgs {
     #[arg(long)]
     force: bool,
     /// Probability that a task fails under a random fault (signature density).
-    #[arg(long, default_value_t = 0.3, value_parser = args::fraction, value_name = "P")]
+    #[arg(long, default_value_t = 0.3, value_parser = args::open_fraction, value_name = "P")]
     fail_density: f64,
     /// Dirichlet concentration of the priors (1 = uniform over the simplex).
     #[arg(long, default_value_t = 1.0, value_parser = args::positive_f64, value_name = "A")]
@@ -53,7 +53,7 @@ pub struct GenerateArgs {
     max_faults: Option<usize>,
     /// With --max-faults: the expected number of faults present on a board,
     /// in (0, 1].
-    #[arg(long, value_name = "RATE", default_value_t = 0.3, value_parser = args::rate)]
+    #[arg(long, value_name = "RATE", default_value_t = 0.3, value_parser = args::rate, requires = "max_faults")]
     fault_rate: f64,
 }
 

@@ -198,6 +198,11 @@ mod tests {
         assert!(jobs("0").unwrap() >= 1);
         assert_eq!(jobs("3"), Ok(3));
         assert!(positive("0").is_err());
-        assert!(fraction("1.5").is_err());
+        for bad in ["0", "1", "1.5", "-0.1", "nan"] {
+            assert!(open_fraction(bad).is_err(), "{bad}");
+        }
+        assert_eq!(open_fraction("0.3"), Ok(0.3));
+        assert!(rate("0").is_err() && rate("1.01").is_err());
+        assert_eq!(rate("1"), Ok(1.0));
     }
 }

@@ -176,10 +176,11 @@ pub fn expand(data: &InstanceData) -> Result<InstanceData, ValidationError> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
-    fn data(m: usize) -> InstanceData {
+    /// Three faults over two probes, at most `m` at once.
+    pub(crate) fn data(m: usize) -> InstanceData {
         InstanceData {
             name: "mf".into(),
             tasks: vec!["A".into(), "B".into()],

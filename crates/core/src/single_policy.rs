@@ -121,23 +121,17 @@ mod tests {
     use super::*;
     use crate::instance::{InstanceData, ValidateOptions};
 
+    /// The multi-fault module's fixture with F3 fault-free-looking (00)
+    /// and durations that tell paths apart.
     fn data(m: usize) -> InstanceData {
-        InstanceData {
-            name: "mf".into(),
-            tasks: vec!["A".into(), "B".into()],
-            faults: vec![
-                ("F1".into(), 0.1, "10".into()),
-                ("F2".into(), 0.2, "01".into()),
-                ("F3".into(), 0.4, "00".into()),
-            ],
-            durations: vec![
-                vec![0.0, 1.0, 2.0],
-                vec![1.0, 0.0, 1.0],
-                vec![2.0, 1.0, 0.0],
-            ],
-            max_faults: Some(m),
-            ..InstanceData::default()
-        }
+        let mut d = crate::multifault::tests::data(m);
+        d.faults[2] = ("F3".into(), 0.4, "00".into());
+        d.durations = vec![
+            vec![0.0, 1.0, 2.0],
+            vec![1.0, 0.0, 1.0],
+            vec![2.0, 1.0, 0.0],
+        ];
+        d
     }
 
     #[test]

@@ -12,6 +12,7 @@ use crate::methods::{run, Method, RunError, RunOptions};
 use diagseq_core::single_policy::{judge, JudgeError, WorldJudgement};
 use diagseq_core::{Instance, InstanceData, Status, ValidateOptions, ValidationError};
 use serde::Serialize;
+use std::collections::BTreeMap;
 
 /// One instance's comparison; a CSV row.
 #[derive(Debug, Clone, Serialize)]
@@ -47,6 +48,21 @@ pub struct SingleFaultRow {
     /// (multi_value - single_in_world) / single_in_world: what a correct
     /// diagnosis of several faults costs in time.
     pub extra_time: f64,
+}
+
+/// A group of rows: (tasks, faults, max_faults, fault rate in hundredths).
+pub type GroupKey = (usize, usize, usize, u64);
+
+/// The rows grouped by size, m and fault rate, in that order.
+pub fn groups(rows: &[SingleFaultRow]) -> BTreeMap<GroupKey, Vec<&SingleFaultRow>> {
+    let mut by: BTreeMap<GroupKey, Vec<&SingleFaultRow>> = BTreeMap::new();
+    for r in rows {
+        let rate = (r.fault_rate * 100.0).round() as u64;
+        by.entry((r.tasks, r.faults, r.max_faults, rate))
+            .or_default()
+            .push(r);
+    }
+    by
 }
 
 /// Why the comparison could not be made.

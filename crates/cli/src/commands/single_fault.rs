@@ -7,10 +7,9 @@ use crate::output;
 use anyhow::{Context, Result};
 use clap::Args;
 use diagseq_core::json;
-use diagseq_runner::single_fault::{compare, SingleFaultRow};
+use diagseq_runner::single_fault::{compare, groups, SingleFaultRow};
 use diagseq_runner::summary::median;
 use diagseq_runner::{Method, RunOptions};
-use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::time::Duration;
 
@@ -103,17 +102,7 @@ pub fn run(a: SingleFaultArgs) -> Result<()> {
 
 /// Medians per (tasks, faults, max_faults).
 fn print_medians(rows: &[SingleFaultRow]) {
-    let mut by: BTreeMap<(usize, usize, usize, u64), Vec<&SingleFaultRow>> = BTreeMap::new();
-    for r in rows {
-        by.entry((
-            r.tasks,
-            r.faults,
-            r.max_faults,
-            (r.fault_rate * 100.0).round() as u64,
-        ))
-        .or_default()
-        .push(r);
-    }
+    let by = groups(rows);
     output::line("");
     output::line(&format!(
         "{:<20} {:>3} {:>8} {:>8} {:>8} {:>8} {:>9} {:>7}",

@@ -6,9 +6,8 @@
 use super::chart::{self, Chart, Marker, Series, YAxis};
 use super::charts::emit;
 use super::common::PlotError;
-use crate::single_fault::SingleFaultRow;
+use crate::single_fault::{self, SingleFaultRow};
 use crate::summary;
-use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 /// Writes `DIR/single-fault.svg` and `.png`; returns the files written.
@@ -18,18 +17,7 @@ pub fn chart(rows: &[SingleFaultRow], dir: &Path) -> Result<Vec<PathBuf>, PlotEr
         message: e.to_string(),
     })?;
     // Groups in order of size, then m, then P(>= 2) (the fault rate).
-    let mut groups: BTreeMap<(usize, usize, usize, u64), Vec<&SingleFaultRow>> = BTreeMap::new();
-    for r in rows {
-        groups
-            .entry((
-                r.tasks,
-                r.faults,
-                r.max_faults,
-                (r.fault_rate * 100.0).round() as u64,
-            ))
-            .or_default()
-            .push(r);
-    }
+    let groups = single_fault::groups(rows);
     let x_labels: Vec<String> = groups
         .iter()
         .map(|((n, k, m, _), rs)| {

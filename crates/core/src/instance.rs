@@ -117,7 +117,10 @@ impl Instance {
         };
         let n = data.tasks.len();
         let k = data.faults.len();
-        check_sizes(n, k, data.ambiguity_groups)?;
+        // Uncertain faults are told apart by their fail-probability vectors
+        // (SPEC 7.5), which need not be 0/1: K may exceed 2^N.
+        let by_vectors = data.uncertain.misdiagnosis_cost.is_some();
+        check_sizes(n, k, data.ambiguity_groups || by_vectors)?;
         check_names("tasks", data.tasks.iter().map(|s| s.as_str()))?;
         check_names("faults", data.faults.iter().map(|f| f.0.as_str()))?;
         let uncertain = read_uncertain(&data)?;

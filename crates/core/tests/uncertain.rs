@@ -140,3 +140,21 @@ fn bad_uncertain_fields_are_refused_naming_the_field() {
         .replace("\"false_alarm\": {\"B\": 0.1},", "");
     assert!(load(&plain).unwrap_err().contains("misdiagnosis_cost"));
 }
+
+#[test]
+fn uncertain_faults_may_outnumber_the_binary_signatures() {
+    // Over one task, three faults with fail probabilities 0, 1 and 0.5 are
+    // told apart by their vectors (SPEC 7.5), though 2^N = 2.
+    let text = r#"{"name": "un", "tasks": ["A"], "misdiagnosis_cost": 10,
+     "faults": [{"name": "ok", "probability": 0.5, "signature": "0"},
+                {"name": "x", "probability": 0.3, "signature": "1"},
+                {"name": "y", "probability": 0.2, "signature": "x"}],
+     "durations": [[0, 1], [1, 0]]}"#;
+    let inst = load(text).unwrap();
+    assert_eq!(inst.n_faults(), 3);
+    // Without the model, two of them would need one signature: an error.
+    let plain = text
+        .replace(r#""misdiagnosis_cost": 10,"#, "")
+        .replace(r#""signature": "x""#, r#""signature": "1""#);
+    assert!(load(&plain).unwrap_err().contains("2^N"));
+}

@@ -3,8 +3,13 @@
 //! Two files:
 //! - a signature table, header `fault,probability,<task names...>`, one row
 //!   per fault with its prior and a 0/1 cell per task ('1' = fail);
-//! - a square duration matrix, header `from,home,<task names...>`, one row
-//!   per position (`home` first, then the tasks in the same order).
+//! - a square duration matrix, header `from,home,<positions...>`, one row
+//!   per position (`home` first, then the positions in the same order). The
+//!   positions are the robotic tasks in task order; with poses (SPEC 7.1)
+//!   they are the poses in file order, and a second row
+//!   `task,,<the task of each pose>` follows the header. Stationary tasks
+//!   (SPEC 7.2) have no row or column: each is a row
+//!   `stationary,<task>,<duration>` after the matrix.
 
 use crate::error::Error;
 use crate::instance::{Instance, InstanceData, ValidateOptions};
@@ -96,31 +101,124 @@ pub fn instance_data_from_csv(
         faults.push((r[0].to_string(), p, sig));
     }
 
-    let dp = durations_path;
-    let rows = records(dp, durations)?;
+    let (durations, poses, stationary) = read_durations(durations_path, durations, &tasks, sp)?;
+    Ok(InstanceData {
+        name: name.to_string(),
+        tasks,
+        faults,
+        durations,
+        poses,
+        stationary,
+        extra: Map::new(),
+        ..InstanceData::default()
+    })
+}
+
+/// The durations file's trailing `stationary,TASK,DURATION` rows.
+fn read_stationary_rows(
+    dp: &Path,
+    rows: &[csv::StringRecord],
+    first_line: usize,
+) -> Result<Vec<(String, f64)>, Error> {
+    let mut out = Vec::new();
+    for (i, r) in rows.iter().enumerate() {
+        let line = first_line + i;
+        if r.len() != 3 || &r[0] != "stationary" {
+            return Err(csv_err(
+                dp,
+                format!(
+                    "line {line}: after the matrix, expected a row stationary,TASK,DURATION, found {:?}",
+                    r.iter().collect::<Vec<_>>().join(",")
+                ),
+            ));
+        }
+        out.push((r[1].to_string(), number(dp, line, "DURATION", &r[2])?));
+    }
+    Ok(out)
+}
+
+/// The durations file's content: the matrix, the poses, the stationary tasks.
+type DurationsPart = (
+    Vec<Vec<f64>>,
+    Option<Vec<(String, String)>>,
+    Vec<(String, f64)>,
+);
+
+/// The matrix and what its positions are: the header names the positions
+/// (robotic tasks in task order, or poses), an optional `task` row gives
+/// each pose's task, and `stationary` rows follow the matrix.
+fn read_durations(
+    dp: &Path,
+    text: &str,
+    tasks: &[String],
+    sp: &Path,
+) -> Result<DurationsPart, Error> {
+    let rows = records(dp, text)?;
     let header = rows
         .first()
         .ok_or_else(|| csv_err(dp, "the file is empty (expected a header row)".into()))?;
-    let expected: Vec<String> = std::iter::once("from".to_string())
-        .chain(std::iter::once("home".to_string()))
-        .chain(tasks.iter().cloned())
-        .collect();
-    let got: Vec<String> = header.iter().map(str::to_string).collect();
-    if got != expected {
+    if header.len() < 2 || &header[0] != "from" || &header[1] != "home" {
         return Err(csv_err(
             dp,
             format!(
-                "line 1: header {:?} must be {:?} (the tasks of {})",
-                got.join(","),
-                expected.join(","),
+                "line 1: header {:?} must be from,home,<positions: the robotic tasks of {}, or the poses>",
+                header.iter().collect::<Vec<_>>().join(","),
                 sp.display()
             ),
         ));
     }
+    let expected: Vec<String> = header.iter().map(str::to_string).collect();
+    let has_task_row = rows.get(1).is_some_and(|r| r.get(0) == Some("task"));
+    let poses = if has_task_row {
+        let r = &rows[1];
+        if r.len() != expected.len() || !r[1].is_empty() {
+            return Err(csv_err(
+                dp,
+                "line 2: the task row must be task,,<the task of each pose> (one cell per column)"
+                    .into(),
+            ));
+        }
+        Some(
+            expected
+                .iter()
+                .skip(2)
+                .zip(r.iter().skip(2))
+                .map(|(p, t)| (p.clone(), t.to_string()))
+                .collect(),
+        )
+    } else {
+        None
+    };
+    let skip = 1 + usize::from(has_task_row);
+    let n_rows = expected.len() - 1;
+    let matrix_rows = rows.iter().skip(skip).take(n_rows).collect::<Vec<_>>();
+    let stationary = read_stationary_rows(
+        dp,
+        rows.get(skip + n_rows..).unwrap_or(&[]),
+        skip + n_rows + 1,
+    )?;
+    if poses.is_none() {
+        let robotic: Vec<&String> = tasks
+            .iter()
+            .filter(|t| !stationary.iter().any(|(s, _)| s == *t))
+            .collect();
+        let got: Vec<&String> = expected.iter().skip(2).collect();
+        if got != robotic {
+            return Err(csv_err(
+                dp,
+                format!(
+                    "line 1: header {:?} must be from,home,{} (the tasks of {} that are not stationary, in order)",
+                    expected.join(","),
+                    robotic.iter().map(|s| s.as_str()).collect::<Vec<_>>().join(","),
+                    sp.display()
+                ),
+            ));
+        }
+    }
     let mut matrix = Vec::new();
-    for (i, r) in rows.iter().enumerate().skip(1) {
-        let line = i + 1;
-        let want = &expected[i];
+    for (i, r) in matrix_rows.iter().enumerate() {
+        let line = skip + i + 1;
+        let want = &expected[i + 1];
         if r.is_empty() || &r[0] != want.as_str() {
             return Err(csv_err(
                 dp,
@@ -147,27 +245,8 @@ pub fn instance_data_from_csv(
             .map(|(c, col)| number(dp, line, col, c))
             .collect::<Result<Vec<f64>, _>>()?;
         matrix.push(row);
-        if i + 1 >= expected.len() && rows.len() > expected.len() {
-            return Err(csv_err(
-                dp,
-                format!(
-                    "line {}: more rows than positions (home + {} tasks)",
-                    line + 1,
-                    tasks.len()
-                ),
-            ));
-        }
     }
-    Ok(InstanceData {
-        name: name.to_string(),
-        tasks,
-        faults,
-        durations: matrix,
-        ambiguity_groups: false,
-        max_faults: None,
-        uncertain: Default::default(),
-        extra: Map::new(),
-    })
+    Ok((matrix, poses, stationary))
 }
 
 /// Reads and validates an instance from its two CSV files.
@@ -217,18 +296,32 @@ pub fn instance_to_csv(instance: &Instance) -> (String, String) {
         );
     }
     let mut d = String::new();
+    let n1 = instance.n_positions();
     write_row(
         &mut d,
-        ["from".to_string(), "home".to_string()]
+        ["from".to_string()]
             .into_iter()
-            .chain(instance.tasks().iter().cloned()),
+            .chain((0..n1).map(|i| instance.position_name(i).to_string())),
     );
-    let n1 = instance.n_tasks() + 1;
+    if let Some(p) = instance.poses() {
+        write_row(
+            &mut d,
+            ["task".to_string(), String::new()]
+                .into_iter()
+                .chain((0..p.len()).map(|j| instance.tasks()[p.task(j)].clone())),
+        );
+    }
     for i in 0..n1 {
         write_row(
             &mut d,
             std::iter::once(instance.position_name(i).to_string())
                 .chain((0..n1).map(|j| instance.t(i, j).to_string())),
+        );
+    }
+    for (task, duration) in instance.stationary() {
+        write_row(
+            &mut d,
+            ["stationary".to_string(), task.clone(), duration.to_string()],
         );
     }
     (s, d)

@@ -44,11 +44,18 @@ pub enum ValidationError {
     ProbabilitySum { sum: f64 },
     #[error("faults[].probability: the probabilities sum to {}; they cannot be normalised", sig(.sum))]
     CannotNormalise { sum: f64 },
-    #[error("durations: has {rows} rows, expected {expected} (N+1 with N = {tasks} tasks)")]
+    #[error("durations: has {rows} rows, expected {expected} ({why})")]
     DurationRows {
         rows: usize,
         expected: usize,
-        tasks: usize,
+        /// What the rows stand for (`N+1 with N = 4 tasks`, `home + the 5 poses`).
+        why: String,
+    },
+    #[error("durations: has {rows} rows, one per task and home, but the stationary tasks {tasks:?} have no row or column: expected {expected} (home + the robotic tasks in task order)")]
+    StationaryInDurations {
+        rows: usize,
+        expected: usize,
+        tasks: Vec<String>,
     },
     #[error("durations[{row}]: has {len} values, expected {expected}")]
     DurationRowLength {
@@ -64,6 +71,24 @@ pub enum ValidationError {
     FaultLimit { faults: usize, max: usize },
     #[error("tasks: N = {tasks} exceeds the supported maximum of {max}")]
     TaskLimit { tasks: usize, max: usize },
+    #[error("stationary.{task}: unknown task {task:?} (a stationary task is listed in tasks)")]
+    StationaryUnknownTask { task: String },
+    #[error("stationary.{task} = {value}: a duration must be a finite number >= 0")]
+    BadStationaryDuration { task: String, value: f64 },
+    #[error("poses[{index}].task = {task:?}: unknown task (pose {pose:?})")]
+    PoseUnknownTask {
+        index: usize,
+        pose: String,
+        task: String,
+    },
+    #[error("poses[{index}].task = {task:?}: {task:?} is a stationary task, which runs where the robot is and has no pose (pose {pose:?})")]
+    StationaryWithPose {
+        index: usize,
+        pose: String,
+        task: String,
+    },
+    #[error("poses: task {task:?} has no pose (with poses, every task not in stationary needs one or more)")]
+    TaskWithoutPose { task: String },
     #[error("{field}: {message}")]
     UncertainField { field: String, message: String },
     #[error("misdiagnosis_cost: missing; the uncertain model (a signature 'x', fail_probability, false_alarm or missed_detection) needs the cost of a wrong diagnosis")]
@@ -135,6 +160,25 @@ pub enum TreeError {
     Empty,
     #[error("{at}: vertex id {id} does not exist in the tree's arena")]
     DanglingVertex { at: String, id: usize },
+    #[error("{at}: pose {pose:?}: the instance has no poses (a vertex names a pose only where the instance lists them)")]
+    PoseWithoutPoses { at: String, pose: String },
+    #[error("{at}: unknown pose {name:?}")]
+    UnknownPose { at: String, name: String },
+    #[error("{at}: pose {pose:?} on the stationary task {task:?}: a stationary task runs where the robot is and has no pose")]
+    PoseOnStationary {
+        at: String,
+        task: String,
+        pose: String,
+    },
+    #[error("{at}: pose {pose:?} is a pose of task {pose_task:?}, not of {task:?}")]
+    PoseOfOtherTask {
+        at: String,
+        task: String,
+        pose: String,
+        pose_task: String,
+    },
+    #[error("{at}: task {task:?} has no \"pose\": in an instance with poses every robotic task vertex names the pose it is executed from")]
+    MissingPose { at: String, task: String },
     #[error("tree is for instance {tree:?}, not {instance:?}")]
     InstanceMismatch { tree: String, instance: String },
 }

@@ -59,6 +59,15 @@ pub struct InstanceData {
     pub max_faults: Option<usize>,
     /// The uncertain-outcome fields (SPEC 7.5), empty when absent.
     pub uncertain: crate::uncertain::UncertainData,
+    /// `poses` (SPEC 7.1): (pose name, task name) in file order; `None`
+    /// when absent (every robotic task is its own single pose).
+    pub poses: Option<Vec<(String, String)>>,
+    /// `stationary` (SPEC 7.2): (task name, fixed duration) in file order.
+    pub stationary: Vec<(String, f64)>,
+    /// Not a file field: `classes[i]` is the user's task that task `i` of an
+    /// instance compiled from poses stands for ([`Instance::compile_poses`]);
+    /// empty otherwise (every task is its own class).
+    pub classes: Vec<usize>,
     /// Fields the SPEC does not define (`description`, `generator`,
     /// `locations`, ...), kept so that a rewrite does not lose them.
     pub extra: Map<String, Value>,
@@ -87,8 +96,22 @@ pub struct Instance {
     name: String,
     tasks: Vec<String>,
     faults: Vec<Fault>,
-    /// Row-major (N+1)x(N+1); position 0 is home, position i+1 is task i.
+    /// Row-major over positions (see [`crate::positions`]): 0 is home.
     durations: Vec<f64>,
+    /// The number of positions (home + poses, or home + robotic tasks).
+    n_positions: usize,
+    /// No stationary task and no pose: task `i` is position `i + 1`.
+    plain: bool,
+    /// `position[i]`: task `i`'s position (its first pose), 0 if stationary.
+    position: Vec<usize>,
+    /// `stationary_duration[i]`: 0 for a robotic task.
+    stationary_duration: Vec<f64>,
+    /// `stationary` as given (file order).
+    stationary: Vec<(String, f64)>,
+    /// The explicit poses, where the instance has them.
+    poses: Option<crate::positions::Poses>,
+    /// The user's task of each task (empty: each its own).
+    classes: Vec<usize>,
     probabilities: Vec<f64>,
     /// `fail_sets[i]`: the faults under which task `i` fails.
     fail_sets: Vec<FaultSet>,
@@ -135,7 +158,13 @@ impl Instance {
         };
         let has_groups = representative.iter().enumerate().any(|(i, &r)| r != i);
         let notes = check_probabilities(&mut faults, opts)?;
-        let durations = read_durations(&data.durations, n)?;
+        let layout = crate::positions::read_layout(&data)?;
+        let plain = data.stationary.is_empty() && layout.poses.is_none();
+        let classes = if data.classes.len() == n {
+            data.classes
+        } else {
+            Vec::new()
+        };
         let fail_sets = (0..n)
             .map(|i| {
                 FaultSet::from_iter_width(
@@ -154,7 +183,14 @@ impl Instance {
                 name: data.name,
                 tasks: data.tasks,
                 faults,
-                durations,
+                durations: layout.durations,
+                n_positions: layout.n_positions,
+                plain,
+                position: layout.position,
+                stationary_duration: layout.duration,
+                stationary: data.stationary,
+                poses: layout.poses,
+                classes,
                 probabilities,
                 fail_sets,
                 ambiguity_groups: data.ambiguity_groups,
@@ -250,7 +286,7 @@ impl Instance {
 
     /// The instance back as raw data (the inverse of [`Instance::new`]).
     pub fn to_data(&self) -> InstanceData {
-        let n1 = self.n_tasks() + 1;
+        let n1 = self.n_positions;
         InstanceData {
             name: self.name.clone(),
             tasks: self.tasks.clone(),
@@ -267,6 +303,13 @@ impl Instance {
                 .as_ref()
                 .map(|u| u.data.clone())
                 .unwrap_or_default(),
+            poses: self.poses.as_ref().map(|p| {
+                (0..p.len())
+                    .map(|j| (p.name(j).to_string(), self.tasks[p.task(j)].clone()))
+                    .collect()
+            }),
+            stationary: self.stationary.clone(),
+            classes: self.classes.clone(),
             extra: self.extra.clone(),
         }
     }
@@ -300,10 +343,11 @@ impl Instance {
         &self.extra
     }
 
-    /// `t[from][to]` by *position*: 0 is home, `i + 1` is task `i`.
+    /// `t[from][to]` by *position* (see [`crate::positions`]): 0 is home;
+    /// without poses and stationary tasks, `i + 1` is task `i`.
     #[inline]
     pub fn t(&self, from: usize, to: usize) -> f64 {
-        self.durations[from * (self.tasks.len() + 1) + to]
+        self.durations[from * self.n_positions + to]
     }
 
     /// Number of robot positions: home (0) and one per robotic pose. Every
@@ -313,20 +357,36 @@ impl Instance {
     /// poses, SPEC 7.1-7.2).
     #[inline]
     pub fn n_positions(&self) -> usize {
-        self.tasks.len() + 1
+        self.n_positions
     }
 
-    /// Time to execute `task` right after being at position `pos`.
+    /// Time to execute `task` right after being at position `pos`: the
+    /// matrix entry into the task's position, or a stationary task's fixed
+    /// duration. On an instance with explicit poses a task's position is its
+    /// first pose; methods run on [`Instance::compile_poses`]'s instance,
+    /// where each (task, pose) pair is a task.
     #[inline]
     pub fn cost(&self, pos: usize, task: usize) -> f64 {
-        self.t(pos, task + 1)
+        if self.plain {
+            return self.durations[pos * self.n_positions + task + 1];
+        }
+        match self.position[task] {
+            0 => self.stationary_duration[task],
+            q => self.durations[pos * self.n_positions + q],
+        }
     }
 
     /// The robot's position after executing `task` from position `pos`
     /// (a stationary task leaves it where it was).
     #[inline]
-    pub fn after(&self, _pos: usize, task: usize) -> usize {
-        task + 1
+    pub fn after(&self, pos: usize, task: usize) -> usize {
+        if self.plain {
+            return task + 1;
+        }
+        match self.position[task] {
+            0 => pos,
+            q => q,
+        }
     }
 
     /// Time to return home from position `pos`: 0 from home (a robot that
@@ -341,16 +401,54 @@ impl Instance {
     }
 
     /// The fixed position of a robotic task (`None` for a stationary task,
-    /// which runs wherever the robot is).
+    /// which runs wherever the robot is; a task's first pose where the
+    /// instance has explicit poses).
     #[inline]
     pub fn position_of(&self, task: usize) -> Option<usize> {
-        Some(task + 1)
+        if self.plain {
+            return Some(task + 1);
+        }
+        match self.position[task] {
+            0 => None,
+            q => Some(q),
+        }
     }
 
     /// The duration of a stationary task, `None` for a robotic one.
     #[inline]
-    pub fn stationary_duration(&self, _task: usize) -> Option<f64> {
-        None
+    pub fn stationary_duration(&self, task: usize) -> Option<f64> {
+        if self.plain || self.position[task] != 0 {
+            None
+        } else {
+            Some(self.stationary_duration[task])
+        }
+    }
+
+    /// Whether `task` is stationary (SPEC 7.2).
+    #[inline]
+    pub fn is_stationary(&self, task: usize) -> bool {
+        self.stationary_duration(task).is_some()
+    }
+
+    /// Whether the instance has stationary tasks.
+    pub fn has_stationary(&self) -> bool {
+        !self.stationary.is_empty()
+    }
+
+    /// The `stationary` field as given: (task name, duration) in file order.
+    pub fn stationary(&self) -> &[(String, f64)] {
+        &self.stationary
+    }
+
+    /// Whether the instance lists explicit poses (SPEC 7.1). Methods never
+    /// see one: the runner solves [`Instance::compile_poses`]'s instance.
+    pub fn has_poses(&self) -> bool {
+        self.poses.is_some()
+    }
+
+    /// The explicit poses, where the instance has them.
+    pub fn poses(&self) -> Option<&crate::positions::Poses> {
+        self.poses.as_ref()
     }
 
     /// The task of the user's instance that `task` stands for. Equal to
@@ -359,7 +457,7 @@ impl Instance {
     /// class once.
     #[inline]
     pub fn task_class(&self, task: usize) -> usize {
-        task
+        self.classes.get(task).copied().unwrap_or(task)
     }
 
     /// The faults under which task `task` fails.
@@ -407,19 +505,28 @@ impl Instance {
         self.faults.iter().position(|f| f.name == name)
     }
 
-    /// Name of a position: "home" for 0, the task's name otherwise.
+    /// Name of a position: "home" for 0, the pose's name where the
+    /// instance has poses, the robotic task's name otherwise.
     pub fn position_name(&self, pos: usize) -> &str {
         if pos == 0 {
-            "home"
-        } else {
-            &self.tasks[pos - 1]
+            return "home";
         }
+        if let Some(p) = &self.poses {
+            return p.names().get(pos - 1).map_or("?", |s| s.as_str());
+        }
+        if self.plain {
+            return self.tasks.get(pos - 1).map_or("?", |s| s.as_str());
+        }
+        self.position
+            .iter()
+            .position(|&q| q == pos)
+            .map_or("?", |i| self.tasks[i].as_str())
     }
 
     /// Every triple with `t[i][k] > t[i][j] + t[j][k]` beyond a relative
     /// tolerance of 1e-9 (floating-point sums of exact data).
     pub fn triangle_violations(&self) -> Vec<TriangleViolation> {
-        let n1 = self.n_tasks() + 1;
+        let n1 = self.n_positions;
         let mut out = Vec::new();
         for i in 0..n1 {
             for j in 0..n1 {
@@ -450,7 +557,7 @@ impl Instance {
     /// A copy whose durations are the shortest-path (metric) closure of these:
     /// `t'[i][k] = min over paths`. Only ever applied on request.
     pub fn metric_closure(&self) -> Instance {
-        let n1 = self.n_tasks() + 1;
+        let n1 = self.n_positions;
         let mut d = self.durations.clone();
         for j in 0..n1 {
             for i in 0..n1 {
@@ -480,7 +587,8 @@ impl Instance {
     }
 }
 
-fn check_names<'a>(
+/// Names are non-empty and unique (`field` names the list in errors).
+pub(crate) fn check_names<'a>(
     field: &'static str,
     names: impl Iterator<Item = &'a str>,
 ) -> Result<(), ValidationError> {
@@ -660,271 +768,8 @@ fn check_probabilities(
     )])
 }
 
-/// The (N+1) x (N+1) duration matrix, row-major, every entry finite and >= 0.
-fn read_durations(rows: &[Vec<f64>], n: usize) -> Result<Vec<f64>, ValidationError> {
-    if rows.len() != n + 1 {
-        return Err(ValidationError::DurationRows {
-            rows: rows.len(),
-            expected: n + 1,
-            tasks: n,
-        });
-    }
-    let mut durations = Vec::with_capacity((n + 1) * (n + 1));
-    for (row, r) in rows.iter().enumerate() {
-        if r.len() != n + 1 {
-            return Err(ValidationError::DurationRowLength {
-                row,
-                len: r.len(),
-                expected: n + 1,
-            });
-        }
-        for (col, &value) in r.iter().enumerate() {
-            if !value.is_finite() || value < 0.0 {
-                return Err(ValidationError::BadDuration { row, col, value });
-            }
-            durations.push(value);
-        }
-    }
-    Ok(durations)
-}
-
 /// Builders for small instances in tests, benches and docs.
-pub mod build {
-    use super::*;
-
-    /// The tests' 4-task, 4-fault example: fault-free (F1), two broken
-    /// parts, a dead board (F4); tasks on a line, one unit apart.
-    pub fn sample() -> Instance {
-        instance(
-            "sample",
-            &["0000", "0110", "0100", "1111"],
-            &[0.4, 0.3, 0.2, 0.1],
-            vec![
-                vec![0.0, 2.0, 3.0, 4.0, 5.0],
-                vec![2.0, 0.0, 1.0, 2.0, 3.0],
-                vec![3.0, 1.0, 0.0, 1.0, 2.0],
-                vec![4.0, 2.0, 1.0, 0.0, 1.0],
-                vec![5.0, 3.0, 2.0, 1.0, 0.0],
-            ],
-        )
-        .expect("a valid instance")
-    }
-
-    /// `examples/pcb4.json`: the README's worked example (optimum 6.375).
-    pub fn pcb4() -> Instance {
-        instance(
-            "pcb4",
-            &["0000", "0110", "0100", "1111"],
-            &[0.40, 0.25, 0.20, 0.15],
-            vec![
-                vec![0.0, 2.0, 3.0, 3.5, 4.0],
-                vec![2.0, 0.0, 1.5, 2.0, 2.5],
-                vec![2.5, 1.5, 0.0, 1.0, 2.0],
-                vec![3.0, 2.0, 1.0, 0.0, 1.5],
-                vec![3.5, 2.5, 2.0, 1.5, 0.0],
-            ],
-        )
-        .expect("a valid instance")
-    }
-
-    /// An instance with tasks `T1..TN`, faults `F1..FK`, the given
-    /// signatures and probabilities, and the given (N+1)x(N+1) matrix.
-    pub fn instance(
-        name: &str,
-        signatures: &[&str],
-        probabilities: &[f64],
-        durations: Vec<Vec<f64>>,
-    ) -> Result<Instance, ValidationError> {
-        let n = signatures.first().map(|s| s.len()).unwrap_or(0);
-        let data = InstanceData {
-            name: name.to_string(),
-            tasks: (1..=n).map(|i| format!("T{i}")).collect(),
-            faults: signatures
-                .iter()
-                .zip(probabilities)
-                .enumerate()
-                .map(|(k, (s, &p))| (format!("F{}", k + 1), p, s.to_string()))
-                .collect(),
-            durations,
-            extra: Map::new(),
-            ..InstanceData::default()
-        };
-        Instance::new(data, ValidateOptions::default()).map(|(i, _)| i)
-    }
-
-    /// A matrix with every move costing `c` (and 0 on the diagonal).
-    pub fn uniform_durations(n: usize, c: f64) -> Vec<Vec<f64>> {
-        (0..=n)
-            .map(|i| (0..=n).map(|j| if i == j { 0.0 } else { c }).collect())
-            .collect()
-    }
-}
+pub mod build;
 
 #[cfg(test)]
-mod tests {
-    use super::build::*;
-    use super::*;
-
-    fn data() -> InstanceData {
-        InstanceData {
-            name: "x".into(),
-            tasks: vec!["A".into(), "B".into()],
-            faults: vec![
-                ("F1".into(), 0.5, "00".into()),
-                ("F2".into(), 0.3, "01".into()),
-                ("F3".into(), 0.2, "11".into()),
-            ],
-            durations: uniform_durations(2, 1.0),
-            extra: Map::new(),
-            ..InstanceData::default()
-        }
-    }
-
-    fn err(d: InstanceData) -> ValidationError {
-        Instance::new(d, ValidateOptions::default()).unwrap_err()
-    }
-
-    #[test]
-    fn a_valid_instance_is_accepted_and_splits_by_signature() {
-        let (inst, notes) = Instance::new(data(), ValidateOptions::default()).unwrap();
-        assert!(notes.is_empty());
-        let all = inst.all_faults();
-        let (pass, fail) = inst.split(&all, 1);
-        assert_eq!(pass.iter().collect::<Vec<_>>(), vec![0]);
-        assert_eq!(fail.iter().collect::<Vec<_>>(), vec![1, 2]);
-        assert!(inst.splits(&all, 0));
-        assert!(!inst.splits(&fail, 1));
-        assert!((inst.probability(&fail) - 0.5).abs() < 1e-12);
-    }
-
-    #[test]
-    fn every_validation_error_kind_is_reported() {
-        let mut d = data();
-        d.tasks.clear();
-        assert_eq!(err(d), ValidationError::NoTasks);
-        let mut d = data();
-        d.faults.clear();
-        assert_eq!(err(d), ValidationError::NoFaults);
-        let mut d = data();
-        d.tasks[1] = "A".into();
-        assert!(matches!(
-            err(d),
-            ValidationError::DuplicateName { field: "tasks", .. }
-        ));
-        let mut d = data();
-        d.faults[2].0 = "F1".into();
-        assert!(matches!(
-            err(d),
-            ValidationError::DuplicateName {
-                field: "faults",
-                ..
-            }
-        ));
-        let mut d = data();
-        d.tasks[0] = " ".into();
-        assert!(matches!(err(d), ValidationError::EmptyName { .. }));
-        let mut d = data();
-        d.faults[1].2 = "011".into();
-        assert!(matches!(
-            err(d),
-            ValidationError::SignatureLength {
-                index: 1,
-                len: 3,
-                ..
-            }
-        ));
-        let mut d = data();
-        d.faults[1].2 = "0y".into();
-        assert!(matches!(
-            err(d),
-            ValidationError::SignatureCharacter {
-                found: 'y',
-                position: 1,
-                ..
-            }
-        ));
-        let mut d = data();
-        d.faults[2].2 = "01".into();
-        let e = err(d);
-        assert!(e.to_string().contains("\"F2\"") && e.to_string().contains("\"F3\""));
-        let mut d = data();
-        d.faults[0].1 = f64::NAN;
-        assert!(matches!(
-            err(d),
-            ValidationError::BadProbability { index: 0, .. }
-        ));
-        let mut d = data();
-        d.faults[0].1 = -0.5;
-        assert!(matches!(err(d), ValidationError::BadProbability { .. }));
-        let mut d = data();
-        d.faults[0].1 = 0.6;
-        assert!(matches!(err(d), ValidationError::ProbabilitySum { .. }));
-        let mut d = data();
-        d.durations.pop();
-        assert!(matches!(
-            err(d),
-            ValidationError::DurationRows { rows: 2, .. }
-        ));
-        let mut d = data();
-        d.durations[1].pop();
-        assert!(matches!(
-            err(d),
-            ValidationError::DurationRowLength { row: 1, .. }
-        ));
-        let mut d = data();
-        d.durations[1][2] = -1.0;
-        assert!(matches!(
-            err(d),
-            ValidationError::BadDuration { row: 1, col: 2, .. }
-        ));
-        let mut d = data();
-        d.durations[0][1] = f64::INFINITY;
-        assert!(matches!(err(d), ValidationError::BadDuration { .. }));
-        let mut d = data();
-        d.tasks.pop();
-        d.durations = uniform_durations(1, 1.0);
-        for f in &mut d.faults {
-            f.2.pop();
-        }
-        assert!(matches!(
-            err(d),
-            ValidationError::TooManyFaults {
-                faults: 3,
-                tasks: 1
-            }
-        ));
-    }
-
-    #[test]
-    fn normalise_rescales_and_says_so() {
-        let mut d = data();
-        d.faults[0].1 = 1.5;
-        let (inst, notes) = Instance::new(d, ValidateOptions { normalise: true }).unwrap();
-        assert_eq!(notes.len(), 1);
-        let s: f64 = inst.probabilities().iter().sum();
-        assert!((s - 1.0).abs() < 1e-12);
-        let mut d = data();
-        for f in &mut d.faults {
-            f.1 = 0.0;
-        }
-        assert!(matches!(
-            Instance::new(d, ValidateOptions { normalise: true }).unwrap_err(),
-            ValidationError::CannotNormalise { .. }
-        ));
-    }
-
-    #[test]
-    fn triangle_violations_are_listed_and_closure_repairs_them_on_request() {
-        let mut d = data();
-        d.durations[0][2] = 5.0; // home->B 5 > home->A 1 + A->B 1
-        let (inst, _) = Instance::new(d, ValidateOptions::default()).unwrap();
-        let v = inst.triangle_violations();
-        assert!(v
-            .iter()
-            .any(|v| v.from == 0 && v.to == 2 && v.direct == 5.0));
-        assert_eq!(inst.t(0, 2), 5.0, "data is never changed silently");
-        let fixed = inst.metric_closure();
-        assert!(fixed.triangle_violations().is_empty());
-        assert_eq!(fixed.t(0, 2), 2.0);
-    }
-}
+mod tests;

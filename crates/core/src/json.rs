@@ -21,6 +21,12 @@ struct RawFault {
 }
 
 #[derive(Deserialize)]
+struct RawPose {
+    name: String,
+    task: String,
+}
+
+#[derive(Deserialize)]
 #[serde(expecting = "an instance object with name, tasks, faults and durations")]
 struct RawInstance {
     name: String,
@@ -39,6 +45,10 @@ struct RawInstance {
     false_alarm: Pairs<f64>,
     #[serde(default)]
     missed_detection: Pairs<f64>,
+    #[serde(default)]
+    poses: Option<Vec<RawPose>>,
+    #[serde(default)]
+    stationary: Pairs<f64>,
     #[serde(flatten)]
     extra: Map<String, Value>,
 }
@@ -168,6 +178,11 @@ pub fn instance_data_from_str(text: &str, path: &Path) -> Result<InstanceData, E
             false_alarm: raw.false_alarm.0,
             missed_detection: raw.missed_detection.0,
         },
+        poses: raw
+            .poses
+            .map(|list| list.into_iter().map(|p| (p.name, p.task)).collect()),
+        stationary: raw.stationary.0,
+        classes: Vec::new(),
         extra: raw.extra,
     })
 }
@@ -216,8 +231,30 @@ pub fn instance_to_string(instance: &Instance) -> String {
             }
         }
     }
+    if instance.has_stationary() {
+        let s = instance
+            .stationary()
+            .iter()
+            .map(|(t, d)| (t.clone(), json_f64(*d)))
+            .collect();
+        m.insert("stationary".into(), Value::Object(s));
+    }
     m.insert("faults".into(), Value::Array(faults));
-    let n1 = instance.n_tasks() + 1;
+    if let Some(p) = instance.poses() {
+        let list = (0..p.len())
+            .map(|j| {
+                let mut o = Map::new();
+                o.insert("name".into(), Value::from(p.name(j)));
+                o.insert(
+                    "task".into(),
+                    Value::from(instance.tasks()[p.task(j)].clone()),
+                );
+                Value::Object(o)
+            })
+            .collect();
+        m.insert("poses".into(), Value::Array(list));
+    }
+    let n1 = instance.n_positions();
     let rows: Vec<Value> = (0..n1)
         .map(|i| Value::from((0..n1).map(|j| instance.t(i, j)).collect::<Vec<f64>>()))
         .collect();
@@ -387,6 +424,11 @@ pub fn tree_to_value(instance: &Instance, tree: &PolicyTree) -> Value {
                     "task".into(),
                     Value::from(instance.tasks().get(*task).cloned().unwrap_or_default()),
                 );
+                if let (Some(p), Some(ps)) = (tree.pose(id), instance.poses()) {
+                    if p < ps.len() {
+                        m.insert("pose".into(), Value::from(ps.name(p)));
+                    }
+                }
                 m.insert("pass".into(), go(instance, tree, *pass));
                 m.insert("fail".into(), go(instance, tree, *fail));
                 Value::Object(m)
@@ -453,6 +495,30 @@ fn group_leaf(instance: &Instance, list: &Value, at: &str) -> Result<usize, Tree
     Ok(instance.representative(first))
 }
 
+/// A task vertex's `pose` (SPEC 7.1): a pose name of the instance, which
+/// must have poses; whether it belongs to the vertex's task is the
+/// evaluator's check.
+fn read_pose(instance: &Instance, v: Option<&Value>, at: &str) -> Result<Option<usize>, TreeError> {
+    let Some(v) = v else { return Ok(None) };
+    let name = v.as_str().ok_or_else(|| TreeError::Malformed {
+        at: format!("{at}.pose"),
+        what: format!("expected a pose name (string), found {v}"),
+    })?;
+    let poses = instance
+        .poses()
+        .ok_or_else(|| TreeError::PoseWithoutPoses {
+            at: at.to_string(),
+            pose: name.to_string(),
+        })?;
+    poses
+        .index(name)
+        .map(Some)
+        .ok_or_else(|| TreeError::UnknownPose {
+            at: at.to_string(),
+            name: name.to_string(),
+        })
+}
+
 /// Reads the nested tree JSON against an instance's names.
 pub fn tree_from_value(instance: &Instance, v: &Value) -> Result<PolicyTree, TreeError> {
     fn go(
@@ -478,6 +544,10 @@ pub fn tree_from_value(instance: &Instance, v: &Value) -> Result<PolicyTree, Tre
             (Some(_), Some(_)) => Err(TreeError::Malformed {
                 at,
                 what: "has both \"task\" and \"fault\"".into(),
+            }),
+            (None, Some(_)) if obj.contains_key("pose") => Err(TreeError::Malformed {
+                at,
+                what: "a leaf has no \"pose\" (only task vertices do)".into(),
             }),
             (None, Some(f)) => {
                 let name = f.as_str().ok_or_else(|| TreeError::Malformed {
@@ -518,7 +588,9 @@ pub fn tree_from_value(instance: &Instance, v: &Value) -> Result<PolicyTree, Tre
                     })
                 };
                 let (pv, fv) = (child("pass")?, child("fail")?);
+                let pose = read_pose(instance, obj.get("pose"), &at)?;
                 let me = b.leaf(usize::MAX);
+                b.set_pose(me, pose);
                 let p = go(instance, pv, format!("{at}.pass"), b)?;
                 let f = go(instance, fv, format!("{at}.fail"), b)?;
                 b.set(

@@ -37,6 +37,7 @@ pub mod json;
 pub mod multifault;
 pub mod oracle;
 pub mod outcome;
+pub mod positions;
 mod status_serde;
 pub mod tree;
 pub mod uncertain;

@@ -138,6 +138,9 @@ pub fn expand(data: &InstanceData) -> Result<InstanceData, ValidationError> {
         ambiguity_groups: true,
         max_faults: None,
         uncertain: Default::default(),
+        poses: data.poses.clone(),
+        stationary: data.stationary.clone(),
+        classes: data.classes.clone(),
         extra,
     })
 }

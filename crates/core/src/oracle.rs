@@ -1,8 +1,11 @@
 //! A brute-force reference optimum for tiny instances (tests and benches).
 //!
 //! It enumerates every policy tree: at each ambiguity set every splitting
-//! task is tried and the cheapest subtrees are combined, down to a single
-//! fault or ambiguity group (SPEC 7.3). There is no
+//! task (and, with poses, every pose of it: SPEC 7.1) is tried from the
+//! robot's last position and the cheapest subtrees are combined, down to a
+//! single fault or ambiguity group (SPEC 7.3); a stationary task (SPEC
+//! 7.2) costs its duration and leaves the robot in place. It works on the
+//! user's instance directly, not on a compiled one. There is no
 //! memoisation and no bound, so it is exponential and independent of the
 //! exact solver's machinery. It accepts at most [`BRUTE_FORCE_MAX_TASKS`]
 //! (8) tasks and returns `None` above; the number of faults is not capped,
@@ -18,12 +21,35 @@ pub const BRUTE_FORCE_MAX_TASKS: usize = 8;
 #[derive(Clone)]
 enum Plan {
     Leaf(usize),
-    Test(usize, Box<Plan>, Box<Plan>),
+    /// Task, the pose it is executed from (instances with poses), children.
+    Test(usize, Option<usize>, Box<Plan>, Box<Plan>),
+}
+
+/// The ways to execute task `i` from position `last`, straight from SPEC
+/// 7.1-7.2: (time, position after, pose). A stationary task takes its
+/// duration and leaves the robot where it is; with poses, each pose of the
+/// task is a choice; otherwise the task's one position.
+fn moves(inst: &Instance, i: usize, last: usize) -> Vec<(f64, usize, Option<usize>)> {
+    if let Some(d) = inst.stationary_duration(i) {
+        return vec![(d, last, None)];
+    }
+    match inst.poses() {
+        Some(ps) => ps
+            .of_task(i)
+            .iter()
+            .map(|&q| (inst.t(last, q + 1), q + 1, Some(q)))
+            .collect(),
+        None => inst
+            .position_of(i)
+            .map(|q| vec![(inst.t(last, q), q, None)])
+            .unwrap_or_default(),
+    }
 }
 
 fn best(inst: &Instance, set: &FaultSet, last: usize) -> (f64, Plan) {
     if inst.is_terminal(set) {
-        // One fault, or one ambiguity group: a leaf, the group's mass home.
+        // One fault, or one ambiguity group: a leaf, the group's mass home
+        // (nothing from home: a robot that never left).
         let k = set.first().unwrap_or(0);
         let home = if last == 0 { 0.0 } else { inst.t(last, 0) };
         return (
@@ -38,11 +64,13 @@ fn best(inst: &Instance, set: &FaultSet, last: usize) -> (f64, Plan) {
             continue;
         }
         let (ps, fs) = inst.split(set, i);
-        let (a, pa) = best(inst, &ps, i + 1);
-        let (b, pb) = best(inst, &fs, i + 1);
-        let v = p * inst.t(last, i + 1) + a + b;
-        if out.as_ref().is_none_or(|(bv, _)| v < *bv) {
-            out = Some((v, Plan::Test(i, Box::new(pa), Box::new(pb))));
+        for (time, next, pose) in moves(inst, i, last) {
+            let (a, pa) = best(inst, &ps, next);
+            let (b, pb) = best(inst, &fs, next);
+            let v = p * time + a + b;
+            if out.as_ref().is_none_or(|(bv, _)| v < *bv) {
+                out = Some((v, Plan::Test(i, pose, Box::new(pa), Box::new(pb))));
+            }
         }
     }
     out.unwrap_or((f64::INFINITY, Plan::Leaf(usize::MAX)))
@@ -51,10 +79,12 @@ fn best(inst: &Instance, set: &FaultSet, last: usize) -> (f64, Plan) {
 fn build(plan: &Plan, b: &mut TreeBuilder) -> VertexId {
     match plan {
         Plan::Leaf(k) => b.leaf(*k),
-        Plan::Test(i, p, f) => {
+        Plan::Test(i, pose, p, f) => {
             let pv = build(p, b);
             let fv = build(f, b);
-            b.test(*i, pv, fv)
+            let me = b.test(*i, pv, fv);
+            b.set_pose(me, *pose);
+            me
         }
     }
 }

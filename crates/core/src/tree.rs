@@ -28,11 +28,15 @@ pub enum Vertex {
     Leaf { fault: usize },
 }
 
-/// A binary policy tree stored in an arena.
+/// A binary policy tree stored in an arena, with the pose of each task
+/// vertex beside it (SPEC 7.1; empty for a tree without poses).
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct PolicyTree {
     vertices: Vec<Vertex>,
     root: VertexId,
+    /// `poses[id]`: the pose (index into the instance's poses) vertex `id`
+    /// is executed from; empty when no vertex has one.
+    poses: Vec<Option<usize>>,
 }
 
 impl PolicyTree {
@@ -41,12 +45,39 @@ impl PolicyTree {
         PolicyTree {
             vertices: vec![Vertex::Leaf { fault }],
             root: 0,
+            poses: Vec::new(),
         }
     }
 
     /// A tree from an arena and a root. Structure is checked by [`evaluate`].
     pub fn from_parts(vertices: Vec<Vertex>, root: VertexId) -> Self {
-        PolicyTree { vertices, root }
+        PolicyTree {
+            vertices,
+            root,
+            poses: Vec::new(),
+        }
+    }
+
+    /// The same tree with `poses[id]` the pose of vertex `id` (an index
+    /// into the instance's poses; `None` for leaves and stationary tasks).
+    pub fn with_poses(mut self, poses: Vec<Option<usize>>) -> Self {
+        self.poses = if poses.iter().all(Option::is_none) {
+            Vec::new()
+        } else {
+            poses
+        };
+        self
+    }
+
+    /// The pose vertex `id` is executed from, where the tree names one.
+    #[inline]
+    pub fn pose(&self, id: VertexId) -> Option<usize> {
+        self.poses.get(id).copied().flatten()
+    }
+
+    /// Whether some vertex names a pose.
+    pub fn has_poses(&self) -> bool {
+        !self.poses.is_empty()
     }
 
     /// The same tree with every leaf's fault `k` replaced by `map[k]` (a
@@ -65,6 +96,7 @@ impl PolicyTree {
         PolicyTree {
             vertices,
             root: self.root,
+            poses: self.poses.clone(),
         }
     }
 
@@ -72,6 +104,7 @@ impl PolicyTree {
     pub fn builder() -> TreeBuilder {
         TreeBuilder {
             vertices: Vec::new(),
+            poses: Vec::new(),
         }
     }
 
@@ -134,6 +167,7 @@ fn copy_into(t: &PolicyTree, id: VertexId, b: &mut TreeBuilder, depth: usize) ->
     match t.vertices.get(id) {
         Some(Vertex::Test { task, pass, fail }) if depth <= t.vertices.len() => {
             let me = b.push(Vertex::Leaf { fault: usize::MAX });
+            b.set_pose(me, t.pose(id));
             let p = copy_into(t, *pass, b, depth + 1);
             let f = copy_into(t, *fail, b, depth + 1);
             b.vertices[me] = Vertex::Test {
@@ -152,6 +186,7 @@ fn copy_into(t: &PolicyTree, id: VertexId, b: &mut TreeBuilder, depth: usize) ->
 #[derive(Debug, Default)]
 pub struct TreeBuilder {
     vertices: Vec<Vertex>,
+    poses: Vec<Option<usize>>,
 }
 
 impl TreeBuilder {
@@ -174,12 +209,24 @@ impl TreeBuilder {
             *slot = v;
         }
     }
+    /// Sets the pose vertex `id` is executed from (SPEC 7.1).
+    pub fn set_pose(&mut self, id: VertexId, pose: Option<usize>) {
+        if pose.is_none() && self.poses.len() <= id {
+            return;
+        }
+        if self.poses.len() <= id {
+            self.poses.resize(id + 1, None);
+        }
+        self.poses[id] = pose;
+    }
     /// The tree rooted at `root`.
     pub fn finish(self, root: VertexId) -> PolicyTree {
         PolicyTree {
             vertices: self.vertices,
             root,
+            poses: Vec::new(),
         }
+        .with_poses(self.poses)
     }
 }
 
@@ -225,10 +272,61 @@ struct Frame {
     at: String,
 }
 
+/// The time of executing `task` at vertex `id` right after being at
+/// position `last`, and the robot's position after it: from the vertex's
+/// pose where the instance has poses, in place for a stationary task
+/// (SPEC 7.1-7.2). Checks the pose: none in an instance without poses or
+/// on a stationary task, one of the task's own poses, and one on every
+/// robotic task of an instance with poses.
+pub fn vertex_move(
+    instance: &Instance,
+    tree: &PolicyTree,
+    id: VertexId,
+    task: usize,
+    last: usize,
+    at: &str,
+) -> Result<(f64, usize), TreeError> {
+    let name = |i: usize| instance.tasks()[i].clone();
+    match (instance.poses(), tree.pose(id)) {
+        (None, None) => Ok((instance.cost(last, task), instance.after(last, task))),
+        (None, Some(p)) => Err(TreeError::PoseWithoutPoses {
+            at: at.to_string(),
+            pose: format!("#{p}"),
+        }),
+        (Some(_), None) => match instance.stationary_duration(task) {
+            Some(d) => Ok((d, last)),
+            None => Err(TreeError::MissingPose {
+                at: at.to_string(),
+                task: name(task),
+            }),
+        },
+        (Some(ps), Some(p)) if p >= ps.len() => Err(TreeError::UnknownPose {
+            at: at.to_string(),
+            name: format!("#{p}"),
+        }),
+        (Some(ps), Some(p)) if instance.is_stationary(task) => Err(TreeError::PoseOnStationary {
+            at: at.to_string(),
+            task: name(task),
+            pose: ps.name(p).to_string(),
+        }),
+        (Some(ps), Some(p)) if ps.task(p) != task => Err(TreeError::PoseOfOtherTask {
+            at: at.to_string(),
+            task: name(task),
+            pose: ps.name(p).to_string(),
+            pose_task: name(ps.task(p)),
+        }),
+        (Some(ps), Some(p)) => {
+            let q = ps.position(p);
+            Ok((instance.t(last, q), q))
+        }
+    }
+}
+
 /// Checks a task vertex (known task, not repeated, splitting F(v)) and
 /// returns its two children's frames (fail first, so pass is visited first).
 fn visit_test(
     instance: &Instance,
+    tree: &PolicyTree,
     f: Frame,
     task: usize,
     pass: VertexId,
@@ -254,13 +352,14 @@ fn visit_test(
         });
     }
     let (ps, fs) = instance.split(&f.set, task);
-    let time = f.time + instance.t(f.last, task + 1);
+    let (cost, last) = vertex_move(instance, tree, f.id, task, f.last, &f.at)?;
+    let time = f.time + cost;
     let mut used = f.used;
     used.insert(task);
     let child = |id, set, used, side: &str| Frame {
         id,
         set,
-        last: task + 1,
+        last,
         time,
         used,
         depth: f.depth + 1,
@@ -305,7 +404,7 @@ fn visit_leaf(instance: &Instance, f: &Frame, fault: usize) -> Result<f64, TreeE
     Ok(if f.depth == 0 {
         0.0
     } else {
-        f.time + instance.t(f.last, 0)
+        f.time + instance.return_cost(f.last)
     })
 }
 
@@ -343,7 +442,7 @@ pub fn evaluate(instance: &Instance, tree: &PolicyTree) -> Result<Evaluation, Tr
         })?;
         match *v {
             Vertex::Test { task, pass, fail } => {
-                stack.extend(visit_test(instance, f, task, pass, fail)?);
+                stack.extend(visit_test(instance, tree, f, task, pass, fail)?);
             }
             Vertex::Leaf { fault } => {
                 let d = visit_leaf(instance, &f, fault)?;
@@ -398,10 +497,10 @@ pub fn full_sequence_duration(instance: &Instance, order: &[usize]) -> f64 {
     let mut last = 0;
     let mut total = 0.0;
     for &task in order {
-        total += instance.t(last, task + 1);
-        last = task + 1;
+        total += instance.cost(last, task);
+        last = instance.after(last, task);
     }
-    total + instance.t(last, 0)
+    total + instance.return_cost(last)
 }
 
 /// Whether two objective values agree to `rel` relative tolerance.

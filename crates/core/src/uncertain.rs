@@ -290,7 +290,7 @@ pub fn evaluate(
                 let d = if f.depth == 0 {
                     0.0
                 } else {
-                    f.time + inst.t(f.last, 0)
+                    f.time + inst.return_cost(f.last)
                 };
                 for j in 0..k {
                     confusion[j][fault] += f.reach[j];
@@ -322,13 +322,14 @@ pub fn evaluate(
                 }
                 let mut used = f.used.clone();
                 used[task] = true;
-                let time = f.time + inst.t(f.last, task + 1);
+                let (cost, next) = crate::tree::vertex_move(inst, tree, f.id, task, f.last, &f.at)?;
+                let time = f.time + cost;
                 let child = |id, side: &str, fails: bool| Frame {
                     id,
                     reach: (0..k)
                         .map(|j| f.reach[j] * if fails { q(j) } else { 1.0 - q(j) })
                         .collect(),
-                    last: task + 1,
+                    last: next,
                     time,
                     used: used.clone(),
                     depth: f.depth + 1,

@@ -110,9 +110,9 @@ pub enum WalkError {
 pub struct NextTask {
     /// The task's index.
     pub task: usize,
-    /// The pose to execute it from (instances with poses only; `None` today).
+    /// The pose to execute it from (instances with poses only).
     pub pose: Option<usize>,
-    /// The robot's position before it (0 home, i + 1 task i).
+    /// The robot's position before it (0 home; see [`Instance::position_name`]).
     pub from: usize,
     /// The planned time of this step, `t[from][task]`.
     pub step_time: f64,
@@ -239,9 +239,9 @@ impl<'a> Walk<'a> {
         match self.tree.get(s.vertex) {
             Some(&Vertex::Test { task, .. }) => Position::Next(NextTask {
                 task,
-                pose: None,
+                pose: self.tree.pose(s.vertex),
                 from: s.last,
-                step_time: self.instance.t(s.last, task + 1),
+                step_time: self.step(s.vertex, task, s.last).0,
             }),
             // A leaf diagnoses its fault's whole ambiguity group.
             Some(&Vertex::Leaf { fault }) => Position::Diagnosis(Diagnosis {
@@ -316,8 +316,9 @@ impl<'a> Walk<'a> {
                 break;
             };
             let obs = s.extra.remove(i);
-            s.elapsed += self.instance.t(s.last, task + 1);
-            s.last = task + 1;
+            let (time, next) = self.step(s.vertex, task, s.last);
+            s.elapsed += time;
+            s.last = next;
             s.path.push(obs);
             s.vertex = match obs.outcome {
                 TaskOutcome::Pass => pass,
@@ -326,10 +327,23 @@ impl<'a> Walk<'a> {
         }
         if let Some(Vertex::Leaf { .. }) = self.tree.get(s.vertex) {
             if !s.path.is_empty() && s.last != 0 {
-                s.elapsed += self.instance.t(s.last, 0);
+                s.elapsed += self.instance.return_cost(s.last);
                 s.last = 0;
             }
         }
+    }
+
+    /// The time of vertex `id`'s task from `last` and the position after
+    /// it (from the vertex's pose; the tree was accepted by `evaluate`).
+    fn step(&self, id: VertexId, task: usize, last: usize) -> (f64, usize) {
+        crate::tree::vertex_move(self.instance, self.tree, id, task, last, "").unwrap_or_else(
+            |_| {
+                (
+                    self.instance.cost(last, task),
+                    self.instance.after(last, task),
+                )
+            },
+        )
     }
 
     /// Undoes the last recorded outcome; false at the root.
@@ -432,8 +446,9 @@ impl<'a> Walk<'a> {
     fn remaining_for(&self, s: &State, k: usize) -> f64 {
         let (mut id, mut last, mut time) = (s.vertex, s.last, 0.0);
         while let Some(&Vertex::Test { task, pass, fail }) = self.tree.get(id) {
-            time += self.instance.t(last, task + 1);
-            last = task + 1;
+            let (step, next) = self.step(id, task, last);
+            time += step;
+            last = next;
             id = if self.instance.fail_set(task).contains(k) {
                 fail
             } else {
@@ -441,7 +456,7 @@ impl<'a> Walk<'a> {
             };
         }
         if last != 0 {
-            time += self.instance.t(last, 0);
+            time += self.instance.return_cost(last);
         }
         time
     }

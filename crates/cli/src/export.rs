@@ -92,13 +92,25 @@ fn tree_order(row: &TableRow) -> String {
         .collect()
 }
 
-/// (next task, diagnosis) names of a row; one of them is empty.
-fn action(inst: &Instance, row: &TableRow) -> (String, String) {
+/// (next task, its pose, diagnosis) names of a row; the task or the
+/// diagnosis is empty, the pose too without poses.
+fn action(inst: &Instance, row: &TableRow) -> (String, String, String) {
     match &row.position {
-        Position::Next(n) => (inst.tasks()[n.task].clone(), String::new()),
-        Position::Diagnosis(d) => (String::new(), diagnosis_name(inst, &d.faults)),
+        Position::Next(n) => (
+            inst.tasks()[n.task].clone(),
+            n.pose
+                .and_then(|p| inst.pose_name(p))
+                .unwrap_or_default()
+                .to_string(),
+            String::new(),
+        ),
+        Position::Diagnosis(d) => (
+            String::new(),
+            String::new(),
+            diagnosis_name(inst, &d.faults),
+        ),
         // A valid tree walked by its own outcomes never contradicts itself.
-        Position::Contradiction(_) => (String::new(), String::new()),
+        Position::Contradiction(_) => (String::new(), String::new(), String::new()),
     }
 }
 
@@ -110,14 +122,14 @@ fn csv_text(inst: &Instance, rows: &[TableRow]) -> Result<String> {
     let mut w = csv::Writer::from_writer(Vec::new());
     w.write_record(COLUMNS)?;
     for r in rows {
-        let (next, diagnosis) = action(inst, r);
+        let (next, pose, diagnosis) = action(inst, r);
         w.write_record([
             r.id.to_string(),
             outcomes_key(inst, &r.path),
             tree_order(r),
             r.path.len().to_string(),
             next,
-            String::new(),
+            pose,
             diagnosis,
             opt(r.pass),
             opt(r.fail),
@@ -163,7 +175,7 @@ fn row_json<'a>(inst: &'a Instance, r: &TableRow) -> RowJson<'a> {
         Position::Next(n) => (
             Some(NextJson {
                 task: &inst.tasks()[n.task],
-                pose: None,
+                pose: n.pose.and_then(|p| inst.pose_name(p)),
             }),
             None,
         ),

@@ -171,7 +171,10 @@ pub fn print_tree(inst: &Instance, t: &PolicyTree, id: usize, depth: usize, labe
     let pad = "  ".repeat(depth + 1);
     match t.get(id) {
         Some(&Vertex::Test { task, pass, fail }) => {
-            line(&format!("{pad}{label}{}?", inst.tasks()[task]));
+            line(&format!(
+                "{pad}{label}{}?",
+                inst.task_label(task, t.pose(id))
+            ));
             print_tree(inst, t, pass, depth + 1, "pass: ");
             print_tree(inst, t, fail, depth + 1, "fail: ");
         }

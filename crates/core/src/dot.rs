@@ -103,11 +103,7 @@ pub fn to_dot(instance: &Instance, tree: &PolicyTree, method: &str) -> String {
     for (id, v) in tree.vertices().iter().enumerate() {
         match v {
             Vertex::Test { task, pass, fail } => {
-                let name = instance
-                    .tasks()
-                    .get(*task)
-                    .map(String::as_str)
-                    .unwrap_or("?");
+                let name = instance.task_label(*task, tree.pose(id));
                 let label = format!("{name}\nP={}", prob_label(mass[id]));
                 let _ = writeln!(out, "  v{id} [shape=box, label={}];", quote(&label));
                 let _ = writeln!(out, "  v{id} -> v{pass} [label=\"pass\", color=\"#008c3c\", fontcolor=\"#008c3c\"];");

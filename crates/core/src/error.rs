@@ -170,12 +170,12 @@ pub enum TreeError {
         task: String,
         pose: String,
     },
-    #[error("{at}: pose {pose:?} is a pose of task {pose_task:?}, not of {task:?}")]
+    #[error("{at}: pose {pose} of task {task:?}: it is not one of that task's poses")]
     PoseOfOtherTask {
         at: String,
         task: String,
+        /// The pose's name and its own task (`"P2" (a pose of "T2")`).
         pose: String,
-        pose_task: String,
     },
     #[error("{at}: task {task:?} has no \"pose\": in an instance with poses every robotic task vertex names the pose it is executed from")]
     MissingPose { at: String, task: String },

@@ -70,7 +70,17 @@ pub struct GeneratorConfig {
     /// `ambiguity_groups: true`). 0, the default, changes nothing.
     #[serde(skip_serializing_if = "is_zero")]
     pub groups: usize,
+    /// Poses per task (SPEC 7.1, `--poses P`; `None`, the default, changes
+    /// nothing): see [`extend`] for the model.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub pose_model: Option<extend::PoseModel>,
+    /// Stationary (software) tasks to add (SPEC 7.2, `--stationary S`; 0,
+    /// the default, changes nothing): see [`extend`].
+    #[serde(skip_serializing_if = "is_zero")]
+    pub stationary: usize,
 }
+
+pub mod extend;
 
 fn is_zero(x: &usize) -> bool {
     *x == 0
@@ -95,6 +105,8 @@ impl GeneratorConfig {
             fault_free: true,
             dead_board: true,
             groups: 0,
+            pose_model: None,
+            stationary: 0,
         }
     }
 
@@ -151,7 +163,7 @@ impl GeneratorConfig {
         if self.instruments.is_empty() || self.changeover_s.is_nan() || self.changeover_s < 0.0 {
             return bad("at least one instrument and a changeover >= 0 are needed".into());
         }
-        Ok(())
+        extend::check(self)
     }
 }
 
@@ -190,39 +202,15 @@ pub fn generate(cfg: &GeneratorConfig, index: usize) -> Result<Instance, Error> 
         .collect();
     let n1 = n + 1;
     let fast = n > FAST_ABOVE || k > FAST_ABOVE;
-    let mut t = vec![0i64; n1 * n1];
-    for i in 0..n1 {
-        for j in 0..n1 {
-            if i == j {
-                continue;
-            }
-            let (dx, dy) = (xy[i].0 - xy[j].0, xy[i].1 - xy[j].1);
-            let secs = (dx * dx + dy * dy).sqrt() / cfg.speed_mm_per_s;
-            let travel = if fast {
-                (secs * 1000.0).ceil() as i64
-            } else {
-                ms(secs)
-            };
-            let change = match (kind[i], kind[j]) {
-                (a, b) if a == b => 0,
-                (usize::MAX, _) | (_, usize::MAX) => ms(cfg.changeover_s / 2.0),
-                _ => ms(cfg.changeover_s),
-            };
-            t[i * n1 + j] = travel + change + own[j];
-        }
-    }
-    // Exact integer closure removes the rounding slack of the travel times
-    // (the fast mode has none: rounding up keeps the metric).
-    for m in (0..n1).filter(|_| !fast) {
-        for i in 0..n1 {
-            for j in 0..n1 {
-                let via = t[i * n1 + m] + t[m * n1 + j];
-                if i != j && via < t[i * n1 + j] {
-                    t[i * n1 + j] = via;
-                }
-            }
-        }
-    }
+    let points: Vec<extend::Point> = (0..n1)
+        .map(|i| extend::Point {
+            xy: xy[i],
+            kind: kind[i],
+            own: own[i],
+            angle: 0.0,
+        })
+        .collect();
+    let t = extend::matrix(cfg, &points, fast);
 
     // Signatures.
     let mut sigs: Vec<Vec<bool>> = Vec::with_capacity(k);
@@ -316,7 +304,7 @@ pub fn generate(cfg: &GeneratorConfig, index: usize) -> Result<Instance, Error> 
         "home".into(),
         serde_json::json!({"x_mm": cfg.home_mm.0, "y_mm": cfg.home_mm.1}),
     );
-    let data = InstanceData {
+    let mut data = InstanceData {
         name,
         tasks: (1..=n).map(|i| format!("T{i}")).collect(),
         faults: sigs
@@ -337,6 +325,7 @@ pub fn generate(cfg: &GeneratorConfig, index: usize) -> Result<Instance, Error> 
         ambiguity_groups: cfg.groups > 0,
         ..InstanceData::default()
     };
+    extend::apply(cfg, index, &points, fast, &mut data);
     Instance::new(data, ValidateOptions::default())
         .map(|(i, _)| i)
         .map_err(|e| Error::Generator(format!("generated an invalid instance: {e}")))

@@ -451,6 +451,23 @@ impl Instance {
         self.poses.as_ref()
     }
 
+    /// The name of pose `pose`, if the instance has it.
+    pub fn pose_name(&self, pose: usize) -> Option<&str> {
+        self.poses
+            .as_ref()
+            .and_then(|p| p.names().get(pose))
+            .map(|s| s.as_str())
+    }
+
+    /// A task vertex's label: the task, with ` @ POSE` where it names one.
+    pub fn task_label(&self, task: usize, pose: Option<usize>) -> String {
+        let name = self.tasks.get(task).map_or("?", |s| s.as_str());
+        match pose.and_then(|p| self.pose_name(p)) {
+            Some(p) => format!("{name} @ {p}"),
+            None => name.to_string(),
+        }
+    }
+
     /// The task of the user's instance that `task` stands for. Equal to
     /// `task` except in an instance compiled from poses, where each
     /// (task, pose) pair is a task of its own; a fixed sequence visits each

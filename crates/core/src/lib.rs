@@ -12,6 +12,8 @@
 //!   re-evaluation that keeps solvers honest.
 //! - [`json`], [`csvform`], [`dot`]: the SPEC's file formats.
 //! - [`generator`]: the seeded instance generator.
+//! - [`positions`] and [`compile`]: poses and stationary tasks (SPEC
+//!   7.1-7.2), and the compile step that turns poses into plain tasks.
 //! - [`walk`]: running a tree one outcome at a time (posterior, expected
 //!   remaining time, undo) and its flat lookup table.
 //!
@@ -27,6 +29,7 @@
 //! assert_eq!(e.expected_duration, 4.0); // home -> T1 -> home
 //! ```
 
+pub mod compile;
 pub mod csvform;
 pub mod dot;
 pub mod error;
@@ -44,6 +47,7 @@ pub mod uncertain;
 pub mod walk;
 pub mod write;
 
+pub use compile::PoseMap;
 pub use error::{Error, Result, TreeError, ValidationError};
 pub use faultset::FaultSet;
 pub use instance::{Fault, Instance, InstanceData, ValidateOptions, MAX_FAULTS, MAX_TASKS};

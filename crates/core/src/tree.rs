@@ -312,8 +312,7 @@ pub fn vertex_move(
         (Some(ps), Some(p)) if ps.task(p) != task => Err(TreeError::PoseOfOtherTask {
             at: at.to_string(),
             task: name(task),
-            pose: ps.name(p).to_string(),
-            pose_task: name(ps.task(p)),
+            pose: format!("{:?} (a pose of {:?})", ps.name(p), name(ps.task(p))),
         }),
         (Some(ps), Some(p)) => {
             let q = ps.position(p);

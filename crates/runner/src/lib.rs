@@ -12,4 +12,4 @@ pub mod plot;
 pub mod report;
 pub mod summary;
 
-pub use methods::{run, Method, RunError, RunOptions, WarmStart};
+pub use methods::{run, Method, RunError, RunOptions, WarmStart, STATIONARY_METHODS};

@@ -116,8 +116,35 @@ pub fn check_supported(inst: &Instance, method: Method) -> Result<(), RunError> 
             field: "misdiagnosis_cost (uncertain outcomes)",
         });
     }
+    // The scenario MILP is the paper's model: one fixed position per task.
+    if method == (Method::Milp { state_graph: false }) {
+        if inst.has_poses() {
+            return Err(RunError::Unsupported {
+                method: method.name().into(),
+                field: "poses",
+            });
+        }
+        if inst.has_stationary() {
+            return Err(RunError::Unsupported {
+                method: method.name().into(),
+                field: "stationary",
+            });
+        }
+    }
+    if inst.has_stationary() && !STATIONARY_METHODS.contains(&method.name()) {
+        return Err(RunError::Unsupported {
+            method: method.name().into(),
+            field: "stationary",
+        });
+    }
     Ok(())
 }
+
+/// The methods whose code prices every move through the position API
+/// ([`Instance::cost`], [`Instance::after`], [`Instance::return_cost`]),
+/// and so solves instances with stationary tasks (SPEC 7.2); the others
+/// refuse them in one line. A method converted to the API is added here.
+pub const STATIONARY_METHODS: &[&str] = &[];
 
 /// The position of a method name in tables (unknown names last).
 pub fn method_rank(name: &str) -> usize {
@@ -263,6 +290,9 @@ fn phase_deadline(start: Instant, opts: &RunOptions, ctl: &Control, share: f64) 
 /// is a [`RunError::Check`]). The time limit covers the whole run.
 pub fn run(inst: &Instance, method: Method, opts: &RunOptions) -> Result<Outcome, RunError> {
     check_supported(inst, method)?;
+    if inst.has_poses() {
+        return run_on_compiled(inst, method, opts);
+    }
     if inst.has_groups() {
         return run_on_quotient(inst, method, opts);
     }
@@ -350,6 +380,31 @@ fn run_on_quotient(
     let mut out = run(&q, method, opts)?;
     out.tree = out.tree.map(|t| t.map_leaves(&reps));
     out.verify(inst, tolerance(method))?;
+    Ok(out)
+}
+
+/// An instance with poses is solved as its compiled instance (one task
+/// per (task, pose) pair, see [`Instance::compile_poses`]) by any method;
+/// the tree is taken back to the user's tasks and poses and checked by the
+/// evaluator on the instance itself. A fixed sequence is checked on the
+/// compiled instance and reported by the user's task names.
+fn run_on_compiled(
+    inst: &Instance,
+    method: Method,
+    opts: &RunOptions,
+) -> Result<Outcome, RunError> {
+    let (c, map) = inst.compile_poses().map_err(|e| RunError::Backend {
+        method: method.name().into(),
+        message: format!("the instance over (task, pose) pairs: {e}"),
+    })?;
+    let mut out = run(&c, method, opts)?;
+    out.sequence = out
+        .sequence
+        .map(|s| s.iter().map(|&t| map.user_task(t)).collect());
+    if let Some(t) = out.tree.take() {
+        out.tree = Some(map.tree_back(&t));
+        out.verify(inst, tolerance(method))?;
+    }
     Ok(out)
 }
 

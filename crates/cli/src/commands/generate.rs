@@ -3,6 +3,7 @@
 use crate::args;
 use anyhow::{bail, Result};
 use clap::Args;
+use diagseq_core::generator::extend::PoseModel;
 use diagseq_core::generator::{generate, GeneratorConfig};
 use diagseq_core::json;
 use std::path::PathBuf;
@@ -44,6 +45,15 @@ pub struct GenerateArgs {
     /// signature (the instance gets "ambiguity_groups": true).
     #[arg(long, value_name = "G", default_value_t = 0)]
     groups: usize,
+    /// Poses: each robotic task gets 1..P approach poses around its
+    /// measurement point, each with its own travel, reorientation and own
+    /// time (the first is the plain instance's); 0 = no poses.
+    #[arg(long, value_name = "P", default_value_t = 0)]
+    poses: usize,
+    /// Add S stationary software tasks (POWER_CYCLE, BIST, BOOT_LOG, ...)
+    /// with their own durations and signature columns.
+    #[arg(long, value_name = "S", default_value_t = 0)]
+    stationary: usize,
 }
 
 /// Writes the instances; refuses to replace a different file unless `--force`.
@@ -54,6 +64,8 @@ pub fn run(a: GenerateArgs) -> Result<()> {
     cfg.fault_free = !a.no_fault_free;
     cfg.dead_board = !a.no_dead_board;
     cfg.groups = a.groups;
+    cfg.pose_model = (a.poses > 0).then(|| PoseModel::new(a.poses));
+    cfg.stationary = a.stationary;
     cfg.check()?;
     let mut files = Vec::new();
     for i in 1..=a.count {

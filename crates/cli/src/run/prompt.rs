@@ -36,7 +36,7 @@ pub(super) fn state_text(walk: &Walk<'_>) -> String {
                 s,
                 "step {}: run {} (from {from}: {} s)",
                 walk.path().len() + 1,
-                inst.tasks()[n.task],
+                inst.task_label(n.task, n.pose),
                 secs(n.step_time)
             );
             if let Some((p, f)) = walk.outcome_probabilities() {
@@ -108,7 +108,7 @@ fn prompt(walk: &Walk<'_>) -> String {
     match walk.position() {
         Position::Next(n) => format!(
             "{} outcome? [p]ass [f]ail [u]ndo [q]uit > ",
-            walk.instance().tasks()[n.task]
+            walk.instance().task_label(n.task, n.pose)
         ),
         Position::Diagnosis(_) => "[u]ndo the last outcome, or Enter to finish > ".into(),
         Position::Contradiction(_) => "[u]ndo the last outcome or [q]uit > ".into(),

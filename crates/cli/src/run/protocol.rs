@@ -113,7 +113,7 @@ pub(crate) fn state_line(walk: &Walk<'_>) -> String {
         Position::Next(n) => State::Next {
             next: Next {
                 task: &inst.tasks()[n.task],
-                pose: None,
+                pose: n.pose.and_then(|p| inst.pose_name(p)),
             },
             outcome_probability: walk
                 .outcome_probabilities()

@@ -326,3 +326,26 @@ fn charts_mark_limits_in_the_legend_and_label_axes_with_units() {
     let milp = read("milp-10x10.svg");
     assert!(milp.contains("expected duration (s)") && milp.contains("time limit"));
 }
+
+#[test]
+fn a_pose_tree_is_drawn_with_its_poses_in_every_format() {
+    let dir = tempfile::tempdir().unwrap();
+    let ex = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples");
+    let (inst, tree) = (ex.join("pcb-poses.json"), ex.join("pcb-poses.tree.json"));
+    let s = |p: &Path| p.to_str().unwrap().to_string();
+    let (svg, png, dot) = (
+        dir.path().join("t.svg"),
+        dir.path().join("t.png"),
+        dir.path().join("t.dot"),
+    );
+    for out in [&svg, &png, &dot] {
+        ok(&["draw", &s(&inst), &s(&tree), "--out", &s(out)]);
+    }
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(text.contains("T2 @ P2b") && text.contains("T1 @ P1"), "poses in the SVG");
+    assert!(text.contains("POWER_CYCLE") && !text.contains("POWER_CYCLE @"));
+    let (w, h) = png_size(&png);
+    assert!(w > 200 && h > 200, "{w}x{h}");
+    let text = std::fs::read_to_string(&dot).unwrap();
+    assert!(text.contains("T2 @ P2b"), "{text}");
+}

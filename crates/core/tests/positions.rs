@@ -262,3 +262,27 @@ fn instances_with_poses_and_stationary_tasks_round_trip_in_json_and_csv() {
         assert_eq!(instance_to_string(&c), out, "{d}");
     }
 }
+
+#[test]
+fn the_pose_example_tree_is_optimal_by_brute_force() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples");
+    let (inst, _) =
+        diagseq_core::json::read_instance(&root.join("pcb-poses.json"), Default::default())
+            .unwrap();
+    let (v, tree) = brute_force(&inst).unwrap();
+    if std::env::var("WRITE_POSE_EXAMPLE").is_ok() {
+        let text = diagseq_core::json::tree_file_to_string(
+            &inst,
+            "exact",
+            v,
+            &Default::default(),
+            &tree,
+        );
+        std::fs::write(root.join("pcb-poses.tree.json"), text).unwrap();
+    }
+    let tf = diagseq_core::json::read_tree(&inst, &root.join("pcb-poses.tree.json")).unwrap();
+    let e = evaluate(&inst, &tf.tree).unwrap();
+    assert!((e.expected_duration - v).abs() <= 1e-12, "{} vs {v}", e.expected_duration);
+    assert_eq!(tf.expected_duration, Some(e.expected_duration));
+    assert!(tf.tree.has_poses());
+}

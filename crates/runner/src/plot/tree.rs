@@ -297,7 +297,10 @@ fn paint(
     let mass = reach_probabilities(inst, tree);
     for &id in &s.preorder {
         match tree.get(id) {
-            Some(Vertex::Test { task: t, .. }) => task(area, g, id, &inst.tasks()[*t], mass[id])?,
+            Some(Vertex::Test { task: t, .. }) => {
+                let label = inst.task_label(*t, tree.pose(id));
+                task(area, g, id, &label, mass[id])?
+            }
             Some(Vertex::Leaf { fault }) => leaf(
                 area,
                 g,

@@ -286,3 +286,69 @@ fn add_stationary(cfg: &GeneratorConfig, rng: &mut ChaCha8Rng, data: &mut Instan
         f.2.push_str(&extra);
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::generator::generate;
+    use crate::json::instance_to_string;
+
+    fn cfg(n: usize, k: usize, poses: usize, stationary: usize) -> GeneratorConfig {
+        let mut c = GeneratorConfig::new(n, k, 11);
+        c.pose_model = (poses > 0).then(|| PoseModel::new(poses));
+        c.stationary = stationary;
+        c
+    }
+
+    #[test]
+    fn pose_instances_are_metric_reproducible_and_extend_the_plain_one() {
+        let plain = generate(&cfg(12, 20, 0, 0), 2).unwrap();
+        let posed = generate(&cfg(12, 20, 3, 0), 2).unwrap();
+        let poses = posed.poses().unwrap();
+        assert!(poses.len() > 12 && poses.len() <= 36, "{}", poses.len());
+        assert!((0..12).all(|i| (1..=3).contains(&poses.of_task(i).len())));
+        assert!(posed.triangle_violations().is_empty());
+        assert_eq!(plain.faults(), posed.faults(), "the same faults and priors");
+        // Each task's first pose is the plain instance's position.
+        let first: Vec<usize> = (0..12).map(|i| poses.of_task(i)[0] + 1).collect();
+        for (a, &p) in first.iter().enumerate() {
+            assert_eq!(posed.t(0, p), plain.t(0, a + 1));
+        }
+        let again = generate(&cfg(12, 20, 3, 0), 2).unwrap();
+        assert_eq!(instance_to_string(&posed), instance_to_string(&again));
+        let one = generate(&cfg(12, 20, 1, 0), 2).unwrap();
+        assert_eq!(one.to_data().durations, plain.to_data().durations);
+    }
+
+    #[test]
+    fn stationary_tasks_get_durations_and_columns_that_keep_groups() {
+        let mut c = cfg(6, 10, 2, 3);
+        c.groups = 2;
+        let inst = generate(&c, 1).unwrap();
+        assert_eq!(inst.n_tasks(), 9);
+        assert_eq!(&inst.tasks()[6..], ["POWER_CYCLE", "BIST", "BOOT_LOG"]);
+        let d = inst.stationary_duration(6).unwrap();
+        assert!((4.0..=8.0).contains(&d), "{d}");
+        assert!(inst.has_groups(), "planted groups survive the new columns");
+        let groups = (0..10)
+            .filter(|&k| inst.representative(k) == k && inst.group(k).len() == 2)
+            .count();
+        assert_eq!(groups, 2);
+        assert_eq!(inst.faults()[0].signature_string(), "0".repeat(9));
+        assert_eq!(inst.faults()[9].signature_string(), "1".repeat(9));
+        assert!(inst.triangle_violations().is_empty());
+    }
+
+    #[test]
+    fn bad_extension_settings_are_refused() {
+        let mut c = cfg(4, 4, 0, 0);
+        c.pose_model = Some(PoseModel::new(0));
+        assert!(generate(&c, 1).unwrap_err().to_string().contains("--poses"));
+        c.pose_model = Some(PoseModel {
+            approach_min_mm: 9.0,
+            approach_max_mm: 1.0,
+            ..PoseModel::new(2)
+        });
+        assert!(generate(&c, 1).is_err());
+    }
+}

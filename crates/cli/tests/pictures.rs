@@ -342,7 +342,10 @@ fn a_pose_tree_is_drawn_with_its_poses_in_every_format() {
         ok(&["draw", &s(&inst), &s(&tree), "--out", &s(out)]);
     }
     let text = std::fs::read_to_string(&svg).unwrap();
-    assert!(text.contains("T2 @ P2b") && text.contains("T1 @ P1"), "poses in the SVG");
+    assert!(
+        text.contains("T2 @ P2b") && text.contains("T1 @ P1"),
+        "poses in the SVG"
+    );
     assert!(text.contains("POWER_CYCLE") && !text.contains("POWER_CYCLE @"));
     let (w, h) = png_size(&png);
     assert!(w > 200 && h > 200, "{w}x{h}");

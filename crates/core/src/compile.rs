@@ -127,3 +127,65 @@ fn remap_uncertain(data: &mut InstanceData, inst: &Instance, names: &[String], t
         *row = expand(row);
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use crate::generator::extend::PoseModel;
+    use crate::generator::{generate, GeneratorConfig};
+    use crate::oracle::brute_force;
+    use crate::tree::evaluate;
+
+    #[test]
+    fn the_compiled_instance_has_the_same_optimum_and_its_trees_map_back() {
+        for seed in 0..8u64 {
+            let mut cfg = GeneratorConfig::new(3, 5, seed);
+            cfg.pose_model = Some(PoseModel::new(2));
+            cfg.stationary = (seed % 2) as usize;
+            let inst = generate(&cfg, 1).unwrap();
+            let (c, map) = inst.compile_poses().unwrap();
+            let m = inst.poses().unwrap().len();
+            assert_eq!(c.n_tasks(), m + cfg.stationary);
+            assert!(!c.has_poses());
+            assert_eq!(c.n_positions(), inst.n_positions());
+            for j in 0..m {
+                assert_eq!(c.position_of(j), Some(j + 1), "pair j at position j + 1");
+                assert_eq!(c.task_class(j), map.user_task(j));
+                assert_eq!(
+                    c.tasks()[j],
+                    format!(
+                        "{}@{}",
+                        inst.tasks()[map.user_task(j)],
+                        inst.pose_name(j).unwrap()
+                    )
+                );
+            }
+            let (a, _) = brute_force(&inst).unwrap();
+            let (b, tree) = brute_force(&c).unwrap();
+            assert!((a - b).abs() <= 1e-9 * a.max(1.0), "{a} vs {b}");
+            let back = map.tree_back(&tree);
+            let e = evaluate(&inst, &back).unwrap();
+            assert!((e.expected_duration - b).abs() <= 1e-9 * b.max(1.0));
+        }
+    }
+
+    #[test]
+    fn uncertain_entries_are_given_to_every_pair_of_their_task() {
+        let text = r#"{"name": "u", "tasks": ["A", "B"],
+            "faults": [{"name": "F1", "probability": 0.5, "signature": "0x"},
+                       {"name": "F2", "probability": 0.5, "signature": "10"}],
+            "poses": [{"name": "A1", "task": "A"}, {"name": "A2", "task": "A"}, {"name": "B1", "task": "B"}],
+            "durations": [[0, 1, 1, 1], [1, 0, 1, 1], [1, 1, 0, 1], [1, 1, 1, 0]],
+            "misdiagnosis_cost": 10, "false_alarm": {"A": 0.1},
+            "fail_probability": {"F1": {"B": 0.25}}}"#;
+        let (inst, _) = crate::json::instance_from_str(
+            text,
+            std::path::Path::new("u.json"),
+            Default::default(),
+        )
+        .unwrap();
+        let (c, _) = inst.compile_poses().unwrap();
+        let u = c.uncertain().unwrap();
+        // Pairs A@A1, A@A2, B@B1: q[F1] = (0.1, 0.1, 0.25), q[F2] = (1, 1, 0).
+        assert_eq!(u.fail, vec![0.1, 0.1, 0.25, 1.0, 1.0, 0.0]);
+    }
+}

@@ -271,18 +271,17 @@ fn the_pose_example_tree_is_optimal_by_brute_force() {
             .unwrap();
     let (v, tree) = brute_force(&inst).unwrap();
     if std::env::var("WRITE_POSE_EXAMPLE").is_ok() {
-        let text = diagseq_core::json::tree_file_to_string(
-            &inst,
-            "exact",
-            v,
-            &Default::default(),
-            &tree,
-        );
+        let text =
+            diagseq_core::json::tree_file_to_string(&inst, "exact", v, &Default::default(), &tree);
         std::fs::write(root.join("pcb-poses.tree.json"), text).unwrap();
     }
     let tf = diagseq_core::json::read_tree(&inst, &root.join("pcb-poses.tree.json")).unwrap();
     let e = evaluate(&inst, &tf.tree).unwrap();
-    assert!((e.expected_duration - v).abs() <= 1e-12, "{} vs {v}", e.expected_duration);
+    assert!(
+        (e.expected_duration - v).abs() <= 1e-12,
+        "{} vs {v}",
+        e.expected_duration
+    );
     assert_eq!(tf.expected_duration, Some(e.expected_duration));
     assert!(tf.tree.has_poses());
 }

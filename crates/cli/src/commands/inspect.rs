@@ -70,6 +70,16 @@ pub fn validate(a: ValidateArgs) -> Result<()> {
         line(&format!("{}: valid", a.instance.display()));
         line(&format!("  instance      {}", inst.name()));
         line(&format!("  tasks         {}", inst.n_tasks()));
+        if inst.has_stationary() {
+            let names: Vec<&str> = inst.stationary().iter().map(|(t, _)| t.as_str()).collect();
+            line(&format!("  stationary    {}", names.join(" ")));
+        }
+        if let Some(p) = inst.poses() {
+            line(&format!(
+                "  poses         {} (the duration matrix is over home and these)",
+                p.len()
+            ));
+        }
         line(&format!("  faults        {}", inst.n_faults()));
         line(&format!("  probability   {mass:.9} (sum of priors)"));
         if inst.has_groups() {

@@ -285,3 +285,35 @@ fn the_pose_example_tree_is_optimal_by_brute_force() {
     assert_eq!(tf.expected_duration, Some(e.expected_duration));
     assert!(tf.tree.has_poses());
 }
+
+#[test]
+fn a_walk_tells_the_robot_the_pose_and_prices_each_step_from_the_last_one() {
+    use diagseq_core::walk::{Position, TaskOutcome, Walk};
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples");
+    let (inst, _) =
+        diagseq_core::json::read_instance(&root.join("pcb-poses.json"), Default::default())
+            .unwrap();
+    let tf = diagseq_core::json::read_tree(&inst, &root.join("pcb-poses.tree.json")).unwrap();
+    let mut walk = Walk::new(&inst, &tf.tree).unwrap();
+    let Position::Next(n) = walk.position() else {
+        panic!("a task first")
+    };
+    assert_eq!(n.pose.and_then(|p| inst.pose_name(p)), Some("P1"));
+    walk.record(TaskOutcome::Pass).unwrap();
+    let Position::Next(n) = walk.position() else {
+        panic!("T2 next")
+    };
+    assert_eq!(n.pose.and_then(|p| inst.pose_name(p)), Some("P2b"));
+    assert_eq!((inst.position_name(n.from), n.step_time), ("P1", 1.5));
+    walk.record(TaskOutcome::Pass).unwrap();
+    let Position::Next(n) = walk.position() else {
+        panic!("the power cycle next")
+    };
+    assert_eq!(
+        (n.pose, inst.position_name(n.from), n.step_time),
+        (None, "P2b", 4.0)
+    );
+    walk.record(TaskOutcome::Fail).unwrap();
+    // F5: home -> P1 (2) -> P2b (1.5) -> power cycle (4) -> home from P2b (2.5).
+    assert_eq!(walk.elapsed(), 10.0);
+}

@@ -1,0 +1,167 @@
+//! Poses and stationary tasks through the `diagseq` binary: bad fields and
+//! bad pose trees get one-line errors naming the file and the field, the
+//! CSV pair carries both fields, `solve` prints and writes each vertex's
+//! pose, and `run` and `export` tell the robot the pose.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+mod common;
+use common::{bin, fails_cleanly};
+
+fn examples() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples")
+}
+
+fn ok(args: &[&str]) -> String {
+    let o = Command::new(bin()).args(args).output().unwrap();
+    assert!(
+        o.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    String::from_utf8(o.stdout).unwrap()
+}
+
+#[test]
+fn bad_pose_fields_and_pose_trees_get_one_line_errors_naming_file_and_field() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(examples().join("pcb-poses.json")).unwrap();
+    let cases = [
+        (
+            "\"task\": \"T4\"}",
+            "\"task\": \"T9\"}",
+            "poses[4].task = \"T9\"",
+        ),
+        (
+            "{\"POWER_CYCLE\": 4.0}",
+            "{\"POWER_CYCLE\": -4}",
+            "stationary.POWER_CYCLE = -4",
+        ),
+        (
+            "{\"name\": \"P4\", \"task\": \"T4\"}",
+            "{\"name\": \"P4\", \"task\": \"T3\"}",
+            "task \"T4\" has no pose",
+        ),
+    ];
+    for (i, (from, to, want)) in cases.iter().enumerate() {
+        let path = dir.path().join(format!("bad{i}.json"));
+        std::fs::write(&path, text.replace(from, to)).unwrap();
+        let p = path.to_str().unwrap();
+        fails_cleanly(&["validate", p], &[want, p]);
+    }
+    let inst = examples().join("pcb-poses.json");
+    let tree = std::fs::read_to_string(examples().join("pcb-poses.tree.json")).unwrap();
+    for (from, to, want) in [
+        (
+            "\"pose\": \"P2b\"",
+            "\"pose\": \"P3\"",
+            "tree.pass: pose \"P3\" (a pose of \"T3\") of task \"T2\"",
+        ),
+        (
+            "\"pose\": \"P2b\",",
+            "",
+            "tree.pass: task \"T2\" has no \"pose\"",
+        ),
+        (
+            "\"pose\": \"P2b\"",
+            "\"pose\": \"P7\"",
+            "unknown pose \"P7\"",
+        ),
+    ] {
+        let path = dir.path().join("t.json");
+        std::fs::write(&path, tree.replace(from, to)).unwrap();
+        fails_cleanly(
+            &["evaluate", inst.to_str().unwrap(), path.to_str().unwrap()],
+            &[want],
+        );
+    }
+}
+
+#[test]
+fn the_csv_pair_carries_poses_and_stationary_tasks() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = |n: &str| dir.path().join(n).to_str().unwrap().to_string();
+    let inst = examples().join("pcb-poses.json");
+    ok(&[
+        "convert",
+        inst.to_str().unwrap(),
+        "--signatures",
+        &d("s.csv"),
+        "--durations",
+        &d("d.csv"),
+    ]);
+    let durations = std::fs::read_to_string(d("d.csv")).unwrap();
+    assert!(durations.starts_with("from,home,P1,P2a,P2b,P3,P4\ntask,,T1,T2,T2,T3,T4\n"));
+    assert!(
+        durations.ends_with("stationary,POWER_CYCLE,4\n"),
+        "{durations}"
+    );
+    ok(&[
+        "convert",
+        "--signatures",
+        &d("s.csv"),
+        "--durations",
+        &d("d.csv"),
+        "--name",
+        "pcb-poses",
+        "-o",
+        &d("back.json"),
+    ]);
+    let a = ok(&[
+        "evaluate",
+        inst.to_str().unwrap(),
+        examples().join("pcb-poses.tree.json").to_str().unwrap(),
+    ]);
+    let b = ok(&[
+        "evaluate",
+        &d("back.json"),
+        examples().join("pcb-poses.tree.json").to_str().unwrap(),
+    ]);
+    assert_eq!(a, b);
+    assert!(a.contains("expected duration 8.2"), "{a}");
+}
+
+#[test]
+fn solve_writes_the_pose_of_each_vertex_and_run_and_export_tell_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let inst = dir.path().join("p.json");
+    // pcb-poses without the power cycle: every method solves it.
+    let text = std::fs::read_to_string(examples().join("pcb-poses.json"))
+        .unwrap()
+        .replace("\"T4\", \"POWER_CYCLE\"]", "\"T4\"]")
+        .replace("  \"stationary\": {\"POWER_CYCLE\": 4.0},\n", "")
+        .replace(
+            "0.35, \"signature\": \"00000\"",
+            "0.50, \"signature\": \"0000\"",
+        )
+        .replace("\"signature\": \"01100\"", "\"signature\": \"0110\"")
+        .replace("\"signature\": \"01000\"", "\"signature\": \"0100\"")
+        .replace("\"signature\": \"11111\"", "\"signature\": \"1111\"")
+        .replace(
+            ",\n    {\"name\": \"F5\", \"probability\": 0.15, \"signature\": \"00001\"}",
+            "",
+        );
+    std::fs::write(&inst, text).unwrap();
+    let (i, t) = (inst.to_str().unwrap(), dir.path().join("t.json"));
+    let printed = ok(&[
+        "solve",
+        i,
+        "--method",
+        "exact",
+        "--tree-out",
+        t.to_str().unwrap(),
+    ]);
+    assert!(
+        printed.contains("T1 @ P1?") && printed.contains("T2 @ P2b?"),
+        "{printed}"
+    );
+    let tree = std::fs::read_to_string(&t).unwrap();
+    assert!(tree.contains("\"pose\": \"P2b\""), "{tree}");
+    let t = t.to_str().unwrap();
+    let next = ok(&["run", i, t, "--outcomes", "p", "--json"]);
+    assert!(next.contains("\"pose\":\"P2b\""), "{next}");
+    let table = ok(&["export", i, t, "--format", "csv"]);
+    assert!(table.lines().any(|l| l.contains(",T2,P2b,")), "{table}");
+    fails_cleanly(&["solve", i, "--method", "milp"], &["milp", "poses"]);
+}

@@ -3,8 +3,11 @@
 //!
 //! An [`Instance`] exists only after validation ([`Instance::new`]), so every
 //! solver may rely on: unique names, signatures of length N that are pairwise
-//! distinct, finite probabilities >= 0 summing to 1, and an (N+1)x(N+1)
-//! matrix of finite durations >= 0. The triangle inequality is *checked*
+//! distinct, finite probabilities >= 0 summing to 1, and a square matrix of
+//! finite durations >= 0 over the robot's positions: home and the N tasks,
+//! or, with stationary tasks and poses (SPEC 7.1-7.2, [`crate::positions`]),
+//! home and the robotic tasks or the poses. Methods price moves through
+//! [`Instance::cost`], [`Instance::after`] and [`Instance::return_cost`]. The triangle inequality is *checked*
 //! ([`Instance::triangle_violations`]) but never enforced: a violation is a
 //! warning, and [`Instance::metric_closure`] repairs it only when asked.
 

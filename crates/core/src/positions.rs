@@ -9,7 +9,7 @@
 //! robot is, for its fixed duration, and leaves the robot there.
 //!
 //! This module validates the two fields and the matrix's size against them
-//! ([`read_layout`]); [`crate::Instance`] keeps the result.
+//! (`read_layout`); [`crate::Instance`] keeps the result.
 
 use crate::error::ValidationError;
 use crate::instance::InstanceData;

@@ -277,7 +277,7 @@ pub fn generate(cfg: &GeneratorConfig, index: usize) -> Result<Instance, Error> 
         )));
     }
 
-    let name = instance_name(n, k, index);
+    let name = extend::name(cfg, index);
     let mut extra = Map::new();
     let mut gen = serde_json::to_value(cfg).unwrap_or(Value::Null);
     if let Value::Object(m) = &mut gen {

@@ -26,6 +26,25 @@ pub struct InstanceBlock {
     pub count: usize,
     /// Methods for this block only (default: the config's methods).
     pub methods: Option<Vec<Method>>,
+    /// Up to this many poses per robotic task (the generator's `--poses`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub poses: Option<usize>,
+    /// This many stationary software tasks (the generator's `--stationary`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stationary: Option<usize>,
+}
+
+impl InstanceBlock {
+    /// The generator's settings of this block.
+    pub fn generator(&self, seed: u64) -> GeneratorConfig {
+        let mut g = GeneratorConfig::new(self.tasks, self.faults, seed);
+        g.pose_model = self
+            .poses
+            .filter(|&p| p > 0)
+            .map(diagseq_core::generator::extend::PoseModel::new);
+        g.stationary = self.stationary.unwrap_or(0);
+        g
+    }
 }
 
 /// An experiment config (experiments/*.toml). Unknown keys are an error
@@ -211,7 +230,7 @@ pub fn read_config(path: &Path) -> Result<Config, ExperimentError> {
                 format!("{at}: count = 0: must be at least 1"),
             ));
         }
-        GeneratorConfig::new(b.tasks, b.faults, cfg.seed)
+        b.generator(cfg.seed)
             .check()
             .map_err(|e| config_error(path, format!("{at}: {e}")))?;
     }
@@ -299,7 +318,7 @@ fn plan(
     let mut instances: Vec<Instance> = Vec::new();
     let mut jobs = Vec::new();
     for block in &cfg.instances {
-        let g = GeneratorConfig::new(block.tasks, block.faults, cfg.seed);
+        let g = block.generator(cfg.seed);
         let methods = block.methods.as_ref().unwrap_or(&cfg.methods);
         for i in 1..=block.count {
             instances.push(generate(&g, i)?);

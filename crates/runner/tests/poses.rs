@@ -246,3 +246,28 @@ fn the_brute_force_on_stationary_instances_is_what_the_evaluator_says() {
         assert!(v <= w + 1e-9, "{v} > {w}: extra tasks cannot cost more");
     }
 }
+
+#[test]
+fn an_experiment_block_sets_poses_and_stationary_tasks_and_names_them_apart() {
+    let text = r#"
+        name = "poses"
+        seed = 3
+        methods = ["exact"]
+        [[instances]]
+        tasks = 4
+        faults = 4
+        count = 1
+        [[instances]]
+        tasks = 4
+        faults = 4
+        count = 1
+        poses = 2
+        stationary = 1
+    "#;
+    let cfg: diagseq_runner::experiment::Config = toml::from_str(text).unwrap();
+    let plain = generate(&cfg.instances[0].generator(cfg.seed), 1).unwrap();
+    let posed = generate(&cfg.instances[1].generator(cfg.seed), 1).unwrap();
+    assert_eq!(plain.name(), "diag4x4_1");
+    assert_eq!(posed.name(), "diag4x4p2s1_1");
+    assert!(posed.has_poses() && posed.has_stationary() && !plain.has_poses());
+}

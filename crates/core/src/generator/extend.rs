@@ -97,6 +97,21 @@ pub(crate) struct Point {
     pub angle: f64,
 }
 
+/// The name of instance `index` of `cfg`: the paper's `diag{N}x{K}_{i}`,
+/// with `p{P}` (poses) and `s{S}` (stationary tasks) after the size where
+/// they are set (`diag10x10p3s2_1`), so that a folder or a result file can
+/// hold the plain and the extended instances of one size side by side.
+pub fn name(cfg: &GeneratorConfig, index: usize) -> String {
+    let mut size = format!("{}x{}", cfg.tasks, cfg.faults);
+    if let Some(p) = &cfg.pose_model {
+        size.push_str(&format!("p{}", p.poses));
+    }
+    if cfg.stationary > 0 {
+        size.push_str(&format!("s{}", cfg.stationary));
+    }
+    format!("diag{size}_{index}")
+}
+
 /// The checks of the extension settings.
 pub(crate) fn check(cfg: &GeneratorConfig) -> Result<(), Error> {
     let bad = |m: String| Err(Error::Generator(m));

@@ -14,4 +14,4 @@ pub mod report;
 pub mod single_fault;
 pub mod summary;
 
-pub use methods::{run, Method, RunError, RunOptions, WarmStart};
+pub use methods::{run, Method, RunError, RunOptions, WarmStart, STATIONARY_METHODS};

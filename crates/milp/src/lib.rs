@@ -16,6 +16,14 @@
 //!   (ambiguity set, last task, next task) with flow conservation over the
 //!   AND/OR state graph. Its LP relaxation is far tighter (see paper/milp.md).
 //!
+//! Extensions (SPEC 7.1-7.2): both models see poses as an instance whose
+//! tasks are the (task, pose) pairs, so the scenario model's `x[k,i,r]` are
+//! over poses (R counts user tasks: two poses of one task never share a
+//! path) and the state graph's states are (F, position). Stationary tasks
+//! are priced by the state graph; the scenario model refuses them
+//! ([`MilpError::Unsupported`] names the field), its move costs joining
+//! consecutive tasks of a path.
+//!
 //! Either way the solution is turned back into a policy tree. The reported
 //! value is the model's own: the objective, recomputed from the solution and
 //! the model's costs (HiGHS 1.16 reports 0 when a MIP start is proven
@@ -143,6 +151,8 @@ pub enum MilpError {
         estimate_mb: f64,
         limit_mb: f64,
     },
+    #[error("the scenario model does not support the instance field `{field}` (its moves join consecutive tasks of a path): use --method milp-sg or exact")]
+    Unsupported { field: &'static str },
     #[error("HiGHS: {0}")]
     Backend(String),
     #[error("the model's solution does not form a valid tree: {0}")]
@@ -210,6 +220,11 @@ pub fn solve(inst: &Instance, cfg: &MilpConfig) -> Result<Outcome, MilpError> {
         Model::Scenario => "milp",
         Model::StateGraph => "milp-sg",
     };
+    if cfg.model == Model::Scenario && (0..inst.n_tasks()).any(|i| inst.position_of(i).is_none()) {
+        return Err(MilpError::Unsupported {
+            field: "stationary",
+        });
+    }
     if inst.n_faults() == 1 {
         let mut o = Outcome::with_tree(method, PolicyTree::leaf(0), 0.0, Status::Optimal);
         o.lower_bound = Some(0.0);

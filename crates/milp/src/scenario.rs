@@ -1,6 +1,8 @@
 //! The scenario formulation (SPEC section 4), as built here:
 //!
-//! - one scenario per fault k; positions r = 1..R, R = min(N, K-1);
+//! - one scenario per fault k; positions r = 1..R, R = min(N, K-1) (N the
+//!   number of user tasks: with poses, each task is a (task, pose) pair and
+//!   a path runs each user task at most once);
 //! - binary `x[k,i,r]`: scenario k executes task i at position r;
 //!   `sum_i x[k,i,r] <= 1`, `sum_i x[k,i,r+1] <= sum_i x[k,i,r]` (contiguous),
 //!   `sum_r x[k,i,r] <= 1` (each task once);
@@ -43,7 +45,13 @@ pub struct ScenarioModel {
 impl ScenarioModel {
     pub fn new(inst: &Instance) -> Self {
         let (k, n) = (inst.n_faults(), inst.n_tasks());
-        let r = n.min(k.saturating_sub(1)).max(1);
+        // A path runs each user task at most once (two poses of one task
+        // have one signature: the second would not split), so R counts the
+        // task classes; on an instance without poses that is N.
+        let mut classes: Vec<usize> = (0..n).map(|i| inst.task_class(i)).collect();
+        classes.sort_unstable();
+        classes.dedup();
+        let r = classes.len().min(k.saturating_sub(1)).max(1);
         let pairs: Vec<(usize, usize)> = (0..k)
             .flat_map(|a| (a + 1..k).map(move |b| (a, b)))
             .collect();
@@ -140,14 +148,17 @@ impl ScenarioModel {
         let mut costs = vec![0.0; self.n_cols];
         for a in 0..k {
             for i in 0..n {
-                costs[self.xi(a, i, 0)] = p[a] * inst.t(0, i + 1);
+                // Every task is robotic here (stationary ones are refused),
+                // so the position after task i is the same from anywhere.
+                let at = inst.after(0, i);
+                costs[self.xi(a, i, 0)] = p[a] * inst.cost(0, i);
                 for r in 0..rr {
-                    costs[self.ei(a, i, r)] = p[a] * inst.t(i + 1, 0);
+                    costs[self.ei(a, i, r)] = p[a] * inst.return_cost(at);
                 }
                 for j in 0..n {
                     if i != j {
                         for r in 0..rr - 1 {
-                            costs[self.yi(a, i, j, r)] = p[a] * inst.t(i + 1, j + 1);
+                            costs[self.yi(a, i, j, r)] = p[a] * inst.cost(at, j);
                         }
                     }
                 }

@@ -1,13 +1,20 @@
 //! The state-graph (AND/OR) formulation, beyond the paper.
 //!
-//! A state is a reachable (ambiguity set F with |F| >= 2, last position j).
+//! A state is a reachable (ambiguity set F with |F| >= 2, robot position j).
 //! One binary `z[F,j,i]` per state and task i splitting F: "at state (F, j)
 //! execute i". Flow conservation: the root's arcs sum to 1; every other
 //! state's outgoing arcs sum to the chosen arcs that lead into it (an arc
-//! (F, j, i) leads into (F_pass, i) and (F_fail, i), each when not a single
-//! fault). An arc costs `P(F) t[j][i]` plus `p_k t[i][0]` for each child that
-//! is a single fault k. A feasible 0/1 flow is exactly a policy tree, and the
-//! objective is its expected duration.
+//! (F, j, i) leads into (F_pass, q) and (F_fail, q), q the position after i,
+//! each when not a single fault). An arc costs `P(F) t[j][i]` plus
+//! `p_k t[q][0]` for each child that is a single fault k. A feasible 0/1
+//! flow is exactly a policy tree, and the objective is its expected
+//! duration.
+//!
+//! Moves are priced through the instance's position API (`cost`, `after`,
+//! `return_cost`): on an instance compiled from poses a position is a pose
+//! (each (task, pose) pair is a task, SPEC 7.1), and a stationary task costs
+//! its duration and leaves the position unchanged (SPEC 7.2), so the states
+//! are (F, position) and the model is exact for both extensions.
 //!
 //! Why it is so much tighter than the scenario model: its LP relaxation is
 //! the LP of the dynamic program's recursion — a fractional flow is a
@@ -58,13 +65,14 @@ impl StateGraph {
                     continue;
                 }
                 let (ps, fs) = inst.split(&set, i);
-                let mut cost = mass * inst.t(j, i + 1);
+                let q = inst.after(j, i);
+                let mut cost = mass * inst.cost(j, i);
                 let mut children = Vec::new();
                 for c in [ps, fs] {
                     if c.len() == 1 {
-                        cost += inst.probabilities()[c.first().unwrap_or(0)] * inst.t(i + 1, 0);
+                        cost += inst.probabilities()[c.first().unwrap_or(0)] * inst.return_cost(q);
                     } else {
-                        let key = (c, i + 1);
+                        let key = (c, q);
                         let id = match g.index.get(&key) {
                             Some(&id) => id,
                             None => {
@@ -165,8 +173,9 @@ impl StateGraph {
                     .find(|&&a| self.all_arcs[a].task == task)?;
                 s[arc] = 1.0;
                 let (ps, fs) = inst.split(&set, task);
-                stack.push((pass, ps, task + 1));
-                stack.push((fail, fs, task + 1));
+                let q = inst.after(j, task);
+                stack.push((pass, ps, q));
+                stack.push((fail, fs, q));
             }
         }
         Some(s)
@@ -199,8 +208,9 @@ impl StateGraph {
                 })?;
             let task = g.all_arcs[arc].task;
             let (ps, fs) = inst.split(&set, task);
-            let p = go(g, inst, cols, ps, task + 1, b)?;
-            let f = go(g, inst, cols, fs, task + 1, b)?;
+            let q = inst.after(j, task);
+            let p = go(g, inst, cols, ps, q, b)?;
+            let f = go(g, inst, cols, fs, q, b)?;
             Ok(b.test(task, p, f))
         }
         let mut b = PolicyTree::builder();

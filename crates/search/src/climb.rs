@@ -17,19 +17,22 @@
 //! so both searches take the same moves and reach the same local optimum.
 
 use crate::flat::{DupMemo, FailWords, Flat, Node};
-use crate::insertion::{insert, Operator, Regenerate};
+use crate::insertion::{has_classes, insert, is_repose, Operator, Regenerate};
 use crate::local::{Operators, SearchStats, RELATIVE_EPSILON};
 use diagseq_core::{Instance, PolicyTree};
 use std::time::Instant;
 
 /// One priced neighbour family: task `task` inserted above a vertex, with
 /// the value of v's subtree after duplication and after regeneration (NaN
-/// for an operator that is switched off).
+/// for an operator that is switched off). When `task` re-poses the vertex
+/// (another task of its class), `dup` is the re-pose's value and is
+/// considered as [`Operator::Repose`] whatever the operators.
 #[derive(Debug, Clone, Copy)]
 struct Cand {
     task: usize,
     dup: f64,
     regen: f64,
+    repose: bool,
 }
 
 struct Climber<'a, 'b, R: Regenerate> {
@@ -38,6 +41,8 @@ struct Climber<'a, 'b, R: Regenerate> {
     fw: FailWords,
     epc: &'b mut R,
     deadline: Option<Instant>,
+    /// Whether re-pose moves exist (some class has two or more tasks).
+    classes: bool,
 }
 
 impl<R: Regenerate> Climber<'_, '_, R> {
@@ -46,8 +51,17 @@ impl<R: Regenerate> Climber<'_, '_, R> {
     }
 
     fn dup_value(&self, flat: &Flat, memo: &mut DupMemo, v: usize, i: usize, base: f64) -> f64 {
-        base + flat.dup_cost(self.inst, &self.fw, memo, v, i, false, i + 1)
-            + flat.dup_cost(self.inst, &self.fw, memo, v, i, true, i + 1)
+        let q = self.inst.after(flat.parent_pos[v], i);
+        base + flat.dup_cost(self.inst, &self.fw, memo, v, i, false, q)
+            + flat.dup_cost(self.inst, &self.fw, memo, v, i, true, q)
+    }
+
+    /// Whether inserting `i` above `v` re-poses v.
+    fn repose(&self, flat: &Flat, v: usize, i: usize) -> bool {
+        match flat.node[v] {
+            Node::Test { task, .. } => self.classes && is_repose(self.inst, task, i),
+            Node::Leaf(_) => false,
+        }
     }
 
     /// Every neighbour of vertex `v`, priced.
@@ -66,8 +80,9 @@ impl<R: Regenerate> Climber<'_, '_, R> {
             if on || !flat.splits(&self.fw, v, i) {
                 continue;
             }
-            let base = flat.mass[v] * inst.t(flat.parent_pos[v], i + 1);
-            let dup = if self.ops.duplication {
+            let base = flat.mass[v] * inst.cost(flat.parent_pos[v], i);
+            let repose = self.repose(flat, v, i);
+            let dup = if self.ops.duplication || repose {
                 self.dup_value(flat, memo, v, i, base)
             } else {
                 f64::NAN
@@ -78,7 +93,8 @@ impl<R: Regenerate> Climber<'_, '_, R> {
                     pw[j] = set[j] & !fail[j];
                     fw[j] = set[j] & fail[j];
                 }
-                base + self.epc.cost_words(&pw, k, i + 1) + self.epc.cost_words(&fw, k, i + 1)
+                let q = inst.after(flat.parent_pos[v], i);
+                base + self.epc.cost_words(&pw, k, q) + self.epc.cost_words(&fw, k, q)
             } else {
                 f64::NAN
             };
@@ -86,6 +102,7 @@ impl<R: Regenerate> Climber<'_, '_, R> {
                 task: i,
                 dup,
                 regen,
+                repose,
             });
         }
         out
@@ -109,7 +126,9 @@ impl<R: Regenerate> Climber<'_, '_, R> {
                         best = Some((delta, v, c.task, op));
                     }
                 };
-                if self.ops.duplication {
+                if c.repose {
+                    consider(c.dup, Operator::Repose);
+                } else if self.ops.duplication {
                     consider(c.dup, Operator::Duplication);
                 }
                 if self.ops.regeneration {
@@ -182,12 +201,17 @@ impl<R: Regenerate> Climber<'_, '_, R> {
             st.memo.0[u].clear();
             u = flat.up[u];
         }
-        if self.ops.duplication {
+        if self.ops.duplication || self.classes {
             let mut u = flat.up[v];
             while u != usize::MAX {
                 for k in 0..st.cands[u].len() {
-                    let i = st.cands[u][k].task;
-                    let base = flat.mass[u] * inst.t(flat.parent_pos[u], i + 1);
+                    let Cand {
+                        task: i, repose, ..
+                    } = st.cands[u][k];
+                    if !(self.ops.duplication || repose) {
+                        continue;
+                    }
+                    let base = flat.mass[u] * inst.cost(flat.parent_pos[u], i);
                     st.cands[u][k].dup = self.dup_value(flat, &mut st.memo, u, i, base);
                 }
                 u = flat.up[u];
@@ -222,6 +246,7 @@ pub fn climb<R: Regenerate>(
         fw: FailWords::new(inst),
         epc,
         deadline,
+        classes: has_classes(inst),
     };
     let mut stats = SearchStats::default();
     let mut st = match c.start(start) {
@@ -252,6 +277,7 @@ pub fn climb<R: Regenerate>(
                 match op {
                     Operator::Duplication => stats.improvements_duplication += 1,
                     Operator::Regeneration => stats.improvements_regeneration += 1,
+                    Operator::Repose => stats.improvements_repose += 1,
                 }
                 if !c.apply(&mut st, v, i, op) {
                     return Climbed {
@@ -295,15 +321,23 @@ mod tests {
                         continue;
                     }
                     let (ps, fs) = inst.split(&info.set, i);
-                    let base = mass * inst.t(info.parent, i + 1);
+                    let base = mass * inst.cost(info.parent, i);
+                    let q = inst.after(info.parent, i);
                     let dup = base
-                        + restricted_cost(inst, tree, info.id, &ps, i + 1)
-                        + restricted_cost(inst, tree, info.id, &fs, i + 1);
-                    let regen = base + epc.cost(&ps, i + 1) + epc.cost(&fs, i + 1);
+                        + restricted_cost(inst, tree, info.id, &ps, q)
+                        + restricted_cost(inst, tree, info.id, &fs, q);
+                    let regen = base + epc.cost(&ps, q) + epc.cost(&fs, q);
+                    let repose = match tree.get(info.id) {
+                        Some(&Vertex::Test { task, .. }) => {
+                            has_classes(inst) && is_repose(inst, task, i)
+                        }
+                        _ => false,
+                    };
                     list.push(Cand {
                         task: i,
                         dup,
                         regen,
+                        repose,
                     });
                 }
             }
@@ -325,6 +359,7 @@ mod tests {
                 fw: FailWords::new(&inst),
                 epc: &mut epc,
                 deadline: None,
+                classes: has_classes(&inst),
             };
             let Ok(mut st) = c.start(t0) else {
                 panic!("no deadline")

@@ -6,6 +6,10 @@
 //! `H(p0, p1) / t[j][i]`, where p_alpha is the conditional probability within F
 //! of outcome alpha and H the Shannon entropy in bits; ties go to the lowest
 //! task index. It recurses on both children until every set is a single fault.
+//! `t[j][i]` is [`Instance::cost`]`(j, i)` and the children's position is
+//! [`Instance::after`]`(j, i)`, so on an instance compiled from poses the
+//! choice is over (task, pose) pairs (SPEC 7.1) and a stationary task costs
+//! its duration and leaves the robot where it was (SPEC 7.2).
 //!
 //! Two rules keep the ratio defined:
 //! - **zero cost**: a splitting task with `t[j][i] = 0` ranks above every task
@@ -63,7 +67,7 @@ pub struct Epc<'a> {
     late: bool,
     choices: u64,
     fw: FailWords,
-    /// `order[j]`: the tasks by ascending `t[j][i + 1]` (then index), made
+    /// `order[j]`: the tasks by ascending `cost(j, i)` (then index), made
     /// when position j is first a parent.
     order: Vec<Vec<u32>>,
 }
@@ -89,7 +93,7 @@ impl<'a> Epc<'a> {
             late: false,
             choices: 0,
             fw: FailWords::new(inst),
-            order: vec![Vec::new(); inst.n_tasks() + 1],
+            order: vec![Vec::new(); inst.n_positions()],
         }
     }
 
@@ -126,8 +130,8 @@ impl<'a> Epc<'a> {
         if self.order[parent].is_empty() {
             let mut o: Vec<u32> = (0..inst.n_tasks() as u32).collect();
             o.sort_by(|&a, &b| {
-                inst.t(parent, a as usize + 1)
-                    .total_cmp(&inst.t(parent, b as usize + 1))
+                inst.cost(parent, a as usize)
+                    .total_cmp(&inst.cost(parent, b as usize))
             });
             self.order[parent] = o;
         }
@@ -146,7 +150,7 @@ impl<'a> Epc<'a> {
         let mut best: Option<(bool, f64, usize)> = None;
         for &i in &self.order[parent] {
             let i = i as usize;
-            let c = inst.t(parent, i + 1);
+            let c = inst.cost(parent, i);
             if let Some((z, v, _)) = best {
                 if c > 0.0 && (z || cap / c < v) {
                     break;
@@ -207,7 +211,7 @@ impl<'a> Epc<'a> {
                 fails.iter().map(|k| p[k]).sum()
             };
             let h = binary_entropy((wf / total).clamp(0.0, 1.0));
-            let c = inst.t(parent, i + 1);
+            let c = inst.cost(parent, i);
             let key = if c == 0.0 { (true, h) } else { (false, h / c) };
             let better = match best {
                 None => true,
@@ -230,7 +234,9 @@ impl<'a> Epc<'a> {
     fn entry(&mut self, set: &FaultSet, parent: usize) -> (f64, u32) {
         if set.len() <= 1 {
             let c = match set.first() {
-                Some(k) if parent != 0 => self.inst.probabilities()[k] * self.inst.t(parent, 0),
+                Some(k) if parent != 0 => {
+                    self.inst.probabilities()[k] * self.inst.return_cost(parent)
+                }
                 _ => 0.0,
             };
             return (c, LEAF);
@@ -247,9 +253,10 @@ impl<'a> Epc<'a> {
         let e = match self.pick(set, parent) {
             Some(i) => {
                 let (ps, fs) = self.inst.split(set, i);
-                let c = self.inst.probability(set) * self.inst.t(parent, i + 1)
-                    + self.entry(&ps, i + 1).0
-                    + self.entry(&fs, i + 1).0;
+                let q = self.inst.after(parent, i);
+                let c = self.inst.probability(set) * self.inst.cost(parent, i)
+                    + self.entry(&ps, q).0
+                    + self.entry(&fs, q).0;
                 (c, i as u32)
             }
             // Cannot happen on a validated instance (signatures are
@@ -292,8 +299,9 @@ impl<'a> Epc<'a> {
         }
         let i = task as usize;
         let (ps, fs) = self.inst.split(set, i);
-        let p = self.build(&ps, i + 1, b);
-        let f = self.build(&fs, i + 1, b);
+        let q = self.inst.after(parent, i);
+        let p = self.build(&ps, q, b);
+        let f = self.build(&fs, q, b);
         b.test(i, p, f)
     }
 
@@ -385,7 +393,7 @@ mod tests {
                     k,
                     (0..k).filter(|&f| (r >> (f % 61)) & 1 == 1 || f % 7 == (r % 7) as usize),
                 );
-                let parent = (r % (n as u64 + 1)) as usize;
+                let parent = (r % inst.n_positions() as u64) as usize;
                 assert_eq!(
                     e.choose_fast(&set, parent),
                     e.choose(&set, parent),
@@ -399,14 +407,15 @@ mod tests {
     fn plain_cost(inst: &Instance, e: &Epc<'_>, set: &FaultSet, parent: usize) -> f64 {
         match e.choose(set, parent) {
             None => match set.first() {
-                Some(k) if parent != 0 => inst.probabilities()[k] * inst.t(parent, 0),
+                Some(k) if parent != 0 => inst.probabilities()[k] * inst.return_cost(parent),
                 _ => 0.0,
             },
             Some(i) => {
                 let (ps, fs) = inst.split(set, i);
-                inst.probability(set) * inst.t(parent, i + 1)
-                    + plain_cost(inst, e, &ps, i + 1)
-                    + plain_cost(inst, e, &fs, i + 1)
+                let q = inst.after(parent, i);
+                inst.probability(set) * inst.cost(parent, i)
+                    + plain_cost(inst, e, &ps, q)
+                    + plain_cost(inst, e, &fs, q)
             }
         }
     }

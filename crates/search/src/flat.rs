@@ -138,21 +138,22 @@ impl Flat {
                 let fs = fw.of(task);
                 let ps: Vec<u64> = set.iter().zip(fs).map(|(a, b)| a & !b).collect();
                 let fl: Vec<u64> = set.iter().zip(fs).map(|(a, b)| a & b).collect();
+                let q = inst.after(parent, task);
                 let pi = self.id.len();
-                let cp = self.go(inst, fw, tree, pass, &ps, task + 1, me);
+                let cp = self.go(inst, fw, tree, pass, &ps, q, me);
                 let fi = self.id.len();
-                let cf = self.go(inst, fw, tree, fail, &fl, task + 1, me);
+                let cf = self.go(inst, fw, tree, fail, &fl, q, me);
                 self.node[me] = Node::Test {
                     task,
                     pass: pi,
                     fail: fi,
                 };
-                self.mass[me] * inst.t(parent, task + 1) + cp + cf
+                self.mass[me] * inst.cost(parent, task) + cp + cf
             }
             Some(&Vertex::Leaf { fault }) => {
                 self.node[me] = Node::Leaf(fault);
                 if parent != 0 {
-                    p[fault] * inst.t(parent, 0)
+                    p[fault] * inst.return_cost(parent)
                 } else {
                     0.0
                 }
@@ -207,6 +208,27 @@ impl Flat {
             u = self.up[u];
         }
         on
+    }
+
+    /// v's subtree contribution when its parent is at position `parent`
+    /// instead of `parent_pos[v]`: the stored cost when the position is the
+    /// same; otherwise v's move is re-priced, and so are its children where
+    /// they start from another position (only below a stationary task: a
+    /// robotic task's children start at its own position whatever the
+    /// parent's).
+    pub fn cost_from(&self, inst: &Instance, v: usize, parent: usize) -> f64 {
+        if parent == self.parent_pos[v] {
+            return self.cost[v];
+        }
+        match self.node[v] {
+            Node::Leaf(fault) => inst.probabilities()[fault] * inst.return_cost(parent),
+            Node::Test { task, pass, fail } => {
+                let q = inst.after(parent, task);
+                self.mass[v] * inst.cost(parent, task)
+                    + self.cost_from(inst, pass, q)
+                    + self.cost_from(inst, fail, q)
+            }
+        }
     }
 
     /// The cost of v's subtree restricted to `F(v) ∩ side`, where side is
@@ -265,7 +287,7 @@ impl Flat {
                     return if parent == 0 {
                         0.0
                     } else {
-                        inst.probabilities()[fault] * inst.t(parent, 0)
+                        inst.probabilities()[fault] * inst.return_cost(parent)
                     }
                 }
                 Node::Test { task, pass, fail } => {
@@ -284,21 +306,16 @@ impl Flat {
                     } else if !has_f {
                         v = pass;
                     } else if whole {
-                        return if parent == self.parent_pos[v] {
-                            self.cost[v]
-                        } else {
-                            self.mass[v] * inst.t(parent, task + 1)
-                                + self.cost[pass]
-                                + self.cost[fail]
-                        };
+                        return self.cost_from(inst, v, parent);
                     } else {
                         let m = mass_of(
                             inst.probabilities(),
                             fv.iter().zip(fi).map(|(a, b)| a & (b ^ flip)),
                         );
-                        return m * inst.t(parent, task + 1)
-                            + self.dup_cost(inst, fw, memo, pass, i, fail_side, task + 1)
-                            + self.dup_cost(inst, fw, memo, fail, i, fail_side, task + 1);
+                        let q = inst.after(parent, task);
+                        return m * inst.cost(parent, task)
+                            + self.dup_cost(inst, fw, memo, pass, i, fail_side, q)
+                            + self.dup_cost(inst, fw, memo, fail, i, fail_side, q);
                     }
                 }
             }

@@ -19,8 +19,11 @@ pub struct Hybrid<'a> {
     memo: FxHashMap<(FaultSet, u32), (f64, u32)>,
     /// Tasks by ascending duration from each position, made on first use.
     order: Vec<Vec<u32>>,
-    /// The least duration from any task back home.
+    /// The least duration from any robot position back home.
     min_return: f64,
+    /// Whether some task is stationary (a robot that ran only those is
+    /// still home and returns at no cost).
+    stationary: bool,
     /// The least duration from each position to another task (NaN until
     /// first needed).
     min_move: Vec<f64>,
@@ -34,21 +37,22 @@ pub struct Hybrid<'a> {
 impl<'a> Hybrid<'a> {
     /// An empty memo for `inst`.
     pub fn new(inst: &'a Instance, leaf_size: usize, deadline: Option<Instant>) -> Self {
-        let min_return = (1..=inst.n_tasks())
-            .map(|p| inst.t(p, 0))
+        let min_return = (1..inst.n_positions())
+            .map(|p| inst.return_cost(p))
             .fold(f64::INFINITY, f64::min);
         Hybrid {
             inst,
             epc: Epc::new(inst),
             leaf_size,
             memo: FxHashMap::default(),
-            order: vec![Vec::new(); inst.n_tasks() + 1],
+            stationary: (0..inst.n_tasks()).any(|i| inst.position_of(i).is_none()),
+            order: vec![Vec::new(); inst.n_positions()],
             min_return: if min_return.is_finite() {
                 min_return
             } else {
                 0.0
             },
-            min_move: vec![f64::NAN; inst.n_tasks() + 1],
+            min_move: vec![f64::NAN; inst.n_positions()],
             deadline,
             late: false,
             steps: 0,
@@ -81,8 +85,19 @@ impl<'a> Hybrid<'a> {
 
     fn leaf_cost(&self, set: &FaultSet, parent: usize) -> f64 {
         match set.first() {
-            Some(k) if parent != 0 => self.inst.probabilities()[k] * self.inst.t(parent, 0),
+            Some(k) if parent != 0 => self.inst.probabilities()[k] * self.inst.return_cost(parent),
             _ => 0.0,
+        }
+    }
+
+    /// The least return home of any fault below a vertex whose parent is at
+    /// `parent`: from home only stationary tasks keep the robot there.
+    #[inline]
+    fn min_return_from(&self, parent: usize) -> f64 {
+        if parent == 0 && self.stationary {
+            0.0
+        } else {
+            self.min_return
         }
     }
 
@@ -91,8 +106,8 @@ impl<'a> Hybrid<'a> {
             let inst = self.inst;
             let mut o: Vec<u32> = (0..inst.n_tasks() as u32).collect();
             o.sort_by(|&a, &b| {
-                inst.t(parent, a as usize + 1)
-                    .total_cmp(&inst.t(parent, b as usize + 1))
+                inst.cost(parent, a as usize)
+                    .total_cmp(&inst.cost(parent, b as usize))
             });
             self.order[parent] = o;
         }
@@ -128,9 +143,10 @@ impl<'a> Hybrid<'a> {
     /// `P(set) t[parent][i] + H(pass) + H(fail)`.
     pub fn with_task(&mut self, set: &FaultSet, parent: usize, i: usize) -> f64 {
         let (ps, fs) = self.inst.split(set, i);
-        self.inst.probability(set) * self.inst.t(parent, i + 1)
-            + self.entry(&ps, i + 1).0
-            + self.entry(&fs, i + 1).0
+        let q = self.inst.after(parent, i);
+        self.inst.probability(set) * self.inst.cost(parent, i)
+            + self.entry(&ps, q).0
+            + self.entry(&fs, q).0
     }
 
     /// The optimum for two faults, without the memo: one task that tells
@@ -144,11 +160,12 @@ impl<'a> Hybrid<'a> {
         };
         let mass = inst.probability(set);
         self.order(parent);
+        let min_return = self.min_return_from(parent);
         let mut best = (f64::INFINITY, LEAF);
         for idx in 0..inst.n_tasks() {
             let i = self.order[parent][idx] as usize;
-            let c = inst.t(parent, i + 1);
-            if mass * (c + self.min_return) > best.0 {
+            let c = inst.cost(parent, i);
+            if mass * (c + min_return) > best.0 {
                 break;
             }
             let fails = inst.fail_set(i);
@@ -158,7 +175,7 @@ impl<'a> Hybrid<'a> {
             }
             // The pass child first, as `with_task` adds them.
             let (first, second) = if fa { (b, a) } else { (a, b) };
-            let home = inst.t(i + 1, 0);
+            let home = inst.return_cost(inst.after(parent, i));
             let v = mass * c + p[first] * home + p[second] * home;
             if v < best.0 || (v == best.0 && (i as u32) < best.1) {
                 best = (v, i as u32);
@@ -173,24 +190,26 @@ impl<'a> Hybrid<'a> {
         let inst = self.inst;
         let mass = inst.probability(set);
         self.order(parent);
+        let min_return = self.min_return_from(parent);
         let mut best = (f64::INFINITY, LEAF);
         for idx in 0..inst.n_tasks() {
             let i = self.order[parent][idx] as usize;
-            let c = inst.t(parent, i + 1);
-            if mass * (c + self.min_return) > best.0 {
+            let c = inst.cost(parent, i);
+            if mass * (c + min_return) > best.0 {
                 break;
             }
             if !inst.splits(set, i) {
                 continue;
             }
             let (ps, fs) = inst.split(set, i);
+            let q = inst.after(parent, i);
             // Skip the task when even the cheapest completion of both
             // children cannot beat the best so far (no new states).
-            let lb = mass * c + self.lower(&ps, i + 1) + self.lower(&fs, i + 1);
+            let lb = mass * c + self.lower(&ps, q) + self.lower(&fs, q);
             if lb > best.0 {
                 continue;
             }
-            let v = mass * c + self.entry(&ps, i + 1).0 + self.entry(&fs, i + 1).0;
+            let v = mass * c + self.entry(&ps, q).0 + self.entry(&fs, q).0;
             if v < best.0 || (v == best.0 && (i as u32) < best.1) {
                 best = (v, i as u32);
             }
@@ -199,7 +218,8 @@ impl<'a> Hybrid<'a> {
     }
 
     /// A lower bound on any subtree for (set, parent): a leaf's exact cost,
-    /// or at least one move from `parent` and one return home per fault.
+    /// or at least one move from `parent` (not to the task at `parent`,
+    /// which is on the path) and one return home per fault.
     fn lower(&mut self, set: &FaultSet, parent: usize) -> f64 {
         if set.len() <= 1 {
             return self.leaf_cost(set, parent);
@@ -207,11 +227,11 @@ impl<'a> Hybrid<'a> {
         if self.min_move[parent].is_nan() {
             let inst = self.inst;
             self.min_move[parent] = (0..inst.n_tasks())
-                .filter(|&i| i + 1 != parent)
-                .map(|i| inst.t(parent, i + 1))
+                .filter(|&i| inst.position_of(i) != Some(parent))
+                .map(|i| inst.cost(parent, i))
                 .fold(f64::INFINITY, f64::min);
         }
-        self.inst.probability(set) * (self.min_move[parent] + self.min_return)
+        self.inst.probability(set) * (self.min_move[parent] + self.min_return_from(parent))
     }
 
     /// Builds the base heuristic's subtree for (set, parent).
@@ -233,8 +253,9 @@ impl<'a> Hybrid<'a> {
         }
         let i = task as usize;
         let (ps, fs) = self.inst.split(set, i);
-        let p = self.build_by(&ps, i + 1, b, entry);
-        let f = self.build_by(&fs, i + 1, b, entry);
+        let q = self.inst.after(parent, i);
+        let p = self.build_by(&ps, q, b, entry);
+        let f = self.build_by(&fs, q, b, entry);
         b.test(i, p, f)
     }
 
@@ -250,8 +271,9 @@ impl<'a> Hybrid<'a> {
             if let Some((b, _)) = best {
                 // No subtree beats the bound: the look-ahead cannot win.
                 let (ps, fs) = self.inst.split(set, i);
-                let c = mass * self.inst.t(parent, i + 1);
-                if c + self.lower(&ps, i + 1) + self.lower(&fs, i + 1) > b {
+                let q = self.inst.after(parent, i);
+                let c = mass * self.inst.cost(parent, i);
+                if c + self.lower(&ps, q) + self.lower(&fs, q) > b {
                     continue;
                 }
             }
@@ -276,9 +298,10 @@ impl<'a> Hybrid<'a> {
         let e = match self.rollout_choice(set, parent) {
             Some(i) => {
                 let (ps, fs) = self.inst.split(set, i);
-                let c = self.inst.probability(set) * self.inst.t(parent, i + 1)
-                    + self.rollout_entry(&ps, i + 1).0
-                    + self.rollout_entry(&fs, i + 1).0;
+                let q = self.inst.after(parent, i);
+                let c = self.inst.probability(set) * self.inst.cost(parent, i)
+                    + self.rollout_entry(&ps, q).0
+                    + self.rollout_entry(&fs, q).0;
                 (c, i as u32)
             }
             None => (f64::INFINITY, LEAF),
@@ -311,8 +334,9 @@ impl<'a> Hybrid<'a> {
         }
         let i = self.rollout_choice(set, parent)?;
         let (ps, fs) = self.inst.split(set, i);
-        let p = self.rollout_into(&ps, i + 1, b)?;
-        let f = self.rollout_into(&fs, i + 1, b)?;
+        let q = self.inst.after(parent, i);
+        let p = self.rollout_into(&ps, q, b)?;
+        let f = self.rollout_into(&fs, q, b)?;
         Some(b.test(i, p, f))
     }
 

@@ -73,7 +73,7 @@ pub fn restricted_cost(
                 return if parent == 0 {
                     0.0
                 } else {
-                    inst.probabilities()[*fault] * inst.t(parent, 0)
+                    inst.probabilities()[*fault] * inst.return_cost(parent)
                 }
             }
             Some(&Vertex::Test { task, pass, fail }) => {
@@ -83,9 +83,10 @@ pub fn restricted_cost(
                 } else if fs.is_empty() {
                     id = pass;
                 } else {
-                    return inst.probability(set) * inst.t(parent, task + 1)
-                        + restricted_cost(inst, tree, pass, &ps, task + 1)
-                        + restricted_cost(inst, tree, fail, &fs, task + 1);
+                    let q = inst.after(parent, task);
+                    return inst.probability(set) * inst.cost(parent, task)
+                        + restricted_cost(inst, tree, pass, &ps, q)
+                        + restricted_cost(inst, tree, fail, &fs, q);
                 }
             }
             None => return f64::INFINITY,
@@ -147,12 +148,13 @@ pub fn vertex_infos(inst: &Instance, tree: &PolicyTree) -> Vec<VertexInfo> {
                 let (ps, fs) = inst.split(&set, task);
                 let mut p2 = path;
                 p2.insert(task);
-                inst.probability(&set) * inst.t(parent, task + 1)
-                    + go(inst, tree, pass, ps, task + 1, p2.clone(), out)
-                    + go(inst, tree, fail, fs, task + 1, p2, out)
+                let q = inst.after(parent, task);
+                inst.probability(&set) * inst.cost(parent, task)
+                    + go(inst, tree, pass, ps, q, p2.clone(), out)
+                    + go(inst, tree, fail, fs, q, p2, out)
             }
             Some(Vertex::Leaf { fault }) if parent != 0 => {
-                inst.probabilities()[*fault] * inst.t(parent, 0)
+                inst.probabilities()[*fault] * inst.return_cost(parent)
             }
             _ => 0.0,
         };
@@ -176,6 +178,31 @@ pub fn vertex_infos(inst: &Instance, tree: &PolicyTree) -> Vec<VertexInfo> {
 pub enum Operator {
     Duplication,
     Regeneration,
+    /// Re-posing: v's task replaced by another task of its class (another
+    /// pose of the same user task, SPEC 7.1), v's subtree kept and
+    /// re-priced from the new position. The tree is the duplication
+    /// insertion of that task above v (v's own task no longer splits and is
+    /// dropped), so [`insert`] builds it that way; local search prices it
+    /// on its own, in place of that duplication, on instances where some
+    /// class has two or more tasks ([`has_classes`]).
+    Repose,
+}
+
+/// Whether some task class has two or more members (an instance compiled
+/// from poses): only then does local search consider re-posing moves, so a
+/// plain instance keeps exactly the paper's neighbourhood.
+pub fn has_classes(inst: &Instance) -> bool {
+    let mut classes: Vec<usize> = (0..inst.n_tasks()).map(|i| inst.task_class(i)).collect();
+    classes.sort_unstable();
+    classes.dedup();
+    classes.len() < inst.n_tasks()
+}
+
+/// Whether `other` re-poses a vertex executing `task`: a different task of
+/// the same class.
+#[inline]
+pub fn is_repose(inst: &Instance, task: usize, other: usize) -> bool {
+    other != task && inst.task_class(other) == inst.task_class(task)
 }
 
 /// The tree with `task` inserted above vertex `v` by `op`. The caller
@@ -189,25 +216,32 @@ pub fn insert<R: Regenerate + ?Sized>(
     op: Operator,
     epc: &mut R,
 ) -> PolicyTree {
+    /// The vertex being copied: its id, set and its parent's position.
+    struct At<'s> {
+        id: VertexId,
+        set: &'s FaultSet,
+        parent: usize,
+    }
     fn go<R: Regenerate + ?Sized>(
         inst: &Instance,
         tree: &PolicyTree,
-        id: VertexId,
-        set: &FaultSet,
+        at: At<'_>,
         target: (VertexId, usize, Operator),
         epc: &mut R,
         b: &mut TreeBuilder,
     ) -> VertexId {
         let (v, task, op) = target;
+        let At { id, set, parent } = at;
         if id == v && inst.splits(set, task) {
             let (ps, fs) = inst.split(set, task);
             let (p, f) = match op {
-                Operator::Duplication => (
+                Operator::Duplication | Operator::Repose => (
                     restricted_copy(inst, tree, v, &ps, b),
                     restricted_copy(inst, tree, v, &fs, b),
                 ),
                 Operator::Regeneration => {
-                    (epc.build(&ps, task + 1, b), epc.build(&fs, task + 1, b))
+                    let q = inst.after(parent, task);
+                    (epc.build(&ps, q, b), epc.build(&fs, q, b))
                 }
             };
             return b.test(task, p, f);
@@ -219,8 +253,31 @@ pub fn insert<R: Regenerate + ?Sized>(
                 fail,
             }) => {
                 let (ps, fs) = inst.split(set, a);
-                let p = go(inst, tree, pass, &ps, target, epc, b);
-                let f = go(inst, tree, fail, &fs, target, epc, b);
+                let q = inst.after(parent, a);
+                let p = go(
+                    inst,
+                    tree,
+                    At {
+                        id: pass,
+                        set: &ps,
+                        parent: q,
+                    },
+                    target,
+                    epc,
+                    b,
+                );
+                let f = go(
+                    inst,
+                    tree,
+                    At {
+                        id: fail,
+                        set: &fs,
+                        parent: q,
+                    },
+                    target,
+                    epc,
+                    b,
+                );
                 b.test(a, p, f)
             }
             Some(&Vertex::Leaf { fault }) => b.leaf(fault),
@@ -228,15 +285,13 @@ pub fn insert<R: Regenerate + ?Sized>(
         }
     }
     let mut b = PolicyTree::builder();
-    let root = go(
-        inst,
-        tree,
-        tree.root(),
-        &inst.all_faults(),
-        (v, task, op),
-        epc,
-        &mut b,
-    );
+    let all = inst.all_faults();
+    let at = At {
+        id: tree.root(),
+        set: &all,
+        parent: 0,
+    };
+    let root = go(inst, tree, at, (v, task, op), epc, &mut b);
     b.finish(root)
 }
 
@@ -307,9 +362,10 @@ mod tests {
         let e = evaluate(&inst, &n).unwrap();
         let infos = vertex_infos(&inst, &t);
         let (ps, fs) = inst.split(&infos[0].set, 0);
-        let priced = inst.t(0, 1)
-            + restricted_cost(&inst, &t, t.root(), &ps, 1)
-            + restricted_cost(&inst, &t, t.root(), &fs, 1);
+        let q = inst.after(0, 0);
+        let priced = inst.cost(0, 0)
+            + restricted_cost(&inst, &t, t.root(), &ps, q)
+            + restricted_cost(&inst, &t, t.root(), &fs, q);
         assert!((e.expected_duration - priced).abs() < 1e-12);
     }
 
@@ -322,7 +378,8 @@ mod tests {
         let e = evaluate(&inst, &n).unwrap();
         let all = inst.all_faults();
         let (ps, fs) = inst.split(&all, 0);
-        let priced = inst.t(0, 1) + epc.cost(&ps, 1) + epc.cost(&fs, 1);
+        let q = inst.after(0, 0);
+        let priced = inst.cost(0, 0) + epc.cost(&ps, q) + epc.cost(&fs, q);
         assert!((e.expected_duration - priced).abs() < 1e-12);
         assert!(shape(&inst, &n, n.root()).ends_with(",F4)"));
     }

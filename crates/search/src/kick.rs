@@ -28,8 +28,9 @@ fn replace_at(
     if u == v {
         let set = flat.fault_set(inst, v);
         let (ps, fs) = inst.split(&set, task);
-        let p = h.rollout_into(&ps, task + 1, b)?;
-        let f = h.rollout_into(&fs, task + 1, b)?;
+        let q = inst.after(flat.parent_pos[v], task);
+        let p = h.rollout_into(&ps, q, b)?;
+        let f = h.rollout_into(&fs, q, b)?;
         return Some(b.test(task, p, f));
     }
     match flat.node[u] {

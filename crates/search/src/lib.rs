@@ -10,7 +10,13 @@
 //!   `--method best`);
 //! - [`climb`], [`flat`]: the local search's incremental engine;
 //!   [`reference`](mod@reference): the straightforward one, kept as its test oracle;
-//! - [`sequence`]: the `fixed-full` and `fixed-stop` baselines.
+//! - [`sequence`]: the `fixed-full` and `fixed-stop` baselines, with
+//!   [`tour`]: their tours over task classes (one pose per task).
+//!
+//! Every method prices moves through the instance's position API
+//! ([`diagseq_core::Instance::cost`], `after`, `return_cost`), so it is
+//! right on instances compiled from poses and with stationary tasks (SPEC
+//! 7.1-7.2) as well as on plain ones.
 //!
 //! Every function returns a [`diagseq_core::Outcome`]; callers re-check it with
 //! [`diagseq_core::Outcome::verify`].
@@ -35,6 +41,7 @@ pub mod local;
 pub mod reference;
 pub mod rollout;
 pub mod sequence;
+pub mod tour;
 
 pub use epc::{epc, epc_until, Epc};
 pub use local::{local_search, ls, ls_until, Operators, SearchStats};

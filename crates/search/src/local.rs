@@ -16,6 +16,18 @@
 //! (vertices in pre-order, tasks ascending, duplication before
 //! regeneration), so the result is deterministic.
 //!
+//! Poses (SPEC 7.1) reach local search as an instance whose tasks are the
+//! (task, pose) pairs ([`Instance::task_class`] names the user's task), so
+//! the insertion neighbourhood is already over (task, pose) pairs. On such
+//! an instance one more move exists: **re-posing** a vertex (its task
+//! replaced by another pose of the same task, its subtree kept and priced
+//! from the new position; [`crate::insertion::Operator::Repose`]). It is
+//! considered whatever the operators, in place of the (identical)
+//! duplication insertion of that task; on an instance without poses it does
+//! not exist, so the paper's neighbourhood and trees are unchanged. Moves
+//! are priced through the instance's position API (`cost`, `after`,
+//! `return_cost`), so stationary tasks (SPEC 7.2) are priced right.
+//!
 //! On the operators: duplication keeps the structure below v and can only
 //! *remove* work from it, so it is strong at moving one good task up the
 //! tree, but cannot repair a poor subtree; regeneration rebuilds both sides
@@ -94,6 +106,8 @@ pub struct SearchStats {
     pub neighbours: u64,
     pub improvements_duplication: u64,
     pub improvements_regeneration: u64,
+    /// Re-pose moves taken (only on instances with poses).
+    pub improvements_repose: u64,
 }
 
 /// Improves `start` to a local optimum; returns the tree, its value and the
@@ -142,6 +156,10 @@ pub fn ls_until(inst: &Instance, ops: Operators, deadline: Option<Instant>) -> O
         "improvements_regeneration".into(),
         s.improvements_regeneration as f64,
     );
+    if crate::insertion::has_classes(inst) {
+        out.stats
+            .insert("improvements_repose".into(), s.improvements_repose as f64);
+    }
     out.stats.insert("epc_memo".into(), epc.memo_len() as f64);
     out
 }

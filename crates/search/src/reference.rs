@@ -5,7 +5,7 @@
 //! same tie rule, same stopping rule; it is slow beyond a few hundred faults.
 
 use crate::epc::Epc;
-use crate::insertion::{insert, restricted_cost, vertex_infos, Operator};
+use crate::insertion::{has_classes, insert, is_repose, restricted_cost, vertex_infos, Operator};
 use crate::local::{Operators, SearchStats, RELATIVE_EPSILON};
 use diagseq_core::{Instance, PolicyTree, Vertex};
 
@@ -19,21 +19,24 @@ pub fn local_search_reference(
 ) -> (PolicyTree, f64, SearchStats) {
     let mut tree = start;
     let mut stats = SearchStats::default();
+    let classes = has_classes(inst);
     loop {
         let infos = vertex_infos(inst, &tree);
         let total = infos.first().map(|i| i.cost).unwrap_or(0.0);
         let mut best: Option<(f64, usize, usize, Operator)> = None;
         for info in &infos {
-            if !matches!(tree.get(info.id), Some(Vertex::Test { .. })) {
+            let Some(&Vertex::Test { task: own, .. }) = tree.get(info.id) else {
                 continue;
-            }
+            };
             let mass = inst.probability(&info.set);
             for i in 0..inst.n_tasks() {
                 if info.path.contains(i) || !inst.splits(&info.set, i) {
                     continue;
                 }
                 let (ps, fs) = inst.split(&info.set, i);
-                let base = mass * inst.t(info.parent, i + 1);
+                let base = mass * inst.cost(info.parent, i);
+                let q = inst.after(info.parent, i);
+                let repose = classes && is_repose(inst, own, i);
                 let mut consider = |value: f64, op: Operator| {
                     stats.neighbours += 1;
                     let delta = value - info.cost;
@@ -41,14 +44,21 @@ pub fn local_search_reference(
                         best = Some((delta, info.id, i, op));
                     }
                 };
-                if ops.duplication {
+                if ops.duplication || repose {
+                    // Re-posing v is the duplication of a class-mate of
+                    // its task (v's own task then no longer splits).
                     let v = base
-                        + restricted_cost(inst, &tree, info.id, &ps, i + 1)
-                        + restricted_cost(inst, &tree, info.id, &fs, i + 1);
-                    consider(v, Operator::Duplication);
+                        + restricted_cost(inst, &tree, info.id, &ps, q)
+                        + restricted_cost(inst, &tree, info.id, &fs, q);
+                    let op = if repose {
+                        Operator::Repose
+                    } else {
+                        Operator::Duplication
+                    };
+                    consider(v, op);
                 }
                 if ops.regeneration {
-                    let v = base + epc.cost(&ps, i + 1) + epc.cost(&fs, i + 1);
+                    let v = base + epc.cost(&ps, q) + epc.cost(&fs, q);
                     consider(v, Operator::Regeneration);
                 }
             }
@@ -62,6 +72,7 @@ pub fn local_search_reference(
                 match op {
                     Operator::Duplication => stats.improvements_duplication += 1,
                     Operator::Regeneration => stats.improvements_regeneration += 1,
+                    Operator::Repose => stats.improvements_repose += 1,
                 }
             }
             _ => return (tree, total, stats),

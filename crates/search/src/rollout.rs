@@ -213,10 +213,11 @@ pub fn rollout_until(inst: &Instance, cfg: RolloutConfig, deadline: Option<Insta
             break;
         }
         let (ps, fs) = inst.split(&all, i);
+        let q = inst.after(0, i);
         let mut b = PolicyTree::builder();
         let (Some(p), Some(f)) = (
-            hybrid.rollout_into(&ps, i + 1, &mut b),
-            hybrid.rollout_into(&fs, i + 1, &mut b),
+            hybrid.rollout_into(&ps, q, &mut b),
+            hybrid.rollout_into(&fs, q, &mut b),
         ) else {
             break;
         };

@@ -2,10 +2,10 @@
 //!
 //! - `fixed-full`: every task, in one order, whatever the outcomes — what the
 //!   industrial cell does today. Every fault costs the same home-to-home tour,
-//!   so the order is a short asymmetric tour: exact (Held-Karp) for N <= 12,
-//!   otherwise nearest neighbour improved by or-opt moves to a local optimum.
-//!   It is not a policy tree (it runs redundant tasks), so its outcome carries
-//!   the order and no tree; the runner checks its value with
+//!   so the order is a short asymmetric tour: exact (Held-Karp) up to 12
+//!   tasks, otherwise nearest neighbour improved by or-opt moves to a local
+//!   optimum. It is not a policy tree (it runs redundant tasks), so its
+//!   outcome carries the order and no tree; the runner checks its value with
 //!   `full_sequence_duration`.
 //! - `fixed-stop`: one order for every board, stopping as soon as the fault
 //!   is identified. A task of the order that cannot split the faults still
@@ -14,79 +14,34 @@
 //!   and drawn like the others. The order is chosen greedily (largest
 //!   expected entropy gain per unit of time) and improved by task-relocation
 //!   moves to a local optimum.
+//!
+//! With poses (SPEC 7.1) a sequence runs each user task once, in one of its
+//! poses: the tours are over task classes ([`crate::tour`]; Held-Karp over
+//! class subsets and robot positions, or the poses chosen by a shortest path
+//! for each order tried), and fixed-stop also re-poses tasks of its order.
+//! Stationary tasks (SPEC 7.2) are priced through the position API: their
+//! duration, the robot staying where it is.
 
-use diagseq_core::tree::full_sequence_duration;
+use crate::tour::{best_poses, classes, exact_fits, exact_tour, nearest_neighbour, tour_duration};
 use diagseq_core::{FaultSet, Instance, Outcome, PolicyTree, Status, TreeBuilder, VertexId};
 use std::time::Instant;
 
-/// A short home-to-home tour through every task (see module docs).
+/// A short home-to-home tour through every class, one pose each (see the
+/// module docs).
 pub fn full_tour(inst: &Instance) -> Vec<usize> {
-    let n = inst.n_tasks();
-    if n <= 12 {
-        return held_karp(inst);
+    let (members, of_task) = classes(inst);
+    if exact_fits(inst, members.len()) {
+        return exact_tour(inst, &members);
     }
-    // Nearest neighbour from home.
-    let mut order = Vec::with_capacity(n);
-    let mut used = vec![false; n];
-    let mut last = 0;
-    for _ in 0..n {
-        let next = (0..n)
-            .filter(|&j| !used[j])
-            .min_by(|&a, &b| inst.t(last, a + 1).total_cmp(&inst.t(last, b + 1)))
-            .unwrap_or(0);
-        used[next] = true;
-        order.push(next);
-        last = next + 1;
+    let mut order = nearest_neighbour(inst, &of_task, members.len());
+    if members.len() == inst.n_tasks() {
+        improve_by_relocation(&mut order, |o| tour_duration(inst, o));
+    } else {
+        // The classes' order is improved with the best poses for each
+        // order (a shortest path over the poses), then those poses taken.
+        improve_by_relocation(&mut order, |o| best_poses(inst, &members, &of_task, o).1);
+        order = best_poses(inst, &members, &of_task, &order).0;
     }
-    improve_by_relocation(&mut order, |o| full_sequence_duration(inst, o));
-    order
-}
-
-fn held_karp(inst: &Instance) -> Vec<usize> {
-    let n = inst.n_tasks();
-    let full = (1usize << n) - 1;
-    let mut dp = vec![f64::INFINITY; (1 << n) * n];
-    let mut from = vec![usize::MAX; (1 << n) * n];
-    for j in 0..n {
-        dp[(1 << j) * n + j] = inst.t(0, j + 1);
-    }
-    for mask in 1..=full {
-        for j in 0..n {
-            let cur = dp[mask * n + j];
-            if mask & (1 << j) == 0 || !cur.is_finite() {
-                continue;
-            }
-            for k in 0..n {
-                if mask & (1 << k) != 0 {
-                    continue;
-                }
-                let m2 = mask | (1 << k);
-                let v = cur + inst.t(j + 1, k + 1);
-                if v < dp[m2 * n + k] {
-                    dp[m2 * n + k] = v;
-                    from[m2 * n + k] = j;
-                }
-            }
-        }
-    }
-    let mut end = 0;
-    let mut best = f64::INFINITY;
-    for j in 0..n {
-        let v = dp[full * n + j] + inst.t(j + 1, 0);
-        if v < best {
-            best = v;
-            end = j;
-        }
-    }
-    let mut order = Vec::with_capacity(n);
-    let (mut mask, mut j) = (full, end);
-    while j != usize::MAX {
-        order.push(j);
-        let prev = from[mask * n + j];
-        mask &= !(1 << j);
-        j = prev;
-    }
-    order.reverse();
     order
 }
 
@@ -115,6 +70,37 @@ fn improve_by_relocation(order: &mut Vec<usize>, cost: impl Fn(&[usize]) -> f64)
             }
         }
     }
+}
+
+/// First-improvement re-posing: each task of `order` replaced by another
+/// task of its class while that helps; whether anything changed.
+fn improve_by_reposing(
+    order: &mut [usize],
+    members: &[Vec<usize>],
+    of_task: &[usize],
+    cost: impl Fn(&[usize]) -> f64,
+) -> bool {
+    let mut best = cost(order);
+    let mut changed = false;
+    let mut improved = true;
+    while improved {
+        improved = false;
+        for a in 0..order.len() {
+            let own = order[a];
+            for &other in members[of_task[own]].iter().filter(|&&o| o != own) {
+                let keep = order[a];
+                order[a] = other;
+                let c = cost(order);
+                if c < best - 1e-12 * best.abs().max(1.0) {
+                    best = c;
+                    (improved, changed) = (true, true);
+                } else {
+                    order[a] = keep;
+                }
+            }
+        }
+    }
+    changed
 }
 
 /// Builds the stop-early tree of an order (skipping non-splitting tasks).
@@ -156,14 +142,15 @@ pub fn stop_cost(inst: &Instance, order: &[usize]) -> f64 {
                 next.push((set, last));
                 continue;
             }
-            total += inst.probability(&set) * inst.t(last, i + 1);
+            total += inst.probability(&set) * inst.cost(last, i);
             let (ps, fs) = inst.split(&set, i);
+            let q = inst.after(last, i);
             for s in [ps, fs] {
                 if s.len() == 1 {
                     let k = s.first().unwrap_or(0);
-                    total += inst.probabilities()[k] * inst.t(i + 1, 0);
+                    total += inst.probabilities()[k] * inst.return_cost(q);
                 } else {
-                    next.push((s, i + 1));
+                    next.push((s, q));
                 }
             }
         }
@@ -175,17 +162,17 @@ pub fn stop_cost(inst: &Instance, order: &[usize]) -> f64 {
     f64::INFINITY
 }
 
-/// The greedy start of `fixed-stop`: repeatedly the task with the largest
-/// expected entropy reduction of the current partition per unit of time.
-fn greedy_stop_order(inst: &Instance) -> Vec<usize> {
-    let n = inst.n_tasks();
+/// The greedy start of `fixed-stop`: repeatedly the task (of a class not
+/// yet used) with the largest expected entropy reduction of the current
+/// partition per unit of time.
+fn greedy_stop_order(inst: &Instance, of_task: &[usize], n_classes: usize) -> Vec<usize> {
     let mut blocks = vec![inst.all_faults()];
     let mut order = Vec::new();
-    let mut used = vec![false; n];
+    let mut used = vec![false; n_classes];
     let mut last = 0;
     while blocks.iter().any(|b| b.len() > 1) {
         let mut best: Option<(f64, usize)> = None;
-        for (i, _) in used.iter().enumerate().filter(|(_, &u)| !u) {
+        for i in (0..inst.n_tasks()).filter(|&i| !used[of_task[i]]) {
             let mut gain = 0.0;
             let mut splits_any = false;
             for s in &blocks {
@@ -205,16 +192,16 @@ fn greedy_stop_order(inst: &Instance) -> Vec<usize> {
             if !splits_any {
                 continue;
             }
-            let c = inst.t(last, i + 1).max(1e-12);
+            let c = inst.cost(last, i).max(1e-12);
             let score = gain / c;
             if best.is_none_or(|b| score > b.0) {
                 best = Some((score, i));
             }
         }
         let Some((_, i)) = best else { break };
-        used[i] = true;
+        used[of_task[i]] = true;
         order.push(i);
-        last = i + 1;
+        last = inst.after(last, i);
         blocks = blocks
             .into_iter()
             .flat_map(|s| {
@@ -234,7 +221,7 @@ fn greedy_stop_order(inst: &Instance) -> Vec<usize> {
 pub fn fixed_full(inst: &Instance) -> Outcome {
     let start = Instant::now();
     let order = full_tour(inst);
-    let value = full_sequence_duration(inst, &order);
+    let value = tour_duration(inst, &order);
     Outcome {
         method: "fixed-full".into(),
         tree: None,
@@ -250,15 +237,25 @@ pub fn fixed_full(inst: &Instance) -> Outcome {
 /// The `fixed-stop` baseline: one order, stopping once the fault is known.
 pub fn fixed_stop(inst: &Instance) -> Outcome {
     let start = Instant::now();
-    let mut order = greedy_stop_order(inst);
-    // Tasks not in the order may still help once relocated: append them so
-    // the relocation moves can use them (unused trailing tasks cost nothing).
-    for i in 0..inst.n_tasks() {
-        if !order.contains(&i) {
-            order.push(i);
+    let (members, of_task) = classes(inst);
+    let mut order = greedy_stop_order(inst, &of_task, members.len());
+    // Classes not in the order may still help once relocated: append their
+    // first task so the relocation moves can use them (unused trailing tasks
+    // cost nothing).
+    for m in &members {
+        if !order.iter().any(|&i| of_task[i] == of_task[m[0]]) {
+            order.push(m[0]);
         }
     }
-    improve_by_relocation(&mut order, |o| stop_cost(inst, o));
+    let cost = |o: &[usize]| stop_cost(inst, o);
+    loop {
+        improve_by_relocation(&mut order, cost);
+        if members.len() == inst.n_tasks()
+            || !improve_by_reposing(&mut order, &members, &of_task, cost)
+        {
+            break;
+        }
+    }
     let tree = stop_tree(inst, &order);
     let value = stop_cost(inst, &order);
     let mut out = Outcome::with_tree("fixed-stop", tree, value, Status::Heuristic);
@@ -279,7 +276,12 @@ mod tests {
                 generator::generate(&generator::GeneratorConfig::new(n, k, seed), 1).unwrap();
             let f = fixed_full(&inst);
             let naive: Vec<usize> = (0..n).collect();
-            assert!(f.value.unwrap() <= full_sequence_duration(&inst, &naive) + 1e-9);
+            assert!(f.value.unwrap() <= tour_duration(&inst, &naive) + 1e-9);
+            assert_eq!(
+                f.value.unwrap().to_bits(),
+                diagseq_core::tree::full_sequence_duration(&inst, f.sequence.as_ref().unwrap())
+                    .to_bits()
+            );
             let s = fixed_stop(&inst);
             let e = evaluate(&inst, s.tree.as_ref().unwrap()).unwrap();
             assert!((e.expected_duration - s.value.unwrap()).abs() < 1e-9);

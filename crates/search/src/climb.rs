@@ -300,6 +300,11 @@ pub fn climb<R: Regenerate>(
     }
 }
 
+/// The integration tests' small instances with poses and stationary tasks.
+#[cfg(test)]
+#[path = "../tests/common/mod.rs"]
+mod common;
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -350,7 +355,34 @@ mod tests {
     fn incremental_prices_equal_full_re_evaluation_after_random_moves() {
         // 30x150 uses the word-vector sets beyond 128 faults.
         for (n, k, seed) in [(6, 12, 1), (12, 30, 2), (20, 60, 3), (30, 150, 4)] {
-            let inst = generate(&GeneratorConfig::new(n, k, seed), 1).unwrap();
+            random_moves(
+                &generate(&GeneratorConfig::new(n, k, seed), 1).unwrap(),
+                seed,
+            );
+        }
+    }
+
+    #[test]
+    fn incremental_prices_equal_full_re_evaluation_with_poses_and_stationary_tasks() {
+        use super::common::{compiled, user_data};
+        for (n, st, poses, k, seed) in [(6, 2, 3, 14, 1), (8, 2, 3, 24, 2), (10, 3, 2, 40, 3)] {
+            let inst = compiled(&user_data(n, st, poses, k, seed));
+            assert!(
+                has_classes(&inst) && inst.has_stationary(),
+                "{:?} {:?}",
+                inst.tasks(),
+                inst.stationary()
+            );
+            random_moves(&inst, seed);
+        }
+    }
+
+    /// Applies 12 random moves and compares every price with the full
+    /// re-evaluation after each.
+    fn random_moves(inst: &Instance, seed: u64) {
+        let (n, k) = (inst.n_tasks(), inst.n_faults());
+        let inst = inst.clone();
+        {
             let mut epc = Epc::new(&inst);
             let (t0, _) = epc.tree();
             let mut c = Climber {
@@ -369,11 +401,13 @@ mod tests {
                 r ^= r << 13;
                 r ^= r >> 7;
                 r ^= r << 17;
-                let moves: Vec<(usize, usize)> = (st.cands.iter().enumerate())
-                    .flat_map(|(v, l)| l.iter().map(move |c| (v, c.task)))
+                let moves: Vec<(usize, usize, bool)> = (st.cands.iter().enumerate())
+                    .flat_map(|(v, l)| l.iter().map(move |c| (v, c.task, c.repose)))
                     .collect();
-                let (v, i) = moves[(r % moves.len() as u64) as usize];
-                let op = if r & (1 << 40) == 0 {
+                let (v, i, repose) = moves[(r % moves.len() as u64) as usize];
+                let op = if repose {
+                    Operator::Repose
+                } else if r & (1 << 40) == 0 {
                     Operator::Duplication
                 } else {
                     Operator::Regeneration
@@ -386,7 +420,7 @@ mod tests {
                     assert_eq!(infos[u].cost.to_bits(), st.flat.cost[u].to_bits());
                     assert_eq!(a.len(), b.len(), "{n}x{k} vertex {u}");
                     for (x, y) in a.iter().zip(b) {
-                        assert_eq!(x.task, y.task);
+                        assert_eq!((x.task, x.repose), (y.task, y.repose));
                         assert_eq!(x.dup.to_bits(), y.dup.to_bits(), "{n}x{k} dup {u}");
                         assert_eq!(x.regen.to_bits(), y.regen.to_bits(), "{n}x{k} regen {u}");
                     }

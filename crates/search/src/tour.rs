@@ -34,17 +34,6 @@ pub fn classes(inst: &Instance) -> (Vec<Vec<usize>>, Vec<usize>) {
     (members, of_task)
 }
 
-/// Home-to-home duration of running `order` (every task, whatever the
-/// outcomes), priced through the position API.
-pub fn tour_duration(inst: &Instance, order: &[usize]) -> f64 {
-    let (mut last, mut total) = (0, 0.0);
-    for &task in order {
-        total += inst.cost(last, task);
-        last = inst.after(last, task);
-    }
-    total + inst.return_cost(last)
-}
-
 /// Whether [`exact_tour`] is cheap enough for `inst`.
 pub fn exact_fits(inst: &Instance, n_classes: usize) -> bool {
     n_classes <= EXACT_MAX_CLASSES

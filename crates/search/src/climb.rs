@@ -19,8 +19,8 @@
 use crate::flat::{DupMemo, FailWords, Flat, Node};
 use crate::insertion::{has_classes, insert, is_repose, Operator, Regenerate};
 use crate::local::{Operators, SearchStats, RELATIVE_EPSILON};
+use crate::stop::Stop;
 use diagseq_core::{Instance, PolicyTree};
-use std::time::Instant;
 
 /// One priced neighbour family: task `task` inserted above a vertex, with
 /// the value of v's subtree after duplication and after regeneration (NaN
@@ -40,14 +40,14 @@ struct Climber<'a, 'b, R: Regenerate> {
     ops: Operators,
     fw: FailWords,
     epc: &'b mut R,
-    deadline: Option<Instant>,
+    stop: Stop,
     /// Whether re-pose moves exist (some class has two or more tasks).
     classes: bool,
 }
 
 impl<R: Regenerate> Climber<'_, '_, R> {
     fn late(&self) -> bool {
-        self.deadline.is_some_and(|d| Instant::now() >= d)
+        self.stop.now()
     }
 
     fn dup_value(&self, flat: &Flat, memo: &mut DupMemo, v: usize, i: usize, base: f64) -> f64 {
@@ -230,7 +230,8 @@ pub struct Climbed {
     pub stopped: bool,
 }
 
-/// Improves `start` until a local optimum or `deadline`, whichever first.
+/// Improves `start` until a local optimum or `stop` (a deadline or an
+/// interrupt), whichever first.
 /// Regenerated children come from `epc` (the paper's EPC, or any other
 /// [`Regenerate`]).
 pub fn climb<R: Regenerate>(
@@ -238,14 +239,14 @@ pub fn climb<R: Regenerate>(
     start: PolicyTree,
     ops: Operators,
     epc: &mut R,
-    deadline: Option<Instant>,
+    stop: impl Into<Stop>,
 ) -> Climbed {
     let mut c = Climber {
         inst,
         ops,
         fw: FailWords::new(inst),
         epc,
-        deadline,
+        stop: stop.into(),
         classes: has_classes(inst),
     };
     let mut stats = SearchStats::default();
@@ -312,6 +313,7 @@ mod tests {
     use crate::insertion::{restricted_cost, vertex_infos};
     use diagseq_core::generator::{generate, GeneratorConfig};
     use diagseq_core::Vertex;
+    use std::time::Instant;
 
     /// The price list of every vertex, computed from scratch on the tree
     /// (the straightforward search's pricing).
@@ -390,7 +392,7 @@ mod tests {
                 ops: Operators::default(),
                 fw: FailWords::new(&inst),
                 epc: &mut epc,
-                deadline: None,
+                stop: Stop::default(),
                 classes: has_classes(&inst),
             };
             let Ok(mut st) = c.start(t0) else {

@@ -24,6 +24,7 @@
 //! again, and a subtree's EPC cost depends on nothing else.
 
 use crate::flat::{mass_of, FailWords};
+use crate::stop::Stop;
 use diagseq_core::{FaultSet, Instance, Outcome, PolicyTree, Status, TreeBuilder, VertexId};
 use rustc_hash::FxHashMap;
 use std::time::Instant;
@@ -63,7 +64,7 @@ pub struct Epc<'a> {
     entries: usize,
     /// Memo look-ups that found a stored subtree.
     pub hits: u64,
-    deadline: Option<Instant>,
+    stop: Stop,
     late: bool,
     choices: u64,
     fw: FailWords,
@@ -83,13 +84,18 @@ impl<'a> Epc<'a> {
     /// index) task that splits its set instead of the EPC choice, so a valid
     /// tree is finished quickly. Without a deadline this is [`Epc::new`].
     pub fn with_deadline(inst: &'a Instance, deadline: Option<Instant>) -> Self {
+        Self::with_stop(inst, deadline.into())
+    }
+
+    /// [`Epc::with_deadline`] that also stops on an interrupt.
+    pub fn with_stop(inst: &'a Instance, stop: Stop) -> Self {
         Epc {
             inst,
             memo: FxHashMap::default(),
             keybuf: Vec::new(),
             entries: 0,
             hits: 0,
-            deadline,
+            stop,
             late: false,
             choices: 0,
             fw: FailWords::new(inst),
@@ -105,9 +111,9 @@ impl<'a> Epc<'a> {
 
     /// The EPC choice, or the first splitting task once the deadline passed.
     fn pick(&mut self, set: &FaultSet, parent: usize) -> Option<usize> {
-        if let Some(d) = self.deadline {
+        if self.stop.deadline.is_some() || self.stop.interrupt.is_some() {
             self.choices += 1;
-            if !self.late && self.choices.is_multiple_of(32) && Instant::now() >= d {
+            if !self.late && self.choices.is_multiple_of(32) && self.stop.now() {
                 self.late = true;
             }
             if self.late {

@@ -1,6 +1,7 @@
 //! The base heuristic of the rollout method and rollout over it (see
 //! [`crate::rollout()`] for the method).
 
+use crate::bounds::Bounds;
 use crate::epc::Epc;
 use crate::flat::{FailWords, Flat, Node};
 use crate::insertion::Regenerate;
@@ -19,14 +20,8 @@ pub struct Hybrid<'a> {
     memo: FxHashMap<(FaultSet, u32), (f64, u32)>,
     /// Tasks by ascending duration from each position, made on first use.
     order: Vec<Vec<u32>>,
-    /// The least duration from any robot position back home.
-    min_return: f64,
-    /// Whether some task is stationary (a robot that ran only those is
-    /// still home and returns at no cost).
-    stationary: bool,
-    /// The least duration from each position to another task (NaN until
-    /// first needed).
-    min_move: Vec<f64>,
+    /// The lower bounds of the exact part.
+    bounds: Bounds,
     deadline: Option<Instant>,
     late: bool,
     steps: u64,
@@ -37,22 +32,13 @@ pub struct Hybrid<'a> {
 impl<'a> Hybrid<'a> {
     /// An empty memo for `inst`.
     pub fn new(inst: &'a Instance, leaf_size: usize, deadline: Option<Instant>) -> Self {
-        let min_return = (1..inst.n_positions())
-            .map(|p| inst.return_cost(p))
-            .fold(f64::INFINITY, f64::min);
         Hybrid {
             inst,
             epc: Epc::new(inst),
             leaf_size,
             memo: FxHashMap::default(),
-            stationary: (0..inst.n_tasks()).any(|i| inst.position_of(i).is_none()),
             order: vec![Vec::new(); inst.n_positions()],
-            min_return: if min_return.is_finite() {
-                min_return
-            } else {
-                0.0
-            },
-            min_move: vec![f64::NAN; inst.n_positions()],
+            bounds: Bounds::new(inst),
             deadline,
             late: false,
             steps: 0,
@@ -87,17 +73,6 @@ impl<'a> Hybrid<'a> {
         match set.first() {
             Some(k) if parent != 0 => self.inst.probabilities()[k] * self.inst.return_cost(parent),
             _ => 0.0,
-        }
-    }
-
-    /// The least return home of any fault below a vertex whose parent is at
-    /// `parent`: from home only stationary tasks keep the robot there.
-    #[inline]
-    fn min_return_from(&self, parent: usize) -> f64 {
-        if parent == 0 && self.stationary {
-            0.0
-        } else {
-            self.min_return
         }
     }
 
@@ -160,7 +135,7 @@ impl<'a> Hybrid<'a> {
         };
         let mass = inst.probability(set);
         self.order(parent);
-        let min_return = self.min_return_from(parent);
+        let min_return = self.bounds.min_return_from(parent);
         let mut best = (f64::INFINITY, LEAF);
         for idx in 0..inst.n_tasks() {
             let i = self.order[parent][idx] as usize;
@@ -190,12 +165,15 @@ impl<'a> Hybrid<'a> {
         let inst = self.inst;
         let mass = inst.probability(set);
         self.order(parent);
-        let min_return = self.min_return_from(parent);
+        let min_return = self.bounds.min_return_from(parent);
+        // What every tree for the set adds beyond its first move and the
+        // returns home (see [`crate::bounds`]).
+        let extra = self.bounds.extra_moves(inst, set, mass);
         let mut best = (f64::INFINITY, LEAF);
         for idx in 0..inst.n_tasks() {
             let i = self.order[parent][idx] as usize;
             let c = inst.cost(parent, i);
-            if mass * (c + min_return) > best.0 {
+            if mass * (c + min_return) + extra > best.0 {
                 break;
             }
             if !inst.splits(set, i) {
@@ -218,20 +196,12 @@ impl<'a> Hybrid<'a> {
     }
 
     /// A lower bound on any subtree for (set, parent): a leaf's exact cost,
-    /// or at least one move from `parent` (not to the task at `parent`,
-    /// which is on the path) and one return home per fault.
+    /// or [`Bounds::lower`].
     fn lower(&mut self, set: &FaultSet, parent: usize) -> f64 {
         if set.len() <= 1 {
             return self.leaf_cost(set, parent);
         }
-        if self.min_move[parent].is_nan() {
-            let inst = self.inst;
-            self.min_move[parent] = (0..inst.n_tasks())
-                .filter(|&i| inst.position_of(i) != Some(parent))
-                .map(|i| inst.cost(parent, i))
-                .fold(f64::INFINITY, f64::min);
-        }
-        self.inst.probability(set) * (self.min_move[parent] + self.min_return_from(parent))
+        self.bounds.lower(self.inst, set, parent)
     }
 
     /// Builds the base heuristic's subtree for (set, parent).

@@ -31,6 +31,7 @@
 //! assert!(best.value.unwrap() <= start.value.unwrap());
 //! ```
 
+pub mod bounds;
 pub mod climb;
 pub mod epc;
 pub mod flat;
@@ -41,9 +42,11 @@ pub mod local;
 pub mod reference;
 pub mod rollout;
 pub mod sequence;
+pub mod stop;
 pub mod tour;
 
 pub use epc::{epc, epc_until, Epc};
-pub use local::{local_search, ls, ls_until, Operators, SearchStats};
+pub use local::{local_search, ls, ls_stopped, ls_until, Operators, SearchStats};
 pub use rollout::{rollout, rollout_until, RolloutConfig};
 pub use sequence::{fixed_full, fixed_stop};
+pub use stop::Stop;

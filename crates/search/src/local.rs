@@ -38,6 +38,7 @@
 
 use crate::climb::climb;
 use crate::epc::Epc;
+use crate::stop::Stop;
 use diagseq_core::{Instance, Outcome, PolicyTree, Status};
 use std::time::Instant;
 
@@ -133,14 +134,20 @@ pub fn ls(inst: &Instance, ops: Operators) -> Outcome {
 /// finishes its tree with the first splitting task at each remaining vertex
 /// (see [`Epc::with_deadline`]) so that a valid tree is always returned.
 pub fn ls_until(inst: &Instance, ops: Operators, deadline: Option<Instant>) -> Outcome {
+    ls_stopped(inst, ops, deadline.into())
+}
+
+/// [`ls_until`] that also stops when `stop`'s interrupt flag is set (Ctrl-C):
+/// the best tree so far, status interrupted.
+pub fn ls_stopped(inst: &Instance, ops: Operators, stop: Stop) -> Outcome {
     let start = Instant::now();
-    let mut epc = Epc::with_deadline(inst, deadline);
+    let mut epc = Epc::with_stop(inst, stop.clone());
     let (initial, initial_value) = epc.tree();
-    let c = climb(inst, initial, ops, &mut epc, deadline);
-    let status = if c.stopped || epc.was_late() {
-        Status::TimeLimit
-    } else {
-        Status::LocalOptimum
+    let c = climb(inst, initial, ops, &mut epc, stop.clone());
+    let status = match (c.stopped || epc.was_late(), stop.interrupted()) {
+        (true, true) => Status::Interrupted,
+        (true, false) => Status::TimeLimit,
+        (false, _) => Status::LocalOptimum,
     };
     let s = c.stats;
     let mut out = Outcome::with_tree(ops.method_name(), c.tree, c.value, status);

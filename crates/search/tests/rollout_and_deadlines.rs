@@ -136,3 +136,34 @@ fn rollout_parameters_are_parsed_and_bad_ones_named() {
         .unwrap_err()
         .contains("width=3"));
 }
+
+#[test]
+fn an_interrupt_stops_local_search_with_a_valid_tree_and_status_interrupted() {
+    use diagseq_search::{ls_stopped, Stop};
+    use std::sync::atomic::{AtomicBool, Ordering};
+    use std::sync::Arc;
+    // LS takes well over a second here; the flag is set after 50 ms.
+    let inst = generate(&GeneratorConfig::new(150, 300, 2), 1).unwrap();
+    let flag = Arc::new(AtomicBool::new(false));
+    let setter = {
+        let flag = flag.clone();
+        std::thread::spawn(move || {
+            std::thread::sleep(Duration::from_millis(50));
+            flag.store(true, Ordering::Relaxed);
+        })
+    };
+    let t = Instant::now();
+    let stop = Stop {
+        deadline: None,
+        interrupt: Some(flag),
+    };
+    let mut out = ls_stopped(&inst, Operators::default(), stop);
+    setter.join().unwrap();
+    assert_eq!(out.status, Status::Interrupted);
+    out.verify(&inst, 1e-9).unwrap();
+    assert!(t.elapsed() < Duration::from_secs(2));
+    // The best tree so far: never worse than EPC's, short of the optimum.
+    assert!(out.value.unwrap() <= epc(&inst).value.unwrap() + 1e-9);
+    let full = ls(&inst, Operators::default());
+    assert!(out.stats["iterations"] < full.stats["iterations"]);
+}

@@ -58,12 +58,16 @@ pub const LIGHT_ABOVE: usize = 100;
 
 impl Default for RolloutConfig {
     fn default() -> Self {
+        // Measured on the seed-1 instances against the proven optimum
+        // (README, Performance): exact subtrees of 7 faults and 8 kicks of
+        // one alternative each halve the 30x60 mean gap of 6 / 24 / 3 at
+        // about the same time, and equal it at 25x40 and 40x80.
         RolloutConfig {
-            leaf_size: 6,
+            leaf_size: 7,
             rounds: 4,
             starts: 3,
-            kicks: 24,
-            alts: 3,
+            kicks: 8,
+            alts: 1,
             deep: 0,
             scaled: false,
         }

@@ -86,7 +86,8 @@ impl Bounds {
     /// for a set of two or more faults of mass `mass`.
     pub fn extra_moves(&mut self, inst: &Instance, set: &FaultSet, mass: f64) -> f64 {
         let c = self.c_min(inst);
-        if c <= 0.0 {
+        // Two faults: one move each, nothing beyond the first.
+        if c <= 0.0 || set.len() <= 2 {
             return 0.0;
         }
         let p = inst.probabilities();

@@ -6,6 +6,7 @@
 //! tours (same orders, same values).
 
 use diagseq_core::Instance;
+use std::collections::HashMap;
 
 /// The largest number of classes the exact tour ([`exact_tour`]) takes.
 pub const EXACT_MAX_CLASSES: usize = 12;
@@ -16,18 +17,14 @@ const EXACT_MAX_WORK: usize = 50_000_000;
 /// index order (one class per task on a plain instance).
 pub fn classes(inst: &Instance) -> (Vec<Vec<usize>>, Vec<usize>) {
     let mut members: Vec<Vec<usize>> = Vec::new();
-    let mut index: Vec<(usize, usize)> = Vec::new();
+    let mut index: HashMap<usize, usize> = HashMap::new();
     let mut of_task = Vec::with_capacity(inst.n_tasks());
     for i in 0..inst.n_tasks() {
-        let c = inst.task_class(i);
-        let id = match index.iter().find(|e| e.0 == c) {
-            Some(&(_, id)) => id,
-            None => {
-                index.push((c, members.len()));
-                members.push(Vec::new());
-                members.len() - 1
-            }
-        };
+        let next = members.len();
+        let id = *index.entry(inst.task_class(i)).or_insert(next);
+        if id == next {
+            members.push(Vec::new());
+        }
         members[id].push(i);
         of_task.push(id);
     }

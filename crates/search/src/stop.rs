@@ -9,7 +9,9 @@ use std::time::Instant;
 /// A deadline and an interrupt flag; the default never stops.
 #[derive(Debug, Clone, Default)]
 pub struct Stop {
+    /// Stop at this instant (`--time-limit`).
     pub deadline: Option<Instant>,
+    /// Stop as soon as this becomes true (Ctrl-C).
     pub interrupt: Option<Arc<AtomicBool>>,
 }
 

@@ -3,8 +3,11 @@
 //!
 //! An [`Instance`] exists only after validation ([`Instance::new`]), so every
 //! solver may rely on: unique names, signatures of length N that are pairwise
-//! distinct, finite probabilities >= 0 summing to 1, and an (N+1)x(N+1)
-//! matrix of finite durations >= 0. The triangle inequality is *checked*
+//! distinct, finite probabilities >= 0 summing to 1, and a square matrix of
+//! finite durations >= 0 over the robot's positions: home and the N tasks,
+//! or, with stationary tasks and poses (SPEC 7.1-7.2, [`crate::positions`]),
+//! home and the robotic tasks or the poses. Methods price moves through
+//! [`Instance::cost`], [`Instance::after`] and [`Instance::return_cost`]. The triangle inequality is *checked*
 //! ([`Instance::triangle_violations`]) but never enforced: a violation is a
 //! warning, and [`Instance::metric_closure`] repairs it only when asked.
 
@@ -449,6 +452,23 @@ impl Instance {
     /// The explicit poses, where the instance has them.
     pub fn poses(&self) -> Option<&crate::positions::Poses> {
         self.poses.as_ref()
+    }
+
+    /// The name of pose `pose`, if the instance has it.
+    pub fn pose_name(&self, pose: usize) -> Option<&str> {
+        self.poses
+            .as_ref()
+            .and_then(|p| p.names().get(pose))
+            .map(|s| s.as_str())
+    }
+
+    /// A task vertex's label: the task, with ` @ POSE` where it names one.
+    pub fn task_label(&self, task: usize, pose: Option<usize>) -> String {
+        let name = self.tasks.get(task).map_or("?", |s| s.as_str());
+        match pose.and_then(|p| self.pose_name(p)) {
+            Some(p) => format!("{name} @ {p}"),
+            None => name.to_string(),
+        }
     }
 
     /// The task of the user's instance that `task` stands for. Equal to

@@ -17,19 +17,22 @@
 //! so both searches take the same moves and reach the same local optimum.
 
 use crate::flat::{DupMemo, FailWords, Flat, Node};
-use crate::insertion::{insert, Operator, Regenerate};
+use crate::insertion::{has_classes, insert, is_repose, Operator, Regenerate};
 use crate::local::{Operators, SearchStats, RELATIVE_EPSILON};
+use crate::stop::Stop;
 use diagseq_core::{Instance, PolicyTree};
-use std::time::Instant;
 
 /// One priced neighbour family: task `task` inserted above a vertex, with
 /// the value of v's subtree after duplication and after regeneration (NaN
-/// for an operator that is switched off).
+/// for an operator that is switched off). When `task` re-poses the vertex
+/// (another task of its class), `dup` is the re-pose's value and is
+/// considered as [`Operator::Repose`] whatever the operators.
 #[derive(Debug, Clone, Copy)]
 struct Cand {
     task: usize,
     dup: f64,
     regen: f64,
+    repose: bool,
 }
 
 struct Climber<'a, 'b, R: Regenerate> {
@@ -37,17 +40,28 @@ struct Climber<'a, 'b, R: Regenerate> {
     ops: Operators,
     fw: FailWords,
     epc: &'b mut R,
-    deadline: Option<Instant>,
+    stop: Stop,
+    /// Whether re-pose moves exist (some class has two or more tasks).
+    classes: bool,
 }
 
 impl<R: Regenerate> Climber<'_, '_, R> {
     fn late(&self) -> bool {
-        self.deadline.is_some_and(|d| Instant::now() >= d)
+        self.stop.now()
     }
 
     fn dup_value(&self, flat: &Flat, memo: &mut DupMemo, v: usize, i: usize, base: f64) -> f64 {
-        base + flat.dup_cost(self.inst, &self.fw, memo, v, i, false, i + 1)
-            + flat.dup_cost(self.inst, &self.fw, memo, v, i, true, i + 1)
+        let q = self.inst.after(flat.parent_pos[v], i);
+        base + flat.dup_cost(self.inst, &self.fw, memo, v, i, false, q)
+            + flat.dup_cost(self.inst, &self.fw, memo, v, i, true, q)
+    }
+
+    /// Whether inserting `i` above `v` re-poses v.
+    fn repose(&self, flat: &Flat, v: usize, i: usize) -> bool {
+        match flat.node[v] {
+            Node::Test { task, .. } => self.classes && is_repose(self.inst, task, i),
+            Node::Leaf(_) => false,
+        }
     }
 
     /// Every neighbour of vertex `v`, priced.
@@ -66,8 +80,9 @@ impl<R: Regenerate> Climber<'_, '_, R> {
             if on || !flat.splits(&self.fw, v, i) {
                 continue;
             }
-            let base = flat.mass[v] * inst.t(flat.parent_pos[v], i + 1);
-            let dup = if self.ops.duplication {
+            let base = flat.mass[v] * inst.cost(flat.parent_pos[v], i);
+            let repose = self.repose(flat, v, i);
+            let dup = if self.ops.duplication || repose {
                 self.dup_value(flat, memo, v, i, base)
             } else {
                 f64::NAN
@@ -78,7 +93,8 @@ impl<R: Regenerate> Climber<'_, '_, R> {
                     pw[j] = set[j] & !fail[j];
                     fw[j] = set[j] & fail[j];
                 }
-                base + self.epc.cost_words(&pw, k, i + 1) + self.epc.cost_words(&fw, k, i + 1)
+                let q = inst.after(flat.parent_pos[v], i);
+                base + self.epc.cost_words(&pw, k, q) + self.epc.cost_words(&fw, k, q)
             } else {
                 f64::NAN
             };
@@ -86,6 +102,7 @@ impl<R: Regenerate> Climber<'_, '_, R> {
                 task: i,
                 dup,
                 regen,
+                repose,
             });
         }
         out
@@ -109,7 +126,9 @@ impl<R: Regenerate> Climber<'_, '_, R> {
                         best = Some((delta, v, c.task, op));
                     }
                 };
-                if self.ops.duplication {
+                if c.repose {
+                    consider(c.dup, Operator::Repose);
+                } else if self.ops.duplication {
                     consider(c.dup, Operator::Duplication);
                 }
                 if self.ops.regeneration {
@@ -182,12 +201,17 @@ impl<R: Regenerate> Climber<'_, '_, R> {
             st.memo.0[u].clear();
             u = flat.up[u];
         }
-        if self.ops.duplication {
+        if self.ops.duplication || self.classes {
             let mut u = flat.up[v];
             while u != usize::MAX {
                 for k in 0..st.cands[u].len() {
-                    let i = st.cands[u][k].task;
-                    let base = flat.mass[u] * inst.t(flat.parent_pos[u], i + 1);
+                    let Cand {
+                        task: i, repose, ..
+                    } = st.cands[u][k];
+                    if !(self.ops.duplication || repose) {
+                        continue;
+                    }
+                    let base = flat.mass[u] * inst.cost(flat.parent_pos[u], i);
                     st.cands[u][k].dup = self.dup_value(flat, &mut st.memo, u, i, base);
                 }
                 u = flat.up[u];
@@ -206,7 +230,8 @@ pub struct Climbed {
     pub stopped: bool,
 }
 
-/// Improves `start` until a local optimum or `deadline`, whichever first.
+/// Improves `start` until a local optimum or `stop` (a deadline or an
+/// interrupt), whichever first.
 /// Regenerated children come from `epc` (the paper's EPC, or any other
 /// [`Regenerate`]).
 pub fn climb<R: Regenerate>(
@@ -214,14 +239,15 @@ pub fn climb<R: Regenerate>(
     start: PolicyTree,
     ops: Operators,
     epc: &mut R,
-    deadline: Option<Instant>,
+    stop: impl Into<Stop>,
 ) -> Climbed {
     let mut c = Climber {
         inst,
         ops,
         fw: FailWords::new(inst),
         epc,
-        deadline,
+        stop: stop.into(),
+        classes: has_classes(inst),
     };
     let mut stats = SearchStats::default();
     let mut st = match c.start(start) {
@@ -252,6 +278,7 @@ pub fn climb<R: Regenerate>(
                 match op {
                     Operator::Duplication => stats.improvements_duplication += 1,
                     Operator::Regeneration => stats.improvements_regeneration += 1,
+                    Operator::Repose => stats.improvements_repose += 1,
                 }
                 if !c.apply(&mut st, v, i, op) {
                     return Climbed {
@@ -274,6 +301,11 @@ pub fn climb<R: Regenerate>(
     }
 }
 
+/// The integration tests' small instances with poses and stationary tasks.
+#[cfg(test)]
+#[path = "../tests/common/mod.rs"]
+mod common;
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -281,6 +313,7 @@ mod tests {
     use crate::insertion::{restricted_cost, vertex_infos};
     use diagseq_core::generator::{generate, GeneratorConfig};
     use diagseq_core::Vertex;
+    use std::time::Instant;
 
     /// The price list of every vertex, computed from scratch on the tree
     /// (the straightforward search's pricing).
@@ -295,15 +328,23 @@ mod tests {
                         continue;
                     }
                     let (ps, fs) = inst.split(&info.set, i);
-                    let base = mass * inst.t(info.parent, i + 1);
+                    let base = mass * inst.cost(info.parent, i);
+                    let q = inst.after(info.parent, i);
                     let dup = base
-                        + restricted_cost(inst, tree, info.id, &ps, i + 1)
-                        + restricted_cost(inst, tree, info.id, &fs, i + 1);
-                    let regen = base + epc.cost(&ps, i + 1) + epc.cost(&fs, i + 1);
+                        + restricted_cost(inst, tree, info.id, &ps, q)
+                        + restricted_cost(inst, tree, info.id, &fs, q);
+                    let regen = base + epc.cost(&ps, q) + epc.cost(&fs, q);
+                    let repose = match tree.get(info.id) {
+                        Some(&Vertex::Test { task, .. }) => {
+                            has_classes(inst) && is_repose(inst, task, i)
+                        }
+                        _ => false,
+                    };
                     list.push(Cand {
                         task: i,
                         dup,
                         regen,
+                        repose,
                     });
                 }
             }
@@ -316,7 +357,34 @@ mod tests {
     fn incremental_prices_equal_full_re_evaluation_after_random_moves() {
         // 30x150 uses the word-vector sets beyond 128 faults.
         for (n, k, seed) in [(6, 12, 1), (12, 30, 2), (20, 60, 3), (30, 150, 4)] {
-            let inst = generate(&GeneratorConfig::new(n, k, seed), 1).unwrap();
+            random_moves(
+                &generate(&GeneratorConfig::new(n, k, seed), 1).unwrap(),
+                seed,
+            );
+        }
+    }
+
+    #[test]
+    fn incremental_prices_equal_full_re_evaluation_with_poses_and_stationary_tasks() {
+        use super::common::{compiled, user_data};
+        for (n, st, poses, k, seed) in [(6, 2, 3, 14, 1), (8, 2, 3, 24, 2), (10, 3, 2, 40, 3)] {
+            let inst = compiled(&user_data(n, st, poses, k, seed));
+            assert!(
+                has_classes(&inst) && inst.has_stationary(),
+                "{:?} {:?}",
+                inst.tasks(),
+                inst.stationary()
+            );
+            random_moves(&inst, seed);
+        }
+    }
+
+    /// Applies 12 random moves and compares every price with the full
+    /// re-evaluation after each.
+    fn random_moves(inst: &Instance, seed: u64) {
+        let (n, k) = (inst.n_tasks(), inst.n_faults());
+        let inst = inst.clone();
+        {
             let mut epc = Epc::new(&inst);
             let (t0, _) = epc.tree();
             let mut c = Climber {
@@ -324,7 +392,8 @@ mod tests {
                 ops: Operators::default(),
                 fw: FailWords::new(&inst),
                 epc: &mut epc,
-                deadline: None,
+                stop: Stop::default(),
+                classes: has_classes(&inst),
             };
             let Ok(mut st) = c.start(t0) else {
                 panic!("no deadline")
@@ -334,11 +403,13 @@ mod tests {
                 r ^= r << 13;
                 r ^= r >> 7;
                 r ^= r << 17;
-                let moves: Vec<(usize, usize)> = (st.cands.iter().enumerate())
-                    .flat_map(|(v, l)| l.iter().map(move |c| (v, c.task)))
+                let moves: Vec<(usize, usize, bool)> = (st.cands.iter().enumerate())
+                    .flat_map(|(v, l)| l.iter().map(move |c| (v, c.task, c.repose)))
                     .collect();
-                let (v, i) = moves[(r % moves.len() as u64) as usize];
-                let op = if r & (1 << 40) == 0 {
+                let (v, i, repose) = moves[(r % moves.len() as u64) as usize];
+                let op = if repose {
+                    Operator::Repose
+                } else if r & (1 << 40) == 0 {
                     Operator::Duplication
                 } else {
                     Operator::Regeneration
@@ -351,7 +422,7 @@ mod tests {
                     assert_eq!(infos[u].cost.to_bits(), st.flat.cost[u].to_bits());
                     assert_eq!(a.len(), b.len(), "{n}x{k} vertex {u}");
                     for (x, y) in a.iter().zip(b) {
-                        assert_eq!(x.task, y.task);
+                        assert_eq!((x.task, x.repose), (y.task, y.repose));
                         assert_eq!(x.dup.to_bits(), y.dup.to_bits(), "{n}x{k} dup {u}");
                         assert_eq!(x.regen.to_bits(), y.regen.to_bits(), "{n}x{k} regen {u}");
                     }

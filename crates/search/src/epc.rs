@@ -6,6 +6,10 @@
 //! `H(p0, p1) / t[j][i]`, where p_alpha is the conditional probability within F
 //! of outcome alpha and H the Shannon entropy in bits; ties go to the lowest
 //! task index. It recurses on both children until every set is a single fault.
+//! `t[j][i]` is [`Instance::cost`]`(j, i)` and the children's position is
+//! [`Instance::after`]`(j, i)`, so on an instance compiled from poses the
+//! choice is over (task, pose) pairs (SPEC 7.1) and a stationary task costs
+//! its duration and leaves the robot where it was (SPEC 7.2).
 //!
 //! Two rules keep the ratio defined:
 //! - **zero cost**: a splitting task with `t[j][i] = 0` ranks above every task
@@ -20,6 +24,7 @@
 //! again, and a subtree's EPC cost depends on nothing else.
 
 use crate::flat::{mass_of, FailWords};
+use crate::stop::Stop;
 use diagseq_core::{FaultSet, Instance, Outcome, PolicyTree, Status, TreeBuilder, VertexId};
 use rustc_hash::FxHashMap;
 use std::time::Instant;
@@ -59,11 +64,11 @@ pub struct Epc<'a> {
     entries: usize,
     /// Memo look-ups that found a stored subtree.
     pub hits: u64,
-    deadline: Option<Instant>,
+    stop: Stop,
     late: bool,
     choices: u64,
     fw: FailWords,
-    /// `order[j]`: the tasks by ascending `t[j][i + 1]` (then index), made
+    /// `order[j]`: the tasks by ascending `cost(j, i)` (then index), made
     /// when position j is first a parent.
     order: Vec<Vec<u32>>,
 }
@@ -79,17 +84,22 @@ impl<'a> Epc<'a> {
     /// index) task that splits its set instead of the EPC choice, so a valid
     /// tree is finished quickly. Without a deadline this is [`Epc::new`].
     pub fn with_deadline(inst: &'a Instance, deadline: Option<Instant>) -> Self {
+        Self::with_stop(inst, deadline.into())
+    }
+
+    /// [`Epc::with_deadline`] that also stops on an interrupt.
+    pub fn with_stop(inst: &'a Instance, stop: Stop) -> Self {
         Epc {
             inst,
             memo: FxHashMap::default(),
             keybuf: Vec::new(),
             entries: 0,
             hits: 0,
-            deadline,
+            stop,
             late: false,
             choices: 0,
             fw: FailWords::new(inst),
-            order: vec![Vec::new(); inst.n_tasks() + 1],
+            order: vec![Vec::new(); inst.n_positions()],
         }
     }
 
@@ -101,9 +111,9 @@ impl<'a> Epc<'a> {
 
     /// The EPC choice, or the first splitting task once the deadline passed.
     fn pick(&mut self, set: &FaultSet, parent: usize) -> Option<usize> {
-        if let Some(d) = self.deadline {
+        if self.stop.deadline.is_some() || self.stop.interrupt.is_some() {
             self.choices += 1;
-            if !self.late && self.choices.is_multiple_of(32) && Instant::now() >= d {
+            if !self.late && self.choices.is_multiple_of(32) && self.stop.now() {
                 self.late = true;
             }
             if self.late {
@@ -126,8 +136,8 @@ impl<'a> Epc<'a> {
         if self.order[parent].is_empty() {
             let mut o: Vec<u32> = (0..inst.n_tasks() as u32).collect();
             o.sort_by(|&a, &b| {
-                inst.t(parent, a as usize + 1)
-                    .total_cmp(&inst.t(parent, b as usize + 1))
+                inst.cost(parent, a as usize)
+                    .total_cmp(&inst.cost(parent, b as usize))
             });
             self.order[parent] = o;
         }
@@ -146,7 +156,7 @@ impl<'a> Epc<'a> {
         let mut best: Option<(bool, f64, usize)> = None;
         for &i in &self.order[parent] {
             let i = i as usize;
-            let c = inst.t(parent, i + 1);
+            let c = inst.cost(parent, i);
             if let Some((z, v, _)) = best {
                 if c > 0.0 && (z || cap / c < v) {
                     break;
@@ -207,7 +217,7 @@ impl<'a> Epc<'a> {
                 fails.iter().map(|k| p[k]).sum()
             };
             let h = binary_entropy((wf / total).clamp(0.0, 1.0));
-            let c = inst.t(parent, i + 1);
+            let c = inst.cost(parent, i);
             let key = if c == 0.0 { (true, h) } else { (false, h / c) };
             let better = match best {
                 None => true,
@@ -230,7 +240,9 @@ impl<'a> Epc<'a> {
     fn entry(&mut self, set: &FaultSet, parent: usize) -> (f64, u32) {
         if set.len() <= 1 {
             let c = match set.first() {
-                Some(k) if parent != 0 => self.inst.probabilities()[k] * self.inst.t(parent, 0),
+                Some(k) if parent != 0 => {
+                    self.inst.probabilities()[k] * self.inst.return_cost(parent)
+                }
                 _ => 0.0,
             };
             return (c, LEAF);
@@ -247,9 +259,10 @@ impl<'a> Epc<'a> {
         let e = match self.pick(set, parent) {
             Some(i) => {
                 let (ps, fs) = self.inst.split(set, i);
-                let c = self.inst.probability(set) * self.inst.t(parent, i + 1)
-                    + self.entry(&ps, i + 1).0
-                    + self.entry(&fs, i + 1).0;
+                let q = self.inst.after(parent, i);
+                let c = self.inst.probability(set) * self.inst.cost(parent, i)
+                    + self.entry(&ps, q).0
+                    + self.entry(&fs, q).0;
                 (c, i as u32)
             }
             // Cannot happen on a validated instance (signatures are
@@ -292,8 +305,9 @@ impl<'a> Epc<'a> {
         }
         let i = task as usize;
         let (ps, fs) = self.inst.split(set, i);
-        let p = self.build(&ps, i + 1, b);
-        let f = self.build(&fs, i + 1, b);
+        let q = self.inst.after(parent, i);
+        let p = self.build(&ps, q, b);
+        let f = self.build(&fs, q, b);
         b.test(i, p, f)
     }
 
@@ -385,7 +399,7 @@ mod tests {
                     k,
                     (0..k).filter(|&f| (r >> (f % 61)) & 1 == 1 || f % 7 == (r % 7) as usize),
                 );
-                let parent = (r % (n as u64 + 1)) as usize;
+                let parent = (r % inst.n_positions() as u64) as usize;
                 assert_eq!(
                     e.choose_fast(&set, parent),
                     e.choose(&set, parent),
@@ -399,14 +413,15 @@ mod tests {
     fn plain_cost(inst: &Instance, e: &Epc<'_>, set: &FaultSet, parent: usize) -> f64 {
         match e.choose(set, parent) {
             None => match set.first() {
-                Some(k) if parent != 0 => inst.probabilities()[k] * inst.t(parent, 0),
+                Some(k) if parent != 0 => inst.probabilities()[k] * inst.return_cost(parent),
                 _ => 0.0,
             },
             Some(i) => {
                 let (ps, fs) = inst.split(set, i);
-                inst.probability(set) * inst.t(parent, i + 1)
-                    + plain_cost(inst, e, &ps, i + 1)
-                    + plain_cost(inst, e, &fs, i + 1)
+                let q = inst.after(parent, i);
+                inst.probability(set) * inst.cost(parent, i)
+                    + plain_cost(inst, e, &ps, q)
+                    + plain_cost(inst, e, &fs, q)
             }
         }
     }

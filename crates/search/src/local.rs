@@ -16,6 +16,18 @@
 //! (vertices in pre-order, tasks ascending, duplication before
 //! regeneration), so the result is deterministic.
 //!
+//! Poses (SPEC 7.1) reach local search as an instance whose tasks are the
+//! (task, pose) pairs ([`Instance::task_class`] names the user's task), so
+//! the insertion neighbourhood is already over (task, pose) pairs. On such
+//! an instance one more move exists: **re-posing** a vertex (its task
+//! replaced by another pose of the same task, its subtree kept and priced
+//! from the new position; [`crate::insertion::Operator::Repose`]). It is
+//! considered whatever the operators, in place of the (identical)
+//! duplication insertion of that task; on an instance without poses it does
+//! not exist, so the paper's neighbourhood and trees are unchanged. Moves
+//! are priced through the instance's position API (`cost`, `after`,
+//! `return_cost`), so stationary tasks (SPEC 7.2) are priced right.
+//!
 //! On the operators: duplication keeps the structure below v and can only
 //! *remove* work from it, so it is strong at moving one good task up the
 //! tree, but cannot repair a poor subtree; regeneration rebuilds both sides
@@ -26,6 +38,7 @@
 
 use crate::climb::climb;
 use crate::epc::Epc;
+use crate::stop::Stop;
 use diagseq_core::{Instance, Outcome, PolicyTree, Status};
 use std::time::Instant;
 
@@ -94,6 +107,8 @@ pub struct SearchStats {
     pub neighbours: u64,
     pub improvements_duplication: u64,
     pub improvements_regeneration: u64,
+    /// Re-pose moves taken (only on instances with poses).
+    pub improvements_repose: u64,
 }
 
 /// Improves `start` to a local optimum; returns the tree, its value and the
@@ -119,14 +134,20 @@ pub fn ls(inst: &Instance, ops: Operators) -> Outcome {
 /// finishes its tree with the first splitting task at each remaining vertex
 /// (see [`Epc::with_deadline`]) so that a valid tree is always returned.
 pub fn ls_until(inst: &Instance, ops: Operators, deadline: Option<Instant>) -> Outcome {
+    ls_stopped(inst, ops, deadline.into())
+}
+
+/// [`ls_until`] that also stops when `stop`'s interrupt flag is set (Ctrl-C):
+/// the best tree so far, status interrupted.
+pub fn ls_stopped(inst: &Instance, ops: Operators, stop: Stop) -> Outcome {
     let start = Instant::now();
-    let mut epc = Epc::with_deadline(inst, deadline);
+    let mut epc = Epc::with_stop(inst, stop.clone());
     let (initial, initial_value) = epc.tree();
-    let c = climb(inst, initial, ops, &mut epc, deadline);
-    let status = if c.stopped || epc.was_late() {
-        Status::TimeLimit
-    } else {
-        Status::LocalOptimum
+    let c = climb(inst, initial, ops, &mut epc, stop.clone());
+    let status = match (c.stopped || epc.was_late(), stop.interrupted()) {
+        (true, true) => Status::Interrupted,
+        (true, false) => Status::TimeLimit,
+        (false, _) => Status::LocalOptimum,
     };
     let s = c.stats;
     let mut out = Outcome::with_tree(ops.method_name(), c.tree, c.value, status);
@@ -142,6 +163,10 @@ pub fn ls_until(inst: &Instance, ops: Operators, deadline: Option<Instant>) -> O
         "improvements_regeneration".into(),
         s.improvements_regeneration as f64,
     );
+    if crate::insertion::has_classes(inst) {
+        out.stats
+            .insert("improvements_repose".into(), s.improvements_repose as f64);
+    }
     out.stats.insert("epc_memo".into(), epc.memo_len() as f64);
     out
 }

@@ -56,27 +56,45 @@ pub(crate) struct StateInfo {
     /// a_m - a_1 for m = 2, 3, ...: the sorted cheapest moves into the
     /// splitting tasks, less the cheapest (module docs).
     pub incr: Vec<f64>,
+    /// The two least `min_in` over the splitting tasks: (value, task).
+    pub min_in_lo: [(f64, usize); 2],
 }
 
 /// The instance in the solver's internal numbering: faults sorted by prior
-/// ascending (so a set's members iterate in Huffman order).
+/// ascending (so a set's members iterate in Huffman order). Moves are
+/// priced through the instance's position API, copied into flat tables.
 pub(crate) struct Bounds<const W: usize> {
     pub n: usize,
+    /// Positions 0..np (0 = home).
+    pub np: usize,
     pub p: Vec<f64>,
     pub to_orig: Vec<usize>,
     pub fails: Vec<Bits<W>>,
-    t: Vec<f64>,
-    /// For each task, the other tasks by `t[task][other]` ascending.
+    /// `cost[pos * n + task]`: executing `task` right after being at `pos`.
+    cost: Vec<f64>,
+    /// The fixed position of each task, [`STATIONARY`] for a stationary one.
+    pos_of: Vec<u32>,
+    /// The time home from each position (0 from home).
+    ret: Vec<f64>,
+    /// Whether some task is stationary.
+    pub has_stationary: bool,
+    /// For each robotic task, the other tasks by `cost(pos(task), other)`
+    /// ascending (empty for a stationary task).
     out_sorted: Vec<Vec<u16>>,
-    /// For each task, the other tasks by `t[other][task]` ascending.
+    /// For each robotic task, the other robotic tasks by
+    /// `cost(pos(other), task)` ascending (empty for a stationary task).
     in_sorted: Vec<Vec<u16>>,
     scratch: RefCell<(Vec<f64>, Vec<f64>)>,
     k: usize,
-    /// For each task, the cheapest move into it from any position.
+    /// For each task, the cheapest move into it from any position (a
+    /// stationary task: its duration).
     pub min_in: Vec<f64>,
     /// pair_unit for every pair a < b and position j, when small enough.
     pair_table: Option<Vec<(f64, u16)>>,
 }
+
+/// [`Bounds`]' position of a stationary task.
+pub(crate) const STATIONARY: u32 = u32::MAX;
 
 /// Depth terms of the bound kept: sets of up to 2^(MAX_DEPTH_TERMS + 2) faults.
 const MAX_DEPTH_TERMS: usize = 10;
@@ -88,6 +106,7 @@ impl<const W: usize> Bounds<W> {
     pub fn new(inst: &Instance) -> Self {
         let n = inst.n_tasks();
         let k = inst.n_faults();
+        let np = inst.n_positions();
         let mut order: Vec<usize> = (0..k).collect();
         order.sort_by(|&a, &b| {
             inst.probabilities()[a]
@@ -106,33 +125,50 @@ impl<const W: usize> Bounds<W> {
                 b
             })
             .collect();
-        let n1 = n + 1;
-        let t: Vec<f64> = (0..n1 * n1).map(|x| inst.t(x / n1, x % n1)).collect();
-        let sorted = |key: &dyn Fn(usize, usize) -> f64| -> Vec<Vec<u16>> {
+        let cost: Vec<f64> = (0..np * n).map(|x| inst.cost(x / n, x % n)).collect();
+        let pos_of: Vec<u32> = (0..n)
+            .map(|i| inst.position_of(i).map_or(STATIONARY, |q| q as u32))
+            .collect();
+        let ret: Vec<f64> = (0..np).map(|q| inst.return_cost(q)).collect();
+        let has_stationary = pos_of.contains(&STATIONARY);
+        let c = |q: usize, i: usize| cost[q * n + i];
+        let robotic = |i: usize| pos_of[i] != STATIONARY;
+        let sorted = |key: &dyn Fn(usize, usize) -> f64, want: &dyn Fn(usize) -> bool| {
             (0..n)
                 .map(|i| {
-                    let mut v: Vec<u16> = (0..n).filter(|&o| o != i).map(|o| o as u16).collect();
+                    if !robotic(i) {
+                        return Vec::new();
+                    }
+                    let mut v: Vec<u16> = (0..n)
+                        .filter(|&o| o != i && want(o))
+                        .map(|o| o as u16)
+                        .collect();
                     v.sort_by(|&a, &b| key(i, a as usize).total_cmp(&key(i, b as usize)));
                     v
                 })
-                .collect()
+                .collect::<Vec<Vec<u16>>>()
         };
-        let out_sorted = sorted(&|i, o| t[(i + 1) * n1 + o + 1]);
-        let in_sorted = sorted(&|i, o| t[(o + 1) * n1 + i + 1]);
+        let out_sorted = sorted(&|i, o| c(pos_of[i] as usize, o), &|_| true);
+        let in_sorted = sorted(&|i, o| c(pos_of[o] as usize, i), &robotic);
         let min_in = (0..n)
-            .map(|i| {
-                (0..n1)
-                    .filter(|&j| j != i + 1)
-                    .map(|j| t[j * n1 + i + 1])
-                    .fold(f64::INFINITY, f64::min)
+            .map(|i| match pos_of[i] {
+                STATIONARY => c(0, i),
+                q => (0..np)
+                    .filter(|&j| j != q as usize)
+                    .map(|j| c(j, i))
+                    .fold(f64::INFINITY, f64::min),
             })
             .collect();
         let mut b = Bounds {
             n,
+            np,
             p,
             to_orig: order,
             fails,
-            t,
+            cost,
+            pos_of,
+            ret,
+            has_stationary,
             out_sorted,
             in_sorted,
             scratch: RefCell::new((Vec::with_capacity(k), Vec::with_capacity(k))),
@@ -140,34 +176,62 @@ impl<const W: usize> Bounds<W> {
             min_in,
             pair_table: None,
         };
-        if k * k * n1 <= PAIR_TABLE_MAX {
-            let mut table = vec![(f64::INFINITY, u16::MAX); k * k * n1];
-            // Per position, the tasks by t[j][i] + t[i][0] (ties by index):
-            // the first that tells a pair apart is its entry, and a random
-            // task tells a random pair apart often, so scans are short.
-            let mut by_cost: Vec<usize> = (0..n).collect();
-            for j in 0..n1 {
-                let cost = |i: usize| b.t(j, i + 1) + b.t(i + 1, 0);
-                by_cost.sort_by(|&x, &y| cost(x).total_cmp(&cost(y)).then(x.cmp(&y)));
-                for a in 0..k {
-                    for c in a + 1..k {
-                        if let Some(&i) = by_cost
-                            .iter()
-                            .find(|&&i| b.fails[i].contains(a) != b.fails[i].contains(c))
-                        {
-                            table[(a * k + c) * n1 + j] = (cost(i), i as u16);
-                        }
-                    }
-                }
-            }
-            b.pair_table = Some(table);
+        if k * k * np <= PAIR_TABLE_MAX {
+            b.pair_table = Some(b.pair_table());
         }
         b
     }
 
+    /// For each pair a < b and position j, the cheapest task telling them
+    /// apart then home. Per position, the tasks by cost (ties by index): the
+    /// first that tells a pair apart is its entry, and a random task tells
+    /// a random pair apart often, so scans are short.
+    fn pair_table(&self) -> Vec<(f64, u16)> {
+        let (k, n, np) = (self.k, self.n, self.np);
+        let mut table = vec![(f64::INFINITY, u16::MAX); k * k * np];
+        let mut by_cost: Vec<usize> = (0..n).collect();
+        for j in 0..np {
+            let cost = |i: usize| self.cost(j, i) + self.ret[self.after(j, i)];
+            by_cost.sort_by(|&x, &y| cost(x).total_cmp(&cost(y)).then(x.cmp(&y)));
+            for a in 0..k {
+                for c in a + 1..k {
+                    if let Some(&i) = by_cost
+                        .iter()
+                        .find(|&&i| self.fails[i].contains(a) != self.fails[i].contains(c))
+                    {
+                        table[(a * k + c) * np + j] = (cost(i), i as u16);
+                    }
+                }
+            }
+        }
+        table
+    }
+
+    /// Time to execute `task` right after being at position `pos`.
     #[inline(always)]
-    pub fn t(&self, from: usize, to: usize) -> f64 {
-        self.t[from * (self.n + 1) + to]
+    pub fn cost(&self, pos: usize, task: usize) -> f64 {
+        self.cost[pos * self.n + task]
+    }
+
+    /// The position after executing `task` from `pos`.
+    #[inline(always)]
+    pub fn after(&self, pos: usize, task: usize) -> usize {
+        match self.pos_of[task] {
+            STATIONARY => pos,
+            q => q as usize,
+        }
+    }
+
+    /// Whether `task` is stationary.
+    #[inline(always)]
+    pub fn stationary(&self, task: usize) -> bool {
+        self.has_stationary && self.pos_of[task] == STATIONARY
+    }
+
+    /// The time home from position `pos`.
+    #[inline(always)]
+    pub fn ret(&self, pos: usize) -> f64 {
+        self.ret[pos]
     }
 
     /// Exact cost of a two-fault set below position j, and its task: the
@@ -178,19 +242,20 @@ impl<const W: usize> Bounds<W> {
         let b = set.last();
         let mass = self.p[a] + self.p[b];
         if let Some(table) = &self.pair_table {
-            let (unit, task) = table[(a * self.k + b) * (self.n + 1) + j];
+            let (unit, task) = table[(a * self.k + b) * self.np + j];
             return (mass * unit, task);
         }
         let (unit, task) = self.pair_unit(a, b, j);
         (mass * unit, task)
     }
 
-    /// min over tasks i distinguishing faults a and b of `t[j][i]` + `t[i][0]`.
+    /// min over tasks i distinguishing faults a and b of the cost of i from
+    /// j plus the return home after it.
     fn pair_unit(&self, a: usize, b: usize, j: usize) -> (f64, u16) {
         let mut best = (f64::INFINITY, u16::MAX);
         for i in 0..self.n {
             if self.fails[i].contains(a) != self.fails[i].contains(b) {
-                let v = self.t(j, i + 1) + self.t(i + 1, 0);
+                let v = self.cost(j, i) + self.ret[self.after(j, i)];
                 if v < best.0 {
                     best = (v, i as u16);
                 }
@@ -271,13 +336,24 @@ impl<const W: usize> Bounds<W> {
         info.split_mask.clear();
         info.split_mask.resize(self.n.div_ceil(64), 0);
         let mut ret = f64::INFINITY;
+        let mut lo = [(f64::INFINITY, usize::MAX); 2];
         for i in 0..self.n {
             if set.split_by(&self.fails[i]) {
                 info.split_tasks.push(i);
                 info.split_mask[i / 64] |= 1 << (i % 64);
-                ret = ret.min(self.t(i + 1, 0));
+                if let Some(q) = self.robotic_pos(i) {
+                    ret = ret.min(self.ret[q]);
+                }
+                let m = self.min_in[i];
+                if m < lo[1].0 {
+                    lo[1] = (m, i);
+                    if m < lo[0].0 {
+                        lo.swap(0, 1);
+                    }
+                }
             }
         }
+        info.min_in_lo = lo;
         let mask = &info.split_mask;
         let in_mask = |o: usize| (mask[o / 64] >> (o % 64)) & 1 == 1;
         // The cheapest move into each splitting task from another one; only
@@ -295,10 +371,15 @@ impl<const W: usize> Bounds<W> {
         info.incr.clear();
         let smallest = &mut info.incr;
         for &i in &info.split_tasks {
-            let Some(&o) = self.in_sorted[i].iter().find(|&&o| in_mask(o as usize)) else {
-                continue;
+            let v = match self.robotic_pos(i) {
+                None => self.min_in[i],
+                Some(_) => {
+                    let Some(&o) = self.in_sorted[i].iter().find(|&&o| in_mask(o as usize)) else {
+                        continue;
+                    };
+                    self.cost(self.pos_of[o as usize] as usize, i)
+                }
             };
-            let v = self.t(o as usize + 1, i + 1);
             // Keep the `want` smallest, sorted (insertion into a short list).
             if smallest.len() < want || v < smallest[smallest.len() - 1] {
                 let at = smallest.partition_point(|&x| x <= v);
@@ -319,29 +400,63 @@ impl<const W: usize> Bounds<W> {
         info.mass = self.mass(set);
     }
 
-    /// A cheap lower bound of V(F', i) for a child F' of a state with `info`.
+    /// The position of a robotic task, None for a stationary one.
+    #[inline(always)]
+    pub fn robotic_pos(&self, task: usize) -> Option<usize> {
+        match self.pos_of[task] {
+            STATIONARY => None,
+            q => Some(q as usize),
+        }
+    }
+
+    /// A cheap lower bound of W(F', after(j, i)) for a child F' of a state
+    /// with `info` below its task i. For a robotic task the child's position
+    /// is the task's; below a stationary task it is the parent's position
+    /// `j` if given (`None`: a bound valid for every position).
     pub fn child_lower_bound(
         &self,
         set: &Bits<W>,
         i: usize,
         parent: &StateInfo,
         sw: &Switches,
+        j: Option<usize>,
     ) -> f64 {
         if !sw.move_bound {
             return 0.0;
         }
         let in_mask = |o: usize| (parent.split_mask[o / 64] >> (o % 64)) & 1 == 1;
-        let first = self.out_sorted[i]
-            .iter()
-            .find(|&&o| in_mask(o as usize))
-            .map(|&o| self.t(i + 1, o as usize + 1))
-            .unwrap_or(0.0);
+        let (first, ret) = match (self.robotic_pos(i), j) {
+            (Some(q), _) => {
+                let first = self.out_sorted[i]
+                    .iter()
+                    .find(|&&o| in_mask(o as usize))
+                    .map(|&o| self.cost(q, o as usize))
+                    .unwrap_or(0.0);
+                (first, parent.ret)
+            }
+            // The child's first move is from j; its last position is j (no
+            // robotic task on its path) or a robotic splitting task's.
+            (None, Some(j)) => {
+                let first = parent
+                    .split_tasks
+                    .iter()
+                    .filter(|&&o| o != i)
+                    .map(|&o| self.cost(j, o))
+                    .fold(f64::INFINITY, f64::min);
+                (first, parent.ret.min(self.ret[j]))
+            }
+            (None, None) => {
+                let lo = &parent.min_in_lo;
+                (if lo[0].1 != i { lo[0].0 } else { lo[1].0 }, 0.0)
+            }
+        };
+        let first = if first.is_finite() { first } else { 0.0 };
         let (mass, h, extra) = if sw.huffman_bound {
             self.huffman(set, &parent.incr)
         } else {
             let m = self.mass(set);
             (m, m, 0.0)
         };
-        (mass * (first + parent.ret - parent.arr) + parent.arr * h + extra).max(0.0)
+        (mass * (first + ret - parent.arr) + parent.arr * h + extra).max(0.0)
     }
 }

@@ -53,6 +53,11 @@ pub(crate) fn set_bytes<const W: usize>() -> f64 {
     (std::mem::size_of::<(Bits<W>, Rec)>() + 1) as f64 * 8.0 / 7.0
 }
 
+/// Bytes of one stationary candidate's entry per position.
+pub(crate) fn sval_bytes<const W: usize>() -> f64 {
+    (std::mem::size_of::<((Bits<W>, u32, u16), (f64, bool))>() + 1) as f64 * 8.0 / 7.0
+}
+
 /// Bytes of one stored candidate (value, task).
 pub(crate) const CAND_BYTES: f64 = 10.0;
 
@@ -84,6 +89,9 @@ pub(crate) struct Engine<'a, const W: usize> {
     pub cval: Vec<f64>,
     /// The candidate task, with [`EXACT`] set when `cval` is exact.
     pub ctask: Vec<u16>,
+    /// Stationary candidates' C(F, i) below a position j (set, j, task):
+    /// (exact value or lower bound, exact).
+    pub sval: FxHashMap<(Bits<W>, u32, u16), (f64, bool)>,
     pub counters: Counters,
     pub abort: Option<Abort>,
     control: Control,
@@ -108,6 +116,7 @@ impl<'a, const W: usize> Engine<'a, W> {
             memo: FxHashMap::default(),
             cval: Vec::new(),
             ctask: Vec::new(),
+            sval: FxHashMap::default(),
             counters: Counters::default(),
             abort: None,
             control: cfg.control.clone(),
@@ -127,7 +136,9 @@ impl<'a, const W: usize> Engine<'a, W> {
     /// Bytes held by the store now (allocated capacity; a hash table's
     /// buckets are 8/7 of its capacity).
     pub fn store_bytes(&self) -> f64 {
-        self.memo.capacity() as f64 * set_bytes::<W>() + self.cval.capacity() as f64 * CAND_BYTES
+        self.memo.capacity() as f64 * set_bytes::<W>()
+            + self.cval.capacity() as f64 * CAND_BYTES
+            + self.sval.capacity() as f64 * sval_bytes::<W>()
     }
 
     /// The store's peak if `extra` more candidates and one more set were
@@ -138,6 +149,9 @@ impl<'a, const W: usize> Engine<'a, W> {
         if self.cval.len() + extra > self.cval.capacity() {
             let cap = (self.cval.capacity() * 2).max(self.cval.len() + extra);
             peak += cap as f64 * CAND_BYTES;
+        }
+        if self.sval.len() >= self.sval.capacity() && self.b.has_stationary {
+            peak += (self.sval.capacity().max(3) * 2) as f64 * sval_bytes::<W>();
         }
         if self.memo.len() >= self.memo.capacity() {
             peak += (self.memo.capacity().max(3) * 2) as f64 * set_bytes::<W>();
@@ -192,7 +206,7 @@ impl<'a, const W: usize> Engine<'a, W> {
     fn small(&mut self, set: &Bits<W>, j: usize) -> Option<(f64, u16)> {
         let n = set.len();
         if n == 1 {
-            return Some((self.b.p[set.first()] * self.b.t(j, 0), u16::MAX));
+            return Some((self.b.p[set.first()] * self.b.ret(j), u16::MAX));
         }
         if n == 2 && self.sw.terminal {
             self.counters.terminal += 1;
@@ -219,8 +233,8 @@ impl<'a, const W: usize> Engine<'a, W> {
         let off = self.cval.len() as u32;
         for &i in &info.split_tasks {
             let fails = &b.fails[i];
-            let lp = self.child_bound(&set.and_not(fails), i, &info);
-            let lf = self.child_bound(&set.and(fails), i, &info);
+            let lp = self.child_bound(&set.and_not(fails), i, &info, None);
+            let lf = self.child_bound(&set.and(fails), i, &info, None);
             self.cval.push(lp + lf);
             self.ctask.push(i as u16);
         }
@@ -238,12 +252,53 @@ impl<'a, const W: usize> Engine<'a, W> {
         Some(rec)
     }
 
-    /// The static bound of a candidate's C(F, i), for the cache switch off.
-    fn fresh_candidate_bound(&mut self, set: &Bits<W>, i: usize) -> f64 {
+    /// The static bound of a candidate's C(F, i) below position j, for the
+    /// cache switch off.
+    fn fresh_candidate_bound(&mut self, set: &Bits<W>, i: usize, j: usize) -> f64 {
         let info = self.b.state_info(set, &self.sw);
         let fails = &self.b.fails[i];
-        self.child_bound(&set.and_not(fails), i, &info)
-            + self.child_bound(&set.and(fails), i, &info)
+        self.child_bound(&set.and_not(fails), i, &info, Some(j))
+            + self.child_bound(&set.and(fails), i, &info, Some(j))
+    }
+
+    /// What the store knows of candidate `c` (task i) of `set` below
+    /// position j: (a lower bound or the exact value of C, exact). A robotic
+    /// task's C does not depend on j; a stationary task's children stay at
+    /// j, so its knowledge per j lives in `sval` (the record holds a bound
+    /// valid for every j).
+    #[inline]
+    pub fn known(&self, set: &Bits<W>, j: usize, c: usize) -> (f64, bool) {
+        let i = self.ctask[c] & !EXACT;
+        if self.b.stationary(i as usize) {
+            return match self.sval.get(&(*set, j as u32, i)) {
+                Some(&(v, e)) => (v.max(self.cval[c]), e),
+                None => (self.cval[c], false),
+            };
+        }
+        (self.cval[c], self.ctask[c] & EXACT != 0)
+    }
+
+    /// Records what a visit learnt of candidate `c` of `set` below j: a
+    /// lower bound (kept if higher) or the exact value.
+    #[inline]
+    fn learn(&mut self, set: &Bits<W>, j: usize, c: usize, v: f64, exact: bool) {
+        let i = self.ctask[c] & !EXACT;
+        if self.b.stationary(i as usize) {
+            let e = self
+                .sval
+                .entry((*set, j as u32, i))
+                .or_insert((f64::NEG_INFINITY, false));
+            if exact {
+                *e = (v, true);
+            } else if !e.1 {
+                e.0 = e.0.max(v);
+            }
+        } else if exact {
+            self.cval[c] = v;
+            self.ctask[c] |= EXACT;
+        } else {
+            self.cval[c] = self.cval[c].max(v);
+        }
     }
 
     /// Memoised depth-first branch and bound; see the module docs.
@@ -267,13 +322,23 @@ impl<'a, const W: usize> Engine<'a, W> {
         for c in off..off + len {
             let i = (self.ctask[c] & !EXACT) as usize;
             let known = if self.sw.cache {
-                self.cval[c]
+                let (v, exact) = self.known(&set, j, c);
+                if b.stationary(i) && !exact && !self.sval.contains_key(&(set, j as u32, i as u16))
+                {
+                    // First visit below j: the children's bounds at j.
+                    let fails = &b.fails[i];
+                    let l = self.child_bound_now(&set.and_not(fails), j, i, &rec)
+                        + self.child_bound_now(&set.and(fails), j, i, &rec);
+                    v.max(l)
+                } else {
+                    v
+                }
             } else {
-                let fresh = self.fresh_candidate_bound(&set, i);
-                self.cval[c] = self.cval[c].max(fresh);
+                let fresh = self.fresh_candidate_bound(&set, i, j);
+                self.learn(&set, j, c, fresh, false);
                 fresh
             };
-            order.push((mass * b.t(j, i + 1) + known, (c - off) as u16));
+            order.push((mass * b.cost(j, i) + known, (c - off) as u16));
         }
         let lb0 = order.iter().map(|o| o.0).fold(f64::INFINITY, f64::min);
         if lb0 >= budget {
@@ -316,43 +381,43 @@ impl<'a, const W: usize> Engine<'a, W> {
             }
             let c = off + idx as usize;
             let i = (self.ctask[c] & !EXACT) as usize;
-            let base = mass * b.t(j, i + 1);
-            if self.sw.cache && self.ctask[c] & EXACT != 0 {
+            let base = mass * b.cost(j, i);
+            if self.sw.cache && self.known(&set, j, c).1 {
                 best = key;
                 found = true;
                 continue;
             }
             let fails = &b.fails[i];
             let (ps, fs) = (set.and_not(fails), set.and(fails));
+            let to = b.after(j, i);
             // The child with the larger bound first: the likelier to
             // exceed its budget, which spares solving the other.
             let (lp, lf) = (
-                self.child_bound_now(&ps, i, &rec),
-                self.child_bound_now(&fs, i, &rec),
+                self.child_bound_now(&ps, to, i, &rec),
+                self.child_bound_now(&fs, to, i, &rec),
             );
             let (first, second, l2) = if lf > lp { (fs, ps, lp) } else { (ps, fs, lf) };
-            let (v1, e1) = self.solve(first, i + 1, best - base - l2, depth + 1);
+            let (v1, e1) = self.solve(first, to, best - base - l2, depth + 1);
             if self.abort.is_some() {
                 break;
             }
             if !e1 {
-                self.cval[c] = self.cval[c].max(v1 + l2);
+                self.learn(&set, j, c, v1 + l2, false);
                 rest = rest.min(base + v1 + l2);
                 continue;
             }
-            let (v2, e2) = self.solve(second, i + 1, best - base - v1, depth + 1);
+            let (v2, e2) = self.solve(second, to, best - base - v1, depth + 1);
             if self.abort.is_some() {
                 break;
             }
             let (vp, vf) = (v1, v2);
             if !e2 {
-                self.cval[c] = self.cval[c].max(vp + vf);
+                self.learn(&set, j, c, vp + vf, false);
                 rest = rest.min(base + vp + vf);
                 continue;
             }
-            self.cval[c] = vp + vf;
-            self.ctask[c] |= EXACT;
-            best = base + self.cval[c];
+            self.learn(&set, j, c, vp + vf, true);
+            best = base + (vp + vf);
             found = true;
         }
         self.order[depth] = order;
@@ -376,17 +441,17 @@ impl<'a, const W: usize> Engine<'a, W> {
             .fold(f64::INFINITY, f64::min)
     }
 
-    /// A lower bound of W(F', i) for a child, as known now.
-    #[inline]
-    /// For a child not stored yet, the static child bound from the parent's
-    /// record (its candidates are the parent's splitting tasks; the depth
-    /// terms are left out), without computing the child's own information.
-    fn child_bound_now(&mut self, set: &Bits<W>, i: usize, parent: &Rec) -> f64 {
-        if let Some((v, _)) = self.small(set, i + 1) {
+    /// A lower bound of W(F', pos) for a child of the state with record
+    /// `parent` below its task i, as known now. For a child not stored yet,
+    /// the static child bound from the parent's record (its candidates are
+    /// the parent's splitting tasks; the depth terms are left out), without
+    /// computing the child's own information.
+    fn child_bound_now(&mut self, set: &Bits<W>, pos: usize, i: usize, parent: &Rec) -> f64 {
+        if let Some((v, _)) = self.small(set, pos) {
             return v;
         }
         if self.sw.cache {
-            if let Some(v) = self.record_bound(set, i + 1) {
+            if let Some(v) = self.record_bound(set, pos) {
                 return v;
             }
         }
@@ -398,16 +463,22 @@ impl<'a, const W: usize> Engine<'a, W> {
         let first = (off..off + len)
             .map(|c| (self.ctask[c] & !EXACT) as usize)
             .filter(|&o| o != i)
-            .map(|o| b.t(i + 1, o + 1))
+            .map(|o| b.cost(pos, o))
             .fold(f64::INFINITY, f64::min);
         let first = if first.is_finite() { first } else { 0.0 };
+        // Below a stationary task the last position may stay `pos`.
+        let ret = if b.stationary(i) {
+            parent.ret.min(b.ret(pos))
+        } else {
+            parent.ret
+        };
         let (mass, h, _) = if self.sw.huffman_bound {
             b.huffman(set, &[])
         } else {
             let m = b.mass(set);
             (m, m, 0.0)
         };
-        (mass * (first + parent.ret - parent.arr) + parent.arr * h).max(0.0)
+        (mass * (first + ret - parent.arr) + parent.arr * h).max(0.0)
     }
 
     /// min over the stored candidates of P(F) `t[j][i]` + C(F, i), if stored.
@@ -417,25 +488,43 @@ impl<'a, const W: usize> Engine<'a, W> {
         let (off, len) = (r.off as usize, r.len as usize);
         Some(
             (off..off + len)
-                .map(|c| r.mass * self.b.t(j, (self.ctask[c] & !EXACT) as usize + 1) + self.cval[c])
+                .map(|c| {
+                    let i = (self.ctask[c] & !EXACT) as usize;
+                    r.mass * self.b.cost(j, i) + self.known(set, j, c).0
+                })
                 .fold(f64::INFINITY, f64::min),
         )
     }
 
-    /// A lower bound of W(F', i) for a child, cheap: exact for |F'| <= 2,
-    /// the store's knowledge if any, else the static bound from the
-    /// parent's information.
+    /// A lower bound of W(F', after(j, i)) for a child below task i, cheap:
+    /// exact for |F'| <= 2, the store's knowledge if any, else the static
+    /// bound from the parent's information. `j`: the parent's position, or
+    /// None for a bound valid from every position.
     #[inline]
-    fn child_bound(&mut self, set: &Bits<W>, i: usize, parent: &crate::bounds::StateInfo) -> f64 {
-        if let Some((v, _)) = self.small(set, i + 1) {
-            return v;
+    fn child_bound(
+        &mut self,
+        set: &Bits<W>,
+        i: usize,
+        parent: &crate::bounds::StateInfo,
+        j: Option<usize>,
+    ) -> f64 {
+        match self.b.robotic_pos(i).or(j) {
+            Some(pos) => {
+                if let Some((v, _)) = self.small(set, pos) {
+                    return v;
+                }
+            }
+            // A stationary task's child, from any position: a single fault
+            // may be at home already.
+            None if set.len() == 1 => return 0.0,
+            None => {}
         }
         if self.sw.cache {
             if let Some(r) = self.memo.get(set) {
                 return r.lb_any;
             }
         }
-        self.b.child_lower_bound(set, i, parent, &self.sw)
+        self.b.child_lower_bound(set, i, parent, &self.sw, j)
     }
 
     /// The candidate of `set` below position j with the least known cost,
@@ -445,8 +534,8 @@ impl<'a, const W: usize> Engine<'a, W> {
         let mut best: Option<(f64, usize, bool)> = None;
         for c in r.off as usize..r.off as usize + r.len as usize {
             let i = (self.ctask[c] & !EXACT) as usize;
-            let exact = self.ctask[c] & EXACT != 0;
-            let v = r.mass * self.b.t(j, i + 1) + self.cval[c];
+            let (known, exact) = self.known(set, j, c);
+            let v = r.mass * self.b.cost(j, i) + known;
             let better = match best {
                 None => true,
                 Some((bv, _, be)) => v < bv || (v == bv && exact && !be),
@@ -468,10 +557,10 @@ impl<'a, const W: usize> Engine<'a, W> {
     pub fn root_best(&self, all: Bits<W>) -> Option<(f64, usize)> {
         let r = self.memo.get(&all)?;
         (r.off as usize..r.off as usize + r.len as usize)
-            .filter(|&c| self.ctask[c] & EXACT != 0)
+            .filter(|&c| self.known(&all, 0, c).1)
             .map(|c| {
                 let i = (self.ctask[c] & !EXACT) as usize;
-                (r.mass * self.b.t(0, i + 1) + self.cval[c], i)
+                (r.mass * self.b.cost(0, i) + self.known(&all, 0, c).0, i)
             })
             .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)))
     }
@@ -490,15 +579,22 @@ impl<'a, const W: usize> Engine<'a, W> {
                 None => self.greedy_choice(&set, j),
             }
         };
-        self.build_with(set, task, tb)
+        self.build_with(set, j, task, tb)
     }
 
-    /// The tree below `set` that runs `task` first.
-    pub fn build_with(&mut self, set: Bits<W>, task: usize, tb: &mut TreeBuilder) -> VertexId {
+    /// The tree below (`set`, j) that runs `task` first.
+    pub fn build_with(
+        &mut self,
+        set: Bits<W>,
+        j: usize,
+        task: usize,
+        tb: &mut TreeBuilder,
+    ) -> VertexId {
         let fails = &self.b.fails[task];
         let (ps, fs) = (set.and_not(fails), set.and(fails));
-        let p = self.build(ps, task + 1, tb);
-        let f = self.build(fs, task + 1, tb);
+        let to = self.b.after(j, task);
+        let p = self.build(ps, to, tb);
+        let f = self.build(fs, to, tb);
         tb.test(task, p, f)
     }
 
@@ -510,9 +606,9 @@ impl<'a, const W: usize> Engine<'a, W> {
         for &i in &info.split_tasks {
             let fails = &self.b.fails[i];
             let (ps, fs) = (set.and_not(fails), set.and(fails));
-            let v = info.mass * self.b.t(j, i + 1)
-                + self.child_bound(&ps, i, &info)
-                + self.child_bound(&fs, i, &info);
+            let v = info.mass * self.b.cost(j, i)
+                + self.child_bound(&ps, i, &info, Some(j))
+                + self.child_bound(&fs, i, &info, Some(j));
             if v < best.0 || best.1 == usize::MAX {
                 best = (v, i);
             }

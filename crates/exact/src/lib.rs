@@ -240,7 +240,7 @@ fn stopped_early<const W: usize>(
     if let Some((v, task)) = eng.root_best(all) {
         if best.as_ref().is_none_or(|b| v < b.1) {
             let mut tb = PolicyTree::builder();
-            let root = eng.build_with(all, task, &mut tb);
+            let root = eng.build_with(all, 0, task, &mut tb);
             best = Some((tb.finish(root), v));
         }
     }

@@ -112,6 +112,12 @@ pub struct ExactArgs {
     /// Exact: do not solve two-fault sets in closed form.
     #[arg(long)]
     pub no_terminal: bool,
+    /// Exact: switch on the cover bound (per fault, the priced tasks that tell it apart).
+    #[arg(long)]
+    pub cover_bound: bool,
+    /// Exact: switch off the iterative bound raising at the root (anytime bound).
+    #[arg(long)]
+    pub no_bound_raising: bool,
 }
 
 impl ExactArgs {
@@ -124,6 +130,8 @@ impl ExactArgs {
             child_ordering: !self.no_child_ordering,
             cache: !self.no_cache,
             terminal: !self.no_terminal,
+            cover_bound: self.cover_bound,
+            bound_raising: !self.no_bound_raising,
         }
     }
 
@@ -136,6 +144,8 @@ impl ExactArgs {
             (self.no_child_ordering, "--no-child-ordering"),
             (self.no_cache, "--no-cache"),
             (self.no_terminal, "--no-terminal"),
+            (self.cover_bound, "--cover-bound"),
+            (self.no_bound_raising, "--no-bound-raising"),
         ]
         .into_iter()
         .filter_map(|(on, name)| on.then_some(name))

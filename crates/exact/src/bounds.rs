@@ -58,6 +58,13 @@ pub(crate) struct StateInfo {
     pub incr: Vec<f64>,
     /// The two least `min_in` over the splitting tasks: (value, task).
     pub min_in_lo: [(f64, usize); 2],
+    /// Per splitting task (as `split_tasks`): a lower bound of the cost of
+    /// any move into it after the state's first task.
+    pub entry: Vec<f64>,
+    /// Per splitting task: the cover floor of C(F, i) ([`Bounds::cover_floors`]).
+    pub floor: Vec<f64>,
+    slack: Vec<f64>,
+    members: Vec<usize>,
 }
 
 /// The instance in the solver's internal numbering: faults sorted by prior
@@ -91,6 +98,10 @@ pub(crate) struct Bounds<const W: usize> {
     pub min_in: Vec<f64>,
     /// pair_unit for every pair a < b and position j, when small enough.
     pair_table: Option<Vec<(f64, u16)>>,
+    /// Words per signature bitset over tasks.
+    nw: usize,
+    /// Each fault's signature over tasks, `nw` words per fault.
+    sig: Vec<u64>,
 }
 
 /// [`Bounds`]' position of a stationary task.
@@ -175,7 +186,13 @@ impl<const W: usize> Bounds<W> {
             k,
             min_in,
             pair_table: None,
+            nw: n.div_ceil(64),
+            sig: Vec::new(),
         };
+        b.sig = vec![0; k * b.nw];
+        for (i, f) in b.fails.iter().enumerate() {
+            f.for_each(|kk| b.sig[kk * b.nw + i / 64] |= 1 << (i % 64));
+        }
         if k * k * np <= PAIR_TABLE_MAX {
             b.pair_table = Some(b.pair_table());
         }
@@ -369,17 +386,22 @@ impl<const W: usize> Bounds<W> {
             1
         };
         info.incr.clear();
+        info.entry.clear();
         let smallest = &mut info.incr;
         for &i in &info.split_tasks {
             let v = match self.robotic_pos(i) {
                 None => self.min_in[i],
                 Some(_) => {
                     let Some(&o) = self.in_sorted[i].iter().find(|&&o| in_mask(o as usize)) else {
+                        // Never a later task (no other robotic task to
+                        // come from): any bound serves.
+                        info.entry.push(self.min_in[i]);
                         continue;
                     };
                     self.cost(self.pos_of[o as usize] as usize, i)
                 }
             };
+            info.entry.push(v);
             // Keep the `want` smallest, sorted (insertion into a short list).
             if smallest.len() < want || v < smallest[smallest.len() - 1] {
                 let at = smallest.partition_point(|&x| x <= v);
@@ -398,6 +420,81 @@ impl<const W: usize> Bounds<W> {
         info.ret = if ret.is_finite() { ret } else { 0.0 };
         info.n_split = info.split_tasks.len();
         info.mass = self.mass(set);
+    }
+
+    /// The cover floors of the robotic candidates (module docs, "cover
+    /// bound"): `floor[x]` bounds C(F, i) for `i = split_tasks[x]` from
+    /// below. Per fault k, a greedy dual of the hitting set "tasks telling k
+    /// apart from every other fault of F", priced with `entry` (a lower
+    /// bound of the cost of any later move into each task); empty when the
+    /// switch is off.
+    pub fn cover_floors(&self, set: &Bits<W>, info: &mut StateInfo, sw: &Switches) {
+        info.floor.clear();
+        if !(sw.cover_bound && sw.move_bound) {
+            return;
+        }
+        let nw = self.nw;
+        let mut slack = std::mem::take(&mut info.slack);
+        slack.clear();
+        slack.resize(self.n, 0.0);
+        let mut used = vec![0.0; info.split_tasks.len()];
+        let mut total = 0.0;
+        let mut members = std::mem::take(&mut info.members);
+        members.clear();
+        set.for_each(|k| members.push(k));
+        let mut order: Vec<(u32, u32)> = Vec::with_capacity(members.len());
+        for &k in &members {
+            for (x, &i) in info.split_tasks.iter().enumerate() {
+                slack[i] = info.entry[x];
+            }
+            let sk = &self.sig[k * nw..(k + 1) * nw];
+            let mut lb = 0.0;
+            // The most constrained faults first (fewest tasks telling them
+            // from k): their few tasks' prices are the dual's.
+            order.clear();
+            for &o in &members {
+                if o != k {
+                    let so = &self.sig[o * nw..(o + 1) * nw];
+                    let d: u32 = (0..nw)
+                        .map(|w| ((sk[w] ^ so[w]) & info.split_mask[w]).count_ones())
+                        .sum();
+                    order.push((d, o as u32));
+                }
+            }
+            order.sort_unstable();
+            for &(_, o) in order.iter() {
+                let o = o as usize;
+                let so = &self.sig[o * nw..(o + 1) * nw];
+                let mut y = f64::INFINITY;
+                for w in 0..nw {
+                    let mut d = (sk[w] ^ so[w]) & info.split_mask[w];
+                    while d != 0 {
+                        y = y.min(slack[w * 64 + d.trailing_zeros() as usize]);
+                        d &= d - 1;
+                    }
+                }
+                if !y.is_finite() || y <= 0.0 {
+                    continue;
+                }
+                lb += y;
+                for w in 0..nw {
+                    let mut d = (sk[w] ^ so[w]) & info.split_mask[w];
+                    while d != 0 {
+                        slack[w * 64 + d.trailing_zeros() as usize] -= y;
+                        d &= d - 1;
+                    }
+                }
+            }
+            let pk = self.p[k];
+            total += pk * lb;
+            for (x, &i) in info.split_tasks.iter().enumerate() {
+                used[x] += pk * (info.entry[x] - slack[i]);
+            }
+        }
+        let base = total + info.mass * info.ret;
+        info.floor.extend(used.iter().map(|u| (base - u).max(0.0)));
+        info.slack = slack;
+        info.members = members;
     }
 
     /// The position of a robotic task, None for a stationary one.

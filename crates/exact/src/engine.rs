@@ -79,6 +79,7 @@ pub(crate) struct Counters {
     pub bound_prunes: u64,
     pub candidate_prunes: u64,
     pub terminal: u64,
+    pub cover_raises: u64,
 }
 
 pub(crate) struct Engine<'a, const W: usize> {
@@ -104,6 +105,8 @@ pub(crate) struct Engine<'a, const W: usize> {
     max_bytes: f64,
     /// Scratch for candidate ordering, one buffer per depth.
     order: Vec<Vec<(f64, u16)>>,
+    /// The anytime trace: a point per root search (see [`crate::TracePoint`]).
+    pub trace: Vec<crate::TracePoint>,
     /// Scratch for a new record's state information.
     info: crate::bounds::StateInfo,
 }
@@ -129,6 +132,7 @@ impl<'a, const W: usize> Engine<'a, W> {
                 .map(|m| m as f64)
                 .unwrap_or(f64::INFINITY),
             order: Vec::new(),
+            trace: Vec::new(),
             info: Default::default(),
         }
     }
@@ -185,12 +189,9 @@ impl<'a, const W: usize> Engine<'a, W> {
     /// The search's state now: the best tree's value (the incumbent's or a
     /// root candidate proven since), the global bound, the store's size.
     fn progress(&self, now: Instant) -> Progress {
-        let root_exact = self.root_best(self.root).map(|(v, _)| v);
-        let incumbent = match (self.incumbent_value, root_exact) {
-            (Some(a), Some(b)) => Some(a.min(b)),
-            (a, b) => a.or(b),
-        };
-        let bound = self.root_bound(self.root);
+        let incumbent = self.best_known();
+        let prev = self.trace.last().map_or(0.0, |t| t.bound);
+        let bound = self.root_bound(self.root).max(prev);
         Progress {
             elapsed: now - self.start,
             incumbent,
@@ -231,11 +232,19 @@ impl<'a, const W: usize> Engine<'a, W> {
             return None;
         }
         let off = self.cval.len() as u32;
-        for &i in &info.split_tasks {
+        b.cover_floors(set, &mut info, &self.sw);
+        for (x, &i) in info.split_tasks.iter().enumerate() {
             let fails = &b.fails[i];
             let lp = self.child_bound(&set.and_not(fails), i, &info, None);
             let lf = self.child_bound(&set.and(fails), i, &info, None);
-            self.cval.push(lp + lf);
+            let floor = info.floor.get(x).copied().unwrap_or(0.0);
+            let v = if b.stationary(i) || lp + lf >= floor {
+                lp + lf
+            } else {
+                self.counters.cover_raises += 1;
+                floor
+            };
+            self.cval.push(v);
             self.ctask.push(i as u16);
         }
         let lb_any = self.lb_any(off as usize, info.n_split, info.mass);
@@ -439,6 +448,65 @@ impl<'a, const W: usize> Engine<'a, W> {
         (off..off + len)
             .map(|c| mass * self.b.min_in[(self.ctask[c] & !EXACT) as usize] + self.cval[c])
             .fold(f64::INFINITY, f64::min)
+    }
+
+    /// The best value known now: the incumbent's or a root candidate's
+    /// proven since.
+    pub fn best_known(&self) -> Option<f64> {
+        let root_exact = self.root_best(self.root).map(|(v, _)| v);
+        match (self.incumbent_value, root_exact) {
+            (Some(a), Some(b)) => Some(a.min(b)),
+            (a, b) => a.or(b),
+        }
+    }
+
+    /// Adds a trace point with the bound `lb` (kept monotone: never below
+    /// the previous point's).
+    pub fn mark(&mut self, lb: f64) {
+        let prev = self.trace.last().map_or(0.0, |t| t.bound);
+        let incumbent = self.best_known();
+        let lb = incumbent.map_or(lb, |v| lb.min(v)).max(prev);
+        self.trace.push(crate::TracePoint {
+            time_s: self.start.elapsed().as_secs_f64(),
+            bound: lb,
+            incumbent,
+        });
+    }
+
+    /// Iterative bound raising at the root: searches with budgets rising
+    /// from the root's bound towards `budget` (the incumbent's). Each
+    /// search below a target T either finds the optimum (< T) or proves
+    /// V >= its returned bound >= T, so the global bound rises after every
+    /// search; the store keeps what each search learnt for the next. The
+    /// step is a fifth of the remaining gap to the incumbent (at least
+    /// 0.2 % of the bound), or 5 % of the bound without an incumbent.
+    pub fn raise_root(&mut self, all: Bits<W>, budget: f64) -> (f64, bool) {
+        // Budget 0: only records the root, with its static bound.
+        let (mut lb, _) = self.solve(all, 0, 0.0, 0);
+        loop {
+            if self.abort.is_some() {
+                return (lb, false);
+            }
+            self.mark(lb);
+            if self.control.progress.is_some() {
+                self.control.report(&self.progress(Instant::now()));
+            }
+            let ub = self.best_known().unwrap_or(f64::INFINITY).min(budget);
+            let step = if ub.is_finite() {
+                ((ub - lb) * 0.2).max(lb * 0.002)
+            } else {
+                lb * 0.05
+            };
+            let target = lb + step.max(f64::MIN_POSITIVE);
+            if target >= budget || !target.is_finite() {
+                return self.solve(all, 0, budget, 0);
+            }
+            let (v, exact) = self.solve(all, 0, target, 0);
+            if exact {
+                return (v, true);
+            }
+            lb = lb.max(v).max(self.root_bound(all));
+        }
     }
 
     /// A lower bound of W(F', pos) for a child of the state with record

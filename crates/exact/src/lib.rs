@@ -76,6 +76,15 @@ pub struct Switches {
     pub cache: bool,
     /// Solve two-fault sets directly.
     pub terminal: bool,
+    /// The cover bound: per fault, a greedy dual of the set of tasks that
+    /// tells it apart from the rest of its set, priced with the cheapest
+    /// moves into those tasks (off by default: measured below).
+    pub cover_bound: bool,
+    /// Iterative bound raising at the root: search with budgets that rise
+    /// from the root's bound towards the incumbent, so the global lower
+    /// bound rises steadily (an anytime bound) instead of only when a root
+    /// candidate is finished.
+    pub bound_raising: bool,
 }
 
 impl Default for Switches {
@@ -87,6 +96,8 @@ impl Default for Switches {
             child_ordering: true,
             cache: true,
             terminal: true,
+            cover_bound: false,
+            bound_raising: true,
         }
     }
 }
@@ -130,6 +141,10 @@ pub struct ExactStats {
     pub candidate_prunes: u64,
     /// Two-fault sets priced from the table.
     pub terminal_solves: u64,
+    /// Candidates whose static bound the cover floor raised.
+    pub cover_raises: u64,
+    /// Root searches of the bound raising (1 without it).
+    pub root_searches: u64,
     /// Bytes allocated by the store at the end.
     pub store_bytes: u64,
     /// The incumbent's value, when one was given.
@@ -141,14 +156,35 @@ pub const MAX_FAULTS: usize = diagseq_core::MAX_FAULTS;
 
 /// Solves `inst` to optimality, or to the limits of `cfg`.
 pub fn solve(inst: &Instance, cfg: &ExactConfig) -> Outcome {
+    solve_traced(inst, cfg).0
+}
+
+/// One point of the anytime trace: the proven lower bound and the best
+/// tree's value at a moment of the solve.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct TracePoint {
+    /// Seconds since the solve started.
+    pub time_s: f64,
+    /// The global lower bound proven by then.
+    pub bound: f64,
+    /// The best known tree's value by then (None before there is one).
+    pub incumbent: Option<f64>,
+}
+
+/// [`solve`], with the trace of the global bound and the incumbent over
+/// time: a point after every root search (each step of the bound raising)
+/// and one at the end. The bound never decreases along the trace.
+pub fn solve_traced(inst: &Instance, cfg: &ExactConfig) -> (Outcome, Vec<TracePoint>) {
     let k = inst.n_faults();
-    match k.div_ceil(64) {
-        0 | 1 => run::<1>(inst, cfg),
-        2 => run::<2>(inst, cfg),
-        3 | 4 => run::<4>(inst, cfg),
-        5..=8 => run::<8>(inst, cfg),
-        _ => run::<16>(inst, cfg),
-    }
+    let mut trace = Vec::new();
+    let out = match k.div_ceil(64) {
+        0 | 1 => run::<1>(inst, cfg, &mut trace),
+        2 => run::<2>(inst, cfg, &mut trace),
+        3 | 4 => run::<4>(inst, cfg, &mut trace),
+        5..=8 => run::<8>(inst, cfg, &mut trace),
+        _ => run::<16>(inst, cfg, &mut trace),
+    };
+    (out, trace)
 }
 
 /// A budget slightly above the incumbent's value, so that an optimum equal
@@ -157,10 +193,19 @@ fn budget_above(v: f64) -> f64 {
     v + 1e-9 * v.abs().max(f64::MIN_POSITIVE) + f64::MIN_POSITIVE
 }
 
-fn run<const W: usize>(inst: &Instance, cfg: &ExactConfig) -> Outcome {
+fn run<const W: usize>(
+    inst: &Instance,
+    cfg: &ExactConfig,
+    trace_out: &mut Vec<TracePoint>,
+) -> Outcome {
     let start = Instant::now();
     let k = inst.n_faults();
     if k == 1 {
+        trace_out.push(TracePoint {
+            time_s: 0.0,
+            bound: 0.0,
+            incumbent: Some(0.0),
+        });
         let mut o = Outcome::with_tree("exact", PolicyTree::leaf(0), 0.0, Status::Optimal);
         o.lower_bound = Some(0.0);
         o.time_s = start.elapsed().as_secs_f64();
@@ -182,7 +227,11 @@ fn run<const W: usize>(inst: &Instance, cfg: &ExactConfig) -> Outcome {
     let budget = incumbent
         .as_ref()
         .map_or(f64::INFINITY, |(_, v)| budget_above(*v));
-    let (value, exact) = eng.solve(all, 0, budget, 0);
+    let (value, exact) = if cfg.switches.bound_raising {
+        eng.raise_root(all, budget)
+    } else {
+        eng.solve(all, 0, budget, 0)
+    };
     let c = &eng.counters;
     let stats = ExactStats {
         states_expanded: c.expanded,
@@ -192,6 +241,8 @@ fn run<const W: usize>(inst: &Instance, cfg: &ExactConfig) -> Outcome {
         bound_prunes: c.bound_prunes,
         candidate_prunes: c.candidate_prunes,
         terminal_solves: c.terminal,
+        cover_raises: c.cover_raises,
+        root_searches: eng.trace.len().max(1) as u64,
         store_bytes: eng.store_bytes() as u64,
         incumbent_value: eng.incumbent_value,
     };
@@ -212,6 +263,9 @@ fn run<const W: usize>(inst: &Instance, cfg: &ExactConfig) -> Outcome {
     } else {
         stopped_early(inst, &mut eng, all, incumbent)
     };
+    eng.mark(lower_bound);
+    trace_out.clear();
+    trace_out.extend(eng.trace.iter().copied());
     let mut out = Outcome::with_tree("exact", tree, tree_value, status);
     out.lower_bound = Some(lower_bound);
     out.stats = diagseq_core::flatten_stats(&stats);

@@ -65,6 +65,9 @@ pub(crate) const CAND_BYTES: f64 = 10.0;
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) enum Abort {
     Time,
+    /// The depth-first phase's share of the time limit is over: the bound
+    /// raising takes over (not a stop).
+    Switch,
     Memory,
     Interrupt,
 }
@@ -105,6 +108,8 @@ pub(crate) struct Engine<'a, const W: usize> {
     max_bytes: f64,
     /// Scratch for candidate ordering, one buffer per depth.
     order: Vec<Vec<(f64, u16)>>,
+    /// When the plain depth-first search hands over to the bound raising.
+    pub switch_at: Option<Instant>,
     /// The anytime trace: a point per root search (see [`crate::TracePoint`]).
     pub trace: Vec<crate::TracePoint>,
     /// Scratch for a new record's state information.
@@ -133,6 +138,7 @@ impl<'a, const W: usize> Engine<'a, W> {
                 .unwrap_or(f64::INFINITY),
             order: Vec::new(),
             trace: Vec::new(),
+            switch_at: None,
             info: Default::default(),
         }
     }
@@ -168,6 +174,12 @@ impl<'a, const W: usize> Engine<'a, W> {
         if self.abort.is_some() {
             return true;
         }
+        if self.switch_at.is_some_and(|d| d <= self.start) {
+            // Raising from the start: hand over at the first expansion.
+            self.switch_at = None;
+            self.abort = Some(Abort::Switch);
+            return true;
+        }
         if self.counters.expanded.is_multiple_of(CHECK_EVERY) {
             if self.control.interrupted() {
                 self.abort = Some(Abort::Interrupt);
@@ -176,6 +188,11 @@ impl<'a, const W: usize> Engine<'a, W> {
             let now = Instant::now();
             if self.control.deadline.is_some_and(|d| now >= d) {
                 self.abort = Some(Abort::Time);
+                return true;
+            }
+            if self.switch_at.is_some_and(|d| now >= d) {
+                self.switch_at = None;
+                self.abort = Some(Abort::Switch);
                 return true;
             }
             if self.control.progress.is_some() && now >= self.next_report {
@@ -338,6 +355,8 @@ impl<'a, const W: usize> Engine<'a, W> {
                     let fails = &b.fails[i];
                     let l = self.child_bound_now(&set.and_not(fails), j, i, &rec)
                         + self.child_bound_now(&set.and(fails), j, i, &rec);
+                    // Kept, so that the rebuild sees what this visit saw.
+                    self.learn(&set, j, c, v.max(l), false);
                     v.max(l)
                 } else {
                     v
@@ -488,9 +507,6 @@ impl<'a, const W: usize> Engine<'a, W> {
                 return (lb, false);
             }
             self.mark(lb);
-            if self.control.progress.is_some() {
-                self.control.report(&self.progress(Instant::now()));
-            }
             let ub = self.best_known().unwrap_or(f64::INFINITY).min(budget);
             let step = if ub.is_finite() {
                 ((ub - lb) * 0.2).max(lb * 0.002)

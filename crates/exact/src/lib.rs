@@ -80,10 +80,10 @@ pub struct Switches {
     /// tells it apart from the rest of its set, priced with the cheapest
     /// moves into those tasks (off by default: measured below).
     pub cover_bound: bool,
-    /// Iterative bound raising at the root: search with budgets that rise
-    /// from the root's bound towards the incumbent, so the global lower
-    /// bound rises steadily (an anytime bound) instead of only when a root
-    /// candidate is finished.
+    /// Iterative bound raising at the root: under a time limit, once half
+    /// of it is spent, search with budgets that rise from the root's bound
+    /// towards the incumbent, so the global lower bound rises steadily (an
+    /// anytime bound) instead of only when a root candidate is finished.
     pub bound_raising: bool,
 }
 
@@ -112,6 +112,10 @@ pub struct ExactConfig {
     pub switches: Switches,
     /// An incumbent tree from any source (its value is the evaluator's).
     pub incumbent: Option<PolicyTree>,
+    /// With [`Switches::bound_raising`]: how long the plain depth-first
+    /// search runs before the bound raising takes over. None: half the time
+    /// limit, and no raising without one.
+    pub raise_after: Option<Duration>,
 }
 
 impl ExactConfig {
@@ -227,11 +231,24 @@ fn run<const W: usize>(
     let budget = incumbent
         .as_ref()
         .map_or(f64::INFINITY, |(_, v)| budget_above(*v));
-    let (value, exact) = if cfg.switches.bound_raising {
-        eng.raise_root(all, budget)
-    } else {
-        eng.solve(all, 0, budget, 0)
-    };
+    // Under a time limit, the plain depth-first search has the first
+    // half; if it has not finished by then, the bound raising continues
+    // from what the store has learnt.
+    if cfg.switches.bound_raising {
+        eng.switch_at = match cfg.raise_after {
+            Some(after) => Some(start + after),
+            None => cfg
+                .control
+                .deadline
+                .map(|d| start + d.saturating_duration_since(start) / 2),
+        };
+    }
+    let (mut value, mut exact) = eng.solve(all, 0, budget, 0);
+    if eng.abort == Some(Abort::Switch) {
+        eng.abort = None;
+        eng.mark(eng.root_bound(all));
+        (value, exact) = eng.raise_root(all, budget);
+    }
     let c = &eng.counters;
     let stats = ExactStats {
         states_expanded: c.expanded,

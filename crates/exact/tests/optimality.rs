@@ -12,7 +12,7 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 fn all_switch_combinations() -> Vec<Switches> {
-    (0..64u32)
+    (0..256u32)
         .map(|m| Switches {
             incumbent: m & 1 != 0,
             move_bound: m & 2 != 0,
@@ -20,6 +20,8 @@ fn all_switch_combinations() -> Vec<Switches> {
             child_ordering: m & 8 != 0,
             cache: m & 16 != 0,
             terminal: m & 32 != 0,
+            cover_bound: m & 64 != 0,
+            bound_raising: m & 128 != 0,
         })
         .collect()
 }
@@ -30,6 +32,7 @@ fn optimum(inst: &Instance, sw: Switches, ub: bool) -> f64 {
         inst,
         &ExactConfig {
             switches: sw,
+            raise_after: sw.bound_raising.then_some(std::time::Duration::ZERO),
             incumbent,
             ..Default::default()
         },

@@ -305,6 +305,7 @@ pub fn run(inst: &Instance, method: Method, opts: &RunOptions) -> Result<Outcome
                 memory_limit_bytes: opts.memory_limit_bytes,
                 switches: opts.switches,
                 incumbent,
+                raise_after: None,
             };
             diagseq_exact::solve(inst, &cfg)
         }

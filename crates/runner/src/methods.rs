@@ -144,7 +144,7 @@ pub fn check_supported(inst: &Instance, method: Method) -> Result<(), RunError> 
 /// ([`Instance::cost`], [`Instance::after`], [`Instance::return_cost`]),
 /// and so solves instances with stationary tasks (SPEC 7.2); the others
 /// refuse them in one line. A method converted to the API is added here.
-pub const STATIONARY_METHODS: &[&str] = &[];
+pub const STATIONARY_METHODS: &[&str] = &["exact"];
 
 /// The position of a method name in tables (unknown names last).
 pub fn method_rank(name: &str) -> usize {
@@ -324,7 +324,9 @@ pub fn run(inst: &Instance, method: Method, opts: &RunOptions) -> Result<Outcome
             // The incumbent comes from local search, handed over here so
             // that the exact crate stays independent of the heuristics; it
             // stops at its share of the limit with the best tree so far.
-            let incumbent = if opts.switches.incumbent {
+            // (Local search only where it is on the position API.)
+            let ls_fits = !inst.has_stationary() || STATIONARY_METHODS.contains(&"ls");
+            let incumbent = if opts.switches.incumbent && ls_fits {
                 let until = phase_deadline(start, opts, &ctl, EXACT_INCUMBENT_SHARE);
                 diagseq_search::ls_until(inst, Operators::default(), until).tree
             } else {

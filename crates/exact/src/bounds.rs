@@ -1,20 +1,28 @@
-//! Admissible lower bounds on the cost-to-go V(F, j).
+//! Admissible lower bounds on the cost-to-go V(F, j), j a position.
 //!
 //! Every task used below a state splits F: a task that splits a subset of F
-//! splits F. Let, over the tasks splitting F,
+//! splits F. A task is robotic (a fixed position pos(i)) or stationary (a
+//! fixed duration d_i from anywhere, the robot stays). Let, over the tasks
+//! splitting F,
 //!
-//! - `first(F, j)` = min `t[j][i]` (the first move, shared by all of F),
-//! - `ret(F)`      = min `t[i][0]` (each fault's final move home),
-//! - `a_1 <= a_2 <= ...` the sorted values of in(i) = min over splitting
-//!   i' != i of `t[i'][i]` (the cheapest way into task i from another), and
-//!   `arr = a_1`,
+//! - `first(F, j)` = min `cost(j, i)` (the first move, shared by all of F),
+//! - `ret(F)`      = min `return_cost(pos(i))` over the robotic ones (each
+//!   fault's final move home, when its path holds a robotic task),
+//! - `a_1 <= a_2 <= ...` the sorted values of e(i): for a robotic i, min
+//!   over robotic splitting i' != i of `cost(pos(i'), i)` (the cheapest way
+//!   into task i from another), for a stationary one d_i; `arr = a_1`,
 //! - `H(F)`        = the Huffman cost of the priors of F, the least possible
 //!   sum_k p_k d_k over binary trees with the faults of F as leaves.
 //!
-//! A fault k whose path has d_k >= 1 tasks pays the first move, d_k - 1
-//! moves into distinct splitting tasks, and the move home, so its duration
-//! is at least first + S(d_k - 1) + ret with S(m) = a_1 + ... + a_m. Summing,
-//! with Q_m the mass of the faults deeper than m,
+//! Along a fault's path, a robotic task after the path's first robotic one
+//! is entered from a splitting robotic task's position, so it costs at
+//! least its e; a stationary task costs its d = e; the path's first task
+//! (robotic or not) costs at least `first`, and if the path's first robotic
+//! task comes after stationary ones it costs at least `first` too, in place
+//! of one e. So a fault whose path has d_k >= 1 tasks pays at least
+//! first + S(d_k - 1) + ret with S(m) = a_1 + ... + a_m (ret: 0 when F has
+//! stationary tasks and the state's position may be home). Summing, with
+//! Q_m the mass of the faults deeper than m,
 //!
 //! ```text
 //! sum_k p_k S(d_k - 1) = sum_{m>=1} a_m Q_m
@@ -35,8 +43,33 @@
 //! 0. For a child F' of F below task i, the same formula is evaluated with
 //! the parent's `ret` and `a_m` (F' has fewer splitting tasks, so its minima
 //! are no smaller and its sorted sequence is pointwise no smaller) and with
-//! `first` = the cheapest move from i to another task splitting F — cheap
-//! enough to price every candidate of a state.
+//! `first` = the cheapest move from i's position to another task splitting
+//! F — cheap enough to price every candidate of a state. Below a
+//! stationary task the child stays at the parent's position j: `first` is
+//! then priced from j (or, for a bound valid for every j, the least
+//! `min_in` of the other splitting tasks) and `ret` is min(ret, return
+//! from j) (or 0).
+//!
+//! Cover bound ([`Switches::cover_bound`], off by default). Fault k's path
+//! must hold, for every other fault k' of F, a task telling k and k' apart
+//! (their signatures differ on it): the path's tasks are a hitting set of
+//! the sets D(k, k'). Any y >= 0 over the k' with sum over the k' whose
+//! D(k, k') holds o of y_k' <= e(o) for every splitting task o (the LP dual
+//! of the hitting set priced with e) gives sum_o in path e(o) >= sum y =: LB_k.
+//! The solver builds a maximal such y greedily, the k' with the fewest
+//! telling tasks first. For a robotic first task i, every later task o
+//! costs at least e(o), and the y of the k' that i already tells apart sum
+//! to used_k(i) <= e(i) (dual feasibility), so
+//!
+//! ```text
+//! C(F, i) >= sum_k p_k (LB_k - used_k(i) + ret)
+//! ```
+//!
+//! a floor under the robotic candidates' static bounds (counted in
+//! `cover_raises`). Measured at density 0.1, 25x40: 3 % fewer states than
+//! without, at 2.5x the time per state, hence off by default; the root
+//! bound it gives at 25x40 is below the Huffman-depth bound (the greedy
+//! dual is far from the hitting set's LP optimum).
 
 use crate::bits::Bits;
 use crate::Switches;

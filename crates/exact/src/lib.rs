@@ -1,22 +1,30 @@
 //! # diagseq-exact
 //!
 //! The optimal policy tree with a proof. The cost still to come depends only
-//! on the current ambiguity set F and the last executed task j, so
+//! on the current ambiguity set F and the robot's position j (0 = home), so
+//! with the instance's position API (`cost(j, i)`, `after(j, i)`,
+//! `return_cost(j)`: SPEC 7.1-7.2)
 //!
 //! ```text
-//! V(F, j) = min over tasks i splitting F of P(F) t[j][i] + W(F_pass, i) + W(F_fail, i)
-//! W({k}, i) = p_k t[i][0],   W(F', i) = V(F', i) otherwise
+//! V(F, j) = min over tasks i splitting F of P(F) cost(j, i) + W(F_pass, j') + W(F_fail, j')
+//! j' = after(j, i),   W({k}, j) = p_k return_cost(j),   W(F', j) = V(F', j) otherwise
 //! ```
 //!
 //! is solved by a memoised depth-first branch and bound ([`engine`]) with the
 //! admissible lower bounds of [`bounds`] (first move + moves home + a
 //! Huffman bound on how many more tasks each fault needs, with the cost of
-//! the deeper moves). The store is keyed by the fault set alone, a
-//! fixed-width bitset (`[u64; W]`, W chosen from K up to 1024 faults); for
-//! each set it keeps what is known of C(F, i) for every splitting task i, in
-//! two flat arenas, so what was learnt from one last position serves every
-//! other: no heap allocation per state. Two-fault sets are priced from a
-//! table of the cheapest distinguishing task per pair and position.
+//! the deeper moves; optionally a priced cover bound). The store is keyed by
+//! the fault set alone, a fixed-width bitset (`[u64; W]`, W chosen from K
+//! up to 1024 faults); for each set it keeps what is known of C(F, i) =
+//! W(F_pass, j') + W(F_fail, j') for every splitting task i, in two flat
+//! arenas. A robotic task's j' is its own position whatever j, so what was
+//! learnt from one position serves every other: no heap allocation per
+//! state. A stationary task (a software task: fixed duration, the robot
+//! stays at j) has a C that depends on j: the record keeps a bound valid
+//! for every j and a side table keeps what is known per (F, j, task).
+//! Instances with poses reach the solver compiled (one task per (task, pose)
+//! pair, each its own position). Two-fault sets are priced from a table of
+//! the cheapest distinguishing task per pair and position.
 //!
 //! Every technique is a switch ([`Switches`]): turning one off may change
 //! the time, never the optimum (the tests check every combination). Under a
@@ -25,6 +33,20 @@
 //! bounds) and a valid global lower bound: the least recorded cost over the
 //! root's candidates. The memory limit caps the store's allocated bytes,
 //! counting the moment a growing table holds its old and new allocation.
+//!
+//! Anytime bound ([`Switches::bound_raising`], on): under a time limit the
+//! plain depth-first search has the first half (or
+//! [`ExactConfig::raise_after`]); if it has not finished, the root is
+//! searched again with budgets rising from its bound towards the incumbent
+//! (a fifth of the remaining gap per step). A search below a target T
+//! either finds the optimum or proves V >= T, and the store keeps what each
+//! step learnt, so the global bound rises after every step.
+//! [`solve_traced`] returns the bound and the incumbent over time (a point
+//! per step); the bound never decreases along it. Measured: proofs that
+//! finish within half the limit search exactly the states they did before;
+//! raising from the start costs 1.3-1.9x the states of a plain proof with
+//! the local-search incumbent (25x40 and 40x80), and at 100x200 (seed 1,
+//! 60 s) it left a 27 % gap against 34 % without (`results/bench/exact-sparse.txt`).
 //!
 //! Statistics: [`ExactStats`], flattened into
 //! [`diagseq_core::Outcome::stats`]. The reported value is the search's own

@@ -91,6 +91,10 @@ pub(crate) struct StateInfo {
     pub incr: Vec<f64>,
     /// The two least `min_in` over the splitting tasks: (value, task).
     pub min_in_lo: [(f64, usize); 2],
+    /// The most faults any split of F (or of a subset of F) can put on its
+    /// smaller side: max over splitting tasks of min(f_i, |F| - f_i), with
+    /// f_i = |F ∩ fails_i| ([`Switches::split_bound`]; else usize::MAX).
+    pub peel: usize,
     /// Per splitting task (as `split_tasks`): a lower bound of the cost of
     /// any move into it after the state's first task.
     pub entry: Vec<f64>,
@@ -324,9 +328,11 @@ impl<const W: usize> Bounds<W> {
     /// Huffman cost sum_k p_k d_k of the set (two-queue merge: members
     /// iterate in ascending prior order), and the depth term
     /// sum over m >= 2 of `incr[m - 2]` * L_m, with L_m the mass of all but the
-    /// 2^m largest priors (module docs).
-    /// Also returns the set's mass, summed on the way: (mass, H, extra).
-    pub fn huffman(&self, set: &Bits<W>, incr: &[f64]) -> (f64, f64, f64) {
+    /// N_m largest priors (module docs: N_m = 2^m, or fewer when every
+    /// split below peels off at most `peel` faults).
+    /// Also returns the set's mass, summed on the way: (mass, H, extra),
+    /// H raised to P(F) + sum_m L_m where that is larger.
+    pub fn huffman(&self, set: &Bits<W>, incr: &[f64], peel: usize) -> (f64, f64, f64) {
         let mut s = self.scratch.borrow_mut();
         let (q1, q2) = &mut *s;
         q1.clear();
@@ -340,20 +346,37 @@ impl<const W: usize> Bounds<W> {
         if n < 2 {
             return (mass, 0.0, 0.0);
         }
+        // L_t (the mass of all but the N_t largest priors) from the prefix
+        // sums of the ascending priors. N_t = 2^t (Kraft); with a split
+        // bound, N_t <= 1 + sum_{v < t} min(peel, 2^v): along the spine of
+        // larger sides each level sheds at most `peel` faults, and a shed
+        // subtree rooted at depth v + 1 has at most min(peel, 2^(t-v-1))
+        // leaves at depth <= t.
         let mut extra = 0.0;
-        let mut prefix = 0.0;
-        let mut upto = 0usize;
-        for (m, &inc) in incr.iter().enumerate() {
-            let cap = 1usize << (m + 2);
+        let mut sum_l = 0.0;
+        q2.clear();
+        let mut acc = 0.0;
+        q2.push(0.0);
+        for &x in q1.iter() {
+            acc += x;
+            q2.push(acc);
+        }
+        let peel = peel.max(1);
+        let (mut t, mut shed) = (1usize, 0usize);
+        while t < 63 {
+            shed = shed.saturating_add(peel.min(1usize << (t - 1)));
+            let cap = shed.saturating_add(1).min(1usize << t);
             if cap >= n {
                 break;
             }
-            while upto < n - cap {
-                prefix += q1[upto];
-                upto += 1;
+            let l = q2[n - cap];
+            sum_l += l;
+            if t >= 2 {
+                extra += incr.get(t - 2).copied().unwrap_or(0.0) * l;
             }
-            extra += inc * prefix;
+            t += 1;
         }
+        q2.clear();
         let (mut i1, mut i2, mut total) = (0usize, 0usize, 0.0);
         let take = |q1: &Vec<f64>, q2: &Vec<f64>, i1: &mut usize, i2: &mut usize| -> f64 {
             if *i1 < q1.len() && (*i2 >= q2.len() || q1[*i1] <= q2[*i2]) {
@@ -370,7 +393,7 @@ impl<const W: usize> Bounds<W> {
             total += a + b;
             q2.push(a + b);
         }
-        (mass, total, extra)
+        (mass, total.max(mass + sum_l), extra)
     }
 
     /// The splitting tasks, mass and move minima of a state.
@@ -404,6 +427,16 @@ impl<const W: usize> Bounds<W> {
             }
         }
         info.min_in_lo = lo;
+        info.peel = usize::MAX;
+        if sw.split_bound && sw.huffman_bound {
+            let size = set.len();
+            let mut peel = 0;
+            for &i in &info.split_tasks {
+                let f = set.and(&self.fails[i]).len();
+                peel = peel.max(f.min(size - f));
+            }
+            info.peel = peel as usize;
+        }
         let mask = &info.split_mask;
         let in_mask = |o: usize| (mask[o / 64] >> (o % 64)) & 1 == 1;
         // The cheapest move into each splitting task from another one; only
@@ -582,7 +615,7 @@ impl<const W: usize> Bounds<W> {
         };
         let first = if first.is_finite() { first } else { 0.0 };
         let (mass, h, extra) = if sw.huffman_bound {
-            self.huffman(set, &parent.incr)
+            self.huffman(set, &parent.incr, parent.peel)
         } else {
             let m = self.mass(set);
             (m, m, 0.0)
@@ -590,3 +623,7 @@ impl<const W: usize> Bounds<W> {
         (mass * (first + ret - parent.arr) + parent.arr * h + extra).max(0.0)
     }
 }
+
+#[cfg(test)]
+#[path = "bounds_tests.rs"]
+mod tests;

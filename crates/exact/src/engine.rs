@@ -45,6 +45,8 @@ pub(crate) struct Rec {
     pub arr: f64,
     pub off: u32,
     pub len: u16,
+    /// The set's [`crate::bounds::StateInfo::peel`], saturated.
+    pub peel: u16,
 }
 
 /// Bytes of one stored set besides its candidates (key, record, hash
@@ -272,6 +274,7 @@ impl<'a, const W: usize> Engine<'a, W> {
             arr: info.arr,
             off,
             len: info.n_split as u16,
+            peel: info.peel.min(u16::MAX as usize) as u16,
         };
         self.memo.insert(*set, rec);
         self.info = info;
@@ -557,7 +560,7 @@ impl<'a, const W: usize> Engine<'a, W> {
             parent.ret
         };
         let (mass, h, _) = if self.sw.huffman_bound {
-            b.huffman(set, &[])
+            b.huffman(set, &[], parent.peel as usize)
         } else {
             let m = b.mass(set);
             (m, m, 0.0)

@@ -107,6 +107,9 @@ pub struct Switches {
     /// towards the incumbent, so the global lower bound rises steadily (an
     /// anytime bound) instead of only when a root candidate is finished.
     pub bound_raising: bool,
+    /// The split-size depth bound: when every task splits off few faults
+    /// (sparse signatures), fewer faults can end shallow than Kraft's 2^m.
+    pub split_bound: bool,
 }
 
 impl Default for Switches {
@@ -120,6 +123,7 @@ impl Default for Switches {
             terminal: true,
             cover_bound: false,
             bound_raising: true,
+            split_bound: true,
         }
     }
 }

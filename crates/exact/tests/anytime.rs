@@ -59,6 +59,39 @@ fn every_bound_is_at_most_the_brute_force_optimum_on_thousands_of_instances() {
     assert!(checked > 1500, "{checked} instances");
 }
 
+/// Sets of 9 to 24 faults: the depth terms for 2^3 and 2^4 leaves count
+/// (a bound that used the mass beyond the 4 largest priors for every depth
+/// would be above the optimum here).
+#[test]
+fn the_depth_terms_are_admissible_on_sets_beyond_eight_faults() {
+    for seed in 0..300u64 {
+        let n = 5 + (seed % 2) as usize;
+        let k = 9 + (seed / 2 % 16) as usize;
+        if k > 1 << n {
+            continue;
+        }
+        let mut g = GeneratorConfig::new(n, k, seed);
+        g.fail_density = [0.1, 0.3, 0.5][(seed % 3) as usize];
+        g.alpha = [0.3, 1.0, 5.0][(seed / 3 % 3) as usize];
+        let inst = generate(&g, 1).unwrap();
+        let (bf, _) = brute_force(&inst).unwrap();
+        for split in [false, true] {
+            let sw = Switches {
+                split_bound: split,
+                ..Default::default()
+            };
+            let (out, trace) = solve_traced(&inst, &raising(sw));
+            let v = out.value.unwrap();
+            assert!((v - bf).abs() <= 1e-9 * bf, "seed {seed}: {v} vs {bf}");
+            assert!(
+                trace[0].bound <= bf * (1.0 + 1e-9),
+                "seed {seed} split {split}: root bound {} above the optimum {bf}",
+                trace[0].bound
+            );
+        }
+    }
+}
+
 #[test]
 fn the_raised_bound_never_decreases_and_ends_at_the_optimum() {
     for (n, k, seed, density) in [(20, 40, 1, 0.1), (25, 40, 2, 0.3), (16, 30, 3, 0.2)] {

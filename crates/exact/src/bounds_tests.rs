@@ -1,0 +1,51 @@
+//! The depth terms of the Huffman bound against a direct computation.
+
+use super::*;
+use diagseq_core::generator::{generate, GeneratorConfig};
+
+/// L_t = the mass of all but the `cap(t)` largest priors, straight from
+/// the definition (priors sorted descending).
+fn reference(priors: &[f64], incr: &[f64], cap: impl Fn(usize) -> usize) -> (f64, f64) {
+    let mut p = priors.to_vec();
+    p.sort_by(|a, b| b.total_cmp(a));
+    let (mut extra, mut sum_l) = (0.0, 0.0);
+    for t in 1..62 {
+        let c = cap(t);
+        if c >= p.len() {
+            break;
+        }
+        let l: f64 = p[c..].iter().sum();
+        sum_l += l;
+        if t >= 2 {
+            extra += incr.get(t - 2).copied().unwrap_or(0.0) * l;
+        }
+    }
+    (extra, sum_l)
+}
+
+#[test]
+fn the_depth_terms_use_the_mass_beyond_the_largest_priors_at_each_depth() {
+    for seed in 0..40u64 {
+        let k = 9 + (seed as usize * 7) % 100;
+        let mut g = GeneratorConfig::new(12, k, seed);
+        g.fail_density = 0.2;
+        let inst = generate(&g, 1).unwrap();
+        let b = Bounds::<2>::new(&inst);
+        let all = Bits::<2>::full(k);
+        let incr: Vec<f64> = (0..8).map(|m| 0.1 * (m + 1) as f64).collect();
+        for peel in [usize::MAX, 1, 3, 7] {
+            let (mass, h, extra) = b.huffman(&all, &incr, peel);
+            let cap = |t: usize| {
+                let shed: usize = (0..t).map(|v| peel.min(1 << v)).sum();
+                (shed + 1).min(1 << t)
+            };
+            let (want, sum_l) = reference(&b.p, &incr, cap);
+            assert!((mass - 1.0).abs() < 1e-9);
+            assert!(
+                (extra - want).abs() < 1e-9,
+                "k {k} peel {peel}: {extra} vs {want}"
+            );
+            assert!(h + 1e-12 >= mass + sum_l, "k {k} peel {peel}");
+        }
+    }
+}

@@ -118,6 +118,9 @@ pub struct ExactArgs {
     /// Exact: switch off the iterative bound raising at the root (anytime bound).
     #[arg(long)]
     pub no_bound_raising: bool,
+    /// Exact: switch off the split-size depth bound (few faults split off per task).
+    #[arg(long)]
+    pub no_split_bound: bool,
 }
 
 impl ExactArgs {
@@ -132,6 +135,7 @@ impl ExactArgs {
             terminal: !self.no_terminal,
             cover_bound: self.cover_bound,
             bound_raising: !self.no_bound_raising,
+            split_bound: !self.no_split_bound,
         }
     }
 
@@ -146,6 +150,7 @@ impl ExactArgs {
             (self.no_terminal, "--no-terminal"),
             (self.cover_bound, "--cover-bound"),
             (self.no_bound_raising, "--no-bound-raising"),
+            (self.no_split_bound, "--no-split-bound"),
         ]
         .into_iter()
         .filter_map(|(on, name)| on.then_some(name))

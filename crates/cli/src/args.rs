@@ -121,6 +121,9 @@ pub struct ExactArgs {
     /// Exact: switch off the split-size depth bound (few faults split off per task).
     #[arg(long)]
     pub no_split_bound: bool,
+    /// Exact: switch off the similarity bound (from stored one-smaller subsets).
+    #[arg(long)]
+    pub no_similarity: bool,
 }
 
 impl ExactArgs {
@@ -136,6 +139,7 @@ impl ExactArgs {
             cover_bound: self.cover_bound,
             bound_raising: !self.no_bound_raising,
             split_bound: !self.no_split_bound,
+            similarity: !self.no_similarity,
         }
     }
 
@@ -151,6 +155,7 @@ impl ExactArgs {
             (self.cover_bound, "--cover-bound"),
             (self.no_bound_raising, "--no-bound-raising"),
             (self.no_split_bound, "--no-split-bound"),
+            (self.no_similarity, "--no-similarity"),
         ]
         .into_iter()
         .filter_map(|(on, name)| on.then_some(name))

@@ -122,6 +122,9 @@ pub(crate) struct Bounds<const W: usize> {
     ret: Vec<f64>,
     /// Whether some task is stationary.
     pub has_stationary: bool,
+    /// Whether the durations satisfy the triangle inequality over the
+    /// positions (home included), within 1e-9 relative.
+    pub metric: bool,
     /// For each robotic task, the other tasks by `cost(pos(task), other)`
     /// ascending (empty for a stationary task).
     out_sorted: Vec<Vec<u16>>,
@@ -139,6 +142,21 @@ pub(crate) struct Bounds<const W: usize> {
     nw: usize,
     /// Each fault's signature over tasks, `nw` words per fault.
     sig: Vec<u64>,
+}
+
+/// Whether `t[a][c] <= t[a][b] + t[b][c]` for all distinct positions a, b, c
+/// (1e-9 relative).
+fn metric(inst: &Instance) -> bool {
+    let np = inst.n_positions();
+    let t: Vec<f64> = (0..np * np).map(|x| inst.t(x / np, x % np)).collect();
+    (0..np).all(|a| {
+        (0..np).filter(|&b| b != a).all(|b| {
+            let ab = t[a * np + b];
+            (0..np)
+                .filter(|&c| c != a && c != b)
+                .all(|c| t[a * np + c] <= (ab + t[b * np + c]) * (1.0 + 1e-9) + 1e-12)
+        })
+    })
 }
 
 /// [`Bounds`]' position of a stationary task.
@@ -217,6 +235,7 @@ impl<const W: usize> Bounds<W> {
             pos_of,
             ret,
             has_stationary,
+            metric: metric(inst),
             out_sorted,
             in_sorted,
             scratch: RefCell::new((Vec::with_capacity(k), Vec::with_capacity(k))),

@@ -29,7 +29,7 @@ use rustc_hash::FxHashMap;
 use std::time::Instant;
 
 /// The task field's flag: C(F, task) is exact.
-const EXACT: u16 = 1 << 15;
+pub(crate) const EXACT: u16 = 1 << 15;
 
 /// Where a set's candidates live in the arenas.
 #[derive(Clone, Copy)]
@@ -85,6 +85,7 @@ pub(crate) struct Counters {
     pub candidate_prunes: u64,
     pub terminal: u64,
     pub cover_raises: u64,
+    pub similarity_raises: u64,
 }
 
 pub(crate) struct Engine<'a, const W: usize> {
@@ -110,6 +111,8 @@ pub(crate) struct Engine<'a, const W: usize> {
     max_bytes: f64,
     /// Scratch for candidate ordering, one buffer per depth.
     order: Vec<Vec<(f64, u16)>>,
+    /// Scratch for [`Engine::similar`].
+    pub scratch_members: Vec<usize>,
     /// When the plain depth-first search hands over to the bound raising.
     pub switch_at: Option<Instant>,
     /// The anytime trace: a point per root search (see [`crate::TracePoint`]).
@@ -141,6 +144,7 @@ impl<'a, const W: usize> Engine<'a, W> {
             order: Vec::new(),
             trace: Vec::new(),
             switch_at: None,
+            scratch_members: Vec::new(),
             info: Default::default(),
         }
     }
@@ -266,6 +270,7 @@ impl<'a, const W: usize> Engine<'a, W> {
             self.cval.push(v);
             self.ctask.push(i as u16);
         }
+        self.similar(set, off as usize, info.n_split);
         let lb_any = self.lb_any(off as usize, info.n_split, info.mass);
         let rec = Rec {
             mass: info.mass,

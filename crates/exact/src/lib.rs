@@ -76,6 +76,7 @@
 mod bits;
 pub mod bounds;
 pub mod engine;
+mod similar;
 
 use bits::Bits;
 use bounds::Bounds;
@@ -110,6 +111,10 @@ pub struct Switches {
     /// The split-size depth bound: when every task splits off few faults
     /// (sparse signatures), fewer faults can end shallow than Kraft's 2^m.
     pub split_bound: bool,
+    /// Similarity: a new set's candidates start from what the store knows
+    /// of its one-smaller subsets (on instances satisfying the triangle
+    /// inequality; see the `similar` module).
+    pub similarity: bool,
 }
 
 impl Default for Switches {
@@ -124,6 +129,7 @@ impl Default for Switches {
             cover_bound: false,
             bound_raising: true,
             split_bound: true,
+            similarity: true,
         }
     }
 }
@@ -173,6 +179,8 @@ pub struct ExactStats {
     pub terminal_solves: u64,
     /// Candidates whose static bound the cover floor raised.
     pub cover_raises: u64,
+    /// Candidate bounds raised from a stored one-smaller subset.
+    pub similarity_raises: u64,
     /// Root searches of the bound raising (1 without it).
     pub root_searches: u64,
     /// Bytes allocated by the store at the end.
@@ -285,6 +293,7 @@ fn run<const W: usize>(
         candidate_prunes: c.candidate_prunes,
         terminal_solves: c.terminal,
         cover_raises: c.cover_raises,
+        similarity_raises: c.similarity_raises,
         root_searches: eng.trace.len().max(1) as u64,
         store_bytes: eng.store_bytes() as u64,
         incumbent_value: eng.incumbent_value,

@@ -134,7 +134,7 @@ fn every_switch_combination_gives_the_same_optimum_with_stationary_tasks() {
     for (n, k, s, poses, seed) in [(4, 6, 2, 2, 1), (3, 6, 1, 3, 2), (6, 8, 3, 1, 3)] {
         let inst = instance(n, k, seed, s, poses);
         let (bf, _) = brute_force(&inst).unwrap();
-        for m in 0..512u32 {
+        for m in 0..1024u32 {
             let sw = Switches {
                 incumbent: m & 1 != 0,
                 move_bound: m & 2 != 0,
@@ -145,6 +145,7 @@ fn every_switch_combination_gives_the_same_optimum_with_stationary_tasks() {
                 cover_bound: m & 64 != 0,
                 bound_raising: m & 128 != 0,
                 split_bound: m & 256 != 0,
+                similarity: m & 512 != 0,
             };
             let v = exact(&inst, sw);
             assert!((v - bf).abs() <= 1e-9 * bf, "{sw:?}: {v} vs {bf}");

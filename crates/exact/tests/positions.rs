@@ -152,3 +152,44 @@ fn every_switch_combination_gives_the_same_optimum_with_stationary_tasks() {
         }
     }
 }
+
+/// The generator's pose and software-task model (metric durations, so the
+/// similarity bound is on): the exact optimum of the compiled instance is
+/// the brute-force optimum of the user's instance, which picks poses itself.
+#[test]
+fn generated_pose_and_stationary_instances_compile_to_the_brute_force_optimum() {
+    let mut checked = 0;
+    for seed in 0..60u64 {
+        let n = 2 + (seed % 3) as usize;
+        let k = 3 + (seed / 3 % 4) as usize;
+        let mut g = GeneratorConfig::new(n, k, seed);
+        g.pose_model = Some(diagseq_core::generator::extend::PoseModel::new(
+            1 + (seed % 3) as usize,
+        ));
+        g.stationary = (seed / 2 % 3) as usize;
+        let Ok(user) = generate(&g, 1) else { continue };
+        let Ok((compiled, _)) = user.compile_poses() else {
+            continue;
+        };
+        if compiled.n_tasks() > diagseq_core::oracle::BRUTE_FORCE_MAX_TASKS {
+            continue;
+        }
+        let (bf, _) = brute_force(&user).unwrap();
+        for sw in [
+            Switches::default(),
+            Switches {
+                similarity: false,
+                split_bound: false,
+                ..Default::default()
+            },
+        ] {
+            let v = exact(&compiled, sw);
+            assert!(
+                (v - bf).abs() <= 1e-9 * bf.max(1.0),
+                "seed {seed}: {v} vs {bf}"
+            );
+        }
+        checked += 1;
+    }
+    assert!(checked >= 30, "{checked} instances");
+}

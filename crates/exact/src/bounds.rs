@@ -50,6 +50,19 @@
 //! `min_in` of the other splitting tasks) and `ret` is min(ret, return
 //! from j) (or 0).
 //!
+//! Split-size depth bound ([`Switches::split_bound`], on). Let
+//! peel(F) = max over splitting tasks of min(f_i, |F| - f_i), f_i the
+//! faults of F failing i: no split of F, nor of any subset of F, puts more
+//! than peel(F) faults on its smaller side. In a tree over F, follow from
+//! the root the larger side: at each of the first t levels it sheds at most
+//! peel faults, into a subtree with at most min(peel, 2^(t-v-1)) leaves at
+//! depth <= t (v its level), so at most N_t = min(2^t, 1 + sum_{v<t}
+//! min(peel, 2^v)) faults end at depth <= t, and Q_t >= L_t = the mass of
+//! all but the N_t largest priors, with sum_t Q_t >= sum_t L_t in place of
+//! H(F) - P(F) where larger. With sparse signatures peel is small (a task
+//! fails under few faults). A child uses its parent's peel (valid for a
+//! subset). Measured: 1 % fewer states at density 0.1, none at 0.3.
+//!
 //! Cover bound ([`Switches::cover_bound`], off by default). Fault k's path
 //! must hold, for every other fault k' of F, a task telling k and k' apart
 //! (their signatures differ on it): the path's tasks are a hitting set of
@@ -95,6 +108,8 @@ pub(crate) struct StateInfo {
     /// smaller side: max over splitting tasks of min(f_i, |F| - f_i), with
     /// f_i = |F ∩ fails_i| ([`Switches::split_bound`]; else usize::MAX).
     pub peel: usize,
+    /// The faults some splitting task splits off alone (ascending).
+    pub singles: Vec<usize>,
     /// Per splitting task (as `split_tasks`): a lower bound of the cost of
     /// any move into it after the state's first task.
     pub entry: Vec<f64>,
@@ -373,29 +388,31 @@ impl<const W: usize> Bounds<W> {
         // leaves at depth <= t.
         let mut extra = 0.0;
         let mut sum_l = 0.0;
-        q2.clear();
-        let mut acc = 0.0;
-        q2.push(0.0);
-        for &x in q1.iter() {
-            acc += x;
-            q2.push(acc);
-        }
+        // The N_t largest priors are the last N_t of q1: their sum grows
+        // with t from the end, and L_t = mass - that sum.
         let peel = peel.max(1);
-        let (mut t, mut shed) = (1usize, 0usize);
+        let (mut t, mut shed, mut top, mut taken) = (1usize, 0usize, 0.0, 0usize);
         while t < 63 {
             shed = shed.saturating_add(peel.min(1usize << (t - 1)));
             let cap = shed.saturating_add(1).min(1usize << t);
             if cap >= n {
                 break;
             }
-            let l = q2[n - cap];
+            while taken < cap {
+                top += q1[n - 1 - taken];
+                taken += 1;
+            }
+            let l = (mass - top).max(0.0);
             sum_l += l;
             if t >= 2 {
-                extra += incr.get(t - 2).copied().unwrap_or(0.0) * l;
+                match incr.get(t - 2) {
+                    Some(&inc) => extra += inc * l,
+                    None if peel >= n => break,
+                    None => {}
+                }
             }
             t += 1;
         }
-        q2.clear();
         let (mut i1, mut i2, mut total) = (0usize, 0usize, 0.0);
         let take = |q1: &Vec<f64>, q2: &Vec<f64>, i1: &mut usize, i2: &mut usize| -> f64 {
             if *i1 < q1.len() && (*i2 >= q2.len() || q1[*i1] <= q2[*i2]) {
@@ -447,14 +464,27 @@ impl<const W: usize> Bounds<W> {
         }
         info.min_in_lo = lo;
         info.peel = usize::MAX;
-        if sw.split_bound && sw.huffman_bound {
+        info.singles.clear();
+        let want_peel = sw.split_bound && sw.huffman_bound;
+        if want_peel || sw.similarity {
             let size = set.len();
             let mut peel = 0;
             for &i in &info.split_tasks {
-                let f = set.and(&self.fails[i]).len();
+                let fs = set.and(&self.fails[i]);
+                let f = fs.len();
                 peel = peel.max(f.min(size - f));
+                // A task that splits off one fault k: F \ {k} is its child.
+                if f == 1 {
+                    info.singles.push(fs.first());
+                } else if f == size - 1 {
+                    info.singles.push(set.and_not(&fs).first());
+                }
             }
-            info.peel = peel as usize;
+            if want_peel {
+                info.peel = peel as usize;
+            }
+            info.singles.sort_unstable();
+            info.singles.dedup();
         }
         let mask = &info.split_mask;
         let in_mask = |o: usize| (mask[o / 64] >> (o % 64)) & 1 == 1;

@@ -111,8 +111,6 @@ pub(crate) struct Engine<'a, const W: usize> {
     max_bytes: f64,
     /// Scratch for candidate ordering, one buffer per depth.
     order: Vec<Vec<(f64, u16)>>,
-    /// Scratch for [`Engine::similar`].
-    pub scratch_members: Vec<usize>,
     /// When the plain depth-first search hands over to the bound raising.
     pub switch_at: Option<Instant>,
     /// The anytime trace: a point per root search (see [`crate::TracePoint`]).
@@ -144,7 +142,6 @@ impl<'a, const W: usize> Engine<'a, W> {
             order: Vec::new(),
             trace: Vec::new(),
             switch_at: None,
-            scratch_members: Vec::new(),
             info: Default::default(),
         }
     }
@@ -270,7 +267,7 @@ impl<'a, const W: usize> Engine<'a, W> {
             self.cval.push(v);
             self.ctask.push(i as u16);
         }
-        self.similar(set, off as usize, info.n_split);
+        self.similar(set, off as usize, info.n_split, &info.singles);
         let lb_any = self.lb_any(off as usize, info.n_split, info.mass);
         let rec = Rec {
             mass: info.mass,

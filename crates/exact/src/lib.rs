@@ -26,6 +26,11 @@
 //! pair, each its own position). Two-fault sets are priced from a table of
 //! the cheapest distinguishing task per pair and position.
 //!
+//! Bounds that see sparse signatures: the split-size depth bound and the
+//! cover bound of [`bounds`], and the similarity bound of the `similar`
+//! module (a new set's candidates start from what the store knows of its
+//! one-smaller subsets; 15-20 % fewer states at density 0.1, 4 % at 0.3).
+//!
 //! Every technique is a switch ([`Switches`]): turning one off may change
 //! the time, never the optimum (the tests check every combination). Under a
 //! time or memory limit the solver returns its best tree (the caller's

@@ -18,15 +18,15 @@ use crate::engine::{Engine, EXACT};
 
 impl<const W: usize> Engine<'_, W> {
     /// Raises the static bounds of the new record `set` (candidates at
-    /// `off..off + len`) from its stored one-smaller subsets.
-    pub(crate) fn similar(&mut self, set: &Bits<W>, off: usize, len: usize) {
+    /// `off..off + len`) from its stored one-smaller subsets F \ {k}, for
+    /// the faults k that some task splits off alone (`singles`: those
+    /// subsets are children, likely searched; looking up every k costs more
+    /// than it finds on dense signatures).
+    pub(crate) fn similar(&mut self, set: &Bits<W>, off: usize, len: usize, singles: &[usize]) {
         if !(self.sw.similarity && self.sw.cache && self.b.metric) || set.len() < 4 {
             return;
         }
-        let mut members = std::mem::take(&mut self.scratch_members);
-        members.clear();
-        set.for_each(|k| members.push(k));
-        for &k in &members {
+        for &k in singles {
             let mut one = Bits::<W>::EMPTY;
             one.insert(k);
             let sub = set.and_not(&one);
@@ -52,6 +52,5 @@ impl<const W: usize> Engine<'_, W> {
                 }
             }
         }
-        self.scratch_members = members;
     }
 }

@@ -391,8 +391,14 @@ impl<const W: usize> Bounds<W> {
         // The N_t largest priors are the last N_t of q1: their sum grows
         // with t from the end, and L_t = mass - that sum.
         let peel = peel.max(1);
+        // With peel >= n/2, N_t = 2^t at every depth that counts, and sum_t
+        // L_t <= H - P (Kraft): only the depth terms are needed.
+        let kraft = peel >= n / 2;
         let (mut t, mut shed, mut top, mut taken) = (1usize, 0usize, 0.0, 0usize);
         while t < 63 {
+            if kraft && t >= 2 && t - 2 >= incr.len() {
+                break;
+            }
             shed = shed.saturating_add(peel.min(1usize << (t - 1)));
             let cap = shed.saturating_add(1).min(1usize << t);
             if cap >= n {
@@ -405,11 +411,7 @@ impl<const W: usize> Bounds<W> {
             let l = (mass - top).max(0.0);
             sum_l += l;
             if t >= 2 {
-                match incr.get(t - 2) {
-                    Some(&inc) => extra += inc * l,
-                    None if peel >= n => break,
-                    None => {}
-                }
+                extra += incr.get(t - 2).copied().unwrap_or(0.0) * l;
             }
             t += 1;
         }

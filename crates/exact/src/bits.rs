@@ -39,17 +39,6 @@ impl<const W: usize> Bits<W> {
     pub fn len(&self) -> u32 {
         self.0.iter().map(|w| w.count_ones()).sum()
     }
-    /// Whether the set splits by `fails` into two non-empty parts.
-    #[inline(always)]
-    pub fn split_by(&self, fails: &Self) -> bool {
-        let mut any_in = 0u64;
-        let mut any_out = 0u64;
-        for w in 0..W {
-            any_in |= self.0[w] & fails.0[w];
-            any_out |= self.0[w] & !fails.0[w];
-        }
-        any_in != 0 && any_out != 0
-    }
     #[inline(always)]
     pub fn first(&self) -> usize {
         for w in 0..W {

@@ -448,43 +448,43 @@ impl<const W: usize> Bounds<W> {
         info.split_mask.resize(self.n.div_ceil(64), 0);
         let mut ret = f64::INFINITY;
         let mut lo = [(f64::INFINITY, usize::MAX); 2];
+        let size = set.len();
+        let want_peel = sw.split_bound && sw.huffman_bound;
+        let want_singles = sw.similarity && self.metric;
+        let mut peel = 0;
+        info.singles.clear();
         for i in 0..self.n {
-            if set.split_by(&self.fails[i]) {
-                info.split_tasks.push(i);
-                info.split_mask[i / 64] |= 1 << (i % 64);
-                if let Some(q) = self.robotic_pos(i) {
-                    ret = ret.min(self.ret[q]);
+            // Splits iff 0 < f < |F|, f = |F ∩ fails_i|.
+            let fs = set.and(&self.fails[i]);
+            let f = fs.len();
+            if f == 0 || f == size {
+                continue;
+            }
+            info.split_tasks.push(i);
+            info.split_mask[i / 64] |= 1 << (i % 64);
+            if let Some(q) = self.robotic_pos(i) {
+                ret = ret.min(self.ret[q]);
+            }
+            let m = self.min_in[i];
+            if m < lo[1].0 {
+                lo[1] = (m, i);
+                if m < lo[0].0 {
+                    lo.swap(0, 1);
                 }
-                let m = self.min_in[i];
-                if m < lo[1].0 {
-                    lo[1] = (m, i);
-                    if m < lo[0].0 {
-                        lo.swap(0, 1);
-                    }
-                }
+            }
+            peel = peel.max(f.min(size - f));
+            // A task that splits off one fault k: F \ {k} is its child.
+            if want_singles && (f == 1 || f == size - 1) {
+                info.singles.push(if f == 1 {
+                    fs.first()
+                } else {
+                    set.and_not(&fs).first()
+                });
             }
         }
         info.min_in_lo = lo;
-        info.peel = usize::MAX;
-        info.singles.clear();
-        let want_peel = sw.split_bound && sw.huffman_bound;
-        if want_peel || sw.similarity {
-            let size = set.len();
-            let mut peel = 0;
-            for &i in &info.split_tasks {
-                let fs = set.and(&self.fails[i]);
-                let f = fs.len();
-                peel = peel.max(f.min(size - f));
-                // A task that splits off one fault k: F \ {k} is its child.
-                if f == 1 {
-                    info.singles.push(fs.first());
-                } else if f == size - 1 {
-                    info.singles.push(set.and_not(&fs).first());
-                }
-            }
-            if want_peel {
-                info.peel = peel as usize;
-            }
+        info.peel = if want_peel { peel as usize } else { usize::MAX };
+        if info.singles.len() > 1 {
             info.singles.sort_unstable();
             info.singles.dedup();
         }

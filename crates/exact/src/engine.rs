@@ -297,16 +297,21 @@ impl<'a, const W: usize> Engine<'a, W> {
     /// task's C does not depend on j; a stationary task's children stay at
     /// j, so its knowledge per j lives in `sval` (the record holds a bound
     /// valid for every j).
-    #[inline]
+    #[inline(always)]
     pub fn known(&self, set: &Bits<W>, j: usize, c: usize) -> (f64, bool) {
         let i = self.ctask[c] & !EXACT;
         if self.b.stationary(i as usize) {
-            return match self.sval.get(&(*set, j as u32, i)) {
-                Some(&(v, e)) => (v.max(self.cval[c]), e),
-                None => (self.cval[c], false),
-            };
+            return self.known_stationary(set, j, c, i);
         }
         (self.cval[c], self.ctask[c] & EXACT != 0)
+    }
+
+    #[inline(never)]
+    fn known_stationary(&self, set: &Bits<W>, j: usize, c: usize, i: u16) -> (f64, bool) {
+        match self.sval.get(&(*set, j as u32, i)) {
+            Some(&(v, e)) => (v.max(self.cval[c]), e),
+            None => (self.cval[c], false),
+        }
     }
 
     /// Records what a visit learnt of candidate `c` of `set` below j: a

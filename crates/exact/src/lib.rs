@@ -50,8 +50,10 @@
 //! per step); the bound never decreases along it. Measured: proofs that
 //! finish within half the limit search exactly the states they did before;
 //! raising from the start costs 1.3-1.9x the states of a plain proof with
-//! the local-search incumbent (25x40 and 40x80), and at 100x200 (seed 1,
-//! 60 s) it left a 27 % gap against 34 % without (`results/bench/exact-sparse.txt`).
+//! the local-search incumbent (25x40 and 40x80). After 60 s at 100x200
+//! (seed 1) the bound is 29 % below the tree (34 % without); after 20 s at
+//! 40x80, density 0.1 (seed 9), 31 % (58 % without)
+//! (`results/bench/exact-sparse.txt`).
 //!
 //! Statistics: [`ExactStats`], flattened into
 //! [`diagseq_core::Outcome::stats`]. The reported value is the search's own

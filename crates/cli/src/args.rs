@@ -120,6 +120,18 @@ pub struct ExactArgs {
     /// Exact: do not solve two-fault sets in closed form.
     #[arg(long)]
     pub no_terminal: bool,
+    /// Exact: switch on the cover bound (per fault, the priced tasks that tell it apart).
+    #[arg(long)]
+    pub cover_bound: bool,
+    /// Exact: switch off the iterative bound raising at the root (anytime bound).
+    #[arg(long)]
+    pub no_bound_raising: bool,
+    /// Exact: switch off the split-size depth bound (few faults split off per task).
+    #[arg(long)]
+    pub no_split_bound: bool,
+    /// Exact: switch off the similarity bound (from stored one-smaller subsets).
+    #[arg(long)]
+    pub no_similarity: bool,
 }
 
 impl ExactArgs {
@@ -132,6 +144,10 @@ impl ExactArgs {
             child_ordering: !self.no_child_ordering,
             cache: !self.no_cache,
             terminal: !self.no_terminal,
+            cover_bound: self.cover_bound,
+            bound_raising: !self.no_bound_raising,
+            split_bound: !self.no_split_bound,
+            similarity: !self.no_similarity,
         }
     }
 
@@ -144,6 +160,10 @@ impl ExactArgs {
             (self.no_child_ordering, "--no-child-ordering"),
             (self.no_cache, "--no-cache"),
             (self.no_terminal, "--no-terminal"),
+            (self.cover_bound, "--cover-bound"),
+            (self.no_bound_raising, "--no-bound-raising"),
+            (self.no_split_bound, "--no-split-bound"),
+            (self.no_similarity, "--no-similarity"),
         ]
         .into_iter()
         .filter_map(|(on, name)| on.then_some(name))

@@ -1,20 +1,28 @@
-//! Admissible lower bounds on the cost-to-go V(F, j).
+//! Admissible lower bounds on the cost-to-go V(F, j), j a position.
 //!
 //! Every task used below a state splits F: a task that splits a subset of F
-//! splits F. Let, over the tasks splitting F,
+//! splits F. A task is robotic (a fixed position pos(i)) or stationary (a
+//! fixed duration d_i from anywhere, the robot stays). Let, over the tasks
+//! splitting F,
 //!
-//! - `first(F, j)` = min `t[j][i]` (the first move, shared by all of F),
-//! - `ret(F)`      = min `t[i][0]` (each fault's final move home),
-//! - `a_1 <= a_2 <= ...` the sorted values of in(i) = min over splitting
-//!   i' != i of `t[i'][i]` (the cheapest way into task i from another), and
-//!   `arr = a_1`,
+//! - `first(F, j)` = min `cost(j, i)` (the first move, shared by all of F),
+//! - `ret(F)`      = min `return_cost(pos(i))` over the robotic ones (each
+//!   fault's final move home, when its path holds a robotic task),
+//! - `a_1 <= a_2 <= ...` the sorted values of e(i): for a robotic i, min
+//!   over robotic splitting i' != i of `cost(pos(i'), i)` (the cheapest way
+//!   into task i from another), for a stationary one d_i; `arr = a_1`,
 //! - `H(F)`        = the Huffman cost of the priors of F, the least possible
 //!   sum_k p_k d_k over binary trees with the faults of F as leaves.
 //!
-//! A fault k whose path has d_k >= 1 tasks pays the first move, d_k - 1
-//! moves into distinct splitting tasks, and the move home, so its duration
-//! is at least first + S(d_k - 1) + ret with S(m) = a_1 + ... + a_m. Summing,
-//! with Q_m the mass of the faults deeper than m,
+//! Along a fault's path, a robotic task after the path's first robotic one
+//! is entered from a splitting robotic task's position, so it costs at
+//! least its e; a stationary task costs its d = e; the path's first task
+//! (robotic or not) costs at least `first`, and if the path's first robotic
+//! task comes after stationary ones it costs at least `first` too, in place
+//! of one e. So a fault whose path has d_k >= 1 tasks pays at least
+//! first + S(d_k - 1) + ret with S(m) = a_1 + ... + a_m (ret: 0 when F has
+//! stationary tasks and the state's position may be home). Summing, with
+//! Q_m the mass of the faults deeper than m,
 //!
 //! ```text
 //! sum_k p_k S(d_k - 1) = sum_{m>=1} a_m Q_m
@@ -35,8 +43,46 @@
 //! 0. For a child F' of F below task i, the same formula is evaluated with
 //! the parent's `ret` and `a_m` (F' has fewer splitting tasks, so its minima
 //! are no smaller and its sorted sequence is pointwise no smaller) and with
-//! `first` = the cheapest move from i to another task splitting F — cheap
-//! enough to price every candidate of a state.
+//! `first` = the cheapest move from i's position to another task splitting
+//! F — cheap enough to price every candidate of a state. Below a
+//! stationary task the child stays at the parent's position j: `first` is
+//! then priced from j (or, for a bound valid for every j, the least
+//! `min_in` of the other splitting tasks) and `ret` is min(ret, return
+//! from j) (or 0).
+//!
+//! Split-size depth bound ([`Switches::split_bound`], on). Let
+//! peel(F) = max over splitting tasks of min(f_i, |F| - f_i), f_i the
+//! faults of F failing i: no split of F, nor of any subset of F, puts more
+//! than peel(F) faults on its smaller side. In a tree over F, follow from
+//! the root the larger side: at each of the first t levels it sheds at most
+//! peel faults, into a subtree with at most min(peel, 2^(t-v-1)) leaves at
+//! depth <= t (v its level), so at most N_t = min(2^t, 1 + sum_{v<t}
+//! min(peel, 2^v)) faults end at depth <= t, and Q_t >= L_t = the mass of
+//! all but the N_t largest priors, with sum_t Q_t >= sum_t L_t in place of
+//! H(F) - P(F) where larger. With sparse signatures peel is small (a task
+//! fails under few faults). A child uses its parent's peel (valid for a
+//! subset). Measured: 1 % fewer states at density 0.1, none at 0.3.
+//!
+//! Cover bound ([`Switches::cover_bound`], off by default). Fault k's path
+//! must hold, for every other fault k' of F, a task telling k and k' apart
+//! (their signatures differ on it): the path's tasks are a hitting set of
+//! the sets D(k, k'). Any y >= 0 over the k' with sum over the k' whose
+//! D(k, k') holds o of y_k' <= e(o) for every splitting task o (the LP dual
+//! of the hitting set priced with e) gives sum_o in path e(o) >= sum y =: LB_k.
+//! The solver builds a maximal such y greedily, the k' with the fewest
+//! telling tasks first. For a robotic first task i, every later task o
+//! costs at least e(o), and the y of the k' that i already tells apart sum
+//! to used_k(i) <= e(i) (dual feasibility), so
+//!
+//! ```text
+//! C(F, i) >= sum_k p_k (LB_k - used_k(i) + ret)
+//! ```
+//!
+//! a floor under the robotic candidates' static bounds (counted in
+//! `cover_raises`). Measured at density 0.1, 25x40: 3 % fewer states than
+//! without, at 2.5x the time per state, hence off by default; the root
+//! bound it gives at 25x40 is below the Huffman-depth bound (the greedy
+//! dual is far from the hitting set's LP optimum).
 
 use crate::bits::Bits;
 use crate::Switches;
@@ -56,27 +102,80 @@ pub(crate) struct StateInfo {
     /// a_m - a_1 for m = 2, 3, ...: the sorted cheapest moves into the
     /// splitting tasks, less the cheapest (module docs).
     pub incr: Vec<f64>,
+    /// The two least `min_in` over the splitting tasks: (value, task).
+    pub min_in_lo: [(f64, usize); 2],
+    /// The most faults any split of F (or of a subset of F) can put on its
+    /// smaller side: max over splitting tasks of min(f_i, |F| - f_i), with
+    /// f_i = |F ∩ fails_i| ([`Switches::split_bound`]; else usize::MAX).
+    pub peel: usize,
+    /// The faults some splitting task splits off alone (ascending).
+    pub singles: Vec<usize>,
+    /// Per splitting task (as `split_tasks`): a lower bound of the cost of
+    /// any move into it after the state's first task.
+    pub entry: Vec<f64>,
+    /// Per splitting task: the cover floor of C(F, i) ([`Bounds::cover_floors`]).
+    pub floor: Vec<f64>,
+    slack: Vec<f64>,
+    members: Vec<usize>,
 }
 
 /// The instance in the solver's internal numbering: faults sorted by prior
-/// ascending (so a set's members iterate in Huffman order).
+/// ascending (so a set's members iterate in Huffman order). Moves are
+/// priced through the instance's position API, copied into flat tables.
 pub(crate) struct Bounds<const W: usize> {
     pub n: usize,
+    /// Positions 0..np (0 = home).
+    pub np: usize,
     pub p: Vec<f64>,
     pub to_orig: Vec<usize>,
     pub fails: Vec<Bits<W>>,
-    t: Vec<f64>,
-    /// For each task, the other tasks by `t[task][other]` ascending.
+    /// `cost[pos * n + task]`: executing `task` right after being at `pos`.
+    cost: Vec<f64>,
+    /// The fixed position of each task, [`STATIONARY`] for a stationary one.
+    pos_of: Vec<u32>,
+    /// The time home from each position (0 from home).
+    ret: Vec<f64>,
+    /// Whether some task is stationary.
+    pub has_stationary: bool,
+    /// Whether the durations satisfy the triangle inequality over the
+    /// positions (home included), within 1e-9 relative.
+    pub metric: bool,
+    /// For each robotic task, the other tasks by `cost(pos(task), other)`
+    /// ascending (empty for a stationary task).
     out_sorted: Vec<Vec<u16>>,
-    /// For each task, the other tasks by `t[other][task]` ascending.
+    /// For each robotic task, the other robotic tasks by
+    /// `cost(pos(other), task)` ascending (empty for a stationary task).
     in_sorted: Vec<Vec<u16>>,
     scratch: RefCell<(Vec<f64>, Vec<f64>)>,
     k: usize,
-    /// For each task, the cheapest move into it from any position.
+    /// For each task, the cheapest move into it from any position (a
+    /// stationary task: its duration).
     pub min_in: Vec<f64>,
     /// pair_unit for every pair a < b and position j, when small enough.
     pair_table: Option<Vec<(f64, u16)>>,
+    /// Words per signature bitset over tasks.
+    nw: usize,
+    /// Each fault's signature over tasks, `nw` words per fault.
+    sig: Vec<u64>,
 }
+
+/// Whether `t[a][c] <= t[a][b] + t[b][c]` for all distinct positions a, b, c
+/// (1e-9 relative).
+fn metric(inst: &Instance) -> bool {
+    let np = inst.n_positions();
+    let t: Vec<f64> = (0..np * np).map(|x| inst.t(x / np, x % np)).collect();
+    (0..np).all(|a| {
+        (0..np).filter(|&b| b != a).all(|b| {
+            let ab = t[a * np + b];
+            (0..np)
+                .filter(|&c| c != a && c != b)
+                .all(|c| t[a * np + c] <= (ab + t[b * np + c]) * (1.0 + 1e-9) + 1e-12)
+        })
+    })
+}
+
+/// [`Bounds`]' position of a stationary task.
+pub(crate) const STATIONARY: u32 = u32::MAX;
 
 /// Depth terms of the bound kept: sets of up to 2^(MAX_DEPTH_TERMS + 2) faults.
 const MAX_DEPTH_TERMS: usize = 10;
@@ -88,6 +187,7 @@ impl<const W: usize> Bounds<W> {
     pub fn new(inst: &Instance) -> Self {
         let n = inst.n_tasks();
         let k = inst.n_faults();
+        let np = inst.n_positions();
         let mut order: Vec<usize> = (0..k).collect();
         order.sort_by(|&a, &b| {
             inst.probabilities()[a]
@@ -106,68 +206,120 @@ impl<const W: usize> Bounds<W> {
                 b
             })
             .collect();
-        let n1 = n + 1;
-        let t: Vec<f64> = (0..n1 * n1).map(|x| inst.t(x / n1, x % n1)).collect();
-        let sorted = |key: &dyn Fn(usize, usize) -> f64| -> Vec<Vec<u16>> {
+        let cost: Vec<f64> = (0..np * n).map(|x| inst.cost(x / n, x % n)).collect();
+        let pos_of: Vec<u32> = (0..n)
+            .map(|i| inst.position_of(i).map_or(STATIONARY, |q| q as u32))
+            .collect();
+        let ret: Vec<f64> = (0..np).map(|q| inst.return_cost(q)).collect();
+        let has_stationary = pos_of.contains(&STATIONARY);
+        let c = |q: usize, i: usize| cost[q * n + i];
+        let robotic = |i: usize| pos_of[i] != STATIONARY;
+        let sorted = |key: &dyn Fn(usize, usize) -> f64, want: &dyn Fn(usize) -> bool| {
             (0..n)
                 .map(|i| {
-                    let mut v: Vec<u16> = (0..n).filter(|&o| o != i).map(|o| o as u16).collect();
+                    if !robotic(i) {
+                        return Vec::new();
+                    }
+                    let mut v: Vec<u16> = (0..n)
+                        .filter(|&o| o != i && want(o))
+                        .map(|o| o as u16)
+                        .collect();
                     v.sort_by(|&a, &b| key(i, a as usize).total_cmp(&key(i, b as usize)));
                     v
                 })
-                .collect()
+                .collect::<Vec<Vec<u16>>>()
         };
-        let out_sorted = sorted(&|i, o| t[(i + 1) * n1 + o + 1]);
-        let in_sorted = sorted(&|i, o| t[(o + 1) * n1 + i + 1]);
+        let out_sorted = sorted(&|i, o| c(pos_of[i] as usize, o), &|_| true);
+        let in_sorted = sorted(&|i, o| c(pos_of[o] as usize, i), &robotic);
         let min_in = (0..n)
-            .map(|i| {
-                (0..n1)
-                    .filter(|&j| j != i + 1)
-                    .map(|j| t[j * n1 + i + 1])
-                    .fold(f64::INFINITY, f64::min)
+            .map(|i| match pos_of[i] {
+                STATIONARY => c(0, i),
+                q => (0..np)
+                    .filter(|&j| j != q as usize)
+                    .map(|j| c(j, i))
+                    .fold(f64::INFINITY, f64::min),
             })
             .collect();
         let mut b = Bounds {
             n,
+            np,
             p,
             to_orig: order,
             fails,
-            t,
+            cost,
+            pos_of,
+            ret,
+            has_stationary,
+            metric: metric(inst),
             out_sorted,
             in_sorted,
             scratch: RefCell::new((Vec::with_capacity(k), Vec::with_capacity(k))),
             k,
             min_in,
             pair_table: None,
+            nw: n.div_ceil(64),
+            sig: Vec::new(),
         };
-        if k * k * n1 <= PAIR_TABLE_MAX {
-            let mut table = vec![(f64::INFINITY, u16::MAX); k * k * n1];
-            // Per position, the tasks by t[j][i] + t[i][0] (ties by index):
-            // the first that tells a pair apart is its entry, and a random
-            // task tells a random pair apart often, so scans are short.
-            let mut by_cost: Vec<usize> = (0..n).collect();
-            for j in 0..n1 {
-                let cost = |i: usize| b.t(j, i + 1) + b.t(i + 1, 0);
-                by_cost.sort_by(|&x, &y| cost(x).total_cmp(&cost(y)).then(x.cmp(&y)));
-                for a in 0..k {
-                    for c in a + 1..k {
-                        if let Some(&i) = by_cost
-                            .iter()
-                            .find(|&&i| b.fails[i].contains(a) != b.fails[i].contains(c))
-                        {
-                            table[(a * k + c) * n1 + j] = (cost(i), i as u16);
-                        }
-                    }
-                }
-            }
-            b.pair_table = Some(table);
+        b.sig = vec![0; k * b.nw];
+        for (i, f) in b.fails.iter().enumerate() {
+            f.for_each(|kk| b.sig[kk * b.nw + i / 64] |= 1 << (i % 64));
+        }
+        if k * k * np <= PAIR_TABLE_MAX {
+            b.pair_table = Some(b.pair_table());
         }
         b
     }
 
+    /// For each pair a < b and position j, the cheapest task telling them
+    /// apart then home. Per position, the tasks by cost (ties by index): the
+    /// first that tells a pair apart is its entry, and a random task tells
+    /// a random pair apart often, so scans are short.
+    fn pair_table(&self) -> Vec<(f64, u16)> {
+        let (k, n, np) = (self.k, self.n, self.np);
+        let mut table = vec![(f64::INFINITY, u16::MAX); k * k * np];
+        let mut by_cost: Vec<usize> = (0..n).collect();
+        for j in 0..np {
+            let cost = |i: usize| self.cost(j, i) + self.ret[self.after(j, i)];
+            by_cost.sort_by(|&x, &y| cost(x).total_cmp(&cost(y)).then(x.cmp(&y)));
+            for a in 0..k {
+                for c in a + 1..k {
+                    if let Some(&i) = by_cost
+                        .iter()
+                        .find(|&&i| self.fails[i].contains(a) != self.fails[i].contains(c))
+                    {
+                        table[(a * k + c) * np + j] = (cost(i), i as u16);
+                    }
+                }
+            }
+        }
+        table
+    }
+
+    /// Time to execute `task` right after being at position `pos`.
     #[inline(always)]
-    pub fn t(&self, from: usize, to: usize) -> f64 {
-        self.t[from * (self.n + 1) + to]
+    pub fn cost(&self, pos: usize, task: usize) -> f64 {
+        self.cost[pos * self.n + task]
+    }
+
+    /// The position after executing `task` from `pos`.
+    #[inline(always)]
+    pub fn after(&self, pos: usize, task: usize) -> usize {
+        match self.pos_of[task] {
+            STATIONARY => pos,
+            q => q as usize,
+        }
+    }
+
+    /// Whether `task` is stationary.
+    #[inline(always)]
+    pub fn stationary(&self, task: usize) -> bool {
+        self.has_stationary && self.pos_of[task] == STATIONARY
+    }
+
+    /// The time home from position `pos`.
+    #[inline(always)]
+    pub fn ret(&self, pos: usize) -> f64 {
+        self.ret[pos]
     }
 
     /// Exact cost of a two-fault set below position j, and its task: the
@@ -178,19 +330,20 @@ impl<const W: usize> Bounds<W> {
         let b = set.last();
         let mass = self.p[a] + self.p[b];
         if let Some(table) = &self.pair_table {
-            let (unit, task) = table[(a * self.k + b) * (self.n + 1) + j];
+            let (unit, task) = table[(a * self.k + b) * self.np + j];
             return (mass * unit, task);
         }
         let (unit, task) = self.pair_unit(a, b, j);
         (mass * unit, task)
     }
 
-    /// min over tasks i distinguishing faults a and b of `t[j][i]` + `t[i][0]`.
+    /// min over tasks i distinguishing faults a and b of the cost of i from
+    /// j plus the return home after it.
     fn pair_unit(&self, a: usize, b: usize, j: usize) -> (f64, u16) {
         let mut best = (f64::INFINITY, u16::MAX);
         for i in 0..self.n {
             if self.fails[i].contains(a) != self.fails[i].contains(b) {
-                let v = self.t(j, i + 1) + self.t(i + 1, 0);
+                let v = self.cost(j, i) + self.ret[self.after(j, i)];
                 if v < best.0 {
                     best = (v, i as u16);
                 }
@@ -209,9 +362,11 @@ impl<const W: usize> Bounds<W> {
     /// Huffman cost sum_k p_k d_k of the set (two-queue merge: members
     /// iterate in ascending prior order), and the depth term
     /// sum over m >= 2 of `incr[m - 2]` * L_m, with L_m the mass of all but the
-    /// 2^m largest priors (module docs).
-    /// Also returns the set's mass, summed on the way: (mass, H, extra).
-    pub fn huffman(&self, set: &Bits<W>, incr: &[f64]) -> (f64, f64, f64) {
+    /// N_m largest priors (module docs: N_m = 2^m, or fewer when every
+    /// split below peels off at most `peel` faults).
+    /// Also returns the set's mass, summed on the way: (mass, H, extra),
+    /// H raised to P(F) + sum_m L_m where that is larger.
+    pub fn huffman(&self, set: &Bits<W>, incr: &[f64], peel: usize) -> (f64, f64, f64) {
         let mut s = self.scratch.borrow_mut();
         let (q1, q2) = &mut *s;
         q1.clear();
@@ -225,19 +380,40 @@ impl<const W: usize> Bounds<W> {
         if n < 2 {
             return (mass, 0.0, 0.0);
         }
+        // L_t (the mass of all but the N_t largest priors) from the prefix
+        // sums of the ascending priors. N_t = 2^t (Kraft); with a split
+        // bound, N_t <= 1 + sum_{v < t} min(peel, 2^v): along the spine of
+        // larger sides each level sheds at most `peel` faults, and a shed
+        // subtree rooted at depth v + 1 has at most min(peel, 2^(t-v-1))
+        // leaves at depth <= t.
         let mut extra = 0.0;
-        let mut prefix = 0.0;
-        let mut upto = 0usize;
-        for (m, &inc) in incr.iter().enumerate() {
-            let cap = 1usize << (m + 2);
+        let mut sum_l = 0.0;
+        // The N_t largest priors are the last N_t of q1: their sum grows
+        // with t from the end, and L_t = mass - that sum.
+        let peel = peel.max(1);
+        // With peel >= n/2, N_t = 2^t at every depth that counts, and sum_t
+        // L_t <= H - P (Kraft): only the depth terms are needed.
+        let kraft = peel >= n / 2;
+        let (mut t, mut shed, mut top, mut taken) = (1usize, 0usize, 0.0, 0usize);
+        while t < 63 {
+            if kraft && t >= 2 && t - 2 >= incr.len() {
+                break;
+            }
+            shed = shed.saturating_add(peel.min(1usize << (t - 1)));
+            let cap = shed.saturating_add(1).min(1usize << t);
             if cap >= n {
                 break;
             }
-            while upto < n - cap {
-                prefix += q1[upto];
-                upto += 1;
+            while taken < cap {
+                top += q1[n - 1 - taken];
+                taken += 1;
             }
-            extra += inc * prefix;
+            let l = (mass - top).max(0.0);
+            sum_l += l;
+            if t >= 2 {
+                extra += incr.get(t - 2).copied().unwrap_or(0.0) * l;
+            }
+            t += 1;
         }
         let (mut i1, mut i2, mut total) = (0usize, 0usize, 0.0);
         let take = |q1: &Vec<f64>, q2: &Vec<f64>, i1: &mut usize, i2: &mut usize| -> f64 {
@@ -255,7 +431,7 @@ impl<const W: usize> Bounds<W> {
             total += a + b;
             q2.push(a + b);
         }
-        (mass, total, extra)
+        (mass, total.max(mass + sum_l), extra)
     }
 
     /// The splitting tasks, mass and move minima of a state.
@@ -271,12 +447,46 @@ impl<const W: usize> Bounds<W> {
         info.split_mask.clear();
         info.split_mask.resize(self.n.div_ceil(64), 0);
         let mut ret = f64::INFINITY;
+        let mut lo = [(f64::INFINITY, usize::MAX); 2];
+        let size = set.len();
+        let want_peel = sw.split_bound && sw.huffman_bound;
+        let want_singles = sw.similarity && self.metric;
+        let mut peel = 0;
+        info.singles.clear();
         for i in 0..self.n {
-            if set.split_by(&self.fails[i]) {
-                info.split_tasks.push(i);
-                info.split_mask[i / 64] |= 1 << (i % 64);
-                ret = ret.min(self.t(i + 1, 0));
+            // Splits iff 0 < f < |F|, f = |F ∩ fails_i|.
+            let fs = set.and(&self.fails[i]);
+            let f = fs.len();
+            if f == 0 || f == size {
+                continue;
             }
+            info.split_tasks.push(i);
+            info.split_mask[i / 64] |= 1 << (i % 64);
+            if let Some(q) = self.robotic_pos(i) {
+                ret = ret.min(self.ret[q]);
+            }
+            let m = self.min_in[i];
+            if m < lo[1].0 {
+                lo[1] = (m, i);
+                if m < lo[0].0 {
+                    lo.swap(0, 1);
+                }
+            }
+            peel = peel.max(f.min(size - f));
+            // A task that splits off one fault k: F \ {k} is its child.
+            if want_singles && (f == 1 || f == size - 1) {
+                info.singles.push(if f == 1 {
+                    fs.first()
+                } else {
+                    set.and_not(&fs).first()
+                });
+            }
+        }
+        info.min_in_lo = lo;
+        info.peel = if want_peel { peel as usize } else { usize::MAX };
+        if info.singles.len() > 1 {
+            info.singles.sort_unstable();
+            info.singles.dedup();
         }
         let mask = &info.split_mask;
         let in_mask = |o: usize| (mask[o / 64] >> (o % 64)) & 1 == 1;
@@ -293,12 +503,22 @@ impl<const W: usize> Bounds<W> {
             1
         };
         info.incr.clear();
+        info.entry.clear();
         let smallest = &mut info.incr;
         for &i in &info.split_tasks {
-            let Some(&o) = self.in_sorted[i].iter().find(|&&o| in_mask(o as usize)) else {
-                continue;
+            let v = match self.robotic_pos(i) {
+                None => self.min_in[i],
+                Some(_) => {
+                    let Some(&o) = self.in_sorted[i].iter().find(|&&o| in_mask(o as usize)) else {
+                        // Never a later task (no other robotic task to
+                        // come from): any bound serves.
+                        info.entry.push(self.min_in[i]);
+                        continue;
+                    };
+                    self.cost(self.pos_of[o as usize] as usize, i)
+                }
             };
-            let v = self.t(o as usize + 1, i + 1);
+            info.entry.push(v);
             // Keep the `want` smallest, sorted (insertion into a short list).
             if smallest.len() < want || v < smallest[smallest.len() - 1] {
                 let at = smallest.partition_point(|&x| x <= v);
@@ -319,29 +539,142 @@ impl<const W: usize> Bounds<W> {
         info.mass = self.mass(set);
     }
 
-    /// A cheap lower bound of V(F', i) for a child F' of a state with `info`.
+    /// The cover floors of the robotic candidates (module docs, "cover
+    /// bound"): `floor[x]` bounds C(F, i) for `i = split_tasks[x]` from
+    /// below. Per fault k, a greedy dual of the hitting set "tasks telling k
+    /// apart from every other fault of F", priced with `entry` (a lower
+    /// bound of the cost of any later move into each task); empty when the
+    /// switch is off.
+    pub fn cover_floors(&self, set: &Bits<W>, info: &mut StateInfo, sw: &Switches) {
+        info.floor.clear();
+        if !(sw.cover_bound && sw.move_bound) {
+            return;
+        }
+        let nw = self.nw;
+        let mut slack = std::mem::take(&mut info.slack);
+        slack.clear();
+        slack.resize(self.n, 0.0);
+        let mut used = vec![0.0; info.split_tasks.len()];
+        let mut total = 0.0;
+        let mut members = std::mem::take(&mut info.members);
+        members.clear();
+        set.for_each(|k| members.push(k));
+        let mut order: Vec<(u32, u32)> = Vec::with_capacity(members.len());
+        for &k in &members {
+            for (x, &i) in info.split_tasks.iter().enumerate() {
+                slack[i] = info.entry[x];
+            }
+            let sk = &self.sig[k * nw..(k + 1) * nw];
+            let mut lb = 0.0;
+            // The most constrained faults first (fewest tasks telling them
+            // from k): their few tasks' prices are the dual's.
+            order.clear();
+            for &o in &members {
+                if o != k {
+                    let so = &self.sig[o * nw..(o + 1) * nw];
+                    let d: u32 = (0..nw)
+                        .map(|w| ((sk[w] ^ so[w]) & info.split_mask[w]).count_ones())
+                        .sum();
+                    order.push((d, o as u32));
+                }
+            }
+            order.sort_unstable();
+            for &(_, o) in order.iter() {
+                let o = o as usize;
+                let so = &self.sig[o * nw..(o + 1) * nw];
+                let mut y = f64::INFINITY;
+                for w in 0..nw {
+                    let mut d = (sk[w] ^ so[w]) & info.split_mask[w];
+                    while d != 0 {
+                        y = y.min(slack[w * 64 + d.trailing_zeros() as usize]);
+                        d &= d - 1;
+                    }
+                }
+                if !y.is_finite() || y <= 0.0 {
+                    continue;
+                }
+                lb += y;
+                for w in 0..nw {
+                    let mut d = (sk[w] ^ so[w]) & info.split_mask[w];
+                    while d != 0 {
+                        slack[w * 64 + d.trailing_zeros() as usize] -= y;
+                        d &= d - 1;
+                    }
+                }
+            }
+            let pk = self.p[k];
+            total += pk * lb;
+            for (x, &i) in info.split_tasks.iter().enumerate() {
+                used[x] += pk * (info.entry[x] - slack[i]);
+            }
+        }
+        let base = total + info.mass * info.ret;
+        info.floor.extend(used.iter().map(|u| (base - u).max(0.0)));
+        info.slack = slack;
+        info.members = members;
+    }
+
+    /// The position of a robotic task, None for a stationary one.
+    #[inline(always)]
+    pub fn robotic_pos(&self, task: usize) -> Option<usize> {
+        match self.pos_of[task] {
+            STATIONARY => None,
+            q => Some(q as usize),
+        }
+    }
+
+    /// A cheap lower bound of W(F', after(j, i)) for a child F' of a state
+    /// with `info` below its task i. For a robotic task the child's position
+    /// is the task's; below a stationary task it is the parent's position
+    /// `j` if given (`None`: a bound valid for every position).
     pub fn child_lower_bound(
         &self,
         set: &Bits<W>,
         i: usize,
         parent: &StateInfo,
         sw: &Switches,
+        j: Option<usize>,
     ) -> f64 {
         if !sw.move_bound {
             return 0.0;
         }
         let in_mask = |o: usize| (parent.split_mask[o / 64] >> (o % 64)) & 1 == 1;
-        let first = self.out_sorted[i]
-            .iter()
-            .find(|&&o| in_mask(o as usize))
-            .map(|&o| self.t(i + 1, o as usize + 1))
-            .unwrap_or(0.0);
+        let (first, ret) = match (self.robotic_pos(i), j) {
+            (Some(q), _) => {
+                let first = self.out_sorted[i]
+                    .iter()
+                    .find(|&&o| in_mask(o as usize))
+                    .map(|&o| self.cost(q, o as usize))
+                    .unwrap_or(0.0);
+                (first, parent.ret)
+            }
+            // The child's first move is from j; its last position is j (no
+            // robotic task on its path) or a robotic splitting task's.
+            (None, Some(j)) => {
+                let first = parent
+                    .split_tasks
+                    .iter()
+                    .filter(|&&o| o != i)
+                    .map(|&o| self.cost(j, o))
+                    .fold(f64::INFINITY, f64::min);
+                (first, parent.ret.min(self.ret[j]))
+            }
+            (None, None) => {
+                let lo = &parent.min_in_lo;
+                (if lo[0].1 != i { lo[0].0 } else { lo[1].0 }, 0.0)
+            }
+        };
+        let first = if first.is_finite() { first } else { 0.0 };
         let (mass, h, extra) = if sw.huffman_bound {
-            self.huffman(set, &parent.incr)
+            self.huffman(set, &parent.incr, parent.peel)
         } else {
             let m = self.mass(set);
             (m, m, 0.0)
         };
-        (mass * (first + parent.ret - parent.arr) + parent.arr * h + extra).max(0.0)
+        (mass * (first + ret - parent.arr) + parent.arr * h + extra).max(0.0)
     }
 }
+
+#[cfg(test)]
+#[path = "bounds_tests.rs"]
+mod tests;

@@ -29,7 +29,7 @@ use rustc_hash::FxHashMap;
 use std::time::Instant;
 
 /// The task field's flag: C(F, task) is exact.
-const EXACT: u16 = 1 << 15;
+pub(crate) const EXACT: u16 = 1 << 15;
 
 /// Where a set's candidates live in the arenas.
 #[derive(Clone, Copy)]
@@ -45,12 +45,19 @@ pub(crate) struct Rec {
     pub arr: f64,
     pub off: u32,
     pub len: u16,
+    /// The set's [`crate::bounds::StateInfo::peel`], saturated.
+    pub peel: u16,
 }
 
 /// Bytes of one stored set besides its candidates (key, record, hash
 /// control byte, hashbrown's 8/7 load factor).
 pub(crate) fn set_bytes<const W: usize>() -> f64 {
     (std::mem::size_of::<(Bits<W>, Rec)>() + 1) as f64 * 8.0 / 7.0
+}
+
+/// Bytes of one stationary candidate's entry per position.
+pub(crate) fn sval_bytes<const W: usize>() -> f64 {
+    (std::mem::size_of::<((Bits<W>, u32, u16), (f64, bool))>() + 1) as f64 * 8.0 / 7.0
 }
 
 /// Bytes of one stored candidate (value, task).
@@ -60,6 +67,9 @@ pub(crate) const CAND_BYTES: f64 = 10.0;
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) enum Abort {
     Time,
+    /// The depth-first phase's share of the time limit is over: the bound
+    /// raising takes over (not a stop).
+    Switch,
     Memory,
     Interrupt,
 }
@@ -74,6 +84,8 @@ pub(crate) struct Counters {
     pub bound_prunes: u64,
     pub candidate_prunes: u64,
     pub terminal: u64,
+    pub cover_raises: u64,
+    pub similarity_raises: u64,
 }
 
 pub(crate) struct Engine<'a, const W: usize> {
@@ -84,6 +96,9 @@ pub(crate) struct Engine<'a, const W: usize> {
     pub cval: Vec<f64>,
     /// The candidate task, with [`EXACT`] set when `cval` is exact.
     pub ctask: Vec<u16>,
+    /// Stationary candidates' C(F, i) below a position j (set, j, task):
+    /// (exact value or lower bound, exact).
+    pub sval: FxHashMap<(Bits<W>, u32, u16), (f64, bool)>,
     pub counters: Counters,
     pub abort: Option<Abort>,
     control: Control,
@@ -96,6 +111,10 @@ pub(crate) struct Engine<'a, const W: usize> {
     max_bytes: f64,
     /// Scratch for candidate ordering, one buffer per depth.
     order: Vec<Vec<(f64, u16)>>,
+    /// When the plain depth-first search hands over to the bound raising.
+    pub switch_at: Option<Instant>,
+    /// The anytime trace: a point per root search (see [`crate::TracePoint`]).
+    pub trace: Vec<crate::TracePoint>,
     /// Scratch for a new record's state information.
     info: crate::bounds::StateInfo,
 }
@@ -108,6 +127,7 @@ impl<'a, const W: usize> Engine<'a, W> {
             memo: FxHashMap::default(),
             cval: Vec::new(),
             ctask: Vec::new(),
+            sval: FxHashMap::default(),
             counters: Counters::default(),
             abort: None,
             control: cfg.control.clone(),
@@ -120,6 +140,8 @@ impl<'a, const W: usize> Engine<'a, W> {
                 .map(|m| m as f64)
                 .unwrap_or(f64::INFINITY),
             order: Vec::new(),
+            trace: Vec::new(),
+            switch_at: None,
             info: Default::default(),
         }
     }
@@ -127,7 +149,9 @@ impl<'a, const W: usize> Engine<'a, W> {
     /// Bytes held by the store now (allocated capacity; a hash table's
     /// buckets are 8/7 of its capacity).
     pub fn store_bytes(&self) -> f64 {
-        self.memo.capacity() as f64 * set_bytes::<W>() + self.cval.capacity() as f64 * CAND_BYTES
+        self.memo.capacity() as f64 * set_bytes::<W>()
+            + self.cval.capacity() as f64 * CAND_BYTES
+            + self.sval.capacity() as f64 * sval_bytes::<W>()
     }
 
     /// The store's peak if `extra` more candidates and one more set were
@@ -138,6 +162,9 @@ impl<'a, const W: usize> Engine<'a, W> {
         if self.cval.len() + extra > self.cval.capacity() {
             let cap = (self.cval.capacity() * 2).max(self.cval.len() + extra);
             peak += cap as f64 * CAND_BYTES;
+        }
+        if self.sval.len() >= self.sval.capacity() && self.b.has_stationary {
+            peak += (self.sval.capacity().max(3) * 2) as f64 * sval_bytes::<W>();
         }
         if self.memo.len() >= self.memo.capacity() {
             peak += (self.memo.capacity().max(3) * 2) as f64 * set_bytes::<W>();
@@ -150,6 +177,12 @@ impl<'a, const W: usize> Engine<'a, W> {
         if self.abort.is_some() {
             return true;
         }
+        if self.switch_at.is_some_and(|d| d <= self.start) {
+            // Raising from the start: hand over at the first expansion.
+            self.switch_at = None;
+            self.abort = Some(Abort::Switch);
+            return true;
+        }
         if self.counters.expanded.is_multiple_of(CHECK_EVERY) {
             if self.control.interrupted() {
                 self.abort = Some(Abort::Interrupt);
@@ -158,6 +191,11 @@ impl<'a, const W: usize> Engine<'a, W> {
             let now = Instant::now();
             if self.control.deadline.is_some_and(|d| now >= d) {
                 self.abort = Some(Abort::Time);
+                return true;
+            }
+            if self.switch_at.is_some_and(|d| now >= d) {
+                self.switch_at = None;
+                self.abort = Some(Abort::Switch);
                 return true;
             }
             if self.control.progress.is_some() && now >= self.next_report {
@@ -171,12 +209,9 @@ impl<'a, const W: usize> Engine<'a, W> {
     /// The search's state now: the best tree's value (the incumbent's or a
     /// root candidate proven since), the global bound, the store's size.
     fn progress(&self, now: Instant) -> Progress {
-        let root_exact = self.root_best(self.root).map(|(v, _)| v);
-        let incumbent = match (self.incumbent_value, root_exact) {
-            (Some(a), Some(b)) => Some(a.min(b)),
-            (a, b) => a.or(b),
-        };
-        let bound = self.root_bound(self.root);
+        let incumbent = self.best_known();
+        let prev = self.trace.last().map_or(0.0, |t| t.bound);
+        let bound = self.root_bound(self.root).max(prev);
         Progress {
             elapsed: now - self.start,
             incumbent,
@@ -192,7 +227,7 @@ impl<'a, const W: usize> Engine<'a, W> {
     fn small(&mut self, set: &Bits<W>, j: usize) -> Option<(f64, u16)> {
         let n = set.len();
         if n == 1 {
-            return Some((self.b.p[set.first()] * self.b.t(j, 0), u16::MAX));
+            return Some((self.b.p[set.first()] * self.b.ret(j), u16::MAX));
         }
         if n == 2 && self.sw.terminal {
             self.counters.terminal += 1;
@@ -217,13 +252,22 @@ impl<'a, const W: usize> Engine<'a, W> {
             return None;
         }
         let off = self.cval.len() as u32;
-        for &i in &info.split_tasks {
+        b.cover_floors(set, &mut info, &self.sw);
+        for (x, &i) in info.split_tasks.iter().enumerate() {
             let fails = &b.fails[i];
-            let lp = self.child_bound(&set.and_not(fails), i, &info);
-            let lf = self.child_bound(&set.and(fails), i, &info);
-            self.cval.push(lp + lf);
+            let lp = self.child_bound(&set.and_not(fails), i, &info, None);
+            let lf = self.child_bound(&set.and(fails), i, &info, None);
+            let floor = info.floor.get(x).copied().unwrap_or(0.0);
+            let v = if b.stationary(i) || lp + lf >= floor {
+                lp + lf
+            } else {
+                self.counters.cover_raises += 1;
+                floor
+            };
+            self.cval.push(v);
             self.ctask.push(i as u16);
         }
+        self.similar(set, off as usize, info.n_split, &info.singles);
         let lb_any = self.lb_any(off as usize, info.n_split, info.mass);
         let rec = Rec {
             mass: info.mass,
@@ -232,18 +276,65 @@ impl<'a, const W: usize> Engine<'a, W> {
             arr: info.arr,
             off,
             len: info.n_split as u16,
+            peel: info.peel.min(u16::MAX as usize) as u16,
         };
         self.memo.insert(*set, rec);
         self.info = info;
         Some(rec)
     }
 
-    /// The static bound of a candidate's C(F, i), for the cache switch off.
-    fn fresh_candidate_bound(&mut self, set: &Bits<W>, i: usize) -> f64 {
+    /// The static bound of a candidate's C(F, i) below position j, for the
+    /// cache switch off.
+    fn fresh_candidate_bound(&mut self, set: &Bits<W>, i: usize, j: usize) -> f64 {
         let info = self.b.state_info(set, &self.sw);
         let fails = &self.b.fails[i];
-        self.child_bound(&set.and_not(fails), i, &info)
-            + self.child_bound(&set.and(fails), i, &info)
+        self.child_bound(&set.and_not(fails), i, &info, Some(j))
+            + self.child_bound(&set.and(fails), i, &info, Some(j))
+    }
+
+    /// What the store knows of candidate `c` (task i) of `set` below
+    /// position j: (a lower bound or the exact value of C, exact). A robotic
+    /// task's C does not depend on j; a stationary task's children stay at
+    /// j, so its knowledge per j lives in `sval` (the record holds a bound
+    /// valid for every j).
+    #[inline(always)]
+    pub fn known(&self, set: &Bits<W>, j: usize, c: usize) -> (f64, bool) {
+        let i = self.ctask[c] & !EXACT;
+        if self.b.stationary(i as usize) {
+            return self.known_stationary(set, j, c, i);
+        }
+        (self.cval[c], self.ctask[c] & EXACT != 0)
+    }
+
+    #[inline(never)]
+    fn known_stationary(&self, set: &Bits<W>, j: usize, c: usize, i: u16) -> (f64, bool) {
+        match self.sval.get(&(*set, j as u32, i)) {
+            Some(&(v, e)) => (v.max(self.cval[c]), e),
+            None => (self.cval[c], false),
+        }
+    }
+
+    /// Records what a visit learnt of candidate `c` of `set` below j: a
+    /// lower bound (kept if higher) or the exact value.
+    #[inline]
+    fn learn(&mut self, set: &Bits<W>, j: usize, c: usize, v: f64, exact: bool) {
+        let i = self.ctask[c] & !EXACT;
+        if self.b.stationary(i as usize) {
+            let e = self
+                .sval
+                .entry((*set, j as u32, i))
+                .or_insert((f64::NEG_INFINITY, false));
+            if exact {
+                *e = (v, true);
+            } else if !e.1 {
+                e.0 = e.0.max(v);
+            }
+        } else if exact {
+            self.cval[c] = v;
+            self.ctask[c] |= EXACT;
+        } else {
+            self.cval[c] = self.cval[c].max(v);
+        }
     }
 
     /// Memoised depth-first branch and bound; see the module docs.
@@ -267,13 +358,25 @@ impl<'a, const W: usize> Engine<'a, W> {
         for c in off..off + len {
             let i = (self.ctask[c] & !EXACT) as usize;
             let known = if self.sw.cache {
-                self.cval[c]
+                let (v, exact) = self.known(&set, j, c);
+                if b.stationary(i) && !exact && !self.sval.contains_key(&(set, j as u32, i as u16))
+                {
+                    // First visit below j: the children's bounds at j.
+                    let fails = &b.fails[i];
+                    let l = self.child_bound_now(&set.and_not(fails), j, i, &rec)
+                        + self.child_bound_now(&set.and(fails), j, i, &rec);
+                    // Kept, so that the rebuild sees what this visit saw.
+                    self.learn(&set, j, c, v.max(l), false);
+                    v.max(l)
+                } else {
+                    v
+                }
             } else {
-                let fresh = self.fresh_candidate_bound(&set, i);
-                self.cval[c] = self.cval[c].max(fresh);
+                let fresh = self.fresh_candidate_bound(&set, i, j);
+                self.learn(&set, j, c, fresh, false);
                 fresh
             };
-            order.push((mass * b.t(j, i + 1) + known, (c - off) as u16));
+            order.push((mass * b.cost(j, i) + known, (c - off) as u16));
         }
         let lb0 = order.iter().map(|o| o.0).fold(f64::INFINITY, f64::min);
         if lb0 >= budget {
@@ -316,43 +419,43 @@ impl<'a, const W: usize> Engine<'a, W> {
             }
             let c = off + idx as usize;
             let i = (self.ctask[c] & !EXACT) as usize;
-            let base = mass * b.t(j, i + 1);
-            if self.sw.cache && self.ctask[c] & EXACT != 0 {
+            let base = mass * b.cost(j, i);
+            if self.sw.cache && self.known(&set, j, c).1 {
                 best = key;
                 found = true;
                 continue;
             }
             let fails = &b.fails[i];
             let (ps, fs) = (set.and_not(fails), set.and(fails));
+            let to = b.after(j, i);
             // The child with the larger bound first: the likelier to
             // exceed its budget, which spares solving the other.
             let (lp, lf) = (
-                self.child_bound_now(&ps, i, &rec),
-                self.child_bound_now(&fs, i, &rec),
+                self.child_bound_now(&ps, to, i, &rec),
+                self.child_bound_now(&fs, to, i, &rec),
             );
             let (first, second, l2) = if lf > lp { (fs, ps, lp) } else { (ps, fs, lf) };
-            let (v1, e1) = self.solve(first, i + 1, best - base - l2, depth + 1);
+            let (v1, e1) = self.solve(first, to, best - base - l2, depth + 1);
             if self.abort.is_some() {
                 break;
             }
             if !e1 {
-                self.cval[c] = self.cval[c].max(v1 + l2);
+                self.learn(&set, j, c, v1 + l2, false);
                 rest = rest.min(base + v1 + l2);
                 continue;
             }
-            let (v2, e2) = self.solve(second, i + 1, best - base - v1, depth + 1);
+            let (v2, e2) = self.solve(second, to, best - base - v1, depth + 1);
             if self.abort.is_some() {
                 break;
             }
             let (vp, vf) = (v1, v2);
             if !e2 {
-                self.cval[c] = self.cval[c].max(vp + vf);
+                self.learn(&set, j, c, vp + vf, false);
                 rest = rest.min(base + vp + vf);
                 continue;
             }
-            self.cval[c] = vp + vf;
-            self.ctask[c] |= EXACT;
-            best = base + self.cval[c];
+            self.learn(&set, j, c, vp + vf, true);
+            best = base + (vp + vf);
             found = true;
         }
         self.order[depth] = order;
@@ -376,17 +479,73 @@ impl<'a, const W: usize> Engine<'a, W> {
             .fold(f64::INFINITY, f64::min)
     }
 
-    /// A lower bound of W(F', i) for a child, as known now.
-    #[inline]
-    /// For a child not stored yet, the static child bound from the parent's
-    /// record (its candidates are the parent's splitting tasks; the depth
-    /// terms are left out), without computing the child's own information.
-    fn child_bound_now(&mut self, set: &Bits<W>, i: usize, parent: &Rec) -> f64 {
-        if let Some((v, _)) = self.small(set, i + 1) {
+    /// The best value known now: the incumbent's or a root candidate's
+    /// proven since.
+    pub fn best_known(&self) -> Option<f64> {
+        let root_exact = self.root_best(self.root).map(|(v, _)| v);
+        match (self.incumbent_value, root_exact) {
+            (Some(a), Some(b)) => Some(a.min(b)),
+            (a, b) => a.or(b),
+        }
+    }
+
+    /// Adds a trace point with the bound `lb` (kept monotone: never below
+    /// the previous point's).
+    pub fn mark(&mut self, lb: f64) {
+        let prev = self.trace.last().map_or(0.0, |t| t.bound);
+        let incumbent = self.best_known();
+        let lb = incumbent.map_or(lb, |v| lb.min(v)).max(prev);
+        self.trace.push(crate::TracePoint {
+            time_s: self.start.elapsed().as_secs_f64(),
+            bound: lb,
+            incumbent,
+        });
+    }
+
+    /// Iterative bound raising at the root: searches with budgets rising
+    /// from the root's bound towards `budget` (the incumbent's). Each
+    /// search below a target T either finds the optimum (< T) or proves
+    /// V >= its returned bound >= T, so the global bound rises after every
+    /// search; the store keeps what each search learnt for the next. The
+    /// step is a fifth of the remaining gap to the incumbent (at least
+    /// 0.2 % of the bound), or 5 % of the bound without an incumbent.
+    pub fn raise_root(&mut self, all: Bits<W>, budget: f64) -> (f64, bool) {
+        // Budget 0: only records the root, with its static bound.
+        let (mut lb, _) = self.solve(all, 0, 0.0, 0);
+        loop {
+            if self.abort.is_some() {
+                return (lb, false);
+            }
+            self.mark(lb);
+            let ub = self.best_known().unwrap_or(f64::INFINITY).min(budget);
+            let step = if ub.is_finite() {
+                ((ub - lb) * 0.2).max(lb * 0.002)
+            } else {
+                lb * 0.05
+            };
+            let target = lb + step.max(f64::MIN_POSITIVE);
+            if target >= budget || !target.is_finite() {
+                return self.solve(all, 0, budget, 0);
+            }
+            let (v, exact) = self.solve(all, 0, target, 0);
+            if exact {
+                return (v, true);
+            }
+            lb = lb.max(v).max(self.root_bound(all));
+        }
+    }
+
+    /// A lower bound of W(F', pos) for a child of the state with record
+    /// `parent` below its task i, as known now. For a child not stored yet,
+    /// the static child bound from the parent's record (its candidates are
+    /// the parent's splitting tasks; the depth terms are left out), without
+    /// computing the child's own information.
+    fn child_bound_now(&mut self, set: &Bits<W>, pos: usize, i: usize, parent: &Rec) -> f64 {
+        if let Some((v, _)) = self.small(set, pos) {
             return v;
         }
         if self.sw.cache {
-            if let Some(v) = self.record_bound(set, i + 1) {
+            if let Some(v) = self.record_bound(set, pos) {
                 return v;
             }
         }
@@ -398,16 +557,22 @@ impl<'a, const W: usize> Engine<'a, W> {
         let first = (off..off + len)
             .map(|c| (self.ctask[c] & !EXACT) as usize)
             .filter(|&o| o != i)
-            .map(|o| b.t(i + 1, o + 1))
+            .map(|o| b.cost(pos, o))
             .fold(f64::INFINITY, f64::min);
         let first = if first.is_finite() { first } else { 0.0 };
+        // Below a stationary task the last position may stay `pos`.
+        let ret = if b.stationary(i) {
+            parent.ret.min(b.ret(pos))
+        } else {
+            parent.ret
+        };
         let (mass, h, _) = if self.sw.huffman_bound {
-            b.huffman(set, &[])
+            b.huffman(set, &[], parent.peel as usize)
         } else {
             let m = b.mass(set);
             (m, m, 0.0)
         };
-        (mass * (first + parent.ret - parent.arr) + parent.arr * h).max(0.0)
+        (mass * (first + ret - parent.arr) + parent.arr * h).max(0.0)
     }
 
     /// min over the stored candidates of P(F) `t[j][i]` + C(F, i), if stored.
@@ -417,25 +582,43 @@ impl<'a, const W: usize> Engine<'a, W> {
         let (off, len) = (r.off as usize, r.len as usize);
         Some(
             (off..off + len)
-                .map(|c| r.mass * self.b.t(j, (self.ctask[c] & !EXACT) as usize + 1) + self.cval[c])
+                .map(|c| {
+                    let i = (self.ctask[c] & !EXACT) as usize;
+                    r.mass * self.b.cost(j, i) + self.known(set, j, c).0
+                })
                 .fold(f64::INFINITY, f64::min),
         )
     }
 
-    /// A lower bound of W(F', i) for a child, cheap: exact for |F'| <= 2,
-    /// the store's knowledge if any, else the static bound from the
-    /// parent's information.
+    /// A lower bound of W(F', after(j, i)) for a child below task i, cheap:
+    /// exact for |F'| <= 2, the store's knowledge if any, else the static
+    /// bound from the parent's information. `j`: the parent's position, or
+    /// None for a bound valid from every position.
     #[inline]
-    fn child_bound(&mut self, set: &Bits<W>, i: usize, parent: &crate::bounds::StateInfo) -> f64 {
-        if let Some((v, _)) = self.small(set, i + 1) {
-            return v;
+    fn child_bound(
+        &mut self,
+        set: &Bits<W>,
+        i: usize,
+        parent: &crate::bounds::StateInfo,
+        j: Option<usize>,
+    ) -> f64 {
+        match self.b.robotic_pos(i).or(j) {
+            Some(pos) => {
+                if let Some((v, _)) = self.small(set, pos) {
+                    return v;
+                }
+            }
+            // A stationary task's child, from any position: a single fault
+            // may be at home already.
+            None if set.len() == 1 => return 0.0,
+            None => {}
         }
         if self.sw.cache {
             if let Some(r) = self.memo.get(set) {
                 return r.lb_any;
             }
         }
-        self.b.child_lower_bound(set, i, parent, &self.sw)
+        self.b.child_lower_bound(set, i, parent, &self.sw, j)
     }
 
     /// The candidate of `set` below position j with the least known cost,
@@ -445,8 +628,8 @@ impl<'a, const W: usize> Engine<'a, W> {
         let mut best: Option<(f64, usize, bool)> = None;
         for c in r.off as usize..r.off as usize + r.len as usize {
             let i = (self.ctask[c] & !EXACT) as usize;
-            let exact = self.ctask[c] & EXACT != 0;
-            let v = r.mass * self.b.t(j, i + 1) + self.cval[c];
+            let (known, exact) = self.known(set, j, c);
+            let v = r.mass * self.b.cost(j, i) + known;
             let better = match best {
                 None => true,
                 Some((bv, _, be)) => v < bv || (v == bv && exact && !be),
@@ -468,10 +651,10 @@ impl<'a, const W: usize> Engine<'a, W> {
     pub fn root_best(&self, all: Bits<W>) -> Option<(f64, usize)> {
         let r = self.memo.get(&all)?;
         (r.off as usize..r.off as usize + r.len as usize)
-            .filter(|&c| self.ctask[c] & EXACT != 0)
+            .filter(|&c| self.known(&all, 0, c).1)
             .map(|c| {
                 let i = (self.ctask[c] & !EXACT) as usize;
-                (r.mass * self.b.t(0, i + 1) + self.cval[c], i)
+                (r.mass * self.b.cost(0, i) + self.known(&all, 0, c).0, i)
             })
             .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)))
     }
@@ -490,15 +673,22 @@ impl<'a, const W: usize> Engine<'a, W> {
                 None => self.greedy_choice(&set, j),
             }
         };
-        self.build_with(set, task, tb)
+        self.build_with(set, j, task, tb)
     }
 
-    /// The tree below `set` that runs `task` first.
-    pub fn build_with(&mut self, set: Bits<W>, task: usize, tb: &mut TreeBuilder) -> VertexId {
+    /// The tree below (`set`, j) that runs `task` first.
+    pub fn build_with(
+        &mut self,
+        set: Bits<W>,
+        j: usize,
+        task: usize,
+        tb: &mut TreeBuilder,
+    ) -> VertexId {
         let fails = &self.b.fails[task];
         let (ps, fs) = (set.and_not(fails), set.and(fails));
-        let p = self.build(ps, task + 1, tb);
-        let f = self.build(fs, task + 1, tb);
+        let to = self.b.after(j, task);
+        let p = self.build(ps, to, tb);
+        let f = self.build(fs, to, tb);
         tb.test(task, p, f)
     }
 
@@ -510,9 +700,9 @@ impl<'a, const W: usize> Engine<'a, W> {
         for &i in &info.split_tasks {
             let fails = &self.b.fails[i];
             let (ps, fs) = (set.and_not(fails), set.and(fails));
-            let v = info.mass * self.b.t(j, i + 1)
-                + self.child_bound(&ps, i, &info)
-                + self.child_bound(&fs, i, &info);
+            let v = info.mass * self.b.cost(j, i)
+                + self.child_bound(&ps, i, &info, Some(j))
+                + self.child_bound(&fs, i, &info, Some(j));
             if v < best.0 || best.1 == usize::MAX {
                 best = (v, i);
             }

@@ -1,22 +1,35 @@
 //! # diagseq-exact
 //!
 //! The optimal policy tree with a proof. The cost still to come depends only
-//! on the current ambiguity set F and the last executed task j, so
+//! on the current ambiguity set F and the robot's position j (0 = home), so
+//! with the instance's position API (`cost(j, i)`, `after(j, i)`,
+//! `return_cost(j)`: SPEC 7.1-7.2)
 //!
 //! ```text
-//! V(F, j) = min over tasks i splitting F of P(F) t[j][i] + W(F_pass, i) + W(F_fail, i)
-//! W({k}, i) = p_k t[i][0],   W(F', i) = V(F', i) otherwise
+//! V(F, j) = min over tasks i splitting F of P(F) cost(j, i) + W(F_pass, j') + W(F_fail, j')
+//! j' = after(j, i),   W({k}, j) = p_k return_cost(j),   W(F', j) = V(F', j) otherwise
 //! ```
 //!
 //! is solved by a memoised depth-first branch and bound ([`engine`]) with the
 //! admissible lower bounds of [`bounds`] (first move + moves home + a
 //! Huffman bound on how many more tasks each fault needs, with the cost of
-//! the deeper moves). The store is keyed by the fault set alone, a
-//! fixed-width bitset (`[u64; W]`, W chosen from K up to 1024 faults); for
-//! each set it keeps what is known of C(F, i) for every splitting task i, in
-//! two flat arenas, so what was learnt from one last position serves every
-//! other: no heap allocation per state. Two-fault sets are priced from a
-//! table of the cheapest distinguishing task per pair and position.
+//! the deeper moves; optionally a priced cover bound). The store is keyed by
+//! the fault set alone, a fixed-width bitset (`[u64; W]`, W chosen from K
+//! up to 1024 faults); for each set it keeps what is known of C(F, i) =
+//! W(F_pass, j') + W(F_fail, j') for every splitting task i, in two flat
+//! arenas. A robotic task's j' is its own position whatever j, so what was
+//! learnt from one position serves every other: no heap allocation per
+//! state. A stationary task (a software task: fixed duration, the robot
+//! stays at j) has a C that depends on j: the record keeps a bound valid
+//! for every j and a side table keeps what is known per (F, j, task).
+//! Instances with poses reach the solver compiled (one task per (task, pose)
+//! pair, each its own position). Two-fault sets are priced from a table of
+//! the cheapest distinguishing task per pair and position.
+//!
+//! Bounds that see sparse signatures: the split-size depth bound and the
+//! cover bound of [`bounds`], and the similarity bound of the `similar`
+//! module (a new set's candidates start from what the store knows of its
+//! one-smaller subsets; 15-20 % fewer states at density 0.1, 4 % at 0.3).
 //!
 //! Every technique is a switch ([`Switches`]): turning one off may change
 //! the time, never the optimum (the tests check every combination). Under a
@@ -25,6 +38,22 @@
 //! bounds) and a valid global lower bound: the least recorded cost over the
 //! root's candidates. The memory limit caps the store's allocated bytes,
 //! counting the moment a growing table holds its old and new allocation.
+//!
+//! Anytime bound ([`Switches::bound_raising`], on): under a time limit the
+//! plain depth-first search has the first half (or
+//! [`ExactConfig::raise_after`]); if it has not finished, the root is
+//! searched again with budgets rising from its bound towards the incumbent
+//! (a fifth of the remaining gap per step). A search below a target T
+//! either finds the optimum or proves V >= T, and the store keeps what each
+//! step learnt, so the global bound rises after every step.
+//! [`solve_traced`] returns the bound and the incumbent over time (a point
+//! per step); the bound never decreases along it. Measured: proofs that
+//! finish within half the limit search exactly the states they did before;
+//! raising from the start costs 1.3-1.9x the states of a plain proof with
+//! the local-search incumbent (25x40 and 40x80). After 60 s at 100x200
+//! (seed 1) the bound is 29 % below the tree (34 % without); after 20 s at
+//! 40x80, density 0.1 (seed 9), 31 % (58 % without)
+//! (`results/bench/exact-sparse.txt`).
 //!
 //! Statistics: [`ExactStats`], flattened into
 //! [`diagseq_core::Outcome::stats`]. The reported value is the search's own
@@ -54,6 +83,7 @@
 mod bits;
 pub mod bounds;
 pub mod engine;
+mod similar;
 
 use bits::Bits;
 use bounds::Bounds;
@@ -76,6 +106,22 @@ pub struct Switches {
     pub cache: bool,
     /// Solve two-fault sets directly.
     pub terminal: bool,
+    /// The cover bound: per fault, a greedy dual of the set of tasks that
+    /// tells it apart from the rest of its set, priced with the cheapest
+    /// moves into those tasks (off by default: measured below).
+    pub cover_bound: bool,
+    /// Iterative bound raising at the root: under a time limit, once half
+    /// of it is spent, search with budgets that rise from the root's bound
+    /// towards the incumbent, so the global lower bound rises steadily (an
+    /// anytime bound) instead of only when a root candidate is finished.
+    pub bound_raising: bool,
+    /// The split-size depth bound: when every task splits off few faults
+    /// (sparse signatures), fewer faults can end shallow than Kraft's 2^m.
+    pub split_bound: bool,
+    /// Similarity: a new set's candidates start from what the store knows
+    /// of its one-smaller subsets (on instances satisfying the triangle
+    /// inequality; see the `similar` module).
+    pub similarity: bool,
 }
 
 impl Default for Switches {
@@ -87,6 +133,10 @@ impl Default for Switches {
             child_ordering: true,
             cache: true,
             terminal: true,
+            cover_bound: false,
+            bound_raising: true,
+            split_bound: true,
+            similarity: true,
         }
     }
 }
@@ -101,6 +151,10 @@ pub struct ExactConfig {
     pub switches: Switches,
     /// An incumbent tree from any source (its value is the evaluator's).
     pub incumbent: Option<PolicyTree>,
+    /// With [`Switches::bound_raising`]: how long the plain depth-first
+    /// search runs before the bound raising takes over. None: half the time
+    /// limit, and no raising without one.
+    pub raise_after: Option<Duration>,
 }
 
 impl ExactConfig {
@@ -130,6 +184,12 @@ pub struct ExactStats {
     pub candidate_prunes: u64,
     /// Two-fault sets priced from the table.
     pub terminal_solves: u64,
+    /// Candidates whose static bound the cover floor raised.
+    pub cover_raises: u64,
+    /// Candidate bounds raised from a stored one-smaller subset.
+    pub similarity_raises: u64,
+    /// Root searches of the bound raising (1 without it).
+    pub root_searches: u64,
     /// Bytes allocated by the store at the end.
     pub store_bytes: u64,
     /// The incumbent's value, when one was given.
@@ -141,14 +201,35 @@ pub const MAX_FAULTS: usize = diagseq_core::MAX_FAULTS;
 
 /// Solves `inst` to optimality, or to the limits of `cfg`.
 pub fn solve(inst: &Instance, cfg: &ExactConfig) -> Outcome {
+    solve_traced(inst, cfg).0
+}
+
+/// One point of the anytime trace: the proven lower bound and the best
+/// tree's value at a moment of the solve.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct TracePoint {
+    /// Seconds since the solve started.
+    pub time_s: f64,
+    /// The global lower bound proven by then.
+    pub bound: f64,
+    /// The best known tree's value by then (None before there is one).
+    pub incumbent: Option<f64>,
+}
+
+/// [`solve`], with the trace of the global bound and the incumbent over
+/// time: a point after every root search (each step of the bound raising)
+/// and one at the end. The bound never decreases along the trace.
+pub fn solve_traced(inst: &Instance, cfg: &ExactConfig) -> (Outcome, Vec<TracePoint>) {
     let k = inst.n_faults();
-    match k.div_ceil(64) {
-        0 | 1 => run::<1>(inst, cfg),
-        2 => run::<2>(inst, cfg),
-        3 | 4 => run::<4>(inst, cfg),
-        5..=8 => run::<8>(inst, cfg),
-        _ => run::<16>(inst, cfg),
-    }
+    let mut trace = Vec::new();
+    let out = match k.div_ceil(64) {
+        0 | 1 => run::<1>(inst, cfg, &mut trace),
+        2 => run::<2>(inst, cfg, &mut trace),
+        3 | 4 => run::<4>(inst, cfg, &mut trace),
+        5..=8 => run::<8>(inst, cfg, &mut trace),
+        _ => run::<16>(inst, cfg, &mut trace),
+    };
+    (out, trace)
 }
 
 /// A budget slightly above the incumbent's value, so that an optimum equal
@@ -157,10 +238,19 @@ fn budget_above(v: f64) -> f64 {
     v + 1e-9 * v.abs().max(f64::MIN_POSITIVE) + f64::MIN_POSITIVE
 }
 
-fn run<const W: usize>(inst: &Instance, cfg: &ExactConfig) -> Outcome {
+fn run<const W: usize>(
+    inst: &Instance,
+    cfg: &ExactConfig,
+    trace_out: &mut Vec<TracePoint>,
+) -> Outcome {
     let start = Instant::now();
     let k = inst.n_faults();
     if k == 1 {
+        trace_out.push(TracePoint {
+            time_s: 0.0,
+            bound: 0.0,
+            incumbent: Some(0.0),
+        });
         let mut o = Outcome::with_tree("exact", PolicyTree::leaf(0), 0.0, Status::Optimal);
         o.lower_bound = Some(0.0);
         o.time_s = start.elapsed().as_secs_f64();
@@ -182,7 +272,24 @@ fn run<const W: usize>(inst: &Instance, cfg: &ExactConfig) -> Outcome {
     let budget = incumbent
         .as_ref()
         .map_or(f64::INFINITY, |(_, v)| budget_above(*v));
-    let (value, exact) = eng.solve(all, 0, budget, 0);
+    // Under a time limit, the plain depth-first search has the first
+    // half; if it has not finished by then, the bound raising continues
+    // from what the store has learnt.
+    if cfg.switches.bound_raising {
+        eng.switch_at = match cfg.raise_after {
+            Some(after) => Some(start + after),
+            None => cfg
+                .control
+                .deadline
+                .map(|d| start + d.saturating_duration_since(start) / 2),
+        };
+    }
+    let (mut value, mut exact) = eng.solve(all, 0, budget, 0);
+    if eng.abort == Some(Abort::Switch) {
+        eng.abort = None;
+        eng.mark(eng.root_bound(all));
+        (value, exact) = eng.raise_root(all, budget);
+    }
     let c = &eng.counters;
     let stats = ExactStats {
         states_expanded: c.expanded,
@@ -192,6 +299,9 @@ fn run<const W: usize>(inst: &Instance, cfg: &ExactConfig) -> Outcome {
         bound_prunes: c.bound_prunes,
         candidate_prunes: c.candidate_prunes,
         terminal_solves: c.terminal,
+        cover_raises: c.cover_raises,
+        similarity_raises: c.similarity_raises,
+        root_searches: eng.trace.len().max(1) as u64,
         store_bytes: eng.store_bytes() as u64,
         incumbent_value: eng.incumbent_value,
     };
@@ -212,6 +322,9 @@ fn run<const W: usize>(inst: &Instance, cfg: &ExactConfig) -> Outcome {
     } else {
         stopped_early(inst, &mut eng, all, incumbent)
     };
+    eng.mark(lower_bound);
+    trace_out.clear();
+    trace_out.extend(eng.trace.iter().copied());
     let mut out = Outcome::with_tree("exact", tree, tree_value, status);
     out.lower_bound = Some(lower_bound);
     out.stats = diagseq_core::flatten_stats(&stats);
@@ -240,7 +353,7 @@ fn stopped_early<const W: usize>(
     if let Some((v, task)) = eng.root_best(all) {
         if best.as_ref().is_none_or(|b| v < b.1) {
             let mut tb = PolicyTree::builder();
-            let root = eng.build_with(all, task, &mut tb);
+            let root = eng.build_with(all, 0, task, &mut tb);
             best = Some((tb.finish(root), v));
         }
     }

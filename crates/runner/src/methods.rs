@@ -144,7 +144,18 @@ pub fn check_supported(inst: &Instance, method: Method) -> Result<(), RunError> 
 /// ([`Instance::cost`], [`Instance::after`], [`Instance::return_cost`]),
 /// and so solves instances with stationary tasks (SPEC 7.2); the others
 /// refuse them in one line. A method converted to the API is added here.
-pub const STATIONARY_METHODS: &[&str] = &["exact"];
+pub const STATIONARY_METHODS: &[&str] = &[
+    "epc",
+    "ls",
+    "ls-dup",
+    "ls-regen",
+    "rollout",
+    "best",
+    "fixed-full",
+    "fixed-stop",
+    "exact",
+    "milp-sg",
+];
 
 /// The position of a method name in tables (unknown names last).
 pub fn method_rank(name: &str) -> usize {

@@ -187,7 +187,7 @@ fn the_scenario_milp_refuses_poses_and_stationary_tasks_naming_the_field() {
 /// without poses; every other method refuses them in one line naming the
 /// field. A method added to the list at its conversion is tested here.
 #[test]
-fn stationary_tasks_are_solved_by_the_converted_methods_and_refused_by_the_rest() {
+fn stationary_tasks_are_solved_by_every_listed_method_and_refused_by_the_rest() {
     for seed in 60..66u64 {
         let poses = (seed % 3) as usize;
         let inst = instance(

@@ -276,25 +276,27 @@ impl Outcome {
             method: self.method.clone(),
             source,
         })?;
+        // The objective: the expected duration, plus the misdiagnosis
+        // cost's share under uncertain outcomes (SPEC 7.5).
         if let Some(v) = self.value {
-            if !values_agree(v, e.expected_duration, rel) {
+            if !values_agree(v, e.objective(), rel) {
                 return Err(CheckError::ValueMismatch {
                     method: self.method.clone(),
                     reported: v,
-                    evaluated: e.expected_duration,
+                    evaluated: e.objective(),
                 });
             }
         }
         if let Some(lb) = self.lower_bound {
-            if lb > e.expected_duration && !values_agree(lb, e.expected_duration, rel) {
+            if lb > e.objective() && !values_agree(lb, e.objective(), rel) {
                 return Err(CheckError::BoundAboveValue {
                     method: self.method.clone(),
                     bound: lb,
-                    value: e.expected_duration,
+                    value: e.objective(),
                 });
             }
         }
-        self.value = Some(e.expected_duration);
+        self.value = Some(e.objective());
         Ok(())
     }
 }

@@ -351,3 +351,6 @@ pub fn evaluate(
         durations,
     })
 }
+
+pub mod brute;
+pub mod generate;

@@ -54,6 +54,9 @@
 mod bits;
 pub mod bounds;
 pub mod engine;
+pub mod uncertain;
+
+pub use uncertain::solve_uncertain;
 
 use bits::Bits;
 use bounds::Bounds;

@@ -5,6 +5,7 @@ use anyhow::{bail, Result};
 use clap::Args;
 use diagseq_core::generator::{generate, GeneratorConfig};
 use diagseq_core::json;
+use diagseq_core::uncertain::generate::{make_uncertain, UncertainGenerator};
 use std::path::PathBuf;
 
 /// Arguments of `generate`.
@@ -44,6 +45,20 @@ pub struct GenerateArgs {
     /// signature (the instance gets "ambiguity_groups": true).
     #[arg(long, value_name = "G", default_value_t = 0)]
     groups: usize,
+    /// Uncertain outcomes (SPEC 7.5): make this fraction of the (fault, task)
+    /// entries don't-care (`x`, fail probability 0.5) and add a
+    /// misdiagnosis cost; without it the output is the deterministic file.
+    #[arg(long, value_name = "FRACTION", value_parser = args::fraction)]
+    uncertain: Option<f64>,
+    /// Per-task false-alarm rate (with --uncertain).
+    #[arg(long, value_name = "P", value_parser = args::fraction, requires = "uncertain")]
+    false_alarm: Option<f64>,
+    /// Per-task missed-detection rate (with --uncertain).
+    #[arg(long, value_name = "P", value_parser = args::fraction, requires = "uncertain")]
+    missed_detection: Option<f64>,
+    /// The cost of a wrong diagnosis, in seconds (with --uncertain; default 100).
+    #[arg(long, value_name = "C", requires = "uncertain")]
+    misdiagnosis_cost: Option<f64>,
 }
 
 /// Writes the instances; refuses to replace a different file unless `--force`.
@@ -55,9 +70,21 @@ pub fn run(a: GenerateArgs) -> Result<()> {
     cfg.dead_board = !a.no_dead_board;
     cfg.groups = a.groups;
     cfg.check()?;
+    let uncertain = a.uncertain.map(|dont_care| UncertainGenerator {
+        dont_care,
+        false_alarm: a.false_alarm.unwrap_or(0.0),
+        missed_detection: a.missed_detection.unwrap_or(0.0),
+        misdiagnosis_cost: a.misdiagnosis_cost.unwrap_or(100.0),
+    });
+    if let Some(g) = &uncertain {
+        g.check()?;
+    }
     let mut files = Vec::new();
     for i in 1..=a.count {
-        let inst = generate(&cfg, i)?;
+        let mut inst = generate(&cfg, i)?;
+        if let Some(g) = &uncertain {
+            inst = make_uncertain(&inst, g, a.seed, i)?;
+        }
         let path = a.out.join(format!("{}.json", inst.name()));
         let text = json::instance_to_string(&inst);
         if !a.force {

@@ -260,7 +260,11 @@ impl Outcome {
     pub fn verify(&mut self, instance: &Instance, rel: f64) -> Result<(), CheckError> {
         let Some(tree) = &self.tree else {
             if let (Some(order), Some(v)) = (&self.sequence, self.value) {
-                let full = crate::tree::full_sequence_duration(instance, order);
+                let full = match instance.uncertain() {
+                    Some(u) => crate::uncertain::full_sequence_objective(instance, u, order)
+                        .unwrap_or(f64::NAN),
+                    None => crate::tree::full_sequence_duration(instance, order),
+                };
                 if !values_agree(v, full, rel) {
                     return Err(CheckError::ValueMismatch {
                         method: self.method.clone(),

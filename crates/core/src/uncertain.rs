@@ -354,3 +354,54 @@ pub fn evaluate(
 
 pub mod brute;
 pub mod generate;
+
+/// The most outcome combinations [`full_sequence_objective`] enumerates.
+pub const FULL_SEQUENCE_MAX_BRANCHES: usize = 1 << 22;
+
+/// The objective of the `fixed-full` baseline under uncertain outcomes:
+/// every task of `order` runs whatever the outcomes (the tour's duration
+/// for every board), then the most probable fault given all the outcomes
+/// is diagnosed (c times the probability that it is wrong). The outcome
+/// combinations of positive probability are enumerated (a branch with one
+/// fault left is complete); `None` beyond [`FULL_SEQUENCE_MAX_BRANCHES`].
+pub fn full_sequence_objective(inst: &Instance, u: &Uncertain, order: &[usize]) -> Option<f64> {
+    let n = inst.n_tasks();
+    let mut branches = 0usize;
+    let mut wrong = 0.0;
+    // (masses, next index in order)
+    let mut stack = vec![(inst.probabilities().to_vec(), 0usize)];
+    while let Some((m, at)) = stack.pop() {
+        let live = m.iter().filter(|&&x| x > 0.0).count();
+        if live <= 1 || at == order.len() {
+            let mass: f64 = m.iter().sum();
+            let best = m.iter().cloned().fold(0.0, f64::max);
+            wrong += mass - best;
+            continue;
+        }
+        let i = order[at];
+        let fail: Vec<f64> = m
+            .iter()
+            .enumerate()
+            .map(|(k, x)| x * u.fail[k * n + i])
+            .collect();
+        let pass: Vec<f64> = m
+            .iter()
+            .enumerate()
+            .map(|(k, x)| x * (1.0 - u.fail[k * n + i]))
+            .collect();
+        let (pf, pp): (f64, f64) = (fail.iter().sum(), pass.iter().sum());
+        if pf > 0.0 && pp > 0.0 {
+            branches += 1;
+            if branches > FULL_SEQUENCE_MAX_BRANCHES {
+                return None;
+            }
+        }
+        if pf > 0.0 {
+            stack.push((fail, at + 1));
+        }
+        if pp > 0.0 {
+            stack.push((pass, at + 1));
+        }
+    }
+    Some(crate::tree::full_sequence_duration(inst, order) + u.misdiagnosis_cost * wrong)
+}

@@ -133,3 +133,42 @@ fn a_memory_limit_stops_with_a_valid_tree_and_bound() {
     out.verify(&inst, 1e-9).unwrap();
     assert!(out.stats["store_bytes"] <= (1 << 20) as f64);
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(40))]
+    #[test]
+    fn the_heuristics_and_baselines_are_valid_and_never_below_the_optimum(
+        n in 2usize..=8, k in 2usize..=10, seed in 0u64..10_000,
+        dc in 0.0f64..0.4, fa in prop_oneof![Just(0.0), 0.0f64..0.1], c in 1.0f64..200.0,
+    ) {
+        prop_assume!(k <= 1 << n);
+        let inst = uncertain(n, k, seed, noisy(dc, fa, fa / 2.0, c));
+        let opt = optimum(&inst, Switches::default());
+        let tol = 1e-9 * opt.max(1.0);
+        let mut epc = diagseq_search::epc_uncertain(&inst);
+        epc.verify(&inst, 1e-9).unwrap();
+        let mut ls = diagseq_search::ls_uncertain(&inst, Default::default(), None);
+        ls.verify(&inst, 1e-9).unwrap();
+        let mut stop = diagseq_search::fixed_stop_uncertain(&inst);
+        stop.verify(&inst, 1e-9).unwrap();
+        let mut full = diagseq_search::fixed_full_uncertain(&inst);
+        full.verify(&inst, 1e-9).unwrap();
+        let (e, l) = (epc.value.unwrap(), ls.value.unwrap());
+        prop_assert!(l <= e + tol, "ls {l} above its start epc {e}");
+        prop_assert!(opt <= l + tol, "ls {l} below the optimum {opt}");
+        prop_assert!(opt <= stop.value.unwrap() + tol);
+        prop_assert!(opt <= full.value.unwrap() + tol);
+    }
+}
+
+#[test]
+fn the_heuristics_are_deterministic() {
+    let inst = uncertain(12, 20, 9, noisy(0.2, 0.02, 0.02, 100.0));
+    let a = diagseq_search::ls_uncertain(&inst, Default::default(), None);
+    let b = diagseq_search::ls_uncertain(&inst, Default::default(), None);
+    assert_eq!(a.tree, b.tree);
+    assert_eq!(a.value, b.value);
+    let x = solve_uncertain(&inst, &ExactConfig::default());
+    let y = solve_uncertain(&inst, &ExactConfig::default());
+    assert_eq!(x.tree, y.tree);
+}

@@ -11,5 +11,6 @@ pub mod methods;
 pub mod plot;
 pub mod report;
 pub mod summary;
+pub mod uncertain;
 
 pub use methods::{run, Method, RunError, RunOptions, WarmStart};

@@ -110,10 +110,10 @@ impl Method {
 /// Refuses an instance that uses a model field the method does not support
 /// (SPEC 7: one line naming the field, never a silent wrong answer).
 pub fn check_supported(inst: &Instance, method: Method) -> Result<(), RunError> {
-    if inst.uncertain().is_some() {
+    if inst.uncertain().is_some() && !crate::uncertain::supports(method) {
         return Err(RunError::Unsupported {
             method: method.name().into(),
-            field: "misdiagnosis_cost (uncertain outcomes)",
+            field: "misdiagnosis_cost (uncertain outcomes: use exact, epc, ls, ls-dup, ls-regen, best, fixed-full or fixed-stop)",
         });
     }
     Ok(())
@@ -248,7 +248,12 @@ pub const EXACT_INCUMBENT_SHARE: f64 = 0.5;
 pub const WARM_START_SHARE: f64 = 0.25;
 
 /// `share` of the time limit from `start`, capped by the deadline.
-fn phase_deadline(start: Instant, opts: &RunOptions, ctl: &Control, share: f64) -> Option<Instant> {
+pub(crate) fn phase_deadline(
+    start: Instant,
+    opts: &RunOptions,
+    ctl: &Control,
+    share: f64,
+) -> Option<Instant> {
     let phase = opts
         .time_limit
         .and_then(|d| start.checked_add(d.mul_f64(share)));
@@ -263,6 +268,9 @@ fn phase_deadline(start: Instant, opts: &RunOptions, ctl: &Control, share: f64) 
 /// is a [`RunError::Check`]). The time limit covers the whole run.
 pub fn run(inst: &Instance, method: Method, opts: &RunOptions) -> Result<Outcome, RunError> {
     check_supported(inst, method)?;
+    if inst.uncertain().is_some() {
+        return crate::uncertain::run(inst, method, opts);
+    }
     if inst.has_groups() {
         return run_on_quotient(inst, method, opts);
     }
@@ -328,7 +336,7 @@ pub fn run(inst: &Instance, method: Method, opts: &RunOptions) -> Result<Outcome
 
 /// The relative tolerance between a method's own value and the evaluator's
 /// (HiGHS works to 1e-6).
-fn tolerance(method: Method) -> f64 {
+pub(crate) fn tolerance(method: Method) -> f64 {
     match method {
         Method::Milp { .. } => 1e-6,
         _ => VALUE_TOLERANCE,

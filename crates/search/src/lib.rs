@@ -35,8 +35,10 @@ pub mod local;
 pub mod reference;
 pub mod rollout;
 pub mod sequence;
+pub mod uncertain;
 
 pub use epc::{epc, epc_until, Epc};
 pub use local::{local_search, ls, ls_until, Operators, SearchStats};
 pub use rollout::{rollout, rollout_until, RolloutConfig};
 pub use sequence::{fixed_full, fixed_stop};
+pub use uncertain::{epc_uncertain, fixed_full_uncertain, fixed_stop_uncertain, ls_uncertain};

@@ -16,7 +16,6 @@ use super::model::{live, Model};
 use crate::Switches;
 use diagseq_core::Control;
 use rustc_hash::FxHashMap;
-use std::time::Instant;
 
 /// No task: Vc is a lower bound only.
 pub(crate) const NONE: u16 = u16::MAX;
@@ -61,7 +60,6 @@ struct Cand {
     lb: f64,
     task: usize,
     base: f64,
-    lp: f64,
     lf: f64,
 }
 
@@ -160,7 +158,6 @@ impl<'a> Search<'a> {
                 lb,
                 task: i,
                 base,
-                lp,
                 lf,
             });
         }

@@ -127,9 +127,15 @@ pub fn print_outcome(inst: &Instance, o: &Outcome) {
         inst.n_faults()
     ));
     line(&format!("method          {}", o.method));
+    // Under uncertain outcomes the value is the objective (SPEC 7.5).
+    let label = if inst.uncertain().is_some() {
+        "objective      "
+    } else {
+        "expected       "
+    };
     match o.value {
-        Some(v) => line(&format!("expected        {v:.6} s")),
-        None => line("expected        (no solution)"),
+        Some(v) => line(&format!("{label} {v:.6} s")),
+        None => line(&format!("{label} (no solution)")),
     }
     if let Some(lb) = o.lower_bound {
         line(&format!("lower bound     {lb:.6} s"));

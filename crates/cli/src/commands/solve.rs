@@ -198,6 +198,22 @@ pub fn run(a: SolveArgs) -> Result<()> {
         match (&o.tree, o.value) {
             (Some(t), Some(v)) => {
                 let mut extra = Map::new();
+                // Uncertain outcomes: the file's expected_duration is the
+                // duration alone, the value (the objective) beside it.
+                let v = match diagseq_core::evaluate(&inst, t)
+                    .ok()
+                    .and_then(|e| e.uncertain)
+                {
+                    Some(u) => {
+                        extra.insert("objective".into(), json_f64(u.objective));
+                        extra.insert(
+                            "misdiagnosis_probability".into(),
+                            json_f64(u.misdiagnosis_probability),
+                        );
+                        u.expected_duration
+                    }
+                    None => v,
+                };
                 extra.insert("status".into(), json!(o.status.as_str()));
                 extra.insert(
                     "lower_bound".into(),

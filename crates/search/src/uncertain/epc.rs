@@ -18,19 +18,24 @@
 //!   right side, so stopping is then optimal; or
 //! - (backward) the subtree EPC built costs no less than stopping.
 //!
-//! A cap of [`MAX_VERTICES`] task vertices keeps a very noisy instance
-//! from growing an exponential tree: past it, vertices stop.
+//! A cap of [`MAX_VERTICES`] stored states keeps a very noisy instance
+//! from growing an exponential tree: past it, new states stop.
 
 use super::posterior::{Model, Node, State};
+use rustc_hash::FxHashMap;
 
-/// The most task vertices an EPC tree gets (past it every vertex stops).
+/// The most states an EPC builder stores (past it every new state stops).
 pub const MAX_VERTICES: usize = 200_000;
 
-/// The EPC builder with its vertex budget.
+/// No task: the state is a leaf.
+const LEAF: usize = usize::MAX;
+
+/// The EPC builder. It memoises, per state (observations and position),
+/// the EPC subtree's value and first task: local search's regeneration asks
+/// for the same subtrees again and again.
 pub struct UncertainEpc<'m, 'a> {
     pub model: &'m Model<'a>,
-    /// Task vertices left in the budget.
-    budget: usize,
+    memo: FxHashMap<(Vec<u64>, usize), (f64, usize)>,
 }
 
 impl<'m, 'a> UncertainEpc<'m, 'a> {
@@ -38,7 +43,7 @@ impl<'m, 'a> UncertainEpc<'m, 'a> {
     pub fn new(model: &'m Model<'a>) -> Self {
         UncertainEpc {
             model,
-            budget: MAX_VERTICES,
+            memo: FxHashMap::default(),
         }
     }
 
@@ -82,24 +87,52 @@ impl<'m, 'a> UncertainEpc<'m, 'a> {
         best.map(|b| b.2)
     }
 
-    /// The EPC subtree at `s` and its value.
-    pub fn build(&mut self, s: &State) -> (Node, f64) {
+    /// The value of the EPC subtree at `s` (and its first task, stored).
+    pub fn value(&mut self, s: &State) -> f64 {
+        let key = s.key();
+        if let Some(&(v, _)) = self.memo.get(&key) {
+            return v;
+        }
         let md = self.model;
         let stop = md.stop(s).0;
-        if self.budget == 0 {
-            return (Node::Leaf, stop);
-        }
-        let Some(i) = self.choose(s) else {
-            return (Node::Leaf, stop);
+        let choice = if self.memo.len() >= MAX_VERTICES {
+            None
+        } else {
+            self.choose(s)
         };
-        self.budget -= 1;
-        let base = Model::mass(s) * md.inst.cost(s.pos, i);
-        let (p, vp) = self.build(&md.child(s, i, false));
-        let (f, vf) = self.build(&md.child(s, i, true));
-        let v = base + vp + vf;
-        if v >= stop {
-            return (Node::Leaf, stop);
+        let (v, task) = match choice {
+            None => (stop, LEAF),
+            Some(i) => {
+                let base = Model::mass(s) * md.inst.cost(s.pos, i);
+                let v =
+                    base + self.value(&md.child(s, i, false)) + self.value(&md.child(s, i, true));
+                if v >= stop {
+                    (stop, LEAF)
+                } else {
+                    (v, i)
+                }
+            }
+        };
+        self.memo.insert(key, (v, task));
+        (v, task).0
+    }
+
+    /// The EPC subtree at `s` and its value.
+    pub fn build(&mut self, s: &State) -> (Node, f64) {
+        let v = self.value(s);
+        (self.node(s), v)
+    }
+
+    /// The stored EPC subtree at `s` (after [`UncertainEpc::value`]).
+    fn node(&self, s: &State) -> Node {
+        let md = self.model;
+        match self.memo.get(&s.key()) {
+            Some(&(_, i)) if i != LEAF => Node::Test(
+                i,
+                Box::new(self.node(&md.child(s, i, false))),
+                Box::new(self.node(&md.child(s, i, true))),
+            ),
+            _ => Node::Leaf,
         }
-        (Node::Test(i, Box::new(p), Box::new(f)), v)
     }
 }

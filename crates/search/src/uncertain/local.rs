@@ -18,23 +18,37 @@
 use super::epc::UncertainEpc;
 use super::posterior::{Model, Node, State};
 use crate::local::Operators;
+use rustc_hash::FxHashMap;
 use std::time::Instant;
 
 /// The relative improvement a move must make to be applied.
 pub const EPSILON: f64 = 1e-9;
 
-/// A move: where (the path of outcomes from the root) and the new subtree.
+/// What a move puts at its vertex.
+#[derive(Clone, Copy)]
+enum Kind {
+    Cut,
+    Grow(usize),
+    Duplicate(usize),
+    Regenerate(usize),
+}
+
+/// A move: where (the path of outcomes from the root), what, and its gain.
 struct Move {
     path: Vec<bool>,
     delta: f64,
-    subtree: Node,
+    kind: Kind,
 }
 
 /// The search's progress.
 pub struct Climb<'m, 'a> {
     model: &'m Model<'a>,
+    epc: UncertainEpc<'m, 'a>,
     ops: Operators,
     deadline: Option<Instant>,
+    /// The best move at each vertex (by path), valid while neither the
+    /// vertex's subtree nor its path changes.
+    cache: FxHashMap<Vec<bool>, Option<(f64, Kind)>>,
     /// Whether the deadline stopped the search.
     pub late: bool,
     /// Moves applied.
@@ -47,8 +61,10 @@ impl<'m, 'a> Climb<'m, 'a> {
     pub fn new(model: &'m Model<'a>, ops: Operators, deadline: Option<Instant>) -> Self {
         Climb {
             model,
+            epc: UncertainEpc::new(model),
             ops,
             deadline,
+            cache: FxHashMap::default(),
             late: false,
             moves: 0,
         }
@@ -67,11 +83,17 @@ impl<'m, 'a> Climb<'m, 'a> {
                 break;
             }
             let Some(mv) = best else { break };
-            replace(&mut tree, &mv.path, mv.subtree);
-            let v = self.model.value(&tree, &root);
+            let mut next = tree.clone();
+            self.apply(&mut next, &mv);
+            let v = self.model.value(&next, &root);
             if v >= value {
                 break;
             }
+            // A move changes the moves of the vertices below it (their
+            // subtrees or states) and above it (their subtrees).
+            self.cache
+                .retain(|k, _| !(k.starts_with(&mv.path) || mv.path.starts_with(k)));
+            tree = next;
             value = v;
             self.moves += 1;
         }
@@ -83,6 +105,37 @@ impl<'m, 'a> Climb<'m, 'a> {
             self.late = true;
         }
         self.late
+    }
+
+    /// Applies `mv` to `tree`.
+    fn apply(&mut self, tree: &mut Node, mv: &Move) {
+        let md = self.model;
+        let mut s = md.root();
+        let mut at = tree;
+        for &fails in &mv.path {
+            match at {
+                Node::Test(i, p, f) => {
+                    s = md.child(&s, *i, fails);
+                    at = if fails { f } else { p };
+                }
+                Node::Leaf => return,
+            }
+        }
+        let new = match mv.kind {
+            Kind::Cut => Node::Leaf,
+            Kind::Grow(i) => Node::Test(i, Box::new(Node::Leaf), Box::new(Node::Leaf)),
+            Kind::Duplicate(i) => {
+                let p = md.restrict(at, &md.child(&s, i, false), (i, false));
+                let f = md.restrict(at, &md.child(&s, i, true), (i, true));
+                Node::Test(i, Box::new(p), Box::new(f))
+            }
+            Kind::Regenerate(i) => {
+                let (p, _) = self.epc.build(&md.child(&s, i, false));
+                let (f, _) = self.epc.build(&md.child(&s, i, true));
+                Node::Test(i, Box::new(p), Box::new(f))
+            }
+        };
+        *at = new;
     }
 
     /// Tries every move at `node` (at state `s`) and below it; returns the
@@ -112,18 +165,39 @@ impl<'m, 'a> Climb<'m, 'a> {
         if self.past_deadline() {
             return here;
         }
-        let mut offer = |delta: f64, subtree: Node| {
+        let local = match self.cache.get(path.as_slice()) {
+            Some(c) => *c,
+            None => {
+                let c = self.best_here(node, s, here);
+                self.cache.insert(path.clone(), c);
+                c
+            }
+        };
+        if let Some((delta, kind)) = local {
             if delta < threshold && best.as_ref().is_none_or(|b| delta < b.delta) {
                 *best = Some(Move {
                     path: path.clone(),
                     delta,
-                    subtree,
+                    kind,
                 });
             }
+        }
+        here
+    }
+
+    /// The best move at one vertex (`node` at `s`, worth `here`): its
+    /// change of the objective and kind; ties go to the earlier kind and
+    /// the lower task.
+    fn best_here(&mut self, node: &Node, s: &State, here: f64) -> Option<(f64, Kind)> {
+        let md = self.model;
+        let mut best: Option<(f64, Kind)> = None;
+        let mut offer = |delta: f64, kind: Kind| {
+            if best.is_none_or(|b| delta < b.0) {
+                best = Some((delta, kind));
+            }
         };
-        let stop = md.stop(s).0;
         if let Node::Test(..) = node {
-            offer(stop - here, Node::Leaf);
+            offer(md.stop(s).0 - here, Kind::Cut);
         }
         let mass = Model::mass(s);
         for i in 0..md.n {
@@ -134,40 +208,20 @@ impl<'m, 'a> Climb<'m, 'a> {
             let (ps, fs) = (md.child(s, i, false), md.child(s, i, true));
             if let Node::Leaf = node {
                 let v = base + md.stop(&ps).0 + md.stop(&fs).0;
-                offer(
-                    v - here,
-                    Node::Test(i, Box::new(Node::Leaf), Box::new(Node::Leaf)),
-                );
+                offer(v - here, Kind::Grow(i));
                 continue;
             }
             if self.ops.duplication {
-                let p = md.restrict(node, &ps, (i, false));
-                let f = md.restrict(node, &fs, (i, true));
-                let v = base + md.value(&p, &ps) + md.value(&f, &fs);
-                offer(v - here, Node::Test(i, Box::new(p), Box::new(f)));
+                let v = base
+                    + md.restricted_value(node, &ps, (i, false))
+                    + md.restricted_value(node, &fs, (i, true));
+                offer(v - here, Kind::Duplicate(i));
             }
             if self.ops.regeneration {
-                let mut e = UncertainEpc::new(md);
-                let (p, vp) = e.build(&ps);
-                let (f, vf) = e.build(&fs);
-                offer(
-                    base + vp + vf - here,
-                    Node::Test(i, Box::new(p), Box::new(f)),
-                );
+                let v = base + self.epc.value(&ps) + self.epc.value(&fs);
+                offer(v - here, Kind::Regenerate(i));
             }
         }
-        here
+        best
     }
-}
-
-/// Replaces the subtree at `path` (outcomes from the root) by `subtree`.
-fn replace(tree: &mut Node, path: &[bool], subtree: Node) {
-    let mut at = tree;
-    for &fails in path {
-        match at {
-            Node::Test(_, p, f) => at = if fails { f } else { p },
-            Node::Leaf => return,
-        }
-    }
-    *at = subtree;
 }

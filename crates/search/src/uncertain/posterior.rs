@@ -22,16 +22,35 @@ pub struct Model<'a> {
     pub k: usize,
     /// `q[i * k + j]` = P(task i fails | fault j).
     q: Vec<f64>,
+    /// `h[i * k + j]` = the binary entropy of `q[i * k + j]`, in bits.
+    h: Vec<f64>,
     /// The misdiagnosis cost c.
     pub c: f64,
 }
 
-/// A vertex's state.
+/// A vertex's state: the joint masses, the observations (tasks executed,
+/// and those of them that failed, as bitsets) and the robot's position.
 #[derive(Debug, Clone)]
 pub struct State {
     pub m: Vec<f64>,
-    pub used: Vec<bool>,
+    pub used: Vec<u64>,
+    pub fails: Vec<u64>,
     pub pos: usize,
+}
+
+impl State {
+    /// Whether task `i` is on the path.
+    #[inline]
+    pub fn is_used(&self, i: usize) -> bool {
+        self.used[i / 64] >> (i % 64) & 1 == 1
+    }
+
+    /// The observations and position, as a store key.
+    pub fn key(&self) -> (Vec<u64>, usize) {
+        let mut k = self.used.clone();
+        k.extend_from_slice(&self.fails);
+        (k, self.pos)
+    }
 }
 
 impl<'a> Model<'a> {
@@ -45,11 +64,13 @@ impl<'a> Model<'a> {
                 q[i * k + j] = u.fail[j * n + i];
             }
         }
+        let h = q.iter().map(|&x| crate::epc::binary_entropy(x)).collect();
         Some(Model {
             inst,
             n,
             k,
             q,
+            h,
             c: u.misdiagnosis_cost,
         })
     }
@@ -58,7 +79,8 @@ impl<'a> Model<'a> {
     pub fn root(&self) -> State {
         State {
             m: self.inst.probabilities().to_vec(),
-            used: vec![false; self.n],
+            used: vec![0; self.n.div_ceil(64)],
+            fails: vec![0; self.n.div_ceil(64)],
             pos: 0,
         }
     }
@@ -91,7 +113,7 @@ impl<'a> Model<'a> {
     /// Whether task `i` may stand at `s`: not on the path, both outcomes
     /// possible.
     pub fn valid(&self, s: &State, i: usize) -> bool {
-        if s.used[i] {
+        if s.is_used(i) {
             return false;
         }
         let col = self.column(i);
@@ -112,10 +134,15 @@ impl<'a> Model<'a> {
                 .map(|(&mj, &q)| if fails { mj * q } else { mj * (1.0 - q) })
                 .collect();
         let mut used = s.used.clone();
-        used[i] = true;
+        used[i / 64] |= 1 << (i % 64);
+        let mut f = s.fails.clone();
+        if fails {
+            f[i / 64] |= 1 << (i % 64);
+        }
         State {
             m,
             used,
+            fails: f,
             pos: self.inst.after(s.pos, i),
         }
     }
@@ -133,12 +160,15 @@ impl<'a> Model<'a> {
         if mass <= 0.0 {
             return 0.0;
         }
+        let h = &self.h[i * self.k..(i + 1) * self.k];
         let (mut pf, mut cond) = (0.0, 0.0);
         for (j, &mj) in s.m.iter().enumerate() {
-            let w = mj / mass;
-            pf += w * col[j];
-            cond += w * crate::epc::binary_entropy(col[j]);
+            if mj > 0.0 {
+                pf += mj * col[j];
+                cond += mj * h[j];
+            }
         }
+        let (pf, cond) = (pf / mass, cond / mass);
         (crate::epc::binary_entropy(pf.clamp(0.0, 1.0)) - cond).max(0.0)
     }
 
@@ -197,6 +227,26 @@ impl<'a> Model<'a> {
                     Box::new(self.restrict(p, &self.child(s, *i, false), known)),
                     Box::new(self.restrict(f, &self.child(s, *i, true), known)),
                 )
+            }
+        }
+    }
+
+    /// The value of [`Model::restrict`]'s copy, without building it.
+    pub fn restricted_value(&self, node: &Node, s: &State, known: (usize, bool)) -> f64 {
+        match node {
+            Node::Leaf => self.stop(s).0,
+            Node::Test(i, p, f) => {
+                if *i == known.0 {
+                    return self.restricted_value(if known.1 { f } else { p }, s, known);
+                }
+                if !self.valid(s, *i) {
+                    let col = self.column(*i);
+                    let fail_mass: f64 = s.m.iter().zip(col).map(|(m, q)| m * q).sum();
+                    return self.restricted_value(if fail_mass > 0.0 { f } else { p }, s, known);
+                }
+                let base = Self::mass(s) * self.inst.cost(s.pos, *i);
+                base + self.restricted_value(p, &self.child(s, *i, false), known)
+                    + self.restricted_value(f, &self.child(s, *i, true), known)
             }
         }
     }

@@ -30,8 +30,8 @@ fn best(cx: &Ctx, m: &[f64], used: &mut Vec<bool>, last: usize, depth: usize) ->
     let mass: f64 = m.iter().sum();
     let home = if depth == 0 { 0.0 } else { cx.inst.t(last, 0) };
     let mut out: Option<(f64, Plan)> = None;
-    for d in 0..k {
-        let v = mass * home + cx.c * (mass - m[d]);
+    for (d, &md) in m.iter().enumerate() {
+        let v = mass * home + cx.c * (mass - md);
         if out.as_ref().is_none_or(|(b, _)| v < *b) {
             out = Some((v, Plan::Leaf(d)));
         }

@@ -59,10 +59,9 @@ impl<'m, 'a> UncertainEpc<'m, 'a> {
         // (zero cost, key, task): zero-cost candidates rank first.
         let mut best: Option<(bool, f64, usize)> = None;
         for i in 0..md.n {
-            if !md.valid(s, i) {
+            let Some(gain) = md.information_gain(s, i) else {
                 continue;
-            }
-            let gain = md.information_gain(s, i);
+            };
             if gain <= 1e-12 {
                 continue;
             }

@@ -153,23 +153,28 @@ impl<'a> Model<'a> {
     }
 
     /// The information task `i` gives about the fault at `s`, in bits: the
-    /// mutual information H(outcome) - E_k[H(outcome | k)].
-    pub fn information_gain(&self, s: &State, i: usize) -> f64 {
-        let col = self.column(i);
-        let mass = Self::mass(s);
-        if mass <= 0.0 {
-            return 0.0;
+    /// mutual information H(outcome) - E_k[H(outcome | k)]; None when the
+    /// task may not stand at `s` (on the path, or an outcome impossible).
+    pub fn information_gain(&self, s: &State, i: usize) -> Option<f64> {
+        if s.is_used(i) {
+            return None;
         }
+        let col = self.column(i);
         let h = &self.h[i * self.k..(i + 1) * self.k];
-        let (mut pf, mut cond) = (0.0, 0.0);
+        let (mut pf, mut pp, mut cond) = (0.0, 0.0, 0.0);
         for (j, &mj) in s.m.iter().enumerate() {
             if mj > 0.0 {
                 pf += mj * col[j];
+                pp += mj * (1.0 - col[j]);
                 cond += mj * h[j];
             }
         }
-        let (pf, cond) = (pf / mass, cond / mass);
-        (crate::epc::binary_entropy(pf.clamp(0.0, 1.0)) - cond).max(0.0)
+        if !(pf > 0.0 && pp > 0.0) {
+            return None;
+        }
+        let mass = pf + pp;
+        let (q, cond) = (pf / mass, cond / mass);
+        Some((crate::epc::binary_entropy(q.clamp(0.0, 1.0)) - cond).max(0.0))
     }
 
     /// The objective of the subtree `node` at `s` (infinite when a task

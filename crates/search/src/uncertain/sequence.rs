@@ -31,8 +31,8 @@ pub fn stop_along(
     if Model::live(s) <= 1 || *budget == 0 {
         return (Node::Leaf, stop);
     }
-    let Some(j) = (at..order.len())
-        .find(|&j| md.valid(s, order[j]) && md.information_gain(s, order[j]) > 1e-12)
+    let Some(j) =
+        (at..order.len()).find(|&j| md.information_gain(s, order[j]).is_some_and(|g| g > 1e-12))
     else {
         return (Node::Leaf, stop);
     };

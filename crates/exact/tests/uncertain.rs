@@ -74,6 +74,38 @@ proptest! {
 }
 
 #[test]
+fn without_the_triangle_inequality_the_optimum_still_equals_brute_force() {
+    for seed in 0..30u64 {
+        let inst = uncertain(4, 5, seed, noisy(0.3, 0.1, 0.1, 30.0));
+        // Returns home from T1 and T2 cost five times more: a detour
+        // through another task can be a shortcut home.
+        let mut data = inst.to_data();
+        // to_data writes the likelier reading; the file's signatures (with
+        // their x) are kept in the uncertain model.
+        let sigs = inst.uncertain().unwrap().signatures.clone();
+        for (f, s) in data.faults.iter_mut().zip(sigs) {
+            f.2 = s;
+        }
+        for row in 1..=2 {
+            data.durations[row][0] *= 5.0;
+        }
+        let (inst, _) = Instance::new(data, Default::default()).unwrap();
+        assert!(!inst.triangle_violations().is_empty());
+        let (bf, _) = brute_force(&inst).unwrap();
+        for sw in [
+            Switches::default(),
+            all_switch_combinations()[(seed % 64) as usize],
+        ] {
+            let v = optimum(&inst, sw);
+            assert!(
+                (v - bf).abs() <= 1e-9 * bf.max(1.0),
+                "seed {seed}: exact {v} vs brute force {bf}"
+            );
+        }
+    }
+}
+
+#[test]
 fn every_switch_combination_gives_the_same_optimum() {
     for seed in 0..4 {
         let inst = uncertain(6, 8, seed, noisy(0.25, 0.05, 0.05, 40.0));
@@ -168,6 +200,7 @@ fn the_heuristics_are_deterministic() {
     let b = diagseq_search::ls_uncertain(&inst, Default::default(), None);
     assert_eq!(a.tree, b.tree);
     assert_eq!(a.value, b.value);
+    let inst = uncertain(10, 14, 9, noisy(0.2, 0.0, 0.0, 100.0));
     let x = solve_uncertain(&inst, &ExactConfig::default());
     let y = solve_uncertain(&inst, &ExactConfig::default());
     assert_eq!(x.tree, y.tree);

@@ -174,8 +174,10 @@ impl<'a> Search<'a> {
         budget: f64,
     ) -> (f64, bool) {
         let (stop, _) = self.m.stop(m, pos);
-        if live(m) <= 1 {
-            // One fault left: nothing to learn, every task only costs.
+        if live(m) <= 1 && self.m.metric {
+            // One fault left: nothing to learn, and under the triangle
+            // inequality every task only costs (without it a task may be a
+            // shortcut home, so the search goes on).
             self.counters.stops += 1;
             return (stop, stop < budget);
         }
@@ -297,7 +299,7 @@ impl<'a> Search<'a> {
 
     /// Whether the store says the state executes a task, and which.
     pub fn task_at(&self, m: &[f64], used: u64, fails: u64, pos: usize) -> Option<usize> {
-        if live(m) <= 1 {
+        if live(m) <= 1 && self.m.metric {
             return None;
         }
         let e = self.memo.get(&(used, fails, pos as u32))?;
@@ -309,7 +311,7 @@ impl<'a> Search<'a> {
     /// (valid after an early stop: nothing unproven is ever stored).
     pub fn known_bound(&self, m: &[f64], used: u64, fails: u64, pos: usize) -> f64 {
         let (stop, _) = self.m.stop(m, pos);
-        if live(m) <= 1 {
+        if live(m) <= 1 && self.m.metric {
             return stop;
         }
         let mass: f64 = m.iter().sum();

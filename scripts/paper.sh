@@ -18,6 +18,8 @@ table results/sweep/runs.csv sweep > "$tmp/sweep"
 table results/milp10-ls/runs.csv table1 > "$tmp/milp10-ls"
 cp results/bench/exact.txt "$tmp/bench-exact"
 cp results/bench/ls.txt "$tmp/bench-ls"
+cp results/uncertain/bench.txt "$tmp/uncertain-bench"
+cp results/uncertain/tradeoff.md "$tmp/uncertain-tradeoff"
 out=paper/README.md
 : > "$out.tmp"
 while IFS= read -r line; do

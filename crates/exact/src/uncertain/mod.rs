@@ -96,6 +96,7 @@ pub fn solve_uncertain(inst: &diagseq_core::Instance, cfg: &ExactConfig) -> Outc
         cfg.control.clone(),
         cfg.memory_limit_bytes,
     );
+    s.incumbent_value = incumbent.as_ref().map(|(_, v)| *v);
     let root = model.prior.clone();
     let (v, exact) = s.solve(&root, 0, 0, 0, budget);
     let (tree, value, lb, status) = match (s.abort, exact, incumbent.clone()) {

@@ -14,8 +14,9 @@
 
 use super::model::{live, Model};
 use crate::Switches;
-use diagseq_core::Control;
+use diagseq_core::{Control, Progress, PROGRESS_INTERVAL};
 use rustc_hash::FxHashMap;
+use std::time::Instant;
 
 /// No task: Vc is a lower bound only.
 pub(crate) const NONE: u16 = u16::MAX;
@@ -71,6 +72,10 @@ pub(crate) struct Search<'a> {
     pub abort: Option<Abort>,
     control: Control,
     max_bytes: f64,
+    start: Instant,
+    next_report: Instant,
+    /// The incumbent's objective, for progress lines.
+    pub incumbent_value: Option<f64>,
 }
 
 impl<'a> Search<'a> {
@@ -83,6 +88,9 @@ impl<'a> Search<'a> {
             abort: None,
             control,
             max_bytes: max_bytes.map_or(f64::INFINITY, |b| b as f64),
+            start: Instant::now(),
+            next_report: Instant::now() + PROGRESS_INTERVAL,
+            incumbent_value: None,
         }
     }
 
@@ -100,6 +108,16 @@ impl<'a> Search<'a> {
                 self.abort = Some(Abort::Interrupt);
             } else if self.control.past_deadline() {
                 self.abort = Some(Abort::Time);
+            } else if self.control.progress.is_some() && Instant::now() >= self.next_report {
+                let now = Instant::now();
+                self.next_report = now + PROGRESS_INTERVAL;
+                self.control.report(&Progress {
+                    elapsed: now - self.start,
+                    incumbent: self.incumbent_value,
+                    states: Some(self.memo.len() as u64),
+                    store_bytes: Some(self.store_bytes() as u64),
+                    ..Progress::default()
+                });
             }
         }
         self.abort.is_some()

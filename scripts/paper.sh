@@ -19,6 +19,8 @@ table results/milp10-ls/runs.csv table1 > "$tmp/milp10-ls"
 { echo '```'; sed -n '/^medians/,$p' results/multifault/summary.txt; echo '```'; } > "$tmp/multifault"
 cp results/bench/exact.txt "$tmp/bench-exact"
 cp results/bench/ls.txt "$tmp/bench-ls"
+cp results/uncertain/bench.txt "$tmp/uncertain-bench"
+cp results/uncertain/tradeoff.md "$tmp/uncertain-tradeoff"
 out=paper/README.md
 : > "$out.tmp"
 while IFS= read -r line; do

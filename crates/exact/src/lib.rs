@@ -84,6 +84,9 @@ mod bits;
 pub mod bounds;
 pub mod engine;
 mod similar;
+pub mod uncertain;
+
+pub use uncertain::solve_uncertain;
 
 use bits::Bits;
 use bounds::Bounds;

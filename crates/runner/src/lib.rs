@@ -13,5 +13,6 @@ pub mod plot;
 pub mod report;
 pub mod single_fault;
 pub mod summary;
+pub mod uncertain;
 
 pub use methods::{run, Method, RunError, RunOptions, WarmStart, STATIONARY_METHODS};

@@ -44,9 +44,11 @@ pub mod rollout;
 pub mod sequence;
 pub mod stop;
 pub mod tour;
+pub mod uncertain;
 
 pub use epc::{epc, epc_until, Epc};
 pub use local::{local_search, ls, ls_stopped, ls_until, Operators, SearchStats};
 pub use rollout::{rollout, rollout_until, RolloutConfig};
 pub use sequence::{fixed_full, fixed_stop};
 pub use stop::Stop;
+pub use uncertain::{epc_uncertain, fixed_full_uncertain, fixed_stop_uncertain, ls_uncertain};

@@ -5,6 +5,7 @@ use anyhow::{bail, Result};
 use clap::Args;
 use diagseq_core::generator::extend::PoseModel;
 use diagseq_core::generator::{generate, GeneratorConfig};
+use diagseq_core::uncertain::generate::{make_uncertain, UncertainGenerator};
 use diagseq_core::{json, multifault, Instance, InstanceData, ValidateOptions};
 use serde_json::{Map, Value};
 use std::path::{Path, PathBuf};
@@ -65,6 +66,20 @@ pub struct GenerateArgs {
     /// in (0, 1].
     #[arg(long, value_name = "RATE", default_value_t = 0.3, value_parser = args::rate, requires = "max_faults")]
     fault_rate: f64,
+    /// Uncertain outcomes (SPEC 7.5): make this fraction of the (fault, task)
+    /// entries don't-care (`x`, fail probability 0.5) and add a
+    /// misdiagnosis cost; without it the output is the deterministic file.
+    #[arg(long, value_name = "FRACTION", value_parser = args::fraction, conflicts_with = "max_faults")]
+    uncertain: Option<f64>,
+    /// Per-task false-alarm rate (with --uncertain).
+    #[arg(long, value_name = "P", value_parser = args::fraction, requires = "uncertain")]
+    false_alarm: Option<f64>,
+    /// Per-task missed-detection rate (with --uncertain).
+    #[arg(long, value_name = "P", value_parser = args::fraction, requires = "uncertain")]
+    missed_detection: Option<f64>,
+    /// The cost of a wrong diagnosis, in seconds (with --uncertain; default 100).
+    #[arg(long, value_name = "C", requires = "uncertain")]
+    misdiagnosis_cost: Option<f64>,
 }
 
 /// The file of a multi-fault instance (SPEC 7.4): the single-fault layout
@@ -116,6 +131,15 @@ pub fn run(a: GenerateArgs) -> Result<()> {
     cfg.pose_model = (a.poses > 0).then(|| PoseModel::new(a.poses));
     cfg.stationary = a.stationary;
     cfg.check()?;
+    let uncertain = a.uncertain.map(|dont_care| UncertainGenerator {
+        dont_care,
+        false_alarm: a.false_alarm.unwrap_or(0.0),
+        missed_detection: a.missed_detection.unwrap_or(0.0),
+        misdiagnosis_cost: a.misdiagnosis_cost.unwrap_or(100.0),
+    });
+    if let Some(g) = &uncertain {
+        g.check()?;
+    }
     let mut files = Vec::new();
     for i in 1..=a.count {
         let (path, text) = match a.max_faults {
@@ -126,7 +150,10 @@ pub fn run(a: GenerateArgs) -> Result<()> {
                 (path, text)
             }
             None => {
-                let inst = generate(&cfg, i)?;
+                let mut inst = generate(&cfg, i)?;
+                if let Some(g) = &uncertain {
+                    inst = make_uncertain(&inst, g, a.seed, i)?;
+                }
                 let path = a.out.join(format!("{}.json", inst.name()));
                 (path, json::instance_to_string(&inst))
             }

@@ -1,0 +1,137 @@
+//! EPC on the posterior: expected information gain per unit of cost.
+//!
+//! At a vertex with joint masses m (total M, largest `max`) and the robot at
+//! `pos`, the candidates are the tasks not on the path with both outcomes
+//! possible and a positive information gain (the mutual information between
+//! the fault and the outcome, in bits, under the posterior). EPC picks the
+//! largest `gain / cost(pos, i)`, with the zero-cost rule of the
+//! deterministic EPC (a zero-cost candidate ranks above every positive-cost
+//! one, the larger gain first; ties go to the lowest index).
+//!
+//! **Stopping rule.** The vertex becomes a leaf (naming the most probable
+//! fault) when
+//! - one fault is left, or no candidate is; or
+//! - the cheapest informative move costs at least the misdiagnosis risk it
+//!   could remove: `min_i M (cost(pos, i) + ret(after(pos, i))) >=
+//!   M ret(pos) + c (M - max)`. Under the triangle inequality every tree that
+//!   continues from here costs at least the left side, and stopping costs the
+//!   right side, so stopping is then optimal; or
+//! - (backward) the subtree EPC built costs no less than stopping.
+//!
+//! A cap of [`MAX_VERTICES`] stored states keeps a very noisy instance
+//! from growing an exponential tree: past it, new states stop.
+
+use super::posterior::{Model, Node, State};
+use rustc_hash::FxHashMap;
+
+/// The most states an EPC builder stores (past it every new state stops).
+pub const MAX_VERTICES: usize = 200_000;
+
+/// No task: the state is a leaf.
+const LEAF: usize = usize::MAX;
+
+/// The EPC builder. It memoises, per state (observations and position),
+/// the EPC subtree's value and first task: local search's regeneration asks
+/// for the same subtrees again and again.
+pub struct UncertainEpc<'m, 'a> {
+    pub model: &'m Model<'a>,
+    memo: FxHashMap<(Vec<u64>, usize), (f64, usize)>,
+}
+
+impl<'m, 'a> UncertainEpc<'m, 'a> {
+    /// A builder for `model`.
+    pub fn new(model: &'m Model<'a>) -> Self {
+        UncertainEpc {
+            model,
+            memo: FxHashMap::default(),
+        }
+    }
+
+    /// The EPC choice at `s`, or None when the stopping rule stops.
+    pub fn choose(&self, s: &State) -> Option<usize> {
+        let md = self.model;
+        if Model::live(s) <= 1 {
+            return None;
+        }
+        let mass = Model::mass(s);
+        let stop = md.stop(s).0;
+        let mut cheapest = f64::INFINITY;
+        // (zero cost, key, task): zero-cost candidates rank first.
+        let mut best: Option<(bool, f64, usize)> = None;
+        for i in 0..md.n {
+            let Some(gain) = md.information_gain(s, i) else {
+                continue;
+            };
+            if gain <= 1e-12 {
+                continue;
+            }
+            let cost = md.inst.cost(s.pos, i);
+            cheapest = cheapest.min(cost + md.inst.return_cost(md.inst.after(s.pos, i)));
+            let cand = if cost > 0.0 {
+                (false, gain / cost, i)
+            } else {
+                (true, gain, i)
+            };
+            let better = match best {
+                None => true,
+                Some((z, key, _)) => (cand.0 && !z) || (cand.0 == z && cand.1 > key),
+            };
+            if better {
+                best = Some(cand);
+            }
+        }
+        if mass * cheapest >= stop {
+            return None;
+        }
+        best.map(|b| b.2)
+    }
+
+    /// The value of the EPC subtree at `s` (and its first task, stored).
+    pub fn value(&mut self, s: &State) -> f64 {
+        let key = s.key();
+        if let Some(&(v, _)) = self.memo.get(&key) {
+            return v;
+        }
+        let md = self.model;
+        let stop = md.stop(s).0;
+        let choice = if self.memo.len() >= MAX_VERTICES {
+            None
+        } else {
+            self.choose(s)
+        };
+        let (v, task) = match choice {
+            None => (stop, LEAF),
+            Some(i) => {
+                let base = Model::mass(s) * md.inst.cost(s.pos, i);
+                let v =
+                    base + self.value(&md.child(s, i, false)) + self.value(&md.child(s, i, true));
+                if v >= stop {
+                    (stop, LEAF)
+                } else {
+                    (v, i)
+                }
+            }
+        };
+        self.memo.insert(key, (v, task));
+        (v, task).0
+    }
+
+    /// The EPC subtree at `s` and its value.
+    pub fn build(&mut self, s: &State) -> (Node, f64) {
+        let v = self.value(s);
+        (self.node(s), v)
+    }
+
+    /// The stored EPC subtree at `s` (after [`UncertainEpc::value`]).
+    fn node(&self, s: &State) -> Node {
+        let md = self.model;
+        match self.memo.get(&s.key()) {
+            Some(&(_, i)) if i != LEAF => Node::Test(
+                i,
+                Box::new(self.node(&md.child(s, i, false))),
+                Box::new(self.node(&md.child(s, i, true))),
+            ),
+            _ => Node::Leaf,
+        }
+    }
+}

@@ -1,6 +1,6 @@
 //! Small random instances with poses and stationary tasks (SPEC 7.1-7.2),
 //! and their compiled form (each (task, pose) pair a task of its own, its
-//! class the user's task), the form every method sees.
+//! class the user's task: core's compile step), the form every method sees.
 
 #![allow(dead_code)]
 
@@ -113,38 +113,12 @@ pub fn user(data: &InstanceData) -> Instance {
         .0
 }
 
-/// The compiled instance: one task per pose, in pose order (so positions
-/// are unchanged), then the stationary tasks; each with its user task's
-/// signature column and class.
+/// The compiled instance, as the runner solves it
+/// ([`Instance::compile_poses`]: one task per pose, in pose order, then the
+/// stationary tasks; each with its user task's signature column and class).
 pub fn compiled(data: &InstanceData) -> Instance {
-    let poses = data.poses.clone().unwrap_or_default();
-    let index = |name: &str| data.tasks.iter().position(|t| t == name).unwrap_or(0);
-    let mut from: Vec<usize> = poses.iter().map(|(_, t)| index(t)).collect();
-    let mut names: Vec<String> = poses.iter().map(|(p, t)| format!("{t}@{p}")).collect();
-    for (t, _) in &data.stationary {
-        from.push(index(t));
-        names.push(t.clone());
-    }
-    let faults = data
-        .faults
-        .iter()
-        .map(|(name, p, sig)| {
-            let b = sig.as_bytes();
-            let s: String = from.iter().map(|&i| b[i] as char).collect();
-            (name.clone(), *p, s)
-        })
-        .collect();
-    let out = InstanceData {
-        name: data.name.clone(),
-        tasks: names,
-        faults,
-        durations: data.durations.clone(),
-        poses: None,
-        stationary: data.stationary.clone(),
-        classes: from,
-        ..Default::default()
-    };
-    Instance::new(out, ValidateOptions { normalise: true })
+    user(data)
+        .compile_poses()
         .expect("a valid compiled instance")
         .0
 }

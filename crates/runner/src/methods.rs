@@ -116,20 +116,14 @@ pub fn check_supported(inst: &Instance, method: Method) -> Result<(), RunError> 
             field: "misdiagnosis_cost (uncertain outcomes: use exact, epc, ls, ls-dup, ls-regen, best, fixed-full or fixed-stop)",
         });
     }
-    // The scenario MILP is the paper's model: one fixed position per task.
-    if method == (Method::Milp { state_graph: false }) {
-        if inst.has_poses() {
-            return Err(RunError::Unsupported {
-                method: method.name().into(),
-                field: "poses",
-            });
-        }
-        if inst.has_stationary() {
-            return Err(RunError::Unsupported {
-                method: method.name().into(),
-                field: "stationary",
-            });
-        }
+    // The scenario MILP takes poses (on the compiled instance, one task per
+    // (task, pose) pair, R counting the user's tasks) but not stationary
+    // tasks, whose cost depends on the position before them.
+    if method == (Method::Milp { state_graph: false }) && inst.has_stationary() {
+        return Err(RunError::Unsupported {
+            method: method.name().into(),
+            field: "stationary",
+        });
     }
     if inst.has_stationary() && !STATIONARY_METHODS.contains(&method.name()) {
         return Err(RunError::Unsupported {
@@ -326,7 +320,8 @@ pub fn run(inst: &Instance, method: Method, opts: &RunOptions) -> Result<Outcome
     };
     let mut out = match method {
         Method::Epc => diagseq_search::epc_until(inst, ctl.deadline),
-        Method::Ls(ops) => diagseq_search::ls_until(inst, ops, ctl.deadline),
+        // Stopped by the deadline or Ctrl-C, with the best tree so far.
+        Method::Ls(ops) => diagseq_search::ls_stopped(inst, ops, (&ctl).into()),
         Method::Rollout(cfg) => diagseq_search::rollout_until(inst, cfg, ctl.deadline),
         Method::FixedFull => diagseq_search::fixed_full(inst),
         Method::FixedStop => diagseq_search::fixed_stop(inst),

@@ -165,21 +165,30 @@ fn poses_compose_with_ambiguity_groups_and_multiple_faults() {
 }
 
 #[test]
-fn the_scenario_milp_refuses_poses_and_stationary_tasks_naming_the_field() {
-    for (inst, field) in [
-        (instance(4, 4, 1, 2, 0), "poses"),
-        (instance(4, 4, 1, 0, 1), "stationary"),
-    ] {
-        let e = run(
+fn the_scenario_milp_solves_poses_and_refuses_stationary_tasks_naming_the_field() {
+    // Poses: the compiled instance's model, at the brute-force optimum.
+    for seed in 1..4u64 {
+        let inst = instance(4, 4, seed, 2, 0);
+        assert!(inst.has_poses());
+        check(&inst, &["milp"]);
+        let (best, _) = brute_force(&inst).unwrap();
+        let o = run(
             &inst,
             Method::parse("milp").unwrap(),
             &RunOptions::default(),
         )
-        .unwrap_err()
-        .to_string();
-        assert!(e.contains("milp") && e.contains(field), "{e}");
-        assert!(!e.contains('\n'));
+        .unwrap();
+        assert!((o.value.unwrap() - best).abs() <= 1e-6 * best.max(1.0));
     }
+    let e = run(
+        &instance(4, 4, 1, 0, 1),
+        Method::parse("milp").unwrap(),
+        &RunOptions::default(),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("milp") && e.contains("stationary"), "{e}");
+    assert!(!e.contains('\n'));
 }
 
 /// Stationary tasks reach every method of [`STATIONARY_METHODS`] (those

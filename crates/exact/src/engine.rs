@@ -116,7 +116,7 @@ pub(crate) struct Engine<'a, const W: usize> {
     /// The anytime trace: a point per root search (see [`crate::TracePoint`]).
     pub trace: Vec<crate::TracePoint>,
     /// Scratch for a new record's state information.
-    info: crate::bounds::StateInfo,
+    info: Option<Box<crate::bounds::StateInfo>>,
 }
 
 impl<'a, const W: usize> Engine<'a, W> {
@@ -142,7 +142,7 @@ impl<'a, const W: usize> Engine<'a, W> {
             order: Vec::new(),
             trace: Vec::new(),
             switch_at: None,
-            info: Default::default(),
+            info: None,
         }
     }
 
@@ -244,11 +244,11 @@ impl<'a, const W: usize> Engine<'a, W> {
             return Some(*r);
         }
         let b = self.b;
-        let mut info = std::mem::take(&mut self.info);
+        let mut info = self.info.take().unwrap_or_default();
         b.fill_state_info(set, &self.sw, &mut info);
         if self.peak_after(info.n_split) > self.max_bytes {
             self.abort = Some(Abort::Memory);
-            self.info = info;
+            self.info = Some(info);
             return None;
         }
         let off = self.cval.len() as u32;
@@ -279,7 +279,7 @@ impl<'a, const W: usize> Engine<'a, W> {
             peel: info.peel.min(u16::MAX as usize) as u16,
         };
         self.memo.insert(*set, rec);
-        self.info = info;
+        self.info = Some(info);
         Some(rec)
     }
 

@@ -32,6 +32,9 @@ fn all_switch_combinations() -> Vec<Switches> {
             child_ordering: m & 8 != 0,
             cache: m & 16 != 0,
             terminal: m & 32 != 0,
+            // The deterministic search's own switches; the uncertain
+            // solver does not read them.
+            ..Switches::default()
         })
         .collect()
 }

@@ -163,5 +163,11 @@ fn solve_writes_the_pose_of_each_vertex_and_run_and_export_tell_it() {
     assert!(next.contains("\"pose\":\"P2b\""), "{next}");
     let table = ok(&["export", i, t, "--format", "csv"]);
     assert!(table.lines().any(|l| l.contains(",T2,P2b,")), "{table}");
-    fails_cleanly(&["solve", i, "--method", "milp"], &["milp", "poses"]);
+    // The scenario MILP takes poses too, and reaches the same optimum.
+    let value = |m: &str| -> f64 {
+        let out = ok(&["solve", i, "--method", m, "--json"]);
+        let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+        v["value"].as_f64().unwrap()
+    };
+    assert!((value("milp") - value("exact")).abs() < 1e-6);
 }

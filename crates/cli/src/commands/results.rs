@@ -2,7 +2,7 @@
 //! result CSV, and the tables and charts rendered from that CSV alone.
 
 use crate::args;
-use anyhow::{bail, Result};
+use anyhow::{bail, Context, Result};
 use clap::{Args, ValueEnum};
 use diagseq_core::Status;
 use diagseq_runner::experiment::{self, ExperimentOptions};
@@ -176,10 +176,33 @@ pub struct PlotArgs {
     out: PathBuf,
 }
 
+/// Whether `path` is an uncertain-outcome trade-off CSV (its header has
+/// `misdiagnosis_cost` and `misdiagnosis_probability`) rather than a
+/// result CSV.
+fn is_tradeoff_csv(path: &std::path::Path) -> Result<bool> {
+    let mut r =
+        csv::Reader::from_path(path).with_context(|| format!("{}: cannot read", path.display()))?;
+    let h = r
+        .headers()
+        .with_context(|| format!("{}: no CSV header", path.display()))?;
+    Ok(h.iter().any(|c| c == "misdiagnosis_cost")
+        && h.iter().any(|c| c == "misdiagnosis_probability"))
+}
+
 /// Draws the charts of a result CSV.
 pub fn plot(a: PlotArgs) -> Result<()> {
-    let rows = read_some_rows(&a.runs)?;
-    let files = diagseq_runner::plot::charts(&rows, &a.out)?;
+    let files = if is_tradeoff_csv(&a.runs)? {
+        let mut r = csv::Reader::from_path(&a.runs)
+            .with_context(|| format!("{}: cannot read", a.runs.display()))?;
+        let rows = r
+            .deserialize()
+            .collect::<Result<Vec<diagseq_runner::plot::tradeoff::TradeoffRow>, _>>()
+            .with_context(|| format!("{}: not a trade-off CSV", a.runs.display()))?;
+        diagseq_runner::plot::tradeoff::charts(&rows, &a.out)?
+    } else {
+        let rows = read_some_rows(&a.runs)?;
+        diagseq_runner::plot::charts(&rows, &a.out)?
+    };
     if files.is_empty() {
         bail!("{}: no rows to plot", a.runs.display());
     }

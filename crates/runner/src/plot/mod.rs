@@ -13,13 +13,15 @@
 //!   for runs at a limit, one tick format per axis);
 //! - [`charts`](mod@charts): the time, gap and savings charts; `milp`: the
 //!   MILP chart per size; [`single_fault`](mod@single_fault): what the
-//!   single-fault assumption costs.
+//!   single-fault assumption costs; [`tradeoff`](mod@tradeoff): uncertain
+//!   outcomes' misdiagnosis against time as the misdiagnosis cost grows.
 
 mod chart;
 pub mod charts;
 pub mod common;
 mod milp;
 pub mod single_fault;
+pub mod tradeoff;
 pub mod tree;
 
 pub use charts::charts;

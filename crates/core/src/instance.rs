@@ -296,10 +296,19 @@ impl Instance {
         InstanceData {
             name: self.name.clone(),
             tasks: self.tasks.clone(),
+            // The signatures as given: with uncertain outcomes, their `x`
+            // entries (the validated ones are the likelier reading).
             faults: self
                 .faults
                 .iter()
-                .map(|f| (f.name.clone(), f.probability, f.signature_string()))
+                .enumerate()
+                .map(|(k, f)| {
+                    let sig = match &self.uncertain {
+                        Some(u) => u.signatures[k].clone(),
+                        None => f.signature_string(),
+                    };
+                    (f.name.clone(), f.probability, sig)
+                })
                 .collect(),
             durations: self.durations.chunks(n1).map(|r| r.to_vec()).collect(),
             ambiguity_groups: self.ambiguity_groups,

@@ -280,3 +280,44 @@ fn an_experiment_block_sets_poses_and_stationary_tasks_and_names_them_apart() {
     assert_eq!(posed.name(), "diag4x4p2s1_1");
     assert!(posed.has_poses() && posed.has_stationary() && !plain.has_poses());
 }
+
+/// Uncertain outcomes (SPEC 7.5) with poses and stationary tasks: the exact
+/// solver equals the brute force (which runs a user task at most once,
+/// whichever pose), the heuristics are never below it, and every tree is a
+/// valid tree of the user's instance.
+#[test]
+fn uncertain_outcomes_compose_with_poses_and_stationary_tasks() {
+    use diagseq_core::uncertain::generate::{make_uncertain, UncertainGenerator};
+    let g = UncertainGenerator {
+        dont_care: 0.3,
+        false_alarm: 0.05,
+        missed_detection: 0.05,
+        misdiagnosis_cost: 20.0,
+    };
+    for seed in 1..9u64 {
+        let base = instance(2 + (seed % 2) as usize, 4, seed, 2, (seed % 2) as usize);
+        let inst = make_uncertain(&base, &g, seed, 1).unwrap();
+        assert!(inst.has_poses() && inst.uncertain().is_some());
+        let (best, tree) = diagseq_core::uncertain::brute::brute_force(&inst).unwrap();
+        let e = evaluate(&inst, &tree).unwrap();
+        assert!((e.objective() - best).abs() <= 1e-9 * best.max(1.0));
+        for m in ["exact", "epc", "ls", "best", "fixed-full", "fixed-stop"] {
+            let o = run(&inst, Method::parse(m).unwrap(), &RunOptions::default())
+                .unwrap_or_else(|e| panic!("seed {seed} {m}: {e}"));
+            let v = o.value.unwrap();
+            assert!(
+                v >= best * (1.0 - 1e-9),
+                "seed {seed} {m}: {v} below {best}"
+            );
+            if m == "exact" {
+                assert!(
+                    (v - best).abs() <= 1e-9 * best.max(1.0),
+                    "seed {seed}: {v} vs {best}"
+                );
+            }
+            if let Some(t) = &o.tree {
+                evaluate(&inst, t).unwrap_or_else(|e| panic!("seed {seed} {m}: {e}"));
+            }
+        }
+    }
+}

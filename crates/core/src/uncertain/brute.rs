@@ -6,7 +6,9 @@
 //! either stops with a leaf naming any fault d (cost: the mass times the
 //! return home, plus c times the mass of the other faults) or executes any
 //! task not yet on the path whose two outcomes both have positive
-//! probability. Accepts at most [`BRUTE_FORCE_MAX_TASKS`] tasks.
+//! probability (one pose of a user task uses all of its poses). Moves are
+//! priced through the position API (poses, stationary tasks). Accepts at
+//! most [`BRUTE_FORCE_MAX_TASKS`] tasks (pairs, with poses).
 
 use crate::instance::Instance;
 use crate::tree::{PolicyTree, TreeBuilder, VertexId};
@@ -25,10 +27,12 @@ struct Ctx<'a> {
     c: f64,
 }
 
-fn best(cx: &Ctx, m: &[f64], used: &mut Vec<bool>, last: usize, depth: usize) -> (f64, Plan) {
+/// The best plan from joint masses `m` with the robot at position `pos`
+/// (priced through the position API: stationary tasks leave it in place).
+fn best(cx: &Ctx, m: &[f64], used: &mut Vec<bool>, pos: usize) -> (f64, Plan) {
     let (n, k) = (cx.inst.n_tasks(), cx.inst.n_faults());
     let mass: f64 = m.iter().sum();
-    let home = if depth == 0 { 0.0 } else { cx.inst.t(last, 0) };
+    let home = cx.inst.return_cost(pos);
     let mut out: Option<(f64, Plan)> = None;
     for (d, &md) in m.iter().enumerate() {
         let v = mass * home + cx.c * (mass - md);
@@ -45,11 +49,20 @@ fn best(cx: &Ctx, m: &[f64], used: &mut Vec<bool>, last: usize, depth: usize) ->
         if fail.iter().sum::<f64>() <= 0.0 || pass.iter().sum::<f64>() <= 0.0 {
             continue;
         }
-        used[i] = true;
-        let (a, pa) = best(cx, &pass, used, i + 1, depth + 1);
-        let (b, pb) = best(cx, &fail, used, i + 1, depth + 1);
-        used[i] = false;
-        let v = mass * cx.inst.t(last, i + 1) + a + b;
+        // A task runs at most once on a path: every pose of it is used.
+        let class: Vec<usize> = (0..n)
+            .filter(|&j| !used[j] && cx.inst.task_class(j) == cx.inst.task_class(i))
+            .collect();
+        for &j in &class {
+            used[j] = true;
+        }
+        let to = cx.inst.after(pos, i);
+        let (a, pa) = best(cx, &pass, used, to);
+        let (b, pb) = best(cx, &fail, used, to);
+        for &j in &class {
+            used[j] = false;
+        }
+        let v = mass * cx.inst.cost(pos, i) + a + b;
         if out.as_ref().is_none_or(|(bv, _)| v < *bv) {
             out = Some((v, Plan::Test(i, Box::new(pa), Box::new(pb))));
         }
@@ -72,6 +85,12 @@ fn build(plan: &Plan, b: &mut TreeBuilder) -> VertexId {
 /// optimal tree, by enumeration. `None` when the instance has no uncertain
 /// outcomes or more than [`BRUTE_FORCE_MAX_TASKS`] tasks.
 pub fn brute_force(inst: &Instance) -> Option<(f64, PolicyTree)> {
+    if inst.has_poses() {
+        // Over the (task, pose) pairs; the tree is taken back to poses.
+        let (compiled, map) = inst.compile_poses().ok()?;
+        let (v, tree) = brute_force(&compiled)?;
+        return Some((v, map.tree_back(&tree)));
+    }
     let u = inst.uncertain()?;
     if inst.n_tasks() > BRUTE_FORCE_MAX_TASKS {
         return None;
@@ -82,7 +101,7 @@ pub fn brute_force(inst: &Instance) -> Option<(f64, PolicyTree)> {
         c: u.misdiagnosis_cost,
     };
     let mut used = vec![false; inst.n_tasks()];
-    let (v, plan) = best(&cx, inst.probabilities(), &mut used, 0, 0);
+    let (v, plan) = best(&cx, inst.probabilities(), &mut used, 0);
     let mut b = PolicyTree::builder();
     let root = build(&plan, &mut b);
     Some((v, b.finish(root)))

@@ -168,7 +168,7 @@ fn build(
             s.m.child(m, i, false, &mut pm);
             s.m.child(m, i, true, &mut fm);
             let to = s.m.inst.after(pos, i);
-            let u2 = used | (1 << i);
+            let u2 = s.m.use_task(used, i);
             let p = build(s, &pm, u2, fails, to, b);
             let f = build(s, &fm, u2, fails | (1 << i), to, b);
             b.test(i, p, f)

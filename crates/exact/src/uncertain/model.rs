@@ -50,6 +50,10 @@ pub(crate) struct Model<'a> {
     pub c: f64,
     /// Whether the duration matrix satisfies the triangle inequality.
     pub metric: bool,
+    /// `class[i]`: the bits of every task of task i's class (the (task,
+    /// pose) pairs of one user task, SPEC 7.1): running one uses them all,
+    /// since a task runs at most once on a path (SPEC 7.5).
+    pub class: Vec<u64>,
 }
 
 /// What one candidate task does to a state: the two children's masses and
@@ -83,7 +87,20 @@ impl<'a> Model<'a> {
             prior: inst.probabilities().to_vec(),
             c: u.misdiagnosis_cost,
             metric: inst.triangle_violations().is_empty(),
+            class: (0..n)
+                .map(|i| {
+                    (0..n.min(64))
+                        .filter(|&j| inst.task_class(j) == inst.task_class(i))
+                        .fold(0u64, |acc, j| acc | 1 << j)
+                })
+                .collect(),
         })
+    }
+
+    /// The used-task mask after running task `i` (its whole class).
+    #[inline]
+    pub fn use_task(&self, used: u64, i: usize) -> u64 {
+        used | self.class[i]
     }
 
     /// P(task i fails | fault j) for every j.

@@ -165,7 +165,7 @@ impl<'a> Search<'a> {
             }
             let base = mass * self.m.inst.cost(pos, i);
             let to = self.m.inst.after(pos, i);
-            let u2 = used | (1 << i);
+            let u2 = self.m.use_task(used, i);
             let lp = self.child_bound(s.pass_mass, s.pass_max, to, u2);
             let lf = self.child_bound(s.fail_mass, s.fail_max, to, u2);
             let mut lb = base + lp + lf;
@@ -289,7 +289,7 @@ impl<'a> Search<'a> {
             }
             let i = c.task;
             let to = self.m.inst.after(pos, i);
-            let u2 = used | (1 << i);
+            let u2 = self.m.use_task(used, i);
             self.m.child(m, i, false, &mut pm);
             self.m.child(m, i, true, &mut fm);
             let (vp, ep) = self.solve(&pm, u2, fails, to, ub - c.base - c.lf);

@@ -26,6 +26,8 @@ pub struct Model<'a> {
     h: Vec<f64>,
     /// The misdiagnosis cost c.
     pub c: f64,
+    /// Whether some task class has several tasks (a compiled pose instance).
+    classes: bool,
 }
 
 /// A vertex's state: the joint masses, the observations (tasks executed,
@@ -72,6 +74,7 @@ impl<'a> Model<'a> {
             q,
             h,
             c: u.misdiagnosis_cost,
+            classes: crate::insertion::has_classes(inst),
         })
     }
 
@@ -133,8 +136,16 @@ impl<'a> Model<'a> {
                 .zip(col)
                 .map(|(&mj, &q)| if fails { mj * q } else { mj * (1.0 - q) })
                 .collect();
+        // A task runs at most once on a path (SPEC 7.5): running one pose of
+        // a user task (a (task, pose) pair of a compiled instance, SPEC 7.1)
+        // uses every pose of it.
         let mut used = s.used.clone();
-        used[i / 64] |= 1 << (i % 64);
+        let class = self.inst.task_class(i);
+        for j in 0..self.n {
+            if j == i || (self.classes && self.inst.task_class(j) == class) {
+                used[j / 64] |= 1 << (j % 64);
+            }
+        }
         let mut f = s.fails.clone();
         if fails {
             f[i / 64] |= 1 << (i % 64);

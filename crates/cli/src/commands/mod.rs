@@ -5,6 +5,7 @@ pub mod draw;
 pub mod expand;
 pub mod generate;
 pub mod inspect;
+pub mod pose_savings;
 pub mod results;
 pub mod single_fault;
 pub mod solve;
@@ -45,6 +46,13 @@ pub enum Cmd {
         after_help = "Example:\n  diagseq generate -n 10 -k 12 -s 1 -c 5 --max-faults 2 -o mf/\n  diagseq single-fault-cost mf/*.json --csv mf/cost.csv"
     )]
     SingleFaultCost(single_fault::SingleFaultArgs),
+    /// What choosing the pose saves on pose instances (over always the first
+    /// pose and over the best fixed pose per task), and what the stationary
+    /// tasks change in the optimal trees.
+    #[command(
+        after_help = "Example:\n  diagseq generate -n 10 -k 10 -s 1 -c 5 --poses 3 --stationary 2 -o ps/\n  diagseq pose-savings ps/*.json --csv ps/savings.csv"
+    )]
+    PoseSavings(pose_savings::PoseSavingsArgs),
     /// Draw a policy tree as a picture (.svg or .png) or as Graphviz DOT (.dot).
     #[command(
         after_help = "Examples:\n  diagseq draw examples/pcb4.json examples/pcb4.tree.json --out tree.svg\n  diagseq solve inst.json --method exact --tree-out t.json && diagseq draw inst.json t.json --out t.png"
@@ -103,6 +111,7 @@ pub fn dispatch(cmd: Cmd) -> Result<()> {
         Cmd::Draw(a) => draw::run(a),
         Cmd::Expand(a) => expand::run(a),
         Cmd::SingleFaultCost(a) => single_fault::run(a),
+        Cmd::PoseSavings(a) => pose_savings::run(a),
         Cmd::Solve(a) => solve::run(a),
         Cmd::Experiment(a) => results::experiment(a),
         Cmd::Report(a) => results::report(a),

@@ -13,12 +13,14 @@
 //!   for runs at a limit, one tick format per axis);
 //! - [`charts`](mod@charts): the time, gap and savings charts; `milp`: the
 //!   MILP chart per size; [`single_fault`](mod@single_fault): what the
-//!   single-fault assumption costs.
+//!   single-fault assumption costs; [`poses`](mod@poses): what choosing
+//!   the pose saves.
 
 mod chart;
 pub mod charts;
 pub mod common;
 mod milp;
+pub mod poses;
 pub mod single_fault;
 pub mod tree;
 

@@ -68,14 +68,17 @@ pub struct PoseRow {
     pub time_s: f64,
 }
 
-/// A group of rows: (tasks, faults).
-pub type GroupKey = (usize, usize);
+/// A group of rows: (robotic tasks, faults, stationary tasks).
+pub type GroupKey = (usize, usize, usize);
 
-/// The rows grouped by size.
+/// The rows grouped by size (robotic tasks, faults, stationary tasks).
 pub fn groups(rows: &[PoseRow]) -> BTreeMap<GroupKey, Vec<&PoseRow>> {
     let mut by: BTreeMap<GroupKey, Vec<&PoseRow>> = BTreeMap::new();
     for r in rows {
-        by.entry((r.tasks, r.faults)).or_default().push(r);
+        let robotic = r.tasks.saturating_sub(r.stationary);
+        by.entry((robotic, r.faults, r.stationary))
+            .or_default()
+            .push(r);
     }
     by
 }

@@ -123,17 +123,17 @@ fn not_proven(r: &PoseRow) -> String {
 fn print_medians(rows: &[PoseRow]) {
     output::line("");
     output::line(&format!(
-        "{:<10} {:>3} {:>7} {:>7} {:>8} {:>7} {:>6} {:>8} {:>7}",
+        "{:<12} {:>3} {:>7} {:>7} {:>8} {:>7} {:>6} {:>8} {:>7}",
         "medians", "n", "vs 1st", "vs fix", "software", "P(soft)", "soft/k", "proven", "time"
     ));
-    for ((n, k), rs) in groups(rows) {
+    for ((n, k, s), rs) in groups(rows) {
         let med = |f: fn(&PoseRow) -> f64| {
             median(&rs.iter().map(|r| f(r)).collect::<Vec<_>>()).unwrap_or(f64::NAN)
         };
         let proven = rs.iter().filter(|r| not_proven(r).is_empty()).count();
         output::line(&format!(
-            "{:<10} {:>3} {:>6.1}% {:>6.1}% {:>7.1}% {:>6.1}% {:>6.2} {:>5}/{:<2} {:>6.2}s",
-            format!("{n}x{k}"),
+            "{:<12} {:>3} {:>6.1}% {:>6.1}% {:>7.1}% {:>6.1}% {:>6.2} {:>5}/{:<2} {:>6.2}s",
+            format!("{n}x{k}+{s}"),
             rs.len(),
             100.0 * med(|r| r.saving_first),
             100.0 * med(|r| r.saving_fixed),

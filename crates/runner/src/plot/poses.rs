@@ -17,7 +17,10 @@ pub fn chart(rows: &[PoseRow], dir: &Path) -> Result<Vec<PathBuf>, PlotError> {
         message: e.to_string(),
     })?;
     let groups = poses_study::groups(rows);
-    let x_labels: Vec<String> = groups.keys().map(|(n, k)| format!("{n}x{k}")).collect();
+    let x_labels: Vec<String> = groups
+        .keys()
+        .map(|(n, k, s)| format!("{n}x{k}+{s}"))
+        .collect();
     let field = |f: fn(&PoseRow) -> f64| -> Vec<chart::Point> {
         groups
             .values()
@@ -50,7 +53,7 @@ pub fn chart(rows: &[PoseRow], dir: &Path) -> Result<Vec<PathBuf>, PlotError> {
     ];
     let c = Chart {
         title: "What choosing the pose saves".into(),
-        x_desc: "instances (tasks x faults)".into(),
+        x_desc: "instances (robotic tasks x faults + stationary tasks)".into(),
         y_desc: "median over instances (%)".into(),
         x_labels,
         y: YAxis::Linear,

@@ -17,6 +17,7 @@ table results/table1-30s/runs.csv table1 > "$tmp/table1-30s"
 table results/sweep/runs.csv sweep > "$tmp/sweep"
 table results/milp10-ls/runs.csv table1 > "$tmp/milp10-ls"
 { echo '```'; sed -n '/^medians/,$p' results/multifault/summary.txt; echo '```'; } > "$tmp/multifault"
+{ echo '```'; sed -n '/^medians/,$p' results/poses/summary.txt; echo '```'; } > "$tmp/poses"
 cp results/bench/exact.txt "$tmp/bench-exact"
 cp results/bench/ls.txt "$tmp/bench-ls"
 out=paper/README.md

@@ -31,7 +31,10 @@ fn a_generated_pose_instance_gets_a_consistent_row_and_a_chart() {
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let table = String::from_utf8_lossy(&o.stdout);
-    assert!(table.contains("medians") && table.contains("7x8+2"), "{table}");
+    assert!(
+        table.contains("medians") && table.contains("7x8+2"),
+        "{table}"
+    );
     assert!(plots.join("pose-savings.svg").exists());
     let mut r = csv::Reader::from_path(&csv).unwrap();
     let head = r.headers().unwrap().clone();
@@ -45,11 +48,7 @@ fn a_generated_pose_instance_gets_a_consistent_row_and_a_chart() {
     for s in ["status_choose", "status_first", "status_fixed"] {
         assert_eq!(get(s), "optimal", "{s}");
     }
-    let (a, b, c) = (
-        num("value_choose"),
-        num("value_first"),
-        num("value_fixed"),
-    );
+    let (a, b, c) = (num("value_choose"), num("value_first"), num("value_fixed"));
     assert!(a <= c + 1e-9 && c <= b + 1e-9, "{a} {c} {b}");
     assert_eq!(num("stationary"), 2.0);
     assert!((num("saving_first") - (b - a) / b).abs() < 1e-9);

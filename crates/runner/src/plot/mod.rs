@@ -14,12 +14,14 @@
 //! - [`charts`](mod@charts): the time, gap and savings charts; `milp`: the
 //!   MILP chart per size; [`single_fault`](mod@single_fault): what the
 //!   single-fault assumption costs; [`tradeoff`](mod@tradeoff): uncertain
-//!   outcomes' misdiagnosis against time as the misdiagnosis cost grows.
+//!   outcomes' misdiagnosis against time as the misdiagnosis cost grows;
+//!   [`poses`](mod@poses): what choosing the pose saves.
 
 mod chart;
 pub mod charts;
 pub mod common;
 mod milp;
+pub mod poses;
 pub mod single_fault;
 pub mod tradeoff;
 pub mod tree;

@@ -360,7 +360,6 @@ impl serde_json::ser::Formatter for OuterPretty {
     }
 }
 
-/// An instance's JSON text in the [`OuterPretty`] layout.
 /// A JSON value in the layout of instance files (pretty outer levels, one
 /// fault or matrix row per line), with a final newline.
 pub fn value_to_file_string(v: &Value) -> String {
@@ -369,6 +368,7 @@ pub fn value_to_file_string(v: &Value) -> String {
     s
 }
 
+/// An instance's JSON text in the [`OuterPretty`] layout.
 fn compact_rows(v: &Value) -> String {
     let mut out = Vec::new();
     let fmt = OuterPretty {

@@ -10,8 +10,8 @@
 //! stop(s) = M ret(pos) + c (M - max_k m_k)     (a leaf naming the likeliest fault)
 //! ```
 //!
-//! with M = sum_k m_k. [`search`] solves it by memoised depth-first branch
-//! and bound with the admissible bounds of [`model`]; faults whose mass is
+//! with M = sum_k m_k. `search` solves it by memoised depth-first branch
+//! and bound with the admissible bounds of `model`; faults whose mass is
 //! zero drop out (a state with one live fault is a leaf: nothing is left to
 //! learn). The switches of [`crate::Switches`] apply as follows:
 //! `incumbent` (start from the caller's tree), `move_bound` (the move and

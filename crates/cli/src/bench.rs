@@ -3,9 +3,9 @@
 //! (a log file, a Slurm job), and the largest gap of a run to its own bound
 //! ("–" for a method without a bound).
 
+use crate::model_args::ModelArgs;
 use anyhow::Result;
 use clap::Args;
-use diagseq_core::generator::{generate, GeneratorConfig};
 use diagseq_runner::{report, summary, Method, RunOptions};
 use std::io::IsTerminal;
 use std::time::Instant;
@@ -30,17 +30,9 @@ pub(crate) struct BenchArgs {
     /// Exact: do not hand over the local-search incumbent.
     #[arg(long)]
     no_incumbent: bool,
-    /// The generator's signature density (probability that a task fails
-    /// under a fault).
-    #[arg(long, default_value_t = 0.3, value_parser = crate::args::open_fraction, value_name = "P")]
-    fail_density: f64,
-    /// Multi-fault instances: up to M faults at once (as `generate
-    /// --max-faults`), solved over their hypotheses.
-    #[arg(long, value_name = "M", value_parser = crate::args::positive)]
-    max_faults: Option<usize>,
-    /// With --max-faults: the expected number of faults on a board.
-    #[arg(long, value_name = "RATE", default_value_t = 0.3, value_parser = crate::args::rate, requires = "max_faults")]
-    fault_rate: f64,
+    /// How the instances are drawn (the flags of `generate`).
+    #[command(flatten)]
+    model: ModelArgs,
     /// A time limit per run, in seconds.
     #[arg(long, value_name = "SECONDS", value_parser = crate::args::seconds, allow_hyphen_values = true)]
     time_limit: Option<f64>,
@@ -72,9 +64,7 @@ fn bench_size(
     n: usize,
     k: usize,
 ) -> Result<SizeResult> {
-    let mut cfg = GeneratorConfig::new(n, k, a.seed);
-    cfg.fail_density = a.fail_density;
-    cfg.check()?;
+    let cfg = a.model.config(n, k, a.seed)?;
     let progress = !std::io::stderr().is_terminal();
     let mut r = SizeResult {
         times_ms: Vec::new(),
@@ -82,13 +72,7 @@ fn bench_size(
         max_gap: None,
     };
     for i in 1..=a.instances {
-        let inst = match a.max_faults {
-            Some(m) => {
-                let data = diagseq_core::multifault::generated(&cfg, i, m, a.fault_rate)?;
-                diagseq_core::Instance::new(data, Default::default())?.0
-            }
-            None => generate(&cfg, i)?,
-        };
+        let inst = a.model.instance(&cfg, i)?;
         let mut best = f64::INFINITY;
         let mut last = None;
         for _ in 0..a.repeat.max(1) {
@@ -152,17 +136,13 @@ pub(crate) fn run(a: BenchArgs) -> Result<()> {
     opts.switches.incumbent = !a.no_incumbent;
     // Validated at the edge (crate::args::seconds).
     opts.time_limit = a.time_limit.map(std::time::Duration::from_secs_f64);
-    let model = match a.max_faults {
-        Some(m) => format!(" max_faults {m} fault_rate {}", a.fault_rate),
-        None => String::new(),
-    };
     println!(
-        "method {} seed {} instances {} (minimum of {} runs each) fail_density {}{model}",
+        "method {} seed {} instances {} (minimum of {} runs each){}",
         method.name(),
         a.seed,
         a.instances,
         a.repeat.max(1),
-        a.fail_density,
+        a.model.describe(),
     );
     println!(
         "{:>8} {:>12} {:>12} {:>12} {:>10} {:>12} {:>12}",

@@ -10,6 +10,7 @@ mod bench;
 mod commands;
 mod export;
 mod interrupt;
+mod model_args;
 mod output;
 mod progress;
 mod run;

@@ -9,6 +9,7 @@ pub mod pose_savings;
 pub mod results;
 pub mod single_fault;
 pub mod solve;
+pub mod study;
 
 use anyhow::Result;
 use clap::Subcommand;

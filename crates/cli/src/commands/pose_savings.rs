@@ -1,70 +1,59 @@
 //! `diagseq pose-savings`: what choosing the pose saves and what software
 //! tasks change, on instances with poses (see `diagseq_runner::poses_study`).
 
-use crate::args;
-use crate::commands::solve::method_parser;
+use crate::commands::study::{self, Study, StudyArgs};
 use crate::output;
-use anyhow::{Context, Result};
+use anyhow::Result;
 use clap::Args;
-use diagseq_core::{json, Status};
+use diagseq_core::{InstanceData, Status};
 use diagseq_runner::poses_study::{compare, groups, PoseRow};
 use diagseq_runner::summary::median;
 use diagseq_runner::{Method, RunOptions};
-use std::path::PathBuf;
-use std::time::Duration;
+use std::path::{Path, PathBuf};
 
 /// Arguments of `pose-savings`.
+///
+/// Instances with poses (JSON with `poses`, optionally `stationary`): compares four optima
+/// (choosing the pose, always the first pose, the best fixed pose per task, without software
+/// tasks); the chart is DIR/pose-savings.svg and .png.
 #[derive(Args)]
 pub struct PoseSavingsArgs {
-    /// Instances with poses (JSON with `poses`, optionally `stationary`).
-    #[arg(value_name = "INSTANCE", required = true)]
-    instances: Vec<PathBuf>,
-    /// The method that solves all four instances (exact proves them optimal).
-    #[arg(short, long, default_value = "exact", value_parser = method_parser, value_name = "METHOD")]
-    method: Method,
-    /// Wall-clock limit per solve, in seconds.
-    #[arg(short, long, value_name = "SECONDS", value_parser = args::duration, allow_hyphen_values = true)]
-    time_limit: Option<Duration>,
-    /// Write one CSV row per instance to FILE.
-    #[arg(long, value_name = "FILE")]
-    csv: Option<PathBuf>,
-    /// Draw the chart DIR/pose-savings.svg and .png.
-    #[arg(long, value_name = "DIR")]
-    plot: Option<PathBuf>,
+    /// The instances, the method, the outputs.
+    #[command(flatten)]
+    study: StudyArgs,
 }
 
-/// Compares the four optima on every instance; prints a table and the
-/// medians per size.
-pub fn run(a: PoseSavingsArgs) -> Result<()> {
-    if let Some(p) = &a.csv {
-        output::check_writable(p, "--csv")?;
+/// The study behind `pose-savings`.
+struct This;
+
+impl Study for This {
+    type Row = PoseRow;
+
+    fn header(&self) -> String {
+        format!(
+            "{:<18} {:>5} {:>4} {:>9} {:>9} {:>9} {:>8} {:>9} {:>7} {:>7} {:>8} {:>7} {:>6}",
+            "instance",
+            "poses",
+            "soft",
+            "choose",
+            "first",
+            "fixed",
+            "rule",
+            "no soft",
+            "vs 1st",
+            "vs fix",
+            "software",
+            "P(soft)",
+            "soft/k"
+        )
     }
-    let opts = RunOptions {
-        time_limit: a.time_limit,
-        ..RunOptions::default()
-    };
-    let mut rows = Vec::new();
-    output::line(&format!(
-        "{:<18} {:>5} {:>4} {:>9} {:>9} {:>9} {:>8} {:>9} {:>7} {:>7} {:>8} {:>7} {:>6}",
-        "instance",
-        "poses",
-        "soft",
-        "choose",
-        "first",
-        "fixed",
-        "rule",
-        "no soft",
-        "vs 1st",
-        "vs fix",
-        "software",
-        "P(soft)",
-        "soft/k"
-    ));
-    for path in &a.instances {
-        let text = json::read_text(path)?;
-        let data = json::instance_data_from_str(&text, path)?;
-        let row = compare(&data, a.method, &opts).with_context(|| format!("{}", path.display()))?;
-        output::line(&format!(
+
+    fn compare(&self, data: &InstanceData, method: Method, opts: &RunOptions) -> Result<PoseRow> {
+        Ok(compare(data, method, opts)?)
+    }
+
+    fn line(&self, row: &PoseRow) -> String {
+        format!(
             "{:<18} {:>5} {:>4} {:>9.3} {:>9.3} {:>9.3} {:>8} {:>9.3} {:>6.1}% {:>6.1}% {:>7.1}% {:>6.1}% {:>6.2}{}",
             row.instance,
             row.poses,
@@ -80,24 +69,22 @@ pub fn run(a: PoseSavingsArgs) -> Result<()> {
             100.0 * row.p_stationary,
             row.mean_stationary,
             not_proven(&row)
-        ));
-        rows.push(row);
+        )
     }
-    print_medians(&rows);
-    if let Some(p) = &a.csv {
-        let mut w = csv::Writer::from_writer(Vec::new());
-        for r in &rows {
-            w.serialize(r)?;
-        }
-        let bytes = w.into_inner().map_err(|e| anyhow::anyhow!("{e}"))?;
-        diagseq_core::write::write_atomic(p, &bytes)?;
+
+    fn print_medians(&self, rows: &[PoseRow]) {
+        print_medians(rows)
     }
-    if let Some(dir) = &a.plot {
-        for f in diagseq_runner::plot::poses::chart(&rows, dir)? {
-            eprintln!("wrote {}", f.display());
-        }
+
+    fn chart(&self, rows: &[PoseRow], dir: &Path) -> Result<Vec<PathBuf>> {
+        Ok(diagseq_runner::plot::poses::chart(rows, dir)?)
     }
-    Ok(())
+}
+
+/// Compares the variants on every instance; prints a table and the
+/// medians per size.
+pub fn run(a: PoseSavingsArgs) -> Result<()> {
+    study::run(&This, &a.study)
 }
 
 /// `  (first: time_limit, ...)` for the solves not proven optimal.

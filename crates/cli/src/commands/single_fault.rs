@@ -1,68 +1,62 @@
 //! `diagseq single-fault-cost`: what the single-fault assumption costs on
 //! multi-fault instances (see `diagseq_runner::single_fault`).
 
-use crate::args;
-use crate::commands::solve::method_parser;
+use crate::commands::study::{self, Study, StudyArgs};
 use crate::output;
-use anyhow::{Context, Result};
+use anyhow::Result;
 use clap::Args;
-use diagseq_core::json;
+use diagseq_core::InstanceData;
 use diagseq_runner::single_fault::{compare, groups, SingleFaultRow};
 use diagseq_runner::summary::median;
 use diagseq_runner::{Method, RunOptions};
-use std::path::PathBuf;
-use std::time::Duration;
+use std::path::{Path, PathBuf};
 
 /// Arguments of `single-fault-cost`.
+///
+/// Multi-fault instances (JSON with `max_faults`): compares the single-fault optimal policy run
+/// where several faults occur with the multi-fault optimum; the chart is DIR/single-fault.svg and
+/// .png.
 #[derive(Args)]
 pub struct SingleFaultArgs {
-    /// Multi-fault instances (JSON with `max_faults`).
-    #[arg(value_name = "INSTANCE", required = true)]
-    instances: Vec<PathBuf>,
-    /// The method that builds both policies (exact proves them optimal).
-    #[arg(short, long, default_value = "exact", value_parser = method_parser, value_name = "METHOD")]
-    method: Method,
-    /// Wall-clock limit per solve, in seconds.
-    #[arg(short, long, value_name = "SECONDS", value_parser = args::duration, allow_hyphen_values = true)]
-    time_limit: Option<Duration>,
-    /// Write one CSV row per instance to FILE.
-    #[arg(long, value_name = "FILE")]
-    csv: Option<PathBuf>,
-    /// Draw the chart DIR/single-fault.svg and .png.
-    #[arg(long, value_name = "DIR")]
-    plot: Option<PathBuf>,
+    /// The instances, the method, the outputs.
+    #[command(flatten)]
+    study: StudyArgs,
 }
 
-/// Compares both policies on every instance; prints a table and the
-/// medians per size.
-pub fn run(a: SingleFaultArgs) -> Result<()> {
-    if let Some(p) = &a.csv {
-        output::check_writable(p, "--csv")?;
+/// The study behind `single-fault-cost`.
+struct This;
+
+impl Study for This {
+    type Row = SingleFaultRow;
+
+    fn header(&self) -> String {
+        format!(
+            "{:<18} {:>6} {:>7} {:>8} {:>9} {:>9} {:>8} {:>8} {:>8} {:>9} {:>7}",
+            "instance",
+            "hyps",
+            "P(>=2)",
+            "assumed",
+            "in world",
+            "multi",
+            "correct",
+            "incompl",
+            "wrong",
+            "ambiguous",
+            "extra"
+        )
     }
-    let opts = RunOptions {
-        time_limit: a.time_limit,
-        ..RunOptions::default()
-    };
-    let mut rows = Vec::new();
-    output::line(&format!(
-        "{:<18} {:>6} {:>7} {:>8} {:>9} {:>9} {:>8} {:>8} {:>8} {:>9} {:>7}",
-        "instance",
-        "hyps",
-        "P(>=2)",
-        "assumed",
-        "in world",
-        "multi",
-        "correct",
-        "incompl",
-        "wrong",
-        "ambiguous",
-        "extra"
-    ));
-    for path in &a.instances {
-        let text = json::read_text(path)?;
-        let data = json::instance_data_from_str(&text, path)?;
-        let row = compare(&data, a.method, &opts).with_context(|| format!("{}", path.display()))?;
-        output::line(&format!(
+
+    fn compare(
+        &self,
+        data: &InstanceData,
+        method: Method,
+        opts: &RunOptions,
+    ) -> Result<SingleFaultRow> {
+        Ok(compare(data, method, opts)?)
+    }
+
+    fn line(&self, row: &SingleFaultRow) -> String {
+        format!(
             "{:<18} {:>6} {:>6.1}% {:>8.3} {:>9.3} {:>9.3} {:>7.1}% {:>7.1}% {:>7.1}% {:>8.1}% {:>6.1}%{}",
             row.instance,
             row.hypotheses,
@@ -80,24 +74,22 @@ pub fn run(a: SingleFaultArgs) -> Result<()> {
             } else {
                 format!("  (multi: {})", row.multi_status)
             }
-        ));
-        rows.push(row);
+        )
     }
-    print_medians(&rows);
-    if let Some(p) = &a.csv {
-        let mut w = csv::Writer::from_writer(Vec::new());
-        for r in &rows {
-            w.serialize(r)?;
-        }
-        let bytes = w.into_inner().map_err(|e| anyhow::anyhow!("{e}"))?;
-        diagseq_core::write::write_atomic(p, &bytes)?;
+
+    fn print_medians(&self, rows: &[SingleFaultRow]) {
+        print_medians(rows)
     }
-    if let Some(dir) = &a.plot {
-        for f in diagseq_runner::plot::single_fault::chart(&rows, dir)? {
-            eprintln!("wrote {}", f.display());
-        }
+
+    fn chart(&self, rows: &[SingleFaultRow], dir: &Path) -> Result<Vec<PathBuf>> {
+        Ok(diagseq_runner::plot::single_fault::chart(rows, dir)?)
     }
-    Ok(())
+}
+
+/// Compares the variants on every instance; prints a table and the
+/// medians per size.
+pub fn run(a: SingleFaultArgs) -> Result<()> {
+    study::run(&This, &a.study)
 }
 
 /// Medians per (tasks, faults, max_faults).

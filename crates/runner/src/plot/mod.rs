@@ -20,6 +20,7 @@
 mod chart;
 pub mod charts;
 pub mod common;
+mod groups;
 mod milp;
 pub mod poses;
 pub mod single_fault;

@@ -18,6 +18,9 @@ pub(crate) enum Statistic {
     Mean,
 }
 
+/// A row field drawn as a series (a fraction; drawn in %).
+pub(crate) type Field<R> = fn(&R) -> f64;
+
 /// What a grouped chart shows: its file name, texts and series.
 pub(crate) struct GroupChart<'a, R> {
     /// The file stem (`DIR/{name}.svg` and `.png`).
@@ -29,7 +32,7 @@ pub(crate) struct GroupChart<'a, R> {
     /// How a group's values are summarised (also names the y axis).
     pub statistic: Statistic,
     /// Per series, its legend and the row field (a fraction; drawn in %).
-    pub series: Vec<(&'a str, fn(&R) -> f64)>,
+    pub series: Vec<(&'a str, Field<R>)>,
 }
 
 /// Draws `spec` over `groups` (label, rows) in their order; returns the

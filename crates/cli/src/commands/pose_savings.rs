@@ -68,7 +68,7 @@ impl Study for This {
             100.0 * row.software_effect,
             100.0 * row.p_stationary,
             row.mean_stationary,
-            not_proven(&row)
+            not_proven(row)
         )
     }
 

@@ -310,15 +310,8 @@ pub fn run(inst: &Instance, method: Method, opts: &RunOptions) -> Result<Outcome
         return run_on_quotient(inst, method, opts);
     }
     let start = Instant::now();
-    let mut ctl = opts.control.clone();
-    ctl.deadline = match (
-        ctl.deadline,
-        Control::deadline_after(start, opts.time_limit),
-    ) {
-        (Some(a), Some(b)) => Some(a.min(b)),
-        (a, b) => a.or(b),
-    };
-    let mut out = match method {
+    let ctl = run_control(start, opts);
+    let out = match method {
         Method::Epc => diagseq_search::epc_until(inst, ctl.deadline),
         // Stopped by the deadline or Ctrl-C, with the best tree so far.
         Method::Ls(ops) => diagseq_search::ls_stopped(inst, ops, (&ctl).into()),
@@ -346,25 +339,59 @@ pub fn run(inst: &Instance, method: Method, opts: &RunOptions) -> Result<Outcome
             } else {
                 None
             };
-            let cfg = ExactConfig {
-                control: ctl,
-                memory_limit_bytes: opts.memory_limit_bytes,
-                switches: opts.switches,
-                incumbent,
-                raise_after: None,
-            };
-            diagseq_exact::solve(inst, &cfg)
+            diagseq_exact::solve(inst, &exact_config(ctl, opts, incumbent))
         }
         Method::Milp { state_graph } => run_milp(inst, state_graph, opts, ctl, start)?,
     };
-    // The reported time includes the incumbent or warm start.
+    finish(out, inst, method, start)
+}
+
+/// The control of one run: the caller's, with its deadline the earlier of
+/// the caller's and the time limit counted from `start`.
+pub(crate) fn run_control(start: Instant, opts: &RunOptions) -> Control {
+    let mut ctl = opts.control.clone();
+    ctl.deadline = match (
+        ctl.deadline,
+        Control::deadline_after(start, opts.time_limit),
+    ) {
+        (Some(a), Some(b)) => Some(a.min(b)),
+        (a, b) => a.or(b),
+    };
+    ctl
+}
+
+/// The exact solver's configuration of one run, with the incumbent tree
+/// the runner handed over.
+pub(crate) fn exact_config(
+    control: Control,
+    opts: &RunOptions,
+    incumbent: Option<diagseq_core::PolicyTree>,
+) -> ExactConfig {
+    ExactConfig {
+        control,
+        memory_limit_bytes: opts.memory_limit_bytes,
+        switches: opts.switches,
+        incumbent,
+        raise_after: None,
+    }
+}
+
+/// Stamps the run's time (the incumbent or warm start included) and
+/// verifies the outcome with the evaluator; an optimal outcome without a
+/// bound gets its value as the bound, and a bound a rounding above the
+/// verified value (the solver's own sum against the evaluator's) is the
+/// value.
+pub(crate) fn finish(
+    mut out: Outcome,
+    inst: &Instance,
+    method: Method,
+    start: Instant,
+) -> Result<Outcome, RunError> {
     out.time_s = start.elapsed().as_secs_f64();
     out.verify(inst, tolerance(method))?;
     if out.status == Status::Optimal && out.lower_bound.is_none() {
         out.lower_bound = out.value;
     }
-    // A bound a rounding above the verified value (the solver's own sum
-    // against the evaluator's) is the value.
     if let (Some(v), Some(lb)) = (out.value, out.lower_bound) {
         if lb > v {
             out.lower_bound = Some(v);

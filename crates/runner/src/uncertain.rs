@@ -9,10 +9,11 @@
 //! expected duration + misdiagnosis cost x P(wrong diagnosis).
 
 use crate::methods::{
-    phase_deadline, tolerance, Method, RunError, RunOptions, EXACT_INCUMBENT_SHARE,
+    exact_config, finish, phase_deadline, run_control, Method, RunError, RunOptions,
+    EXACT_INCUMBENT_SHARE,
 };
-use diagseq_core::{Control, Instance, Outcome, Status};
-use diagseq_exact::{uncertain::UNCERTAIN_MAX_TASKS, ExactConfig};
+use diagseq_core::{Instance, Outcome};
+use diagseq_exact::uncertain::UNCERTAIN_MAX_TASKS;
 use diagseq_search::Operators;
 use std::time::Instant;
 
@@ -29,14 +30,7 @@ pub fn supports(method: Method) -> bool {
 /// with the evaluator (its objective).
 pub fn run(inst: &Instance, method: Method, opts: &RunOptions) -> Result<Outcome, RunError> {
     let start = Instant::now();
-    let mut ctl = opts.control.clone();
-    ctl.deadline = match (
-        ctl.deadline,
-        Control::deadline_after(start, opts.time_limit),
-    ) {
-        (Some(a), Some(b)) => Some(a.min(b)),
-        (a, b) => a.or(b),
-    };
+    let ctl = run_control(start, opts);
     let mut out = match method {
         Method::Epc => diagseq_search::epc_uncertain(inst),
         Method::Ls(ops) => diagseq_search::ls_uncertain(inst, ops, ctl.deadline),
@@ -59,14 +53,7 @@ pub fn run(inst: &Instance, method: Method, opts: &RunOptions) -> Result<Outcome
             } else {
                 None
             };
-            let cfg = ExactConfig {
-                control: ctl,
-                memory_limit_bytes: opts.memory_limit_bytes,
-                switches: opts.switches,
-                incumbent,
-                raise_after: None,
-            };
-            diagseq_exact::solve_uncertain(inst, &cfg)
+            diagseq_exact::solve_uncertain(inst, &exact_config(ctl, opts, incumbent))
         }
         Method::Milp { .. } => unreachable_milp(method)?,
     };
@@ -80,17 +67,7 @@ pub fn run(inst: &Instance, method: Method, opts: &RunOptions) -> Result<Outcome
         });
     }
     out.method = method.name().into();
-    out.time_s = start.elapsed().as_secs_f64();
-    out.verify(inst, tolerance(method))?;
-    if out.status == Status::Optimal && out.lower_bound.is_none() {
-        out.lower_bound = out.value;
-    }
-    if let (Some(v), Some(lb)) = (out.value, out.lower_bound) {
-        if lb > v {
-            out.lower_bound = Some(v);
-        }
-    }
-    Ok(out)
+    finish(out, inst, method, start)
 }
 
 /// The MILPs are refused before this is reached (check_supported).

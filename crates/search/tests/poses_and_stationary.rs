@@ -1,9 +1,9 @@
 //! Every search method on small instances with poses and stationary tasks
 //! (SPEC 7.1-7.2), run on the compiled instance as the runner does, against
 //! core's brute force on the user's instance: never below the optimum,
-//! rollout with exact subtrees of every size equal to it, the incremental
-//! local search equal to the straightforward one, the full tour the best
-//! one-pose-per-task tour.
+//! rollout with exact subtrees of every size equal to it, the full tour the
+//! best one-pose-per-task tour. (The incremental local search against the
+//! straightforward one on these instances: same_optima.rs.)
 
 mod common;
 
@@ -11,10 +11,7 @@ use common::{cases, compiled, user, user_data};
 use diagseq_core::oracle::brute_force;
 use diagseq_core::tree::full_sequence_duration;
 use diagseq_core::Instance;
-use diagseq_search::reference::local_search_reference;
-use diagseq_search::{
-    epc, fixed_full, fixed_stop, local_search, ls, rollout, Epc, Operators, RolloutConfig,
-};
+use diagseq_search::{epc, fixed_full, fixed_stop, ls, rollout, Operators, RolloutConfig};
 
 fn close(a: f64, b: f64) -> bool {
     (a - b).abs() <= 1e-9 * a.abs().max(b.abs()).max(1.0)
@@ -73,41 +70,6 @@ fn rollout_with_exact_subtrees_of_every_size_is_the_optimum() {
         let v = rollout(&inst, cfg).value.unwrap();
         assert!(close(v, opt), "{}: {v} vs optimum {opt}", inst.name());
     }
-}
-
-fn same(inst: &Instance, ops: Operators) {
-    let mut e1 = Epc::new(inst);
-    let (t1, _) = e1.tree();
-    let (a, va, sa) = local_search(inst, t1, ops, &mut e1);
-    let mut e2 = Epc::new(inst);
-    let (t2, _) = e2.tree();
-    let (b, vb, sb) = local_search_reference(inst, t2, ops, &mut e2);
-    let name = format!("{} {}", inst.name(), ops.method_name());
-    assert_eq!(a.canonical(), b.canonical(), "{name}: trees differ");
-    assert_eq!(va.to_bits(), vb.to_bits(), "{name}: {va} vs {vb}");
-    assert_eq!(sa, sb, "{name}: counters differ");
-}
-
-#[test]
-fn incremental_local_search_equals_the_full_re_pricing_with_poses_and_stationary_tasks() {
-    let all = ["duplication", "regeneration", "both"].map(|o| Operators::parse(o).unwrap());
-    let mut reposed = 0;
-    for (n, st, poses, k, seed) in [(6, 2, 3, 12, 1), (8, 2, 3, 20, 2), (10, 3, 2, 30, 3)]
-        .into_iter()
-        .chain(
-            cases(30)
-                .into_iter()
-                .map(|(n, s, p, k, seed)| (n, s, p, k, seed + 100)),
-        )
-    {
-        let inst = compiled(&user_data(n, st, poses, k, seed));
-        for ops in all {
-            same(&inst, ops);
-        }
-        let out = ls(&inst, Operators::parse("regeneration").unwrap());
-        reposed += out.stats.get("improvements_repose").copied().unwrap_or(0.0) as usize;
-    }
-    assert!(reposed > 0, "no re-pose move was ever taken");
 }
 
 /// The best tour by enumeration: every order of the classes, every pose.

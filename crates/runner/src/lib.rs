@@ -17,4 +17,4 @@ pub mod single_fault;
 pub mod summary;
 pub mod uncertain;
 
-pub use methods::{run, Method, RunError, RunOptions, WarmStart, STATIONARY_METHODS};
+pub use methods::{run, Method, RunError, RunOptions, WarmStart};

@@ -101,6 +101,16 @@ impl Method {
             .unwrap_or(METHODS.len())
     }
 
+    /// Whether the method solves instances with stationary tasks (SPEC
+    /// 7.2): every method prices its moves through the position API
+    /// ([`Instance::cost`], [`Instance::after`], [`Instance::return_cost`])
+    /// but the scenario MILP, whose move variables know no position
+    /// before a stationary task (it takes poses, on the compiled instance:
+    /// one task per (task, pose) pair, R counting the user's tasks).
+    pub fn takes_stationary(&self) -> bool {
+        *self != (Method::Milp { state_graph: false })
+    }
+
     /// Whether the method takes a time limit (the fixed sequences do not).
     pub fn takes_time_limit(&self) -> bool {
         !matches!(self, Method::FixedFull | Method::FixedStop)
@@ -116,16 +126,7 @@ pub fn check_supported(inst: &Instance, method: Method) -> Result<(), RunError> 
             field: "misdiagnosis_cost (uncertain outcomes: use exact, epc, ls, ls-dup, ls-regen, best, fixed-full or fixed-stop)",
         });
     }
-    // The scenario MILP takes poses (on the compiled instance, one task per
-    // (task, pose) pair, R counting the user's tasks) but not stationary
-    // tasks, whose cost depends on the position before them.
-    if method == (Method::Milp { state_graph: false }) && inst.has_stationary() {
-        return Err(RunError::Unsupported {
-            method: method.name().into(),
-            field: "stationary",
-        });
-    }
-    if inst.has_stationary() && !STATIONARY_METHODS.contains(&method.name()) {
+    if inst.has_stationary() && !method.takes_stationary() {
         return Err(RunError::Unsupported {
             method: method.name().into(),
             field: "stationary",
@@ -133,23 +134,6 @@ pub fn check_supported(inst: &Instance, method: Method) -> Result<(), RunError> 
     }
     Ok(())
 }
-
-/// The methods whose code prices every move through the position API
-/// ([`Instance::cost`], [`Instance::after`], [`Instance::return_cost`]),
-/// and so solves instances with stationary tasks (SPEC 7.2); the others
-/// refuse them in one line. A method converted to the API is added here.
-pub const STATIONARY_METHODS: &[&str] = &[
-    "epc",
-    "ls",
-    "ls-dup",
-    "ls-regen",
-    "rollout",
-    "best",
-    "fixed-full",
-    "fixed-stop",
-    "exact",
-    "milp-sg",
-];
 
 /// The position of a method name in tables (unknown names last).
 pub fn method_rank(name: &str) -> usize {
@@ -331,9 +315,7 @@ pub fn run(inst: &Instance, method: Method, opts: &RunOptions) -> Result<Outcome
             // The incumbent comes from local search, handed over here so
             // that the exact crate stays independent of the heuristics; it
             // stops at its share of the limit with the best tree so far.
-            // (Local search only where it is on the position API.)
-            let ls_fits = !inst.has_stationary() || STATIONARY_METHODS.contains(&"ls");
-            let incumbent = if opts.switches.incumbent && ls_fits {
+            let incumbent = if opts.switches.incumbent {
                 let until = phase_deadline(start, opts, &ctl, EXACT_INCUMBENT_SHARE);
                 diagseq_search::ls_until(inst, Operators::default(), until).tree
             } else {

@@ -9,21 +9,15 @@ use diagseq_core::generator::extend::PoseModel;
 use diagseq_core::generator::{generate, GeneratorConfig};
 use diagseq_core::oracle::brute_force;
 use diagseq_core::{evaluate, Instance, ValidateOptions};
-use diagseq_runner::{run, Method, RunOptions, STATIONARY_METHODS};
+use diagseq_runner::{run, Method, RunOptions};
 
-/// Every method that takes instances with poses (the scenario MILP refuses).
-const POSE_METHODS: &[&str] = &[
-    "epc",
-    "ls",
-    "ls-dup",
-    "ls-regen",
-    "rollout",
-    "best",
-    "exact",
-    "fixed-full",
-    "fixed-stop",
-    "milp-sg",
-];
+/// Every method but the scenario MILP: those that take stationary tasks
+/// (and all take poses).
+fn stationary_methods() -> Vec<&'static str> {
+    Method::names()
+        .filter(|m| Method::parse(m).is_ok_and(|m| m.takes_stationary()))
+        .collect()
+}
 
 fn instance(n: usize, k: usize, seed: u64, poses: usize, stationary: usize) -> Instance {
     let mut cfg = GeneratorConfig::new(n, k, seed);
@@ -65,7 +59,7 @@ fn every_method_matches_brute_force_on_small_pose_instances() {
         let (n, k) = (3 + (seed % 4) as usize, 3 + (seed % 4) as usize);
         let inst = instance(n, k, seed, 1 + (seed % 3) as usize, 0);
         assert!(inst.has_poses());
-        check(&inst, POSE_METHODS);
+        check(&inst, &stationary_methods());
     }
 }
 
@@ -129,7 +123,7 @@ fn one_pose_per_task_equals_the_instance_without_poses_for_every_method() {
         // The generator's --poses 1 is the same instance too.
         let generated = instance(5, 6, seed, 1, 0);
         assert_eq!(generated.to_data().durations, plain.to_data().durations);
-        for m in POSE_METHODS {
+        for m in &stationary_methods() {
             let method = Method::parse(m).unwrap();
             let a = run(&plain, method, &RunOptions::default()).unwrap();
             let b = run(&posed, method, &RunOptions::default()).unwrap();
@@ -191,10 +185,9 @@ fn the_scenario_milp_solves_poses_and_refuses_stationary_tasks_naming_the_field(
     assert!(!e.contains('\n'));
 }
 
-/// Stationary tasks reach every method of [`STATIONARY_METHODS`] (those
-/// converted to the position API): each matches the brute force, with and
-/// without poses; every other method refuses them in one line naming the
-/// field. A method added to the list at its conversion is tested here.
+/// Stationary tasks reach every method that takes them (all but the
+/// scenario MILP): each matches the brute force, with and without poses;
+/// the scenario MILP refuses them in one line naming the field.
 #[test]
 fn stationary_tasks_are_solved_by_every_listed_method_and_refused_by_the_rest() {
     for seed in 60..66u64 {
@@ -207,9 +200,9 @@ fn stationary_tasks_are_solved_by_every_listed_method_and_refused_by_the_rest() 
             1 + (seed % 2) as usize,
         );
         assert!(inst.has_stationary());
-        let (ready, rest): (Vec<&str>, Vec<&str>) = Method::names()
-            .filter(|m| *m != "milp")
-            .partition(|m| STATIONARY_METHODS.contains(m));
+        let (ready, rest): (Vec<&str>, Vec<&str>) =
+            Method::names().partition(|m| stationary_methods().contains(m));
+        assert_eq!(rest, ["milp"], "only the scenario MILP refuses them");
         check(&inst, &ready);
         for m in rest {
             let e = run(&inst, Method::parse(m).unwrap(), &RunOptions::default())

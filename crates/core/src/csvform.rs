@@ -215,6 +215,18 @@ fn read_durations(
             ));
         }
     }
+    let matrix = read_matrix_rows(dp, &matrix_rows, &expected, skip)?;
+    Ok((matrix, poses, stationary))
+}
+
+/// The matrix rows (`skip` lines after the file's start): each labelled with
+/// its position (`expected`: the header's cells) and as wide as the header.
+fn read_matrix_rows(
+    dp: &Path,
+    matrix_rows: &[&csv::StringRecord],
+    expected: &[String],
+    skip: usize,
+) -> Result<Vec<Vec<f64>>, Error> {
     let mut matrix = Vec::new();
     for (i, r) in matrix_rows.iter().enumerate() {
         let line = skip + i + 1;
@@ -246,7 +258,7 @@ fn read_durations(
             .collect::<Result<Vec<f64>, _>>()?;
         matrix.push(row);
     }
-    Ok((matrix, poses, stationary))
+    Ok(matrix)
 }
 
 /// Reads and validates an instance from its two CSV files.

@@ -186,8 +186,44 @@ pub fn generate(cfg: &GeneratorConfig, index: usize) -> Result<Instance, Error> 
     let (n, k) = (cfg.tasks, cfg.faults);
     let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
     rng.set_stream(index as u64);
+    // The draws in this order: locations, signatures, priors.
+    let points = draw_points(cfg, &mut rng);
+    let n1 = n + 1;
+    let fast = n > FAST_ABOVE || k > FAST_ABOVE;
+    let t = extend::matrix(cfg, &points, fast);
+    let sigs = draw_signatures(cfg, &mut rng);
+    let units = draw_priors(cfg, &mut rng)?;
+    let mut data = InstanceData {
+        name: extend::name(cfg, index),
+        tasks: (1..=n).map(|i| format!("T{i}")).collect(),
+        faults: sigs
+            .iter()
+            .enumerate()
+            .map(|(i, s)| {
+                (
+                    format!("F{}", i + 1),
+                    units[i] as f64 / 1e6,
+                    s.iter().map(|&b| if b { '1' } else { '0' }).collect(),
+                )
+            })
+            .collect(),
+        durations: (0..n1)
+            .map(|i| (0..n1).map(|j| t[i * n1 + j] as f64 / 1000.0).collect())
+            .collect(),
+        extra: provenance(cfg, index, &points),
+        ambiguity_groups: cfg.groups > 0,
+        ..InstanceData::default()
+    };
+    extend::apply(cfg, index, &points, fast, &mut data);
+    Instance::new(data, ValidateOptions::default())
+        .map(|(i, _)| i)
+        .map_err(|e| Error::Generator(format!("generated an invalid instance: {e}")))
+}
 
-    // Locations (0.1 mm grid) and instruments.
+/// Home and the N task locations (0.1 mm grid), their instruments and own
+/// times (ms; home's is 0).
+fn draw_points(cfg: &GeneratorConfig, rng: &mut ChaCha8Rng) -> Vec<extend::Point> {
+    let n = cfg.tasks;
     let mut xy = Vec::with_capacity(n + 1);
     xy.push(cfg.home_mm);
     let mut kind = vec![usize::MAX];
@@ -200,19 +236,20 @@ pub fn generate(cfg: &GeneratorConfig, index: usize) -> Result<Instance, Error> 
     let own: Vec<i64> = std::iter::once(0)
         .chain((0..n).map(|_| rng.gen_range(ms(cfg.own_min_s)..=ms(cfg.own_max_s))))
         .collect();
-    let n1 = n + 1;
-    let fast = n > FAST_ABOVE || k > FAST_ABOVE;
-    let points: Vec<extend::Point> = (0..n1)
+    (0..=n)
         .map(|i| extend::Point {
             xy: xy[i],
             kind: kind[i],
             own: own[i],
             angle: 0.0,
         })
-        .collect();
-    let t = extend::matrix(cfg, &points, fast);
+        .collect()
+}
 
-    // Signatures.
+/// The K distinct signatures (the planted groups' copies aside): the
+/// fault-free one first and the dead board last when reserved.
+fn draw_signatures(cfg: &GeneratorConfig, rng: &mut ChaCha8Rng) -> Vec<Vec<bool>> {
+    let (n, k) = (cfg.tasks, cfg.faults);
     let mut sigs: Vec<Vec<bool>> = Vec::with_capacity(k);
     let mut seen: HashSet<Vec<bool>> = HashSet::new();
     let reserved_ff = cfg.fault_free && k >= 1;
@@ -232,7 +269,7 @@ pub fn generate(cfg: &GeneratorConfig, index: usize) -> Result<Instance, Error> 
                 !seen.contains(&v)
             })
             .collect();
-        codes.shuffle(&mut rng);
+        codes.shuffle(rng);
         for &c in codes.iter().take(random) {
             sigs.push((0..n).map(|b| (c >> b) & 1 == 1).collect());
         }
@@ -248,7 +285,7 @@ pub fn generate(cfg: &GeneratorConfig, index: usize) -> Result<Instance, Error> 
     // when there are none, so the default instances stay byte-identical).
     if cfg.groups > 0 {
         // G distinct random faults are copied: G groups of two.
-        for of in rand::seq::index::sample(&mut rng, random, cfg.groups).into_vec() {
+        for of in rand::seq::index::sample(rng, random, cfg.groups).into_vec() {
             sigs.push(sigs[of].clone());
         }
     }
@@ -258,10 +295,15 @@ pub fn generate(cfg: &GeneratorConfig, index: usize) -> Result<Instance, Error> 
     if reserved_db {
         sigs.push(vec![true; n]);
     }
+    sigs
+}
 
-    // Priors: Dirichlet(alpha) through normalised Gamma draws, in millionths.
+/// The priors: Dirichlet(alpha) through normalised Gamma draws, in
+/// millionths summing to 1,000,000 (the largest takes the rounding).
+fn draw_priors(cfg: &GeneratorConfig, rng: &mut ChaCha8Rng) -> Result<Vec<i64>, Error> {
+    let k = cfg.faults;
     let gamma = Gamma::new(cfg.alpha, 1.0).map_err(|e| Error::Generator(e.to_string()))?;
-    let g: Vec<f64> = (0..k).map(|_| gamma.sample(&mut rng)).collect();
+    let g: Vec<f64> = (0..k).map(|_| gamma.sample(rng)).collect();
     let total: f64 = g.iter().sum();
     let mut units: Vec<i64> = g
         .iter()
@@ -276,8 +318,12 @@ pub fn generate(cfg: &GeneratorConfig, index: usize) -> Result<Instance, Error> 
             "K = {k} faults cannot each get a prior of at least 1e-6"
         )));
     }
+    Ok(units)
+}
 
-    let name = extend::name(cfg, index);
+/// The file's provenance fields: the generator's settings, the task
+/// locations and instruments, and home.
+fn provenance(cfg: &GeneratorConfig, index: usize, points: &[extend::Point]) -> Map<String, Value> {
     let mut extra = Map::new();
     let mut gen = serde_json::to_value(cfg).unwrap_or(Value::Null);
     if let Value::Object(m) = &mut gen {
@@ -288,13 +334,16 @@ pub fn generate(cfg: &GeneratorConfig, index: usize) -> Result<Instance, Error> 
     extra.insert(
         "locations".into(),
         Value::Array(
-            (1..n1)
-                .map(|p| {
+            points
+                .iter()
+                .enumerate()
+                .skip(1)
+                .map(|(p, pt)| {
                     serde_json::json!({
                         "task": format!("T{p}"),
-                        "x_mm": xy[p].0,
-                        "y_mm": xy[p].1,
-                        "instrument": cfg.instruments[kind[p]],
+                        "x_mm": pt.xy.0,
+                        "y_mm": pt.xy.1,
+                        "instrument": cfg.instruments[pt.kind],
                     })
                 })
                 .collect(),
@@ -304,31 +353,7 @@ pub fn generate(cfg: &GeneratorConfig, index: usize) -> Result<Instance, Error> 
         "home".into(),
         serde_json::json!({"x_mm": cfg.home_mm.0, "y_mm": cfg.home_mm.1}),
     );
-    let mut data = InstanceData {
-        name,
-        tasks: (1..=n).map(|i| format!("T{i}")).collect(),
-        faults: sigs
-            .iter()
-            .enumerate()
-            .map(|(i, s)| {
-                (
-                    format!("F{}", i + 1),
-                    units[i] as f64 / 1e6,
-                    s.iter().map(|&b| if b { '1' } else { '0' }).collect(),
-                )
-            })
-            .collect(),
-        durations: (0..n1)
-            .map(|i| (0..n1).map(|j| t[i * n1 + j] as f64 / 1000.0).collect())
-            .collect(),
-        extra,
-        ambiguity_groups: cfg.groups > 0,
-        ..InstanceData::default()
-    };
-    extend::apply(cfg, index, &points, fast, &mut data);
-    Instance::new(data, ValidateOptions::default())
-        .map(|(i, _)| i)
-        .map_err(|e| Error::Generator(format!("generated an invalid instance: {e}")))
+    extra
 }
 
 #[cfg(test)]

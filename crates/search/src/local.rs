@@ -152,21 +152,34 @@ pub fn ls_stopped(inst: &Instance, ops: Operators, stop: Stop) -> Outcome {
     let s = c.stats;
     let mut out = Outcome::with_tree(ops.method_name(), c.tree, c.value, status);
     out.time_s = start.elapsed().as_secs_f64();
-    out.stats.insert("initial_value".into(), initial_value);
-    out.stats.insert("iterations".into(), s.iterations as f64);
-    out.stats.insert("neighbours".into(), s.neighbours as f64);
-    out.stats.insert(
-        "improvements_duplication".into(),
-        s.improvements_duplication as f64,
-    );
-    out.stats.insert(
-        "improvements_regeneration".into(),
-        s.improvements_regeneration as f64,
-    );
-    if crate::insertion::has_classes(inst) {
-        out.stats
-            .insert("improvements_repose".into(), s.improvements_repose as f64);
-    }
-    out.stats.insert("epc_memo".into(), epc.memo_len() as f64);
+    out.stats = diagseq_core::flatten_stats(&LsStats {
+        initial_value,
+        iterations: s.iterations,
+        neighbours: s.neighbours,
+        improvements_duplication: s.improvements_duplication,
+        improvements_regeneration: s.improvements_regeneration,
+        improvements_repose: crate::insertion::has_classes(inst).then_some(s.improvements_repose),
+        epc_memo: epc.memo_len(),
+    });
     out
+}
+
+/// The statistics of an LS run (`Outcome::stats`, flattened by
+/// [`diagseq_core::flatten_stats`]).
+#[derive(Debug, Clone, serde::Serialize)]
+struct LsStats {
+    /// The EPC tree's value, where the search started.
+    initial_value: f64,
+    /// Improving moves taken.
+    iterations: u64,
+    /// Neighbours priced.
+    neighbours: u64,
+    /// Improvements by subtree duplication.
+    improvements_duplication: u64,
+    /// Improvements by subtree regeneration.
+    improvements_regeneration: u64,
+    /// Re-pose moves taken (only on instances with poses).
+    improvements_repose: Option<u64>,
+    /// EPC subtrees memoised (by fault set and position).
+    epc_memo: usize,
 }

@@ -57,25 +57,31 @@ pub struct VertexInfo {
     pub cost: f64,
 }
 
-/// Cost of v's subtree restricted to `set` ⊆ F(v), below position `parent`,
-/// with the vertices that no longer split removed: the cost of the
-/// duplicated copy, computed without building it.
-pub fn restricted_cost(
-    inst: &Instance,
-    tree: &PolicyTree,
-    mut id: VertexId,
-    set: &FaultSet,
-    parent: usize,
-) -> f64 {
+/// Where v's subtree restricted to `set` ⊆ F(v) starts: the first vertex
+/// on the way down whose task still splits `set` (the others, which send
+/// all of `set` one way, are skipped), or the leaf reached.
+enum Restricted {
+    /// A leaf of the tree.
+    Leaf(usize),
+    /// A vertex whose task splits `set` into `ps` (pass) and `fs` (fail).
+    Split {
+        task: usize,
+        pass: VertexId,
+        fail: VertexId,
+        ps: FaultSet,
+        fs: FaultSet,
+    },
+    /// A vertex id outside the tree.
+    Missing,
+}
+
+/// The restriction walk shared by [`restricted_cost`] and
+/// [`restricted_copy`].
+#[inline]
+fn restrict(inst: &Instance, tree: &PolicyTree, mut id: VertexId, set: &FaultSet) -> Restricted {
     loop {
         match tree.get(id) {
-            Some(Vertex::Leaf { fault }) => {
-                return if parent == 0 {
-                    0.0
-                } else {
-                    inst.probabilities()[*fault] * inst.return_cost(parent)
-                }
-            }
+            Some(&Vertex::Leaf { fault }) => return Restricted::Leaf(fault),
             Some(&Vertex::Test { task, pass, fail }) => {
                 let (ps, fs) = inst.split(set, task);
                 if ps.is_empty() {
@@ -83,14 +89,46 @@ pub fn restricted_cost(
                 } else if fs.is_empty() {
                     id = pass;
                 } else {
-                    let q = inst.after(parent, task);
-                    return inst.probability(set) * inst.cost(parent, task)
-                        + restricted_cost(inst, tree, pass, &ps, q)
-                        + restricted_cost(inst, tree, fail, &fs, q);
+                    return Restricted::Split {
+                        task,
+                        pass,
+                        fail,
+                        ps,
+                        fs,
+                    };
                 }
             }
-            None => return f64::INFINITY,
+            None => return Restricted::Missing,
         }
+    }
+}
+
+/// Cost of v's subtree restricted to `set` ⊆ F(v), below position `parent`,
+/// with the vertices that no longer split removed: the cost of the
+/// duplicated copy, computed without building it.
+pub fn restricted_cost(
+    inst: &Instance,
+    tree: &PolicyTree,
+    id: VertexId,
+    set: &FaultSet,
+    parent: usize,
+) -> f64 {
+    match restrict(inst, tree, id, set) {
+        Restricted::Leaf(_) if parent == 0 => 0.0,
+        Restricted::Leaf(fault) => inst.probabilities()[fault] * inst.return_cost(parent),
+        Restricted::Split {
+            task,
+            pass,
+            fail,
+            ps,
+            fs,
+        } => {
+            let q = inst.after(parent, task);
+            inst.probability(set) * inst.cost(parent, task)
+                + restricted_cost(inst, tree, pass, &ps, q)
+                + restricted_cost(inst, tree, fail, &fs, q)
+        }
+        Restricted::Missing => f64::INFINITY,
     }
 }
 
@@ -98,27 +136,24 @@ pub fn restricted_cost(
 pub fn restricted_copy(
     inst: &Instance,
     tree: &PolicyTree,
-    mut id: VertexId,
+    id: VertexId,
     set: &FaultSet,
     b: &mut TreeBuilder,
 ) -> VertexId {
-    loop {
-        match tree.get(id) {
-            Some(&Vertex::Test { task, pass, fail }) => {
-                let (ps, fs) = inst.split(set, task);
-                if ps.is_empty() {
-                    id = fail;
-                } else if fs.is_empty() {
-                    id = pass;
-                } else {
-                    let p = restricted_copy(inst, tree, pass, &ps, b);
-                    let f = restricted_copy(inst, tree, fail, &fs, b);
-                    return b.test(task, p, f);
-                }
-            }
-            Some(&Vertex::Leaf { fault }) => return b.leaf(fault),
-            None => return b.leaf(set.first().unwrap_or(0)),
+    match restrict(inst, tree, id, set) {
+        Restricted::Leaf(fault) => b.leaf(fault),
+        Restricted::Split {
+            task,
+            pass,
+            fail,
+            ps,
+            fs,
+        } => {
+            let p = restricted_copy(inst, tree, pass, &ps, b);
+            let f = restricted_copy(inst, tree, fail, &fs, b);
+            b.test(task, p, f)
         }
+        Restricted::Missing => b.leaf(set.first().unwrap_or(0)),
     }
 }
 

@@ -310,7 +310,7 @@ mod common;
 mod tests {
     use super::*;
     use crate::epc::Epc;
-    use crate::insertion::{restricted_cost, vertex_infos};
+    use crate::insertion::{candidates, restricted_cost, vertex_infos, Candidate};
     use diagseq_core::generator::{generate, GeneratorConfig};
     use diagseq_core::Vertex;
     use std::time::Instant;
@@ -322,14 +322,14 @@ mod tests {
         for info in vertex_infos(inst, tree) {
             let mut list = Vec::new();
             if matches!(tree.get(info.id), Some(Vertex::Test { .. })) {
-                let mass = inst.probability(&info.set);
-                for i in 0..inst.n_tasks() {
-                    if info.path.contains(i) || !inst.splits(&info.set, i) {
-                        continue;
-                    }
-                    let (ps, fs) = inst.split(&info.set, i);
-                    let base = mass * inst.cost(info.parent, i);
-                    let q = inst.after(info.parent, i);
+                for Candidate {
+                    task: i,
+                    ps,
+                    fs,
+                    base,
+                    q,
+                } in candidates(inst, &info)
+                {
                     let dup = base
                         + restricted_cost(inst, tree, info.id, &ps, q)
                         + restricted_cost(inst, tree, info.id, &fs, q);

@@ -157,6 +157,41 @@ pub fn restricted_copy(
     }
 }
 
+/// One insertion candidate at a vertex v: a task off v's path that splits
+/// F(v), as the straightforward (full re-pricing) search sees it.
+pub struct Candidate {
+    /// The task inserted at v.
+    pub task: usize,
+    /// F(v)'s faults that pass it.
+    pub ps: FaultSet,
+    /// F(v)'s faults that fail it.
+    pub fs: FaultSet,
+    /// The task's own share of the cost: P(F(v)) x cost(parent, task).
+    pub base: f64,
+    /// The robot's position after it.
+    pub q: usize,
+}
+
+/// Every insertion candidate at `info`'s vertex, in task order.
+pub fn candidates<'a>(
+    inst: &'a Instance,
+    info: &'a VertexInfo,
+) -> impl Iterator<Item = Candidate> + 'a {
+    let mass = inst.probability(&info.set);
+    (0..inst.n_tasks())
+        .filter(|&i| !info.path.contains(i) && inst.splits(&info.set, i))
+        .map(move |i| {
+            let (ps, fs) = inst.split(&info.set, i);
+            Candidate {
+                task: i,
+                ps,
+                fs,
+                base: mass * inst.cost(info.parent, i),
+                q: inst.after(info.parent, i),
+            }
+        })
+}
+
 /// Walks a valid tree and returns every vertex's info, in pre-order
 /// (pass before fail).
 pub fn vertex_infos(inst: &Instance, tree: &PolicyTree) -> Vec<VertexInfo> {

@@ -5,7 +5,9 @@
 //! same tie rule, same stopping rule; it is slow beyond a few hundred faults.
 
 use crate::epc::Epc;
-use crate::insertion::{has_classes, insert, is_repose, restricted_cost, vertex_infos, Operator};
+use crate::insertion::{
+    candidates, has_classes, insert, is_repose, restricted_cost, vertex_infos, Candidate, Operator,
+};
 use crate::local::{Operators, SearchStats, RELATIVE_EPSILON};
 use diagseq_core::{Instance, PolicyTree, Vertex};
 
@@ -28,14 +30,14 @@ pub fn local_search_reference(
             let Some(&Vertex::Test { task: own, .. }) = tree.get(info.id) else {
                 continue;
             };
-            let mass = inst.probability(&info.set);
-            for i in 0..inst.n_tasks() {
-                if info.path.contains(i) || !inst.splits(&info.set, i) {
-                    continue;
-                }
-                let (ps, fs) = inst.split(&info.set, i);
-                let base = mass * inst.cost(info.parent, i);
-                let q = inst.after(info.parent, i);
+            for Candidate {
+                task: i,
+                ps,
+                fs,
+                base,
+                q,
+            } in candidates(inst, info)
+            {
                 let repose = classes && is_repose(inst, own, i);
                 let mut consider = |value: f64, op: Operator| {
                     stats.neighbours += 1;

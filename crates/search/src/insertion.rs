@@ -63,16 +63,20 @@ pub struct VertexInfo {
 enum Restricted {
     /// A leaf of the tree.
     Leaf(usize),
-    /// A vertex whose task splits `set` into `ps` (pass) and `fs` (fail).
-    Split {
-        task: usize,
-        pass: VertexId,
-        fail: VertexId,
-        ps: FaultSet,
-        fs: FaultSet,
-    },
+    /// A vertex whose task splits `set`.
+    Split(Cut),
     /// A vertex id outside the tree.
     Missing,
+}
+
+/// A vertex whose task splits the restricted set into `ps` (pass) and `fs`
+/// (fail).
+struct Cut {
+    task: usize,
+    pass: VertexId,
+    fail: VertexId,
+    ps: FaultSet,
+    fs: FaultSet,
 }
 
 /// The restriction walk shared by [`restricted_cost`] and
@@ -89,13 +93,13 @@ fn restrict(inst: &Instance, tree: &PolicyTree, mut id: VertexId, set: &FaultSet
                 } else if fs.is_empty() {
                     id = pass;
                 } else {
-                    return Restricted::Split {
+                    return Restricted::Split(Cut {
                         task,
                         pass,
                         fail,
                         ps,
                         fs,
-                    };
+                    });
                 }
             }
             None => return Restricted::Missing,
@@ -116,17 +120,11 @@ pub fn restricted_cost(
     match restrict(inst, tree, id, set) {
         Restricted::Leaf(_) if parent == 0 => 0.0,
         Restricted::Leaf(fault) => inst.probabilities()[fault] * inst.return_cost(parent),
-        Restricted::Split {
-            task,
-            pass,
-            fail,
-            ps,
-            fs,
-        } => {
-            let q = inst.after(parent, task);
-            inst.probability(set) * inst.cost(parent, task)
-                + restricted_cost(inst, tree, pass, &ps, q)
-                + restricted_cost(inst, tree, fail, &fs, q)
+        Restricted::Split(c) => {
+            let q = inst.after(parent, c.task);
+            inst.probability(set) * inst.cost(parent, c.task)
+                + restricted_cost(inst, tree, c.pass, &c.ps, q)
+                + restricted_cost(inst, tree, c.fail, &c.fs, q)
         }
         Restricted::Missing => f64::INFINITY,
     }
@@ -142,16 +140,10 @@ pub fn restricted_copy(
 ) -> VertexId {
     match restrict(inst, tree, id, set) {
         Restricted::Leaf(fault) => b.leaf(fault),
-        Restricted::Split {
-            task,
-            pass,
-            fail,
-            ps,
-            fs,
-        } => {
-            let p = restricted_copy(inst, tree, pass, &ps, b);
-            let f = restricted_copy(inst, tree, fail, &fs, b);
-            b.test(task, p, f)
+        Restricted::Split(c) => {
+            let p = restricted_copy(inst, tree, c.pass, &c.ps, b);
+            let f = restricted_copy(inst, tree, c.fail, &c.fs, b);
+            b.test(c.task, p, f)
         }
         Restricted::Missing => b.leaf(set.first().unwrap_or(0)),
     }

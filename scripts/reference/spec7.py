@@ -128,39 +128,47 @@ def run(binary, args):
     o = subprocess.run([binary] + args, capture_output=True, text=True)
     return o
 
-def check(cases, seed, binary):
+def exchange_check(cases, seed, binary, make, solve, value_key, judge=None, prefix="ref"):
+    """Solves `cases` random instances (`make(rng, name)`) with the reference
+    `solve` and with diagseq's exact solver, and exchanges the trees: the
+    optima must agree to 1e-6, diagseq must accept the reference's tree and
+    value it (its --json `value_key`) as the reference does, and, with a
+    `judge(inst, tree) -> value or None`, the reference must accept diagseq's
+    tree at diagseq's value."""
     rng = random.Random(seed)
     bad = 0
     with tempfile.TemporaryDirectory() as tmp:
         for c in range(cases):
-            inst = random_instance(rng, f"ref{c}")
-            ip = os.path.join(tmp, f"ref{c}.json")
+            inst = make(rng, f"{prefix}{c}")
+            ip = os.path.join(tmp, f"{prefix}{c}.json")
             json.dump(inst, open(ip, "w"))
             v, t = solve(inst)
-            tp = os.path.join(tmp, f"ref{c}.tree.json")
-            json.dump({"instance": inst["name"], "method": "reference", "expected_duration": v, "tree": t}, open(tp, "w"))
-            o = run(binary, ["solve", ip, "-m", "exact", "--json", "-o", os.path.join(tmp, "ours.json")])
+            tp = os.path.join(tmp, f"{prefix}{c}.tree.json")
+            json.dump({"instance": inst["name"], "method": "reference", "tree": t}, open(tp, "w"))
+            op = os.path.join(tmp, "ours.json")
+            o = run(binary, ["solve", ip, "-m", "exact", "--json", "-o", op])
             if o.returncode != 0:
                 print(f"case {c}: diagseq exact failed: {o.stderr.strip()}"); bad += 1; continue
             ours = json.loads(o.stdout)["value"]
             if abs(ours - v) > 1e-6 * max(1.0, abs(v)):
-                print(f"case {c}: exact {ours} != reference {v} ({ip})"); bad += 1
+                print(f"case {c}: exact {ours} != reference {v} ({json.dumps(inst)})"); bad += 1
             e = run(binary, ["evaluate", ip, tp, "--json"])
             if e.returncode != 0:
                 print(f"case {c}: diagseq refuses the reference's tree: {e.stderr.strip()}"); bad += 1
             else:
-                ev = json.loads(e.stdout)["expected_duration"]
+                ev = json.loads(e.stdout)[value_key]
                 if abs(ev - v) > 1e-9 * max(1.0, abs(v)):
                     print(f"case {c}: diagseq evaluates the reference tree to {ev}, reference {v}"); bad += 1
-            # The reference judges diagseq's tree: evaluate it by walking.
-            ot = json.load(open(os.path.join(tmp, "ours.json")))["tree"]
-            rv = walk_value(inst, ot)
-            if rv is None or abs(rv - ours) > 1e-9 * max(1.0, abs(ours)):
-                print(f"case {c}: the reference values diagseq's tree at {rv}, diagseq {ours}"); bad += 1
-            if bad and c < 3:
-                json.dump(inst, sys.stdout); print()
+            if judge is not None:
+                ot = json.load(open(op))["tree"]
+                rv = judge(inst, ot)
+                if rv is None or abs(rv - ours) > 1e-9 * max(1.0, abs(ours)):
+                    print(f"case {c}: the reference values diagseq's tree at {rv}, diagseq {ours}"); bad += 1
     print(f"{cases} cases, {bad} disagreements")
     return bad == 0
+
+def check(cases, seed, binary):
+    return exchange_check(cases, seed, binary, random_instance, solve, "expected_duration", walk_value, "ref")
 
 def walk_value(inst, tree):
     tasks, stat, opts, d, faults, sig, prob = model(inst)

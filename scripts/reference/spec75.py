@@ -13,7 +13,7 @@ Not run by CI (it needs Python 3); a developer's cross-check.
 import json, os, random, subprocess, sys, tempfile
 from functools import lru_cache
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from spec7 import model
+from spec7 import exchange_check, model
 
 def fail_probs(inst):
     tasks = inst["tasks"]
@@ -124,32 +124,7 @@ def random_instance(rng, name):
             return inst
 
 def check(cases, seed, binary):
-    rng = random.Random(seed)
-    bad = 0
-    with tempfile.TemporaryDirectory() as tmp:
-        for c in range(cases):
-            inst = random_instance(rng, f"unc{c}")
-            ip = os.path.join(tmp, f"unc{c}.json")
-            json.dump(inst, open(ip, "w"))
-            v, t = solve(inst)
-            tp = os.path.join(tmp, f"unc{c}.tree.json")
-            json.dump({"instance": inst["name"], "method": "reference", "tree": t}, open(tp, "w"))
-            op = os.path.join(tmp, "ours.json")
-            o = subprocess.run([binary, "solve", ip, "-m", "exact", "--json", "-o", op], capture_output=True, text=True)
-            if o.returncode != 0:
-                print(f"case {c}: diagseq exact failed: {o.stderr.strip()}"); bad += 1; continue
-            ours = json.loads(o.stdout)["value"]
-            if abs(ours - v) > 1e-6 * max(1.0, abs(v)):
-                print(f"case {c}: exact {ours} != reference {v} ({json.dumps(inst)})"); bad += 1
-            e = subprocess.run([binary, "evaluate", ip, tp, "--json"], capture_output=True, text=True)
-            if e.returncode != 0:
-                print(f"case {c}: diagseq refuses the reference's tree: {e.stderr.strip()}"); bad += 1
-            else:
-                ev = json.loads(e.stdout)["objective"]
-                if abs(ev - v) > 1e-9 * max(1.0, abs(v)):
-                    print(f"case {c}: diagseq evaluates the reference tree to {ev}, reference {v}"); bad += 1
-    print(f"{cases} cases, {bad} disagreements")
-    return bad == 0
+    return exchange_check(cases, seed, binary, random_instance, solve, "objective", prefix="unc")
 
 if __name__ == "__main__":
     a = sys.argv[1:]

@@ -13,12 +13,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=${1:-results/multifault}
-bin=${CARGO_TARGET_DIR:-target}/release/diagseq
-cargo build --release --quiet
-# Whether the code differs from the commit (the outputs aside).
-dirty=$(git diff --quiet HEAD -- . ":(exclude)$out" || echo ' (with uncommitted changes)')
-mkdir -p "$out/instances"
-files=()
+. scripts/study-common.sh
 # Sizes at the default fault rate (0.3 faults per board on average).
 for size in 8x10 10x12 12x15 15x20; do
   n=${size%x*}; k=${size#*x}
@@ -41,7 +36,7 @@ secs=$(( $(date +%s) - start ))
   echo
   echo "- command: \`scripts/multifault-study.sh $out\` ($secs s)"
   echo "- commit: $(git rev-parse --short HEAD)$dirty"
-  echo "- CPU: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2- | sed 's/^ //') ($(nproc) cores)"
+  machine_line ""
   echo "- instances: \`diagseq generate -n N -k K -s 1 -c 10 --max-faults 2 --fault-rate R\`"
   echo "  for N x K in 8x10, 10x12, 12x15, 15x20 at R = 0.3, and 10x12 at R = 0.1, 0.6, 1.0"
   echo "- both policies by \`--method exact\` (60 s limit each; every one proven optimal"

@@ -15,12 +15,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=${1:-results/poses}
-bin=${CARGO_TARGET_DIR:-target}/release/diagseq
-cargo build --release --quiet
-# Whether the code differs from the commit (the outputs aside).
-dirty=$(git diff --quiet HEAD -- . ":(exclude)$out" || echo ' (with uncommitted changes)')
-mkdir -p "$out/instances"
-files=()
+. scripts/study-common.sh
 # 10 instances per size; 5 at 40x80 (about 30 s each, four exact solves).
 for spec in 10x10:10 15x20:10 25x40:10 40x80:5; do
   size=${spec%:*}; count=${spec#*:}
@@ -37,7 +32,7 @@ secs=$(( $(date +%s) - start ))
   echo
   echo "- command: \`scripts/poses-study.sh $out\` ($secs s, one solve at a time)"
   echo "- commit: $(git rev-parse --short HEAD)$dirty"
-  echo "- CPU: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2- | sed 's/^ //') ($(nproc) cores, shared with other builds while it ran)"
+  machine_line ", shared with other builds while it ran"
   echo "- instances: \`diagseq generate -n N -k K -s 1 -c C --poses 3 --stationary 2\`"
   echo "  for N x K in 10x10, 15x20, 25x40 (C = 10) and 40x80 (C = 5: several of the four exact"
   echo "  solves per instance reach the 60 s limit there)"

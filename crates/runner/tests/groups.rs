@@ -28,19 +28,7 @@ fn random(seed: u64, n: usize, k: usize, max_faults: Option<usize>) -> Option<In
     } else {
         weights.iter_mut().for_each(|w| *w /= total);
     }
-    let durations = (0..=n)
-        .map(|i| {
-            (0..=n)
-                .map(|j| {
-                    if i == j {
-                        0.0
-                    } else {
-                        1.0 + ((i * 7 + j * 3) % 5) as f64 * 0.5
-                    }
-                })
-                .collect()
-        })
-        .collect();
+    let durations = diagseq_core::instance::build::patterned_durations(n, 1.0, 0.5);
     let data = InstanceData {
         name: format!("g{seed}"),
         tasks: (1..=n).map(|i| format!("T{i}")).collect(),

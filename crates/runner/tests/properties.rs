@@ -213,19 +213,7 @@ fn edge_instance(name: &str, probs: &[f64], durations: Vec<Vec<f64>>) -> Instanc
 }
 
 fn varied(n: usize, scale: f64) -> Vec<Vec<f64>> {
-    (0..=n)
-        .map(|i| {
-            (0..=n)
-                .map(|j| {
-                    if i == j {
-                        0.0
-                    } else {
-                        scale * (1.0 + ((i * 7 + j * 3) % 5) as f64)
-                    }
-                })
-                .collect()
-        })
-        .collect()
+    diagseq_core::instance::build::patterned_durations(n, scale, scale)
 }
 
 #[test]

@@ -68,3 +68,22 @@ pub fn uniform_durations(n: usize, c: f64) -> Vec<Vec<f64>> {
         .map(|i| (0..=n).map(|j| if i == j { 0.0 } else { c }).collect())
         .collect()
 }
+
+/// An asymmetric matrix of moves costing `base + step x ((7i + 3j) mod 5)`
+/// (0 on the diagonal): five distinct costs, so that the order of the tasks
+/// matters in tests.
+pub fn patterned_durations(n: usize, base: f64, step: f64) -> Vec<Vec<f64>> {
+    (0..=n)
+        .map(|i| {
+            (0..=n)
+                .map(|j| {
+                    if i == j {
+                        0.0
+                    } else {
+                        base + step * ((i * 7 + j * 3) % 5) as f64
+                    }
+                })
+                .collect()
+        })
+        .collect()
+}

@@ -27,6 +27,17 @@ use diagseq_core::tree::full_sequence_duration as tour_duration;
 use diagseq_core::{FaultSet, Instance, Outcome, PolicyTree, Status, TreeBuilder, VertexId};
 use std::time::Instant;
 
+/// The greedy order's floor under a block's probability, so that a block of
+/// zero prior still counts (a little) for the entropy it splits.
+const MIN_BLOCK_MASS: f64 = 1e-300;
+
+/// The greedy order's floor under a move's duration (a zero-time move
+/// would divide by zero).
+const MIN_MOVE_COST: f64 = 1e-12;
+
+/// Relative improvement below which a relocation move is not taken.
+const RELOCATION_EPSILON: f64 = 1e-12;
+
 /// A short home-to-home tour through every class, one pose each (see the
 /// module docs).
 pub fn full_tour(inst: &Instance) -> Vec<usize> {
@@ -62,7 +73,7 @@ fn improve_by_relocation(order: &mut Vec<usize>, cost: impl Fn(&[usize]) -> f64)
                 let x = cand.remove(a);
                 cand.insert(b, x);
                 let c = cost(&cand);
-                if c < best - 1e-12 * best.abs().max(1.0) {
+                if c < best - RELOCATION_EPSILON * best.abs().max(1.0) {
                     *order = cand;
                     best = c;
                     improved = true;
@@ -92,7 +103,7 @@ fn improve_by_reposing(
                 let keep = order[a];
                 order[a] = other;
                 let c = cost(order);
-                if c < best - 1e-12 * best.abs().max(1.0) {
+                if c < best - RELOCATION_EPSILON * best.abs().max(1.0) {
                     best = c;
                     (improved, changed) = (true, true);
                 } else {
@@ -188,12 +199,12 @@ fn greedy_stop_order(inst: &Instance, of_task: &[usize], n_classes: usize) -> Ve
                 } else {
                     0.5
                 };
-                gain += p.max(1e-300) * crate::epc::binary_entropy(q);
+                gain += p.max(MIN_BLOCK_MASS) * crate::epc::binary_entropy(q);
             }
             if !splits_any {
                 continue;
             }
-            let c = inst.cost(last, i).max(1e-12);
+            let c = inst.cost(last, i).max(MIN_MOVE_COST);
             let score = gain / c;
             if best.is_none_or(|b| score > b.0) {
                 best = Some((score, i));

@@ -29,10 +29,18 @@ fn opt_err(name: &str) -> MilpError {
     MilpError::Backend(format!("cannot set option {name}"))
 }
 
+/// Sets one HiGHS option (its type is checked by HiGHS).
+fn set<V: highs::HighsOptionValue>(
+    model: &mut highs::Model,
+    name: &str,
+    value: V,
+) -> Result<(), MilpError> {
+    model.try_set_option(name, value).map_err(|_| opt_err(name))
+}
+
 /// Solves `built` under `cfg`'s options and control; `t0` is when the
 /// solve began (for progress), `build_s` the model building's seconds,
-/// `size` the model's (for the time kept back from HiGHS for its overrun,
-/// and whether presolve can finish in the time left).
+/// `size` the model's (for the time kept back from HiGHS for its overrun).
 pub(crate) fn run(
     built: Built,
     cfg: &MilpConfig,
@@ -46,52 +54,13 @@ pub(crate) fn run(
         costs,
         n_cols,
         n_rows,
+        presolve,
     } = built;
     let mut model = problem
         .try_into_inner()
         .map_err(|e| MilpError::Backend(e.to_string()))?;
-    if cfg.solver_log {
-        for name in ["output_flag", "log_to_console"] {
-            model
-                .try_set_option(name, true)
-                .map_err(|_| opt_err(name))?;
-        }
-    } else {
-        model.make_quiet();
-    }
-    let threads = cfg.threads.max(1) as i32;
-    model
-        .try_set_option("threads", threads)
-        .map_err(|_| opt_err("threads"))?;
-    let parallel = if threads > 1 { "on" } else { "off" };
-    model
-        .try_set_option("parallel", parallel)
-        .map_err(|_| opt_err("parallel"))?;
-    model
-        .try_set_option("random_seed", (cfg.seed % (i32::MAX as u64)) as i32)
-        .map_err(|_| opt_err("random_seed"))?;
-    model
-        .try_set_option("mip_rel_gap", MIP_REL_GAP)
-        .map_err(|_| opt_err("mip_rel_gap"))?;
-    model
-        .try_set_option("mip_abs_gap", MIP_ABS_GAP)
-        .map_err(|_| opt_err("mip_abs_gap"))?;
-    if let Some(left) = cfg.control.remaining() {
-        let left = left.as_secs_f64();
-        let secs = (left - size.highs_margin_seconds().min(0.25 * left)).min(UNLIMITED_S);
-        model
-            .try_set_option("time_limit", secs)
-            .map_err(|_| opt_err("time_limit"))?;
-    }
-    let mut used_start = false;
-    if let Some(s) = &start {
-        if s.len() == n_cols {
-            model
-                .try_set_solution(Some(s), None, None, None)
-                .map_err(|e| MilpError::Backend(format!("MIP start rejected: {e:?}")))?;
-            used_start = true;
-        }
-    }
+    set_options(&mut model, cfg, size, presolve)?;
+    let used_start = set_start(&mut model, start.as_deref(), n_cols)?;
     if let Some(path) = &cfg.write_model {
         write_model(&mut model, path)?;
     }
@@ -105,46 +74,26 @@ pub(crate) fn run(
     let t = Instant::now();
     let solved = solve_watched(model, &cfg.control)
         .map_err(|e| MilpError::Backend(format!("solve failed: {e:?}")))?;
-    let solve_s = t.elapsed().as_secs_f64();
-    let interrupted = cfg.control.interrupted();
-    let hs = solved.status();
+    let highs_s = t.elapsed().as_secs_f64();
     let has_solution = matches!(
         solved.primal_solution_status(),
         HighsSolutionStatus::Feasible
     );
-    let status = match hs {
-        HighsModelStatus::Optimal => Status::Optimal,
-        HighsModelStatus::ReachedTimeLimit
-        | HighsModelStatus::ReachedIterationLimit
-        | HighsModelStatus::ReachedSolutionLimit
-        | HighsModelStatus::ReachedInterrupt => match (interrupted, has_solution) {
-            (true, _) => Status::Interrupted,
-            (_, true) => Status::TimeLimit,
-            (_, false) => Status::NoSolution,
-        },
-        other => return Err(MilpError::Backend(format!("model status {other:?}"))),
-    };
+    let status = status_of(solved.status(), cfg.control.interrupted(), has_solution)?;
     let dual_bound = solved.double_info_value(c"mip_dual_bound").ok();
-    let mut nodes: i64 = 0;
-    let key = CString::new("mip_node_count").map_err(|_| opt_err("mip_node_count"))?;
-    // SAFETY: valid model pointer, NUL-terminated key, valid out-pointer.
-    unsafe {
-        highs_sys::Highs_getInt64InfoValue(solved.as_ptr(), key.as_ptr(), &mut nodes);
-    }
     let mut stats = MilpStats {
         columns: n_cols as u64,
         rows: n_rows as u64,
-        nodes: nodes.max(0) as u64,
+        nodes: node_count(&solved)?,
         build_s,
-        highs_s: solve_s,
+        highs_s,
         mip_start: used_start,
         ..Default::default()
     };
     // The objective is recomputed from the solution and the model's costs:
     // HiGHS 1.16 reports 0 when a MIP start is proven optimal in presolve.
     let (objective, columns) = if has_solution {
-        let sol = solved.get_solution();
-        let cols = sol.columns().to_vec();
+        let cols = solved.get_solution().columns().to_vec();
         let obj: f64 = costs.iter().zip(&cols).map(|(c, x)| c * x).sum();
         stats.highs_objective = Some(solved.objective_value());
         (Some(obj), Some(cols))
@@ -160,6 +109,88 @@ pub(crate) fn run(
         costs,
         stats,
     })
+}
+
+/// HiGHS's options: log, threads, seed, gap tolerances, presolve and the
+/// time limit (the time left less the margin for HiGHS's overrun).
+fn set_options(
+    model: &mut highs::Model,
+    cfg: &MilpConfig,
+    size: &ModelSize,
+    presolve: bool,
+) -> Result<(), MilpError> {
+    if cfg.solver_log {
+        set(model, "output_flag", true)?;
+        set(model, "log_to_console", true)?;
+    } else {
+        model.make_quiet();
+    }
+    let threads = cfg.threads.max(1) as i32;
+    let parallel = if threads > 1 { "on" } else { "off" };
+    let seed = (cfg.seed % (i32::MAX as u64)) as i32;
+    let presolve = if presolve { "choose" } else { "off" };
+    set(model, "threads", threads)?;
+    set(model, "parallel", parallel)?;
+    set(model, "random_seed", seed)?;
+    set(model, "mip_rel_gap", MIP_REL_GAP)?;
+    set(model, "mip_abs_gap", MIP_ABS_GAP)?;
+    set(model, "presolve", presolve)?;
+    if let Some(left) = cfg.control.remaining() {
+        let left = left.as_secs_f64();
+        let secs = (left - size.highs_margin_seconds().min(0.25 * left)).min(UNLIMITED_S);
+        set(model, "time_limit", secs)?;
+    }
+    Ok(())
+}
+
+/// Hands HiGHS a full MIP start (one value per column); whether it did.
+fn set_start(
+    model: &mut highs::Model,
+    start: Option<&[f64]>,
+    n_cols: usize,
+) -> Result<bool, MilpError> {
+    match start {
+        Some(s) if s.len() == n_cols => {
+            model
+                .try_set_solution(Some(s), None, None, None)
+                .map_err(|e| MilpError::Backend(format!("MIP start rejected: {e:?}")))?;
+            Ok(true)
+        }
+        _ => Ok(false),
+    }
+}
+
+/// The run's status from HiGHS's model status; a status that is neither
+/// optimal nor a limit (infeasible, unbounded, an error) is an error here.
+fn status_of(
+    hs: HighsModelStatus,
+    interrupted: bool,
+    has_solution: bool,
+) -> Result<Status, MilpError> {
+    match hs {
+        HighsModelStatus::Optimal => Ok(Status::Optimal),
+        HighsModelStatus::ReachedTimeLimit
+        | HighsModelStatus::ReachedIterationLimit
+        | HighsModelStatus::ReachedSolutionLimit
+        | HighsModelStatus::ReachedInterrupt => Ok(match (interrupted, has_solution) {
+            (true, _) => Status::Interrupted,
+            (_, true) => Status::TimeLimit,
+            (_, false) => Status::NoSolution,
+        }),
+        other => Err(MilpError::Backend(format!("model status {other:?}"))),
+    }
+}
+
+/// Branch-and-bound nodes explored (an int64 info, which the highs crate
+/// does not read).
+fn node_count(solved: &highs::SolvedModel) -> Result<u64, MilpError> {
+    let mut nodes: i64 = 0;
+    let key = CString::new("mip_node_count").map_err(|_| opt_err("mip_node_count"))?;
+    // SAFETY: valid model pointer, NUL-terminated key, valid out-pointer.
+    unsafe {
+        highs_sys::Highs_getInt64InfoValue(solved.as_ptr(), key.as_ptr(), &mut nodes);
+    }
+    Ok(nodes.max(0) as u64)
 }
 
 /// Writes the model through HiGHS (its format follows the extension) under

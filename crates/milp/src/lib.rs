@@ -171,6 +171,8 @@ pub(crate) struct Built {
     pub costs: Vec<f64>,
     pub n_cols: usize,
     pub n_rows: usize,
+    /// Whether HiGHS's presolve runs ("choose") or not ("off").
+    pub presolve: bool,
 }
 
 /// Either formulation, built or about to be.

@@ -283,6 +283,7 @@ impl ScenarioModel {
             costs,
             n_cols: self.n_cols,
             n_rows: rows,
+            presolve: true,
         })
     }
 

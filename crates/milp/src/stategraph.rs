@@ -21,6 +21,13 @@
 //! mixture of trees over the *same* states — whereas the scenario model links
 //! positions through big-M style products (`y >= x + x - 1`) whose relaxation
 //! lets every scenario pay only a fraction of its moves.
+//!
+//! HiGHS runs it without presolve: on generated 10x10 instances with two
+//! poses per task its MIP presolve took 0.2-6 s (median 4.4 s) for a model
+//! of 2,500-6,500 columns that it shrank by 2-3 %, and the root LP, usually
+//! integral, took 0.1 s; without presolve the median solve was 0.1 s, and
+//! 12x16 (three poses) and 15x20 were 1.5-3 times faster too (see
+//! results/bench/milp-sg-poses.txt).
 
 use crate::{Built, MilpError};
 use diagseq_core::{FaultSet, Instance, PolicyTree, TreeBuilder, Vertex, VertexId};
@@ -158,6 +165,9 @@ impl StateGraph {
             costs: self.all_arcs.iter().map(|a| a.cost).collect(),
             n_cols: self.all_arcs.len(),
             n_rows: self.states.len(),
+            // See the module docs: presolve costs seconds and removes
+            // almost nothing here.
+            presolve: false,
         })
     }
 

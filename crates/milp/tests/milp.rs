@@ -152,18 +152,50 @@ fn a_model_above_the_memory_limit_is_refused_before_it_is_built() {
     assert!(t.elapsed() < Duration::from_secs(1), "{:?}", t.elapsed());
 }
 
+/// The CPU time (user + system) that thread `tid` of this process has used,
+/// from Linux's /proc (in clock ticks of 1/100 s, the fixed USER_HZ).
+fn thread_cpu(tid: &str) -> Duration {
+    let stat = std::fs::read_to_string(format!("/proc/self/task/{tid}/stat"))
+        .expect("the test reads thread CPU times from Linux's /proc");
+    // Fields after the command name (which may hold spaces) in parentheses:
+    // the 12th and 13th are utime and stime.
+    let rest = &stat[stat.rfind(')').expect("a stat line") + 2..];
+    let ticks: u64 = rest
+        .split(' ')
+        .skip(11)
+        .take(2)
+        .map(|f| f.parse::<u64>().expect("a tick count"))
+        .sum();
+    Duration::from_millis(ticks * 10)
+}
+
+/// This thread's id, for [`thread_cpu`].
+fn this_thread_id() -> String {
+    let link = std::fs::read_link("/proc/thread-self").expect("Linux's /proc/thread-self");
+    let name = link.file_name().expect("a task id").to_string_lossy();
+    name.into_owned()
+}
+
 #[test]
 fn an_interrupt_during_highs_stops_it_with_status_interrupted() {
     let inst = generate(&GeneratorConfig::new(20, 30, 1), 5).unwrap();
     let epc = diagseq_search::epc(&inst);
     let flag = Arc::new(AtomicBool::new(false));
     let setter = flag.clone();
-    // After the model is built (about 1-2 s), during HiGHS's presolve, which
-    // never calls the interrupt callback (the time-limit trick stops it).
-    let when = std::thread::spawn(move || {
-        std::thread::sleep(Duration::from_millis(3000));
-        setter.store(true, std::sync::atomic::Ordering::Relaxed);
-        Instant::now()
+    // Timed in the solving thread's CPU seconds, so that a loaded machine
+    // (other tests, other builds) moves neither the trigger nor the check:
+    // the flag is set after 3 s of the solver's CPU, when the model (about
+    // 1 s) is built and HiGHS is in its presolve (over 10 s of CPU here),
+    // which never calls the interrupt callback (the time-limit trick stops
+    // it).
+    let tid = this_thread_id();
+    let when = std::thread::spawn(move || loop {
+        let used = thread_cpu(&tid);
+        if used >= Duration::from_secs(3) {
+            setter.store(true, std::sync::atomic::Ordering::Relaxed);
+            return used;
+        }
+        std::thread::sleep(Duration::from_millis(10));
     });
     let mut out = solve(
         &inst,
@@ -178,13 +210,14 @@ fn an_interrupt_during_highs_stops_it_with_status_interrupted() {
         },
     )
     .unwrap();
+    let after = thread_cpu(&this_thread_id());
     let set_at = when.join().unwrap();
-    let late = set_at.elapsed();
+    let late = after.saturating_sub(set_at);
     assert!(
-        // HiGHS polls the stop between its own work units; 3 s leaves room
-        // for a loaded machine (about 1 s was seen with the other tests).
-        late < Duration::from_secs(3),
-        "stopped {late:?} after the flag"
+        // HiGHS polls the stop between its own work units: 0.3-0.45 s of
+        // CPU were seen, against more than 10 s of presolve left.
+        late < Duration::from_millis(1500),
+        "stopped after {late:?} of CPU after the flag"
     );
     assert_eq!(out.status, Status::Interrupted);
     assert!(out.stats["highs_s"] > 0.0, "HiGHS ran: {:?}", out.stats);
@@ -192,23 +225,34 @@ fn an_interrupt_during_highs_stops_it_with_status_interrupted() {
     assert!(out.value.unwrap() <= epc.value.unwrap() * (1.0 + 1e-9));
 }
 
-/// The interrupt watcher must not slow a solve that is never interrupted.
+/// The interrupt watcher must not change or slow a solve that is never
+/// interrupted: the same search (single-threaded HiGHS with a fixed seed is
+/// deterministic without a time limit) in about the same CPU time.
 #[test]
 fn an_unset_interrupt_flag_changes_nothing() {
     let inst = generate(&GeneratorConfig::new(5, 6, 1), 1).unwrap();
-    let t = Instant::now();
-    let out = solve(
-        &inst,
-        &MilpConfig {
+    let warm_start = diagseq_search::ls(&inst, Default::default()).tree;
+    let tid = this_thread_id();
+    let run = |interrupt: Option<Arc<AtomicBool>>| {
+        let before = thread_cpu(&tid);
+        let cfg = MilpConfig {
             control: Control {
-                interrupt: Some(Arc::new(AtomicBool::new(false))),
+                interrupt,
                 ..Default::default()
             },
-            warm_start: diagseq_search::ls(&inst, Default::default()).tree,
+            warm_start: warm_start.clone(),
             ..Default::default()
-        },
-    )
-    .unwrap();
-    assert_eq!(out.status, Status::Optimal);
-    assert!(t.elapsed() < Duration::from_secs(10), "{:?}", t.elapsed());
+        };
+        let out = solve(&inst, &cfg).unwrap();
+        (out, thread_cpu(&tid).saturating_sub(before))
+    };
+    let (plain, plain_cpu) = run(None);
+    let (watched, watched_cpu) = run(Some(Arc::new(AtomicBool::new(false))));
+    assert_eq!(watched.status, Status::Optimal);
+    assert_eq!(watched.value, plain.value);
+    assert_eq!(watched.stats["nodes"], plain.stats["nodes"]);
+    assert!(
+        watched_cpu <= plain_cpu.mul_f64(1.5) + Duration::from_millis(500),
+        "{watched_cpu:?} of CPU watched against {plain_cpu:?} unwatched"
+    );
 }

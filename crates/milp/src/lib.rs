@@ -5,16 +5,19 @@
 //!
 //! Two models ([`Model`]):
 //!
-//! - [`scenario`] (default, the paper's comparison): a scenario per fault,
+//! - [`scenario`] (default): a scenario MILP (SPEC reconstruction: the
+//!   paper compares with a MILP but publishes none), a scenario per fault,
 //!   positions 1..R with R = min(N, K-1), binaries `x[k,i,r]` and
 //!   non-anticipativity between undistinguished scenarios (SPEC section 4),
 //!   plus the constraints that every executed task splits the scenario's
 //!   current set (without them a non-splitting task can serve as a cheaper
 //!   waypoint when the matrix breaks the triangle inequality; see
 //!   paper/milp.md).
-//! - [`stategraph`] (beyond the paper): one binary per reachable
-//!   (ambiguity set, last task, next task) with flow conservation over the
-//!   AND/OR state graph. Its LP relaxation is far tighter (see paper/milp.md).
+//! - [`stategraph`] (beyond the paper): one binary per reachable state
+//!   (ambiguity set, robot position) and task that splits its set, with flow
+//!   conservation over the AND/OR state graph. Its LP relaxation is far
+//!   tighter (see paper/milp.md), and HiGHS solves it without presolve
+//!   (which cost seconds and removed almost nothing; see the module).
 //!
 //! Extensions (SPEC 7.1-7.2): both models see poses as an instance whose
 //! tasks are the (task, pose) pairs, so the scenario model's `x[k,i,r]` are

@@ -35,7 +35,7 @@ const LEAF: usize = usize::MAX;
 /// for the same subtrees again and again.
 pub struct UncertainEpc<'m, 'a> {
     pub model: &'m Model<'a>,
-    memo: FxHashMap<(Vec<u64>, usize), (f64, usize)>,
+    memo: FxHashMap<Box<[u64]>, (f64, usize)>,
 }
 
 impl<'m, 'a> UncertainEpc<'m, 'a> {
@@ -88,8 +88,7 @@ impl<'m, 'a> UncertainEpc<'m, 'a> {
 
     /// The value of the EPC subtree at `s` (and its first task, stored).
     pub fn value(&mut self, s: &State) -> f64 {
-        let key = s.key();
-        if let Some(&(v, _)) = self.memo.get(&key) {
+        if let Some(&(v, _)) = self.memo.get(s.key()) {
             return v;
         }
         let md = self.model;
@@ -112,7 +111,7 @@ impl<'m, 'a> UncertainEpc<'m, 'a> {
                 }
             }
         };
-        self.memo.insert(key, (v, task));
+        self.memo.insert(s.key().into(), (v, task));
         (v, task).0
     }
 
@@ -125,7 +124,7 @@ impl<'m, 'a> UncertainEpc<'m, 'a> {
     /// The stored EPC subtree at `s` (after [`UncertainEpc::value`]).
     fn node(&self, s: &State) -> Node {
         let md = self.model;
-        match self.memo.get(&s.key()) {
+        match self.memo.get(s.key()) {
             Some(&(_, i)) if i != LEAF => Node::Test(
                 i,
                 Box::new(self.node(&md.child(s, i, false))),

@@ -4,7 +4,8 @@
 //!   its stopping rule;
 //! - [`local`]: hill climbing with cut, grow and the two insertions;
 //! - [`sequence`]: the `fixed-full` and `fixed-stop` baselines;
-//! - [`posterior`]: the state arithmetic they share.
+//! - [`posterior`]: the state arithmetic they share;
+//! - [`restricted`]: pricing a shape without building its states.
 //!
 //! The entry points return [`Outcome`]s whose value is the objective
 //! (expected duration + c P(misdiagnosis)); callers re-check them with
@@ -14,6 +15,7 @@
 pub mod epc;
 pub mod local;
 pub mod posterior;
+pub mod restricted;
 pub mod sequence;
 
 use crate::local::Operators;

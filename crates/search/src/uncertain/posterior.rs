@@ -5,6 +5,11 @@
 //! most probable fault (the lowest index on ties): for a fixed shape of the
 //! tree that label is optimal, so the heuristics work on shapes ([`Node`])
 //! and label the leaves when the tree is written out.
+//!
+//! The masses are stored sparsely: only the faults with a positive mass, in
+//! ascending order. Every sum runs over the faults in ascending order, as a
+//! dense sum would (a zero term changes no sum of non-negative terms), so
+//! the values are those of the dense arithmetic to the last bit.
 
 use diagseq_core::{Instance, PolicyTree, TreeBuilder, VertexId};
 
@@ -14,6 +19,9 @@ pub enum Node {
     Leaf,
     Test(usize, Box<Node>, Box<Node>),
 }
+
+/// A fault with a positive joint mass: (fault index, mass).
+pub type Live = (u32, f64);
 
 /// The uncertain instance in the layout the heuristics read.
 pub struct Model<'a> {
@@ -26,17 +34,23 @@ pub struct Model<'a> {
     h: Vec<f64>,
     /// The misdiagnosis cost c.
     pub c: f64,
-    /// Whether some task class has several tasks (a compiled pose instance).
-    classes: bool,
+    /// Words of a task bitset.
+    pub(crate) words: usize,
+    /// `uses[i * words..]`: the tasks running task i puts on the path (i,
+    /// and every other pose of its user task in a compiled pose instance).
+    uses: Vec<u64>,
 }
 
-/// A vertex's state: the joint masses, the observations (tasks executed,
-/// and those of them that failed, as bitsets) and the robot's position.
+/// A vertex's state: the faults of positive joint mass, the observations
+/// (tasks executed, and those of them that failed, as bitsets) and the
+/// robot's position.
 #[derive(Debug, Clone)]
 pub struct State {
-    pub m: Vec<f64>,
-    pub used: Vec<u64>,
-    pub fails: Vec<u64>,
+    /// The faults with a positive joint mass, ascending.
+    pub live: Vec<Live>,
+    /// The used bitset, the fails bitset, then the position: the store key.
+    obs: Vec<u64>,
+    /// The robot's position.
     pub pos: usize,
 }
 
@@ -44,15 +58,20 @@ impl State {
     /// Whether task `i` is on the path.
     #[inline]
     pub fn is_used(&self, i: usize) -> bool {
-        self.used[i / 64] >> (i % 64) & 1 == 1
+        self.obs[i / 64] >> (i % 64) & 1 == 1
     }
 
     /// The observations and position, as a store key.
-    pub fn key(&self) -> (Vec<u64>, usize) {
-        let mut k = self.used.clone();
-        k.extend_from_slice(&self.fails);
-        (k, self.pos)
+    #[inline]
+    pub fn key(&self) -> &[u64] {
+        &self.obs
     }
+}
+
+/// The total mass of `live`, summed in ascending fault order.
+#[inline]
+pub fn mass_of(live: &[Live]) -> f64 {
+    live.iter().fold(0.0, |a, e| a + e.1)
 }
 
 impl<'a> Model<'a> {
@@ -67,6 +86,17 @@ impl<'a> Model<'a> {
             }
         }
         let h = q.iter().map(|&x| crate::epc::binary_entropy(x)).collect();
+        let words = n.div_ceil(64);
+        let classes = crate::insertion::has_classes(inst);
+        let mut uses = vec![0u64; n * words];
+        for i in 0..n {
+            let class = inst.task_class(i);
+            for j in 0..n {
+                if j == i || (classes && inst.task_class(j) == class) {
+                    uses[i * words + j / 64] |= 1 << (j % 64);
+                }
+            }
+        }
         Some(Model {
             inst,
             n,
@@ -74,43 +104,79 @@ impl<'a> Model<'a> {
             q,
             h,
             c: u.misdiagnosis_cost,
-            classes: crate::insertion::has_classes(inst),
+            words,
+            uses,
         })
     }
 
     /// The root's state: the prior, nothing executed, the robot at home.
     pub fn root(&self) -> State {
-        State {
-            m: self.inst.probabilities().to_vec(),
-            used: vec![0; self.n.div_ceil(64)],
-            fails: vec![0; self.n.div_ceil(64)],
-            pos: 0,
-        }
+        let live = self
+            .inst
+            .probabilities()
+            .iter()
+            .enumerate()
+            .filter(|(_, &p)| p > 0.0)
+            .map(|(j, &p)| (j as u32, p))
+            .collect();
+        let mut obs = vec![0; 2 * self.words + 1];
+        obs[2 * self.words] = 0;
+        State { live, obs, pos: 0 }
     }
 
     /// P(task i fails | fault j) for every j.
+    #[inline]
     pub fn column(&self, i: usize) -> &[f64] {
         &self.q[i * self.k..(i + 1) * self.k]
     }
 
-    /// The stop-now value (the leaf's return home and misdiagnosis) and the
-    /// diagnosed fault.
-    pub fn stop(&self, s: &State) -> (f64, usize) {
+    /// The tasks running task `i` puts on the path, as a bitset.
+    #[inline]
+    pub(crate) fn uses(&self, i: usize) -> &[u64] {
+        &self.uses[i * self.words..(i + 1) * self.words]
+    }
+
+    /// The stop-now value of the faults `live` with the robot at `pos` (the
+    /// leaf's return home and misdiagnosis) and the diagnosed fault.
+    #[inline]
+    pub fn stop_at(&self, live: &[Live], pos: usize) -> (f64, usize) {
         let (mut mass, mut best, mut arg) = (0.0, f64::NEG_INFINITY, 0);
-        for (j, &x) in s.m.iter().enumerate() {
+        for &(j, x) in live {
             mass += x;
             if x > best {
                 best = x;
-                arg = j;
+                arg = j as usize;
             }
         }
-        let ret = self.inst.return_cost(s.pos);
+        let ret = self.inst.return_cost(pos);
         (mass * ret + self.c * (mass - best.max(0.0)), arg)
     }
 
+    /// The stop-now value (the leaf's return home and misdiagnosis) and the
+    /// diagnosed fault.
+    #[inline]
+    pub fn stop(&self, s: &State) -> (f64, usize) {
+        self.stop_at(&s.live, s.pos)
+    }
+
     /// The total mass of a state.
+    #[inline]
     pub fn mass(s: &State) -> f64 {
-        s.m.iter().sum()
+        mass_of(&s.live)
+    }
+
+    /// The masses failing and passing task `i` over `live`: the outcomes
+    /// are both possible when both are positive.
+    #[inline]
+    pub fn split(&self, live: &[Live], i: usize) -> (f64, f64) {
+        let col = self.column(i);
+        let (mut f, mut p) = (0.0, 0.0);
+        for &(j, mj) in live {
+            let q = col[j as usize];
+            f += mj * q;
+            p += mj * (1.0 - q);
+        }
+        (f, p)
     }
 
     /// Whether task `i` may stand at `s`: not on the path, both outcomes
@@ -119,48 +185,48 @@ impl<'a> Model<'a> {
         if s.is_used(i) {
             return false;
         }
-        let col = self.column(i);
-        let (mut f, mut p) = (0.0, 0.0);
-        for (j, &mj) in s.m.iter().enumerate() {
-            f += mj * col[j];
-            p += mj * (1.0 - col[j]);
-        }
+        let (f, p) = self.split(&s.live, i);
         f > 0.0 && p > 0.0
+    }
+
+    /// Appends to `out` the faults of `live` with a positive mass after
+    /// task `i` with outcome `fails`.
+    #[inline]
+    pub fn push_child(&self, live: &[Live], i: usize, fails: bool, out: &mut Vec<Live>) {
+        let col = self.column(i);
+        for &(j, mj) in live {
+            let q = col[j as usize];
+            let x = if fails { mj * q } else { mj * (1.0 - q) };
+            if x > 0.0 {
+                out.push((j, x));
+            }
+        }
     }
 
     /// The state after task `i` with outcome `fails`.
     pub fn child(&self, s: &State, i: usize, fails: bool) -> State {
-        let col = self.column(i);
-        let m =
-            s.m.iter()
-                .zip(col)
-                .map(|(&mj, &q)| if fails { mj * q } else { mj * (1.0 - q) })
-                .collect();
+        let mut live = Vec::with_capacity(s.live.len());
+        self.push_child(&s.live, i, fails, &mut live);
         // A task runs at most once on a path (SPEC 7.5): running one pose of
         // a user task (a (task, pose) pair of a compiled instance, SPEC 7.1)
         // uses every pose of it.
-        let mut used = s.used.clone();
-        let class = self.inst.task_class(i);
-        for j in 0..self.n {
-            if j == i || (self.classes && self.inst.task_class(j) == class) {
-                used[j / 64] |= 1 << (j % 64);
-            }
+        let w = self.words;
+        let mut obs = s.obs.clone();
+        for (o, u) in obs[..w].iter_mut().zip(self.uses(i)) {
+            *o |= u;
         }
-        let mut f = s.fails.clone();
         if fails {
-            f[i / 64] |= 1 << (i % 64);
+            obs[w + i / 64] |= 1 << (i % 64);
         }
-        State {
-            m,
-            used,
-            fails: f,
-            pos: self.inst.after(s.pos, i),
-        }
+        let pos = self.inst.after(s.pos, i);
+        obs[2 * w] = pos as u64;
+        State { live, obs, pos }
     }
 
     /// The number of faults with positive mass.
+    #[inline]
     pub fn live(s: &State) -> usize {
-        s.m.iter().filter(|&&x| x > 0.0).count()
+        s.live.len()
     }
 
     /// The information task `i` gives about the fault at `s`, in bits: the
@@ -173,12 +239,11 @@ impl<'a> Model<'a> {
         let col = self.column(i);
         let h = &self.h[i * self.k..(i + 1) * self.k];
         let (mut pf, mut pp, mut cond) = (0.0, 0.0, 0.0);
-        for (j, &mj) in s.m.iter().enumerate() {
-            if mj > 0.0 {
-                pf += mj * col[j];
-                pp += mj * (1.0 - col[j]);
-                cond += mj * h[j];
-            }
+        for &(j, mj) in &s.live {
+            let j = j as usize;
+            pf += mj * col[j];
+            pp += mj * (1.0 - col[j]);
+            cond += mj * h[j];
         }
         if !(pf > 0.0 && pp > 0.0) {
             return None;
@@ -191,17 +256,7 @@ impl<'a> Model<'a> {
     /// The objective of the subtree `node` at `s` (infinite when a task
     /// may not stand where it is).
     pub fn value(&self, node: &Node, s: &State) -> f64 {
-        match node {
-            Node::Leaf => self.stop(s).0,
-            Node::Test(i, p, f) => {
-                if !self.valid(s, *i) {
-                    return f64::INFINITY;
-                }
-                let base = Self::mass(s) * self.inst.cost(s.pos, *i);
-                base + self.value(p, &self.child(s, *i, false))
-                    + self.value(f, &self.child(s, *i, true))
-            }
-        }
+        super::restricted::value(self, node, s)
     }
 
     /// The policy tree of a shape, each leaf naming its most probable fault.
@@ -224,8 +279,9 @@ impl<'a> Model<'a> {
 
     /// A copy of `node` valid at `s`, where task `known.0` was just seen
     /// with outcome `known.1` (true: failed): a vertex with that task is
-    /// replaced by its child for the known outcome, a vertex with an
-    /// impossible outcome by its possible child.
+    /// replaced by its child for the known outcome, a vertex that may not
+    /// stand (on the path, or an outcome impossible) by its fail child when
+    /// failing has a positive mass, else by its pass child.
     pub fn restrict(&self, node: &Node, s: &State, known: (usize, bool)) -> Node {
         match node {
             Node::Leaf => Node::Leaf,
@@ -234,8 +290,7 @@ impl<'a> Model<'a> {
                     return self.restrict(if known.1 { f } else { p }, s, known);
                 }
                 if !self.valid(s, *i) {
-                    let col = self.column(*i);
-                    let fail_mass: f64 = s.m.iter().zip(col).map(|(m, q)| m * q).sum();
+                    let (fail_mass, _) = self.split(&s.live, *i);
                     return self.restrict(if fail_mass > 0.0 { f } else { p }, s, known);
                 }
                 Node::Test(
@@ -249,22 +304,7 @@ impl<'a> Model<'a> {
 
     /// The value of [`Model::restrict`]'s copy, without building it.
     pub fn restricted_value(&self, node: &Node, s: &State, known: (usize, bool)) -> f64 {
-        match node {
-            Node::Leaf => self.stop(s).0,
-            Node::Test(i, p, f) => {
-                if *i == known.0 {
-                    return self.restricted_value(if known.1 { f } else { p }, s, known);
-                }
-                if !self.valid(s, *i) {
-                    let col = self.column(*i);
-                    let fail_mass: f64 = s.m.iter().zip(col).map(|(m, q)| m * q).sum();
-                    return self.restricted_value(if fail_mass > 0.0 { f } else { p }, s, known);
-                }
-                let base = Self::mass(s) * self.inst.cost(s.pos, *i);
-                base + self.restricted_value(p, &self.child(s, *i, false), known)
-                    + self.restricted_value(f, &self.child(s, *i, true), known)
-            }
-        }
+        super::restricted::restricted_value(self, node, s, known, f64::INFINITY)
     }
 }
 

@@ -1,0 +1,174 @@
+//! Pricing a shape at a state without building its vertices' states: the
+//! masses and used bitsets of the path live in two stacks ([`Scratch`]),
+//! each vertex pushing its children's and popping them when done.
+//!
+//! [`value`] is a shape's objective; [`restricted_value`] the objective of
+//! [`Model::restrict`]'s copy of a shape (the duplication move's subtree),
+//! with an optional bound past which the walk gives up.
+
+use super::posterior::{mass_of, Live, Model, Node, State};
+
+/// The stacks of a walk, reusable from one walk to the next.
+#[derive(Default)]
+pub struct Scratch {
+    live: Vec<Live>,
+    used: Vec<u64>,
+}
+
+/// One walk: the model, the stacks, what the walk knows and its budget.
+struct Walk<'s, 'm, 'a> {
+    md: &'m Model<'a>,
+    sc: &'s mut Scratch,
+    /// The task seen above the walk's root and its outcome (fails), or
+    /// `usize::MAX` for a plain [`value`].
+    known: (usize, bool),
+    /// The naive sum of the terms priced so far, and the bound past which
+    /// the walk stops.
+    spent: f64,
+    limit: f64,
+}
+
+/// A vertex's frame: its faults `live[lo..hi]`, its used bitset at
+/// `used[u..]`, the robot's position.
+#[derive(Clone, Copy)]
+struct Frame {
+    lo: usize,
+    hi: usize,
+    u: usize,
+    pos: usize,
+}
+
+impl Walk<'_, '_, '_> {
+    /// Pushes the faults of `fr` with a positive mass after task `i` with
+    /// outcome `fails` (the products [`Model::child`] forms).
+    #[inline]
+    fn push_child(&mut self, fr: Frame, i: usize, fails: bool) {
+        let col = self.md.column(i);
+        for t in fr.lo..fr.hi {
+            let (j, mj) = self.sc.live[t];
+            let q = col[j as usize];
+            let x = if fails { mj * q } else { mj * (1.0 - q) };
+            if x > 0.0 {
+                self.sc.live.push((j, x));
+            }
+        }
+    }
+
+    fn load(md: &Model, sc: &mut Scratch, s: &State) -> Frame {
+        sc.live.clear();
+        sc.used.clear();
+        sc.live.extend_from_slice(&s.live);
+        sc.used.extend_from_slice(&s.key()[..md.words]);
+        Frame {
+            lo: 0,
+            hi: s.live.len(),
+            u: 0,
+            pos: s.pos,
+        }
+    }
+
+    /// The (restricted) value of `node` at `fr`; infinite when a plain
+    /// walk meets a task that may not stand, or past the limit.
+    fn go(&mut self, node: &Node, fr: Frame) -> f64 {
+        let md = self.md;
+        let (i, p, f) = match node {
+            Node::Leaf => {
+                let v = md.stop_at(&self.sc.live[fr.lo..fr.hi], fr.pos).0;
+                self.spent += v;
+                return v;
+            }
+            Node::Test(i, p, f) => (*i, p, f),
+        };
+        if i == self.known.0 {
+            return self.go(if self.known.1 { f } else { p }, fr);
+        }
+        let (fail, pass) = md.split(&self.sc.live[fr.lo..fr.hi], i);
+        let used = self.sc.used[fr.u + i / 64] >> (i % 64) & 1 == 1;
+        if used || !(fail > 0.0 && pass > 0.0) {
+            if self.known.0 == usize::MAX {
+                return f64::INFINITY;
+            }
+            return self.go(if fail > 0.0 { f } else { p }, fr);
+        }
+        let base = mass_of(&self.sc.live[fr.lo..fr.hi]) * md.inst.cost(fr.pos, i);
+        self.spent += base;
+        if self.spent > self.limit {
+            return f64::INFINITY;
+        }
+        let (top, utop) = (self.sc.live.len(), self.sc.used.len());
+        self.push_child(fr, i, false);
+        let mid = self.sc.live.len();
+        self.push_child(fr, i, true);
+        for w in 0..md.words {
+            let x = self.sc.used[fr.u + w] | md.uses(i)[w];
+            self.sc.used.push(x);
+        }
+        let pos = md.inst.after(fr.pos, i);
+        let child = |lo, hi| Frame {
+            lo,
+            hi,
+            u: utop,
+            pos,
+        };
+        let end = self.sc.live.len();
+        let vp = self.go(p, child(top, mid));
+        let vf = if vp.is_finite() {
+            self.go(f, child(mid, end))
+        } else {
+            f64::INFINITY
+        };
+        self.sc.live.truncate(top);
+        self.sc.used.truncate(utop);
+        base + vp + vf
+    }
+}
+
+/// The objective of the subtree `node` at `s` (infinite when a task may
+/// not stand where it is).
+pub fn value(md: &Model, node: &Node, s: &State) -> f64 {
+    let mut sc = Scratch::default();
+    let fr = Walk::load(md, &mut sc, s);
+    Walk {
+        md,
+        sc: &mut sc,
+        known: (usize::MAX, false),
+        spent: 0.0,
+        limit: f64::INFINITY,
+    }
+    .go(node, fr)
+}
+
+/// The value of [`Model::restrict`]'s copy of `node` at `s` (task
+/// `known.0` seen with outcome `known.1`), or infinity once the terms
+/// priced add up to more than `limit` (their naive sum: the value is then
+/// at least `limit` up to rounding).
+pub fn restricted_value(
+    md: &Model,
+    node: &Node,
+    s: &State,
+    known: (usize, bool),
+    limit: f64,
+) -> f64 {
+    let mut sc = Scratch::default();
+    restricted_value_in(md, &mut sc, node, s, known, limit)
+}
+
+/// [`restricted_value`] with the caller's stacks.
+pub fn restricted_value_in(
+    md: &Model,
+    sc: &mut Scratch,
+    node: &Node,
+    s: &State,
+    known: (usize, bool),
+    limit: f64,
+) -> f64 {
+    let fr = Walk::load(md, sc, s);
+    Walk {
+        md,
+        sc,
+        known,
+        spent: 0.0,
+        limit,
+    }
+    .go(node, fr)
+}

@@ -21,7 +21,7 @@
 //! A cap of [`MAX_VERTICES`] stored states keeps a very noisy instance
 //! from growing an exponential tree: past it, new states stop.
 
-use super::posterior::{Model, Node, State};
+use super::posterior::{gain_bound, gain_of, Model, Node, Splits, State};
 use rustc_hash::FxHashMap;
 
 /// The most states an EPC builder stores (past it every new state stops).
@@ -36,6 +36,9 @@ const LEAF: usize = usize::MAX;
 pub struct UncertainEpc<'m, 'a> {
     pub model: &'m Model<'a>,
     memo: FxHashMap<Box<[u64]>, (f64, usize)>,
+    /// Scratch: the sums of [`UncertainEpc::choose`], a child's key.
+    splits: Splits,
+    key: Vec<u64>,
 }
 
 impl<'m, 'a> UncertainEpc<'m, 'a> {
@@ -44,29 +47,56 @@ impl<'m, 'a> UncertainEpc<'m, 'a> {
         UncertainEpc {
             model,
             memo: FxHashMap::default(),
+            splits: Splits::default(),
+            key: Vec::new(),
         }
     }
 
     /// The EPC choice at `s`, or None when the stopping rule stops.
-    pub fn choose(&self, s: &State) -> Option<usize> {
+    ///
+    /// A task whose gain bound ([`gain_bound`]) shows it neither the best
+    /// so far nor the cheapest informative move so far is passed over
+    /// without its logarithms: the choice is the one of computing every
+    /// gain.
+    pub fn choose(&mut self, s: &State) -> Option<usize> {
         let md = self.model;
         if Model::live(s) <= 1 {
             return None;
         }
         let mass = Model::mass(s);
         let stop = md.stop(s).0;
+        md.splits(&s.live, &mut self.splits);
+        let sp = &self.splits;
         let mut cheapest = f64::INFINITY;
         // (zero cost, key, task): zero-cost candidates rank first.
         let mut best: Option<(bool, f64, usize)> = None;
         for i in 0..md.n {
-            let Some(gain) = md.information_gain(s, i) else {
+            if s.is_used(i) {
+                continue;
+            }
+            let (pf, pp, cond) = (sp.fail[i], sp.pass[i], sp.cond[i]);
+            let Some(bound) = gain_bound(pf, pp, cond) else {
+                continue;
+            };
+            if bound <= 1e-12 {
+                continue;
+            }
+            let cost = md.inst.cost(s.pos, i);
+            let reach = cost + md.inst.return_cost(md.inst.after(s.pos, i));
+            let beaten = match best {
+                Some((z, key, _)) => cost > 0.0 && (z || bound / cost <= key),
+                None => false,
+            };
+            if beaten && reach >= cheapest {
+                continue;
+            }
+            let Some(gain) = gain_of(pf, pp, cond) else {
                 continue;
             };
             if gain <= 1e-12 {
                 continue;
             }
-            let cost = md.inst.cost(s.pos, i);
-            cheapest = cheapest.min(cost + md.inst.return_cost(md.inst.after(s.pos, i)));
+            cheapest = cheapest.min(reach);
             let cand = if cost > 0.0 {
                 (false, gain / cost, i)
             } else {
@@ -102,8 +132,7 @@ impl<'m, 'a> UncertainEpc<'m, 'a> {
             None => (stop, LEAF),
             Some(i) => {
                 let base = Model::mass(s) * md.inst.cost(s.pos, i);
-                let v =
-                    base + self.value(&md.child(s, i, false)) + self.value(&md.child(s, i, true));
+                let v = base + self.child_value(s, i, false) + self.child_value(s, i, true);
                 if v >= stop {
                     (stop, LEAF)
                 } else {
@@ -112,7 +141,18 @@ impl<'m, 'a> UncertainEpc<'m, 'a> {
             }
         };
         self.memo.insert(s.key().into(), (v, task));
-        (v, task).0
+        v
+    }
+
+    /// The value of the EPC subtree after task `i` with outcome `fails`
+    /// at `s`; the child's state is built only when it is not stored.
+    fn child_value(&mut self, s: &State, i: usize, fails: bool) -> f64 {
+        self.model.child_key(s, i, fails, &mut self.key);
+        if let Some(&(v, _)) = self.memo.get(self.key.as_slice()) {
+            return v;
+        }
+        let c = self.model.child(s, i, fails);
+        self.value(&c)
     }
 
     /// The EPC subtree at `s` and its value.

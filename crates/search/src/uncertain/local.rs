@@ -16,7 +16,8 @@
 //! deadline (status `time_limit`, the best tree so far).
 
 use super::epc::UncertainEpc;
-use super::posterior::{Model, Node, State};
+use super::posterior::{Model, Node, Splits, State};
+use super::restricted::{self, Scratch};
 use crate::local::Operators;
 use rustc_hash::FxHashMap;
 use std::time::Instant;
@@ -49,6 +50,9 @@ pub struct Climb<'m, 'a> {
     /// The best move at each vertex (by path), valid while neither the
     /// vertex's subtree nor its path changes.
     cache: FxHashMap<Vec<bool>, Option<(f64, Kind)>>,
+    /// Scratch for pricing moves.
+    splits: Splits,
+    scratch: Scratch,
     /// Whether the deadline stopped the search.
     pub late: bool,
     /// Moves applied.
@@ -65,6 +69,8 @@ impl<'m, 'a> Climb<'m, 'a> {
             ops,
             deadline,
             cache: FxHashMap::default(),
+            splits: Splits::default(),
+            scratch: Scratch::default(),
             late: false,
             moves: 0,
         }
@@ -187,41 +193,55 @@ impl<'m, 'a> Climb<'m, 'a> {
 
     /// The best move at one vertex (`node` at `s`, worth `here`): its
     /// change of the objective and kind; ties go to the earlier kind and
-    /// the lower task.
+    /// the lower task (the order cut, then per task grow, duplicate,
+    /// regenerate). The duplications are priced last, each given up once
+    /// it provably costs more than the best move found so far.
     fn best_here(&mut self, node: &Node, s: &State, here: f64) -> Option<(f64, Kind)> {
         let md = self.model;
-        let mut best: Option<(f64, Kind)> = None;
-        let mut offer = |delta: f64, kind: Kind| {
-            if best.is_none_or(|b| delta < b.0) {
-                best = Some((delta, kind));
+        // (delta, rank in the order above, kind)
+        let mut best: Option<(f64, usize, Kind)> = None;
+        let offer = |best: &mut Option<(f64, usize, Kind)>, delta: f64, rank: usize, kind| {
+            if best.is_none_or(|b| delta < b.0 || (delta == b.0 && rank < b.1)) {
+                *best = Some((delta, rank, kind));
             }
         };
         if let Node::Test(..) = node {
-            offer(md.stop(s).0 - here, Kind::Cut);
+            offer(&mut best, md.stop(s).0 - here, 0, Kind::Cut);
         }
         let mass = Model::mass(s);
+        md.splits(&s.live, &mut self.splits);
+        let mut dups = Vec::new();
         for i in 0..md.n {
-            if !md.valid(s, i) {
+            if s.is_used(i) || !(self.splits.fail[i] > 0.0 && self.splits.pass[i] > 0.0) {
                 continue;
             }
             let base = mass * md.inst.cost(s.pos, i);
             let (ps, fs) = (md.child(s, i, false), md.child(s, i, true));
             if let Node::Leaf = node {
                 let v = base + md.stop(&ps).0 + md.stop(&fs).0;
-                offer(v - here, Kind::Grow(i));
+                offer(&mut best, v - here, 3 * i + 1, Kind::Grow(i));
                 continue;
-            }
-            if self.ops.duplication {
-                let v = base
-                    + md.restricted_value(node, &ps, (i, false))
-                    + md.restricted_value(node, &fs, (i, true));
-                offer(v - here, Kind::Duplicate(i));
             }
             if self.ops.regeneration {
                 let v = base + self.epc.value(&ps) + self.epc.value(&fs);
-                offer(v - here, Kind::Regenerate(i));
+                offer(&mut best, v - here, 3 * i + 3, Kind::Regenerate(i));
+            }
+            if self.ops.duplication {
+                dups.push((i, base, ps, fs));
             }
         }
-        best
+        for (i, base, ps, fs) in dups {
+            // Past `limit`, the value minus `here` exceeds the best delta
+            // (the margin covers the rounding of both sums).
+            let limit = best.map_or(f64::INFINITY, |b| {
+                here + b.0 + 1e-7 * (here.abs() + b.0.abs())
+            });
+            let sc = &mut self.scratch;
+            let v = restricted::duplicate_value(md, sc, node, (&ps, &fs), i, base, limit);
+            if v.is_finite() {
+                offer(&mut best, v - here, 3 * i + 2, Kind::Duplicate(i));
+            }
+        }
+        best.map(|b| (b.0, b.2))
     }
 }

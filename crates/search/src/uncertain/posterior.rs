@@ -34,6 +34,11 @@ pub struct Model<'a> {
     h: Vec<f64>,
     /// The misdiagnosis cost c.
     pub c: f64,
+    /// Fault-major copies for [`Model::splits`]: `qf[j * n + i]` = P(task
+    /// i fails | fault j), `pf` = 1 - that, `hf` its binary entropy.
+    qf: Vec<f64>,
+    pf: Vec<f64>,
+    hf: Vec<f64>,
     /// Words of a task bitset.
     pub(crate) words: usize,
     /// `uses[i * words..]`: the tasks running task i puts on the path (i,
@@ -68,6 +73,15 @@ impl State {
     }
 }
 
+/// Per task: the mass failing it, the mass passing it, and the
+/// mass-weighted entropy of its outcome given the fault ([`Model::splits`]).
+#[derive(Debug, Clone, Default)]
+pub struct Splits {
+    pub fail: Vec<f64>,
+    pub pass: Vec<f64>,
+    pub cond: Vec<f64>,
+}
+
 /// The total mass of `live`, summed in ascending fault order.
 #[inline]
 pub fn mass_of(live: &[Live]) -> f64 {
@@ -85,7 +99,16 @@ impl<'a> Model<'a> {
                 q[i * k + j] = u.fail[j * n + i];
             }
         }
-        let h = q.iter().map(|&x| crate::epc::binary_entropy(x)).collect();
+        let h: Vec<f64> = q.iter().map(|&x| crate::epc::binary_entropy(x)).collect();
+        let mut qf = vec![0.0; n * k];
+        let mut hf = vec![0.0; n * k];
+        for j in 0..k {
+            for i in 0..n {
+                qf[j * n + i] = q[i * k + j];
+                hf[j * n + i] = h[i * k + j];
+            }
+        }
+        let pf = qf.iter().map(|&x| 1.0 - x).collect();
         let words = n.div_ceil(64);
         let classes = crate::insertion::has_classes(inst);
         let mut uses = vec![0u64; n * words];
@@ -103,6 +126,9 @@ impl<'a> Model<'a> {
             k,
             q,
             h,
+            qf,
+            pf,
+            hf,
             c: u.misdiagnosis_cost,
             words,
             uses,
@@ -179,6 +205,30 @@ impl<'a> Model<'a> {
         (f, p)
     }
 
+    /// [`Model::split`] and the conditional-entropy sum of
+    /// [`Model::information_gain`] for every task at once, into `out`
+    /// (each task's sums in ascending fault order, as the per-task ones).
+    pub fn splits(&self, live: &[Live], out: &mut Splits) {
+        let n = self.n;
+        for v in [&mut out.fail, &mut out.pass, &mut out.cond] {
+            v.clear();
+            v.resize(n, 0.0);
+        }
+        for &(j, mj) in live {
+            let row = j as usize * n..(j as usize + 1) * n;
+            let (qr, pr, hr) = (&self.qf[row.clone()], &self.pf[row.clone()], &self.hf[row]);
+            for (f, q) in out.fail.iter_mut().zip(qr) {
+                *f += mj * q;
+            }
+            for (p, q) in out.pass.iter_mut().zip(pr) {
+                *p += mj * q;
+            }
+            for (c, h) in out.cond.iter_mut().zip(hr) {
+                *c += mj * h;
+            }
+        }
+    }
+
     /// Whether task `i` may stand at `s`: not on the path, both outcomes
     /// possible.
     pub fn valid(&self, s: &State, i: usize) -> bool {
@@ -201,6 +251,20 @@ impl<'a> Model<'a> {
                 out.push((j, x));
             }
         }
+    }
+
+    /// The key ([`State::key`]) of `child(s, i, fails)`, into `out`.
+    pub fn child_key(&self, s: &State, i: usize, fails: bool, out: &mut Vec<u64>) {
+        out.clear();
+        out.extend_from_slice(&s.obs);
+        let w = self.words;
+        for (o, u) in out[..w].iter_mut().zip(self.uses(i)) {
+            *o |= u;
+        }
+        if fails {
+            out[w + i / 64] |= 1 << (i % 64);
+        }
+        out[2 * w] = self.inst.after(s.pos, i) as u64;
     }
 
     /// The state after task `i` with outcome `fails`.
@@ -245,12 +309,7 @@ impl<'a> Model<'a> {
             pp += mj * (1.0 - col[j]);
             cond += mj * h[j];
         }
-        if !(pf > 0.0 && pp > 0.0) {
-            return None;
-        }
-        let mass = pf + pp;
-        let (q, cond) = (pf / mass, cond / mass);
-        Some((crate::epc::binary_entropy(q.clamp(0.0, 1.0)) - cond).max(0.0))
+        gain_of(pf, pp, cond)
     }
 
     /// The objective of the subtree `node` at `s` (infinite when a task
@@ -306,6 +365,28 @@ impl<'a> Model<'a> {
     pub fn restricted_value(&self, node: &Node, s: &State, known: (usize, bool)) -> f64 {
         super::restricted::restricted_value(self, node, s, known, f64::INFINITY)
     }
+}
+
+/// The information gain of a task from its sums ([`Splits`]): None when
+/// an outcome is impossible.
+#[inline]
+pub fn gain_of(pf: f64, pp: f64, cond: f64) -> Option<f64> {
+    if !(pf > 0.0 && pp > 0.0) {
+        return None;
+    }
+    let mass = pf + pp;
+    let (q, cond) = (pf / mass, cond / mass);
+    Some((crate::epc::binary_entropy(q.clamp(0.0, 1.0)) - cond).max(0.0))
+}
+
+/// An upper bound of [`gain_of`] without its logarithms (the binary
+/// entropy is at most one bit): None when an outcome is impossible.
+#[inline]
+pub fn gain_bound(pf: f64, pp: f64, cond: f64) -> Option<f64> {
+    if !(pf > 0.0 && pp > 0.0) {
+        return None;
+    }
+    Some(((1.0 + 1e-12) - cond / (pf + pp)).max(0.0))
 }
 
 /// The number of task vertices of a shape.

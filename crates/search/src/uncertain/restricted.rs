@@ -153,6 +153,47 @@ pub fn restricted_value(
     restricted_value_in(md, &mut sc, node, s, known, limit)
 }
 
+/// The duplication move's value: task `i` (costing `base`) above `node`,
+/// its children `ps` (pass) and `fs` (fail) each a restricted copy of
+/// `node`; `base + restricted(pass) + restricted(fail)` in that order.
+/// Infinity once the terms priced (all non-negative) add up to more than
+/// `limit`: the value then exceeds `limit` / (1 + 2 n u) for a tree of n
+/// terms and unit roundoff u, whatever order the sums take.
+#[allow(clippy::too_many_arguments)]
+pub fn duplicate_value(
+    md: &Model,
+    sc: &mut Scratch,
+    node: &Node,
+    (ps, fs): (&State, &State),
+    i: usize,
+    base: f64,
+    limit: f64,
+) -> f64 {
+    let fr = Walk::load(md, sc, ps);
+    let mut w = Walk {
+        md,
+        sc,
+        known: (i, false),
+        spent: base,
+        limit,
+    };
+    let vp = w.go(node, fr);
+    if !vp.is_finite() {
+        return f64::INFINITY;
+    }
+    let spent = w.spent;
+    let fr = Walk::load(md, sc, fs);
+    let mut w = Walk {
+        md,
+        sc,
+        known: (i, true),
+        spent,
+        limit,
+    };
+    let vf = w.go(node, fr);
+    base + vp + vf
+}
+
 /// [`restricted_value`] with the caller's stacks.
 pub fn restricted_value_in(
     md: &Model,

@@ -67,6 +67,7 @@ impl<'m, 'a> UncertainEpc<'m, 'a> {
         let stop = md.stop(s).0;
         md.splits(&s.live, &mut self.splits);
         let sp = &self.splits;
+        let (costs, reaches) = (md.costs(s.pos), md.reach(s.pos));
         let mut cheapest = f64::INFINITY;
         // (zero cost, key, task): zero-cost candidates rank first.
         let mut best: Option<(bool, f64, usize)> = None;
@@ -81,8 +82,7 @@ impl<'m, 'a> UncertainEpc<'m, 'a> {
             if bound <= 1e-12 {
                 continue;
             }
-            let cost = md.inst.cost(s.pos, i);
-            let reach = cost + md.inst.return_cost(md.inst.after(s.pos, i));
+            let (cost, reach) = (costs[i], reaches[i]);
             let beaten = match best {
                 Some((z, key, _)) => cost > 0.0 && (z || bound / cost <= key),
                 None => false,

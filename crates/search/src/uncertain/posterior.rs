@@ -39,6 +39,10 @@ pub struct Model<'a> {
     qf: Vec<f64>,
     pf: Vec<f64>,
     hf: Vec<f64>,
+    /// `costs[pos * n + i]` = cost(pos, i); `reach` the same plus the
+    /// return home from after(pos, i) (the move bound of EPC's stop rule).
+    costs: Vec<f64>,
+    reach: Vec<f64>,
     /// Words of a task bitset.
     pub(crate) words: usize,
     /// `uses[i * words..]`: the tasks running task i puts on the path (i,
@@ -120,8 +124,20 @@ impl<'a> Model<'a> {
                 }
             }
         }
+        let positions = inst.n_positions();
+        let mut costs = Vec::with_capacity(positions * n);
+        let mut reach = Vec::with_capacity(positions * n);
+        for pos in 0..positions {
+            for i in 0..n {
+                let cost = inst.cost(pos, i);
+                costs.push(cost);
+                reach.push(cost + inst.return_cost(inst.after(pos, i)));
+            }
+        }
         Some(Model {
             inst,
+            costs,
+            reach,
             n,
             k,
             q,
@@ -154,6 +170,18 @@ impl<'a> Model<'a> {
     #[inline]
     pub fn column(&self, i: usize) -> &[f64] {
         &self.q[i * self.k..(i + 1) * self.k]
+    }
+
+    /// cost(pos, i) for every task i.
+    #[inline]
+    pub fn costs(&self, pos: usize) -> &[f64] {
+        &self.costs[pos * self.n..(pos + 1) * self.n]
+    }
+
+    /// cost(pos, i) + return_cost(after(pos, i)) for every task i.
+    #[inline]
+    pub fn reach(&self, pos: usize) -> &[f64] {
+        &self.reach[pos * self.n..(pos + 1) * self.n]
     }
 
     /// The tasks running task `i` puts on the path, as a bitset.

@@ -29,29 +29,35 @@ struct Walk<'s, 'm, 'a> {
 }
 
 /// A vertex's frame: its faults `live[lo..hi]`, its used bitset at
-/// `used[u..]`, the robot's position.
+/// `used[u..]`, the robot's position and the faults' total mass.
 #[derive(Clone, Copy)]
 struct Frame {
     lo: usize,
     hi: usize,
     u: usize,
     pos: usize,
+    mass: f64,
 }
 
 impl Walk<'_, '_, '_> {
     /// Pushes the faults of `fr` with a positive mass after task `i` with
     /// outcome `fails` (the products [`Model::child`] forms).
     #[inline]
-    fn push_child(&mut self, fr: Frame, i: usize, fails: bool) {
+    /// Returns their total: the child's mass, and the parent's mass with
+    /// that outcome ([`Model::split`]: the zero terms it adds change no sum).
+    fn push_child(&mut self, fr: Frame, i: usize, fails: bool) -> f64 {
         let col = self.md.column(i);
+        let mut total = 0.0;
         for t in fr.lo..fr.hi {
             let (j, mj) = self.sc.live[t];
             let q = col[j as usize];
             let x = if fails { mj * q } else { mj * (1.0 - q) };
             if x > 0.0 {
+                total += x;
                 self.sc.live.push((j, x));
             }
         }
+        total
     }
 
     fn load(md: &Model, sc: &mut Scratch, s: &State) -> Frame {
@@ -64,6 +70,7 @@ impl Walk<'_, '_, '_> {
             hi: s.live.len(),
             u: 0,
             pos: s.pos,
+            mass: mass_of(&s.live),
         }
     }
 
@@ -82,38 +89,40 @@ impl Walk<'_, '_, '_> {
         if i == self.known.0 {
             return self.go(if self.known.1 { f } else { p }, fr);
         }
-        let (fail, pass) = md.split(&self.sc.live[fr.lo..fr.hi], i);
+        let (top, utop) = (self.sc.live.len(), self.sc.used.len());
+        let pass = self.push_child(fr, i, false);
+        let mid = self.sc.live.len();
+        let fail = self.push_child(fr, i, true);
         let used = self.sc.used[fr.u + i / 64] >> (i % 64) & 1 == 1;
         if used || !(fail > 0.0 && pass > 0.0) {
+            self.sc.live.truncate(top);
             if self.known.0 == usize::MAX {
                 return f64::INFINITY;
             }
             return self.go(if fail > 0.0 { f } else { p }, fr);
         }
-        let base = mass_of(&self.sc.live[fr.lo..fr.hi]) * md.inst.cost(fr.pos, i);
+        let base = fr.mass * md.inst.cost(fr.pos, i);
         self.spent += base;
         if self.spent > self.limit {
+            self.sc.live.truncate(top);
             return f64::INFINITY;
         }
-        let (top, utop) = (self.sc.live.len(), self.sc.used.len());
-        self.push_child(fr, i, false);
-        let mid = self.sc.live.len();
-        self.push_child(fr, i, true);
         for w in 0..md.words {
             let x = self.sc.used[fr.u + w] | md.uses(i)[w];
             self.sc.used.push(x);
         }
         let pos = md.inst.after(fr.pos, i);
-        let child = |lo, hi| Frame {
+        let child = |lo, hi, mass| Frame {
             lo,
             hi,
             u: utop,
             pos,
+            mass,
         };
         let end = self.sc.live.len();
-        let vp = self.go(p, child(top, mid));
+        let vp = self.go(p, child(top, mid, pass));
         let vf = if vp.is_finite() {
-            self.go(f, child(mid, end))
+            self.go(f, child(mid, end, fail))
         } else {
             f64::INFINITY
         };

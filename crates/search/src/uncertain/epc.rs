@@ -21,8 +21,8 @@
 //! A cap of [`MAX_VERTICES`] stored states keeps a very noisy instance
 //! from growing an exponential tree: past it, new states stop.
 
+use super::memo::Memo;
 use super::posterior::{gain_bound, gain_of, Model, Node, Splits, State};
-use rustc_hash::FxHashMap;
 
 /// The most states an EPC builder stores (past it every new state stops).
 pub const MAX_VERTICES: usize = 200_000;
@@ -35,7 +35,7 @@ const LEAF: usize = usize::MAX;
 /// for the same subtrees again and again.
 pub struct UncertainEpc<'m, 'a> {
     pub model: &'m Model<'a>,
-    memo: FxHashMap<Box<[u64]>, (f64, usize)>,
+    memo: Memo,
     /// Scratch: the sums of [`UncertainEpc::choose`], a child's key.
     splits: Splits,
     key: Vec<u64>,
@@ -46,7 +46,7 @@ impl<'m, 'a> UncertainEpc<'m, 'a> {
     pub fn new(model: &'m Model<'a>) -> Self {
         UncertainEpc {
             model,
-            memo: FxHashMap::default(),
+            memo: Memo::new(2 * model.words + 1),
             splits: Splits::default(),
             key: Vec::new(),
         }
@@ -140,18 +140,26 @@ impl<'m, 'a> UncertainEpc<'m, 'a> {
                 }
             }
         };
-        self.memo.insert(s.key().into(), (v, task));
+        self.memo.insert(s.key(), (v, task));
         v
     }
 
     /// The value of the EPC subtree after task `i` with outcome `fails`
-    /// at `s`; the child's state is built only when it is not stored.
-    fn child_value(&mut self, s: &State, i: usize, fails: bool) -> f64 {
-        self.model.child_key(s, i, fails, &mut self.key);
-        if let Some(&(v, _)) = self.memo.get(self.key.as_slice()) {
+    /// at `s` ([`UncertainEpc::value`] of the child); the child's state is
+    /// built only when it is not stored and has several faults left (a
+    /// state with one is a leaf: [`UncertainEpc::value`] would store its
+    /// stop-now value).
+    pub fn child_value(&mut self, s: &State, i: usize, fails: bool) -> f64 {
+        let md = self.model;
+        md.child_key(s, i, fails, &mut self.key);
+        if let Some(&(v, _)) = self.memo.get(&self.key) {
             return v;
         }
-        let c = self.model.child(s, i, fails);
+        if let Some(stop) = md.single_child_stop(s, i, fails) {
+            self.memo.insert(&self.key, (stop, LEAF));
+            return stop;
+        }
+        let c = md.child(s, i, fails);
         self.value(&c)
     }
 

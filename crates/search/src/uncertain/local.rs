@@ -216,28 +216,27 @@ impl<'m, 'a> Climb<'m, 'a> {
                 continue;
             }
             let base = mass * md.inst.cost(s.pos, i);
-            let (ps, fs) = (md.child(s, i, false), md.child(s, i, true));
             if let Node::Leaf = node {
-                let v = base + md.stop(&ps).0 + md.stop(&fs).0;
+                let v = base + md.child_stop(s, i, false) + md.child_stop(s, i, true);
                 offer(&mut best, v - here, 3 * i + 1, Kind::Grow(i));
                 continue;
             }
             if self.ops.regeneration {
-                let v = base + self.epc.value(&ps) + self.epc.value(&fs);
+                let v = base + self.epc.child_value(s, i, false) + self.epc.child_value(s, i, true);
                 offer(&mut best, v - here, 3 * i + 3, Kind::Regenerate(i));
             }
             if self.ops.duplication {
-                dups.push((i, base, ps, fs));
+                dups.push((i, base));
             }
         }
-        for (i, base, ps, fs) in dups {
+        for (i, base) in dups {
             // Past `limit`, the value minus `here` exceeds the best delta
             // (the margin covers the rounding of both sums).
             let limit = best.map_or(f64::INFINITY, |b| {
                 here + b.0 + 1e-7 * (here.abs() + b.0.abs())
             });
             let sc = &mut self.scratch;
-            let v = restricted::duplicate_value(md, sc, node, (&ps, &fs), i, base, limit);
+            let v = restricted::duplicate_value(md, sc, node, s, i, base, limit);
             if v.is_finite() {
                 offer(&mut best, v - here, 3 * i + 2, Kind::Duplicate(i));
             }

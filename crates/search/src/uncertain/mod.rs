@@ -14,6 +14,7 @@
 
 pub mod epc;
 pub mod local;
+pub mod memo;
 pub mod posterior;
 pub mod restricted;
 pub mod sequence;

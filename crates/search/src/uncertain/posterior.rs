@@ -295,6 +295,44 @@ impl<'a> Model<'a> {
         out[2 * w] = self.inst.after(s.pos, i) as u64;
     }
 
+    /// The stop-now value of `child(s, i, fails)`, without building it.
+    pub fn child_stop(&self, s: &State, i: usize, fails: bool) -> f64 {
+        let col = self.column(i);
+        let (mut mass, mut best) = (0.0, f64::NEG_INFINITY);
+        for &(j, mj) in &s.live {
+            let q = col[j as usize];
+            let x = if fails { mj * q } else { mj * (1.0 - q) };
+            if x > 0.0 {
+                mass += x;
+                best = best.max(x);
+            }
+        }
+        let ret = self.inst.return_cost(self.inst.after(s.pos, i));
+        mass * ret + self.c * (mass - best.max(0.0))
+    }
+
+    /// The stop-now value of `child(s, i, fails)` when at most one fault is
+    /// left there, without building it; None when more are.
+    pub fn single_child_stop(&self, s: &State, i: usize, fails: bool) -> Option<f64> {
+        let col = self.column(i);
+        let mut one: Option<Live> = None;
+        for &(j, mj) in &s.live {
+            let q = col[j as usize];
+            let x = if fails { mj * q } else { mj * (1.0 - q) };
+            if x > 0.0 {
+                if one.is_some() {
+                    return None;
+                }
+                one = Some((j, x));
+            }
+        }
+        let pos = self.inst.after(s.pos, i);
+        Some(match one {
+            Some(e) => self.stop_at(&[e], pos).0,
+            None => self.stop_at(&[], pos).0,
+        })
+    }
+
     /// The state after task `i` with outcome `fails`.
     pub fn child(&self, s: &State, i: usize, fails: bool) -> State {
         let mut live = Vec::with_capacity(s.live.len());

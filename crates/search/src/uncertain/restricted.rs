@@ -162,23 +162,22 @@ pub fn restricted_value(
     restricted_value_in(md, &mut sc, node, s, known, limit)
 }
 
-/// The duplication move's value: task `i` (costing `base`) above `node`,
-/// its children `ps` (pass) and `fs` (fail) each a restricted copy of
-/// `node`; `base + restricted(pass) + restricted(fail)` in that order.
-/// Infinity once the terms priced (all non-negative) add up to more than
-/// `limit`: the value then exceeds `limit` / (1 + 2 n u) for a tree of n
-/// terms and unit roundoff u, whatever order the sums take.
-#[allow(clippy::too_many_arguments)]
+/// The duplication move's value: task `i` (costing `base`) above `node`
+/// at `s`, its children each a restricted copy of `node`; `base +
+/// restricted(pass) + restricted(fail)` in that order. Infinity once the
+/// terms priced (all non-negative) add up to more than `limit`: the value
+/// then exceeds `limit` / (1 + 2 n u) for a tree of n terms and unit
+/// roundoff u, whatever order the sums take.
 pub fn duplicate_value(
     md: &Model,
     sc: &mut Scratch,
     node: &Node,
-    (ps, fs): (&State, &State),
+    s: &State,
     i: usize,
     base: f64,
     limit: f64,
 ) -> f64 {
-    let fr = Walk::load(md, sc, ps);
+    let root = Walk::load(md, sc, s);
     let mut w = Walk {
         md,
         sc,
@@ -186,20 +185,28 @@ pub fn duplicate_value(
         spent: base,
         limit,
     };
-    let vp = w.go(node, fr);
+    let pass = w.push_child(root, i, false);
+    let mid = w.sc.live.len();
+    let fail = w.push_child(root, i, true);
+    let end = w.sc.live.len();
+    for k in 0..md.words {
+        let x = w.sc.used[k] | md.uses(i)[k];
+        w.sc.used.push(x);
+    }
+    let pos = md.inst.after(s.pos, i);
+    let child = |lo, hi, mass| Frame {
+        lo,
+        hi,
+        u: md.words,
+        pos,
+        mass,
+    };
+    let vp = w.go(node, child(root.hi, mid, pass));
     if !vp.is_finite() {
         return f64::INFINITY;
     }
-    let spent = w.spent;
-    let fr = Walk::load(md, sc, fs);
-    let mut w = Walk {
-        md,
-        sc,
-        known: (i, true),
-        spent,
-        limit,
-    };
-    let vf = w.go(node, fr);
+    w.known = (i, true);
+    let vf = w.go(node, child(mid, end, fail));
     base + vp + vf
 }
 

@@ -50,6 +50,10 @@ pub struct Climb<'m, 'a> {
     /// The best move at each vertex (by path), valid while neither the
     /// vertex's subtree nor its path changes.
     cache: FxHashMap<Vec<bool>, Option<(f64, Kind)>>,
+    /// The regeneration values at each vertex (by path), per task (NaN:
+    /// the task may not stand there): they depend on the vertex's state
+    /// only, so a move keeps those of the vertices not below it.
+    regen: FxHashMap<Vec<bool>, Vec<f64>>,
     /// Scratch for pricing moves.
     splits: Splits,
     scratch: Scratch,
@@ -69,6 +73,7 @@ impl<'m, 'a> Climb<'m, 'a> {
             ops,
             deadline,
             cache: FxHashMap::default(),
+            regen: FxHashMap::default(),
             splits: Splits::default(),
             scratch: Scratch::default(),
             late: false,
@@ -99,6 +104,8 @@ impl<'m, 'a> Climb<'m, 'a> {
             // subtrees or states) and above it (their subtrees).
             self.cache
                 .retain(|k, _| !(k.starts_with(&mv.path) || mv.path.starts_with(k)));
+            self.regen
+                .retain(|k, _| !(k.len() > mv.path.len() && k.starts_with(&mv.path)));
             tree = next;
             value = v;
             self.moves += 1;
@@ -174,7 +181,7 @@ impl<'m, 'a> Climb<'m, 'a> {
         let local = match self.cache.get(path.as_slice()) {
             Some(c) => *c,
             None => {
-                let c = self.best_here(node, s, here);
+                let c = self.best_here(node, s, here, path);
                 self.cache.insert(path.clone(), c);
                 c
             }
@@ -196,7 +203,13 @@ impl<'m, 'a> Climb<'m, 'a> {
     /// the lower task (the order cut, then per task grow, duplicate,
     /// regenerate). The duplications are priced last, each given up once
     /// it provably costs more than the best move found so far.
-    fn best_here(&mut self, node: &Node, s: &State, here: f64) -> Option<(f64, Kind)> {
+    fn best_here(
+        &mut self,
+        node: &Node,
+        s: &State,
+        here: f64,
+        path: &[bool],
+    ) -> Option<(f64, Kind)> {
         let md = self.model;
         // (delta, rank in the order above, kind)
         let mut best: Option<(f64, usize, Kind)> = None;
@@ -211,6 +224,8 @@ impl<'m, 'a> Climb<'m, 'a> {
         let mass = Model::mass(s);
         md.splits(&s.live, &mut self.splits);
         let mut dups = Vec::new();
+        let regen = self.regen.get(path).cloned();
+        let mut fresh = vec![f64::NAN; md.n];
         for i in 0..md.n {
             if s.is_used(i) || !(self.splits.fail[i] > 0.0 && self.splits.pass[i] > 0.0) {
                 continue;
@@ -222,14 +237,32 @@ impl<'m, 'a> Climb<'m, 'a> {
                 continue;
             }
             if self.ops.regeneration {
-                let v = base + self.epc.child_value(s, i, false) + self.epc.child_value(s, i, true);
+                let v = match regen.as_ref().map(|r| r[i]) {
+                    Some(v) => v,
+                    None => {
+                        let v = base
+                            + self.epc.child_value(s, i, false)
+                            + self.epc.child_value(s, i, true);
+                        fresh[i] = v;
+                        v
+                    }
+                };
                 offer(&mut best, v - here, 3 * i + 3, Kind::Regenerate(i));
-            }
-            if self.ops.duplication {
-                dups.push((i, base));
+                if self.ops.duplication {
+                    dups.push((v, i, base));
+                }
+            } else if self.ops.duplication {
+                dups.push((0.0, i, base));
             }
         }
-        for (i, base) in dups {
+        if regen.is_none() && self.ops.regeneration && matches!(node, Node::Test(..)) {
+            self.regen.insert(path.to_vec(), fresh);
+        }
+        // The duplications in the order of their regenerations' values (a
+        // good bound early): the best is the least (delta, rank) whatever
+        // the order.
+        dups.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        for (_, i, base) in dups {
             // Past `limit`, the value minus `here` exceeds the best delta
             // (the margin covers the rounding of both sums).
             let limit = best.map_or(f64::INFINITY, |b| {

@@ -22,7 +22,7 @@
 //! from growing an exponential tree: past it, new states stop.
 
 use super::memo::Memo;
-use super::posterior::{gain_bound, gain_of, Model, Node, Splits, State};
+use super::posterior::{gain_of, Model, Node, Splits, State};
 
 /// The most states an EPC builder stores (past it every new state stops).
 pub const MAX_VERTICES: usize = 200_000;
@@ -54,7 +54,7 @@ impl<'m, 'a> UncertainEpc<'m, 'a> {
 
     /// The EPC choice at `s`, or None when the stopping rule stops.
     ///
-    /// A task whose gain bound ([`gain_bound`]) shows it neither the best
+    /// A task whose gain bound (one bit less its conditional entropy) shows it neither the best
     /// so far nor the cheapest informative move so far is passed over
     /// without its logarithms: the choice is the one of computing every
     /// gain.
@@ -71,20 +71,26 @@ impl<'m, 'a> UncertainEpc<'m, 'a> {
         let mut cheapest = f64::INFINITY;
         // (zero cost, key, task): zero-cost candidates rank first.
         let mut best: Option<(bool, f64, usize)> = None;
+        let inv = 1.0 / mass;
         for i in 0..md.n {
             if s.is_used(i) {
                 continue;
             }
             let (pf, pp, cond) = (sp.fail[i], sp.pass[i], sp.cond[i]);
-            let Some(bound) = gain_bound(pf, pp, cond) else {
+            if !(pf > 0.0 && pp > 0.0) {
                 continue;
-            };
+            }
+            // At least the gain (the entropy is at most one bit; the
+            // factors cover the rounding of `inv` and of the product).
+            let bound = (1.0 + 1e-12) - cond * inv * (1.0 - 1e-9);
             if bound <= 1e-12 {
                 continue;
             }
             let (cost, reach) = (costs[i], reaches[i]);
+            // Surely not above the best key (`bound / cost < key` with a
+            // margin over the rounding of the divisions).
             let beaten = match best {
-                Some((z, key, _)) => cost > 0.0 && (z || bound / cost <= key),
+                Some((z, key, _)) => cost > 0.0 && (z || bound < key * cost * (1.0 - 1e-9)),
                 None => false,
             };
             if beaten && reach >= cheapest {

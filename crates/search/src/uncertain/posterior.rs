@@ -445,16 +445,6 @@ pub fn gain_of(pf: f64, pp: f64, cond: f64) -> Option<f64> {
     Some((crate::epc::binary_entropy(q.clamp(0.0, 1.0)) - cond).max(0.0))
 }
 
-/// An upper bound of [`gain_of`] without its logarithms (the binary
-/// entropy is at most one bit): None when an outcome is impossible.
-#[inline]
-pub fn gain_bound(pf: f64, pp: f64, cond: f64) -> Option<f64> {
-    if !(pf > 0.0 && pp > 0.0) {
-        return None;
-    }
-    Some(((1.0 + 1e-12) - cond / (pf + pp)).max(0.0))
-}
-
 /// The number of task vertices of a shape.
 pub fn tests(node: &Node) -> usize {
     match node {

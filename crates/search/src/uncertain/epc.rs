@@ -59,12 +59,17 @@ impl<'m, 'a> UncertainEpc<'m, 'a> {
     /// without its logarithms: the choice is the one of computing every
     /// gain.
     pub fn choose(&mut self, s: &State) -> Option<usize> {
+        let mass = Model::mass(s);
+        let stop = self.model.stop(s).0;
+        self.choose_at(s, mass, stop)
+    }
+
+    /// [`UncertainEpc::choose`] given the state's mass and stop-now value.
+    fn choose_at(&mut self, s: &State, mass: f64, stop: f64) -> Option<usize> {
         let md = self.model;
         if Model::live(s) <= 1 {
             return None;
         }
-        let mass = Model::mass(s);
-        let stop = md.stop(s).0;
         md.splits(&s.live, &mut self.splits);
         let sp = &self.splits;
         let (costs, reaches) = (md.costs(s.pos), md.reach(s.pos));
@@ -127,17 +132,23 @@ impl<'m, 'a> UncertainEpc<'m, 'a> {
         if let Some(&(v, _)) = self.memo.get(s.key()) {
             return v;
         }
+        self.compute(s)
+    }
+
+    /// [`UncertainEpc::value`] of a state not stored.
+    fn compute(&mut self, s: &State) -> f64 {
         let md = self.model;
         let stop = md.stop(s).0;
+        let mass = Model::mass(s);
         let choice = if self.memo.len() >= MAX_VERTICES {
             None
         } else {
-            self.choose(s)
+            self.choose_at(s, mass, stop)
         };
         let (v, task) = match choice {
             None => (stop, LEAF),
             Some(i) => {
-                let base = Model::mass(s) * md.inst.cost(s.pos, i);
+                let base = mass * md.inst.cost(s.pos, i);
                 let v = base + self.child_value(s, i, false) + self.child_value(s, i, true);
                 if v >= stop {
                     (stop, LEAF)
@@ -166,7 +177,7 @@ impl<'m, 'a> UncertainEpc<'m, 'a> {
             return stop;
         }
         let c = md.child(s, i, fails);
-        self.value(&c)
+        self.compute(&c)
     }
 
     /// The EPC subtree at `s` and its value.

@@ -15,10 +15,17 @@ pub enum Memo {
 impl Memo {
     /// An empty store for keys of `len` words.
     pub fn new(len: usize) -> Self {
+        let room = 1 << 12;
         if len == 3 {
-            Memo::Small(FxHashMap::default())
+            Memo::Small(FxHashMap::with_capacity_and_hasher(
+                room,
+                Default::default(),
+            ))
         } else {
-            Memo::Big(FxHashMap::default())
+            Memo::Big(FxHashMap::with_capacity_and_hasher(
+                room,
+                Default::default(),
+            ))
         }
     }
 

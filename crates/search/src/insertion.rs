@@ -57,25 +57,35 @@ pub struct VertexInfo {
     pub cost: f64,
 }
 
-/// Cost of v's subtree restricted to `set` ⊆ F(v), below position `parent`,
-/// with the vertices that no longer split removed: the cost of the
-/// duplicated copy, computed without building it.
-pub fn restricted_cost(
-    inst: &Instance,
-    tree: &PolicyTree,
-    mut id: VertexId,
-    set: &FaultSet,
-    parent: usize,
-) -> f64 {
+/// Where v's subtree restricted to `set` ⊆ F(v) starts: the first vertex
+/// on the way down whose task still splits `set` (the others, which send
+/// all of `set` one way, are skipped), or the leaf reached.
+enum Restricted {
+    /// A leaf of the tree.
+    Leaf(usize),
+    /// A vertex whose task splits `set`.
+    Split(Cut),
+    /// A vertex id outside the tree.
+    Missing,
+}
+
+/// A vertex whose task splits the restricted set into `ps` (pass) and `fs`
+/// (fail).
+struct Cut {
+    task: usize,
+    pass: VertexId,
+    fail: VertexId,
+    ps: FaultSet,
+    fs: FaultSet,
+}
+
+/// The restriction walk shared by [`restricted_cost`] and
+/// [`restricted_copy`].
+#[inline]
+fn restrict(inst: &Instance, tree: &PolicyTree, mut id: VertexId, set: &FaultSet) -> Restricted {
     loop {
         match tree.get(id) {
-            Some(Vertex::Leaf { fault }) => {
-                return if parent == 0 {
-                    0.0
-                } else {
-                    inst.probabilities()[*fault] * inst.return_cost(parent)
-                }
-            }
+            Some(&Vertex::Leaf { fault }) => return Restricted::Leaf(fault),
             Some(&Vertex::Test { task, pass, fail }) => {
                 let (ps, fs) = inst.split(set, task);
                 if ps.is_empty() {
@@ -83,14 +93,40 @@ pub fn restricted_cost(
                 } else if fs.is_empty() {
                     id = pass;
                 } else {
-                    let q = inst.after(parent, task);
-                    return inst.probability(set) * inst.cost(parent, task)
-                        + restricted_cost(inst, tree, pass, &ps, q)
-                        + restricted_cost(inst, tree, fail, &fs, q);
+                    return Restricted::Split(Cut {
+                        task,
+                        pass,
+                        fail,
+                        ps,
+                        fs,
+                    });
                 }
             }
-            None => return f64::INFINITY,
+            None => return Restricted::Missing,
         }
+    }
+}
+
+/// Cost of v's subtree restricted to `set` ⊆ F(v), below position `parent`,
+/// with the vertices that no longer split removed: the cost of the
+/// duplicated copy, computed without building it.
+pub fn restricted_cost(
+    inst: &Instance,
+    tree: &PolicyTree,
+    id: VertexId,
+    set: &FaultSet,
+    parent: usize,
+) -> f64 {
+    match restrict(inst, tree, id, set) {
+        Restricted::Leaf(_) if parent == 0 => 0.0,
+        Restricted::Leaf(fault) => inst.probabilities()[fault] * inst.return_cost(parent),
+        Restricted::Split(c) => {
+            let q = inst.after(parent, c.task);
+            inst.probability(set) * inst.cost(parent, c.task)
+                + restricted_cost(inst, tree, c.pass, &c.ps, q)
+                + restricted_cost(inst, tree, c.fail, &c.fs, q)
+        }
+        Restricted::Missing => f64::INFINITY,
     }
 }
 
@@ -98,28 +134,54 @@ pub fn restricted_cost(
 pub fn restricted_copy(
     inst: &Instance,
     tree: &PolicyTree,
-    mut id: VertexId,
+    id: VertexId,
     set: &FaultSet,
     b: &mut TreeBuilder,
 ) -> VertexId {
-    loop {
-        match tree.get(id) {
-            Some(&Vertex::Test { task, pass, fail }) => {
-                let (ps, fs) = inst.split(set, task);
-                if ps.is_empty() {
-                    id = fail;
-                } else if fs.is_empty() {
-                    id = pass;
-                } else {
-                    let p = restricted_copy(inst, tree, pass, &ps, b);
-                    let f = restricted_copy(inst, tree, fail, &fs, b);
-                    return b.test(task, p, f);
-                }
-            }
-            Some(&Vertex::Leaf { fault }) => return b.leaf(fault),
-            None => return b.leaf(set.first().unwrap_or(0)),
+    match restrict(inst, tree, id, set) {
+        Restricted::Leaf(fault) => b.leaf(fault),
+        Restricted::Split(c) => {
+            let p = restricted_copy(inst, tree, c.pass, &c.ps, b);
+            let f = restricted_copy(inst, tree, c.fail, &c.fs, b);
+            b.test(c.task, p, f)
         }
+        Restricted::Missing => b.leaf(set.first().unwrap_or(0)),
     }
+}
+
+/// One insertion candidate at a vertex v: a task off v's path that splits
+/// F(v), as the straightforward (full re-pricing) search sees it.
+pub struct Candidate {
+    /// The task inserted at v.
+    pub task: usize,
+    /// F(v)'s faults that pass it.
+    pub ps: FaultSet,
+    /// F(v)'s faults that fail it.
+    pub fs: FaultSet,
+    /// The task's own share of the cost: P(F(v)) x cost(parent, task).
+    pub base: f64,
+    /// The robot's position after it.
+    pub q: usize,
+}
+
+/// Every insertion candidate at `info`'s vertex, in task order.
+pub fn candidates<'a>(
+    inst: &'a Instance,
+    info: &'a VertexInfo,
+) -> impl Iterator<Item = Candidate> + 'a {
+    let mass = inst.probability(&info.set);
+    (0..inst.n_tasks())
+        .filter(|&i| !info.path.contains(i) && inst.splits(&info.set, i))
+        .map(move |i| {
+            let (ps, fs) = inst.split(&info.set, i);
+            Candidate {
+                task: i,
+                ps,
+                fs,
+                base: mass * inst.cost(info.parent, i),
+                q: inst.after(info.parent, i),
+            }
+        })
 }
 
 /// Walks a valid tree and returns every vertex's info, in pre-order

@@ -93,7 +93,10 @@ fn bounded_duplication_is_exact_or_above_its_limit() {
             }
         }
     }
-    assert!(gave_up > 0, "a limit of half the value never stopped a walk");
+    assert!(
+        gave_up > 0,
+        "a limit of half the value never stopped a walk"
+    );
 }
 
 /// EPC's choice by its definition: the largest gain per cost (a zero-cost

@@ -120,11 +120,24 @@ impl Walk<'_, '_, '_> {
             mass,
         };
         let end = self.sc.live.len();
-        let vp = self.go(p, child(top, mid, pass));
-        let vf = if vp.is_finite() {
-            self.go(f, child(mid, end, fail))
+        // The heavier child first: a walk past its limit stops sooner (the
+        // value's sum keeps its order).
+        let (vp, vf) = if fail > pass {
+            let vf = self.go(f, child(mid, end, fail));
+            let vp = if vf.is_finite() {
+                self.go(p, child(top, mid, pass))
+            } else {
+                f64::INFINITY
+            };
+            (vp, vf)
         } else {
-            f64::INFINITY
+            let vp = self.go(p, child(top, mid, pass));
+            let vf = if vp.is_finite() {
+                self.go(f, child(mid, end, fail))
+            } else {
+                f64::INFINITY
+            };
+            (vp, vf)
         };
         self.sc.live.truncate(top);
         self.sc.used.truncate(utop);

@@ -202,7 +202,9 @@ impl<'m, 'a> Climb<'m, 'a> {
     /// change of the objective and kind; ties go to the earlier kind and
     /// the lower task (the order cut, then per task grow, duplicate,
     /// regenerate). The duplications are priced last, each given up once
-    /// it provably costs more than the best move found so far.
+    /// it provably costs more than the best move found so far or than
+    /// keeping the subtree: the best is exact when it improves, and only
+    /// an improving one is ever applied.
     fn best_here(
         &mut self,
         node: &Node,
@@ -264,10 +266,11 @@ impl<'m, 'a> Climb<'m, 'a> {
         dups.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
         for (_, i, base) in dups {
             // Past `limit`, the value minus `here` exceeds the best delta
-            // (the margin covers the rounding of both sums).
-            let limit = best.map_or(f64::INFINITY, |b| {
-                here + b.0 + 1e-7 * (here.abs() + b.0.abs())
-            });
+            // or zero (the margin covers the rounding of both sums): a move
+            // that does not improve is never applied (the threshold of
+            // `run` is negative), so which of them a vertex keeps is moot.
+            let bar = best.map_or(0.0, |b| b.0.min(0.0));
+            let limit = here + bar + 1e-7 * (here.abs() + bar.abs());
             let sc = &mut self.scratch;
             let v = restricted::duplicate_value(md, sc, node, s, i, base, limit);
             if v.is_finite() {

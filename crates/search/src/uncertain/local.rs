@@ -16,7 +16,8 @@
 //! deadline (status `time_limit`, the best tree so far).
 
 use super::epc::UncertainEpc;
-use super::posterior::{Model, Node, State};
+use super::posterior::{Model, Node, Splits, State};
+use super::restricted::{self, Scratch};
 use crate::local::Operators;
 use rustc_hash::FxHashMap;
 use std::time::Instant;
@@ -49,6 +50,13 @@ pub struct Climb<'m, 'a> {
     /// The best move at each vertex (by path), valid while neither the
     /// vertex's subtree nor its path changes.
     cache: FxHashMap<Vec<bool>, Option<(f64, Kind)>>,
+    /// The regeneration values at each vertex (by path), per task (NaN:
+    /// the task may not stand there): they depend on the vertex's state
+    /// only, so a move keeps those of the vertices not below it.
+    regen: FxHashMap<Vec<bool>, Vec<f64>>,
+    /// Scratch for pricing moves.
+    splits: Splits,
+    scratch: Scratch,
     /// Whether the deadline stopped the search.
     pub late: bool,
     /// Moves applied.
@@ -65,6 +73,9 @@ impl<'m, 'a> Climb<'m, 'a> {
             ops,
             deadline,
             cache: FxHashMap::default(),
+            regen: FxHashMap::default(),
+            splits: Splits::default(),
+            scratch: Scratch::default(),
             late: false,
             moves: 0,
         }
@@ -93,6 +104,8 @@ impl<'m, 'a> Climb<'m, 'a> {
             // subtrees or states) and above it (their subtrees).
             self.cache
                 .retain(|k, _| !(k.starts_with(&mv.path) || mv.path.starts_with(k)));
+            self.regen
+                .retain(|k, _| !(k.len() > mv.path.len() && k.starts_with(&mv.path)));
             tree = next;
             value = v;
             self.moves += 1;
@@ -168,7 +181,7 @@ impl<'m, 'a> Climb<'m, 'a> {
         let local = match self.cache.get(path.as_slice()) {
             Some(c) => *c,
             None => {
-                let c = self.best_here(node, s, here);
+                let c = self.best_here(node, s, here, path);
                 self.cache.insert(path.clone(), c);
                 c
             }
@@ -187,41 +200,83 @@ impl<'m, 'a> Climb<'m, 'a> {
 
     /// The best move at one vertex (`node` at `s`, worth `here`): its
     /// change of the objective and kind; ties go to the earlier kind and
-    /// the lower task.
-    fn best_here(&mut self, node: &Node, s: &State, here: f64) -> Option<(f64, Kind)> {
+    /// the lower task (the order cut, then per task grow, duplicate,
+    /// regenerate). The duplications are priced last, each given up once
+    /// it provably costs more than the best move found so far or than
+    /// keeping the subtree: the best is exact when it improves, and only
+    /// an improving one is ever applied.
+    fn best_here(
+        &mut self,
+        node: &Node,
+        s: &State,
+        here: f64,
+        path: &[bool],
+    ) -> Option<(f64, Kind)> {
         let md = self.model;
-        let mut best: Option<(f64, Kind)> = None;
-        let mut offer = |delta: f64, kind: Kind| {
-            if best.is_none_or(|b| delta < b.0) {
-                best = Some((delta, kind));
+        // (delta, rank in the order above, kind)
+        let mut best: Option<(f64, usize, Kind)> = None;
+        let offer = |best: &mut Option<(f64, usize, Kind)>, delta: f64, rank: usize, kind| {
+            if best.is_none_or(|b| delta < b.0 || (delta == b.0 && rank < b.1)) {
+                *best = Some((delta, rank, kind));
             }
         };
         if let Node::Test(..) = node {
-            offer(md.stop(s).0 - here, Kind::Cut);
+            offer(&mut best, md.stop(s).0 - here, 0, Kind::Cut);
         }
         let mass = Model::mass(s);
+        md.splits(&s.live, &mut self.splits);
+        let mut dups = Vec::new();
+        let regen = self.regen.get(path).cloned();
+        let mut fresh = vec![f64::NAN; md.n];
         for i in 0..md.n {
-            if !md.valid(s, i) {
+            if s.is_used(i) || !(self.splits.fail[i] > 0.0 && self.splits.pass[i] > 0.0) {
                 continue;
             }
             let base = mass * md.inst.cost(s.pos, i);
-            let (ps, fs) = (md.child(s, i, false), md.child(s, i, true));
             if let Node::Leaf = node {
-                let v = base + md.stop(&ps).0 + md.stop(&fs).0;
-                offer(v - here, Kind::Grow(i));
+                let v = base + md.child_stop(s, i, false) + md.child_stop(s, i, true);
+                offer(&mut best, v - here, 3 * i + 1, Kind::Grow(i));
                 continue;
             }
-            if self.ops.duplication {
-                let v = base
-                    + md.restricted_value(node, &ps, (i, false))
-                    + md.restricted_value(node, &fs, (i, true));
-                offer(v - here, Kind::Duplicate(i));
-            }
             if self.ops.regeneration {
-                let v = base + self.epc.value(&ps) + self.epc.value(&fs);
-                offer(v - here, Kind::Regenerate(i));
+                let v = match regen.as_ref().map(|r| r[i]) {
+                    Some(v) => v,
+                    None => {
+                        let v = base
+                            + self.epc.child_value(s, i, false)
+                            + self.epc.child_value(s, i, true);
+                        fresh[i] = v;
+                        v
+                    }
+                };
+                offer(&mut best, v - here, 3 * i + 3, Kind::Regenerate(i));
+                if self.ops.duplication {
+                    dups.push((v, i, base));
+                }
+            } else if self.ops.duplication {
+                dups.push((0.0, i, base));
             }
         }
-        best
+        if regen.is_none() && self.ops.regeneration && matches!(node, Node::Test(..)) {
+            self.regen.insert(path.to_vec(), fresh);
+        }
+        // The duplications in the order of their regenerations' values (a
+        // good bound early): the best is the least (delta, rank) whatever
+        // the order.
+        dups.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        for (_, i, base) in dups {
+            // Past `limit`, the value minus `here` exceeds the best delta
+            // or zero (the margin covers the rounding of both sums): a move
+            // that does not improve is never applied (the threshold of
+            // `run` is negative), so which of them a vertex keeps is moot.
+            let bar = best.map_or(0.0, |b| b.0.min(0.0));
+            let limit = here + bar + 1e-7 * (here.abs() + bar.abs());
+            let sc = &mut self.scratch;
+            let v = restricted::duplicate_value(md, sc, node, s, i, base, limit);
+            if v.is_finite() {
+                offer(&mut best, v - here, 3 * i + 2, Kind::Duplicate(i));
+            }
+        }
+        best.map(|b| (b.0, b.2))
     }
 }

@@ -300,8 +300,8 @@ impl Limits {
             }
             // A rollout's parameters change its result.
             Method::Rollout(c) => format!(
-                "leaf={};starts={};kicks={};alts={};rounds={};deep={};scaled={}",
-                c.leaf_size, c.starts, c.kicks, c.alts, c.rounds, c.deep, c.scaled
+                "leaf={};starts={};kicks={};alts={};rounds={};deep={};cands={};scaled={}",
+                c.leaf_size, c.starts, c.kicks, c.alts, c.rounds, c.deep, c.cands, c.scaled
             ),
             _ => String::new(),
         };

@@ -2,6 +2,7 @@
 //! [`crate::rollout()`] for the method).
 
 use crate::bounds::Bounds;
+use crate::candidates::Candidates;
 use crate::epc::Epc;
 use crate::flat::{FailWords, Flat, Node};
 use crate::insertion::Regenerate;
@@ -27,6 +28,13 @@ pub struct Hybrid<'a> {
     steps: u64,
     /// (set, parent) -> (cost, task) of rollout over the base heuristic.
     rmemo: FxHashMap<(FaultSet, u32), (f64, u32)>,
+    /// set -> (P(set), the extra moves of [`Bounds::extra_moves`]): the
+    /// exact part asks for the same set below many parents.
+    sets: FxHashMap<FaultSet, (f64, f64)>,
+    /// The EPC ranking of the rollout look-ahead's candidates.
+    ranking: Candidates,
+    /// Most candidates looked ahead per vertex (0 = every splitting task).
+    limit: usize,
 }
 
 impl<'a> Hybrid<'a> {
@@ -43,7 +51,28 @@ impl<'a> Hybrid<'a> {
             late: false,
             steps: 0,
             rmemo: FxHashMap::default(),
+            sets: FxHashMap::default(),
+            ranking: Candidates::new(inst),
+            limit: 0,
         }
+    }
+
+    /// Looks ahead at most `limit` tasks per vertex, the best by EPC's
+    /// ratio (0 = every splitting task, the default).
+    pub fn set_candidates(&mut self, limit: usize) {
+        self.limit = limit;
+    }
+
+    /// The look-ahead's candidates at (set, parent): the splitting tasks
+    /// that `skip` keeps, best EPC ratio first, at most the limit.
+    pub fn candidates(
+        &self,
+        set: &FaultSet,
+        parent: usize,
+        skip: impl Fn(usize) -> bool,
+    ) -> Vec<usize> {
+        self.ranking
+            .ranked(self.inst, set, parent, self.limit, skip)
     }
 
     /// Whether the deadline was found passed (no new check).
@@ -163,12 +192,11 @@ impl<'a> Hybrid<'a> {
     /// until even its own move plus the cheapest return home cannot win.
     fn exact(&mut self, set: &FaultSet, parent: usize) -> (f64, u32) {
         let inst = self.inst;
-        let mass = inst.probability(set);
+        // P(set), and what every tree for the set adds beyond its first
+        // move and the returns home (see [`crate::bounds`]).
+        let (mass, extra) = self.set_info(set);
         self.order(parent);
         let min_return = self.bounds.min_return_from(parent);
-        // What every tree for the set adds beyond its first move and the
-        // returns home (see [`crate::bounds`]).
-        let extra = self.bounds.extra_moves(inst, set, mass);
         let mut best = (f64::INFINITY, LEAF);
         for idx in 0..inst.n_tasks() {
             let i = self.order[parent][idx] as usize;
@@ -195,13 +223,26 @@ impl<'a> Hybrid<'a> {
         best
     }
 
+    /// P(set) and [`Bounds::extra_moves`] of `set`, remembered.
+    fn set_info(&mut self, set: &FaultSet) -> (f64, f64) {
+        if let Some(&e) = self.sets.get(set) {
+            return e;
+        }
+        let mass = self.inst.probability(set);
+        let e = (mass, self.bounds.extra_moves(self.inst, set, mass));
+        self.sets.insert(set.clone(), e);
+        e
+    }
+
     /// A lower bound on any subtree for (set, parent): a leaf's exact cost,
-    /// or [`Bounds::lower`].
+    /// or [`Bounds::lower`] (the same sum, with the set's terms remembered).
     fn lower(&mut self, set: &FaultSet, parent: usize) -> f64 {
         if set.len() <= 1 {
             return self.leaf_cost(set, parent);
         }
-        self.bounds.lower(self.inst, set, parent)
+        let (mass, extra) = self.set_info(set);
+        mass * (self.bounds.min_move(self.inst, parent) + self.bounds.min_return_from(parent))
+            + extra
     }
 
     /// Builds the base heuristic's subtree for (set, parent).
@@ -229,15 +270,13 @@ impl<'a> Hybrid<'a> {
         b.test(i, p, f)
     }
 
-    /// The rollout choice at (set, parent): the splitting task with the
-    /// cheapest one-step look-ahead over the base heuristic.
+    /// The rollout choice at (set, parent): the candidate with the
+    /// cheapest one-step look-ahead over the base heuristic (ties to the
+    /// lower index).
     fn rollout_choice(&mut self, set: &FaultSet, parent: usize) -> Option<usize> {
         let mut best: Option<(f64, usize)> = None;
         let mass = self.inst.probability(set);
-        for i in 0..self.inst.n_tasks() {
-            if !self.inst.splits(set, i) {
-                continue;
-            }
+        for i in self.candidates(set, parent, |_| false) {
             if let Some((b, _)) = best {
                 // No subtree beats the bound: the look-ahead cannot win.
                 let (ps, fs) = self.inst.split(set, i);
@@ -248,7 +287,7 @@ impl<'a> Hybrid<'a> {
                 }
             }
             let v = self.with_task(set, parent, i);
-            if best.is_none_or(|b| v < b.0) {
+            if best.is_none_or(|b| v < b.0 || (v == b.0 && i < b.1)) {
                 best = Some((v, i));
             }
         }

@@ -79,10 +79,8 @@ pub(crate) fn kick(
         let parent = flat.parent_pos[v];
         let on_path = flat.path(inst.n_tasks(), v);
         let mut alts: Vec<(f64, usize)> = Vec::new();
-        for i in (0..inst.n_tasks()).filter(|&i| i != now && !on_path[i]) {
-            if inst.splits(&set, i) {
-                alts.push((h.with_task(&set, parent, i), i));
-            }
+        for i in h.candidates(&set, parent, |i| i == now || on_path[i]) {
+            alts.push((h.with_task(&set, parent, i), i));
         }
         alts.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
         let Some(&(_, task)) = alts.get(k / per) else {

@@ -32,6 +32,7 @@
 //! ```
 
 pub mod bounds;
+pub mod candidates;
 pub mod climb;
 pub mod epc;
 pub mod flat;

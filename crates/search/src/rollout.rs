@@ -47,6 +47,9 @@ pub struct RolloutConfig {
     /// rollout (stronger, up to N times slower per set), larger ones by the
     /// base heuristic; 0 = never.
     pub deep: usize,
+    /// Candidates looked ahead per vertex by rollout: the best `cands`
+    /// splitting tasks by EPC's ratio (0 = every splitting task).
+    pub cands: usize,
     /// Above [`LIGHT_ABOVE`] faults, use [`RolloutConfig::light`] instead
     /// (what `--method best` does: rollout's work grows steeply with size).
     pub scaled: bool,
@@ -69,6 +72,7 @@ impl Default for RolloutConfig {
             kicks: 8,
             alts: 1,
             deep: 0,
+            cands: 0,
             scaled: false,
         }
     }
@@ -98,7 +102,8 @@ impl RolloutConfig {
     /// Parses the parameters after `rollout:` on the command line: a comma
     /// list of `leaf=S` (1 to 16), `starts=M` (1 to 64), `kicks=K` (0 to
     /// 1000), `alts=A` (1 to 64), `rounds=R` (1 to
-    /// 100), `deep=D` (0 to 100000) and `deep` (every set); an empty string
+    /// 100), `deep=D` (0 to 100000), `deep` (every set) and `cands=C` (0 to
+    /// 100000, 0 = every task); an empty string
     /// gives the defaults.
     pub fn parse(spec: &str) -> Result<RolloutConfig, String> {
         let mut c = RolloutConfig::default();
@@ -115,9 +120,10 @@ impl RolloutConfig {
                 "alts" => 1..=64,
                 "rounds" => 1..=100,
                 "deep" => 0..=100_000,
+                "cands" => 0..=100_000,
                 _ => {
                     return Err(format!(
-                        "rollout parameter {part:?}: expected leaf=S, starts=M, kicks=K, alts=A, rounds=R, deep=D or deep"
+                        "rollout parameter {part:?}: expected leaf=S, starts=M, kicks=K, alts=A, rounds=R, deep=D, cands=C or deep"
                     ))
                 }
             };
@@ -138,6 +144,7 @@ impl RolloutConfig {
                 "kicks" => c.kicks = v,
                 "alts" => c.alts = v,
                 "deep" => c.deep = v,
+                "cands" => c.cands = v,
                 _ => c.rounds = v,
             }
         }
@@ -203,13 +210,16 @@ pub fn rollout_until(inst: &Instance, cfg: RolloutConfig, deadline: Option<Insta
     let ls_value = ls.value;
     keep(ls.tree, ls.value, &mut best);
     let mut hybrid = Hybrid::new(inst, cfg.leaf_size, deadline);
+    hybrid.set_candidates(cfg.cands);
     // The root tasks by their rollout value; each of the first `starts`
     // gives a start: that task at the root, rollout below, then polish.
     let all = inst.all_faults();
-    let mut roots: Vec<(f64, usize)> = (0..inst.n_tasks())
-        .filter(|&i| all.len() > 1 && inst.splits(&all, i))
-        .map(|i| (hybrid.with_task(&all, 0, i), i))
-        .collect();
+    let mut roots: Vec<(f64, usize)> = Vec::new();
+    if all.len() > 1 {
+        for i in hybrid.candidates(&all, 0, |_| false) {
+            roots.push((hybrid.with_task(&all, 0, i), i));
+        }
+    }
     roots.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
     let mut tried = 0;
     for &(_, i) in roots.iter().take(cfg.starts.max(1)) {

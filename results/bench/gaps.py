@@ -26,6 +26,8 @@ for line in p.stderr.splitlines():
     if m and f"diag{m[1]}_{m[2]}" in opt:
         o = opt[f"diag{m[1]}_{m[2]}"]
         gaps.setdefault(m[1], []).append(100 * (float(m[3]) - o) / o)
+if os.environ.get("GAPS_EACH"):
+    print({s: [round(x, 4) for x in g] for s, g in gaps.items()})
 for s in sizes.split(","):
     g = gaps.get(s, [])
     if g:

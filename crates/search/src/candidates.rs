@@ -82,3 +82,41 @@ impl Candidates {
         keyed.into_iter().map(|k| k.2).collect()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::epc::Epc;
+    use diagseq_core::generator::{generate, GeneratorConfig};
+
+    /// The ranking puts EPC's choice first and lists exactly the splitting
+    /// tasks (the limit truncating it), on random sets, zero-cost ties too.
+    #[test]
+    fn the_first_candidate_is_epcs_choice_and_only_splitting_tasks_are_listed() {
+        for (n, k, seed, scale) in [(8, 20, 1, 1.0), (30, 60, 2, 1.0), (40, 200, 3, 0.0)] {
+            let inst = generate(&GeneratorConfig::new(n, k, seed), 1)
+                .unwrap()
+                .scaled(scale);
+            let (epc, ranking) = (Epc::new(&inst), Candidates::new(&inst));
+            let mut r: u64 = 0x9E37_79B9_7F4A_7C15 ^ seed;
+            for _ in 0..200 {
+                r ^= r << 13;
+                r ^= r >> 7;
+                r ^= r << 17;
+                let set =
+                    FaultSet::from_iter_width(k, (0..k).filter(|&f| (r >> (f % 59)) & 1 == 1));
+                let parent = (r % inst.n_positions() as u64) as usize;
+                let all = ranking.ranked(&inst, &set, parent, 0, |_| false);
+                let splitting: Vec<usize> = (0..n).filter(|&i| inst.splits(&set, i)).collect();
+                let mut sorted = all.clone();
+                sorted.sort_unstable();
+                assert_eq!(sorted, splitting, "{n}x{k}: the splitting tasks");
+                assert_eq!(all.first().copied(), epc.choose(&set, parent), "{n}x{k}");
+                let three = ranking.ranked(&inst, &set, parent, 3, |_| false);
+                assert_eq!(three[..], all[..all.len().min(3)], "{n}x{k}: the limit");
+                let skipped = ranking.ranked(&inst, &set, parent, 0, |i| i % 2 == 0);
+                assert!(skipped.iter().all(|i| i % 2 == 1), "{n}x{k}: skip");
+            }
+        }
+    }
+}

@@ -210,17 +210,35 @@ impl<'a> Hybrid<'a> {
             let (ps, fs) = inst.split(set, i);
             let q = inst.after(parent, i);
             // Skip the task when even the cheapest completion of both
-            // children cannot beat the best so far (no new states).
-            let lb = mass * c + self.lower(&ps, q) + self.lower(&fs, q);
+            // children cannot beat the best so far (no new states); a
+            // child already solved counts with its value.
+            let (kp, kf) = (self.known(&ps, q), self.known(&fs, q));
+            let lb = mass * c + kp.unwrap_or_else(|b| b) + kf.unwrap_or_else(|b| b);
             if lb > best.0 {
                 continue;
             }
-            let v = mass * c + self.entry(&ps, q).0 + self.entry(&fs, q).0;
+            let vp = kp.unwrap_or_else(|_| self.entry(&ps, q).0);
+            let vf = kf.unwrap_or_else(|_| self.entry(&fs, q).0);
+            let v = mass * c + vp + vf;
             if v < best.0 || (v == best.0 && (i as u32) < best.1) {
                 best = (v, i as u32);
             }
         }
         best
+    }
+
+    /// `Ok(cost)` of the base heuristic when it is known without work (a
+    /// leaf, a stored set), else `Err(lower bound)`.
+    fn known(&mut self, set: &FaultSet, parent: usize) -> Result<f64, f64> {
+        if set.len() <= 1 {
+            return Ok(self.leaf_cost(set, parent));
+        }
+        if set.len() > 2 {
+            if let Some(&(v, _)) = self.memo.get(&(set.clone(), parent as u32)) {
+                return Ok(v);
+            }
+        }
+        Err(self.lower(set, parent))
     }
 
     /// P(set) and [`Bounds::extra_moves`] of `set`, remembered.

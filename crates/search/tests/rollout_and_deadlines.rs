@@ -14,12 +14,14 @@ proptest! {
     #![proptest_config(ProptestConfig::with_cases(60))]
     #[test]
     fn rollout_is_never_worse_than_epc_or_ls_and_never_below_the_optimum(
-        n in 2usize..=6, k in 2usize..=6, seed in 0u64..1000, leaf in 1usize..=4
+        n in 2usize..=6, k in 2usize..=6, seed in 0u64..1000, leaf in 1usize..=4,
+        cands in 0usize..=3
     ) {
         prop_assume!(k <= 1 << n);
         let inst = generate(&GeneratorConfig::new(n, k, seed), 1).unwrap();
         let (opt, _) = brute_force(&inst).unwrap();
-        let cfg = RolloutConfig { leaf_size: leaf, ..RolloutConfig::default() };
+        // cands = 0: every splitting task looked ahead; 1 to 3: the best by EPC.
+        let cfg = RolloutConfig { leaf_size: leaf, cands, ..RolloutConfig::default() };
         let mut out = rollout(&inst, cfg);
         out.verify(&inst, 1e-9).unwrap();
         let v = out.value.unwrap();
@@ -129,6 +131,9 @@ fn rollout_parameters_are_parsed_and_bad_ones_named() {
     let c = RolloutConfig::parse("leaf=4,starts=2,deep").unwrap();
     assert_eq!((c.leaf_size, c.starts, c.deep), (4, 2, usize::MAX));
     assert_eq!(RolloutConfig::parse("deep=12").unwrap().deep, 12);
+    assert_eq!(RolloutConfig::parse("cands=8").unwrap().cands, 8);
+    let e = RolloutConfig::parse("cands=-1").unwrap_err();
+    assert!(e.contains("cands") && e.contains("\"-1\""), "{e}");
     assert_eq!(RolloutConfig::parse("").unwrap(), RolloutConfig::default());
     let e = RolloutConfig::parse("leaf=40").unwrap_err();
     assert!(e.contains("leaf") && e.contains("\"40\""), "{e}");

@@ -299,9 +299,20 @@ impl Limits {
                 }
             }
             // A rollout's parameters change its result.
+            // (cands only when set, so rows run before it existed still match.)
             Method::Rollout(c) => format!(
-                "leaf={};starts={};kicks={};alts={};rounds={};deep={};cands={};scaled={}",
-                c.leaf_size, c.starts, c.kicks, c.alts, c.rounds, c.deep, c.cands, c.scaled
+                "leaf={};starts={};kicks={};alts={};rounds={};deep={};{}scaled={}",
+                c.leaf_size,
+                c.starts,
+                c.kicks,
+                c.alts,
+                c.rounds,
+                c.deep,
+                match c.cands {
+                    0 => String::new(),
+                    n => format!("cands={n};"),
+                },
+                c.scaled
             ),
             _ => String::new(),
         };

@@ -76,6 +76,11 @@ impl<R: Regenerate> Climber<'_, '_, R> {
         let w = self.fw.w;
         let (mut pw, mut fw) = (vec![0u64; w], vec![0u64; w]);
         let mut out = Vec::new();
+        let regen_tasks = if self.ops.regeneration {
+            self.epc.regen_tasks(flat.set(v), k, flat.parent_pos[v])
+        } else {
+            None
+        };
         for (i, &on) in on_path.iter().enumerate() {
             if on || !flat.splits(&self.fw, v, i) {
                 continue;
@@ -87,7 +92,7 @@ impl<R: Regenerate> Climber<'_, '_, R> {
             } else {
                 f64::NAN
             };
-            let regen = if self.ops.regeneration {
+            let regen = if self.ops.regeneration && regen_tasks.as_ref().is_none_or(|m| m[i]) {
                 let (set, fail) = (flat.set(v), self.fw.of(i));
                 for j in 0..w {
                     pw[j] = set[j] & !fail[j];

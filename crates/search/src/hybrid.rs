@@ -35,6 +35,9 @@ pub struct Hybrid<'a> {
     ranking: Candidates,
     /// Most candidates looked ahead per vertex (0 = every splitting task).
     limit: usize,
+    /// Most tasks whose regeneration local search prices per vertex (0 =
+    /// every task).
+    regen_limit: usize,
 }
 
 impl<'a> Hybrid<'a> {
@@ -54,7 +57,15 @@ impl<'a> Hybrid<'a> {
             sets: FxHashMap::default(),
             ranking: Candidates::new(inst),
             limit: 0,
+            regen_limit: 0,
         }
+    }
+
+    /// Local search over this heuristic prices insertion-with-regeneration
+    /// only for the best `limit` tasks by EPC's ratio at each vertex (0 =
+    /// every task, the default).
+    pub fn set_regen_candidates(&mut self, limit: usize) {
+        self.regen_limit = limit;
     }
 
     /// Looks ahead at most `limit` tasks per vertex, the best by EPC's
@@ -243,6 +254,10 @@ impl<'a> Hybrid<'a> {
 
     /// P(set) and [`Bounds::extra_moves`] of `set`, remembered.
     fn set_info(&mut self, set: &FaultSet) -> (f64, f64) {
+        if set.len() <= 2 {
+            // No moves beyond the first: nothing to remember.
+            return (self.inst.probability(set), 0.0);
+        }
         if let Some(&e) = self.sets.get(set) {
             return e;
         }
@@ -418,6 +433,20 @@ impl Regenerate for Hybrid<'_> {
     }
     fn build(&mut self, set: &FaultSet, parent: usize, b: &mut TreeBuilder) -> VertexId {
         Hybrid::build(self, set, parent, b)
+    }
+    fn regen_tasks(&mut self, words: &[u64], width: usize, parent: usize) -> Option<Vec<bool>> {
+        if self.regen_limit == 0 {
+            return None;
+        }
+        let set = FaultSet::from_words(width, words);
+        let mut mask = vec![false; self.inst.n_tasks()];
+        for i in self
+            .ranking
+            .ranked(self.inst, &set, parent, self.regen_limit, |_| false)
+        {
+            mask[i] = true;
+        }
+        Some(mask)
     }
 }
 

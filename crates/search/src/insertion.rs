@@ -29,6 +29,13 @@ pub trait Regenerate {
     fn cost_words(&mut self, words: &[u64], width: usize, parent: usize) -> f64 {
         self.cost(&FaultSet::from_words(width, words), parent)
     }
+    /// The tasks whose insertion-with-regeneration local search prices at a
+    /// vertex whose set has these words (`mask[i]` for task i), below
+    /// `parent`; `None`, the default, prices every task (the paper's
+    /// neighbourhood). A costly heuristic may narrow it to a candidate list.
+    fn regen_tasks(&mut self, _words: &[u64], _width: usize, _parent: usize) -> Option<Vec<bool>> {
+        None
+    }
 }
 
 impl Regenerate for Epc<'_> {

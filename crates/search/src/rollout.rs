@@ -50,6 +50,10 @@ pub struct RolloutConfig {
     /// Candidates looked ahead per vertex by rollout: the best `cands`
     /// splitting tasks by EPC's ratio (0 = every splitting task).
     pub cands: usize,
+    /// In the local search over the base heuristic, insertion-with-
+    /// regeneration is priced for the best `regen` tasks by EPC's ratio at
+    /// each vertex only (0 = every task).
+    pub regen: usize,
     /// Above [`LIGHT_ABOVE`] faults, use [`RolloutConfig::light`] instead
     /// (what `--method best` does: rollout's work grows steeply with size).
     pub scaled: bool,
@@ -73,6 +77,7 @@ impl Default for RolloutConfig {
             alts: 1,
             deep: 0,
             cands: 0,
+            regen: 0,
             scaled: false,
         }
     }
@@ -103,7 +108,7 @@ impl RolloutConfig {
     /// list of `leaf=S` (1 to 16), `starts=M` (1 to 64), `kicks=K` (0 to
     /// 1000), `alts=A` (1 to 64), `rounds=R` (1 to
     /// 100), `deep=D` (0 to 100000), `deep` (every set) and `cands=C` (0 to
-    /// 100000, 0 = every task); an empty string
+    /// 100000, 0 = every task), `regen=G` (the same); an empty string
     /// gives the defaults.
     pub fn parse(spec: &str) -> Result<RolloutConfig, String> {
         let mut c = RolloutConfig::default();
@@ -120,10 +125,10 @@ impl RolloutConfig {
                 "alts" => 1..=64,
                 "rounds" => 1..=100,
                 "deep" => 0..=100_000,
-                "cands" => 0..=100_000,
+                "cands" | "regen" => 0..=100_000,
                 _ => {
                     return Err(format!(
-                        "rollout parameter {part:?}: expected leaf=S, starts=M, kicks=K, alts=A, rounds=R, deep=D, cands=C or deep"
+                        "rollout parameter {part:?}: expected leaf=S, starts=M, kicks=K, alts=A, rounds=R, deep=D, cands=C, regen=G or deep"
                     ))
                 }
             };
@@ -145,6 +150,7 @@ impl RolloutConfig {
                 "alts" => c.alts = v,
                 "deep" => c.deep = v,
                 "cands" => c.cands = v,
+                "regen" => c.regen = v,
                 _ => c.rounds = v,
             }
         }
@@ -211,6 +217,7 @@ pub fn rollout_until(inst: &Instance, cfg: RolloutConfig, deadline: Option<Insta
     keep(ls.tree, ls.value, &mut best);
     let mut hybrid = Hybrid::new(inst, cfg.leaf_size, deadline);
     hybrid.set_candidates(cfg.cands);
+    hybrid.set_regen_candidates(cfg.regen);
     // The root tasks by their rollout value; each of the first `starts`
     // gives a start: that task at the root, rollout below, then polish.
     let all = inst.all_faults();

@@ -299,19 +299,16 @@ impl Limits {
                 }
             }
             // A rollout's parameters change its result.
-            // (cands only when set, so rows run before it existed still match.)
             Method::Rollout(c) => format!(
-                "leaf={};starts={};kicks={};alts={};rounds={};deep={};{}scaled={}",
+                "leaf={};starts={};kicks={};alts={};rounds={};deep={};cands={};regen={};scaled={}",
                 c.leaf_size,
                 c.starts,
                 c.kicks,
                 c.alts,
                 c.rounds,
                 c.deep,
-                match c.cands {
-                    0 => String::new(),
-                    n => format!("cands={n};"),
-                },
+                c.cands,
+                c.regen,
                 c.scaled
             ),
             _ => String::new(),

@@ -68,7 +68,11 @@ impl Default for RolloutConfig {
         // Measured on the seed-1 instances against the proven optimum
         // (README, Performance): exact subtrees of 7 faults and 8 kicks of
         // one alternative each halve the 30x60 mean gap of 6 / 24 / 3 at
-        // about the same time, and equal it at 25x40 and 40x80.
+        // about the same time, and equal it at 25x40 and 40x80. Candidate
+        // lists (6 look-ahead tasks, 8 regenerations per vertex) take 2 to
+        // 4 times less time, with the same optima at 25x40, the mean gap
+        // 0.174 -> 0.196 % at 30x60, 0.065 -> 0.068 % at 40x80 and
+        // 0.119 -> 0.063 % at 50x100 (results/bench/best.txt).
         RolloutConfig {
             leaf_size: 7,
             rounds: 4,
@@ -76,8 +80,8 @@ impl Default for RolloutConfig {
             kicks: 8,
             alts: 1,
             deep: 0,
-            cands: 0,
-            regen: 0,
+            cands: 6,
+            regen: 8,
             scaled: false,
         }
     }
@@ -93,13 +97,16 @@ impl RolloutConfig {
         }
     }
 
-    /// One start, no kicks, exact subtrees of at most 4 faults: about 20
-    /// times faster than the defaults at 100x200.
+    /// One start, no kicks, exact subtrees of at most 4 faults, every task
+    /// looked ahead and regenerated: about 20 times faster than the
+    /// defaults without candidate lists at 100x200.
     pub fn light() -> RolloutConfig {
         RolloutConfig {
             leaf_size: 4,
             starts: 1,
             kicks: 0,
+            cands: 0,
+            regen: 0,
             ..RolloutConfig::default()
         }
     }

@@ -15,13 +15,14 @@ proptest! {
     #[test]
     fn rollout_is_never_worse_than_epc_or_ls_and_never_below_the_optimum(
         n in 2usize..=6, k in 2usize..=6, seed in 0u64..1000, leaf in 1usize..=4,
-        cands in 0usize..=3
+        cands in 0usize..=3, regen in 0usize..=3
     ) {
         prop_assume!(k <= 1 << n);
         let inst = generate(&GeneratorConfig::new(n, k, seed), 1).unwrap();
         let (opt, _) = brute_force(&inst).unwrap();
-        // cands = 0: every splitting task looked ahead; 1 to 3: the best by EPC.
-        let cfg = RolloutConfig { leaf_size: leaf, cands, ..RolloutConfig::default() };
+        // cands, regen = 0: every splitting task looked ahead, regenerated;
+        // 1 to 3: the best by EPC.
+        let cfg = RolloutConfig { leaf_size: leaf, cands, regen, ..RolloutConfig::default() };
         let mut out = rollout(&inst, cfg);
         out.verify(&inst, 1e-9).unwrap();
         let v = out.value.unwrap();
@@ -132,6 +133,7 @@ fn rollout_parameters_are_parsed_and_bad_ones_named() {
     assert_eq!((c.leaf_size, c.starts, c.deep), (4, 2, usize::MAX));
     assert_eq!(RolloutConfig::parse("deep=12").unwrap().deep, 12);
     assert_eq!(RolloutConfig::parse("cands=8").unwrap().cands, 8);
+    assert_eq!(RolloutConfig::parse("regen=0").unwrap().regen, 0);
     let e = RolloutConfig::parse("cands=-1").unwrap_err();
     assert!(e.contains("cands") && e.contains("\"-1\""), "{e}");
     assert_eq!(RolloutConfig::parse("").unwrap(), RolloutConfig::default());

@@ -38,6 +38,9 @@ pub struct Hybrid<'a> {
     /// Most tasks whose regeneration local search prices per vertex (0 =
     /// every task).
     regen_limit: usize,
+    /// (set, parent) -> those tasks (local search asks again after every
+    /// kick).
+    masks: FxHashMap<(FaultSet, u32), Vec<bool>>,
 }
 
 impl<'a> Hybrid<'a> {
@@ -58,6 +61,7 @@ impl<'a> Hybrid<'a> {
             ranking: Candidates::new(inst),
             limit: 0,
             regen_limit: 0,
+            masks: FxHashMap::default(),
         }
     }
 
@@ -438,14 +442,18 @@ impl Regenerate for Hybrid<'_> {
         if self.regen_limit == 0 {
             return None;
         }
-        let set = FaultSet::from_words(width, words);
+        let key = (FaultSet::from_words(width, words), parent as u32);
+        if let Some(m) = self.masks.get(&key) {
+            return Some(m.clone());
+        }
         let mut mask = vec![false; self.inst.n_tasks()];
-        for i in self
+        let ranked = self
             .ranking
-            .ranked(self.inst, &set, parent, self.regen_limit, |_| false)
-        {
+            .ranked(self.inst, &key.0, parent, self.regen_limit, |_| false);
+        for i in ranked {
             mask[i] = true;
         }
+        self.masks.insert(key, mask.clone());
         Some(mask)
     }
 }

@@ -5,7 +5,7 @@
 //! A rollout look-ahead builds the base heuristic's subtree below each
 //! candidate, which is where the rollout method spends most of its time; the
 //! entropy-per-cost ranking of all splitting tasks costs one pass over their
-//! fail sets. The ranking is EPC's own (see [`crate::epc`]): zero-cost tasks
+//! fail sets. The ranking is EPC's own (see [`mod@crate::epc`]): zero-cost tasks
 //! first by entropy, then by entropy per unit of time, ties to the lower
 //! index, so the first candidate is always EPC's choice and a rollout over a
 //! list of one is EPC.

@@ -10,6 +10,11 @@
 //! task i minimising `P(F) t[j][i] + H(F_pass, i) + H(F_fail, i)` and recurse —
 //! is never worse than H itself, which is never worse than EPC.
 //!
+//! Candidate lists keep it fast: the look-ahead tries only the `cands`
+//! splitting tasks with the best EPC ratio at a vertex, and the local search
+//! over H prices insertion-with-regeneration for the `regen` best tasks by
+//! EPC ratio only (see [`crate::candidates`]).
+//!
 //! The rollout tree is then improved by the paper's local search (both
 //! operators); the local optimum's small subtrees (|F| <= `leaf_size`) are
 //! replaced by exact ones where that is cheaper, and local search runs

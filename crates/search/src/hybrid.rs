@@ -2,12 +2,14 @@
 //! [`crate::rollout()`] for the method).
 
 use crate::bounds::Bounds;
+use crate::candidates::Candidates;
 use crate::epc::Epc;
-use crate::flat::{FailWords, Flat, Node};
-use crate::insertion::Regenerate;
-use diagseq_core::{FaultSet, Instance, PolicyTree, TreeBuilder, VertexId};
+use diagseq_core::{FaultSet, Instance, TreeBuilder, VertexId};
 use rustc_hash::FxHashMap;
 use std::time::Instant;
+
+mod lookahead;
+pub use lookahead::ByRollout;
 
 const LEAF: u32 = u32::MAX;
 
@@ -27,6 +29,19 @@ pub struct Hybrid<'a> {
     steps: u64,
     /// (set, parent) -> (cost, task) of rollout over the base heuristic.
     rmemo: FxHashMap<(FaultSet, u32), (f64, u32)>,
+    /// set -> (P(set), the extra moves of [`Bounds::extra_moves`]): the
+    /// exact part asks for the same set below many parents.
+    sets: FxHashMap<FaultSet, (f64, f64)>,
+    /// The EPC ranking of the rollout look-ahead's candidates.
+    ranking: Candidates,
+    /// Most candidates looked ahead per vertex (0 = every splitting task).
+    limit: usize,
+    /// Most tasks whose regeneration local search prices per vertex (0 =
+    /// every task).
+    regen_limit: usize,
+    /// (set, parent) -> those tasks (local search asks again after every
+    /// kick).
+    masks: FxHashMap<(FaultSet, u32), Vec<bool>>,
 }
 
 impl<'a> Hybrid<'a> {
@@ -43,7 +58,37 @@ impl<'a> Hybrid<'a> {
             late: false,
             steps: 0,
             rmemo: FxHashMap::default(),
+            sets: FxHashMap::default(),
+            ranking: Candidates::new(inst),
+            limit: 0,
+            regen_limit: 0,
+            masks: FxHashMap::default(),
         }
+    }
+
+    /// Local search over this heuristic prices insertion-with-regeneration
+    /// only for the best `limit` tasks by EPC's ratio at each vertex (0 =
+    /// every task, the default).
+    pub fn set_regen_candidates(&mut self, limit: usize) {
+        self.regen_limit = limit;
+    }
+
+    /// Looks ahead at most `limit` tasks per vertex, the best by EPC's
+    /// ratio (0 = every splitting task, the default).
+    pub fn set_candidates(&mut self, limit: usize) {
+        self.limit = limit;
+    }
+
+    /// The look-ahead's candidates at (set, parent): the splitting tasks
+    /// that `skip` keeps, best EPC ratio first, at most the limit.
+    pub fn candidates(
+        &self,
+        set: &FaultSet,
+        parent: usize,
+        skip: impl Fn(usize) -> bool,
+    ) -> Vec<usize> {
+        self.ranking
+            .ranked(self.inst, set, parent, self.limit, skip)
     }
 
     /// Whether the deadline was found passed (no new check).
@@ -163,12 +208,11 @@ impl<'a> Hybrid<'a> {
     /// until even its own move plus the cheapest return home cannot win.
     fn exact(&mut self, set: &FaultSet, parent: usize) -> (f64, u32) {
         let inst = self.inst;
-        let mass = inst.probability(set);
+        // P(set), and what every tree for the set adds beyond its first
+        // move and the returns home (see [`crate::bounds`]).
+        let (mass, extra) = self.set_info(set);
         self.order(parent);
         let min_return = self.bounds.min_return_from(parent);
-        // What every tree for the set adds beyond its first move and the
-        // returns home (see [`crate::bounds`]).
-        let extra = self.bounds.extra_moves(inst, set, mass);
         let mut best = (f64::INFINITY, LEAF);
         for idx in 0..inst.n_tasks() {
             let i = self.order[parent][idx] as usize;
@@ -182,12 +226,16 @@ impl<'a> Hybrid<'a> {
             let (ps, fs) = inst.split(set, i);
             let q = inst.after(parent, i);
             // Skip the task when even the cheapest completion of both
-            // children cannot beat the best so far (no new states).
-            let lb = mass * c + self.lower(&ps, q) + self.lower(&fs, q);
+            // children cannot beat the best so far (no new states); a
+            // child already solved counts with its value.
+            let (kp, kf) = (self.known(&ps, q), self.known(&fs, q));
+            let lb = mass * c + kp.unwrap_or_else(|b| b) + kf.unwrap_or_else(|b| b);
             if lb > best.0 {
                 continue;
             }
-            let v = mass * c + self.entry(&ps, q).0 + self.entry(&fs, q).0;
+            let vp = kp.unwrap_or_else(|_| self.entry(&ps, q).0);
+            let vf = kf.unwrap_or_else(|_| self.entry(&fs, q).0);
+            let v = mass * c + vp + vf;
             if v < best.0 || (v == best.0 && (i as u32) < best.1) {
                 best = (v, i as u32);
             }
@@ -195,13 +243,44 @@ impl<'a> Hybrid<'a> {
         best
     }
 
+    /// `Ok(cost)` of the base heuristic when it is known without work (a
+    /// leaf, a stored set), else `Err(lower bound)`.
+    fn known(&mut self, set: &FaultSet, parent: usize) -> Result<f64, f64> {
+        if set.len() <= 1 {
+            return Ok(self.leaf_cost(set, parent));
+        }
+        if set.len() > 2 {
+            if let Some(&(v, _)) = self.memo.get(&(set.clone(), parent as u32)) {
+                return Ok(v);
+            }
+        }
+        Err(self.lower(set, parent))
+    }
+
+    /// P(set) and [`Bounds::extra_moves`] of `set`, remembered.
+    fn set_info(&mut self, set: &FaultSet) -> (f64, f64) {
+        if set.len() <= 2 {
+            // No moves beyond the first: nothing to remember.
+            return (self.inst.probability(set), 0.0);
+        }
+        if let Some(&e) = self.sets.get(set) {
+            return e;
+        }
+        let mass = self.inst.probability(set);
+        let e = (mass, self.bounds.extra_moves(self.inst, set, mass));
+        self.sets.insert(set.clone(), e);
+        e
+    }
+
     /// A lower bound on any subtree for (set, parent): a leaf's exact cost,
-    /// or [`Bounds::lower`].
+    /// or [`Bounds::lower`] (the same sum, with the set's terms remembered).
     fn lower(&mut self, set: &FaultSet, parent: usize) -> f64 {
         if set.len() <= 1 {
             return self.leaf_cost(set, parent);
         }
-        self.bounds.lower(self.inst, set, parent)
+        let (mass, extra) = self.set_info(set);
+        mass * (self.bounds.min_move(self.inst, parent) + self.bounds.min_return_from(parent))
+            + extra
     }
 
     /// Builds the base heuristic's subtree for (set, parent).
@@ -227,161 +306,5 @@ impl<'a> Hybrid<'a> {
         let p = self.build_by(&ps, q, b, entry);
         let f = self.build_by(&fs, q, b, entry);
         b.test(i, p, f)
-    }
-
-    /// The rollout choice at (set, parent): the splitting task with the
-    /// cheapest one-step look-ahead over the base heuristic.
-    fn rollout_choice(&mut self, set: &FaultSet, parent: usize) -> Option<usize> {
-        let mut best: Option<(f64, usize)> = None;
-        let mass = self.inst.probability(set);
-        for i in 0..self.inst.n_tasks() {
-            if !self.inst.splits(set, i) {
-                continue;
-            }
-            if let Some((b, _)) = best {
-                // No subtree beats the bound: the look-ahead cannot win.
-                let (ps, fs) = self.inst.split(set, i);
-                let q = self.inst.after(parent, i);
-                let c = mass * self.inst.cost(parent, i);
-                if c + self.lower(&ps, q) + self.lower(&fs, q) > b {
-                    continue;
-                }
-            }
-            let v = self.with_task(set, parent, i);
-            if best.is_none_or(|b| v < b.0) {
-                best = Some((v, i));
-            }
-        }
-        best.map(|b| b.1)
-    }
-
-    /// The rollout subtree's cost and root task for (set, parent): rollout
-    /// is sequentially consistent too, so it is memoised like the base.
-    pub fn rollout_entry(&mut self, set: &FaultSet, parent: usize) -> (f64, u32) {
-        if set.len() <= self.leaf_size.max(1) {
-            return self.entry(set, parent);
-        }
-        let key = (set.clone(), parent as u32);
-        if let Some(&e) = self.rmemo.get(&key) {
-            return e;
-        }
-        let e = match self.rollout_choice(set, parent) {
-            Some(i) => {
-                let (ps, fs) = self.inst.split(set, i);
-                let q = self.inst.after(parent, i);
-                let c = self.inst.probability(set) * self.inst.cost(parent, i)
-                    + self.rollout_entry(&ps, q).0
-                    + self.rollout_entry(&fs, q).0;
-                (c, i as u32)
-            }
-            None => (f64::INFINITY, LEAF),
-        };
-        self.rmemo.insert(key, e);
-        e
-    }
-
-    /// Builds the rollout subtree for (set, parent).
-    pub fn rollout_build(
-        &mut self,
-        set: &FaultSet,
-        parent: usize,
-        b: &mut TreeBuilder,
-    ) -> VertexId {
-        self.build_by(set, parent, b, Self::rollout_entry)
-    }
-
-    pub(crate) fn rollout_into(
-        &mut self,
-        set: &FaultSet,
-        parent: usize,
-        b: &mut TreeBuilder,
-    ) -> Option<VertexId> {
-        if set.len() <= self.leaf_size.max(1) {
-            return Some(self.build(set, parent, b));
-        }
-        if self.late() {
-            return None;
-        }
-        let i = self.rollout_choice(set, parent)?;
-        let (ps, fs) = self.inst.split(set, i);
-        let q = self.inst.after(parent, i);
-        let p = self.rollout_into(&ps, q, b)?;
-        let f = self.rollout_into(&fs, q, b)?;
-        Some(b.test(i, p, f))
-    }
-
-    /// The rollout tree, or `None` when the deadline stopped it.
-    pub fn rollout(&mut self) -> Option<PolicyTree> {
-        let mut b = PolicyTree::builder();
-        let root = self.rollout_into(&self.inst.all_faults(), 0, &mut b)?;
-        Some(b.finish(root))
-    }
-
-    /// `tree` with every subtree of at most `leaf_size` faults replaced by
-    /// the exact one where that is cheaper; `None` when nothing changed.
-    pub fn exact_leaves(&mut self, tree: &PolicyTree) -> Option<PolicyTree> {
-        let fw = FailWords::new(self.inst);
-        let flat = Flat::new(self.inst, &fw, tree);
-        let mut b = PolicyTree::builder();
-        let mut changed = false;
-        let root = self.leaves_into(&flat, 0, &mut b, &mut changed);
-        changed.then(|| b.finish(root))
-    }
-
-    fn leaves_into(
-        &mut self,
-        flat: &Flat,
-        v: usize,
-        b: &mut TreeBuilder,
-        changed: &mut bool,
-    ) -> VertexId {
-        match flat.node[v] {
-            Node::Leaf(fault) => b.leaf(fault),
-            Node::Test { task, pass, fail } => {
-                let set = flat.fault_set(self.inst, v);
-                if set.len() <= self.leaf_size && !self.late() {
-                    let parent = flat.parent_pos[v];
-                    let (best, _) = self.entry(&set, parent);
-                    if best < flat.cost[v] * (1.0 - 1e-12) {
-                        *changed = true;
-                        return self.build(&set, parent, b);
-                    }
-                }
-                let p = self.leaves_into(flat, pass, b, changed);
-                let f = self.leaves_into(flat, fail, b, changed);
-                b.test(task, p, f)
-            }
-        }
-    }
-}
-
-impl Regenerate for Hybrid<'_> {
-    fn cost(&mut self, set: &FaultSet, parent: usize) -> f64 {
-        self.entry(set, parent).0
-    }
-    fn build(&mut self, set: &FaultSet, parent: usize, b: &mut TreeBuilder) -> VertexId {
-        Hybrid::build(self, set, parent, b)
-    }
-}
-
-/// Insertion-with-regeneration by rollout (children built by rollout over
-/// the base heuristic).
-/// Sets of more than `.1` faults are regenerated by the base heuristic.
-pub struct ByRollout<'h, 'a>(pub &'h mut Hybrid<'a>, pub usize);
-
-impl Regenerate for ByRollout<'_, '_> {
-    fn cost(&mut self, set: &FaultSet, parent: usize) -> f64 {
-        if set.len() <= self.1 {
-            self.0.rollout_entry(set, parent).0
-        } else {
-            self.0.entry(set, parent).0
-        }
-    }
-    fn build(&mut self, set: &FaultSet, parent: usize, b: &mut TreeBuilder) -> VertexId {
-        if set.len() <= self.1 {
-            self.0.rollout_build(set, parent, b)
-        } else {
-            Hybrid::build(self.0, set, parent, b)
-        }
     }
 }

@@ -10,6 +10,11 @@
 //! task i minimising `P(F) t[j][i] + H(F_pass, i) + H(F_fail, i)` and recurse —
 //! is never worse than H itself, which is never worse than EPC.
 //!
+//! Candidate lists keep it fast: the look-ahead tries only the `cands`
+//! splitting tasks with the best EPC ratio at a vertex, and the local search
+//! over H prices insertion-with-regeneration for the `regen` best tasks by
+//! EPC ratio only (see [`crate::candidates`]).
+//!
 //! The rollout tree is then improved by the paper's local search (both
 //! operators); the local optimum's small subtrees (|F| <= `leaf_size`) are
 //! replaced by exact ones where that is cheaper, and local search runs
@@ -47,6 +52,13 @@ pub struct RolloutConfig {
     /// rollout (stronger, up to N times slower per set), larger ones by the
     /// base heuristic; 0 = never.
     pub deep: usize,
+    /// Candidates looked ahead per vertex by rollout: the best `cands`
+    /// splitting tasks by EPC's ratio (0 = every splitting task).
+    pub cands: usize,
+    /// In the local search over the base heuristic, insertion-with-
+    /// regeneration is priced for the best `regen` tasks by EPC's ratio at
+    /// each vertex only (0 = every task).
+    pub regen: usize,
     /// Above [`LIGHT_ABOVE`] faults, use [`RolloutConfig::light`] instead
     /// (what `--method best` does: rollout's work grows steeply with size).
     pub scaled: bool,
@@ -61,7 +73,11 @@ impl Default for RolloutConfig {
         // Measured on the seed-1 instances against the proven optimum
         // (README, Performance): exact subtrees of 7 faults and 8 kicks of
         // one alternative each halve the 30x60 mean gap of 6 / 24 / 3 at
-        // about the same time, and equal it at 25x40 and 40x80.
+        // about the same time, and equal it at 25x40 and 40x80. Candidate
+        // lists (6 look-ahead tasks, 8 regenerations per vertex) take 2 to
+        // 4 times less time, with the same optima at 25x40, the mean gap
+        // 0.174 -> 0.196 % at 30x60, 0.065 -> 0.068 % at 40x80 and
+        // 0.119 -> 0.063 % at 50x100 (results/bench/best.txt).
         RolloutConfig {
             leaf_size: 7,
             rounds: 4,
@@ -69,6 +85,8 @@ impl Default for RolloutConfig {
             kicks: 8,
             alts: 1,
             deep: 0,
+            cands: 6,
+            regen: 8,
             scaled: false,
         }
     }
@@ -84,13 +102,16 @@ impl RolloutConfig {
         }
     }
 
-    /// One start, no kicks, exact subtrees of at most 4 faults: about 20
-    /// times faster than the defaults at 100x200.
+    /// One start, no kicks, exact subtrees of at most 4 faults, every task
+    /// looked ahead and regenerated: about 20 times faster than the
+    /// defaults without candidate lists at 100x200.
     pub fn light() -> RolloutConfig {
         RolloutConfig {
             leaf_size: 4,
             starts: 1,
             kicks: 0,
+            cands: 0,
+            regen: 0,
             ..RolloutConfig::default()
         }
     }
@@ -98,7 +119,8 @@ impl RolloutConfig {
     /// Parses the parameters after `rollout:` on the command line: a comma
     /// list of `leaf=S` (1 to 16), `starts=M` (1 to 64), `kicks=K` (0 to
     /// 1000), `alts=A` (1 to 64), `rounds=R` (1 to
-    /// 100), `deep=D` (0 to 100000) and `deep` (every set); an empty string
+    /// 100), `deep=D` (0 to 100000), `deep` (every set) and `cands=C` (0 to
+    /// 100000, 0 = every task), `regen=G` (the same); an empty string
     /// gives the defaults.
     pub fn parse(spec: &str) -> Result<RolloutConfig, String> {
         let mut c = RolloutConfig::default();
@@ -115,9 +137,10 @@ impl RolloutConfig {
                 "alts" => 1..=64,
                 "rounds" => 1..=100,
                 "deep" => 0..=100_000,
+                "cands" | "regen" => 0..=100_000,
                 _ => {
                     return Err(format!(
-                        "rollout parameter {part:?}: expected leaf=S, starts=M, kicks=K, alts=A, rounds=R, deep=D or deep"
+                        "rollout parameter {part:?}: expected leaf=S, starts=M, kicks=K, alts=A, rounds=R, deep=D, cands=C, regen=G or deep"
                     ))
                 }
             };
@@ -138,6 +161,8 @@ impl RolloutConfig {
                 "kicks" => c.kicks = v,
                 "alts" => c.alts = v,
                 "deep" => c.deep = v,
+                "cands" => c.cands = v,
+                "regen" => c.regen = v,
                 _ => c.rounds = v,
             }
         }
@@ -203,13 +228,17 @@ pub fn rollout_until(inst: &Instance, cfg: RolloutConfig, deadline: Option<Insta
     let ls_value = ls.value;
     keep(ls.tree, ls.value, &mut best);
     let mut hybrid = Hybrid::new(inst, cfg.leaf_size, deadline);
+    hybrid.set_candidates(cfg.cands);
+    hybrid.set_regen_candidates(cfg.regen);
     // The root tasks by their rollout value; each of the first `starts`
     // gives a start: that task at the root, rollout below, then polish.
     let all = inst.all_faults();
-    let mut roots: Vec<(f64, usize)> = (0..inst.n_tasks())
-        .filter(|&i| all.len() > 1 && inst.splits(&all, i))
-        .map(|i| (hybrid.with_task(&all, 0, i), i))
-        .collect();
+    let mut roots: Vec<(f64, usize)> = Vec::new();
+    if all.len() > 1 {
+        for i in hybrid.candidates(&all, 0, |_| false) {
+            roots.push((hybrid.with_task(&all, 0, i), i));
+        }
+    }
     roots.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
     let mut tried = 0;
     for &(_, i) in roots.iter().take(cfg.starts.max(1)) {

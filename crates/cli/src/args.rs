@@ -140,6 +140,10 @@ pub struct ExactArgs {
     /// Exact: switch off the similarity bound (from stored one-smaller subsets).
     #[arg(long)]
     pub no_similarity: bool,
+    /// Exact: at the memory limit stop instead of evicting the deepest sets
+    /// (eviction needs a time limit).
+    #[arg(long)]
+    pub no_evict: bool,
 }
 
 impl ExactArgs {
@@ -156,6 +160,7 @@ impl ExactArgs {
             bound_raising: !self.no_bound_raising,
             split_bound: !self.no_split_bound,
             similarity: !self.no_similarity,
+            evict: !self.no_evict,
         }
     }
 
@@ -172,6 +177,7 @@ impl ExactArgs {
             (self.no_bound_raising, "--no-bound-raising"),
             (self.no_split_bound, "--no-split-bound"),
             (self.no_similarity, "--no-similarity"),
+            (self.no_evict, "--no-evict"),
         ]
         .into_iter()
         .filter_map(|(on, name)| on.then_some(name))

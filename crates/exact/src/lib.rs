@@ -84,6 +84,7 @@ mod bits;
 pub mod bounds;
 pub mod engine;
 mod similar;
+mod store;
 pub mod uncertain;
 
 pub use uncertain::solve_uncertain;
@@ -125,6 +126,10 @@ pub struct Switches {
     /// of its one-smaller subsets (on instances satisfying the triangle
     /// inequality; see the `similar` module).
     pub similarity: bool,
+    /// At the memory limit, under a time limit: keep the sets nearest the
+    /// root, drop the rest and search on (see the `store` module) instead
+    /// of stopping.
+    pub evict: bool,
 }
 
 impl Default for Switches {
@@ -140,6 +145,7 @@ impl Default for Switches {
             bound_raising: true,
             split_bound: true,
             similarity: true,
+            evict: true,
         }
     }
 }
@@ -193,6 +199,10 @@ pub struct ExactStats {
     pub similarity_raises: u64,
     /// Root searches of the bound raising (1 without it).
     pub root_searches: u64,
+    /// Evictions at the memory limit ([`Switches::evict`]).
+    pub evictions: u64,
+    /// Sets dropped by the evictions.
+    pub sets_evicted: u64,
     /// Bytes allocated by the store at the end.
     pub store_bytes: u64,
     /// The incumbent's value, when one was given.
@@ -261,7 +271,24 @@ fn run<const W: usize>(
     }
     let b = Bounds::<W>::new(inst);
     let all = Bits::<W>::full(k);
-    let mut eng = Engine::<W>::new(&b, cfg, start, all);
+    // Eviction: the search runs below the limit less the share kept, so
+    // that the old and the compacted store fit within the limit together.
+    let keep = match (cfg.memory_limit_bytes, cfg.control.deadline) {
+        (Some(m), Some(_)) if cfg.switches.evict => Some(m as f64 * store::KEEP_SHARE),
+        _ => None,
+    };
+    let run_cfg;
+    let mut eng = match keep {
+        Some(k) => {
+            run_cfg = ExactConfig {
+                memory_limit_bytes: cfg.memory_limit_bytes.map(|m| (m as f64 - k) as u64),
+                ..cfg.clone()
+            };
+            Engine::<W>::new(&b, &run_cfg, start, all)
+        }
+        None => Engine::<W>::new(&b, cfg, start, all),
+    };
+    let mut evictor = store::Evictor::default();
     let incumbent = cfg
         .incumbent
         .as_ref()
@@ -287,12 +314,8 @@ fn run<const W: usize>(
                 .map(|d| start + d.saturating_duration_since(start) / 2),
         };
     }
-    let (mut value, mut exact) = eng.solve(all, 0, budget, 0);
-    if eng.abort == Some(Abort::Switch) {
-        eng.abort = None;
-        eng.mark(eng.root_bound(all));
-        (value, exact) = eng.raise_root(all, budget);
-    }
+    let first = eng.solve(all, 0, budget, 0);
+    let (value, exact) = store::resume(&mut eng, all, budget, keep, &mut evictor, first);
     let c = &eng.counters;
     let stats = ExactStats {
         states_expanded: c.expanded,
@@ -305,6 +328,8 @@ fn run<const W: usize>(
         cover_raises: c.cover_raises,
         similarity_raises: c.similarity_raises,
         root_searches: eng.trace.len().max(1) as u64,
+        evictions: evictor.evictions,
+        sets_evicted: evictor.sets_dropped,
         store_bytes: eng.store_bytes() as u64,
         incumbent_value: eng.incumbent_value,
     };

@@ -24,6 +24,7 @@ fn all_switch_combinations() -> Vec<Switches> {
             bound_raising: m & 128 != 0,
             split_bound: m & 256 != 0,
             similarity: m & 512 != 0,
+            evict: true,
         })
         .collect()
 }

@@ -146,6 +146,7 @@ fn every_switch_combination_gives_the_same_optimum_with_stationary_tasks() {
                 bound_raising: m & 128 != 0,
                 split_bound: m & 256 != 0,
                 similarity: m & 512 != 0,
+                evict: true,
             };
             let v = exact(&inst, sw);
             assert!((v - bf).abs() <= 1e-9 * bf, "{sw:?}: {v} vs {bf}");

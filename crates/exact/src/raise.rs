@@ -1,0 +1,77 @@
+//! The step of the bound raising ([`crate::Switches::bound_raising`]):
+//! how far above the current global bound the next root search aims.
+//!
+//! A fixed fifth of the gap is too coarse on large instances: at 100x200 a
+//! root search that must lift every root candidate by a fifth of a 30 %
+//! gap does not finish in the time left, and the bound then does not move
+//! at all. The step adapts instead: it starts at 2 % of the gap, doubles
+//! (up to a fifth) after a root search that took less than 1/40 of the
+//! time left and halves (down to 0.5 %) after one that took more than 1/8.
+//! Every target is above the bound, so each finished search still raises
+//! it; the step only changes how often.
+
+use std::time::Instant;
+
+/// The adaptive step (module docs).
+pub(crate) struct Stepper {
+    frac: f64,
+    last: Instant,
+}
+
+impl Stepper {
+    /// A stepper whose first search starts now.
+    pub(crate) fn new() -> Self {
+        Stepper {
+            frac: 0.02,
+            last: Instant::now(),
+        }
+    }
+
+    /// The next step above `lb` towards `ub`, after a root search that
+    /// ended now (`deadline`: the solve's, if any).
+    pub(crate) fn step(&mut self, lb: f64, ub: f64, deadline: Option<Instant>) -> f64 {
+        let now = Instant::now();
+        let took = now.saturating_duration_since(self.last);
+        self.last = now;
+        if let Some(d) = deadline {
+            let left = d.saturating_duration_since(now);
+            if took < left / 40 {
+                self.frac = (self.frac * 2.0).min(0.2);
+            } else if took > left / 8 {
+                self.frac = (self.frac * 0.5).max(0.005);
+            }
+        }
+        if ub.is_finite() {
+            ((ub - lb) * self.frac).max(lb * 0.001)
+        } else {
+            lb * 0.05
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::time::Duration;
+
+    #[test]
+    fn quick_searches_widen_the_step_and_slow_ones_narrow_it() {
+        let mut s = Stepper::new();
+        let far = Some(Instant::now() + Duration::from_secs(3600));
+        let first = s.step(10.0, 20.0, far);
+        assert!((first - 0.4).abs() < 1e-12, "{first}");
+        for _ in 0..10 {
+            s.step(10.0, 20.0, far);
+        }
+        assert!((s.step(10.0, 20.0, far) - 2.0).abs() < 1e-12);
+        // The deadline has passed: every search is slow.
+        let past = Some(Instant::now());
+        std::thread::sleep(Duration::from_millis(2));
+        for _ in 0..10 {
+            s.step(10.0, 20.0, past);
+        }
+        assert!((s.step(10.0, 20.0, past) - 0.05).abs() < 1e-12);
+        // Without an upper bound: 5 % of the bound.
+        assert!((s.step(10.0, f64::INFINITY, None) - 0.5).abs() < 1e-12);
+    }
+}

@@ -13,6 +13,7 @@ mod interrupt;
 mod output;
 mod progress;
 mod run;
+mod trace;
 
 use clap::Parser;
 use std::process::ExitCode;

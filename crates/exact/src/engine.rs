@@ -507,22 +507,19 @@ impl<'a, const W: usize> Engine<'a, W> {
     /// search below a target T either finds the optimum (< T) or proves
     /// V >= its returned bound >= T, so the global bound rises after every
     /// search; the store keeps what each search learnt for the next. The
-    /// step is a fifth of the remaining gap to the incumbent (at least
-    /// 0.2 % of the bound), or 5 % of the bound without an incumbent.
+    /// step adapts to how long the searches take (`raise` module), or is
+    /// 5 % of the bound without an incumbent.
     pub fn raise_root(&mut self, all: Bits<W>, budget: f64) -> (f64, bool) {
         // Budget 0: only records the root, with its static bound.
         let (mut lb, _) = self.solve(all, 0, 0.0, 0);
+        let mut stepper = crate::raise::Stepper::new();
         loop {
             if self.abort.is_some() {
                 return (lb, false);
             }
             self.mark(lb);
             let ub = self.best_known().unwrap_or(f64::INFINITY).min(budget);
-            let step = if ub.is_finite() {
-                ((ub - lb) * 0.2).max(lb * 0.002)
-            } else {
-                lb * 0.05
-            };
+            let step = stepper.step(lb, ub, self.control.deadline);
             let target = lb + step.max(f64::MIN_POSITIVE);
             if target >= budget || !target.is_finite() {
                 return self.solve(all, 0, budget, 0);

@@ -43,7 +43,8 @@
 //! plain depth-first search has the first half (or
 //! [`ExactConfig::raise_after`]); if it has not finished, the root is
 //! searched again with budgets rising from its bound towards the incumbent
-//! (a fifth of the remaining gap per step). A search below a target T
+//! (steps of 0.5 % to 20 % of the remaining gap, adapted to how long
+//! each search takes: the `raise` module). A search below a target T
 //! either finds the optimum or proves V >= T, and the store keeps what each
 //! step learnt, so the global bound rises after every step.
 //! [`solve_traced`] returns the bound and the incumbent over time (a point
@@ -83,6 +84,8 @@
 mod bits;
 pub mod bounds;
 pub mod engine;
+mod parallel;
+mod raise;
 mod similar;
 mod store;
 pub mod uncertain;
@@ -164,6 +167,9 @@ pub struct ExactConfig {
     /// search runs before the bound raising takes over. None: half the time
     /// limit, and no raising without one.
     pub raise_after: Option<Duration>,
+    /// Threads: 2 runs the portfolio of the `parallel` module (two
+    /// searches, the better answer of the two); 0 or 1, one thread.
+    pub threads: usize,
 }
 
 impl ExactConfig {
@@ -233,6 +239,9 @@ pub struct TracePoint {
 /// time: a point after every root search (each step of the bound raising)
 /// and one at the end. The bound never decreases along the trace.
 pub fn solve_traced(inst: &Instance, cfg: &ExactConfig) -> (Outcome, Vec<TracePoint>) {
+    if cfg.threads >= 2 {
+        return parallel::solve_two(inst, cfg);
+    }
     let k = inst.n_faults();
     let mut trace = Vec::new();
     let out = match k.div_ceil(64) {

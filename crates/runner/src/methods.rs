@@ -352,6 +352,7 @@ pub fn run(inst: &Instance, method: Method, opts: &RunOptions) -> Result<Outcome
                 switches: opts.switches,
                 incumbent,
                 raise_after: None,
+                threads: opts.threads as usize,
             };
             diagseq_exact::solve(inst, &cfg)
         }

@@ -65,6 +65,7 @@ pub fn run(inst: &Instance, method: Method, opts: &RunOptions) -> Result<Outcome
                 switches: opts.switches,
                 incumbent,
                 raise_after: None,
+                threads: 1,
             };
             diagseq_exact::solve_uncertain(inst, &cfg)
         }

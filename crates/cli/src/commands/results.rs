@@ -189,9 +189,34 @@ fn is_tradeoff_csv(path: &std::path::Path) -> Result<bool> {
         && h.iter().any(|c| c == "misdiagnosis_probability"))
 }
 
+/// Whether `path` is a trace of `solve --trace` (its header has `time_s`,
+/// `incumbent` and `bound`).
+fn is_trace_csv(path: &std::path::Path) -> Result<bool> {
+    let mut r =
+        csv::Reader::from_path(path).with_context(|| format!("{}: cannot read", path.display()))?;
+    let h = r
+        .headers()
+        .with_context(|| format!("{}: no CSV header", path.display()))?;
+    Ok(["time_s", "incumbent", "bound"]
+        .iter()
+        .all(|c| h.iter().any(|x| x == *c)))
+}
+
 /// Draws the charts of a result CSV.
 pub fn plot(a: PlotArgs) -> Result<()> {
-    let files = if is_tradeoff_csv(&a.runs)? {
+    let files = if is_trace_csv(&a.runs)? {
+        let mut r = csv::Reader::from_path(&a.runs)
+            .with_context(|| format!("{}: cannot read", a.runs.display()))?;
+        let rows = r
+            .deserialize()
+            .collect::<Result<Vec<diagseq_runner::plot::trace::TraceRow>, _>>()
+            .with_context(|| format!("{}: not a trace CSV", a.runs.display()))?;
+        let name = a
+            .runs
+            .file_stem()
+            .map_or("trace".into(), |s| s.to_string_lossy().into_owned());
+        diagseq_runner::plot::trace::charts(&rows, &a.out, &name)?
+    } else if is_tradeoff_csv(&a.runs)? {
         let mut r = csv::Reader::from_path(&a.runs)
             .with_context(|| format!("{}: cannot read", a.runs.display()))?;
         let rows = r

@@ -47,7 +47,8 @@ pub struct SolveArgs {
     /// MIP start (milp only; default ls).
     #[arg(long, value_enum)]
     warm_start: Option<WarmStartArg>,
-    /// Threads HiGHS may use (milp only; default 1, for fair times).
+    /// Threads (default 1, for fair times): HiGHS's (milp); exact: 2 runs two
+    /// searches side by side (a portfolio), more are refused.
     #[arg(long, value_name = "N", value_parser = args::positive, allow_hyphen_values = true)]
     threads: Option<usize>,
     /// HiGHS's random seed (milp only; default 0).
@@ -64,6 +65,10 @@ pub struct SolveArgs {
     /// Write the tree to FILE (JSON; the format is in the README).
     #[arg(short = 'o', long, value_name = "FILE")]
     tree_out: Option<PathBuf>,
+    /// Write the incumbent and the bound over time to FILE (CSV, about a
+    /// row per second; exact, milp).
+    #[arg(long, value_name = "FILE.csv")]
+    trace: Option<PathBuf>,
     /// Print the result as one JSON object.
     #[arg(long)]
     json: bool,
@@ -120,12 +125,32 @@ pub fn run_options(a: &SolveArgs) -> Result<(Method, RunOptions)> {
         "exact and milp",
     )?;
     applies(a.solver_log, "--solver-log", milp, m, "milp")?;
+    applies(
+        a.threads.is_some(),
+        "--threads",
+        m == Method::Exact || milp,
+        m,
+        "exact and milp",
+    )?;
+    if m == Method::Exact && a.threads.is_some_and(|t| t > 2) {
+        return Err(args::Usage(format!(
+            "--threads {}: the exact solver uses 1 or 2 threads",
+            a.threads.unwrap_or(0)
+        ))
+        .into());
+    }
+    applies(
+        a.trace.is_some(),
+        "--trace",
+        m == Method::Exact || milp,
+        m,
+        "exact and milp",
+    )?;
     if a.solver_log && a.json {
         bail!("--solver-log: HiGHS writes its log to stdout, so it cannot be combined with --json");
     }
     for (given, flag) in [
         (a.warm_start.is_some(), "--warm-start"),
-        (a.threads.is_some(), "--threads"),
         (a.seed.is_some(), "--seed"),
         (a.write_model.is_some(), "--write-model"),
         (a.state_cap.is_some(), "--state-cap"),
@@ -177,10 +202,17 @@ pub fn run(a: SolveArgs) -> Result<()> {
     if let Some(path) = &a.tree_out {
         output::check_writable(path, "--tree-out")?;
     }
+    if let Some(path) = &a.trace {
+        output::check_writable(path, "--trace")?;
+    }
     let inst = load(&a.instance, a.normalise)?;
     let mut opts = opts;
     opts.control.interrupt = Some(crate::interrupt::install()?);
     opts.control.progress = crate::progress::sink(a.verbose, a.quiet);
+    let recorder = a.trace.as_ref().map(|_| crate::trace::Recorder::new());
+    if let Some(r) = &recorder {
+        opts.control.progress = Some(r.sink(opts.control.progress.take()));
+    }
     let mut o = diagseq_runner::run(&inst, method, &opts)
         .with_context(|| a.instance.display().to_string())?;
     // The process's peak resident memory (Linux), to check memory limits.
@@ -232,6 +264,9 @@ pub fn run(a: SolveArgs) -> Result<()> {
                 path.display()
             ),
         }
+    }
+    if let (Some(r), Some(path)) = (&recorder, &a.trace) {
+        r.write(path, &o)?;
     }
     // After Ctrl-C the best tree so far is printed and saved, then exit 130.
     crate::interrupt::exit_if_interrupted(&o);

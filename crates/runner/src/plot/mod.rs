@@ -15,7 +15,8 @@
 //!   MILP chart per size; [`single_fault`](mod@single_fault): what the
 //!   single-fault assumption costs; [`tradeoff`](mod@tradeoff): uncertain
 //!   outcomes' misdiagnosis against time as the misdiagnosis cost grows;
-//!   [`poses`](mod@poses): what choosing the pose saves.
+//!   [`poses`](mod@poses): what choosing the pose saves;
+//!   [`trace`](mod@trace): a solve's incumbent and bound over time.
 
 mod chart;
 pub mod charts;
@@ -23,6 +24,7 @@ pub mod common;
 mod milp;
 pub mod poses;
 pub mod single_fault;
+pub mod trace;
 pub mod tradeoff;
 pub mod tree;
 

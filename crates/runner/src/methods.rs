@@ -101,6 +101,16 @@ impl Method {
             .unwrap_or(METHODS.len())
     }
 
+    /// Whether the method solves instances with stationary tasks (SPEC
+    /// 7.2): every method prices its moves through the position API
+    /// ([`Instance::cost`], [`Instance::after`], [`Instance::return_cost`])
+    /// but the scenario MILP, whose move variables know no position
+    /// before a stationary task (it takes poses, on the compiled instance:
+    /// one task per (task, pose) pair, R counting the user's tasks).
+    pub fn takes_stationary(&self) -> bool {
+        *self != (Method::Milp { state_graph: false })
+    }
+
     /// Whether the method takes a time limit (the fixed sequences do not).
     pub fn takes_time_limit(&self) -> bool {
         !matches!(self, Method::FixedFull | Method::FixedStop)
@@ -116,16 +126,7 @@ pub fn check_supported(inst: &Instance, method: Method) -> Result<(), RunError> 
             field: "misdiagnosis_cost (uncertain outcomes: use exact, epc, ls, ls-dup, ls-regen, best, fixed-full or fixed-stop)",
         });
     }
-    // The scenario MILP takes poses (on the compiled instance, one task per
-    // (task, pose) pair, R counting the user's tasks) but not stationary
-    // tasks, whose cost depends on the position before them.
-    if method == (Method::Milp { state_graph: false }) && inst.has_stationary() {
-        return Err(RunError::Unsupported {
-            method: method.name().into(),
-            field: "stationary",
-        });
-    }
-    if inst.has_stationary() && !STATIONARY_METHODS.contains(&method.name()) {
+    if inst.has_stationary() && !method.takes_stationary() {
         return Err(RunError::Unsupported {
             method: method.name().into(),
             field: "stationary",
@@ -133,23 +134,6 @@ pub fn check_supported(inst: &Instance, method: Method) -> Result<(), RunError> 
     }
     Ok(())
 }
-
-/// The methods whose code prices every move through the position API
-/// ([`Instance::cost`], [`Instance::after`], [`Instance::return_cost`]),
-/// and so solves instances with stationary tasks (SPEC 7.2); the others
-/// refuse them in one line. A method converted to the API is added here.
-pub const STATIONARY_METHODS: &[&str] = &[
-    "epc",
-    "ls",
-    "ls-dup",
-    "ls-regen",
-    "rollout",
-    "best",
-    "fixed-full",
-    "fixed-stop",
-    "exact",
-    "milp-sg",
-];
 
 /// The position of a method name in tables (unknown names last).
 pub fn method_rank(name: &str) -> usize {
@@ -310,15 +294,8 @@ pub fn run(inst: &Instance, method: Method, opts: &RunOptions) -> Result<Outcome
         return run_on_quotient(inst, method, opts);
     }
     let start = Instant::now();
-    let mut ctl = opts.control.clone();
-    ctl.deadline = match (
-        ctl.deadline,
-        Control::deadline_after(start, opts.time_limit),
-    ) {
-        (Some(a), Some(b)) => Some(a.min(b)),
-        (a, b) => a.or(b),
-    };
-    let mut out = match method {
+    let ctl = run_control(start, opts);
+    let out = match method {
         Method::Epc => diagseq_search::epc_until(inst, ctl.deadline),
         // Stopped by the deadline or Ctrl-C, with the best tree so far.
         Method::Ls(ops) => diagseq_search::ls_stopped(inst, ops, (&ctl).into()),
@@ -338,34 +315,67 @@ pub fn run(inst: &Instance, method: Method, opts: &RunOptions) -> Result<Outcome
             // The incumbent comes from local search, handed over here so
             // that the exact crate stays independent of the heuristics; it
             // stops at its share of the limit with the best tree so far.
-            // (Local search only where it is on the position API.)
-            let ls_fits = !inst.has_stationary() || STATIONARY_METHODS.contains(&"ls");
-            let incumbent = if opts.switches.incumbent && ls_fits {
+            let incumbent = if opts.switches.incumbent {
                 let until = phase_deadline(start, opts, &ctl, EXACT_INCUMBENT_SHARE);
                 diagseq_search::ls_until(inst, Operators::default(), until).tree
             } else {
                 None
             };
-            let cfg = ExactConfig {
-                control: ctl,
-                memory_limit_bytes: opts.memory_limit_bytes,
-                switches: opts.switches,
-                incumbent,
-                raise_after: None,
-                threads: opts.threads as usize,
-            };
-            diagseq_exact::solve(inst, &cfg)
+            diagseq_exact::solve(inst, &exact_config(ctl, opts, incumbent))
         }
         Method::Milp { state_graph } => run_milp(inst, state_graph, opts, ctl, start)?,
     };
-    // The reported time includes the incumbent or warm start.
+    finish(out, inst, method, start)
+}
+
+/// The control of one run: the caller's, with its deadline the earlier of
+/// the caller's and the time limit counted from `start`.
+pub(crate) fn run_control(start: Instant, opts: &RunOptions) -> Control {
+    let mut ctl = opts.control.clone();
+    ctl.deadline = match (
+        ctl.deadline,
+        Control::deadline_after(start, opts.time_limit),
+    ) {
+        (Some(a), Some(b)) => Some(a.min(b)),
+        (a, b) => a.or(b),
+    };
+    ctl
+}
+
+/// The exact solver's configuration of one run, with the incumbent tree
+/// the runner handed over.
+pub(crate) fn exact_config(
+    control: Control,
+    opts: &RunOptions,
+    incumbent: Option<diagseq_core::PolicyTree>,
+) -> ExactConfig {
+    ExactConfig {
+        control,
+        memory_limit_bytes: opts.memory_limit_bytes,
+        switches: opts.switches,
+        incumbent,
+        raise_after: None,
+        // The portfolio of two threads (deterministic instances).
+        threads: opts.threads as usize,
+    }
+}
+
+/// Stamps the run's time (the incumbent or warm start included) and
+/// verifies the outcome with the evaluator; an optimal outcome without a
+/// bound gets its value as the bound, and a bound a rounding above the
+/// verified value (the solver's own sum against the evaluator's) is the
+/// value.
+pub(crate) fn finish(
+    mut out: Outcome,
+    inst: &Instance,
+    method: Method,
+    start: Instant,
+) -> Result<Outcome, RunError> {
     out.time_s = start.elapsed().as_secs_f64();
     out.verify(inst, tolerance(method))?;
     if out.status == Status::Optimal && out.lower_bound.is_none() {
         out.lower_bound = out.value;
     }
-    // A bound a rounding above the verified value (the solver's own sum
-    // against the evaluator's) is the value.
     if let (Some(v), Some(lb)) = (out.value, out.lower_bound) {
         if lb > v {
             out.lower_bound = Some(v);

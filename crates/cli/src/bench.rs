@@ -36,6 +36,13 @@ pub(crate) struct BenchArgs {
     /// A time limit per run, in seconds.
     #[arg(long, value_name = "SECONDS", value_parser = crate::args::seconds, allow_hyphen_values = true)]
     time_limit: Option<f64>,
+    /// Exact: the state store's memory limit in MB (with a time limit the
+    /// store evicts there instead of stopping).
+    #[arg(long, value_name = "MB", value_parser = crate::args::megabytes, allow_hyphen_values = true)]
+    memory_limit: Option<u64>,
+    /// Exact: 2 runs the two-thread portfolio (default 1).
+    #[arg(long, value_name = "N", value_parser = crate::args::positive, allow_hyphen_values = true)]
+    threads: Option<usize>,
 }
 
 pub(crate) fn peak_rss_mb() -> Option<f64> {
@@ -54,6 +61,8 @@ struct SizeResult {
     /// The largest bound gap (%) over the runs; `None` when no run has a
     /// bound (local search, EPC, the fixed sequences).
     max_gap: Option<f64>,
+    /// Per instance, the last run's bound gap (for the median).
+    gaps: Vec<f64>,
 }
 
 fn bench_size(
@@ -70,6 +79,7 @@ fn bench_size(
         times_ms: Vec::new(),
         optimal: 0,
         max_gap: None,
+        gaps: Vec::new(),
     };
     for i in 1..=a.instances {
         let inst = a.model.instance(&cfg, i)?;
@@ -84,6 +94,12 @@ fn bench_size(
             }
             last = Some(o);
         }
+        if let Some(g) = last
+            .as_ref()
+            .and_then(|o| summary::bound_gap(o.value, o.lower_bound))
+        {
+            r.gaps.push(g);
+        }
         if last
             .as_ref()
             .is_some_and(|o| o.status == diagseq_core::Status::Optimal)
@@ -91,16 +107,17 @@ fn bench_size(
             r.optimal += 1;
         }
         if progress {
-            let (value, status) = last
+            let (value, status, bound) = last
                 .map(|o| {
                     (
                         o.value.map_or("–".into(), |v| format!("{v:.4}")),
                         o.status.as_str(),
+                        o.lower_bound.map_or("–".into(), |v| format!("{v:.4}")),
                     )
                 })
-                .unwrap_or(("–".into(), "–"));
+                .unwrap_or(("–".into(), "–", "–".into()));
             eprintln!(
-                "bench: {size} instance {i}/{}: {}, value {value}, {status}",
+                "bench: {size} instance {i}/{}: {}, value {value}, bound {bound}, {status}",
                 a.instances,
                 report::duration(best)
             );
@@ -136,6 +153,16 @@ pub(crate) fn run(a: BenchArgs) -> Result<()> {
     opts.switches.incumbent = !a.no_incumbent;
     // Validated at the edge (crate::args::seconds).
     opts.time_limit = a.time_limit.map(std::time::Duration::from_secs_f64);
+    opts.memory_limit_bytes = a.memory_limit.map(|mb| mb * 1024 * 1024);
+    if let Some(t) = a.threads {
+        if method == Method::Exact && t > 2 {
+            return Err(crate::args::Usage(format!(
+                "--threads {t}: the exact solver uses 1 or 2 threads"
+            ))
+            .into());
+        }
+        opts.threads = t as u32;
+    }
     println!(
         "method {} seed {} instances {} (minimum of {} runs each){}",
         method.name(),
@@ -145,14 +172,21 @@ pub(crate) fn run(a: BenchArgs) -> Result<()> {
         a.model.describe(),
     );
     println!(
-        "{:>8} {:>12} {:>12} {:>12} {:>10} {:>12} {:>12}",
-        "size", "median_ms", "min_ms", "max_ms", "optimal", "max_gap_%", "peak_rss_mb"
+        "{:>8} {:>12} {:>12} {:>12} {:>10} {:>12} {:>12} {:>12}",
+        "size",
+        "median_ms",
+        "min_ms",
+        "max_ms",
+        "optimal",
+        "max_gap_%",
+        "peak_rss_mb",
+        "median_gap_%"
     );
     for (size, n, k) in sizes {
         let r = bench_size(&a, method, &opts, size, n, k)?;
         let t = &r.times_ms;
         println!(
-            "{:>8} {:>12.3} {:>12.3} {:>12.3} {:>10} {:>12} {:>12.0}",
+            "{:>8} {:>12.3} {:>12.3} {:>12.3} {:>10} {:>12} {:>12.0} {:>12}",
             size,
             summary::median(t).unwrap_or(f64::NAN),
             t.iter().copied().reduce(f64::min).unwrap_or(f64::NAN),
@@ -160,7 +194,8 @@ pub(crate) fn run(a: BenchArgs) -> Result<()> {
             r.optimal,
             r.max_gap
                 .map_or("–".to_string(), |g| format!("{:.4}", 100.0 * g)),
-            peak_rss_mb().unwrap_or(f64::NAN)
+            peak_rss_mb().unwrap_or(f64::NAN),
+            summary::median(&r.gaps).map_or("–".to_string(), |g| format!("{:.4}", 100.0 * g)),
         );
     }
     Ok(())

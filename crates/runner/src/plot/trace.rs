@@ -30,13 +30,14 @@ fn step(t: f64, n: usize) -> f64 {
         .unwrap_or(10.0 * p)
 }
 
-/// The sample times: 0, s, 2s, ... below the last row's time, then it.
+/// The sample times: 0, s, 2s, ... up to half a step before the last
+/// row's time, then it.
 fn samples(rows: &[TraceRow]) -> Vec<f64> {
     let end = rows.iter().map(|r| r.time_s).fold(0.0, f64::max);
     let s = step(end, 12);
     let mut t: Vec<f64> = (0..)
         .map(|j| j as f64 * s)
-        .take_while(|&x| x < end - 1e-9)
+        .take_while(|&x| x < end - s / 2.0)
         .collect();
     t.push(end);
     t
@@ -61,10 +62,8 @@ pub fn charts(rows: &[TraceRow], dir: &Path, name: &str) -> Result<Vec<PathBuf>,
     let labels: Vec<String> = times
         .iter()
         .map(|t| {
-            format!("{t:.3}")
-                .trim_end_matches('0')
-                .trim_end_matches('.')
-                .to_string()
+            let l = format!("{t:.1}");
+            l.strip_suffix(".0").map_or(l.clone(), str::to_string)
         })
         .collect();
     let series_of = |f: &dyn Fn(f64) -> Option<f64>| -> Vec<(f64, f64, bool)> {

@@ -38,6 +38,11 @@
 //! bounds) and a valid global lower bound: the least recorded cost over the
 //! root's candidates. The memory limit caps the store's allocated bytes,
 //! counting the moment a growing table holds its old and new allocation.
+//! Under a time limit the store evicts at its limit instead of stopping
+//! ([`Switches::evict`], the `store` module): it keeps the sets nearest the
+//! root, whose values stay valid bounds, and the search goes on. Two
+//! threads ([`ExactConfig::threads`]) run a portfolio of two searches (the
+//! `parallel` module).
 //!
 //! Anytime bound ([`Switches::bound_raising`], on): under a time limit the
 //! plain depth-first search has the first half (or

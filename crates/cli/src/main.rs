@@ -14,6 +14,7 @@ mod model_args;
 mod output;
 mod progress;
 mod run;
+mod trace;
 
 use clap::Parser;
 use std::process::ExitCode;

@@ -38,12 +38,18 @@
 //! bounds) and a valid global lower bound: the least recorded cost over the
 //! root's candidates. The memory limit caps the store's allocated bytes,
 //! counting the moment a growing table holds its old and new allocation.
+//! Under a time limit the store evicts at its limit instead of stopping
+//! ([`Switches::evict`], the `store` module): it keeps the sets nearest the
+//! root, whose values stay valid bounds, and the search goes on. Two
+//! threads ([`ExactConfig::threads`]) run a portfolio of two searches (the
+//! `parallel` module).
 //!
 //! Anytime bound ([`Switches::bound_raising`], on): under a time limit the
 //! plain depth-first search has the first half (or
 //! [`ExactConfig::raise_after`]); if it has not finished, the root is
 //! searched again with budgets rising from its bound towards the incumbent
-//! (a fifth of the remaining gap per step). A search below a target T
+//! (steps of 0.5 % to 20 % of the remaining gap, adapted to how long
+//! each search takes: the `raise` module). A search below a target T
 //! either finds the optimum or proves V >= T, and the store keeps what each
 //! step learnt, so the global bound rises after every step.
 //! [`solve_traced`] returns the bound and the incumbent over time (a point
@@ -83,7 +89,10 @@
 mod bits;
 pub mod bounds;
 pub mod engine;
+mod parallel;
+mod raise;
 mod similar;
+mod store;
 pub mod uncertain;
 
 pub use uncertain::solve_uncertain;
@@ -125,6 +134,10 @@ pub struct Switches {
     /// of its one-smaller subsets (on instances satisfying the triangle
     /// inequality; see the `similar` module).
     pub similarity: bool,
+    /// At the memory limit, under a time limit: keep the sets nearest the
+    /// root, drop the rest and search on (see the `store` module) instead
+    /// of stopping.
+    pub evict: bool,
 }
 
 impl Default for Switches {
@@ -140,6 +153,7 @@ impl Default for Switches {
             bound_raising: true,
             split_bound: true,
             similarity: true,
+            evict: true,
         }
     }
 }
@@ -158,6 +172,9 @@ pub struct ExactConfig {
     /// search runs before the bound raising takes over. None: half the time
     /// limit, and no raising without one.
     pub raise_after: Option<Duration>,
+    /// Threads: 2 runs the portfolio of the `parallel` module (two
+    /// searches, the better answer of the two); 0 or 1, one thread.
+    pub threads: usize,
 }
 
 impl ExactConfig {
@@ -193,6 +210,10 @@ pub struct ExactStats {
     pub similarity_raises: u64,
     /// Root searches of the bound raising (1 without it).
     pub root_searches: u64,
+    /// Evictions at the memory limit ([`Switches::evict`]).
+    pub evictions: u64,
+    /// Sets dropped by the evictions.
+    pub sets_evicted: u64,
     /// Bytes allocated by the store at the end.
     pub store_bytes: u64,
     /// The incumbent's value, when one was given.
@@ -223,6 +244,9 @@ pub struct TracePoint {
 /// time: a point after every root search (each step of the bound raising)
 /// and one at the end. The bound never decreases along the trace.
 pub fn solve_traced(inst: &Instance, cfg: &ExactConfig) -> (Outcome, Vec<TracePoint>) {
+    if cfg.threads >= 2 {
+        return parallel::solve_two(inst, cfg);
+    }
     let k = inst.n_faults();
     let mut trace = Vec::new();
     let out = match k.div_ceil(64) {
@@ -261,7 +285,24 @@ fn run<const W: usize>(
     }
     let b = Bounds::<W>::new(inst);
     let all = Bits::<W>::full(k);
-    let mut eng = Engine::<W>::new(&b, cfg, start, all);
+    // Eviction: the search runs below the limit less the share kept, so
+    // that the old and the compacted store fit within the limit together.
+    let keep = match (cfg.memory_limit_bytes, cfg.control.deadline) {
+        (Some(m), Some(_)) if cfg.switches.evict => Some(m as f64 * store::KEEP_SHARE),
+        _ => None,
+    };
+    let run_cfg;
+    let mut eng = match keep {
+        Some(k) => {
+            run_cfg = ExactConfig {
+                memory_limit_bytes: cfg.memory_limit_bytes.map(|m| (m as f64 - k) as u64),
+                ..cfg.clone()
+            };
+            Engine::<W>::new(&b, &run_cfg, start, all)
+        }
+        None => Engine::<W>::new(&b, cfg, start, all),
+    };
+    let mut evictor = store::Evictor::default();
     let incumbent = cfg
         .incumbent
         .as_ref()
@@ -287,12 +328,8 @@ fn run<const W: usize>(
                 .map(|d| start + d.saturating_duration_since(start) / 2),
         };
     }
-    let (mut value, mut exact) = eng.solve(all, 0, budget, 0);
-    if eng.abort == Some(Abort::Switch) {
-        eng.abort = None;
-        eng.mark(eng.root_bound(all));
-        (value, exact) = eng.raise_root(all, budget);
-    }
+    let first = eng.solve(all, 0, budget, 0);
+    let (value, exact) = store::resume(&mut eng, all, budget, keep, &mut evictor, first);
     let c = &eng.counters;
     let stats = ExactStats {
         states_expanded: c.expanded,
@@ -305,6 +342,8 @@ fn run<const W: usize>(
         cover_raises: c.cover_raises,
         similarity_raises: c.similarity_raises,
         root_searches: eng.trace.len().max(1) as u64,
+        evictions: evictor.evictions,
+        sets_evicted: evictor.sets_dropped,
         store_bytes: eng.store_bytes() as u64,
         incumbent_value: eng.incumbent_value,
     };

@@ -355,6 +355,8 @@ pub(crate) fn exact_config(
         switches: opts.switches,
         incumbent,
         raise_after: None,
+        // The portfolio of two threads (deterministic instances).
+        threads: opts.threads as usize,
     }
 }
 

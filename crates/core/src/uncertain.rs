@@ -55,6 +55,21 @@ pub struct Uncertain {
     pub data: UncertainData,
 }
 
+impl Uncertain {
+    /// The fail probabilities task-major, as the solvers read them:
+    /// `[i * K + k]` = P(task i fails | fault k), for `n` tasks and `k`
+    /// faults.
+    pub fn fail_by_task(&self, n: usize, k: usize) -> Vec<f64> {
+        let mut q = vec![0.0; n * k];
+        for j in 0..k {
+            for i in 0..n {
+                q[i * k + j] = self.fail[j * n + i];
+            }
+        }
+        q
+    }
+}
+
 fn bad(field: String, value: f64) -> ValidationError {
     ValidationError::UncertainField {
         field,

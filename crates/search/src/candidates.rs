@@ -48,13 +48,7 @@ impl Candidates {
         let mut keyed: Vec<(bool, f64, usize)> = Vec::new();
         for i in (0..inst.n_tasks()).filter(|&i| !skip(i)) {
             let f = self.fw.of(i);
-            let (mut any_pass, mut any_fail) = (false, false);
-            for (j, &fj) in f.iter().enumerate().take(w) {
-                let s = set.word(j);
-                any_pass |= s & !fj != 0;
-                any_fail |= s & fj != 0;
-            }
-            if !(any_pass && any_fail) {
+            if !self.fw.splits(i, set) {
                 continue;
             }
             let wf = if uniform {

@@ -45,6 +45,18 @@ impl FailWords {
     pub fn of(&self, i: usize) -> &[u64] {
         &self.fail[i * self.w..(i + 1) * self.w]
     }
+
+    /// Whether task `i` splits `set`: some member passes it and some fails.
+    #[inline]
+    pub fn splits(&self, i: usize, set: &FaultSet) -> bool {
+        let (mut any_pass, mut any_fail) = (false, false);
+        for (j, &fj) in self.of(i).iter().enumerate() {
+            let s = set.word(j);
+            any_pass |= s & !fj != 0;
+            any_fail |= s & fj != 0;
+        }
+        any_pass && any_fail
+    }
 }
 
 /// The sum of the priors of the members of `words`, in index order (the

@@ -73,12 +73,7 @@ impl<'a> Model<'a> {
     pub fn new(inst: &'a Instance) -> Option<Self> {
         let u = inst.uncertain()?;
         let (n, k) = (inst.n_tasks(), inst.n_faults());
-        let mut q = vec![0.0; n * k];
-        for j in 0..k {
-            for i in 0..n {
-                q[i * k + j] = u.fail[j * n + i];
-            }
-        }
+        let q = u.fail_by_task(n, k);
         Some(Model {
             inst,
             n,

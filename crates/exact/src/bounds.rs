@@ -102,7 +102,8 @@ pub(crate) struct StateInfo {
     /// a_m - a_1 for m = 2, 3, ...: the sorted cheapest moves into the
     /// splitting tasks, less the cheapest (module docs).
     pub incr: Vec<f64>,
-    /// The two least `min_in` over the splitting tasks: (value, task).
+    /// The least `min_in` over the splitting tasks and the least over
+    /// those of another class than the first's: (value, class).
     pub min_in_lo: [(f64, usize); 2],
     /// The most faults any split of F (or of a subset of F) can put on its
     /// smaller side: max over splitting tasks of min(f_i, |F| - f_i), with
@@ -133,6 +134,10 @@ pub(crate) struct Bounds<const W: usize> {
     cost: Vec<f64>,
     /// The fixed position of each task, [`STATIONARY`] for a stationary one.
     pos_of: Vec<u32>,
+    /// Each task's split class: tasks whose fail sets are equal or
+    /// complementary split every set alike, so a path holds at most one
+    /// task of a class (the (task, pose) pairs of one user task).
+    pub class: Vec<u32>,
     /// The time home from each position (0 from home).
     ret: Vec<f64>,
     /// Whether some task is stationary.
@@ -174,6 +179,22 @@ fn metric(inst: &Instance) -> bool {
     })
 }
 
+/// The split class of each task (see [`Bounds::class`]): the index of the
+/// first task with the same fail set or its complement.
+fn split_classes<const W: usize>(fails: &[Bits<W>], k: usize) -> Vec<u32> {
+    let all = Bits::<W>::full(k);
+    let mut first: rustc_hash::FxHashMap<Bits<W>, u32> = rustc_hash::FxHashMap::default();
+    fails
+        .iter()
+        .enumerate()
+        .map(|(i, f)| {
+            // The representative of {f, all \ f}: the one holding fault 0.
+            let key = if f.contains(0) { *f } else { all.and_not(f) };
+            *first.entry(key).or_insert(i as u32)
+        })
+        .collect()
+}
+
 /// [`Bounds`]' position of a stationary task.
 pub(crate) const STATIONARY: u32 = u32::MAX;
 
@@ -195,7 +216,7 @@ impl<const W: usize> Bounds<W> {
                 .then(a.cmp(&b))
         });
         let p = order.iter().map(|&o| inst.probabilities()[o]).collect();
-        let fails = (0..n)
+        let fails: Vec<Bits<W>> = (0..n)
             .map(|i| {
                 let mut b = Bits::<W>::EMPTY;
                 for (internal, &o) in order.iter().enumerate() {
@@ -206,6 +227,7 @@ impl<const W: usize> Bounds<W> {
                 b
             })
             .collect();
+        let class = split_classes(&fails, k);
         let cost: Vec<f64> = (0..np * n).map(|x| inst.cost(x / n, x % n)).collect();
         let pos_of: Vec<u32> = (0..n)
             .map(|i| inst.position_of(i).map_or(STATIONARY, |q| q as u32))
@@ -220,8 +242,9 @@ impl<const W: usize> Bounds<W> {
                     if !robotic(i) {
                         return Vec::new();
                     }
+                    // A path holds at most one task of a class.
                     let mut v: Vec<u16> = (0..n)
-                        .filter(|&o| o != i && want(o))
+                        .filter(|&o| class[o] != class[i] && want(o))
                         .map(|o| o as u16)
                         .collect();
                     v.sort_by(|&a, &b| key(i, a as usize).total_cmp(&key(i, b as usize)));
@@ -231,13 +254,15 @@ impl<const W: usize> Bounds<W> {
         };
         let out_sorted = sorted(&|i, o| c(pos_of[i] as usize, o), &|_| true);
         let in_sorted = sorted(&|i, o| c(pos_of[o] as usize, i), &robotic);
+        // Task i is entered from home or from a robotic task of another
+        // class (one of its own class leaves it nothing to split).
         let min_in = (0..n)
             .map(|i| match pos_of[i] {
                 STATIONARY => c(0, i),
-                q => (0..np)
-                    .filter(|&j| j != q as usize)
-                    .map(|j| c(j, i))
-                    .fold(f64::INFINITY, f64::min),
+                _ => (0..n)
+                    .filter(|&o| robotic(o) && class[o] != class[i])
+                    .map(|o| c(pos_of[o] as usize, i))
+                    .fold(c(0, i), f64::min),
             })
             .collect();
         let mut b = Bounds {
@@ -248,6 +273,7 @@ impl<const W: usize> Bounds<W> {
             fails,
             cost,
             pos_of,
+            class,
             ret,
             has_stationary,
             metric: metric(inst),
@@ -465,12 +491,15 @@ impl<const W: usize> Bounds<W> {
             if let Some(q) = self.robotic_pos(i) {
                 ret = ret.min(self.ret[q]);
             }
-            let m = self.min_in[i];
-            if m < lo[1].0 {
-                lo[1] = (m, i);
-                if m < lo[0].0 {
-                    lo.swap(0, 1);
+            // lo[0]: the least; lo[1]: the least of another class.
+            let (m, c) = (self.min_in[i], self.class[i] as usize);
+            if m < lo[0].0 {
+                if c != lo[0].1 {
+                    lo[1] = lo[0];
                 }
+                lo[0] = (m, c);
+            } else if c != lo[0].1 && m < lo[1].0 {
+                lo[1] = (m, c);
             }
             peel = peel.max(f.min(size - f));
             // A task that splits off one fault k: F \ {k} is its child.
@@ -638,6 +667,16 @@ impl<const W: usize> Bounds<W> {
         if !sw.move_bound {
             return 0.0;
         }
+        let (first, ret) = self.child_moves(i, parent, j);
+        let (mass, h, extra) = self.child_depth(set, &parent.incr, parent.peel, sw);
+        combine(mass, h, extra, first, ret, parent.arr)
+    }
+
+    /// The moves of a child's bound below task i: (the cheapest first
+    /// move, the cheapest return home). For a robotic task the child starts
+    /// at the task's position; below a stationary task at `j` (None: any
+    /// position).
+    pub fn child_moves(&self, i: usize, parent: &StateInfo, j: Option<usize>) -> (f64, f64) {
         let in_mask = |o: usize| (parent.split_mask[o / 64] >> (o % 64)) & 1 == 1;
         let (first, ret) = match (self.robotic_pos(i), j) {
             (Some(q), _) => {
@@ -654,25 +693,45 @@ impl<const W: usize> Bounds<W> {
                 let first = parent
                     .split_tasks
                     .iter()
-                    .filter(|&&o| o != i)
+                    .filter(|&&o| self.class[o] != self.class[i])
                     .map(|&o| self.cost(j, o))
                     .fold(f64::INFINITY, f64::min);
                 (first, parent.ret.min(self.ret[j]))
             }
             (None, None) => {
                 let lo = &parent.min_in_lo;
-                (if lo[0].1 != i { lo[0].0 } else { lo[1].0 }, 0.0)
+                let c = self.class[i] as usize;
+                (if lo[0].1 != c { lo[0].0 } else { lo[1].0 }, 0.0)
             }
         };
-        let first = if first.is_finite() { first } else { 0.0 };
-        let (mass, h, extra) = if sw.huffman_bound {
-            self.huffman(set, &parent.incr, parent.peel)
+        (if first.is_finite() { first } else { 0.0 }, ret)
+    }
+
+    /// The part of a child's bound that depends on its set alone: (mass,
+    /// Huffman cost H, depth terms), with the parent's `incr` and `peel`;
+    /// (mass, mass, 0) with the Huffman switch off.
+    #[inline]
+    pub fn child_depth(
+        &self,
+        set: &Bits<W>,
+        incr: &[f64],
+        peel: usize,
+        sw: &Switches,
+    ) -> (f64, f64, f64) {
+        if sw.huffman_bound {
+            self.huffman(set, incr, peel)
         } else {
             let m = self.mass(set);
             (m, m, 0.0)
-        };
-        (mass * (first + ret - parent.arr) + parent.arr * h + extra).max(0.0)
+        }
     }
+}
+
+/// The static bound of a child (module docs): P(F') (first + ret - arr) +
+/// arr H(F') + the depth terms, at least 0.
+#[inline]
+pub(crate) fn combine(mass: f64, h: f64, extra: f64, first: f64, ret: f64, arr: f64) -> f64 {
+    (mass * (first + ret - arr) + arr * h + extra).max(0.0)
 }
 
 #[cfg(test)]

@@ -63,6 +63,35 @@ pub(crate) fn sval_bytes<const W: usize>() -> f64 {
 /// Bytes of one stored candidate (value, task).
 pub(crate) const CAND_BYTES: f64 = 10.0;
 
+/// The set-dependent part of a child's static bound ([`Engine::child_bound`]
+/// without the moves of the task above it).
+#[derive(Clone, Copy)]
+enum Part {
+    /// One fault, of this prior: it goes home.
+    Single(f64),
+    /// Two faults: priced from the pair table.
+    Pair,
+    /// Stored (its bound valid from every position), or 0 with the move
+    /// bound off.
+    Known(f64),
+    /// Not stored: mass, Huffman cost and depth terms.
+    Static(f64, f64, f64),
+}
+
+/// The distinct splits of the set being recorded, with their sides' parts.
+#[derive(Default)]
+struct Splits<const W: usize> {
+    ids: FxHashMap<Bits<W>, u32>,
+    sides: Vec<[(Bits<W>, Part); 2]>,
+}
+
+impl<const W: usize> Splits<W> {
+    fn clear(&mut self) {
+        self.ids.clear();
+        self.sides.clear();
+    }
+}
+
 /// Why a search stopped early.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) enum Abort {
@@ -117,6 +146,8 @@ pub(crate) struct Engine<'a, const W: usize> {
     pub trace: Vec<crate::TracePoint>,
     /// Scratch for a new record's state information.
     info: Option<Box<crate::bounds::StateInfo>>,
+    /// Scratch for a new record's distinct splits.
+    splits: Splits<W>,
 }
 
 impl<'a, const W: usize> Engine<'a, W> {
@@ -143,6 +174,7 @@ impl<'a, const W: usize> Engine<'a, W> {
             trace: Vec::new(),
             switch_at: None,
             info: None,
+            splits: Splits::default(),
         }
     }
 
@@ -253,16 +285,21 @@ impl<'a, const W: usize> Engine<'a, W> {
         }
         let off = self.cval.len() as u32;
         b.cover_floors(set, &mut info, &self.sw);
+        self.splits.clear();
         for (x, &i) in info.split_tasks.iter().enumerate() {
-            let fails = &b.fails[i];
-            let lp = self.child_bound(&set.and_not(fails), i, &info, None);
-            let lf = self.child_bound(&set.and(fails), i, &info, None);
             let floor = info.floor.get(x).copied().unwrap_or(0.0);
-            let v = if b.stationary(i) || lp + lf >= floor {
-                lp + lf
+            let v = if b.stationary(i) {
+                let fails = &b.fails[i];
+                self.child_bound(&set.and_not(fails), i, &info, None)
+                    + self.child_bound(&set.and(fails), i, &info, None)
             } else {
-                self.counters.cover_raises += 1;
-                floor
+                let v = self.robotic_candidate_bound(set, i, &info);
+                if v >= floor {
+                    v
+                } else {
+                    self.counters.cover_raises += 1;
+                    floor
+                }
             };
             self.cval.push(v);
             self.ctask.push(i as u16);
@@ -281,6 +318,76 @@ impl<'a, const W: usize> Engine<'a, W> {
         self.memo.insert(*set, rec);
         self.info = Some(info);
         Some(rec)
+    }
+
+    /// The static bound of a robotic candidate's C(F, i) (the sum of
+    /// [`Engine::child_bound`] over its two children). Tasks that split F
+    /// alike (more of them the smaller F, and a user task's poses) share
+    /// the children's set-dependent parts, computed once per split.
+    fn robotic_candidate_bound(
+        &mut self,
+        set: &Bits<W>,
+        i: usize,
+        info: &crate::bounds::StateInfo,
+    ) -> f64 {
+        let b = self.b;
+        let fs = set.and(&b.fails[i]);
+        // The split's key: its side holding the set's first member.
+        let key = if fs.contains(set.first()) {
+            fs
+        } else {
+            set.and_not(&fs)
+        };
+        let id = match self.splits.ids.get(&key) {
+            Some(&id) => id as usize,
+            None => {
+                let other = set.and_not(&key);
+                let sides = [(key, self.part(&key, info)), (other, self.part(&other, info))];
+                self.splits.ids.insert(key, self.splits.sides.len() as u32);
+                self.splits.sides.push(sides);
+                self.splits.sides.len() - 1
+            }
+        };
+        let pos = b.after(0, i);
+        let sides = self.splits.sides[id];
+        let moves = if sides.iter().any(|s| matches!(s.1, Part::Static(..))) {
+            b.child_moves(i, info, None)
+        } else {
+            (0.0, 0.0)
+        };
+        sides
+            .iter()
+            .map(|(g, part)| match *part {
+                Part::Single(p) => p * b.ret(pos),
+                Part::Pair => {
+                    self.counters.terminal += 1;
+                    b.pair(g, pos).0
+                }
+                Part::Known(v) => v,
+                Part::Static(mass, h, extra) => {
+                    crate::bounds::combine(mass, h, extra, moves.0, moves.1, info.arr)
+                }
+            })
+            .sum()
+    }
+
+    /// The set-dependent part of a child's bound below a robotic task.
+    fn part(&self, g: &Bits<W>, info: &crate::bounds::StateInfo) -> Part {
+        match g.len() {
+            1 => return Part::Single(self.b.p[g.first()]),
+            2 if self.sw.terminal => return Part::Pair,
+            _ => {}
+        }
+        if self.sw.cache {
+            if let Some(r) = self.memo.get(g) {
+                return Part::Known(r.lb_any);
+            }
+        }
+        if !self.sw.move_bound {
+            return Part::Known(0.0);
+        }
+        let (mass, h, extra) = self.b.child_depth(g, &info.incr, info.peel, &self.sw);
+        Part::Static(mass, h, extra)
     }
 
     /// The static bound of a candidate's C(F, i) below position j, for the
@@ -556,7 +663,7 @@ impl<'a, const W: usize> Engine<'a, W> {
         let (off, len) = (parent.off as usize, parent.len as usize);
         let first = (off..off + len)
             .map(|c| (self.ctask[c] & !EXACT) as usize)
-            .filter(|&o| o != i)
+            .filter(|&o| b.class[o] != b.class[i])
             .map(|o| b.cost(pos, o))
             .fold(f64::INFINITY, f64::min);
         let first = if first.is_finite() { first } else { 0.0 };

@@ -393,6 +393,14 @@ impl<const W: usize> Bounds<W> {
     /// Also returns the set's mass, summed on the way: (mass, H, extra),
     /// H raised to P(F) + sum_m L_m where that is larger.
     pub fn huffman(&self, set: &Bits<W>, incr: &[f64], peel: usize) -> (f64, f64, f64) {
+        if set.len() == 3 {
+            return self.huffman3(set);
+        }
+        self.huffman_queues(set, incr, peel)
+    }
+
+    /// [`Bounds::huffman`] by the two-queue merge, any set.
+    fn huffman_queues(&self, set: &Bits<W>, incr: &[f64], peel: usize) -> (f64, f64, f64) {
         let mut s = self.scratch.borrow_mut();
         let (q1, q2) = &mut *s;
         q1.clear();
@@ -458,6 +466,24 @@ impl<const W: usize> Bounds<W> {
             q2.push(a + b);
         }
         (mass, total.max(mass + sum_l), extra)
+    }
+
+    /// [`Bounds::huffman`] of a three-fault set a <= b <= c, the same
+    /// operations without the queues: H = (a + b) + (a + b + c); no depth
+    /// term (N_2 >= 3 whatever the peel) and L_1 = a.
+    #[inline]
+    fn huffman3(&self, set: &Bits<W>) -> (f64, f64, f64) {
+        let mut q = [0.0; 3];
+        let mut x = 0;
+        set.for_each(|k| {
+            q[x] = self.p[k];
+            x += 1;
+        });
+        let [a, b, c] = q;
+        let mass = a + b + c;
+        let l1 = (mass - (c + b)).max(0.0);
+        let total = (a + b) + ((a + b) + c);
+        (mass, total.max(mass + l1), 0.0)
     }
 
     /// The splitting tasks, mass and move minima of a state.

@@ -49,3 +49,26 @@ fn the_depth_terms_use_the_mass_beyond_the_largest_priors_at_each_depth() {
         }
     }
 }
+
+#[test]
+fn the_three_fault_huffman_shortcut_equals_the_queue_merge() {
+    let mut g = GeneratorConfig::new(10, 30, 7);
+    g.alpha = 0.3;
+    let inst = generate(&g, 1).unwrap();
+    let b = Bounds::<1>::new(&inst);
+    let incr = [0.5, 0.25];
+    for x in 0..30 {
+        for y in x + 1..30 {
+            for z in y + 1..30 {
+                let mut set = Bits::<1>::EMPTY;
+                for k in [x, y, z] {
+                    set.insert(k);
+                }
+                for peel in [1, 2, usize::MAX] {
+                    let queues = b.huffman_queues(&set, &incr, peel);
+                    assert_eq!(b.huffman3(&set), queues, "{x} {y} {z} peel {peel}");
+                }
+            }
+        }
+    }
+}

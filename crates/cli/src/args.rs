@@ -140,6 +140,9 @@ pub struct ExactArgs {
     /// Exact: switch off the similarity bound (from stored one-smaller subsets).
     #[arg(long)]
     pub no_similarity: bool,
+    /// Exact: switch off the dominance between tasks that split a set alike.
+    #[arg(long)]
+    pub no_dominance: bool,
 }
 
 impl ExactArgs {
@@ -156,6 +159,7 @@ impl ExactArgs {
             bound_raising: !self.no_bound_raising,
             split_bound: !self.no_split_bound,
             similarity: !self.no_similarity,
+            dominance: !self.no_dominance,
         }
     }
 
@@ -172,6 +176,7 @@ impl ExactArgs {
             (self.no_bound_raising, "--no-bound-raising"),
             (self.no_split_bound, "--no-split-bound"),
             (self.no_similarity, "--no-similarity"),
+            (self.no_dominance, "--no-dominance"),
         ]
         .into_iter()
         .filter_map(|(on, name)| on.then_some(name))

@@ -138,6 +138,11 @@ pub(crate) struct Bounds<const W: usize> {
     /// complementary split every set alike, so a path holds at most one
     /// task of a class (the (task, pose) pairs of one user task).
     pub class: Vec<u32>,
+    /// For each robotic task, the tasks that dominate it where they split
+    /// a set alike (the `dominance` module).
+    pub dominators: Vec<Vec<u16>>,
+    /// Whether two tasks are of one split class (a user task's poses).
+    pub shared_classes: bool,
     /// The time home from each position (0 from home).
     ret: Vec<f64>,
     /// Whether some task is stationary.
@@ -256,6 +261,15 @@ impl<const W: usize> Bounds<W> {
         let in_sorted = sorted(&|i, o| c(pos_of[o] as usize, i), &robotic);
         // Task i is entered from home or from a robotic task of another
         // class (one of its own class leaves it nothing to split).
+        let dominators = crate::dominance::dominators(
+            n,
+            np,
+            &|q, i| c(q, i),
+            &|a, b| inst.t(a, b),
+            &pos_of,
+            &class,
+        );
+        let shared_classes = class.iter().enumerate().any(|(i, &c)| c as usize != i);
         let min_in = (0..n)
             .map(|i| match pos_of[i] {
                 STATIONARY => c(0, i),
@@ -274,6 +288,8 @@ impl<const W: usize> Bounds<W> {
             cost,
             pos_of,
             class,
+            dominators,
+            shared_classes,
             ret,
             has_stationary,
             metric: metric(inst),
@@ -334,6 +350,22 @@ impl<const W: usize> Bounds<W> {
             STATIONARY => pos,
             q => q as usize,
         }
+    }
+
+    /// Whether a dominator of robotic task `i` splits `set` as `i` does
+    /// (then `i` need not be a candidate of `set`).
+    #[inline]
+    pub fn dominated(&self, set: &Bits<W>, i: usize) -> bool {
+        let doms = &self.dominators[i];
+        if doms.is_empty() {
+            return false;
+        }
+        let fi = set.and(&self.fails[i]);
+        let pi = set.and_not(&fi);
+        doms.iter().any(|&d| {
+            let fd = set.and(&self.fails[d as usize]);
+            fd == fi || fd == pi
+        })
     }
 
     /// Whether `task` is stationary.

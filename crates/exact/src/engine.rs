@@ -78,6 +78,10 @@ enum Part {
     Static(f64, f64, f64),
 }
 
+/// Sets of at most this many faults look for tasks that split them alike
+/// (on larger ones two tasks rarely do, unless they are of one split class).
+const SHARED_SPLITS_MAX_FAULTS: usize = 12;
+
 /// The distinct splits of the set being recorded, with their sides' parts.
 #[derive(Default)]
 struct Splits<const W: usize> {
@@ -115,6 +119,7 @@ pub(crate) struct Counters {
     pub terminal: u64,
     pub cover_raises: u64,
     pub similarity_raises: u64,
+    pub dominated: u64,
 }
 
 pub(crate) struct Engine<'a, const W: usize> {
@@ -288,6 +293,10 @@ impl<'a, const W: usize> Engine<'a, W> {
         self.splits.clear();
         for (x, &i) in info.split_tasks.iter().enumerate() {
             let floor = info.floor.get(x).copied().unwrap_or(0.0);
+            if self.sw.dominance && !b.stationary(i) && b.dominated(set, i) {
+                self.counters.dominated += 1;
+                continue;
+            }
             let v = if b.stationary(i) {
                 let fails = &b.fails[i];
                 self.child_bound(&set.and_not(fails), i, &info, None)
@@ -304,15 +313,16 @@ impl<'a, const W: usize> Engine<'a, W> {
             self.cval.push(v);
             self.ctask.push(i as u16);
         }
-        self.similar(set, off as usize, info.n_split, &info.singles);
-        let lb_any = self.lb_any(off as usize, info.n_split, info.mass);
+        let len = self.cval.len() - off as usize;
+        self.similar(set, off as usize, len, &info.singles);
+        let lb_any = self.lb_any(off as usize, len, info.mass);
         let rec = Rec {
             mass: info.mass,
             lb_any,
             ret: info.ret,
             arr: info.arr,
             off,
-            len: info.n_split as u16,
+            len: len as u16,
             peel: info.peel.min(u16::MAX as usize) as u16,
         };
         self.memo.insert(*set, rec);
@@ -338,18 +348,28 @@ impl<'a, const W: usize> Engine<'a, W> {
         } else {
             set.and_not(&fs)
         };
-        let id = match self.splits.ids.get(&key) {
-            Some(&id) => id as usize,
-            None => {
-                let other = set.and_not(&key);
-                let sides = [(key, self.part(&key, info)), (other, self.part(&other, info))];
+        let shared = b.shared_classes || set.len() as usize <= SHARED_SPLITS_MAX_FAULTS;
+        let known = if shared {
+            self.splits
+                .ids
+                .get(&key)
+                .map(|&id| self.splits.sides[id as usize])
+        } else {
+            None
+        };
+        let sides = known.unwrap_or_else(|| {
+            let other = set.and_not(&key);
+            let sides = [
+                (key, self.part(&key, info)),
+                (other, self.part(&other, info)),
+            ];
+            if shared {
                 self.splits.ids.insert(key, self.splits.sides.len() as u32);
                 self.splits.sides.push(sides);
-                self.splits.sides.len() - 1
             }
-        };
+            sides
+        });
         let pos = b.after(0, i);
-        let sides = self.splits.sides[id];
         let moves = if sides.iter().any(|s| matches!(s.1, Part::Static(..))) {
             b.child_moves(i, info, None)
         } else {

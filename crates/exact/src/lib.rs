@@ -82,6 +82,7 @@
 
 mod bits;
 pub mod bounds;
+mod dominance;
 pub mod engine;
 mod similar;
 pub mod uncertain;
@@ -125,6 +126,10 @@ pub struct Switches {
     /// of its one-smaller subsets (on instances satisfying the triangle
     /// inequality; see the `similar` module).
     pub similarity: bool,
+    /// Dominance: a robotic task is no candidate of a set where a task
+    /// that is never dearer to enter by more than it saves on leaving
+    /// splits the set alike (see the `dominance` module).
+    pub dominance: bool,
 }
 
 impl Default for Switches {
@@ -140,6 +145,7 @@ impl Default for Switches {
             bound_raising: true,
             split_bound: true,
             similarity: true,
+            dominance: true,
         }
     }
 }
@@ -191,6 +197,9 @@ pub struct ExactStats {
     pub cover_raises: u64,
     /// Candidate bounds raised from a stored one-smaller subset.
     pub similarity_raises: u64,
+    /// Candidates left out of a record by a dominating task that splits
+    /// the set alike.
+    pub dominated_candidates: u64,
     /// Root searches of the bound raising (1 without it).
     pub root_searches: u64,
     /// Bytes allocated by the store at the end.
@@ -304,6 +313,7 @@ fn run<const W: usize>(
         terminal_solves: c.terminal,
         cover_raises: c.cover_raises,
         similarity_raises: c.similarity_raises,
+        dominated_candidates: c.dominated,
         root_searches: eng.trace.len().max(1) as u64,
         store_bytes: eng.store_bytes() as u64,
         incumbent_value: eng.incumbent_value,

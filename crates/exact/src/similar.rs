@@ -17,6 +17,12 @@ use crate::bits::Bits;
 use crate::engine::{Engine, EXACT};
 
 impl<const W: usize> Engine<'_, W> {
+    /// Whether task `i` splits `set`.
+    fn task_splits(&self, set: &Bits<W>, i: usize) -> bool {
+        let f = set.and(&self.b.fails[i]).len();
+        f != 0 && f != set.len()
+    }
+
     /// Raises the static bounds of the new record `set` (candidates at
     /// `off..off + len`) from its stored one-smaller subsets F \ {k}, for
     /// the faults k that some task splits off alone (`singles`: those
@@ -43,6 +49,9 @@ impl<const W: usize> Engine<'_, W> {
                 }
                 let known = if x < end && (self.ctask[x] & !EXACT) == i {
                     self.cval[x]
+                } else if self.task_splits(&sub, i as usize) {
+                    // Splits the subset, but dominated there: nothing known.
+                    continue;
                 } else {
                     r.lb_any
                 };

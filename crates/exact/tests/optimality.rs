@@ -12,7 +12,7 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 fn all_switch_combinations() -> Vec<Switches> {
-    (0..1024u32)
+    (0..2048u32)
         .map(|m| Switches {
             incumbent: m & 1 != 0,
             move_bound: m & 2 != 0,
@@ -24,6 +24,7 @@ fn all_switch_combinations() -> Vec<Switches> {
             bound_raising: m & 128 != 0,
             split_bound: m & 256 != 0,
             similarity: m & 512 != 0,
+            dominance: m & 1024 != 0,
         })
         .collect()
 }

@@ -134,7 +134,7 @@ fn every_switch_combination_gives_the_same_optimum_with_stationary_tasks() {
     for (n, k, s, poses, seed) in [(4, 6, 2, 2, 1), (3, 6, 1, 3, 2), (6, 8, 3, 1, 3)] {
         let inst = instance(n, k, seed, s, poses);
         let (bf, _) = brute_force(&inst).unwrap();
-        for m in 0..1024u32 {
+        for m in 0..2048u32 {
             let sw = Switches {
                 incumbent: m & 1 != 0,
                 move_bound: m & 2 != 0,
@@ -146,6 +146,7 @@ fn every_switch_combination_gives_the_same_optimum_with_stationary_tasks() {
                 bound_raising: m & 128 != 0,
                 split_bound: m & 256 != 0,
                 similarity: m & 512 != 0,
+                dominance: m & 1024 != 0,
             };
             let v = exact(&inst, sw);
             assert!((v - bf).abs() <= 1e-9 * bf, "{sw:?}: {v} vs {bf}");
@@ -192,4 +193,33 @@ fn generated_pose_and_stationary_instances_compile_to_the_brute_force_optimum() 
         checked += 1;
     }
     assert!(checked >= 30, "{checked} instances");
+}
+
+/// The generator's approach poses at a size past brute force: the class-
+/// aware bounds and the dominance between tasks that split a set alike
+/// leave the optimum as it is with the extensions off, and the dominance
+/// does leave candidates out (so the equality is a test of it).
+#[test]
+fn on_generated_pose_instances_dominance_drops_candidates_and_keeps_the_optimum() {
+    let mut dropped = 0.0;
+    for seed in 1..=6u64 {
+        let mut g = GeneratorConfig::new(10, 14, seed);
+        g.pose_model = Some(diagseq_core::generator::extend::PoseModel::new(3));
+        g.stationary = (seed % 2) as usize;
+        let (compiled, _) = generate(&g, 1).unwrap().compile_poses().unwrap();
+        let mut out = solve(&compiled, &ExactConfig::default());
+        assert_eq!(out.status, Status::Optimal);
+        out.verify(&compiled, 1e-9).unwrap();
+        dropped += out.stats["dominated_candidates"];
+        let plain = Switches {
+            dominance: false,
+            similarity: false,
+            split_bound: false,
+            ..Default::default()
+        };
+        let v = exact(&compiled, plain);
+        let d = out.value.unwrap();
+        assert!((v - d).abs() <= 1e-9 * v, "seed {seed}: {d} vs {v}");
+    }
+    assert!(dropped > 0.0, "no candidate was dominated");
 }

@@ -90,7 +90,7 @@ use diagseq_core::Instance;
 use std::cell::RefCell;
 
 /// Per-state quantities shared by the state's bound and its children's
-/// (reused in place by [`Bounds::fill_state_info`]: no allocation per state).
+/// (reused in place by [`Renumbered::fill_state_info`]: no allocation per state).
 #[derive(Default)]
 pub(crate) struct StateInfo {
     pub mass: f64,
@@ -114,7 +114,7 @@ pub(crate) struct StateInfo {
     /// Per splitting task (as `split_tasks`): a lower bound of the cost of
     /// any move into it after the state's first task.
     pub entry: Vec<f64>,
-    /// Per splitting task: the cover floor of C(F, i) ([`Bounds::cover_floors`]).
+    /// Per splitting task: the cover floor of C(F, i) ([`Renumbered::cover_floors`]).
     pub floor: Vec<f64>,
     slack: Vec<f64>,
     members: Vec<usize>,
@@ -123,7 +123,7 @@ pub(crate) struct StateInfo {
 /// The instance in the solver's internal numbering: faults sorted by prior
 /// ascending (so a set's members iterate in Huffman order). Moves are
 /// priced through the instance's position API, copied into flat tables.
-pub(crate) struct Bounds<const W: usize> {
+pub(crate) struct Renumbered<const W: usize> {
     pub n: usize,
     /// Positions 0..np (0 = home).
     pub np: usize,
@@ -184,7 +184,7 @@ fn metric(inst: &Instance) -> bool {
     })
 }
 
-/// The split class of each task (see [`Bounds::class`]): the index of the
+/// The split class of each task (see [`Renumbered::class`]): the index of the
 /// first task with the same fail set or its complement.
 fn split_classes<const W: usize>(fails: &[Bits<W>], k: usize) -> Vec<u32> {
     let all = Bits::<W>::full(k);
@@ -200,7 +200,7 @@ fn split_classes<const W: usize>(fails: &[Bits<W>], k: usize) -> Vec<u32> {
         .collect()
 }
 
-/// [`Bounds`]' position of a stationary task.
+/// [`Renumbered`]' position of a stationary task.
 pub(crate) const STATIONARY: u32 = u32::MAX;
 
 /// Depth terms of the bound kept: sets of up to 2^(MAX_DEPTH_TERMS + 2) faults.
@@ -209,7 +209,7 @@ const MAX_DEPTH_TERMS: usize = 10;
 /// The largest pair table built (entries of 16 bytes): 256 MiB at most.
 const PAIR_TABLE_MAX: usize = 1 << 24;
 
-impl<const W: usize> Bounds<W> {
+impl<const W: usize> Renumbered<W> {
     pub fn new(inst: &Instance) -> Self {
         let n = inst.n_tasks();
         let k = inst.n_faults();
@@ -279,7 +279,7 @@ impl<const W: usize> Bounds<W> {
                     .fold(c(0, i), f64::min),
             })
             .collect();
-        let mut b = Bounds {
+        let mut b = Renumbered {
             n,
             np,
             p,
@@ -431,7 +431,7 @@ impl<const W: usize> Bounds<W> {
         self.huffman_queues(set, incr, peel)
     }
 
-    /// [`Bounds::huffman`] by the two-queue merge, any set.
+    /// [`Renumbered::huffman`] by the two-queue merge, any set.
     fn huffman_queues(&self, set: &Bits<W>, incr: &[f64], peel: usize) -> (f64, f64, f64) {
         let mut s = self.scratch.borrow_mut();
         let (q1, q2) = &mut *s;
@@ -500,7 +500,7 @@ impl<const W: usize> Bounds<W> {
         (mass, total.max(mass + sum_l), extra)
     }
 
-    /// [`Bounds::huffman`] of a three-fault set a <= b <= c, the same
+    /// [`Renumbered::huffman`] of a three-fault set a <= b <= c, the same
     /// operations without the queues: H = (a + b) + (a + b + c); no depth
     /// term (N_2 >= 3 whatever the peel) and L_1 = a.
     #[inline]
@@ -525,7 +525,7 @@ impl<const W: usize> Bounds<W> {
         info
     }
 
-    /// [`Bounds::state_info`] into an existing value, reusing its buffers.
+    /// [`Renumbered::state_info`] into an existing value, reusing its buffers.
     pub fn fill_state_info(&self, set: &Bits<W>, sw: &Switches, info: &mut StateInfo) {
         info.split_tasks.clear();
         info.split_mask.clear();

@@ -30,7 +30,7 @@ fn the_depth_terms_use_the_mass_beyond_the_largest_priors_at_each_depth() {
         let mut g = GeneratorConfig::new(12, k, seed);
         g.fail_density = 0.2;
         let inst = generate(&g, 1).unwrap();
-        let b = Bounds::<2>::new(&inst);
+        let b = Renumbered::<2>::new(&inst);
         let all = Bits::<2>::full(k);
         let incr: Vec<f64> = (0..8).map(|m| 0.1 * (m + 1) as f64).collect();
         for peel in [usize::MAX, 1, 3, 7] {
@@ -55,7 +55,7 @@ fn the_three_fault_huffman_shortcut_equals_the_queue_merge() {
     let mut g = GeneratorConfig::new(10, 30, 7);
     g.alpha = 0.3;
     let inst = generate(&g, 1).unwrap();
-    let b = Bounds::<1>::new(&inst);
+    let b = Renumbered::<1>::new(&inst);
     let incr = [0.5, 0.25];
     for x in 0..30 {
         for y in x + 1..30 {

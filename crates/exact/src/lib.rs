@@ -90,7 +90,7 @@ pub mod uncertain;
 pub use uncertain::solve_uncertain;
 
 use bits::Bits;
-use bounds::Bounds;
+use bounds::Renumbered;
 use diagseq_core::{evaluate, Control, Instance, Outcome, PolicyTree, Status};
 use engine::{Abort, Engine};
 use std::time::{Duration, Instant};
@@ -247,8 +247,12 @@ pub fn solve_traced(inst: &Instance, cfg: &ExactConfig) -> (Outcome, Vec<TracePo
 /// A budget slightly above the incumbent's value, so that an optimum equal
 /// to it is proven and its tree rebuilt by the search.
 fn budget_above(v: f64) -> f64 {
-    v + 1e-9 * v.abs().max(f64::MIN_POSITIVE) + f64::MIN_POSITIVE
+    v + BUDGET_SLACK * v.abs().max(f64::MIN_POSITIVE) + f64::MIN_POSITIVE
 }
+
+/// The relative margin of [`budget_above`]: an optimum within it of the
+/// incumbent's value is reported as the incumbent.
+const BUDGET_SLACK: f64 = 1e-9;
 
 fn run<const W: usize>(
     inst: &Instance,
@@ -268,7 +272,7 @@ fn run<const W: usize>(
         o.time_s = start.elapsed().as_secs_f64();
         return o;
     }
-    let b = Bounds::<W>::new(inst);
+    let b = Renumbered::<W>::new(inst);
     let all = Bits::<W>::full(k);
     let mut eng = Engine::<W>::new(&b, cfg, start, all);
     let incumbent = cfg
@@ -296,17 +300,18 @@ fn run<const W: usize>(
                 .map(|d| start + d.saturating_duration_since(start) / 2),
         };
     }
-    let (mut value, mut exact) = eng.solve(all, 0, budget, 0);
+    let mut answer = eng.solve(all, 0, budget, 0);
     if eng.abort == Some(Abort::Switch) {
         eng.abort = None;
         eng.mark(eng.root_bound(all));
-        (value, exact) = eng.raise_root(all, budget);
+        answer = eng.raise_root(all, budget);
     }
+    let (value, exact) = (answer.value(), answer.is_exact());
     let c = &eng.counters;
     let stats = ExactStats {
         states_expanded: c.expanded,
         sets_stored: eng.memo.len() as u64,
-        candidates_stored: eng.cval.len() as u64,
+        candidates_stored: eng.cand_value.len() as u64,
         memo_hits: c.memo_hits,
         bound_prunes: c.bound_prunes,
         candidate_prunes: c.candidate_prunes,
@@ -323,7 +328,7 @@ fn run<const W: usize>(
     let (tree, tree_value, lower_bound, status) = if exact && eng.abort.is_none() {
         (eng.tree(all), value, value, Status::Optimal)
     } else if eng.abort.is_none() {
-        // Not below the budget: the incumbent is optimal (within 1e-9).
+        // Not below the budget: the incumbent is optimal (within BUDGET_SLACK).
         match incumbent {
             Some((t, v)) => (t, v, value.min(v), Status::Optimal),
             None => {

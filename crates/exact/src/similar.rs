@@ -43,20 +43,20 @@ impl<const W: usize> Engine<'_, W> {
             // tasks are among the set's.
             let (mut x, end) = (r.off as usize, (r.off + r.len as u32) as usize);
             for c in off..off + len {
-                let i = self.ctask[c] & !EXACT;
-                while x < end && (self.ctask[x] & !EXACT) < i {
+                let i = self.cand_task[c] & !EXACT;
+                while x < end && (self.cand_task[x] & !EXACT) < i {
                     x += 1;
                 }
-                let known = if x < end && (self.ctask[x] & !EXACT) == i {
-                    self.cval[x]
+                let known = if x < end && (self.cand_task[x] & !EXACT) == i {
+                    self.cand_value[x]
                 } else if self.task_splits(&sub, i as usize) {
                     // Splits the subset, but dominated there: nothing known.
                     continue;
                 } else {
                     r.lb_any
                 };
-                if known > self.cval[c] {
-                    self.cval[c] = known;
+                if known > self.cand_value[c] {
+                    self.cand_value[c] = known;
                     self.counters.similarity_raises += 1;
                 }
             }

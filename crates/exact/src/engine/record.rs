@@ -1,0 +1,324 @@
+//! A set's record: its candidates' static bounds when it is first met,
+//! what the store knows of each candidate since, and the children's bounds
+//! during a visit.
+
+use super::{Abort, Engine, Rec, EXACT};
+use crate::bits::Bits;
+use crate::bounds::StateInfo;
+use rustc_hash::FxHashMap;
+
+/// The set-dependent part of a child's static bound ([`Engine::child_bound`]
+/// without the moves of the task above it).
+#[derive(Clone, Copy)]
+enum Part {
+    /// One fault, of this prior: it goes home.
+    Single(f64),
+    /// Two faults: priced from the pair table.
+    Pair,
+    /// Stored (its bound valid from every position), or 0 with the move
+    /// bound off.
+    Known(f64),
+    /// Not stored: mass, Huffman cost and depth terms.
+    Static(f64, f64, f64),
+}
+
+/// Sets of at most this many faults look for tasks that split them alike
+/// (on larger ones two tasks rarely do, unless they are of one split class).
+const SHARED_SPLITS_MAX_FAULTS: usize = 12;
+
+/// The distinct splits of the set being recorded, with their sides' parts.
+#[derive(Default)]
+pub(super) struct Splits<const W: usize> {
+    ids: FxHashMap<Bits<W>, u32>,
+    sides: Vec<[(Bits<W>, Part); 2]>,
+}
+
+impl<const W: usize> Splits<W> {
+    pub(super) fn clear(&mut self) {
+        self.ids.clear();
+        self.sides.clear();
+    }
+}
+
+impl<const W: usize> Engine<'_, W> {
+    /// The record of `set`, created with the static bounds of its
+    /// candidates when new. None when the memory limit forbids a new one.
+    pub(super) fn record(&mut self, set: &Bits<W>) -> Option<Rec> {
+        if let Some(r) = self.memo.get(set) {
+            self.counters.memo_hits += 1;
+            return Some(*r);
+        }
+        let b = self.b;
+        let mut info = self.info.take().unwrap_or_default();
+        b.fill_state_info(set, &self.sw, &mut info);
+        if self.peak_after(info.n_split) > self.max_bytes {
+            self.abort = Some(Abort::Memory);
+            self.info = Some(info);
+            return None;
+        }
+        let off = self.cand_value.len() as u32;
+        b.cover_floors(set, &mut info, &self.sw);
+        self.splits.clear();
+        for (x, &i) in info.split_tasks.iter().enumerate() {
+            let floor = info.floor.get(x).copied().unwrap_or(0.0);
+            if self.sw.dominance && !b.stationary(i) && b.dominated(set, i) {
+                self.counters.dominated += 1;
+                continue;
+            }
+            let v = if b.stationary(i) {
+                let fails = &b.fails[i];
+                self.child_bound(&set.and_not(fails), i, &info, None)
+                    + self.child_bound(&set.and(fails), i, &info, None)
+            } else {
+                let v = self.robotic_candidate_bound(set, i, &info);
+                if v >= floor {
+                    v
+                } else {
+                    self.counters.cover_raises += 1;
+                    floor
+                }
+            };
+            self.cand_value.push(v);
+            self.cand_task.push(i as u16);
+        }
+        let len = self.cand_value.len() - off as usize;
+        self.similar(set, off as usize, len, &info.singles);
+        let lb_any = self.lb_any(off as usize, len, info.mass);
+        let rec = Rec {
+            mass: info.mass,
+            lb_any,
+            ret: info.ret,
+            arr: info.arr,
+            off,
+            len: len as u16,
+            peel: info.peel.min(u16::MAX as usize) as u16,
+        };
+        self.memo.insert(*set, rec);
+        self.info = Some(info);
+        Some(rec)
+    }
+
+    /// The static bound of a robotic candidate's C(F, i) (the sum of
+    /// [`Engine::child_bound`] over its two children). Tasks that split F
+    /// alike (more of them the smaller F, and a user task's poses) share
+    /// the children's set-dependent parts, computed once per split.
+    fn robotic_candidate_bound(&mut self, set: &Bits<W>, i: usize, info: &StateInfo) -> f64 {
+        let b = self.b;
+        let fs = set.and(&b.fails[i]);
+        // The split's key: its side holding the set's first member.
+        let key = if fs.contains(set.first()) {
+            fs
+        } else {
+            set.and_not(&fs)
+        };
+        let shared = b.shared_classes || set.len() as usize <= SHARED_SPLITS_MAX_FAULTS;
+        let known = if shared {
+            self.splits
+                .ids
+                .get(&key)
+                .map(|&id| self.splits.sides[id as usize])
+        } else {
+            None
+        };
+        let sides = known.unwrap_or_else(|| {
+            let other = set.and_not(&key);
+            let sides = [
+                (key, self.part(&key, info)),
+                (other, self.part(&other, info)),
+            ];
+            if shared {
+                self.splits.ids.insert(key, self.splits.sides.len() as u32);
+                self.splits.sides.push(sides);
+            }
+            sides
+        });
+        let pos = b.after(0, i);
+        let moves = if sides.iter().any(|s| matches!(s.1, Part::Static(..))) {
+            b.child_moves(i, info, None)
+        } else {
+            (0.0, 0.0)
+        };
+        sides
+            .iter()
+            .map(|(g, part)| match *part {
+                Part::Single(p) => p * b.ret(pos),
+                Part::Pair => {
+                    self.counters.terminal += 1;
+                    b.pair(g, pos).0
+                }
+                Part::Known(v) => v,
+                Part::Static(mass, h, extra) => {
+                    crate::bounds::combine(mass, h, extra, moves.0, moves.1, info.arr)
+                }
+            })
+            .sum()
+    }
+
+    /// The set-dependent part of a child's bound below a robotic task.
+    fn part(&self, g: &Bits<W>, info: &StateInfo) -> Part {
+        match g.len() {
+            1 => return Part::Single(self.b.p[g.first()]),
+            2 if self.sw.terminal => return Part::Pair,
+            _ => {}
+        }
+        if self.sw.cache {
+            if let Some(r) = self.memo.get(g) {
+                return Part::Known(r.lb_any);
+            }
+        }
+        if !self.sw.move_bound {
+            return Part::Known(0.0);
+        }
+        let (mass, h, extra) = self.b.child_depth(g, &info.incr, info.peel, &self.sw);
+        Part::Static(mass, h, extra)
+    }
+
+    /// The static bound of a candidate's C(F, i) below position j, for the
+    /// cache switch off.
+    pub(super) fn fresh_candidate_bound(&mut self, set: &Bits<W>, i: usize, j: usize) -> f64 {
+        let info = self.b.state_info(set, &self.sw);
+        let fails = &self.b.fails[i];
+        self.child_bound(&set.and_not(fails), i, &info, Some(j))
+            + self.child_bound(&set.and(fails), i, &info, Some(j))
+    }
+
+    /// What the store knows of candidate `c` (task i) of `set` below
+    /// position j: (a lower bound or the exact value of C, exact). A robotic
+    /// task's C does not depend on j; a stationary task's children stay at
+    /// j, so its knowledge per j lives in `sval` (the record holds a bound
+    /// valid for every j).
+    #[inline(always)]
+    pub fn known(&self, set: &Bits<W>, j: usize, c: usize) -> (f64, bool) {
+        let i = self.cand_task[c] & !EXACT;
+        if self.b.stationary(i as usize) {
+            return self.known_stationary(set, j, c, i);
+        }
+        (self.cand_value[c], self.cand_task[c] & EXACT != 0)
+    }
+
+    #[inline(never)]
+    fn known_stationary(&self, set: &Bits<W>, j: usize, c: usize, i: u16) -> (f64, bool) {
+        match self.sval.get(&(*set, j as u32, i)) {
+            Some(&(v, e)) => (v.max(self.cand_value[c]), e),
+            None => (self.cand_value[c], false),
+        }
+    }
+
+    /// Records what a visit learnt of candidate `c` of `set` below j: a
+    /// lower bound (kept if higher) or the exact value.
+    #[inline]
+    pub(super) fn learn(&mut self, set: &Bits<W>, j: usize, c: usize, v: f64, exact: bool) {
+        let i = self.cand_task[c] & !EXACT;
+        if self.b.stationary(i as usize) {
+            let e = self
+                .sval
+                .entry((*set, j as u32, i))
+                .or_insert((f64::NEG_INFINITY, false));
+            if exact {
+                *e = (v, true);
+            } else if !e.1 {
+                e.0 = e.0.max(v);
+            }
+        } else if exact {
+            self.cand_value[c] = v;
+            self.cand_task[c] |= EXACT;
+        } else {
+            self.cand_value[c] = self.cand_value[c].max(v);
+        }
+    }
+
+    pub(super) fn lb_any(&self, off: usize, len: usize, mass: f64) -> f64 {
+        (off..off + len)
+            .map(|c| {
+                mass * self.b.min_in[(self.cand_task[c] & !EXACT) as usize] + self.cand_value[c]
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// A lower bound of W(F', pos) for a child of the state with record
+    /// `parent` below its task i, as known now. For a child not stored yet,
+    /// the static child bound from the parent's record (its candidates are
+    /// the parent's splitting tasks; the depth terms are left out), without
+    /// computing the child's own information.
+    pub(super) fn child_bound_now(
+        &mut self,
+        set: &Bits<W>,
+        pos: usize,
+        i: usize,
+        parent: &Rec,
+    ) -> f64 {
+        if let Some((v, _)) = self.closed_form(set, pos) {
+            return v;
+        }
+        if self.sw.cache {
+            if let Some(v) = self.record_bound(set, pos) {
+                return v;
+            }
+        }
+        if !self.sw.move_bound {
+            return 0.0;
+        }
+        let b = self.b;
+        let (off, len) = (parent.off as usize, parent.len as usize);
+        let first = (off..off + len)
+            .map(|c| (self.cand_task[c] & !EXACT) as usize)
+            .filter(|&o| b.class[o] != b.class[i])
+            .map(|o| b.cost(pos, o))
+            .fold(f64::INFINITY, f64::min);
+        let first = if first.is_finite() { first } else { 0.0 };
+        // Below a stationary task the last position may stay `pos`.
+        let ret = if b.stationary(i) {
+            parent.ret.min(b.ret(pos))
+        } else {
+            parent.ret
+        };
+        let (mass, h, extra) = b.child_depth(set, &[], parent.peel as usize, &self.sw);
+        crate::bounds::combine(mass, h, extra, first, ret, parent.arr)
+    }
+
+    /// min over the stored candidates of P(F) `t[j][i]` + C(F, i), if stored.
+    #[inline]
+    pub(super) fn record_bound(&self, set: &Bits<W>, j: usize) -> Option<f64> {
+        let r = self.memo.get(set)?;
+        let (off, len) = (r.off as usize, r.len as usize);
+        Some(
+            (off..off + len)
+                .map(|c| {
+                    let i = (self.cand_task[c] & !EXACT) as usize;
+                    r.mass * self.b.cost(j, i) + self.known(set, j, c).0
+                })
+                .fold(f64::INFINITY, f64::min),
+        )
+    }
+
+    /// A lower bound of W(F', after(j, i)) for a child below task i, cheap:
+    /// exact for |F'| <= 2, the store's knowledge if any, else the static
+    /// bound from the parent's information. `j`: the parent's position, or
+    /// None for a bound valid from every position.
+    #[inline]
+    pub(super) fn child_bound(
+        &mut self,
+        set: &Bits<W>,
+        i: usize,
+        parent: &StateInfo,
+        j: Option<usize>,
+    ) -> f64 {
+        match self.b.robotic_pos(i).or(j) {
+            Some(pos) => {
+                if let Some((v, _)) = self.closed_form(set, pos) {
+                    return v;
+                }
+            }
+            // A stationary task's child, from any position: a single fault
+            // may be at home already.
+            None if set.len() == 1 => return 0.0,
+            None => {}
+        }
+        if self.sw.cache {
+            if let Some(r) = self.memo.get(set) {
+                return r.lb_any;
+            }
+        }
+        self.b.child_lower_bound(set, i, parent, &self.sw, j)
+    }
+}

@@ -102,6 +102,9 @@ pub(crate) struct StateInfo {
     /// a_m - a_1 for m = 2, 3, ...: the sorted cheapest moves into the
     /// splitting tasks, less the cheapest (module docs).
     pub incr: Vec<f64>,
+    /// The class of each value of `incr` while it is built (instances with
+    /// split classes).
+    incr_class: Vec<u32>,
     /// The least `min_in` over the splitting tasks and the least over
     /// those of another class than the first's: (value, class).
     pub min_in_lo: [(f64, usize); 2],
@@ -182,6 +185,34 @@ fn metric(inst: &Instance) -> bool {
                 .all(|c| t[a * np + c] <= (ab + t[b * np + c]) * (1.0 + 1e-9) + 1e-12)
         })
     })
+}
+
+/// Inserts `v` of class `c` into the ascending `values` (classes in
+/// `classes`), keeping at most one value per class (its least) and the
+/// `want` least of those: a path holds at most one task of a class, so the
+/// m-th cheapest move into its later tasks is at least the m-th of the
+/// classes' cheapest.
+fn keep_least_per_class(
+    values: &mut Vec<f64>,
+    classes: &mut Vec<u32>,
+    want: usize,
+    v: f64,
+    c: u32,
+) {
+    if let Some(x) = classes.iter().position(|&k| k == c) {
+        if values[x] <= v {
+            return;
+        }
+        values.remove(x);
+        classes.remove(x);
+    }
+    if values.len() < want || v < values[values.len() - 1] {
+        let at = values.partition_point(|&x| x <= v);
+        values.insert(at, v);
+        classes.insert(at, c);
+        values.truncate(want);
+        classes.truncate(want);
+    }
 }
 
 /// The split class of each task (see [`Renumbered::class`]): the index of the
@@ -590,6 +621,7 @@ impl<const W: usize> Renumbered<W> {
             1
         };
         info.incr.clear();
+        info.incr_class.clear();
         info.entry.clear();
         let smallest = &mut info.incr;
         for &i in &info.split_tasks {
@@ -606,8 +638,10 @@ impl<const W: usize> Renumbered<W> {
                 }
             };
             info.entry.push(v);
-            // Keep the `want` smallest, sorted (insertion into a short list).
-            if smallest.len() < want || v < smallest[smallest.len() - 1] {
+            if self.shared_classes {
+                keep_least_per_class(smallest, &mut info.incr_class, want, v, self.class[i]);
+            } else if smallest.len() < want || v < smallest[smallest.len() - 1] {
+                // Keep the `want` smallest, sorted (insertion into a short list).
                 let at = smallest.partition_point(|&x| x <= v);
                 smallest.insert(at, v);
                 smallest.truncate(want);

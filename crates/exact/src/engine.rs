@@ -134,6 +134,7 @@ pub(crate) struct Counters {
     pub cover_raises: u64,
     pub similarity_raises: u64,
     pub dominated: u64,
+    pub child_prunes: u64,
 }
 
 pub(crate) struct Engine<'a, const W: usize> {
@@ -417,6 +418,12 @@ impl<'a, const W: usize> Engine<'a, W> {
             self.child_bound_now(&ps, to, i, rec),
             self.child_bound_now(&fs, to, i, rec),
         );
+        if base + lp + lf >= best {
+            // The children's bounds as known now already reach the budget.
+            self.counters.child_prunes += 1;
+            self.learn(set, j, c, lp + lf, false);
+            return Answer::AtLeast(base + lp + lf);
+        }
         let (first, second, l2) = if lf > lp { (fs, ps, lp) } else { (ps, fs, lf) };
         let v1 = match self.solve(first, to, best - base - l2, depth + 1) {
             _ if self.abort.is_some() => return Answer::AtLeast(0.0),

@@ -200,6 +200,9 @@ pub struct ExactStats {
     /// Candidates left out of a record by a dominating task that splits
     /// the set alike.
     pub dominated_candidates: u64,
+    /// Candidates not searched because their children's bounds at the
+    /// position reached the budget.
+    pub child_prunes: u64,
     /// Root searches of the bound raising (1 without it).
     pub root_searches: u64,
     /// Bytes allocated by the store at the end.
@@ -319,6 +322,7 @@ fn run<const W: usize>(
         cover_raises: c.cover_raises,
         similarity_raises: c.similarity_raises,
         dominated_candidates: c.dominated,
+        child_prunes: c.child_prunes,
         root_searches: eng.trace.len().max(1) as u64,
         store_bytes: eng.store_bytes() as u64,
         incumbent_value: eng.incumbent_value,

@@ -580,15 +580,18 @@ impl<const W: usize> Renumbered<W> {
             if let Some(q) = self.robotic_pos(i) {
                 ret = ret.min(self.ret[q]);
             }
-            // lo[0]: the least; lo[1]: the least of another class.
-            let (m, c) = (self.min_in[i], self.class[i] as usize);
-            if m < lo[0].0 {
-                if c != lo[0].1 {
-                    lo[1] = lo[0];
+            // lo[0]: the least; lo[1]: the least of another class (for
+            // the children of stationary tasks only).
+            if self.has_stationary {
+                let (m, c) = (self.min_in[i], self.class[i] as usize);
+                if m < lo[0].0 {
+                    if c != lo[0].1 {
+                        lo[1] = lo[0];
+                    }
+                    lo[0] = (m, c);
+                } else if c != lo[0].1 && m < lo[1].0 {
+                    lo[1] = (m, c);
                 }
-                lo[0] = (m, c);
-            } else if c != lo[0].1 && m < lo[1].0 {
-                lo[1] = (m, c);
             }
             peel = peel.max(f.min(size - f));
             // A task that splits off one fault k: F \ {k} is its child.
@@ -620,6 +623,8 @@ impl<const W: usize> Renumbered<W> {
         } else {
             1
         };
+        // `entry` serves the cover bound alone.
+        let want_entry = sw.cover_bound && sw.move_bound;
         info.incr.clear();
         info.incr_class.clear();
         info.entry.clear();
@@ -631,13 +636,17 @@ impl<const W: usize> Renumbered<W> {
                     let Some(&o) = self.in_sorted[i].iter().find(|&&o| in_mask(o as usize)) else {
                         // Never a later task (no other robotic task to
                         // come from): any bound serves.
-                        info.entry.push(self.min_in[i]);
+                        if want_entry {
+                            info.entry.push(self.min_in[i]);
+                        }
                         continue;
                     };
                     self.cost(self.pos_of[o as usize] as usize, i)
                 }
             };
-            info.entry.push(v);
+            if want_entry {
+                info.entry.push(v);
+            }
             if self.shared_classes {
                 keep_least_per_class(smallest, &mut info.incr_class, want, v, self.class[i]);
             } else if smallest.len() < want || v < smallest[smallest.len() - 1] {

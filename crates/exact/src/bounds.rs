@@ -9,8 +9,12 @@
 //! - `ret(F)`      = min `return_cost(pos(i))` over the robotic ones (each
 //!   fault's final move home, when its path holds a robotic task),
 //! - `a_1 <= a_2 <= ...` the sorted values of e(i): for a robotic i, min
-//!   over robotic splitting i' != i of `cost(pos(i'), i)` (the cheapest way
-//!   into task i from another), for a stationary one d_i; `arr = a_1`,
+//!   over robotic splitting i' of another split class than i's of
+//!   `cost(pos(i'), i)` (the cheapest way into task i from another), for a
+//!   stationary one d_i; `arr = a_1`. Tasks of one split class (equal or
+//!   complementary fail sets: a user task's (task, pose) pairs) split every
+//!   set alike, so a path holds at most one of them: the sequence keeps
+//!   each class's least e only,
 //! - `H(F)`        = the Huffman cost of the priors of F, the least possible
 //!   sum_k p_k d_k over binary trees with the faults of F as leaves.
 //!

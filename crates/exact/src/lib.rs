@@ -26,6 +26,14 @@
 //! pair, each its own position). Two-fault sets are priced from a table of
 //! the cheapest distinguishing task per pair and position.
 //!
+//! Poses: a user task's (task, pose) pairs have one signature column, so
+//! they split every set alike and a path holds at most one of them. The
+//! bounds use it (a move into a task is from a task of another class, the
+//! depth terms count one move per class), a record prices each distinct
+//! split of its set once, and a pose that is never dearer to enter by
+//! more than it saves on leaving dominates another where both split a set
+//! alike (the `dominance` module, a switch).
+//!
 //! Bounds that see sparse signatures: the split-size depth bound and the
 //! cover bound of [`bounds`], and the similarity bound of the `similar`
 //! module (a new set's candidates start from what the store knows of its

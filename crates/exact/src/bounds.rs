@@ -219,6 +219,76 @@ fn keep_least_per_class(
     }
 }
 
+/// Sets of at most this many faults build their Huffman queues on the stack.
+const STACK_QUEUE: usize = 16;
+
+/// [`Renumbered::huffman`] of the ascending priors `q1` (`q2`: scratch of
+/// the same length): (mass, H, depth terms).
+fn huffman_of_sorted(q1: &[f64], q2: &mut [f64], incr: &[f64], peel: usize) -> (f64, f64, f64) {
+    let n = q1.len();
+    let mut mass = 0.0;
+    for &p in q1 {
+        mass += p;
+    }
+    if n < 2 {
+        return (mass, 0.0, 0.0);
+    }
+    // L_t (the mass of all but the N_t largest priors) from the prefix
+    // sums of the ascending priors. N_t = 2^t (Kraft); with a split
+    // bound, N_t <= 1 + sum_{v < t} min(peel, 2^v): along the spine of
+    // larger sides each level sheds at most `peel` faults, and a shed
+    // subtree rooted at depth v + 1 has at most min(peel, 2^(t-v-1))
+    // leaves at depth <= t.
+    let mut extra = 0.0;
+    let mut sum_l = 0.0;
+    // The N_t largest priors are the last N_t of q1: their sum grows
+    // with t from the end, and L_t = mass - that sum.
+    let peel = peel.max(1);
+    // With peel >= n/2, N_t = 2^t at every depth that counts, and sum_t
+    // L_t <= H - P (Kraft): only the depth terms are needed.
+    let kraft = peel >= n / 2;
+    let (mut t, mut shed, mut top, mut taken) = (1usize, 0usize, 0.0, 0usize);
+    while t < 63 {
+        if kraft && t >= 2 && t - 2 >= incr.len() {
+            break;
+        }
+        shed = shed.saturating_add(peel.min(1usize << (t - 1)));
+        let cap = shed.saturating_add(1).min(1usize << t);
+        if cap >= n {
+            break;
+        }
+        while taken < cap {
+            top += q1[n - 1 - taken];
+            taken += 1;
+        }
+        let l = (mass - top).max(0.0);
+        sum_l += l;
+        if t >= 2 {
+            extra += incr.get(t - 2).copied().unwrap_or(0.0) * l;
+        }
+        t += 1;
+    }
+    // The two-queue merge: q2 holds the merged weights, ascending.
+    let (mut i1, mut i2, mut w2, mut total) = (0usize, 0usize, 0usize, 0.0);
+    for _ in 0..n - 1 {
+        let mut take = || {
+            if i1 < n && (i2 >= w2 || q1[i1] <= q2[i2]) {
+                i1 += 1;
+                q1[i1 - 1]
+            } else {
+                i2 += 1;
+                q2[i2 - 1]
+            }
+        };
+        let a = take();
+        let b = take();
+        total += a + b;
+        q2[w2] = a + b;
+        w2 += 1;
+    }
+    (mass, total.max(mass + sum_l), extra)
+}
+
 /// The split class of each task (see [`Renumbered::class`]): the index of the
 /// first task with the same fail set or its complement.
 fn split_classes<const W: usize>(fails: &[Bits<W>], k: usize) -> Vec<u32> {
@@ -468,71 +538,24 @@ impl<const W: usize> Renumbered<W> {
 
     /// [`Renumbered::huffman`] by the two-queue merge, any set.
     fn huffman_queues(&self, set: &Bits<W>, incr: &[f64], peel: usize) -> (f64, f64, f64) {
+        let n = set.len() as usize;
+        if n <= STACK_QUEUE {
+            // Small sets on the stack: no scratch borrow, no growth checks.
+            let (mut q1, mut q2) = ([0.0; STACK_QUEUE], [0.0; STACK_QUEUE]);
+            let mut x = 0;
+            set.for_each(|k| {
+                q1[x] = self.p[k];
+                x += 1;
+            });
+            return huffman_of_sorted(&q1[..n], &mut q2[..n], incr, peel);
+        }
         let mut s = self.scratch.borrow_mut();
         let (q1, q2) = &mut *s;
         q1.clear();
+        set.for_each(|k| q1.push(self.p[k]));
         q2.clear();
-        let mut mass = 0.0;
-        set.for_each(|k| {
-            q1.push(self.p[k]);
-            mass += self.p[k];
-        });
-        let n = q1.len();
-        if n < 2 {
-            return (mass, 0.0, 0.0);
-        }
-        // L_t (the mass of all but the N_t largest priors) from the prefix
-        // sums of the ascending priors. N_t = 2^t (Kraft); with a split
-        // bound, N_t <= 1 + sum_{v < t} min(peel, 2^v): along the spine of
-        // larger sides each level sheds at most `peel` faults, and a shed
-        // subtree rooted at depth v + 1 has at most min(peel, 2^(t-v-1))
-        // leaves at depth <= t.
-        let mut extra = 0.0;
-        let mut sum_l = 0.0;
-        // The N_t largest priors are the last N_t of q1: their sum grows
-        // with t from the end, and L_t = mass - that sum.
-        let peel = peel.max(1);
-        // With peel >= n/2, N_t = 2^t at every depth that counts, and sum_t
-        // L_t <= H - P (Kraft): only the depth terms are needed.
-        let kraft = peel >= n / 2;
-        let (mut t, mut shed, mut top, mut taken) = (1usize, 0usize, 0.0, 0usize);
-        while t < 63 {
-            if kraft && t >= 2 && t - 2 >= incr.len() {
-                break;
-            }
-            shed = shed.saturating_add(peel.min(1usize << (t - 1)));
-            let cap = shed.saturating_add(1).min(1usize << t);
-            if cap >= n {
-                break;
-            }
-            while taken < cap {
-                top += q1[n - 1 - taken];
-                taken += 1;
-            }
-            let l = (mass - top).max(0.0);
-            sum_l += l;
-            if t >= 2 {
-                extra += incr.get(t - 2).copied().unwrap_or(0.0) * l;
-            }
-            t += 1;
-        }
-        let (mut i1, mut i2, mut total) = (0usize, 0usize, 0.0);
-        let take = |q1: &Vec<f64>, q2: &Vec<f64>, i1: &mut usize, i2: &mut usize| -> f64 {
-            if *i1 < q1.len() && (*i2 >= q2.len() || q1[*i1] <= q2[*i2]) {
-                *i1 += 1;
-                q1[*i1 - 1]
-            } else {
-                *i2 += 1;
-                q2[*i2 - 1]
-            }
-        };
-        for _ in 0..n - 1 {
-            let a = take(q1, q2, &mut i1, &mut i2);
-            let b = take(q1, q2, &mut i1, &mut i2);
-            total += a + b;
-            q2.push(a + b);
-        }
-        (mass, total.max(mass + sum_l), extra)
+        q2.resize(n, 0.0);
+        huffman_of_sorted(q1, q2, incr, peel)
     }
 
     /// [`Renumbered::huffman`] of a three-fault set a <= b <= c, the same

@@ -22,10 +22,6 @@ enum Part {
     Static(f64, f64, f64),
 }
 
-/// Sets of at most this many faults look for tasks that split them alike
-/// (on larger ones two tasks rarely do, unless they are of one split class).
-const SHARED_SPLITS_MAX_FAULTS: usize = 12;
-
 /// The distinct splits of the set being recorded, with their sides' parts.
 #[derive(Default)]
 pub(super) struct Splits<const W: usize> {
@@ -111,7 +107,9 @@ impl<const W: usize> Engine<'_, W> {
         } else {
             set.and_not(&fs)
         };
-        let shared = b.shared_classes || set.len() as usize <= SHARED_SPLITS_MAX_FAULTS;
+        // Only split classes share splits often enough to pay for the
+        // lookup (measured: 3 % more instructions on plain 25x40 sets).
+        let shared = b.shared_classes;
         let known = if shared {
             self.splits
                 .ids

@@ -152,6 +152,9 @@ pub(crate) struct Renumbered<const W: usize> {
     pub shared_classes: bool,
     /// The time home from each position (0 from home).
     ret: Vec<f64>,
+    /// The time home from each robotic task's position (infinite for a
+    /// stationary task, which leaves the robot where it was).
+    task_ret: Vec<f64>,
     /// Whether some task is stationary.
     pub has_stationary: bool,
     /// Whether the durations satisfy the triangle inequality over the
@@ -374,6 +377,13 @@ impl<const W: usize> Renumbered<W> {
             &pos_of,
             &class,
         );
+        let task_ret = pos_of
+            .iter()
+            .map(|&q| match q {
+                STATIONARY => f64::INFINITY,
+                q => ret[q as usize],
+            })
+            .collect();
         let shared_classes = class.iter().enumerate().any(|(i, &c)| c as usize != i);
         let min_in = (0..n)
             .map(|i| match pos_of[i] {
@@ -395,6 +405,7 @@ impl<const W: usize> Renumbered<W> {
             class,
             dominators,
             shared_classes,
+            task_ret,
             ret,
             has_stationary,
             metric: metric(inst),
@@ -592,7 +603,8 @@ impl<const W: usize> Renumbered<W> {
         let mut lo = [(f64::INFINITY, usize::MAX); 2];
         let size = set.len();
         let want_peel = sw.split_bound && sw.huffman_bound;
-        let want_singles = sw.similarity && self.metric;
+        // The similarity bound reads them on sets of 4 faults or more.
+        let want_singles = sw.similarity && self.metric && set.len() >= 4;
         let mut peel = 0;
         info.singles.clear();
         for i in 0..self.n {
@@ -604,9 +616,7 @@ impl<const W: usize> Renumbered<W> {
             }
             info.split_tasks.push(i);
             info.split_mask[i / 64] |= 1 << (i % 64);
-            if let Some(q) = self.robotic_pos(i) {
-                ret = ret.min(self.ret[q]);
-            }
+            ret = ret.min(self.task_ret[i]);
             // lo[0]: the least; lo[1]: the least of another class (for
             // the children of stationary tasks only).
             if self.has_stationary {

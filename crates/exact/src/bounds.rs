@@ -564,9 +564,11 @@ impl<const W: usize> Renumbered<W> {
         let (q1, q2) = &mut *s;
         q1.clear();
         set.for_each(|k| q1.push(self.p[k]));
-        q2.clear();
-        q2.resize(n, 0.0);
-        huffman_of_sorted(q1, q2, incr, peel)
+        // Written before read: grown once, never cleared.
+        if q2.len() < n {
+            q2.resize(n, 0.0);
+        }
+        huffman_of_sorted(q1, &mut q2[..n], incr, peel)
     }
 
     /// [`Renumbered::huffman`] of a three-fault set a <= b <= c, the same

@@ -144,6 +144,9 @@ pub struct ExactArgs {
     /// (eviction needs a time limit).
     #[arg(long)]
     pub no_evict: bool,
+    /// Exact: switch off the dominance between tasks that split a set alike.
+    #[arg(long)]
+    pub no_dominance: bool,
 }
 
 impl ExactArgs {
@@ -161,6 +164,7 @@ impl ExactArgs {
             split_bound: !self.no_split_bound,
             similarity: !self.no_similarity,
             evict: !self.no_evict,
+            dominance: !self.no_dominance,
         }
     }
 
@@ -178,6 +182,7 @@ impl ExactArgs {
             (self.no_split_bound, "--no-split-bound"),
             (self.no_similarity, "--no-similarity"),
             (self.no_evict, "--no-evict"),
+            (self.no_dominance, "--no-dominance"),
         ]
         .into_iter()
         .filter_map(|(on, name)| on.then_some(name))

@@ -9,8 +9,12 @@
 //! - `ret(F)`      = min `return_cost(pos(i))` over the robotic ones (each
 //!   fault's final move home, when its path holds a robotic task),
 //! - `a_1 <= a_2 <= ...` the sorted values of e(i): for a robotic i, min
-//!   over robotic splitting i' != i of `cost(pos(i'), i)` (the cheapest way
-//!   into task i from another), for a stationary one d_i; `arr = a_1`,
+//!   over robotic splitting i' of another split class than i's of
+//!   `cost(pos(i'), i)` (the cheapest way into task i from another), for a
+//!   stationary one d_i; `arr = a_1`. Tasks of one split class (equal or
+//!   complementary fail sets: a user task's (task, pose) pairs) split every
+//!   set alike, so a path holds at most one of them: the sequence keeps
+//!   each class's least e only,
 //! - `H(F)`        = the Huffman cost of the priors of F, the least possible
 //!   sum_k p_k d_k over binary trees with the faults of F as leaves.
 //!
@@ -90,7 +94,7 @@ use diagseq_core::Instance;
 use std::cell::RefCell;
 
 /// Per-state quantities shared by the state's bound and its children's
-/// (reused in place by [`Bounds::fill_state_info`]: no allocation per state).
+/// (reused in place by [`Renumbered::fill_state_info`]: no allocation per state).
 #[derive(Default)]
 pub(crate) struct StateInfo {
     pub mass: f64,
@@ -102,7 +106,11 @@ pub(crate) struct StateInfo {
     /// a_m - a_1 for m = 2, 3, ...: the sorted cheapest moves into the
     /// splitting tasks, less the cheapest (module docs).
     pub incr: Vec<f64>,
-    /// The two least `min_in` over the splitting tasks: (value, task).
+    /// The class of each value of `incr` while it is built (instances with
+    /// split classes).
+    incr_class: Vec<u32>,
+    /// The least `min_in` over the splitting tasks and the least over
+    /// those of another class than the first's: (value, class).
     pub min_in_lo: [(f64, usize); 2],
     /// The most faults any split of F (or of a subset of F) can put on its
     /// smaller side: max over splitting tasks of min(f_i, |F| - f_i), with
@@ -113,7 +121,7 @@ pub(crate) struct StateInfo {
     /// Per splitting task (as `split_tasks`): a lower bound of the cost of
     /// any move into it after the state's first task.
     pub entry: Vec<f64>,
-    /// Per splitting task: the cover floor of C(F, i) ([`Bounds::cover_floors`]).
+    /// Per splitting task: the cover floor of C(F, i) ([`Renumbered::cover_floors`]).
     pub floor: Vec<f64>,
     slack: Vec<f64>,
     members: Vec<usize>,
@@ -122,7 +130,7 @@ pub(crate) struct StateInfo {
 /// The instance in the solver's internal numbering: faults sorted by prior
 /// ascending (so a set's members iterate in Huffman order). Moves are
 /// priced through the instance's position API, copied into flat tables.
-pub(crate) struct Bounds<const W: usize> {
+pub(crate) struct Renumbered<const W: usize> {
     pub n: usize,
     /// Positions 0..np (0 = home).
     pub np: usize,
@@ -133,8 +141,20 @@ pub(crate) struct Bounds<const W: usize> {
     cost: Vec<f64>,
     /// The fixed position of each task, [`STATIONARY`] for a stationary one.
     pos_of: Vec<u32>,
+    /// Each task's split class: tasks whose fail sets are equal or
+    /// complementary split every set alike, so a path holds at most one
+    /// task of a class (the (task, pose) pairs of one user task).
+    pub class: Vec<u32>,
+    /// For each robotic task, the tasks that dominate it where they split
+    /// a set alike (the `dominance` module).
+    pub dominators: Vec<Vec<u16>>,
+    /// Whether two tasks are of one split class (a user task's poses).
+    pub shared_classes: bool,
     /// The time home from each position (0 from home).
     ret: Vec<f64>,
+    /// The time home from each robotic task's position (infinite for a
+    /// stationary task, which leaves the robot where it was).
+    task_ret: Vec<f64>,
     /// Whether some task is stationary.
     pub has_stationary: bool,
     /// Whether the durations satisfy the triangle inequality over the
@@ -174,7 +194,121 @@ fn metric(inst: &Instance) -> bool {
     })
 }
 
-/// [`Bounds`]' position of a stationary task.
+/// Inserts `v` of class `c` into the ascending `values` (classes in
+/// `classes`), keeping at most one value per class (its least) and the
+/// `want` least of those: a path holds at most one task of a class, so the
+/// m-th cheapest move into its later tasks is at least the m-th of the
+/// classes' cheapest.
+fn keep_least_per_class(
+    values: &mut Vec<f64>,
+    classes: &mut Vec<u32>,
+    want: usize,
+    v: f64,
+    c: u32,
+) {
+    if let Some(x) = classes.iter().position(|&k| k == c) {
+        if values[x] <= v {
+            return;
+        }
+        values.remove(x);
+        classes.remove(x);
+    }
+    if values.len() < want || v < values[values.len() - 1] {
+        let at = values.partition_point(|&x| x <= v);
+        values.insert(at, v);
+        classes.insert(at, c);
+        values.truncate(want);
+        classes.truncate(want);
+    }
+}
+
+/// Sets of at most this many faults build their Huffman queues on the stack.
+const STACK_QUEUE: usize = 16;
+
+/// [`Renumbered::huffman`] of the ascending priors `q1` (`q2`: scratch of
+/// the same length): (mass, H, depth terms).
+fn huffman_of_sorted(q1: &[f64], q2: &mut [f64], incr: &[f64], peel: usize) -> (f64, f64, f64) {
+    let n = q1.len();
+    let mut mass = 0.0;
+    for &p in q1 {
+        mass += p;
+    }
+    if n < 2 {
+        return (mass, 0.0, 0.0);
+    }
+    // L_t (the mass of all but the N_t largest priors) from the prefix
+    // sums of the ascending priors. N_t = 2^t (Kraft); with a split
+    // bound, N_t <= 1 + sum_{v < t} min(peel, 2^v): along the spine of
+    // larger sides each level sheds at most `peel` faults, and a shed
+    // subtree rooted at depth v + 1 has at most min(peel, 2^(t-v-1))
+    // leaves at depth <= t.
+    let mut extra = 0.0;
+    let mut sum_l = 0.0;
+    // The N_t largest priors are the last N_t of q1: their sum grows
+    // with t from the end, and L_t = mass - that sum.
+    let peel = peel.max(1);
+    // With peel >= n/2, N_t = 2^t at every depth that counts, and sum_t
+    // L_t <= H - P (Kraft): only the depth terms are needed.
+    let kraft = peel >= n / 2;
+    let (mut t, mut shed, mut top, mut taken) = (1usize, 0usize, 0.0, 0usize);
+    while t < 63 {
+        if kraft && t >= 2 && t - 2 >= incr.len() {
+            break;
+        }
+        shed = shed.saturating_add(peel.min(1usize << (t - 1)));
+        let cap = shed.saturating_add(1).min(1usize << t);
+        if cap >= n {
+            break;
+        }
+        while taken < cap {
+            top += q1[n - 1 - taken];
+            taken += 1;
+        }
+        let l = (mass - top).max(0.0);
+        sum_l += l;
+        if t >= 2 {
+            extra += incr.get(t - 2).copied().unwrap_or(0.0) * l;
+        }
+        t += 1;
+    }
+    // The two-queue merge: q2 holds the merged weights, ascending.
+    let (mut i1, mut i2, mut w2, mut total) = (0usize, 0usize, 0usize, 0.0);
+    for _ in 0..n - 1 {
+        let mut take = || {
+            if i1 < n && (i2 >= w2 || q1[i1] <= q2[i2]) {
+                i1 += 1;
+                q1[i1 - 1]
+            } else {
+                i2 += 1;
+                q2[i2 - 1]
+            }
+        };
+        let a = take();
+        let b = take();
+        total += a + b;
+        q2[w2] = a + b;
+        w2 += 1;
+    }
+    (mass, total.max(mass + sum_l), extra)
+}
+
+/// The split class of each task (see [`Renumbered::class`]): the index of the
+/// first task with the same fail set or its complement.
+fn split_classes<const W: usize>(fails: &[Bits<W>], k: usize) -> Vec<u32> {
+    let all = Bits::<W>::full(k);
+    let mut first: rustc_hash::FxHashMap<Bits<W>, u32> = rustc_hash::FxHashMap::default();
+    fails
+        .iter()
+        .enumerate()
+        .map(|(i, f)| {
+            // The representative of {f, all \ f}: the one holding fault 0.
+            let key = if f.contains(0) { *f } else { all.and_not(f) };
+            *first.entry(key).or_insert(i as u32)
+        })
+        .collect()
+}
+
+/// [`Renumbered`]' position of a stationary task.
 pub(crate) const STATIONARY: u32 = u32::MAX;
 
 /// Depth terms of the bound kept: sets of up to 2^(MAX_DEPTH_TERMS + 2) faults.
@@ -183,7 +317,7 @@ const MAX_DEPTH_TERMS: usize = 10;
 /// The largest pair table built (entries of 16 bytes): 256 MiB at most.
 const PAIR_TABLE_MAX: usize = 1 << 24;
 
-impl<const W: usize> Bounds<W> {
+impl<const W: usize> Renumbered<W> {
     pub fn new(inst: &Instance) -> Self {
         let n = inst.n_tasks();
         let k = inst.n_faults();
@@ -195,7 +329,7 @@ impl<const W: usize> Bounds<W> {
                 .then(a.cmp(&b))
         });
         let p = order.iter().map(|&o| inst.probabilities()[o]).collect();
-        let fails = (0..n)
+        let fails: Vec<Bits<W>> = (0..n)
             .map(|i| {
                 let mut b = Bits::<W>::EMPTY;
                 for (internal, &o) in order.iter().enumerate() {
@@ -206,6 +340,7 @@ impl<const W: usize> Bounds<W> {
                 b
             })
             .collect();
+        let class = split_classes(&fails, k);
         let cost: Vec<f64> = (0..np * n).map(|x| inst.cost(x / n, x % n)).collect();
         let pos_of: Vec<u32> = (0..n)
             .map(|i| inst.position_of(i).map_or(STATIONARY, |q| q as u32))
@@ -220,8 +355,9 @@ impl<const W: usize> Bounds<W> {
                     if !robotic(i) {
                         return Vec::new();
                     }
+                    // A path holds at most one task of a class.
                     let mut v: Vec<u16> = (0..n)
-                        .filter(|&o| o != i && want(o))
+                        .filter(|&o| class[o] != class[i] && want(o))
                         .map(|o| o as u16)
                         .collect();
                     v.sort_by(|&a, &b| key(i, a as usize).total_cmp(&key(i, b as usize)));
@@ -231,16 +367,34 @@ impl<const W: usize> Bounds<W> {
         };
         let out_sorted = sorted(&|i, o| c(pos_of[i] as usize, o), &|_| true);
         let in_sorted = sorted(&|i, o| c(pos_of[o] as usize, i), &robotic);
+        // Task i is entered from home or from a robotic task of another
+        // class (one of its own class leaves it nothing to split).
+        let dominators = crate::dominance::dominators(
+            n,
+            np,
+            &|q, i| c(q, i),
+            &|a, b| inst.t(a, b),
+            &pos_of,
+            &class,
+        );
+        let task_ret = pos_of
+            .iter()
+            .map(|&q| match q {
+                STATIONARY => f64::INFINITY,
+                q => ret[q as usize],
+            })
+            .collect();
+        let shared_classes = class.iter().enumerate().any(|(i, &c)| c as usize != i);
         let min_in = (0..n)
             .map(|i| match pos_of[i] {
                 STATIONARY => c(0, i),
-                q => (0..np)
-                    .filter(|&j| j != q as usize)
-                    .map(|j| c(j, i))
-                    .fold(f64::INFINITY, f64::min),
+                _ => (0..n)
+                    .filter(|&o| robotic(o) && class[o] != class[i])
+                    .map(|o| c(pos_of[o] as usize, i))
+                    .fold(c(0, i), f64::min),
             })
             .collect();
-        let mut b = Bounds {
+        let mut b = Renumbered {
             n,
             np,
             p,
@@ -248,6 +402,10 @@ impl<const W: usize> Bounds<W> {
             fails,
             cost,
             pos_of,
+            class,
+            dominators,
+            shared_classes,
+            task_ret,
             ret,
             has_stationary,
             metric: metric(inst),
@@ -310,6 +468,22 @@ impl<const W: usize> Bounds<W> {
         }
     }
 
+    /// Whether a dominator of robotic task `i` splits `set` as `i` does
+    /// (then `i` need not be a candidate of `set`).
+    #[inline]
+    pub fn dominated(&self, set: &Bits<W>, i: usize) -> bool {
+        let doms = &self.dominators[i];
+        if doms.is_empty() {
+            return false;
+        }
+        let fi = set.and(&self.fails[i]);
+        let pi = set.and_not(&fi);
+        doms.iter().any(|&d| {
+            let fd = set.and(&self.fails[d as usize]);
+            fd == fi || fd == pi
+        })
+    }
+
     /// Whether `task` is stationary.
     #[inline(always)]
     pub fn stationary(&self, task: usize) -> bool {
@@ -367,71 +541,52 @@ impl<const W: usize> Bounds<W> {
     /// Also returns the set's mass, summed on the way: (mass, H, extra),
     /// H raised to P(F) + sum_m L_m where that is larger.
     pub fn huffman(&self, set: &Bits<W>, incr: &[f64], peel: usize) -> (f64, f64, f64) {
+        if set.len() == 3 {
+            return self.huffman3(set);
+        }
+        self.huffman_queues(set, incr, peel)
+    }
+
+    /// [`Renumbered::huffman`] by the two-queue merge, any set.
+    fn huffman_queues(&self, set: &Bits<W>, incr: &[f64], peel: usize) -> (f64, f64, f64) {
+        let n = set.len() as usize;
+        if n <= STACK_QUEUE {
+            // Small sets on the stack: no scratch borrow, no growth checks.
+            let (mut q1, mut q2) = ([0.0; STACK_QUEUE], [0.0; STACK_QUEUE]);
+            let mut x = 0;
+            set.for_each(|k| {
+                q1[x] = self.p[k];
+                x += 1;
+            });
+            return huffman_of_sorted(&q1[..n], &mut q2[..n], incr, peel);
+        }
         let mut s = self.scratch.borrow_mut();
         let (q1, q2) = &mut *s;
         q1.clear();
-        q2.clear();
-        let mut mass = 0.0;
+        set.for_each(|k| q1.push(self.p[k]));
+        // Written before read: grown once, never cleared.
+        if q2.len() < n {
+            q2.resize(n, 0.0);
+        }
+        huffman_of_sorted(q1, &mut q2[..n], incr, peel)
+    }
+
+    /// [`Renumbered::huffman`] of a three-fault set a <= b <= c, the same
+    /// operations without the queues: H = (a + b) + (a + b + c); no depth
+    /// term (N_2 >= 3 whatever the peel) and L_1 = a.
+    #[inline]
+    fn huffman3(&self, set: &Bits<W>) -> (f64, f64, f64) {
+        let mut q = [0.0; 3];
+        let mut x = 0;
         set.for_each(|k| {
-            q1.push(self.p[k]);
-            mass += self.p[k];
+            q[x] = self.p[k];
+            x += 1;
         });
-        let n = q1.len();
-        if n < 2 {
-            return (mass, 0.0, 0.0);
-        }
-        // L_t (the mass of all but the N_t largest priors) from the prefix
-        // sums of the ascending priors. N_t = 2^t (Kraft); with a split
-        // bound, N_t <= 1 + sum_{v < t} min(peel, 2^v): along the spine of
-        // larger sides each level sheds at most `peel` faults, and a shed
-        // subtree rooted at depth v + 1 has at most min(peel, 2^(t-v-1))
-        // leaves at depth <= t.
-        let mut extra = 0.0;
-        let mut sum_l = 0.0;
-        // The N_t largest priors are the last N_t of q1: their sum grows
-        // with t from the end, and L_t = mass - that sum.
-        let peel = peel.max(1);
-        // With peel >= n/2, N_t = 2^t at every depth that counts, and sum_t
-        // L_t <= H - P (Kraft): only the depth terms are needed.
-        let kraft = peel >= n / 2;
-        let (mut t, mut shed, mut top, mut taken) = (1usize, 0usize, 0.0, 0usize);
-        while t < 63 {
-            if kraft && t >= 2 && t - 2 >= incr.len() {
-                break;
-            }
-            shed = shed.saturating_add(peel.min(1usize << (t - 1)));
-            let cap = shed.saturating_add(1).min(1usize << t);
-            if cap >= n {
-                break;
-            }
-            while taken < cap {
-                top += q1[n - 1 - taken];
-                taken += 1;
-            }
-            let l = (mass - top).max(0.0);
-            sum_l += l;
-            if t >= 2 {
-                extra += incr.get(t - 2).copied().unwrap_or(0.0) * l;
-            }
-            t += 1;
-        }
-        let (mut i1, mut i2, mut total) = (0usize, 0usize, 0.0);
-        let take = |q1: &Vec<f64>, q2: &Vec<f64>, i1: &mut usize, i2: &mut usize| -> f64 {
-            if *i1 < q1.len() && (*i2 >= q2.len() || q1[*i1] <= q2[*i2]) {
-                *i1 += 1;
-                q1[*i1 - 1]
-            } else {
-                *i2 += 1;
-                q2[*i2 - 1]
-            }
-        };
-        for _ in 0..n - 1 {
-            let a = take(q1, q2, &mut i1, &mut i2);
-            let b = take(q1, q2, &mut i1, &mut i2);
-            total += a + b;
-            q2.push(a + b);
-        }
-        (mass, total.max(mass + sum_l), extra)
+        let [a, b, c] = q;
+        let mass = a + b + c;
+        let l1 = (mass - (c + b)).max(0.0);
+        let total = (a + b) + ((a + b) + c);
+        (mass, total.max(mass + l1), 0.0)
     }
 
     /// The splitting tasks, mass and move minima of a state.
@@ -441,7 +596,7 @@ impl<const W: usize> Bounds<W> {
         info
     }
 
-    /// [`Bounds::state_info`] into an existing value, reusing its buffers.
+    /// [`Renumbered::state_info`] into an existing value, reusing its buffers.
     pub fn fill_state_info(&self, set: &Bits<W>, sw: &Switches, info: &mut StateInfo) {
         info.split_tasks.clear();
         info.split_mask.clear();
@@ -450,7 +605,8 @@ impl<const W: usize> Bounds<W> {
         let mut lo = [(f64::INFINITY, usize::MAX); 2];
         let size = set.len();
         let want_peel = sw.split_bound && sw.huffman_bound;
-        let want_singles = sw.similarity && self.metric;
+        // The similarity bound reads them on sets of 4 faults or more.
+        let want_singles = sw.similarity && self.metric && set.len() >= 4;
         let mut peel = 0;
         info.singles.clear();
         for i in 0..self.n {
@@ -462,14 +618,18 @@ impl<const W: usize> Bounds<W> {
             }
             info.split_tasks.push(i);
             info.split_mask[i / 64] |= 1 << (i % 64);
-            if let Some(q) = self.robotic_pos(i) {
-                ret = ret.min(self.ret[q]);
-            }
-            let m = self.min_in[i];
-            if m < lo[1].0 {
-                lo[1] = (m, i);
+            ret = ret.min(self.task_ret[i]);
+            // lo[0]: the least; lo[1]: the least of another class (for
+            // the children of stationary tasks only).
+            if self.has_stationary {
+                let (m, c) = (self.min_in[i], self.class[i] as usize);
                 if m < lo[0].0 {
-                    lo.swap(0, 1);
+                    if c != lo[0].1 {
+                        lo[1] = lo[0];
+                    }
+                    lo[0] = (m, c);
+                } else if c != lo[0].1 && m < lo[1].0 {
+                    lo[1] = (m, c);
                 }
             }
             peel = peel.max(f.min(size - f));
@@ -502,7 +662,10 @@ impl<const W: usize> Bounds<W> {
         } else {
             1
         };
+        // `entry` serves the cover bound alone.
+        let want_entry = sw.cover_bound && sw.move_bound;
         info.incr.clear();
+        info.incr_class.clear();
         info.entry.clear();
         let smallest = &mut info.incr;
         for &i in &info.split_tasks {
@@ -512,15 +675,21 @@ impl<const W: usize> Bounds<W> {
                     let Some(&o) = self.in_sorted[i].iter().find(|&&o| in_mask(o as usize)) else {
                         // Never a later task (no other robotic task to
                         // come from): any bound serves.
-                        info.entry.push(self.min_in[i]);
+                        if want_entry {
+                            info.entry.push(self.min_in[i]);
+                        }
                         continue;
                     };
                     self.cost(self.pos_of[o as usize] as usize, i)
                 }
             };
-            info.entry.push(v);
-            // Keep the `want` smallest, sorted (insertion into a short list).
-            if smallest.len() < want || v < smallest[smallest.len() - 1] {
+            if want_entry {
+                info.entry.push(v);
+            }
+            if self.shared_classes {
+                keep_least_per_class(smallest, &mut info.incr_class, want, v, self.class[i]);
+            } else if smallest.len() < want || v < smallest[smallest.len() - 1] {
+                // Keep the `want` smallest, sorted (insertion into a short list).
                 let at = smallest.partition_point(|&x| x <= v);
                 smallest.insert(at, v);
                 smallest.truncate(want);
@@ -638,6 +807,16 @@ impl<const W: usize> Bounds<W> {
         if !sw.move_bound {
             return 0.0;
         }
+        let (first, ret) = self.child_moves(i, parent, j);
+        let (mass, h, extra) = self.child_depth(set, &parent.incr, parent.peel, sw);
+        combine(mass, h, extra, first, ret, parent.arr)
+    }
+
+    /// The moves of a child's bound below task i: (the cheapest first
+    /// move, the cheapest return home). For a robotic task the child starts
+    /// at the task's position; below a stationary task at `j` (None: any
+    /// position).
+    pub fn child_moves(&self, i: usize, parent: &StateInfo, j: Option<usize>) -> (f64, f64) {
         let in_mask = |o: usize| (parent.split_mask[o / 64] >> (o % 64)) & 1 == 1;
         let (first, ret) = match (self.robotic_pos(i), j) {
             (Some(q), _) => {
@@ -654,25 +833,45 @@ impl<const W: usize> Bounds<W> {
                 let first = parent
                     .split_tasks
                     .iter()
-                    .filter(|&&o| o != i)
+                    .filter(|&&o| self.class[o] != self.class[i])
                     .map(|&o| self.cost(j, o))
                     .fold(f64::INFINITY, f64::min);
                 (first, parent.ret.min(self.ret[j]))
             }
             (None, None) => {
                 let lo = &parent.min_in_lo;
-                (if lo[0].1 != i { lo[0].0 } else { lo[1].0 }, 0.0)
+                let c = self.class[i] as usize;
+                (if lo[0].1 != c { lo[0].0 } else { lo[1].0 }, 0.0)
             }
         };
-        let first = if first.is_finite() { first } else { 0.0 };
-        let (mass, h, extra) = if sw.huffman_bound {
-            self.huffman(set, &parent.incr, parent.peel)
+        (if first.is_finite() { first } else { 0.0 }, ret)
+    }
+
+    /// The part of a child's bound that depends on its set alone: (mass,
+    /// Huffman cost H, depth terms), with the parent's `incr` and `peel`;
+    /// (mass, mass, 0) with the Huffman switch off.
+    #[inline]
+    pub fn child_depth(
+        &self,
+        set: &Bits<W>,
+        incr: &[f64],
+        peel: usize,
+        sw: &Switches,
+    ) -> (f64, f64, f64) {
+        if sw.huffman_bound {
+            self.huffman(set, incr, peel)
         } else {
             let m = self.mass(set);
             (m, m, 0.0)
-        };
-        (mass * (first + ret - parent.arr) + parent.arr * h + extra).max(0.0)
+        }
     }
+}
+
+/// The static bound of a child (module docs): P(F') (first + ret - arr) +
+/// arr H(F') + the depth terms, at least 0.
+#[inline]
+pub(crate) fn combine(mass: f64, h: f64, extra: f64, first: f64, ret: f64, arr: f64) -> f64 {
+    (mass * (first + ret - arr) + arr * h + extra).max(0.0)
 }
 
 #[cfg(test)]

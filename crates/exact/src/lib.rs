@@ -26,6 +26,14 @@
 //! pair, each its own position). Two-fault sets are priced from a table of
 //! the cheapest distinguishing task per pair and position.
 //!
+//! Poses: a user task's (task, pose) pairs have one signature column, so
+//! they split every set alike and a path holds at most one of them. The
+//! bounds use it (a move into a task is from a task of another class, the
+//! depth terms count one move per class), a record prices each distinct
+//! split of its set once, and a pose that is never dearer to enter by
+//! more than it saves on leaving dominates another where both split a set
+//! alike (the `dominance` module, a switch).
+//!
 //! Bounds that see sparse signatures: the split-size depth bound and the
 //! cover bound of [`bounds`], and the similarity bound of the `similar`
 //! module (a new set's candidates start from what the store knows of its
@@ -88,6 +96,7 @@
 
 mod bits;
 pub mod bounds;
+mod dominance;
 pub mod engine;
 mod parallel;
 mod raise;
@@ -98,7 +107,7 @@ pub mod uncertain;
 pub use uncertain::solve_uncertain;
 
 use bits::Bits;
-use bounds::Bounds;
+use bounds::Renumbered;
 use diagseq_core::{evaluate, Control, Instance, Outcome, PolicyTree, Status};
 use engine::{Abort, Engine};
 use std::time::{Duration, Instant};
@@ -138,6 +147,10 @@ pub struct Switches {
     /// root, drop the rest and search on (see the `store` module) instead
     /// of stopping.
     pub evict: bool,
+    /// Dominance: a robotic task is no candidate of a set where a task
+    /// that is never dearer to enter by more than it saves on leaving
+    /// splits the set alike (see the `dominance` module).
+    pub dominance: bool,
 }
 
 impl Default for Switches {
@@ -154,6 +167,7 @@ impl Default for Switches {
             split_bound: true,
             similarity: true,
             evict: true,
+            dominance: true,
         }
     }
 }
@@ -208,6 +222,12 @@ pub struct ExactStats {
     pub cover_raises: u64,
     /// Candidate bounds raised from a stored one-smaller subset.
     pub similarity_raises: u64,
+    /// Candidates left out of a record by a dominating task that splits
+    /// the set alike.
+    pub dominated_candidates: u64,
+    /// Candidates not searched because their children's bounds at the
+    /// position reached the budget.
+    pub child_prunes: u64,
     /// Root searches of the bound raising (1 without it).
     pub root_searches: u64,
     /// Evictions at the memory limit ([`Switches::evict`]).
@@ -262,8 +282,12 @@ pub fn solve_traced(inst: &Instance, cfg: &ExactConfig) -> (Outcome, Vec<TracePo
 /// A budget slightly above the incumbent's value, so that an optimum equal
 /// to it is proven and its tree rebuilt by the search.
 fn budget_above(v: f64) -> f64 {
-    v + 1e-9 * v.abs().max(f64::MIN_POSITIVE) + f64::MIN_POSITIVE
+    v + BUDGET_SLACK * v.abs().max(f64::MIN_POSITIVE) + f64::MIN_POSITIVE
 }
+
+/// The relative margin of [`budget_above`]: an optimum within it of the
+/// incumbent's value is reported as the incumbent.
+const BUDGET_SLACK: f64 = 1e-9;
 
 fn run<const W: usize>(
     inst: &Instance,
@@ -283,7 +307,7 @@ fn run<const W: usize>(
         o.time_s = start.elapsed().as_secs_f64();
         return o;
     }
-    let b = Bounds::<W>::new(inst);
+    let b = Renumbered::<W>::new(inst);
     let all = Bits::<W>::full(k);
     // Eviction: the search runs below the limit less the share kept, so
     // that the old and the compacted store fit within the limit together.
@@ -329,18 +353,21 @@ fn run<const W: usize>(
         };
     }
     let first = eng.solve(all, 0, budget, 0);
-    let (value, exact) = store::resume(&mut eng, all, budget, keep, &mut evictor, first);
+    let answer = store::resume(&mut eng, all, budget, keep, &mut evictor, first);
+    let (value, exact) = (answer.value(), answer.is_exact());
     let c = &eng.counters;
     let stats = ExactStats {
         states_expanded: c.expanded,
         sets_stored: eng.memo.len() as u64,
-        candidates_stored: eng.cval.len() as u64,
+        candidates_stored: eng.cand_value.len() as u64,
         memo_hits: c.memo_hits,
         bound_prunes: c.bound_prunes,
         candidate_prunes: c.candidate_prunes,
         terminal_solves: c.terminal,
         cover_raises: c.cover_raises,
         similarity_raises: c.similarity_raises,
+        dominated_candidates: c.dominated,
+        child_prunes: c.child_prunes,
         root_searches: eng.trace.len().max(1) as u64,
         evictions: evictor.evictions,
         sets_evicted: evictor.sets_dropped,
@@ -352,7 +379,7 @@ fn run<const W: usize>(
     let (tree, tree_value, lower_bound, status) = if exact && eng.abort.is_none() {
         (eng.tree(all), value, value, Status::Optimal)
     } else if eng.abort.is_none() {
-        // Not below the budget: the incumbent is optimal (within 1e-9).
+        // Not below the budget: the incumbent is optimal (within BUDGET_SLACK).
         match incumbent {
             Some((t, v)) => (t, v, value.min(v), Status::Optimal),
             None => {

@@ -12,6 +12,21 @@
 
 use std::time::Instant;
 
+/// The first step's share of the gap to the incumbent.
+const FIRST_SHARE: f64 = 0.02;
+/// The largest share of the gap a step takes.
+const MAX_SHARE: f64 = 0.2;
+/// The smallest share of the gap a step takes.
+const MIN_SHARE: f64 = 0.005;
+/// A step is at least this share of the bound.
+const MIN_STEP: f64 = 0.001;
+/// Without an incumbent, the step is this share of the bound.
+const UNBOUNDED_STEP: f64 = 0.05;
+/// A root search quicker than the time left over this widens the step ...
+const QUICK: u32 = 40;
+/// ... and one slower than the time left over this narrows it.
+const SLOW: u32 = 8;
+
 /// The adaptive step (module docs).
 pub(crate) struct Stepper {
     frac: f64,
@@ -22,7 +37,7 @@ impl Stepper {
     /// A stepper whose first search starts now.
     pub(crate) fn new() -> Self {
         Stepper {
-            frac: 0.02,
+            frac: FIRST_SHARE,
             last: Instant::now(),
         }
     }
@@ -35,16 +50,16 @@ impl Stepper {
         self.last = now;
         if let Some(d) = deadline {
             let left = d.saturating_duration_since(now);
-            if took < left / 40 {
-                self.frac = (self.frac * 2.0).min(0.2);
-            } else if took > left / 8 {
-                self.frac = (self.frac * 0.5).max(0.005);
+            if took < left / QUICK {
+                self.frac = (self.frac * 2.0).min(MAX_SHARE);
+            } else if took > left / SLOW {
+                self.frac = (self.frac * 0.5).max(MIN_SHARE);
             }
         }
         if ub.is_finite() {
-            ((ub - lb) * self.frac).max(lb * 0.001)
+            ((ub - lb) * self.frac).max(lb * MIN_STEP)
         } else {
-            lb * 0.05
+            lb * UNBOUNDED_STEP
         }
     }
 }

@@ -21,7 +21,7 @@
 //! itself: the search then stops with status `memory_limit`.
 
 use crate::bits::Bits;
-use crate::engine::{set_bytes, sval_bytes, Abort, Engine, CAND_BYTES, EXACT};
+use crate::engine::{set_bytes, sval_bytes, Abort, Answer, Engine, CAND_BYTES, EXACT};
 
 /// The share of the memory limit kept at an eviction.
 pub(crate) const KEEP_SHARE: f64 = 0.25;
@@ -67,8 +67,8 @@ impl Evictor {
                 continue;
             };
             let (from, len) = (off as usize, r.len as usize);
-            eng.cval.copy_within(from..from + len, to);
-            eng.ctask.copy_within(from..from + len, to);
+            eng.cand_value.copy_within(from..from + len, to);
+            eng.cand_task.copy_within(from..from + len, to);
             r.off = to as u32;
             to += len;
         }
@@ -76,13 +76,13 @@ impl Evictor {
         // subtree may have been dropped, and the tree is rebuilt from the
         // store after the last round. Every exact value the final round uses
         // is then proven in that round, with its subtree stored.
-        for t in &mut eng.ctask[..to] {
+        for t in &mut eng.cand_task[..to] {
             *t &= !EXACT;
         }
-        eng.cval.truncate(to);
-        eng.ctask.truncate(to);
-        eng.cval.shrink_to_fit();
-        eng.ctask.shrink_to_fit();
+        eng.cand_value.truncate(to);
+        eng.cand_task.truncate(to);
+        eng.cand_value.shrink_to_fit();
+        eng.cand_task.shrink_to_fit();
         eng.memo.shrink_to_fit();
         let memo = &eng.memo;
         eng.sval.retain(|(set, _, _), e| {
@@ -133,7 +133,7 @@ fn knowledge<const W: usize>(eng: &Engine<'_, W>, threshold: u32) -> (usize, u12
         }
         sets += 1;
         for c in r.off as usize..r.off as usize + r.len as usize {
-            sum = sum.wrapping_add(eng.cval[c].max(0.0).to_bits() as u128);
+            sum = sum.wrapping_add(eng.cand_value[c].max(0.0).to_bits() as u128);
         }
     }
     (sets, sum)
@@ -149,8 +149,8 @@ pub(crate) fn resume<const W: usize>(
     budget: f64,
     keep_bytes: Option<f64>,
     ev: &mut Evictor,
-    first: (f64, bool),
-) -> (f64, bool) {
+    first: Answer,
+) -> Answer {
     let mut res = first;
     loop {
         match (eng.abort, keep_bytes) {

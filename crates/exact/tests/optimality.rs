@@ -12,7 +12,7 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 fn all_switch_combinations() -> Vec<Switches> {
-    (0..1024u32)
+    (0..2048u32)
         .map(|m| Switches {
             incumbent: m & 1 != 0,
             move_bound: m & 2 != 0,
@@ -25,6 +25,7 @@ fn all_switch_combinations() -> Vec<Switches> {
             split_bound: m & 256 != 0,
             similarity: m & 512 != 0,
             evict: true,
+            dominance: m & 1024 != 0,
         })
         .collect()
 }

@@ -292,6 +292,24 @@ fn huffman_of_sorted(q1: &[f64], q2: &mut [f64], incr: &[f64], peel: usize) -> (
     (mass, total.max(mass + sum_l), extra)
 }
 
+/// The cheapest move into each task: from home, or (a robotic task) from
+/// a robotic task of another class (one of its own class leaves it
+/// nothing to split). `cost[q * n + i]` is the move from position q.
+fn min_moves_in(cost: &[f64], pos_of: &[u32], class: &[u32]) -> Vec<f64> {
+    let n = pos_of.len();
+    let c = |q: usize, i: usize| cost[q * n + i];
+    let robotic = |i: usize| pos_of[i] != STATIONARY;
+    (0..n)
+        .map(|i| match pos_of[i] {
+            STATIONARY => c(0, i),
+            _ => (0..n)
+                .filter(|&o| robotic(o) && class[o] != class[i])
+                .map(|o| c(pos_of[o] as usize, i))
+                .fold(c(0, i), f64::min),
+        })
+        .collect()
+}
+
 /// The split class of each task (see [`Renumbered::class`]): the index of the
 /// first task with the same fail set or its complement.
 fn split_classes<const W: usize>(fails: &[Bits<W>], k: usize) -> Vec<u32> {
@@ -322,24 +340,7 @@ impl<const W: usize> Renumbered<W> {
         let n = inst.n_tasks();
         let k = inst.n_faults();
         let np = inst.n_positions();
-        let mut order: Vec<usize> = (0..k).collect();
-        order.sort_by(|&a, &b| {
-            inst.probabilities()[a]
-                .total_cmp(&inst.probabilities()[b])
-                .then(a.cmp(&b))
-        });
-        let p = order.iter().map(|&o| inst.probabilities()[o]).collect();
-        let fails: Vec<Bits<W>> = (0..n)
-            .map(|i| {
-                let mut b = Bits::<W>::EMPTY;
-                for (internal, &o) in order.iter().enumerate() {
-                    if inst.faults()[o].signature[i] {
-                        b.insert(internal);
-                    }
-                }
-                b
-            })
-            .collect();
+        let (order, p, fails) = Self::renumbered_faults(inst);
         let class = split_classes(&fails, k);
         let cost: Vec<f64> = (0..np * n).map(|x| inst.cost(x / n, x % n)).collect();
         let pos_of: Vec<u32> = (0..n)
@@ -385,15 +386,7 @@ impl<const W: usize> Renumbered<W> {
             })
             .collect();
         let shared_classes = class.iter().enumerate().any(|(i, &c)| c as usize != i);
-        let min_in = (0..n)
-            .map(|i| match pos_of[i] {
-                STATIONARY => c(0, i),
-                _ => (0..n)
-                    .filter(|&o| robotic(o) && class[o] != class[i])
-                    .map(|o| c(pos_of[o] as usize, i))
-                    .fold(c(0, i), f64::min),
-            })
-            .collect();
+        let min_in = min_moves_in(&cost, &pos_of, &class);
         let mut b = Renumbered {
             n,
             np,
@@ -426,6 +419,32 @@ impl<const W: usize> Renumbered<W> {
             b.pair_table = Some(b.pair_table());
         }
         b
+    }
+
+    /// The faults by ascending prior (ties by index): the order, the priors
+    /// in it, and each task's fail set over the renumbered faults.
+    fn renumbered_faults(inst: &Instance) -> (Vec<usize>, Vec<f64>, Vec<Bits<W>>) {
+        let n = inst.n_tasks();
+        let k = inst.n_faults();
+        let mut order: Vec<usize> = (0..k).collect();
+        order.sort_by(|&a, &b| {
+            inst.probabilities()[a]
+                .total_cmp(&inst.probabilities()[b])
+                .then(a.cmp(&b))
+        });
+        let p = order.iter().map(|&o| inst.probabilities()[o]).collect();
+        let fails: Vec<Bits<W>> = (0..n)
+            .map(|i| {
+                let mut b = Bits::<W>::EMPTY;
+                for (internal, &o) in order.iter().enumerate() {
+                    if inst.faults()[o].signature[i] {
+                        b.insert(internal);
+                    }
+                }
+                b
+            })
+            .collect();
+        (order, p, fails)
     }
 
     /// For each pair a < b and position j, the cheapest task telling them
@@ -598,6 +617,16 @@ impl<const W: usize> Renumbered<W> {
 
     /// [`Renumbered::state_info`] into an existing value, reusing its buffers.
     pub fn fill_state_info(&self, set: &Bits<W>, sw: &Switches, info: &mut StateInfo) {
+        let ret = self.scan_splits(set, sw, info);
+        info.ret = if ret.is_finite() { ret } else { 0.0 };
+        self.fill_move_minima(set, sw, info);
+    }
+
+    /// The splitting tasks of `set` (list and mask), the least moves into
+    /// them (for stationary tasks' children), the largest peel, the
+    /// single-fault splits; returns the cheapest return home after one.
+    #[inline]
+    fn scan_splits(&self, set: &Bits<W>, sw: &Switches, info: &mut StateInfo) -> f64 {
         info.split_tasks.clear();
         info.split_mask.clear();
         info.split_mask.resize(self.n.div_ceil(64), 0);
@@ -648,6 +677,13 @@ impl<const W: usize> Renumbered<W> {
             info.singles.sort_unstable();
             info.singles.dedup();
         }
+        ret
+    }
+
+    /// The cheapest moves into the splitting tasks (the arrival and the
+    /// depth terms' increments), the cover bound's entries, and the mass.
+    #[inline]
+    fn fill_move_minima(&self, set: &Bits<W>, sw: &Switches, info: &mut StateInfo) {
         let mask = &info.split_mask;
         let in_mask = |o: usize| (mask[o / 64] >> (o % 64)) & 1 == 1;
         // The cheapest move into each splitting task from another one; only
@@ -703,7 +739,6 @@ impl<const W: usize> Renumbered<W> {
             *a -= arr;
         }
         info.arr = arr;
-        info.ret = if ret.is_finite() { ret } else { 0.0 };
         info.n_split = info.split_tasks.len();
         info.mass = self.mass(set);
     }

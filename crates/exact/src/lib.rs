@@ -297,15 +297,7 @@ fn run<const W: usize>(
     let start = Instant::now();
     let k = inst.n_faults();
     if k == 1 {
-        trace_out.push(TracePoint {
-            time_s: 0.0,
-            bound: 0.0,
-            incumbent: Some(0.0),
-        });
-        let mut o = Outcome::with_tree("exact", PolicyTree::leaf(0), 0.0, Status::Optimal);
-        o.lower_bound = Some(0.0);
-        o.time_s = start.elapsed().as_secs_f64();
-        return o;
+        return single_fault(start, trace_out);
     }
     let b = Renumbered::<W>::new(inst);
     let all = Bits::<W>::full(k);
@@ -355,25 +347,7 @@ fn run<const W: usize>(
     let first = eng.solve(all, 0, budget, 0);
     let answer = store::resume(&mut eng, all, budget, keep, &mut evictor, first);
     let (value, exact) = (answer.value(), answer.is_exact());
-    let c = &eng.counters;
-    let stats = ExactStats {
-        states_expanded: c.expanded,
-        sets_stored: eng.memo.len() as u64,
-        candidates_stored: eng.cand_value.len() as u64,
-        memo_hits: c.memo_hits,
-        bound_prunes: c.bound_prunes,
-        candidate_prunes: c.candidate_prunes,
-        terminal_solves: c.terminal,
-        cover_raises: c.cover_raises,
-        similarity_raises: c.similarity_raises,
-        dominated_candidates: c.dominated,
-        child_prunes: c.child_prunes,
-        root_searches: eng.trace.len().max(1) as u64,
-        evictions: evictor.evictions,
-        sets_evicted: evictor.sets_dropped,
-        store_bytes: eng.store_bytes() as u64,
-        incumbent_value: eng.incumbent_value,
-    };
+    let stats = stats_of(&eng, &evictor);
     // The value reported is the search's own (the DP value, or the
     // incumbent's): `Outcome::verify` compares it with the evaluator's.
     let (tree, tree_value, lower_bound, status) = if exact && eng.abort.is_none() {
@@ -399,6 +373,42 @@ fn run<const W: usize>(
     out.stats = diagseq_core::flatten_stats(&stats);
     out.time_s = start.elapsed().as_secs_f64();
     out
+}
+
+/// The statistics of a finished search.
+fn stats_of<const W: usize>(eng: &Engine<'_, W>, evictor: &store::Evictor) -> ExactStats {
+    let c = &eng.counters;
+    ExactStats {
+        states_expanded: c.expanded,
+        sets_stored: eng.memo.len() as u64,
+        candidates_stored: eng.cand_value.len() as u64,
+        memo_hits: c.memo_hits,
+        bound_prunes: c.bound_prunes,
+        candidate_prunes: c.candidate_prunes,
+        terminal_solves: c.terminal,
+        cover_raises: c.cover_raises,
+        similarity_raises: c.similarity_raises,
+        dominated_candidates: c.dominated,
+        child_prunes: c.child_prunes,
+        root_searches: eng.trace.len().max(1) as u64,
+        evictions: evictor.evictions,
+        sets_evicted: evictor.sets_dropped,
+        store_bytes: eng.store_bytes() as u64,
+        incumbent_value: eng.incumbent_value,
+    }
+}
+
+/// One fault: the leaf, optimal at 0.
+fn single_fault(start: Instant, trace_out: &mut Vec<TracePoint>) -> Outcome {
+    trace_out.push(TracePoint {
+        time_s: 0.0,
+        bound: 0.0,
+        incumbent: Some(0.0),
+    });
+    let mut o = Outcome::with_tree("exact", PolicyTree::leaf(0), 0.0, Status::Optimal);
+    o.lower_bound = Some(0.0);
+    o.time_s = start.elapsed().as_secs_f64();
+    o
 }
 
 /// The evaluator's value of a tree the search did not price.

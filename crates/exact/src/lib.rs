@@ -153,6 +153,34 @@ pub struct Switches {
     pub dominance: bool,
 }
 
+impl Switches {
+    /// How many switches [`Switches::combination`] varies.
+    pub const TOGGLES: u32 = 11;
+
+    /// One combination of the switches, for tests that try them all: bit b
+    /// of `mask` sets the b-th switch in the order incumbent, move_bound,
+    /// huffman_bound, child_ordering, cache, terminal, cover_bound,
+    /// bound_raising, split_bound, similarity, dominance; `evict` stays on
+    /// (it acts only at a memory limit).
+    pub fn combination(mask: u32) -> Switches {
+        let on = |b: u32| mask & (1 << b) != 0;
+        Switches {
+            incumbent: on(0),
+            move_bound: on(1),
+            huffman_bound: on(2),
+            child_ordering: on(3),
+            cache: on(4),
+            terminal: on(5),
+            cover_bound: on(6),
+            bound_raising: on(7),
+            split_bound: on(8),
+            similarity: on(9),
+            dominance: on(10),
+            evict: true,
+        }
+    }
+}
+
 impl Default for Switches {
     fn default() -> Self {
         Switches {

@@ -12,21 +12,8 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 fn all_switch_combinations() -> Vec<Switches> {
-    (0..2048u32)
-        .map(|m| Switches {
-            incumbent: m & 1 != 0,
-            move_bound: m & 2 != 0,
-            huffman_bound: m & 4 != 0,
-            child_ordering: m & 8 != 0,
-            cache: m & 16 != 0,
-            terminal: m & 32 != 0,
-            cover_bound: m & 64 != 0,
-            bound_raising: m & 128 != 0,
-            split_bound: m & 256 != 0,
-            similarity: m & 512 != 0,
-            evict: true,
-            dominance: m & 1024 != 0,
-        })
+    (0..1 << Switches::TOGGLES)
+        .map(Switches::combination)
         .collect()
 }
 

@@ -134,21 +134,8 @@ fn every_switch_combination_gives_the_same_optimum_with_stationary_tasks() {
     for (n, k, s, poses, seed) in [(4, 6, 2, 2, 1), (3, 6, 1, 3, 2), (6, 8, 3, 1, 3)] {
         let inst = instance(n, k, seed, s, poses);
         let (bf, _) = brute_force(&inst).unwrap();
-        for m in 0..2048u32 {
-            let sw = Switches {
-                incumbent: m & 1 != 0,
-                move_bound: m & 2 != 0,
-                huffman_bound: m & 4 != 0,
-                child_ordering: m & 8 != 0,
-                cache: m & 16 != 0,
-                terminal: m & 32 != 0,
-                cover_bound: m & 64 != 0,
-                bound_raising: m & 128 != 0,
-                split_bound: m & 256 != 0,
-                similarity: m & 512 != 0,
-                evict: true,
-                dominance: m & 1024 != 0,
-            };
+        for m in 0..1 << Switches::TOGGLES {
+            let sw = Switches::combination(m);
             let v = exact(&inst, sw);
             assert!((v - bf).abs() <= 1e-9 * bf, "{sw:?}: {v} vs {bf}");
         }

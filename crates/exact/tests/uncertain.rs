@@ -23,20 +23,10 @@ fn noisy(dont_care: f64, fa: f64, md: f64, c: f64) -> UncertainGenerator {
     }
 }
 
+/// The deterministic search's first six switches (incumbent .. terminal);
+/// the uncertain solver reads no others.
 fn all_switch_combinations() -> Vec<Switches> {
-    (0..64u32)
-        .map(|m| Switches {
-            incumbent: m & 1 != 0,
-            move_bound: m & 2 != 0,
-            huffman_bound: m & 4 != 0,
-            child_ordering: m & 8 != 0,
-            cache: m & 16 != 0,
-            terminal: m & 32 != 0,
-            // The deterministic search's own switches; the uncertain
-            // solver does not read them.
-            ..Switches::default()
-        })
-        .collect()
+    (0..64).map(Switches::combination).collect()
 }
 
 /// The optimum under `sw`, checked by the evaluator (tree valid, the

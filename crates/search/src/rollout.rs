@@ -271,13 +271,30 @@ pub fn rollout_until(inst: &Instance, cfg: RolloutConfig, deadline: Option<Insta
     };
     let mut out = Outcome::with_tree("rollout", best.0, best.1, status);
     out.time_s = start.elapsed().as_secs_f64();
-    out.stats.insert("initial_value".into(), initial_value);
-    out.stats.insert("ls_value".into(), ls_value);
-    out.stats.insert("starts".into(), tried as f64);
-    out.stats.insert("leaf_size".into(), cfg.leaf_size as f64);
-    out.stats
-        .insert("hybrid_memo".into(), hybrid.memo_len() as f64);
+    out.stats = diagseq_core::flatten_stats(&RolloutStats {
+        initial_value,
+        ls_value,
+        starts: tried,
+        leaf_size: cfg.leaf_size,
+        hybrid_memo: hybrid.memo_len(),
+    });
     out
+}
+
+/// The statistics of a rollout run (`Outcome::stats`, flattened by
+/// [`diagseq_core::flatten_stats`]).
+#[derive(Debug, Clone, serde::Serialize)]
+struct RolloutStats {
+    /// The EPC tree's value.
+    initial_value: f64,
+    /// The value of LS from EPC's tree.
+    ls_value: f64,
+    /// Root candidates started from.
+    starts: usize,
+    /// The largest fault set solved exactly.
+    leaf_size: usize,
+    /// Subtrees the hybrid memoised.
+    hybrid_memo: usize,
 }
 
 /// [`rollout_until`] without a deadline.

@@ -52,9 +52,16 @@ pub fn ls_uncertain(inst: &Instance, ops: Operators, deadline: Option<Instant>) 
         Status::LocalOptimum
     };
     let mut out = Outcome::with_tree(ops.method_name(), md.to_tree(&node), value, status);
-    out.stats.insert("moves".into(), climb.moves as f64);
+    out.stats = diagseq_core::flatten_stats(&UncertainLsStats { moves: climb.moves });
     out.time_s = start.elapsed().as_secs_f64();
     out
+}
+
+/// The statistics of the uncertain local search (`Outcome::stats`).
+#[derive(Debug, Clone, serde::Serialize)]
+struct UncertainLsStats {
+    /// Improving moves applied.
+    moves: u64,
 }
 
 /// The `fixed-full` baseline (see [`sequence`]); status `no_solution` when

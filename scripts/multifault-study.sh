@@ -27,16 +27,9 @@ for rate in 0.1 0.6 1.0; do
   "$bin" generate -n 10 -k 12 -s 1 -c 10 --max-faults 2 --fault-rate "$rate" -o "$dir" > /dev/null
   for i in $(seq 1 10); do files+=("$dir/diag10x12_$i.json"); done
 done
-start=$(date +%s)
-"$bin" single-fault-cost "${files[@]}" --method exact --time-limit 60 \
-  --csv "$out/cost.csv" --plot "$out/plots" > "$out/summary.txt"
-secs=$(( $(date +%s) - start ))
+run_study single-fault-cost cost.csv
 {
-  echo "# What the single-fault assumption costs: setup"
-  echo
-  echo "- command: \`scripts/multifault-study.sh $out\` ($secs s)"
-  echo "- commit: $(git rev-parse --short HEAD)$dirty"
-  machine_line ""
+  setup_head "What the single-fault assumption costs" multifault-study.sh "" ""
   echo "- instances: \`diagseq generate -n N -k K -s 1 -c 10 --max-faults 2 --fault-rate R\`"
   echo "  for N x K in 8x10, 10x12, 12x15, 15x20 at R = 0.3, and 10x12 at R = 0.1, 0.6, 1.0"
   echo "- both policies by \`--method exact\` (60 s limit each; every one proven optimal"

@@ -23,16 +23,9 @@ for spec in 10x10:10 15x20:10 25x40:10 40x80:5; do
   "$bin" generate -n "$n" -k "$k" -s 1 -c "$count" --poses 3 --stationary 2 -o "$out/instances" > /dev/null
   for i in $(seq 1 "$count"); do files+=("$out/instances/diag${n}x${k}p3s2_$i.json"); done
 done
-start=$(date +%s)
-"$bin" pose-savings "${files[@]}" --method exact --time-limit 60 \
-  --csv "$out/savings.csv" --plot "$out/plots" > "$out/summary.txt"
-secs=$(( $(date +%s) - start ))
+run_study pose-savings savings.csv
 {
-  echo "# What choosing the pose saves: setup"
-  echo
-  echo "- command: \`scripts/poses-study.sh $out\` ($secs s, one solve at a time)"
-  echo "- commit: $(git rev-parse --short HEAD)$dirty"
-  machine_line ", shared with other builds while it ran"
+  setup_head "What choosing the pose saves" poses-study.sh ", one solve at a time" ", shared with other builds while it ran"
   echo "- instances: \`diagseq generate -n N -k K -s 1 -c C --poses 3 --stationary 2\`"
   echo "  for N x K in 10x10, 15x20, 25x40 (C = 10) and 40x80 (C = 5: several of the four exact"
   echo "  solves per instance reach the 60 s limit there)"

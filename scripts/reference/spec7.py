@@ -69,12 +69,7 @@ def solve(inst):
             names = [faults[k]["name"] for k in sorted(F)]
             return {"fault": names[0]} if len(names) == 1 else {"faults": names}
         i, q, name, Fp, Ff = choice
-        node = {"task": tasks[i]}
-        if name is not None:
-            node["pose"] = name
-        node["pass"] = tree(Fp, q)
-        node["fail"] = tree(Ff, q)
-        return node
+        return task_node(tasks[i], name, tree(Fp, q), tree(Ff, q))
     root = frozenset(range(K))
     return V(root, 0)[0], tree(root, 0)
 
@@ -127,6 +122,15 @@ def random_instance(rng, name):
 def run(binary, args):
     o = subprocess.run([binary] + args, capture_output=True, text=True)
     return o
+
+def task_node(task, pose, passed, failed):
+    """A task vertex of the tree format (its pose named when it has one)."""
+    node = {"task": task}
+    if pose is not None:
+        node["pose"] = pose
+    node["pass"] = passed
+    node["fail"] = failed
+    return node
 
 def exchange_check(cases, seed, binary, make, solve, value_key, judge=None, prefix="ref"):
     """Solves `cases` random instances (`make(rng, name)`) with the reference

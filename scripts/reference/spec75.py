@@ -13,7 +13,7 @@ Not run by CI (it needs Python 3); a developer's cross-check.
 import json, os, random, subprocess, sys, tempfile
 from functools import lru_cache
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from spec7 import exchange_check, model
+from spec7 import exchange_check, model, task_node
 
 def fail_probs(inst):
     tasks = inst["tasks"]
@@ -79,12 +79,7 @@ def solve(inst):
         if ch[0] == "leaf":
             return {"fault": faults[ch[1]]["name"]}
         _, i, qq, name, o0, o1 = ch
-        node = {"task": tasks[i]}
-        if name is not None:
-            node["pose"] = name
-        node["pass"] = tree(o0, qq)
-        node["fail"] = tree(o1, qq)
-        return node
+        return task_node(tasks[i], name, tree(o0, qq), tree(o1, qq))
     return V((), 0)[0], tree((), 0)
 
 def random_instance(rng, name):

@@ -42,16 +42,24 @@ fn ls_shape(md: &Model) -> Node {
     climb.run(epc).0
 }
 
-#[test]
-fn restricted_walk_equals_the_copy_built() {
+/// For seeds 1 to 6: the model of the noisy N x K instance and every vertex
+/// of its LS tree with its state.
+fn for_each_ls_tree(n: usize, k: usize, mut f: impl FnMut(u64, &Model, &[(&Node, State)])) {
     for seed in 1..=6 {
-        let inst = noisy(9, 13, seed);
+        let inst = noisy(n, k, seed);
         let md = Model::new(&inst).unwrap();
         let tree = ls_shape(&md);
         let mut all = Vec::new();
         vertices(&md, &tree, md.root(), &mut all);
+        f(seed, &md, &all);
+    }
+}
+
+#[test]
+fn restricted_walk_equals_the_copy_built() {
+    for_each_ls_tree(9, 13, |seed, md, all| {
         let mut checked = 0;
-        for (node, s) in &all {
+        for (node, s) in all {
             for i in (0..md.n).filter(|&i| md.valid(s, i)) {
                 for fails in [false, true] {
                     let c = md.child(s, i, fails);
@@ -64,35 +72,30 @@ fn restricted_walk_equals_the_copy_built() {
             }
         }
         assert!(checked > 50, "seed {seed}: only {checked} restrictions");
-    }
+    });
 }
 
 #[test]
 fn bounded_duplication_is_exact_or_above_its_limit() {
     let mut gave_up = 0;
-    for seed in 1..=6 {
-        let inst = noisy(9, 13, seed);
-        let md = Model::new(&inst).unwrap();
-        let tree = ls_shape(&md);
-        let mut all = Vec::new();
-        vertices(&md, &tree, md.root(), &mut all);
+    for_each_ls_tree(9, 13, |_seed, md, all| {
         let mut sc = Scratch::default();
         for (node, s) in all.iter().filter(|(n, _)| matches!(n, Node::Test(..))) {
             for i in (0..md.n).filter(|&i| md.valid(s, i)) {
-                let base = Model::mass(s) * inst.cost(s.pos, i);
+                let base = Model::mass(s) * md.inst.cost(s.pos, i);
                 let exact = base
                     + md.restricted_value(node, &md.child(s, i, false), (i, false))
                     + md.restricted_value(node, &md.child(s, i, true), (i, true));
-                let free = duplicate_value(&md, &mut sc, node, s, i, base, f64::INFINITY);
+                let free = duplicate_value(md, &mut sc, node, s, i, base, f64::INFINITY);
                 assert_eq!(free.to_bits(), exact.to_bits());
-                let roomy = duplicate_value(&md, &mut sc, node, s, i, base, exact * 1.001);
+                let roomy = duplicate_value(md, &mut sc, node, s, i, base, exact * 1.001);
                 assert_eq!(roomy.to_bits(), exact.to_bits());
-                let tight = duplicate_value(&md, &mut sc, node, s, i, base, exact * 0.5);
+                let tight = duplicate_value(md, &mut sc, node, s, i, base, exact * 0.5);
                 assert!(tight.is_infinite() || tight.to_bits() == exact.to_bits());
                 gave_up += tight.is_infinite() as usize;
             }
         }
-    }
+    });
     assert!(
         gave_up > 0,
         "a limit of half the value never stopped a walk"
@@ -132,23 +135,18 @@ fn plain_choice(md: &Model, s: &State) -> Option<usize> {
 #[test]
 fn epc_choice_is_the_plain_argmax() {
     let mut states = 0;
-    for seed in 1..=6 {
-        let inst = noisy(10, 14, seed);
-        let md = Model::new(&inst).unwrap();
-        let tree = ls_shape(&md);
-        let mut all = Vec::new();
-        vertices(&md, &tree, md.root(), &mut all);
-        let mut epc = UncertainEpc::new(&md);
-        for (_, s) in &all {
+    for_each_ls_tree(10, 14, |seed, md, all| {
+        let mut epc = UncertainEpc::new(md);
+        for (_, s) in all {
             for i in (0..md.n).filter(|&i| md.valid(s, i)) {
                 for fails in [false, true] {
                     let c = md.child(s, i, fails);
-                    assert_eq!(epc.choose(&c), plain_choice(&md, &c), "seed {seed}");
+                    assert_eq!(epc.choose(&c), plain_choice(md, &c), "seed {seed}");
                     states += 1;
                 }
             }
         }
-    }
+    });
     assert!(states > 500, "only {states} states");
 }
 

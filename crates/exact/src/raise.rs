@@ -12,19 +12,16 @@
 
 use std::time::Instant;
 
-/// The first step's share of the gap to the incumbent.
+// The step as a share of the gap to the incumbent: the first, the largest,
+// the smallest; at least MIN_STEP of the bound, and UNBOUNDED_STEP of it
+// without an incumbent. A root search quicker than 1/QUICK of the time
+// left widens the step, one slower than 1/SLOW narrows it.
 const FIRST_SHARE: f64 = 0.02;
-/// The largest share of the gap a step takes.
 const MAX_SHARE: f64 = 0.2;
-/// The smallest share of the gap a step takes.
 const MIN_SHARE: f64 = 0.005;
-/// A step is at least this share of the bound.
 const MIN_STEP: f64 = 0.001;
-/// Without an incumbent, the step is this share of the bound.
 const UNBOUNDED_STEP: f64 = 0.05;
-/// A root search quicker than the time left over this widens the step ...
 const QUICK: u32 = 40;
-/// ... and one slower than the time left over this narrows it.
 const SLOW: u32 = 8;
 
 /// The adaptive step (module docs).

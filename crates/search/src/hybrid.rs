@@ -179,29 +179,17 @@ impl<'a> Hybrid<'a> {
             (it.next().unwrap_or(0), it.next().unwrap_or(0))
         };
         let mass = inst.probability(set);
-        self.order(parent);
-        let min_return = self.bounds.min_return_from(parent);
-        let mut best = (f64::INFINITY, LEAF);
-        for idx in 0..inst.n_tasks() {
-            let i = self.order[parent][idx] as usize;
-            let c = inst.cost(parent, i);
-            if mass * (c + min_return) > best.0 {
-                break;
-            }
+        self.best_by_cost(parent, mass, 0.0, |_, i, c, _| {
             let fails = inst.fail_set(i);
             let (fa, fb) = (fails.contains(a), fails.contains(b));
             if fa == fb {
-                continue;
+                return None;
             }
             // The pass child first, as `with_task` adds them.
             let (first, second) = if fa { (b, a) } else { (a, b) };
             let home = inst.return_cost(inst.after(parent, i));
-            let v = mass * c + p[first] * home + p[second] * home;
-            if v < best.0 || (v == best.0 && (i as u32) < best.1) {
-                best = (v, i as u32);
-            }
-        }
-        best
+            Some(mass * c + p[first] * home + p[second] * home)
+        })
     }
 
     /// The optimum for a small set: every splitting task, cheapest first,
@@ -211,31 +199,50 @@ impl<'a> Hybrid<'a> {
         // P(set), and what every tree for the set adds beyond its first
         // move and the returns home (see [`crate::bounds`]).
         let (mass, extra) = self.set_info(set);
-        self.order(parent);
-        let min_return = self.bounds.min_return_from(parent);
-        let mut best = (f64::INFINITY, LEAF);
-        for idx in 0..inst.n_tasks() {
-            let i = self.order[parent][idx] as usize;
-            let c = inst.cost(parent, i);
-            if mass * (c + min_return) + extra > best.0 {
-                break;
-            }
+        self.best_by_cost(parent, mass, extra, |this, i, c, best| {
             if !inst.splits(set, i) {
-                continue;
+                return None;
             }
             let (ps, fs) = inst.split(set, i);
             let q = inst.after(parent, i);
             // Skip the task when even the cheapest completion of both
             // children cannot beat the best so far (no new states); a
             // child already solved counts with its value.
-            let (kp, kf) = (self.known(&ps, q), self.known(&fs, q));
+            let (kp, kf) = (this.known(&ps, q), this.known(&fs, q));
             let lb = mass * c + kp.unwrap_or_else(|b| b) + kf.unwrap_or_else(|b| b);
-            if lb > best.0 {
-                continue;
+            if lb > best {
+                return None;
             }
-            let vp = kp.unwrap_or_else(|_| self.entry(&ps, q).0);
-            let vf = kf.unwrap_or_else(|_| self.entry(&fs, q).0);
-            let v = mass * c + vp + vf;
+            let vp = kp.unwrap_or_else(|_| this.entry(&ps, q).0);
+            let vf = kf.unwrap_or_else(|_| this.entry(&fs, q).0);
+            Some(mass * c + vp + vf)
+        })
+    }
+
+    /// The tasks from `parent`, cheapest first, until even a task's move
+    /// and the cheapest return home (times `mass`) plus `extra` cannot beat
+    /// the best: the least `price(self, task, cost, best so far)` (None: the
+    /// task is skipped), ties to the lower task index.
+    #[inline]
+    fn best_by_cost(
+        &mut self,
+        parent: usize,
+        mass: f64,
+        extra: f64,
+        mut price: impl FnMut(&mut Self, usize, f64, f64) -> Option<f64>,
+    ) -> (f64, u32) {
+        self.order(parent);
+        let min_return = self.bounds.min_return_from(parent);
+        let mut best = (f64::INFINITY, LEAF);
+        for idx in 0..self.inst.n_tasks() {
+            let i = self.order[parent][idx] as usize;
+            let c = self.inst.cost(parent, i);
+            if mass * (c + min_return) + extra > best.0 {
+                break;
+            }
+            let Some(v) = price(self, i, c, best.0) else {
+                continue;
+            };
             if v < best.0 || (v == best.0 && (i as u32) < best.1) {
                 best = (v, i as u32);
             }

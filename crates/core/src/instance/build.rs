@@ -9,13 +9,18 @@ pub fn sample() -> Instance {
         "sample",
         &["0000", "0110", "0100", "1111"],
         &[0.4, 0.3, 0.2, 0.1],
-        vec![
-            vec![0.0, 2.0, 3.0, 4.0, 5.0],
-            vec![2.0, 0.0, 1.0, 2.0, 3.0],
-            vec![3.0, 1.0, 0.0, 1.0, 2.0],
-            vec![4.0, 2.0, 1.0, 0.0, 1.0],
-            vec![5.0, 3.0, 2.0, 1.0, 0.0],
-        ],
+        // Home one unit before T1: |i - j| between tasks, j + 1 from home.
+        (0..=4)
+            .map(|i: usize| {
+                (0..=4usize)
+                    .map(|j| match (i, j) {
+                        (0, 0) => 0.0,
+                        (0, t) | (t, 0) => (t + 1) as f64,
+                        (a, b) => a.abs_diff(b) as f64,
+                    })
+                    .collect()
+            })
+            .collect(),
     )
     .expect("a valid instance")
 }

@@ -149,6 +149,10 @@ pub(crate) fn run(a: BenchArgs) -> Result<()> {
             }
         }
     }
+    // Every size's model is checked before anything is printed.
+    for (_, n, k) in &sizes {
+        a.model.config(*n, *k, a.seed)?;
+    }
     let mut opts = RunOptions::default();
     opts.switches.incumbent = !a.no_incumbent;
     // Validated at the edge (crate::args::seconds).

@@ -300,11 +300,12 @@ impl Limits {
             }
             // A rollout's parameters change its result.
             Method::Rollout(c) => format!(
-                "leaf={};starts={};kicks={};alts={};rounds={};deep={};cands={};regen={};scaled={}",
+                "leaf={};starts={};kicks={};alts={};heavy={};rounds={};deep={};cands={};regen={};scaled={}",
                 c.leaf_size,
                 c.starts,
                 c.kicks,
                 c.alts,
+                c.heavy,
                 c.rounds,
                 c.deep,
                 c.cands,

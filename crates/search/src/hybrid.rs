@@ -42,6 +42,9 @@ pub struct Hybrid<'a> {
     /// (set, parent) -> those tasks (local search asks again after every
     /// kick).
     masks: FxHashMap<(FaultSet, u32), Vec<bool>>,
+    /// (set, parent, candidate limit) -> the rollout look-ahead's choice
+    /// (`LEAF`: none).
+    choices: FxHashMap<(FaultSet, u32, u32), u32>,
 }
 
 impl<'a> Hybrid<'a> {
@@ -63,6 +66,7 @@ impl<'a> Hybrid<'a> {
             limit: 0,
             regen_limit: 0,
             masks: FxHashMap::default(),
+            choices: FxHashMap::default(),
         }
     }
 

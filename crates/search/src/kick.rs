@@ -2,16 +2,26 @@
 //! its heaviest vertices and polished again, and the change is kept when it
 //! is cheaper (an iterated local search without randomness).
 //!
-//! The kicks go over the `kicks / alts` heaviest internal vertices of the
-//! current best tree with more than `leaf_size` faults, `alts` times: the
-//! j-th time, v's task is replaced by the j-th best *other* task by rollout
-//! look-ahead (not on v's path), both children are built by rollout, and the
-//! whole tree is polished (local search, exact small subtrees). Local search alone does not make such a move when it
-//! costs more before the children below are improved.
+//! A kick (v, i) replaces the task at an internal vertex v of the current
+//! best tree by another task i (not on v's path), builds both children by
+//! rollout, and polishes the whole tree (local search, exact small
+//! subtrees). Local search alone does not make such a move when it costs
+//! more before the children below are improved.
+//!
+//! The candidates are the `heavy` heaviest vertices with more than
+//! `leaf_size` faults, each with its `alts` best other tasks by rollout
+//! look-ahead. They are tried in the order of their **look-ahead ratio**,
+//! the base heuristic's value with i at v over v's current subtree cost
+//! (the kicks that start least far above the incumbent first), at most
+//! `kicks` of them, and never the same (set, position, task) twice: after
+//! an improvement the list is drawn again from the new tree. On the seed-1
+//! instances every improving kick of the earlier vertex-by-vertex order was
+//! among the first third by ratio.
 
 use crate::flat::{FailWords, Flat, Node};
 use crate::rollout::{polish, Hybrid, RolloutConfig};
-use diagseq_core::{Instance, PolicyTree, TreeBuilder, VertexId};
+use diagseq_core::{FaultSet, Instance, PolicyTree, TreeBuilder, VertexId};
+use rustc_hash::FxHashSet;
 use std::time::Instant;
 
 /// Copies `flat`'s tree with the subtree at `v` replaced by task `task`
@@ -47,31 +57,28 @@ fn replace_at(
     }
 }
 
-/// Applies `cfg.kicks` kicks to `best` (tree, value), keeping improvements;
-/// returns whether the deadline stopped them.
-pub(crate) fn kick(
+/// One kick: the vertex, its task's replacement, and the look-ahead ratio.
+struct Kick {
+    ratio: f64,
+    v: usize,
+    task: usize,
+}
+
+/// The untried kicks of `flat`'s tree, best ratio first.
+fn ranked_kicks(
     inst: &Instance,
     cfg: RolloutConfig,
     h: &mut Hybrid<'_>,
-    best: &mut (PolicyTree, f64),
-    deadline: Option<Instant>,
-) -> bool {
-    let fw = FailWords::new(inst);
-    for k in 0..cfg.kicks {
-        if h.late() {
-            return true;
-        }
-        let flat = Flat::new(inst, &fw, &best.0);
-        let mut heavy: Vec<usize> = (0..flat.len())
-            .filter(|&v| matches!(flat.node[v], Node::Test { .. }))
-            .filter(|&v| flat.fault_set(inst, v).len() > cfg.leaf_size)
-            .collect();
-        heavy.sort_by(|&a, &b| flat.mass[b].total_cmp(&flat.mass[a]).then(a.cmp(&b)));
-        // Kick k: vertex k % per of the heaviest, its (k / per)-th other task.
-        let per = cfg.kicks.div_ceil(cfg.alts.max(1)).max(1);
-        let Some(&v) = heavy.get(k % per) else {
-            continue;
-        };
+    flat: &Flat,
+    tried: &FxHashSet<(FaultSet, u32, u32)>,
+) -> Vec<Kick> {
+    let mut heavy: Vec<usize> = (0..flat.len())
+        .filter(|&v| matches!(flat.node[v], Node::Test { .. }))
+        .filter(|&v| flat.fault_set(inst, v).len() > cfg.leaf_size)
+        .collect();
+    heavy.sort_by(|&a, &b| flat.mass[b].total_cmp(&flat.mass[a]).then(a.cmp(&b)));
+    let mut out = Vec::new();
+    for &v in heavy.iter().take(cfg.heavy.max(1)) {
         let Node::Test { task: now, .. } = flat.node[v] else {
             continue;
         };
@@ -83,19 +90,65 @@ pub(crate) fn kick(
             alts.push((h.with_task(&set, parent, i), i));
         }
         alts.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        let Some(&(_, task)) = alts.get(k / per) else {
-            continue;
-        };
-        let mut b = PolicyTree::builder();
-        let Some(root) = replace_at(h, inst, &flat, (v, task), 0, &mut b) else {
-            return true;
-        };
-        let (t, value, late) = polish(inst, cfg, h, b.finish(root), deadline);
-        if value < best.1 * (1.0 - 1e-12) {
-            *best = (t, value);
+        for &(value, task) in alts.iter().take(cfg.alts.max(1)) {
+            if !tried.contains(&(set.clone(), parent as u32, task as u32)) {
+                let ratio = value / flat.cost[v].max(f64::MIN_POSITIVE);
+                out.push(Kick { ratio, v, task });
+            }
         }
-        if late {
-            return true;
+    }
+    out.sort_by(|a, b| {
+        (a.ratio.total_cmp(&b.ratio))
+            .then(a.v.cmp(&b.v))
+            .then(a.task.cmp(&b.task))
+    });
+    out
+}
+
+/// Applies at most `cfg.kicks` kicks to `best` (tree, value), keeping
+/// improvements; returns whether the deadline stopped them.
+pub(crate) fn kick(
+    inst: &Instance,
+    cfg: RolloutConfig,
+    h: &mut Hybrid<'_>,
+    best: &mut (PolicyTree, f64),
+    deadline: Option<Instant>,
+) -> bool {
+    let fw = FailWords::new(inst);
+    let mut tried: FxHashSet<(FaultSet, u32, u32)> = FxHashSet::default();
+    let mut done = 0;
+    while done < cfg.kicks {
+        let flat = Flat::new(inst, &fw, &best.0);
+        let list = ranked_kicks(inst, cfg, h, &flat, &tried);
+        if list.is_empty() {
+            return false;
+        }
+        for Kick { v, task, .. } in list {
+            if done >= cfg.kicks {
+                break;
+            }
+            if h.late() {
+                return true;
+            }
+            done += 1;
+            let set = flat.fault_set(inst, v);
+            tried.insert((set, flat.parent_pos[v] as u32, task as u32));
+            let mut b = PolicyTree::builder();
+            let Some(root) = replace_at(h, inst, &flat, (v, task), 0, &mut b) else {
+                return true;
+            };
+            let (t, value, late) = polish(inst, cfg, h, b.finish(root), deadline);
+            let improved = value < best.1 * (1.0 - 1e-12);
+            if improved {
+                *best = (t, value);
+            }
+            if late {
+                return true;
+            }
+            if improved {
+                // The tree changed: rank the new tree's kicks.
+                break;
+            }
         }
     }
     false

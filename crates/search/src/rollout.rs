@@ -46,8 +46,10 @@ pub struct RolloutConfig {
     pub starts: usize,
     /// Kicks after the starts (see [`crate::kick`]).
     pub kicks: usize,
-    /// Other tasks tried per kicked vertex.
+    /// Other tasks tried per kicked vertex: the best `alts` by look-ahead.
     pub alts: usize,
+    /// Kicked vertices: the `heavy` heaviest of the best tree.
+    pub heavy: usize,
     /// In the local search, regenerate sets of at most this many faults by
     /// rollout (stronger, up to N times slower per set), larger ones by the
     /// base heuristic; 0 = never.
@@ -71,19 +73,21 @@ pub const LIGHT_ABOVE: usize = 100;
 impl Default for RolloutConfig {
     fn default() -> Self {
         // Measured on the seed-1 instances against the proven optimum
-        // (README, Performance): exact subtrees of 7 faults and 8 kicks of
-        // one alternative each halve the 30x60 mean gap of 6 / 24 / 3 at
-        // about the same time, and equal it at 25x40 and 40x80. Candidate
-        // lists (6 look-ahead tasks, 8 regenerations per vertex) take 2 to
-        // 4 times less time, with the same optima at 25x40, the mean gap
-        // 0.174 -> 0.196 % at 30x60, 0.065 -> 0.068 % at 40x80 and
-        // 0.119 -> 0.063 % at 50x100 (results/bench/best.txt).
+        // (README, Performance; results/bench/best.txt): one start, then 28
+        // kicks over the 8 heaviest vertices' 6 best alternatives, tried by
+        // look-ahead ratio, give mean gaps of 0.000 / 0.090 / 0.007 / 0.045 %
+        // at 25x40 / 30x60 / 40x80 / 50x100, where 3 starts and 8 kicks of
+        // one alternative each gave 0.002 / 0.196 / 0.068 / 0.063 % (32
+        // kicks: 0.073 % at 30x60, at about 10 times LS's time).
+        // Exact subtrees of 7 faults; candidate lists of 6 look-ahead tasks
+        // and 8 regenerations per vertex.
         RolloutConfig {
             leaf_size: 7,
             rounds: 4,
-            starts: 3,
-            kicks: 8,
-            alts: 1,
+            starts: 1,
+            kicks: 28,
+            alts: 6,
+            heavy: 8,
             deep: 0,
             cands: 6,
             regen: 8,
@@ -118,7 +122,7 @@ impl RolloutConfig {
 
     /// Parses the parameters after `rollout:` on the command line: a comma
     /// list of `leaf=S` (1 to 16), `starts=M` (1 to 64), `kicks=K` (0 to
-    /// 1000), `alts=A` (1 to 64), `rounds=R` (1 to
+    /// 1000), `alts=A` (1 to 64), `heavy=H` (1 to 64), `rounds=R` (1 to
     /// 100), `deep=D` (0 to 100000), `deep` (every set) and `cands=C` (0 to
     /// 100000, 0 = every task), `regen=G` (the same); an empty string
     /// gives the defaults.
@@ -134,13 +138,13 @@ impl RolloutConfig {
                 "leaf" => 1..=16,
                 "starts" => 1..=64,
                 "kicks" => 0..=1000,
-                "alts" => 1..=64,
+                "alts" | "heavy" => 1..=64,
                 "rounds" => 1..=100,
                 "deep" => 0..=100_000,
                 "cands" | "regen" => 0..=100_000,
                 _ => {
                     return Err(format!(
-                        "rollout parameter {part:?}: expected leaf=S, starts=M, kicks=K, alts=A, rounds=R, deep=D, cands=C, regen=G or deep"
+                        "rollout parameter {part:?}: expected leaf=S, starts=M, kicks=K, alts=A, heavy=H, rounds=R, deep=D, cands=C, regen=G or deep"
                     ))
                 }
             };
@@ -160,6 +164,7 @@ impl RolloutConfig {
                 "starts" => c.starts = v,
                 "kicks" => c.kicks = v,
                 "alts" => c.alts = v,
+                "heavy" => c.heavy = v,
                 "deep" => c.deep = v,
                 "cands" => c.cands = v,
                 "regen" => c.regen = v,

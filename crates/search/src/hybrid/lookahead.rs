@@ -9,8 +9,24 @@ use diagseq_core::{FaultSet, PolicyTree, TreeBuilder, VertexId};
 impl Hybrid<'_> {
     /// The rollout choice at (set, parent): the candidate with the
     /// cheapest one-step look-ahead over the base heuristic (ties to the
-    /// lower index).
+    /// lower index). The choice depends on (set, parent) alone, so it is
+    /// remembered: kicks and starts rebuild the same sets many times.
     fn rollout_choice(&mut self, set: &FaultSet, parent: usize) -> Option<usize> {
+        let key = (set.clone(), parent as u32, self.limit as u32);
+        if let Some(&c) = self.choices.get(&key) {
+            return (c != LEAF).then_some(c as usize);
+        }
+        let choice = self.look_ahead(set, parent);
+        // Past the deadline the base heuristic skips its exact part: such a
+        // choice is used once, not kept.
+        if !self.late {
+            self.choices.insert(key, choice.map_or(LEAF, |i| i as u32));
+        }
+        choice
+    }
+
+    /// The look-ahead of [`Hybrid::rollout_choice`], without the memo.
+    fn look_ahead(&mut self, set: &FaultSet, parent: usize) -> Option<usize> {
         let mut best: Option<(f64, usize)> = None;
         let mass = self.inst.probability(set);
         for i in self.candidates(set, parent, |_| false) {

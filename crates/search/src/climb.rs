@@ -179,8 +179,16 @@ impl<R: Regenerate> Climber<'_, '_, R> {
     /// the deadline stopped the re-pricing (the state's tree is then the new
     /// tree, its prices incomplete).
     fn apply(&mut self, st: &mut State, v: usize, i: usize, op: Operator) -> bool {
+        let tree = insert(self.inst, &st.tree, st.flat.id[v], i, op, self.epc);
+        self.replace(st, v, tree)
+    }
+
+    /// Makes `tree`, which is the state's tree with the subtree at vertex
+    /// `v` (pre-order index) replaced, the state's tree and re-prices what
+    /// changed (see [`Climber::apply`]).
+    fn replace(&mut self, st: &mut State, v: usize, tree: PolicyTree) -> bool {
         let inst = self.inst;
-        st.tree = insert(inst, &st.tree, st.flat.id[v], i, op, self.epc);
+        st.tree = tree;
         let old_size = st.flat.size[v];
         st.flat = Flat::new(inst, &self.fw, &st.tree);
         let flat = &st.flat;
@@ -246,25 +254,75 @@ pub fn climb<R: Regenerate>(
     epc: &mut R,
     stop: impl Into<Stop>,
 ) -> Climbed {
+    climb_from(inst, Start::Tree(start), ops, epc, stop.into(), false).0
+}
+
+/// A local optimum with every neighbour's price, to climb again from after
+/// one subtree is replaced ([`climb_from`] with [`Start::Replaced`]).
+pub(crate) struct Priced(State);
+
+/// Where [`climb_from`] starts.
+pub(crate) enum Start<'p> {
+    /// A tree, every vertex priced from scratch.
+    Tree(PolicyTree),
+    /// `tree`, which is the priced tree with the subtree at pre-order
+    /// vertex `v` replaced: only that subtree and its ancestors are priced
+    /// again. The climb is the same as from [`Start::Tree`] (the prices
+    /// are equal to the bit), only cheaper.
+    Replaced {
+        priced: &'p Priced,
+        v: usize,
+        tree: PolicyTree,
+    },
+}
+
+/// [`climb`] from `start`; with `keep`, also returns the final prices when
+/// the climb reached a local optimum.
+pub(crate) fn climb_from<R: Regenerate>(
+    inst: &Instance,
+    start: Start<'_>,
+    ops: Operators,
+    epc: &mut R,
+    stop: Stop,
+    keep: bool,
+) -> (Climbed, Option<Priced>) {
     let mut c = Climber {
         inst,
         ops,
         fw: FailWords::new(inst),
         epc,
-        stop: stop.into(),
+        stop,
         classes: has_classes(inst),
     };
     let mut stats = SearchStats::default();
-    let mut st = match c.start(start) {
+    let started = match start {
+        Start::Tree(tree) => c.start(tree),
+        Start::Replaced { priced, v, tree } => {
+            let base = &priced.0;
+            let mut st = State {
+                tree: base.tree.clone(),
+                flat: Flat::new(inst, &c.fw, &base.tree),
+                cands: base.cands.clone(),
+                memo: DupMemo(base.memo.0.clone()),
+            };
+            if c.replace(&mut st, v, tree) {
+                Ok(st)
+            } else {
+                Err(st.tree)
+            }
+        }
+    };
+    let mut st = match started {
         Ok(st) => st,
         Err(tree) => {
             let value = Flat::new(inst, &c.fw, &tree).cost[0];
-            return Climbed {
+            let stopped = Climbed {
                 tree,
                 value,
                 stats,
                 stopped: true,
             };
+            return (stopped, None);
         }
     };
     loop {
@@ -286,21 +344,32 @@ pub fn climb<R: Regenerate>(
                     Operator::Repose => stats.improvements_repose += 1,
                 }
                 if !c.apply(&mut st, v, i, op) {
-                    return Climbed {
+                    let stopped = Climbed {
                         value: st.flat.cost[0],
                         tree: st.tree,
                         stats,
                         stopped: true,
                     };
+                    return (stopped, None);
                 }
             }
+            _ if keep && !late => {
+                let done = Climbed {
+                    tree: st.tree.clone(),
+                    value: total,
+                    stats,
+                    stopped: false,
+                };
+                return (done, Some(Priced(st)));
+            }
             _ => {
-                return Climbed {
+                let done = Climbed {
                     tree: st.tree,
                     value: total,
                     stats,
                     stopped: late,
-                }
+                };
+                return (done, None);
             }
         }
     }

@@ -18,6 +18,7 @@
 //! instances every improving kick of the earlier vertex-by-vertex order was
 //! among the first third by ratio.
 
+use crate::climb::{Priced, Start};
 use crate::flat::{FailWords, Flat, Node};
 use crate::rollout::{polish, Hybrid, RolloutConfig};
 use diagseq_core::{FaultSet, Instance, PolicyTree, TreeBuilder, VertexId};
@@ -106,12 +107,14 @@ fn ranked_kicks(
 }
 
 /// Applies at most `cfg.kicks` kicks to `best` (tree, value), keeping
-/// improvements; returns whether the deadline stopped them.
+/// improvements; returns whether the deadline stopped them. With the best
+/// tree's prices (`priced`), each kick's climb re-prices only the kicked
+/// subtree and its ancestors.
 pub(crate) fn kick(
     inst: &Instance,
     cfg: RolloutConfig,
     h: &mut Hybrid<'_>,
-    best: &mut (PolicyTree, f64),
+    (best, mut priced): (&mut (PolicyTree, f64), Option<Priced>),
     deadline: Option<Instant>,
 ) -> bool {
     let fw = FailWords::new(inst);
@@ -137,10 +140,16 @@ pub(crate) fn kick(
             let Some(root) = replace_at(h, inst, &flat, (v, task), 0, &mut b) else {
                 return true;
             };
-            let (t, value, late) = polish(inst, cfg, h, b.finish(root), deadline);
+            let tree = b.finish(root);
+            let start = match &priced {
+                Some(priced) => Start::Replaced { priced, v, tree },
+                None => Start::Tree(tree),
+            };
+            let (t, value, late, p) = polish(inst, cfg, h, start, deadline);
             let improved = value < best.1 * (1.0 - 1e-12);
             if improved {
                 *best = (t, value);
+                priced = p;
             }
             if late {
                 return true;

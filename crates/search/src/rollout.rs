@@ -26,11 +26,12 @@
 //! index), so the seed does not matter. Under a deadline every phase stops
 //! and the best complete tree so far is returned with status time_limit.
 
-use crate::climb::climb;
+use crate::climb::{climb, climb_from, Priced, Start};
 use crate::epc::Epc;
 use crate::flat::{FailWords, Flat};
 pub use crate::hybrid::{ByRollout, Hybrid};
 use crate::local::Operators;
+use crate::stop::Stop;
 use diagseq_core::{Instance, Outcome, PolicyTree, Status};
 use std::time::Instant;
 
@@ -175,38 +176,43 @@ impl RolloutConfig {
     }
 }
 
-/// Local search rounds from `tree` (see the module docs): LS, then exact
-/// small subtrees, until a round changes nothing. Returns the best tree,
-/// its value and whether the deadline stopped it.
+/// What [`polish`] returns: the tree, its value, whether the deadline
+/// stopped it, and its prices when it is a local optimum of the last climb.
+pub(crate) type Polished = (PolicyTree, f64, bool, Option<Priced>);
+
+/// Local search rounds from `start` (see the module docs): LS, then exact
+/// small subtrees, until a round changes nothing.
 pub(crate) fn polish(
     inst: &Instance,
     cfg: RolloutConfig,
     hybrid: &mut Hybrid<'_>,
-    mut tree: PolicyTree,
+    mut start: Start<'_>,
     deadline: Option<Instant>,
-) -> (PolicyTree, f64, bool) {
+) -> Polished {
     let ops = Operators::default();
-    let fw = FailWords::new(inst);
-    let mut value = Flat::new(inst, &fw, &tree).cost[0];
+    let stop = Stop {
+        deadline,
+        interrupt: None,
+    };
     for _ in 0..cfg.rounds.max(1) {
-        let c = if cfg.deep > 0 {
-            climb(inst, tree, ops, &mut ByRollout(hybrid, cfg.deep), deadline)
+        let (c, priced) = if cfg.deep > 0 {
+            let mut by = ByRollout(hybrid, cfg.deep);
+            climb_from(inst, start, ops, &mut by, stop.clone(), true)
         } else {
-            climb(inst, tree, ops, hybrid, deadline)
+            climb_from(inst, start, ops, hybrid, stop.clone(), true)
         };
-        (tree, value) = (c.tree, c.value);
         if c.stopped {
-            return (tree, value, true);
+            return (c.tree, c.value, true, None);
         }
-        match hybrid.exact_leaves(&tree) {
-            Some(t) => {
-                value = Flat::new(inst, &fw, &t).cost[0];
-                tree = t;
-            }
-            None => break,
+        match hybrid.exact_leaves(&c.tree) {
+            Some(t) => start = Start::Tree(t),
+            None => return (c.tree, c.value, false, priced),
         }
     }
-    (tree, value, false)
+    // The last round's exact subtrees changed the tree: not priced.
+    let (Start::Tree(tree) | Start::Replaced { tree, .. }) = start;
+    let value = Flat::new(inst, &FailWords::new(inst), &tree).cost[0];
+    (tree, value, false, None)
 }
 
 /// Rollout, local search and exact leaves (see the module docs) under
@@ -246,6 +252,8 @@ pub fn rollout_until(inst: &Instance, cfg: RolloutConfig, deadline: Option<Insta
     }
     roots.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
     let mut tried = 0;
+    // The prices of `best` when a start's climb made it.
+    let mut priced: Option<Priced> = None;
     for &(_, i) in roots.iter().take(cfg.starts.max(1)) {
         if stopped || hybrid.late() {
             break;
@@ -260,13 +268,17 @@ pub fn rollout_until(inst: &Instance, cfg: RolloutConfig, deadline: Option<Insta
             break;
         };
         let root = b.test(i, p, f);
-        let (t, v, late) = polish(inst, cfg, &mut hybrid, b.finish(root), deadline);
+        let start = Start::Tree(b.finish(root));
+        let (t, v, late, p) = polish(inst, cfg, &mut hybrid, start, deadline);
         stopped |= late;
         tried += 1;
-        keep(t, v, &mut best);
+        if v < best.1 {
+            best = (t, v);
+            priced = p;
+        }
     }
     if !stopped {
-        stopped |= crate::kick::kick(inst, cfg, &mut hybrid, &mut best, deadline);
+        stopped |= crate::kick::kick(inst, cfg, &mut hybrid, (&mut best, priced), deadline);
     }
     stopped |= hybrid.was_late();
     let status = if stopped {

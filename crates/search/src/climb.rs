@@ -506,6 +506,54 @@ mod tests {
     }
 
     #[test]
+    fn a_climb_from_the_prices_of_a_replaced_subtree_equals_one_from_scratch() {
+        // The kicks' shortcut: same moves, same optimum, to the bit.
+        for (n, k, seed) in [(12, 24, 1), (20, 40, 2), (30, 150, 3)] {
+            let inst = generate(&GeneratorConfig::new(n, k, seed), 1).unwrap();
+            let mut epc = Epc::new(&inst);
+            let (t0, _) = epc.tree();
+            let ops = Operators::default();
+            let stop = Stop::default;
+            let (opt, priced) = climb_from(&inst, Start::Tree(t0), ops, &mut epc, stop(), true);
+            let priced = priced.expect("no deadline: a local optimum");
+            let fw = FailWords::new(&inst);
+            let flat = Flat::new(&inst, &fw, &opt.tree);
+            let mut kicked = 0;
+            for v in (0..flat.len()).filter(|&v| matches!(flat.node[v], Node::Test { .. })) {
+                // Another task at v, EPC below: a subtree the climb did not make.
+                let on_path = flat.path(n, v);
+                let Node::Test { task: now, .. } = flat.node[v] else {
+                    continue;
+                };
+                let Some(i) = (0..n).find(|&i| !on_path[i] && i != now && flat.splits(&fw, v, i))
+                else {
+                    continue;
+                };
+                let tree = insert(
+                    &inst,
+                    &opt.tree,
+                    flat.id[v],
+                    i,
+                    Operator::Regeneration,
+                    &mut epc,
+                );
+                let replaced = Start::Replaced {
+                    priced: &priced,
+                    v,
+                    tree: tree.clone(),
+                };
+                let (a, _) = climb_from(&inst, replaced, ops, &mut epc, stop(), false);
+                let (b, _) = climb_from(&inst, Start::Tree(tree), ops, &mut epc, stop(), false);
+                assert_eq!(a.tree.canonical(), b.tree.canonical(), "{n}x{k} v {v}");
+                assert_eq!(a.value.to_bits(), b.value.to_bits(), "{n}x{k} v {v}");
+                assert_eq!(a.stats.iterations, b.stats.iterations);
+                kicked += 1;
+            }
+            assert!(kicked > 3, "{n}x{k}: {kicked} vertices kicked");
+        }
+    }
+
+    #[test]
     fn a_passed_deadline_returns_the_start_tree_as_time_limited() {
         let inst = generate(&GeneratorConfig::new(20, 40, 5), 1).unwrap();
         let mut epc = Epc::new(&inst);

@@ -16,7 +16,10 @@
 //! `kicks` of them, and never the same (set, position, task) twice: after
 //! an improvement the list is drawn again from the new tree. On the seed-1
 //! instances every improving kick of the earlier vertex-by-vertex order was
-//! among the first third by ratio.
+//! among the first third by ratio. A kicked tree more than [`SCREEN`] times
+//! the best before polishing is dropped unpolished (it counts as a kick);
+//! with the best tree's prices ([`crate::climb::Start::Replaced`]) the
+//! polish re-prices only the kicked subtree and its ancestors.
 
 use crate::climb::{Priced, Start};
 use crate::flat::{FailWords, Flat, Node};
@@ -57,6 +60,14 @@ fn replace_at(
         }
     }
 }
+
+/// A kick whose tree (before polishing) costs more than this times the
+/// best is not polished: on the seed-1 instances from 30x60 to 50x100,
+/// all but one of the 35 improving kicks started within 1.4 % of the best
+/// (one at 3.7 %), the median kick 0.8 % above it and the slowest tenth
+/// more than 2.5 %; the screen saves about a fifth of the time with the
+/// same gaps.
+const SCREEN: f64 = 1.02;
 
 /// One kick: the vertex, its task's replacement, and the look-ahead ratio.
 struct Kick {
@@ -141,6 +152,9 @@ pub(crate) fn kick(
                 return true;
             };
             let tree = b.finish(root);
+            if Flat::new(inst, &fw, &tree).cost[0] > best.1 * SCREEN {
+                continue;
+            }
             let start = match &priced {
                 Some(priced) => Start::Replaced { priced, v, tree },
                 None => Start::Tree(tree),

@@ -74,19 +74,19 @@ pub const LIGHT_ABOVE: usize = 100;
 impl Default for RolloutConfig {
     fn default() -> Self {
         // Measured on the seed-1 instances against the proven optimum
-        // (README, Performance; results/bench/best.txt): one start, then 28
+        // (README, Performance; results/bench/best.txt): one start, then 34
         // kicks over the 8 heaviest vertices' 6 best alternatives, tried by
-        // look-ahead ratio, give mean gaps of 0.000 / 0.090 / 0.007 / 0.045 %
+        // look-ahead ratio, give mean gaps of 0.000 / 0.073 / 0.007 / 0.045 %
         // at 25x40 / 30x60 / 40x80 / 50x100, where 3 starts and 8 kicks of
-        // one alternative each gave 0.002 / 0.196 / 0.068 / 0.063 % (32
-        // kicks: 0.073 % at 30x60, at about 10 times LS's time).
+        // one alternative each gave 0.002 / 0.196 / 0.068 / 0.063 % (24
+        // kicks: 0.090 % at 30x60; 48: the same as 34).
         // Exact subtrees of 7 faults; candidate lists of 6 look-ahead tasks
         // and 8 regenerations per vertex.
         RolloutConfig {
             leaf_size: 7,
             rounds: 4,
             starts: 1,
-            kicks: 28,
+            kicks: 34,
             alts: 6,
             heavy: 8,
             deep: 0,

@@ -62,6 +62,25 @@ fn the_best_settings_are_the_defaults_up_to_100_faults_and_light_above() {
 }
 
 #[test]
+fn kicks_never_make_the_tree_worse_and_improve_some() {
+    // The same start, with and without kicks: the kicks keep only
+    // improvements, and on some of these instances they find one.
+    let mut improved = 0;
+    for seed in 0..8 {
+        let inst = generate(&GeneratorConfig::new(20, 40, seed), 1).unwrap();
+        let with = rollout(&inst, RolloutConfig::default()).value.unwrap();
+        let cfg = RolloutConfig {
+            kicks: 0,
+            ..RolloutConfig::default()
+        };
+        let without = rollout(&inst, cfg).value.unwrap();
+        assert!(with <= without, "seed {seed}: {with} > {without}");
+        improved += usize::from(with < without * (1.0 - 1e-12));
+    }
+    assert!(improved >= 1, "no kick improved any of 8 instances");
+}
+
+#[test]
 fn rollout_is_deterministic() {
     let inst = generate(&GeneratorConfig::new(25, 40, 3), 2).unwrap();
     let a = rollout(&inst, RolloutConfig::default());
@@ -134,6 +153,9 @@ fn rollout_parameters_are_parsed_and_bad_ones_named() {
     assert_eq!(RolloutConfig::parse("deep=12").unwrap().deep, 12);
     assert_eq!(RolloutConfig::parse("cands=8").unwrap().cands, 8);
     assert_eq!(RolloutConfig::parse("regen=0").unwrap().regen, 0);
+    let c = RolloutConfig::parse("heavy=3,alts=2,kicks=5").unwrap();
+    assert_eq!((c.heavy, c.alts, c.kicks), (3, 2, 5));
+    assert!(RolloutConfig::parse("heavy=0").unwrap_err().contains("heavy"));
     let e = RolloutConfig::parse("cands=-1").unwrap_err();
     assert!(e.contains("cands") && e.contains("\"-1\""), "{e}");
     assert_eq!(RolloutConfig::parse("").unwrap(), RolloutConfig::default());

@@ -155,7 +155,9 @@ fn rollout_parameters_are_parsed_and_bad_ones_named() {
     assert_eq!(RolloutConfig::parse("regen=0").unwrap().regen, 0);
     let c = RolloutConfig::parse("heavy=3,alts=2,kicks=5").unwrap();
     assert_eq!((c.heavy, c.alts, c.kicks), (3, 2, 5));
-    assert!(RolloutConfig::parse("heavy=0").unwrap_err().contains("heavy"));
+    assert!(RolloutConfig::parse("heavy=0")
+        .unwrap_err()
+        .contains("heavy"));
     let e = RolloutConfig::parse("cands=-1").unwrap_err();
     assert!(e.contains("cands") && e.contains("\"-1\""), "{e}");
     assert_eq!(RolloutConfig::parse("").unwrap(), RolloutConfig::default());

@@ -149,9 +149,15 @@ pub(crate) fn run(a: BenchArgs) -> Result<()> {
             }
         }
     }
-    // Every size's model is checked before anything is printed.
+    // Every size's model is checked before anything is printed, and the
+    // method against the model (the first size's first instance: every
+    // instance of a bench has the same model fields).
     for (_, n, k) in &sizes {
         a.model.config(*n, *k, a.seed)?;
+    }
+    if let Some((_, n, k)) = sizes.first() {
+        let inst = a.model.instance(&a.model.config(*n, *k, a.seed)?, 1)?;
+        diagseq_runner::methods::check_supported(&inst, method)?;
     }
     let mut opts = RunOptions::default();
     opts.switches.incumbent = !a.no_incumbent;

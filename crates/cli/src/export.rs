@@ -63,7 +63,7 @@ pub const COLUMNS: [&str; 12] = [
 /// Runs `diagseq export`.
 pub fn export(a: ExportArgs) -> Result<()> {
     if let Some(path) = &a.out {
-        crate::output::check_writable(path, "--out")?;
+        crate::output::check_output(path, "--out", &[&a.instance, &a.tree])?;
     }
     let (inst, tf) = load_pair(&a.instance, &a.tree, a.ignore_name)?;
     let mut walk = start(&inst, &tf.tree, &a.tree)?;

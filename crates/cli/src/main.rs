@@ -37,10 +37,28 @@ fn default_sigpipe() {
     }
 }
 
+/// Stack of the thread that runs a command (see `main`).
+const COMMAND_STACK_BYTES: usize = 1 << 30;
+
 fn main() -> ExitCode {
     default_sigpipe();
     let cli = Cli::parse();
-    match commands::dispatch(cli.cmd) {
+    // The commands run on a thread with a large stack: a tree file may nest
+    // one object per task on a path (up to MAX_TASKS levels), and reading,
+    // checking and walking it recurse once per level. The main thread's
+    // 8 MiB overflow at about 12,000 levels; untouched stack pages cost no
+    // memory.
+    let worker = std::thread::Builder::new()
+        .name("diagseq".into())
+        .stack_size(COMMAND_STACK_BYTES)
+        .spawn(move || commands::dispatch(cli.cmd));
+    let result = match worker {
+        Ok(handle) => handle
+            .join()
+            .unwrap_or_else(|_| Err(anyhow::anyhow!("internal error: the command panicked"))),
+        Err(e) => Err(anyhow::anyhow!("cannot start the command's thread: {e}")),
+    };
+    match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {}", one_line(&format!("{e:#}")));

@@ -74,6 +74,29 @@ pub fn check_writable(path: &Path, what: &str) -> Result<()> {
     Ok(())
 }
 
+/// [`check_writable`], after refusing an output that is one of the
+/// command's input files (writing it would replace the input).
+pub fn check_output(path: &Path, what: &str, inputs: &[&Path]) -> Result<()> {
+    for input in inputs {
+        if same_file(path, input) {
+            anyhow::bail!(
+                "{what} {}: is the input file {}; give another name",
+                path.display(),
+                input.display()
+            );
+        }
+    }
+    check_writable(path, what)
+}
+
+/// Whether two paths name one existing file (after resolving links, `..`).
+fn same_file(a: &Path, b: &Path) -> bool {
+    match (std::fs::canonicalize(a), std::fs::canonicalize(b)) {
+        (Ok(x), Ok(y)) => x == y,
+        _ => false,
+    }
+}
+
 /// The gap (value - bound) / value, clamped at 0, where there is a bound.
 pub fn gap(value: Option<f64>, bound: Option<f64>) -> Option<f64> {
     diagseq_runner::summary::bound_gap(value, bound)

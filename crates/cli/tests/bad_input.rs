@@ -36,6 +36,8 @@ fn every_kind_of_bad_instance_gets_a_one_line_error_and_a_non_zero_exit() {
         ("wrong_type", GOOD.replace("\"probability\": 0.3", "\"probability\": \"0.3\""), "faults[1].probability"),
         ("infinite", GOOD.replace("[1, 0, 1.5]", "[1e999, 0, 1.5]"), "durations"),
         ("negative_duration", GOOD.replace("[1, 0, 1.5]", "[-1, 0, 1.5]"), "durations[1][0] = -1"),
+        // finite, but sums of such moves overflow to inf
+        ("huge_duration", GOOD.replace("[1, 0, 1.5]", "[1e308, 0, 1.5]"), "durations[1][0] = 1e308: must be a number from 0 to 1e12"),
         ("wrong_size", GOOD.replace(", [2, 1.5, 0]]", "]"), "durations: has 2 rows"),
         ("ragged", GOOD.replace("[1, 0, 1.5]", "[1, 0]"), "durations[1]: has 2 values"),
         ("sig_length", GOOD.replace("\"01\"", "\"011\""), "faults[1].signature"),
@@ -258,5 +260,158 @@ fn bad_experiment_configs_are_refused_before_any_run() {
         ];
         fails_cleanly(&args, &[expect, cfg.to_str().unwrap()]);
         assert!(!out.join("runs.csv").exists(), "{name}: a CSV was started");
+    }
+}
+
+#[test]
+fn an_output_never_replaces_an_input_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let inst = dir.path().join("g.json");
+    std::fs::write(&inst, GOOD).unwrap();
+    let i = inst.to_str().unwrap();
+    // the same file under another spelling is caught too
+    let other = dir.path().join(".").join("g.json");
+    let o = other.to_str().unwrap();
+    for args in [
+        vec!["solve", i, "-m", "ls", "-o", o],
+        vec!["solve", i, "-m", "exact", "--trace", i],
+        vec!["validate", i, "--repair-out", o],
+    ] {
+        fails_cleanly(&args, &["is the input file"]);
+        assert_eq!(std::fs::read_to_string(&inst).unwrap(), GOOD, "{args:?}");
+    }
+}
+
+#[test]
+fn options_that_contradict_the_method_are_usage_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let inst = dir.path().join("g.json");
+    std::fs::write(&inst, GOOD).unwrap();
+    let i = inst.to_str().unwrap();
+    for (args, expect) in [
+        (
+            vec!["solve", i, "-m", "milp-sg", "--model", "scenario"],
+            "--model does not apply to --method milp-sg",
+        ),
+        (
+            vec!["solve", i, "-m", "ls-dup", "--operators", "regeneration"],
+            "--operators does not apply to --method ls-dup",
+        ),
+        (
+            vec!["solve", i, "-m", "rollout:leaf=7,leaf=3"],
+            "rollout parameter leaf is given twice",
+        ),
+    ] {
+        let out = Command::new(bin()).args(&args).output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(expect), "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn generate_refuses_rates_that_make_outcomes_meaningless_and_convert_names_the_bad_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("u");
+    let o = out.to_str().unwrap();
+    let err = fails_cleanly(
+        &[
+            "generate",
+            "-n",
+            "5",
+            "-k",
+            "5",
+            "-s",
+            "1",
+            "--uncertain",
+            "0.1",
+            "--false-alarm",
+            "0.5",
+            "--missed-detection",
+            "0.5",
+            "-o",
+            o,
+        ],
+        &["--false-alarm 0.5 plus --missed-detection 0.5 must be below 1"],
+    );
+    assert_eq!(
+        err.matches("must be below 1").count(),
+        1,
+        "said twice: {err}"
+    );
+    assert!(!out.exists(), "a folder was left behind");
+    // a bad duration is reported in the durations file, not the signatures
+    let (s, d) = (dir.path().join("s.csv"), dir.path().join("d.csv"));
+    std::fs::write(&s, "fault,probability,A\nok,0.5,0\nx,0.5,1\n").unwrap();
+    std::fs::write(&d, "from,home,A\nhome,0,-2\nA,1,0\n").unwrap();
+    let json = dir.path().join("back.json");
+    let (ss, ds, js) = (
+        s.to_str().unwrap(),
+        d.to_str().unwrap(),
+        json.to_str().unwrap(),
+    );
+    let err = fails_cleanly(
+        &["convert", "--signatures", ss, "--durations", ds, "-o", js],
+        &[ds, "= -2"],
+    );
+    assert!(!err.contains(ss), "{err}");
+    assert!(!json.exists());
+}
+
+#[test]
+fn a_tree_nested_one_level_per_task_of_a_large_instance_is_read_without_overflow() {
+    // 15,000 levels: more than the main thread's stack held (about 12,000)
+    let dir = tempfile::tempdir().unwrap();
+    let inst = dir.path().join("g.json");
+    std::fs::write(&inst, GOOD).unwrap();
+    let depth = 15_000;
+    let mut tree = String::from(r#"{"instance": "g", "tree": "#);
+    for _ in 0..depth {
+        tree.push_str(r#"{"task": "A", "pass": "#);
+    }
+    tree.push_str(r#"{"fault": "ok"}"#);
+    for _ in 0..depth {
+        tree.push_str(r#", "fail": {"fault": "x"}}"#);
+    }
+    tree.push('}');
+    let t = dir.path().join("deep.json");
+    std::fs::write(&t, tree).unwrap();
+    fails_cleanly(
+        &["evaluate", inst.to_str().unwrap(), t.to_str().unwrap()],
+        &["repeats on its path"],
+    );
+}
+
+#[test]
+fn bench_and_the_studies_print_nothing_before_refusing_their_input() {
+    let dir = tempfile::tempdir().unwrap();
+    let inst = dir.path().join("g.json");
+    std::fs::write(&inst, GOOD).unwrap();
+    let i = inst.to_str().unwrap();
+    for (args, expect) in [
+        (
+            vec![
+                "bench",
+                "--method",
+                "milp",
+                "--uncertain",
+                "0.2",
+                "--sizes",
+                "5x5",
+            ],
+            "does not support the instance field misdiagnosis_cost",
+        ),
+        (vec!["single-fault-cost", i], "has no max_faults field"),
+        (vec!["pose-savings", i], "has no poses field"),
+    ] {
+        let out = Command::new(bin()).args(&args).output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{args:?}: {err}");
+        assert!(err.contains(expect), "{args:?}: {err}");
+        assert!(
+            out.stdout.is_empty(),
+            "{args:?} printed {:?}",
+            String::from_utf8_lossy(&out.stdout)
+        );
     }
 }

@@ -272,7 +272,11 @@ pub fn read_instance_csv(
     let d = crate::json::read_text(durations)?;
     let data = instance_data_from_csv(name, signatures, &s, durations, &d)?;
     Instance::new(data, opts).map_err(|source| Error::Instance {
-        path: signatures.to_path_buf(),
+        path: if source.concerns_durations() {
+            durations.to_path_buf()
+        } else {
+            signatures.to_path_buf()
+        },
         error: source,
     })
 }

@@ -63,7 +63,10 @@ pub enum ValidationError {
         len: usize,
         expected: usize,
     },
-    #[error("durations[{row}][{col}] = {value}: must be a finite number >= 0")]
+    #[error(
+        "durations[{row}][{col}] = {}: must be a number from 0 to 1e12 (seconds)",
+        sig(value)
+    )]
     BadDuration { row: usize, col: usize, value: f64 },
     #[error("faults: K = {faults} faults cannot have distinct signatures over N = {tasks} tasks (K <= 2^N is required)")]
     TooManyFaults { faults: usize, tasks: usize },
@@ -73,7 +76,10 @@ pub enum ValidationError {
     TaskLimit { tasks: usize, max: usize },
     #[error("stationary.{task}: unknown task {task:?} (a stationary task is listed in tasks)")]
     StationaryUnknownTask { task: String },
-    #[error("stationary.{task} = {value}: a duration must be a finite number >= 0")]
+    #[error(
+        "stationary.{task} = {}: a duration must be a number from 0 to 1e12 (seconds)",
+        sig(value)
+    )]
     BadStationaryDuration { task: String, value: f64 },
     #[error("poses[{index}].task = {task:?}: unknown task (pose {pose:?})")]
     PoseUnknownTask {
@@ -106,6 +112,20 @@ pub enum ValidationError {
         count: u128,
         max: usize,
     },
+}
+
+impl ValidationError {
+    /// Whether the error is in the duration matrix (the CSV pair's
+    /// durations file), not in the tasks and faults.
+    pub fn concerns_durations(&self) -> bool {
+        matches!(
+            self,
+            ValidationError::DurationRows { .. }
+                | ValidationError::StationaryInDurations { .. }
+                | ValidationError::DurationRowLength { .. }
+                | ValidationError::BadDuration { .. }
+        )
+    }
 }
 
 /// What is wrong with a policy tree for a given instance. `at` is the path of
@@ -205,9 +225,9 @@ pub enum Error {
     },
     #[error("{}: {error}", path.display())]
     Tree { path: PathBuf, error: TreeError },
-    #[error("{0}")]
+    #[error(transparent)]
     Validation(#[from] ValidationError),
-    #[error("{0}")]
+    #[error(transparent)]
     InvalidTree(#[from] TreeError),
     #[error("generator: {0}")]
     Generator(String),
@@ -236,5 +256,8 @@ pub fn sig(x: &f64) -> String {
     }
     let s = format!("{:.*e}", 9, x);
     let v: f64 = s.parse().unwrap_or(*x);
+    if !(1e-6..1e15).contains(&v.abs()) {
+        return format!("{v:e}"); // 1e308, not 309 digits
+    }
     format!("{v}")
 }

@@ -23,6 +23,10 @@ pub const MAX_FAULTS: usize = 100_000;
 /// The largest number of tasks an instance may have (the duration matrix
 /// is (N+1)^2 numbers: 3.2 GB at this bound).
 pub const MAX_TASKS: usize = 20_000;
+/// The largest duration (and misdiagnosis cost) an instance may hold, in
+/// seconds (about 31,700 years): a path of MAX_TASKS such moves still sums
+/// to a finite number, so no expected duration overflows.
+pub const MAX_DURATION: f64 = 1e12;
 /// Probabilities must sum to 1 within this tolerance.
 pub const PROBABILITY_TOLERANCE: f64 = 1e-6;
 

@@ -129,7 +129,7 @@ fn read_stationary(data: &InstanceData) -> Result<Vec<f64>, ValidationError> {
                 name: task.clone(),
             });
         }
-        if !value.is_finite() || *value < 0.0 {
+        if !(0.0..=crate::instance::MAX_DURATION).contains(value) {
             return Err(ValidationError::BadStationaryDuration {
                 task: task.clone(),
                 value: *value,
@@ -232,7 +232,7 @@ fn read_matrix(rows: &[Vec<f64>], n1: usize) -> Result<Vec<f64>, ValidationError
             });
         }
         for (col, &value) in r.iter().enumerate() {
-            if !value.is_finite() || value < 0.0 {
+            if !(0.0..=crate::instance::MAX_DURATION).contains(&value) {
                 return Err(ValidationError::BadDuration { row, col, value });
             }
             durations.push(value);

@@ -205,10 +205,10 @@ pub fn build(
     let Some(c) = data.misdiagnosis_cost else {
         return Err(ValidationError::MissingMisdiagnosisCost);
     };
-    if !(c.is_finite() && c >= 0.0) {
+    if !(0.0..=crate::instance::MAX_DURATION).contains(&c) {
         return Err(field_error(
             "misdiagnosis_cost".into(),
-            format!("{c} must be a finite number >= 0"),
+            format!("{c} must be a number from 0 to 1e12 (seconds)"),
         ));
     }
     let names = Names { tasks, faults };

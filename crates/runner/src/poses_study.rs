@@ -266,18 +266,25 @@ fn solve(
     Ok((value, out.status, out.tree, inst))
 }
 
-/// Compares (a)-(d) for the pose instance `data` with `method`.
-pub fn compare(
-    data: &InstanceData,
-    method: Method,
-    opts: &RunOptions,
-) -> Result<PoseRow, PoseStudyError> {
+/// Refuses an instance the study cannot compare (no poses, or uncertain
+/// outcomes), before anything is solved.
+pub fn check(data: &InstanceData) -> Result<(), PoseStudyError> {
     if data.poses.is_none() {
         return Err(PoseStudyError::NoPoses);
     }
     if !data.uncertain.is_empty() {
         return Err(PoseStudyError::Uncertain);
     }
+    Ok(())
+}
+
+/// Compares (a)-(d) for the pose instance `data` with `method`.
+pub fn compare(
+    data: &InstanceData,
+    method: Method,
+    opts: &RunOptions,
+) -> Result<PoseRow, PoseStudyError> {
+    check(data)?;
     let start = std::time::Instant::now();
     let (a, status_a, tree, inst) = solve(data.clone(), method, opts, "given")?;
     let tree = tree.ok_or_else(|| PoseStudyError::NoTree {

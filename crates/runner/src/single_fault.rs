@@ -84,6 +84,14 @@ pub enum SingleFaultError {
     },
 }
 
+/// Refuses an instance the study cannot compare (no max_faults), before
+/// anything is solved.
+pub fn check(data: &InstanceData) -> Result<(), SingleFaultError> {
+    data.max_faults
+        .map(|_| ())
+        .ok_or(SingleFaultError::NotMultiFault)
+}
+
 /// Compares (a) and (b) for the multi-fault instance `data` with `method`
 /// (normally `exact`).
 pub fn compare(

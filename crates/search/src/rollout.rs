@@ -126,10 +126,16 @@ impl RolloutConfig {
     /// 1000), `alts=A` (1 to 64), `heavy=H` (1 to 64), `rounds=R` (1 to
     /// 100), `deep=D` (0 to 100000), `deep` (every set) and `cands=C` (0 to
     /// 100000, 0 = every task), `regen=G` (the same); an empty string
-    /// gives the defaults.
+    /// gives the defaults; a parameter given twice is refused.
     pub fn parse(spec: &str) -> Result<RolloutConfig, String> {
         let mut c = RolloutConfig::default();
+        let mut seen: Vec<&str> = Vec::new();
         for part in spec.split(',').map(str::trim).filter(|p| !p.is_empty()) {
+            let name = part.split_once('=').map_or(part, |(k, _)| k);
+            if seen.contains(&name) {
+                return Err(format!("rollout parameter {name} is given twice"));
+            }
+            seen.push(name);
             if part == "deep" {
                 c.deep = usize::MAX;
                 continue;

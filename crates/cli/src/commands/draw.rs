@@ -46,7 +46,7 @@ pub fn run(a: DrawArgs) -> Result<()> {
     if (ext == "dot" || ext == "gv") && a.layout.is_some() {
         bail!("--layout applies to .svg and .png pictures, not to DOT (Graphviz lays it out)");
     }
-    output::check_writable(&a.out, "--out")?;
+    output::check_output(&a.out, "--out", &[&a.instance, &a.tree])?;
     let inst = load(&a.instance, false)?;
     let (tf, _) = load_tree(&inst, &a.tree, a.ignore_name)?;
     if ext == "dot" || ext == "gv" {

@@ -21,7 +21,7 @@ pub struct ExpandArgs {
 
 /// Expands and writes; prints the number of hypotheses.
 pub fn run(a: ExpandArgs) -> Result<()> {
-    output::check_writable(&a.out, "--out")?;
+    output::check_output(&a.out, "--out", &[&a.instance])?;
     let text = json::read_text(&a.instance)?;
     let data = json::instance_data_from_str(&text, &a.instance)?;
     let Some(m) = data.max_faults else {

@@ -53,7 +53,7 @@ pub struct ValidateArgs {
 /// Prints an instance's summary; non-zero exit if invalid.
 pub fn validate(a: ValidateArgs) -> Result<()> {
     if let Some(out) = &a.repair_out {
-        output::check_writable(out, "--repair-out")?;
+        output::check_output(out, "--repair-out", &[&a.instance])?;
     }
     let inst = load(&a.instance, a.normalise)?;
     let v = inst.triangle_violations();
@@ -279,8 +279,14 @@ pub fn convert(a: ConvertArgs) -> Result<()> {
             if a.out.is_some() {
                 bail!("convert: --out is for CSV to JSON; with INSTANCE, give --signatures and --durations to write");
             }
-            output::check_writable(&a.signatures, "--signatures")?;
-            output::check_writable(&a.durations, "--durations")?;
+            output::check_output(&a.signatures, "--signatures", &[src])?;
+            output::check_output(&a.durations, "--durations", &[src])?;
+            if a.signatures == a.durations {
+                bail!(
+                    "convert: --signatures and --durations are one file ({}); give two names",
+                    a.signatures.display()
+                );
+            }
             let inst = load(src, a.normalise)?;
             if inst.ambiguity_groups() || inst.uncertain().is_some() {
                 let field = if inst.uncertain().is_some() {
@@ -306,7 +312,7 @@ pub fn convert(a: ConvertArgs) -> Result<()> {
             let Some(out) = &a.out else {
                 bail!("convert: give a JSON INSTANCE to write CSV, or --out FILE.json to read CSV");
             };
-            output::check_writable(out, "--out")?;
+            output::check_output(out, "--out", &[&a.signatures, &a.durations])?;
             let name = a.name.clone().unwrap_or_else(|| {
                 a.signatures
                     .file_stem()

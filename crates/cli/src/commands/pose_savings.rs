@@ -29,6 +29,10 @@ struct This;
 impl Study for This {
     type Row = PoseRow;
 
+    fn check(&self, data: &InstanceData) -> Result<()> {
+        Ok(diagseq_runner::poses_study::check(data)?)
+    }
+
     fn header(&self) -> String {
         format!(
             "{:<18} {:>5} {:>4} {:>9} {:>9} {:>9} {:>8} {:>9} {:>7} {:>7} {:>8} {:>7} {:>6}",

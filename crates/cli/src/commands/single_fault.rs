@@ -29,6 +29,10 @@ struct This;
 impl Study for This {
     type Row = SingleFaultRow;
 
+    fn check(&self, data: &InstanceData) -> Result<()> {
+        Ok(diagseq_runner::single_fault::check(data)?)
+    }
+
     fn header(&self) -> String {
         format!(
             "{:<18} {:>6} {:>7} {:>8} {:>9} {:>9} {:>8} {:>8} {:>8} {:>9} {:>7}",

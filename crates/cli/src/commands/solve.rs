@@ -26,7 +26,8 @@ pub struct SolveArgs {
     #[arg(value_name = "INSTANCE")]
     instance: PathBuf,
     /// The method: epc, ls, ls-dup, ls-regen (local search with one operator),
-    /// rollout (or rollout:leaf=S,starts=M,rounds=R,deep=D), best (the
+    /// rollout (or rollout:leaf=S,starts=M,kicks=K,alts=A,heavy=H,rounds=R,
+    /// deep=D,cands=C,regen=G; see the README), best (the
     /// strongest heuristic), fixed-full, fixed-stop, exact, milp, milp-sg.
     #[arg(short, long, default_value = "ls", value_parser = method_parser, value_name = "METHOD")]
     method: Method,
@@ -102,14 +103,22 @@ pub fn run_options(a: &SolveArgs) -> Result<(Method, RunOptions)> {
     let mut method = a.method;
     let m = method;
     let milp = matches!(m, Method::Milp { .. });
+    // ls-dup and ls-regen name their operator set already; milp-sg its model.
     applies(
         a.operators.is_some(),
         "--operators",
-        matches!(m, Method::Ls(_)),
+        m == Method::Ls(diagseq_search::Operators::default()),
         m,
-        "ls",
+        "ls (ls-dup and ls-regen fix the operators)",
     )?;
-    applies(a.model.is_some(), "--model", milp, m, "milp")?;
+    let sg = m == Method::Milp { state_graph: true };
+    applies(
+        a.model.is_some(),
+        "--model",
+        milp && !(sg && a.model == Some(ModelArg::Scenario)),
+        m,
+        "milp (milp-sg is the state-graph model)",
+    )?;
     applies(
         a.time_limit.is_some(),
         "--time-limit",
@@ -178,7 +187,7 @@ pub fn run_options(a: &SolveArgs) -> Result<(Method, RunOptions)> {
         };
     }
     if let Some(path) = &a.write_model {
-        output::check_writable(path, "--write-model")?;
+        output::check_output(path, "--write-model", &[&a.instance])?;
     }
     let defaults = RunOptions::default();
     let opts = RunOptions {
@@ -200,10 +209,10 @@ pub fn run_options(a: &SolveArgs) -> Result<(Method, RunOptions)> {
 pub fn run(a: SolveArgs) -> Result<()> {
     let (method, opts) = run_options(&a)?;
     if let Some(path) = &a.tree_out {
-        output::check_writable(path, "--tree-out")?;
+        output::check_output(path, "--tree-out", &[&a.instance])?;
     }
     if let Some(path) = &a.trace {
-        output::check_writable(path, "--trace")?;
+        output::check_output(path, "--trace", &[&a.instance])?;
     }
     let inst = load(&a.instance, a.normalise)?;
     let mut opts = opts;

@@ -40,6 +40,9 @@ pub(crate) trait Study {
     type Row: Serialize;
     /// The table's header line.
     fn header(&self) -> String;
+    /// Refuses an instance the study cannot compare (checked for every
+    /// instance before the header is printed).
+    fn check(&self, data: &InstanceData) -> Result<()>;
     /// Solves and compares the variants of one instance.
     fn compare(&self, data: &InstanceData, method: Method, opts: &RunOptions) -> Result<Self::Row>;
     /// The table's line of one row.
@@ -60,13 +63,21 @@ pub(crate) fn run<S: Study>(study: &S, a: &StudyArgs) -> Result<()> {
         time_limit: a.time_limit,
         ..RunOptions::default()
     };
-    let mut rows = Vec::new();
-    output::line(&study.header());
+    // Every instance is read and checked before anything is printed.
+    let mut datas = Vec::new();
     for path in &a.instances {
         let text = json::read_text(path)?;
         let data = json::instance_data_from_str(&text, path)?;
+        study
+            .check(&data)
+            .with_context(|| format!("{}", path.display()))?;
+        datas.push(data);
+    }
+    let mut rows = Vec::new();
+    output::line(&study.header());
+    for (path, data) in a.instances.iter().zip(&datas) {
         let row = study
-            .compare(&data, a.method, &opts)
+            .compare(data, a.method, &opts)
             .with_context(|| format!("{}", path.display()))?;
         output::line(&study.line(&row));
         rows.push(row);

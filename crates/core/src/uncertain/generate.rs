@@ -35,7 +35,8 @@ pub struct UncertainGenerator {
 }
 
 impl UncertainGenerator {
-    /// Checks the parameters: rates in [0, 1], the cost finite and >= 0.
+    /// Checks the parameters: rates in [0, 1] with false alarm + missed
+    /// detection below 1, the cost from 0 to 1e12.
     pub fn check(&self) -> Result<(), Error> {
         for (name, v) in [
             ("--uncertain", self.dont_care),
@@ -48,10 +49,18 @@ impl UncertainGenerator {
                 )));
             }
         }
-        if !(self.misdiagnosis_cost.is_finite() && self.misdiagnosis_cost >= 0.0) {
+        if !(0.0..=crate::instance::MAX_DURATION).contains(&self.misdiagnosis_cost) {
             return Err(Error::Generator(format!(
-                "--misdiagnosis-cost: {} must be a finite number >= 0",
+                "--misdiagnosis-cost: {} must be a number from 0 to 1e12 (seconds)",
                 self.misdiagnosis_cost
+            )));
+        }
+        // A probe fails with probability 1 - md on a '1' and fa on a '0':
+        // at fa + md = 1 the two are equal and no outcome says anything.
+        if self.false_alarm + self.missed_detection >= 1.0 {
+            return Err(Error::Generator(format!(
+                "--false-alarm {} plus --missed-detection {} must be below 1 (at 1 a probe's outcome no longer depends on the fault)",
+                self.false_alarm, self.missed_detection
             )));
         }
         Ok(())

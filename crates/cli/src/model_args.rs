@@ -74,7 +74,8 @@ pub(crate) enum Generated {
 }
 
 impl ModelArgs {
-    /// The generator's configuration for `n` tasks and `k` faults, checked.
+    /// The generator's configuration for `n` tasks and `k` faults, checked
+    /// (a parameter out of range is an [`crate::args::Usage`] error).
     pub fn config(&self, n: usize, k: usize, seed: u64) -> Result<GeneratorConfig> {
         let mut cfg = GeneratorConfig::new(n, k, seed);
         cfg.fail_density = self.fail_density;
@@ -84,9 +85,11 @@ impl ModelArgs {
         cfg.groups = self.groups;
         cfg.pose_model = (self.poses > 0).then(|| PoseModel::new(self.poses));
         cfg.stationary = self.stationary;
-        cfg.check()?;
+        // A parameter out of range is a usage error (exit 2).
+        let usage = |e: diagseq_core::Error| crate::args::Usage(e.to_string());
+        cfg.check().map_err(usage)?;
         if let Some(g) = self.uncertain_model() {
-            g.check()?;
+            g.check().map_err(usage)?;
         }
         Ok(cfg)
     }

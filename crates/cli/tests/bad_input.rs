@@ -314,30 +314,33 @@ fn generate_refuses_rates_that_make_outcomes_meaningless_and_convert_names_the_b
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("u");
     let o = out.to_str().unwrap();
-    let err = fails_cleanly(
-        &[
-            "generate",
-            "-n",
-            "5",
-            "-k",
-            "5",
-            "-s",
-            "1",
-            "--uncertain",
-            "0.1",
-            "--false-alarm",
-            "0.5",
-            "--missed-detection",
-            "0.5",
-            "-o",
-            o,
-        ],
-        &["--false-alarm 0.5 plus --missed-detection 0.5 must be below 1"],
-    );
+    let args = [
+        "generate",
+        "-n",
+        "5",
+        "-k",
+        "5",
+        "-s",
+        "1",
+        "--uncertain",
+        "0.1",
+        "--false-alarm",
+        "0.5",
+        "--missed-detection",
+        "0.5",
+        "-o",
+        o,
+    ];
+    let gen = Command::new(bin()).args(args).output().unwrap();
+    let err = String::from_utf8_lossy(&gen.stderr).to_string();
+    // a parameter out of range: a usage error, said once, on one line
+    assert_eq!(gen.status.code(), Some(2), "{err}");
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
     assert_eq!(
-        err.matches("must be below 1").count(),
+        err.matches("--false-alarm 0.5 plus --missed-detection 0.5 must be below 1")
+            .count(),
         1,
-        "said twice: {err}"
+        "{err}"
     );
     assert!(!out.exists(), "a folder was left behind");
     // a bad duration is reported in the durations file, not the signatures

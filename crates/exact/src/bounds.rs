@@ -123,8 +123,8 @@ pub(crate) struct StateInfo {
     pub entry: Vec<f64>,
     /// Per splitting task: the cover floor of C(F, i) ([`Renumbered::cover_floors`]).
     pub floor: Vec<f64>,
-    slack: Vec<f64>,
-    members: Vec<usize>,
+    /// The cover bound's buffers.
+    pub(crate) cover: crate::cover::Scratch,
 }
 
 /// The instance in the solver's internal numbering: faults sorted by prior
@@ -174,9 +174,9 @@ pub(crate) struct Renumbered<const W: usize> {
     /// pair_unit for every pair a < b and position j, when small enough.
     pair_table: Option<Vec<(f64, u16)>>,
     /// Words per signature bitset over tasks.
-    nw: usize,
+    pub(crate) nw: usize,
     /// Each fault's signature over tasks, `nw` words per fault.
-    sig: Vec<u64>,
+    pub(crate) sig: Vec<u64>,
 }
 
 /// Whether `t[a][c] <= t[a][b] + t[b][c]` for all distinct positions a, b, c
@@ -743,79 +743,14 @@ impl<const W: usize> Renumbered<W> {
         info.mass = self.mass(set);
     }
 
-    /// The cover floors of the robotic candidates (module docs, "cover
-    /// bound"): `floor[x]` bounds C(F, i) for `i = split_tasks[x]` from
-    /// below. Per fault k, a greedy dual of the hitting set "tasks telling k
-    /// apart from every other fault of F", priced with `entry` (a lower
-    /// bound of the cost of any later move into each task); empty when the
-    /// switch is off.
+    /// The cover floors of the robotic candidates (the `cover` module):
+    /// `floor[x]` bounds C(F, i) for `i = split_tasks[x]` from below; empty
+    /// when the switch is off.
     pub fn cover_floors(&self, set: &Bits<W>, info: &mut StateInfo, sw: &Switches) {
         info.floor.clear();
-        if !(sw.cover_bound && sw.move_bound) {
-            return;
+        if sw.cover_bound && sw.move_bound {
+            self.cover_floors_of(set, info);
         }
-        let nw = self.nw;
-        let mut slack = std::mem::take(&mut info.slack);
-        slack.clear();
-        slack.resize(self.n, 0.0);
-        let mut used = vec![0.0; info.split_tasks.len()];
-        let mut total = 0.0;
-        let mut members = std::mem::take(&mut info.members);
-        members.clear();
-        set.for_each(|k| members.push(k));
-        let mut order: Vec<(u32, u32)> = Vec::with_capacity(members.len());
-        for &k in &members {
-            for (x, &i) in info.split_tasks.iter().enumerate() {
-                slack[i] = info.entry[x];
-            }
-            let sk = &self.sig[k * nw..(k + 1) * nw];
-            let mut lb = 0.0;
-            // The most constrained faults first (fewest tasks telling them
-            // from k): their few tasks' prices are the dual's.
-            order.clear();
-            for &o in &members {
-                if o != k {
-                    let so = &self.sig[o * nw..(o + 1) * nw];
-                    let d: u32 = (0..nw)
-                        .map(|w| ((sk[w] ^ so[w]) & info.split_mask[w]).count_ones())
-                        .sum();
-                    order.push((d, o as u32));
-                }
-            }
-            order.sort_unstable();
-            for &(_, o) in order.iter() {
-                let o = o as usize;
-                let so = &self.sig[o * nw..(o + 1) * nw];
-                let mut y = f64::INFINITY;
-                for w in 0..nw {
-                    let mut d = (sk[w] ^ so[w]) & info.split_mask[w];
-                    while d != 0 {
-                        y = y.min(slack[w * 64 + d.trailing_zeros() as usize]);
-                        d &= d - 1;
-                    }
-                }
-                if !y.is_finite() || y <= 0.0 {
-                    continue;
-                }
-                lb += y;
-                for w in 0..nw {
-                    let mut d = (sk[w] ^ so[w]) & info.split_mask[w];
-                    while d != 0 {
-                        slack[w * 64 + d.trailing_zeros() as usize] -= y;
-                        d &= d - 1;
-                    }
-                }
-            }
-            let pk = self.p[k];
-            total += pk * lb;
-            for (x, &i) in info.split_tasks.iter().enumerate() {
-                used[x] += pk * (info.entry[x] - slack[i]);
-            }
-        }
-        let base = total + info.mass * info.ret;
-        info.floor.extend(used.iter().map(|u| (base - u).max(0.0)));
-        info.slack = slack;
-        info.members = members;
     }
 
     /// The position of a robotic task, None for a stationary one.

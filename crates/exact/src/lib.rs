@@ -96,6 +96,7 @@
 
 mod bits;
 pub mod bounds;
+mod cover;
 mod dominance;
 pub mod engine;
 mod parallel;

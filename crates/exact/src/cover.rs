@@ -1,0 +1,342 @@
+//! The priced cover bound ([`crate::Switches::cover_bound`]).
+//!
+//! Fault k's path below a state F must hold, for every other fault k' of
+//! F, a task telling k and k' apart (their signatures differ on it): the
+//! path's tasks hit every set D(k, k') (restricted to the tasks splitting
+//! F). Let e(o) be a lower bound of the cost of any move into task o after
+//! the state's first task (`StateInfo::entry`: the cheapest move into o
+//! from a robotic task of another class splitting F, or o's duration).
+//! Any y >= 0 over the sets with
+//!
+//! ```text
+//! sum over the sets s holding o of y_s <= e(o)   for every splitting task o
+//! ```
+//!
+//! (a feasible point of the LP dual of the hitting set priced with e)
+//! gives, for any hitting set S, sum_{o in S} e(o) >= sum_{o in S} sum_{s
+//! holding o} y_s >= sum_s y_s =: LB_k, since every set holds some o of S.
+//! A set that holds another (a dominated set) is hit whenever the smaller
+//! one is, so only the inclusion-minimal sets are kept (duplicates once):
+//! the LP optimum is unchanged, the problem much smaller.
+//!
+//! Below a robotic first task i, the path's later tasks each cost at least
+//! their e, its last move home at least `ret`, and the sets that i hits
+//! (i in s) are done: the others, sum_s y_s - used_k(i) with used_k(i) =
+//! sum over the sets holding i of y_s, must be hit by the later tasks.
+//! Every set not holding i is D(k, k') for a k' on k's side of i, so it is
+//! hit below i. Hence
+//!
+//! ```text
+//! C(F, i) >= sum_k p_k (LB_k - used_k(i) + ret)
+//! ```
+//!
+//! a floor under the robotic candidates' static bounds (the larger of two
+//! admissible bounds is admissible; counted in `cover_raises`).
+//!
+//! The dual: per fault, the sets (`nw` words each, over tasks) are reduced
+//! to the minimal ones, then y is the optimum of the packing LP max sum y
+//! by a small dense primal simplex (the slack basis is feasible since e >=
+//! 0, and every pivot keeps feasibility, so a capped run still gives a
+//! valid y) on faults with at least [`LP_MIN_SETS`] sets, and a greedy
+//! (the sets with the fewest tasks first, each raised to its tightest
+//! slack) on the others. Rounding: the y read from the tableau is checked
+//! against every constraint and scaled down where a load exceeds e(o), so
+//! feasibility holds in floating point.
+
+use crate::bits::Bits;
+use crate::bounds::{Renumbered, StateInfo};
+
+/// Faults with at least this many minimal sets get the LP dual; the
+/// others the greedy one (a greedy dual is optimal on disjoint sets).
+pub(crate) const LP_MIN_SETS: usize = 3;
+
+/// Simplex pivots per fault at most, a multiple of the rows.
+const PIVOTS_PER_ROW: usize = 4;
+
+/// Buffers reused across states (no allocation per state once grown).
+#[derive(Default)]
+pub(crate) struct Scratch {
+    /// The minimal sets of the fault being priced, `nw` words each.
+    sets: Vec<u64>,
+    /// Candidate sets before the reduction, with their popcount.
+    raw: Vec<(u32, usize)>,
+    raw_words: Vec<u64>,
+    /// The dual values of the sets.
+    y: Vec<f64>,
+    /// The simplex tableau, rows x cols, row-major.
+    tab: Vec<f64>,
+    /// Task of each tableau row; row of each task.
+    row_task: Vec<usize>,
+    task_row: Vec<usize>,
+    /// Basic variable of each row.
+    basis: Vec<usize>,
+    members: Vec<usize>,
+    /// Price of each task (`entry` by task index), and scratch loads.
+    price: Vec<f64>,
+    load: Vec<f64>,
+    used: Vec<f64>,
+}
+
+/// Whether the words `a` are a subset of `b`.
+#[inline]
+fn subset(a: &[u64], b: &[u64]) -> bool {
+    a.iter().zip(b).all(|(x, y)| x & !y == 0)
+}
+
+impl<const W: usize> Renumbered<W> {
+    /// The cover floors of the robotic candidates of `set` (module docs):
+    /// `info.floor[x]` bounds C(F, i) for `i = info.split_tasks[x]` from
+    /// below; `info.entry` must hold the entries (the move bound on).
+    pub(crate) fn cover_floors_of(&self, set: &Bits<W>, info: &mut StateInfo) {
+        let mut s = std::mem::take(&mut info.cover);
+        s.price.clear();
+        s.price.resize(self.n, 0.0);
+        for (x, &i) in info.split_tasks.iter().enumerate() {
+            s.price[i] = info.entry[x];
+        }
+        s.used.clear();
+        s.used.resize(info.split_tasks.len(), 0.0);
+        s.members.clear();
+        set.for_each(|k| s.members.push(k));
+        let mut total = 0.0;
+        for x in 0..s.members.len() {
+            let k = s.members[x];
+            self.minimal_sets(k, &info.split_mask, &mut s);
+            let lb = dual(&mut s, self.nw, self.n);
+            let pk = self.p[k];
+            total += pk * lb;
+            // used_k(i): the y of the sets holding i.
+            let nw = self.nw;
+            for (x, &i) in info.split_tasks.iter().enumerate() {
+                let (w, bit) = (i / 64, 1u64 << (i % 64));
+                let u: f64 = (0..s.y.len())
+                    .filter(|&c| s.sets[c * nw + w] & bit != 0)
+                    .map(|c| s.y[c])
+                    .sum();
+                s.used[x] += pk * u;
+            }
+        }
+        let base = total + info.mass * info.ret;
+        info.floor.clear();
+        info.floor.extend(s.used.iter().map(|u| (base - u).max(0.0)));
+        info.cover = s;
+    }
+
+    /// The inclusion-minimal sets D(k, k') ∩ `mask` over the other members
+    /// of the state, into `s.sets` (empty sets left out: a fault no
+    /// splitting task tells from k is in its leaf's group).
+    fn minimal_sets(&self, k: usize, mask: &[u64], s: &mut Scratch) {
+        let nw = self.nw;
+        let sk = &self.sig[k * nw..(k + 1) * nw];
+        s.raw.clear();
+        s.raw_words.clear();
+        for &o in &s.members {
+            if o == k {
+                continue;
+            }
+            let so = &self.sig[o * nw..(o + 1) * nw];
+            let at = s.raw_words.len();
+            let mut pop = 0;
+            for w in 0..nw {
+                let d = (sk[w] ^ so[w]) & mask[w];
+                pop += d.count_ones();
+                s.raw_words.push(d);
+            }
+            if pop == 0 {
+                s.raw_words.truncate(at);
+            } else {
+                s.raw.push((pop, at));
+            }
+        }
+        // Fewest tasks first, then by words: duplicates are adjacent, and a
+        // set can only be held by one met earlier.
+        let words = &s.raw_words;
+        s.raw.sort_unstable_by(|a, b| {
+            a.0.cmp(&b.0)
+                .then_with(|| words[a.1..a.1 + nw].cmp(&words[b.1..b.1 + nw]))
+        });
+        s.sets.clear();
+        for &(_, at) in &s.raw {
+            let cand = &s.raw_words[at..at + nw];
+            let dominated = s.sets.chunks_exact(nw).any(|kept| subset(kept, cand));
+            if !dominated {
+                s.sets.extend_from_slice(cand);
+            }
+        }
+    }
+}
+
+/// A feasible dual y of the minimal sets in `s.sets` (module docs) into
+/// `s.y`; returns sum y.
+fn dual(s: &mut Scratch, nw: usize, n: usize) -> f64 {
+    let m = s.sets.len() / nw.max(1);
+    s.y.clear();
+    s.y.resize(m, 0.0);
+    if m == 0 {
+        return 0.0;
+    }
+    if m >= LP_MIN_SETS {
+        simplex(s, nw, n);
+    } else {
+        greedy(s, nw);
+    }
+    make_feasible(s, nw)
+}
+
+/// Calls `f` with each task of set `c`.
+#[inline]
+fn for_tasks(sets: &[u64], nw: usize, c: usize, mut f: impl FnMut(usize)) {
+    for w in 0..nw {
+        let mut d = sets[c * nw + w];
+        while d != 0 {
+            f(w * 64 + d.trailing_zeros() as usize);
+            d &= d - 1;
+        }
+    }
+}
+
+/// The greedy dual: sets in order (fewest tasks first), each raised to
+/// the least slack of its tasks.
+fn greedy(s: &mut Scratch, nw: usize) {
+    s.load.clear();
+    s.load.extend_from_slice(&s.price);
+    for c in 0..s.y.len() {
+        let mut v = f64::INFINITY;
+        for_tasks(&s.sets, nw, c, |o| v = v.min(s.load[o]));
+        if v.is_finite() && v > 0.0 {
+            s.y[c] = v;
+            for_tasks(&s.sets, nw, c, |o| s.load[o] -= v);
+        }
+    }
+}
+
+/// The optimum of max sum y, A y <= price, y >= 0 by the primal simplex
+/// on a dense tableau (rows: the tasks of the sets; columns: the sets,
+/// then the slacks, then the right-hand side), at most [`PIVOTS_PER_ROW`]
+/// x (rows + columns) pivots (feasible at every pivot).
+fn simplex(s: &mut Scratch, nw: usize, n: usize) {
+    let m = s.y.len();
+    s.task_row.clear();
+    s.task_row.resize(n, usize::MAX);
+    s.row_task.clear();
+    for c in 0..m {
+        for_tasks(&s.sets, nw, c, |o| {
+            if s.task_row[o] == usize::MAX {
+                s.task_row[o] = s.row_task.len();
+                s.row_task.push(o);
+            }
+        });
+    }
+    let r = s.row_task.len();
+    let cols = m + r + 1;
+    // Row r is the objective: reduced costs, -z in the last column.
+    s.tab.clear();
+    s.tab.resize((r + 1) * cols, 0.0);
+    for c in 0..m {
+        for_tasks(&s.sets, nw, c, |o| s.tab[s.task_row[o] * cols + c] = 1.0);
+        s.tab[r * cols + c] = 1.0;
+    }
+    s.basis.clear();
+    for row in 0..r {
+        s.tab[row * cols + m + row] = 1.0;
+        s.tab[row * cols + cols - 1] = s.price[s.row_task[row]];
+        s.basis.push(m + row);
+    }
+    const EPS: f64 = 1e-12;
+    // Dantzig's rule, and Bland's (least index, no cycling) after a
+    // degenerate pivot until the objective moves again.
+    let mut bland = false;
+    for _ in 0..PIVOTS_PER_ROW * (r + m) + 2 {
+        let obj = &s.tab[r * cols..r * cols + cols - 1];
+        let (mut enter, mut best) = (usize::MAX, 1e-9);
+        for (c, &v) in obj.iter().enumerate() {
+            if v > best {
+                (enter, best) = (c, v);
+                if bland {
+                    break;
+                }
+            }
+        }
+        if enter == usize::MAX {
+            break;
+        }
+        let mut leave = usize::MAX;
+        let mut ratio = f64::INFINITY;
+        for row in 0..r {
+            let a = s.tab[row * cols + enter];
+            if a > EPS {
+                let q = s.tab[row * cols + cols - 1].max(0.0) / a;
+                let tie = bland && q == ratio && s.basis[row] < s.basis[leave];
+                if q < ratio || tie {
+                    (leave, ratio) = (row, q);
+                }
+            }
+        }
+        if leave == usize::MAX {
+            break; // unbounded: impossible with a positive column
+        }
+        bland = ratio <= EPS;
+        pivot(&mut s.tab, cols, leave, enter);
+        s.basis[leave] = enter;
+    }
+    for row in 0..r {
+        let v = s.basis[row];
+        if v < m {
+            s.y[v] = s.tab[row * cols + cols - 1].max(0.0);
+        }
+    }
+}
+
+/// One pivot of the tableau (rows of `cols`) on (row, col).
+fn pivot(tab: &mut [f64], cols: usize, row: usize, col: usize) {
+    let inv = 1.0 / tab[row * cols + col];
+    for x in 0..cols {
+        tab[row * cols + x] *= inv;
+    }
+    tab[row * cols + col] = 1.0;
+    let (before, rest) = tab.split_at_mut(row * cols);
+    let (prow, after) = rest.split_at_mut(cols);
+    let others = before
+        .chunks_exact_mut(cols)
+        .chain(after.chunks_exact_mut(cols));
+    for line in others {
+        let f = line[col];
+        if f != 0.0 {
+            for x in 0..cols {
+                line[x] -= f * prow[x];
+            }
+            line[col] = 0.0;
+        }
+    }
+}
+
+/// Scales y down where a task's load exceeds its price (rounding), so that
+/// y is feasible in floating point; returns sum y.
+fn make_feasible(s: &mut Scratch, nw: usize) -> f64 {
+    s.load.clear();
+    s.load.resize(s.price.len(), 0.0);
+    for c in 0..s.y.len() {
+        let v = s.y[c];
+        if v > 0.0 {
+            for_tasks(&s.sets, nw, c, |o| s.load[o] += v);
+        }
+    }
+    let mut scale: f64 = 1.0;
+    for (o, &l) in s.load.iter().enumerate() {
+        if l > s.price[o] {
+            scale = scale.min(s.price[o] / l);
+        }
+    }
+    // A margin for the rounding of the sums themselves.
+    let scale = scale * (1.0 - 1e-12);
+    let mut total = 0.0;
+    for v in s.y.iter_mut() {
+        *v *= scale;
+        total += *v;
+    }
+    total
+}
+
+#[cfg(test)]
+#[path = "cover_tests.rs"]
+mod tests;

@@ -1,0 +1,132 @@
+//! The cover bound's dual: feasible, no better than the cheapest hitting
+//! set, at least the greedy dual.
+
+use super::*;
+use crate::Switches;
+use diagseq_core::generator::{generate, GeneratorConfig};
+use diagseq_core::Instance;
+
+/// A small instance: single-fault at `density`, or its m = 2 expansion.
+fn instance(n: usize, k: usize, seed: u64, density: f64, m2: bool) -> Instance {
+    let mut g = GeneratorConfig::new(n, k, seed);
+    g.fail_density = density;
+    if m2 {
+        let data = diagseq_core::multifault::generated(&g, 1, 2, 0.3).unwrap();
+        Instance::new(data, Default::default()).unwrap().0
+    } else {
+        generate(&g, 1).unwrap()
+    }
+}
+
+/// Random subsets of the faults (the full set first), from a fixed LCG.
+fn subsets<const W: usize>(k: usize, seed: u64, count: usize) -> Vec<Bits<W>> {
+    let mut x = seed.wrapping_mul(6364136223846793005).wrapping_add(1);
+    let mut out = vec![Bits::<W>::full(k)];
+    for _ in 1..count {
+        let mut s = Bits::<W>::EMPTY;
+        for f in 0..k {
+            x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            if (x >> 33) % 3 != 0 {
+                s.insert(f);
+            }
+        }
+        if s.len() >= 3 {
+            out.push(s);
+        }
+    }
+    out
+}
+
+/// The cheapest hitting set of `s.sets` priced with `s.price`, by brute
+/// force over the subsets of the tasks (n <= 16).
+fn cheapest_hitting_set(s: &Scratch, nw: usize, n: usize) -> f64 {
+    let m = s.sets.len() / nw;
+    let mut best = f64::INFINITY;
+    for pick in 0u64..1 << n {
+        if (0..m).all(|c| s.sets[c * nw] & pick != 0) {
+            let cost: f64 = (0..n).filter(|&o| pick >> o & 1 == 1).map(|o| s.price[o]).sum();
+            best = best.min(cost);
+        }
+    }
+    best
+}
+
+#[test]
+fn the_dual_is_feasible_below_the_cheapest_hitting_set_and_above_the_greedy() {
+    let mut checked = 0;
+    for seed in 0..24u64 {
+        let density = [0.1, 0.3, 0.5][seed as usize % 3];
+        let inst = instance(9, 7, seed, density, seed % 2 == 0);
+        let b = Renumbered::<1>::new(&inst);
+        let sw = Switches {
+            cover_bound: true,
+            ..Default::default()
+        };
+        for set in subsets::<1>(b.p.len(), seed, 12) {
+            let mut info = b.state_info(&set, &sw);
+            let mut s = std::mem::take(&mut info.cover);
+            s.price = vec![0.0; b.n];
+            for (x, &i) in info.split_tasks.iter().enumerate() {
+                s.price[i] = info.entry[x];
+            }
+            s.members.clear();
+            set.for_each(|k| s.members.push(k));
+            for x in 0..s.members.len() {
+                let k = s.members[x];
+                b.minimal_sets(k, &info.split_mask, &mut s);
+                // Minimal: no kept set holds another.
+                let m = s.sets.len();
+                for a in 0..m {
+                    for c in 0..m {
+                        assert!(a == c || !subset(&s.sets[a..a + 1], &s.sets[c..c + 1]));
+                    }
+                }
+                let lb = dual(&mut s, 1, b.n);
+                let mut load = vec![0.0; b.n];
+                for c in 0..m {
+                    assert!(s.y[c] >= 0.0);
+                    for_tasks(&s.sets, 1, c, |o| load[o] += s.y[c]);
+                }
+                for o in 0..b.n {
+                    assert!(load[o] <= s.price[o], "task {o}: load {} > price {}", load[o], s.price[o]);
+                }
+                let hs = cheapest_hitting_set(&s, 1, b.n);
+                assert!(lb <= hs * (1.0 + 1e-12) + 1e-12, "dual {lb} above the hitting set {hs}");
+                let y = s.y.clone();
+                s.y.iter_mut().for_each(|v| *v = 0.0);
+                greedy(&mut s, 1);
+                let g: f64 = s.y.iter().sum();
+                assert!(lb >= g * (1.0 - 1e-9) - 1e-12, "LP {lb} below greedy {g}");
+                s.y = y;
+                checked += 1;
+            }
+            info.cover = s;
+        }
+    }
+    assert!(checked > 1000, "{checked}");
+}
+
+/// Root values for the record (`cargo test -p diagseq-exact --release
+/// root_cover_values -- --ignored --nocapture`).
+#[test]
+#[ignore]
+fn root_cover_values() {
+    for (n, k, d, m2) in [(25, 40, 0.3, true), (25, 40, 0.1, false), (25, 40, 0.3, false)] {
+        let inst = instance(n, k, 1, d, m2);
+        let kk = inst.n_faults();
+        let b = Renumbered::<16>::new(&inst);
+        let sw = Switches {
+            cover_bound: true,
+            ..Default::default()
+        };
+        let all = Bits::<16>::full(kk);
+        let mut info = b.state_info(&all, &sw);
+        let t = std::time::Instant::now();
+        b.cover_floors(&all, &mut info, &sw);
+        let el = t.elapsed();
+        let lo = info.floor.iter().copied().fold(f64::INFINITY, f64::min);
+        let (mass, h, extra) = b.huffman(&all, &info.incr, info.peel);
+        let stat = crate::bounds::combine(mass, h, extra, info.arr, info.ret, info.arr);
+        eprintln!("{n}x{k} d {d} m2 {m2}: K {kk} cover floor min {lo:.4} ({el:?}); huffman-ish {stat:.4}");
+    }
+}

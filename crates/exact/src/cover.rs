@@ -45,10 +45,24 @@
 
 use crate::bits::Bits;
 use crate::bounds::{Renumbered, StateInfo};
+use crate::engine::{Engine, Rec, EXACT};
+use std::cell::RefCell;
 
 /// Faults with at least this many minimal sets get the LP dual; the
 /// others the greedy one (a greedy dual is optimal on disjoint sets).
 pub(crate) const LP_MIN_SETS: usize = 3;
+
+/// Sets of fewer faults than this never get cover floors.
+pub(crate) const MIN_FAULTS: usize = 64;
+
+/// The least size of a set that gets cover floors, for a root of `k`
+/// faults: the top of the tree only (more than half the root's faults, and
+/// at least [`MIN_FAULTS`]), where the global bound is decided and the
+/// per-state cost (|F|^2 set differences, an LP per fault) is paid by few
+/// states (module docs: measured).
+pub(crate) fn min_faults(k: usize) -> usize {
+    (k / 2 + 1).max(MIN_FAULTS)
+}
 
 /// Simplex pivots per fault at most, a multiple of the rows.
 const PIVOTS_PER_ROW: usize = 4;
@@ -75,6 +89,8 @@ pub(crate) struct Scratch {
     price: Vec<f64>,
     load: Vec<f64>,
     used: Vec<f64>,
+    /// Index in `split_tasks` of each task.
+    task_x: Vec<usize>,
 }
 
 /// Whether the words `a` are a subset of `b`.
@@ -89,13 +105,21 @@ impl<const W: usize> Renumbered<W> {
     /// below; `info.entry` must hold the entries (the move bound on).
     pub(crate) fn cover_floors_of(&self, set: &Bits<W>, info: &mut StateInfo) {
         let mut s = std::mem::take(&mut info.cover);
+        // z: the least entry, each later task's share priced by depth.
+        let z = info.entry.iter().copied().fold(f64::INFINITY, f64::min);
+        let z = if z.is_finite() { z.max(0.0) } else { 0.0 };
         s.price.clear();
         s.price.resize(self.n, 0.0);
         for (x, &i) in info.split_tasks.iter().enumerate() {
-            s.price[i] = info.entry[x];
+            s.price[i] = (info.entry[x] - z).max(0.0);
         }
         s.used.clear();
         s.used.resize(info.split_tasks.len(), 0.0);
+        s.task_x.clear();
+        s.task_x.resize(self.n, usize::MAX);
+        for (x, &i) in info.split_tasks.iter().enumerate() {
+            s.task_x[i] = x;
+        }
         s.members.clear();
         set.for_each(|k| s.members.push(k));
         let mut total = 0.0;
@@ -106,34 +130,56 @@ impl<const W: usize> Renumbered<W> {
             let pk = self.p[k];
             total += pk * lb;
             // used_k(i): the y of the sets holding i.
-            let nw = self.nw;
-            for (x, &i) in info.split_tasks.iter().enumerate() {
-                let (w, bit) = (i / 64, 1u64 << (i % 64));
-                let u: f64 = (0..s.y.len())
-                    .filter(|&c| s.sets[c * nw + w] & bit != 0)
-                    .map(|c| s.y[c])
-                    .sum();
-                s.used[x] += pk * u;
+            for c in 0..s.y.len() {
+                let v = pk * s.y[c];
+                if v > 0.0 {
+                    for_tasks(&s.sets, self.nw, c, |o| s.used[s.task_x[o]] += v);
+                }
             }
         }
         let base = total + info.mass * info.ret;
         info.floor.clear();
-        info.floor.extend(s.used.iter().map(|u| (base - u).max(0.0)));
+        for (x, &i) in info.split_tasks.iter().enumerate() {
+            let mut f = base - s.used[x];
+            if z > 0.0 {
+                // The depth share: z per later task, at least z times the
+                // children's Huffman costs.
+                let fs = set.and(&self.fails[i]);
+                let h = |g: &Bits<W>| self.huffman(g, &[], info.peel).1;
+                f += z * (h(&fs) + h(&set.and_not(&fs)));
+            }
+            info.floor.push(f.max(0.0));
+        }
         info.cover = s;
     }
 
     /// The inclusion-minimal sets D(k, k') ∩ `mask` over the other members
-    /// of the state, into `s.sets` (empty sets left out: a fault no
-    /// splitting task tells from k is in its leaf's group).
+    /// of the state, into `s.sets`, fewest tasks first (empty sets left
+    /// out: a fault no splitting task tells from k shares its leaf).
     fn minimal_sets(&self, k: usize, mask: &[u64], s: &mut Scratch) {
         let nw = self.nw;
         let sk = &self.sig[k * nw..(k + 1) * nw];
         s.raw.clear();
         s.raw_words.clear();
-        for &o in &s.members {
-            if o == k {
-                continue;
+        s.sets.clear();
+        if nw == 1 {
+            // One word per set: the words themselves, sorted by popcount
+            // (a duplicate is then dropped as a superset of its twin).
+            let (sk, m) = (sk[0], mask[0]);
+            for &o in &s.members {
+                let d = (sk ^ self.sig[o]) & m;
+                if d == 0 || s.sets.iter().any(|&kept| kept & !d == 0) {
+                    continue;
+                }
+                // d is minimal so far: drop the kept sets it is in.
+                s.sets.retain(|&kept| d & !kept != 0);
+                s.sets.push(d);
             }
+            // Fewest tasks first, for the greedy dual.
+            s.sets.sort_unstable_by_key(|d| d.count_ones());
+            return;
+        }
+        for &o in &s.members {
             let so = &self.sig[o * nw..(o + 1) * nw];
             let at = s.raw_words.len();
             let mut pop = 0;
@@ -148,21 +194,73 @@ impl<const W: usize> Renumbered<W> {
                 s.raw.push((pop, at));
             }
         }
-        // Fewest tasks first, then by words: duplicates are adjacent, and a
-        // set can only be held by one met earlier.
-        let words = &s.raw_words;
-        s.raw.sort_unstable_by(|a, b| {
-            a.0.cmp(&b.0)
-                .then_with(|| words[a.1..a.1 + nw].cmp(&words[b.1..b.1 + nw]))
-        });
-        s.sets.clear();
+        s.raw.sort_unstable_by_key(|r| r.0);
         for &(_, at) in &s.raw {
             let cand = &s.raw_words[at..at + nw];
-            let dominated = s.sets.chunks_exact(nw).any(|kept| subset(kept, cand));
-            if !dominated {
+            if !s.sets.chunks_exact(nw).any(|kept| subset(kept, cand)) {
                 s.sets.extend_from_slice(cand);
             }
         }
+    }
+}
+
+thread_local! {
+    /// The state information of [`Engine::cover_raise`] (reused).
+    static INFO: RefCell<StateInfo> = RefCell::new(StateInfo::default());
+}
+
+impl<const W: usize> Engine<'_, W> {
+    /// The cover floors of `set`, the first time it is expanded (a set
+    /// pruned by its static bounds never pays for them) with at least
+    /// `cover_min` faults, and not in a depth-first phase that will hand
+    /// over to the bound raising: raises its robotic
+    /// candidates' bounds to their floors and its `lb_any`. Returns whether
+    /// a bound rose.
+    pub(crate) fn cover_raise(&mut self, set: &Bits<W>, rec: &Rec) -> bool {
+        // Not while a plain depth-first phase is to hand over to the bound
+        // raising: a proof that ends within it never pays for the floors.
+        if !(self.sw.cover_bound && self.sw.move_bound)
+            || self.switch_at.is_some()
+            || (set.len() as usize) < self.cover_min
+            || !self.covered.insert(*set)
+        {
+            return false;
+        }
+        let b = self.b;
+        INFO.with_borrow_mut(|info| {
+            b.fill_state_info(set, &self.sw, info);
+            b.cover_floors(set, info, &self.sw);
+            if info.floor.is_empty() {
+                return false;
+            }
+            let s = &mut info.cover;
+            s.task_x.clear();
+            s.task_x.resize(b.n, usize::MAX);
+            for (x, &i) in info.split_tasks.iter().enumerate() {
+                s.task_x[i] = x;
+            }
+            let mut raised = false;
+            for c in rec.off as usize..rec.off as usize + rec.len as usize {
+                let t = self.cand_task[c];
+                let i = (t & !EXACT) as usize;
+                if t & EXACT != 0 || b.stationary(i) {
+                    continue;
+                }
+                let f = info.floor[s.task_x[i]];
+                if f > self.cand_value[c] {
+                    self.cand_value[c] = f;
+                    self.counters.cover_raises += 1;
+                    raised = true;
+                }
+            }
+            if raised {
+                let lb_any = self.lb_any(rec.off as usize, rec.len as usize, rec.mass);
+                if let Some(r) = self.memo.get_mut(set) {
+                    r.lb_any = lb_any;
+                }
+            }
+            raised
+        })
     }
 }
 
@@ -340,3 +438,5 @@ fn make_feasible(s: &mut Scratch, nw: usize) -> f64 {
 #[cfg(test)]
 #[path = "cover_tests.rs"]
 mod tests;
+
+

@@ -124,9 +124,70 @@ fn root_cover_values() {
         let t = std::time::Instant::now();
         b.cover_floors(&all, &mut info, &sw);
         let el = t.elapsed();
-        let lo = info.floor.iter().copied().fold(f64::INFINITY, f64::min);
+        let lo = info
+            .split_tasks
+            .iter()
+            .zip(&info.floor)
+            .map(|(&i, f)| b.cost(0, i) + f)
+            .fold(f64::INFINITY, f64::min);
         let (mass, h, extra) = b.huffman(&all, &info.incr, info.peel);
         let stat = crate::bounds::combine(mass, h, extra, info.arr, info.ret, info.arr);
-        eprintln!("{n}x{k} d {d} m2 {m2}: K {kk} cover floor min {lo:.4} ({el:?}); huffman-ish {stat:.4}");
+        eprintln!("{n}x{k} d {d} m2 {m2}: K {kk} root cover bound {lo:.4} ({el:?}); huffman-ish {stat:.4}");
     }
+}
+
+/// Cheapest hitting set by branch and bound: branch on the tasks of the
+/// uncovered set with the fewest tasks (nw = 1).
+fn bb(sets: &[u64], price: &[f64], picked: u64, cost: f64, best: &mut f64, nodes: &mut u64) {
+    *nodes += 1;
+    if cost >= *best || *nodes > 2_000_000 {
+        return;
+    }
+    let open = sets.iter().filter(|&&s| s & picked == 0).min_by_key(|s| s.count_ones());
+    let Some(&s) = open else {
+        *best = cost;
+        return;
+    };
+    let mut d = s;
+    while d != 0 {
+        let o = d.trailing_zeros() as usize;
+        bb(sets, price, picked | 1 << o, cost + price[o], best, nodes);
+        d &= d - 1;
+    }
+}
+
+#[test]
+#[ignore]
+fn root_integer_cover_values() {
+    let inst = instance(25, 40, 1, 0.3, true);
+    let b = Renumbered::<16>::new(&inst);
+    let sw = Switches { cover_bound: true, ..Default::default() };
+    let all = Bits::<16>::full(b.p.len());
+    let mut info = b.state_info(&all, &sw);
+    let mut s = std::mem::take(&mut info.cover);
+    s.price = vec![0.0; b.n];
+    for (x, &i) in info.split_tasks.iter().enumerate() {
+        s.price[i] = info.entry[x];
+    }
+    s.members.clear();
+    all.for_each(|k| s.members.push(k));
+    let (mut lp, mut ip, mut mass) = (0.0, 0.0, 0.0);
+    let t = std::time::Instant::now();
+    let mut nodes = 0;
+    for x in (0..s.members.len()).rev().take(60) {
+        let k = s.members[x];
+        b.minimal_sets(k, &info.split_mask, &mut s);
+        let l = dual(&mut s, 1, b.n);
+        let mut best = f64::INFINITY;
+        let mut nd = 0;
+        bb(&s.sets, &s.price, 0, 0.0, &mut best, &mut nd);
+        nodes += nd;
+        lp += b.p[k] * l;
+        ip += b.p[k] * best;
+        mass += b.p[k];
+        if x > s.members.len() - 6 {
+            eprintln!("k {k} p {:.4} sets {} lp {l:.3} ip {best:.3} nodes {nd}", b.p[k], s.sets.len() / b.nw);
+        }
+    }
+    eprintln!("top 60: mass {mass:.3} lp {lp:.3} ip {ip:.3} nodes {nodes} {:?}; ret {}", t.elapsed(), info.ret);
 }

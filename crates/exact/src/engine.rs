@@ -161,6 +161,10 @@ pub(crate) struct Engine<'a, const W: usize> {
     info: Option<Box<crate::bounds::StateInfo>>,
     /// Scratch for a new record's distinct splits.
     splits: Splits<W>,
+    /// The sets whose cover floors were applied (the `cover` module).
+    pub covered: rustc_hash::FxHashSet<Bits<W>>,
+    /// The least set size that gets cover floors ([`crate::cover::min_faults`]).
+    pub cover_min: usize,
 }
 
 impl<'a, const W: usize> Engine<'a, W> {
@@ -188,6 +192,8 @@ impl<'a, const W: usize> Engine<'a, W> {
             switch_at: None,
             info: None,
             splits: Splits::default(),
+            covered: Default::default(),
+            cover_min: crate::cover::min_faults(root.len() as usize),
         }
     }
 
@@ -197,6 +203,7 @@ impl<'a, const W: usize> Engine<'a, W> {
         self.memo.capacity() as f64 * set_bytes::<W>()
             + self.cand_value.capacity() as f64 * CAND_BYTES
             + self.sval.capacity() as f64 * sval_bytes::<W>()
+            + self.covered.capacity() as f64 * set_bytes::<W>()
     }
 
     /// The store's peak if `extra` more candidates and one more set were
@@ -300,6 +307,18 @@ impl<'a, const W: usize> Engine<'a, W> {
             self.order[depth] = order;
             return Answer::AtLeast(lb0);
         }
+        let lb0 = if self.cover_raise(&set, &rec) {
+            self.candidate_keys(&set, j, &rec, &mut order);
+            let lb = order.iter().map(|o| o.0).fold(f64::INFINITY, f64::min);
+            if lb >= budget {
+                self.counters.bound_prunes += 1;
+                self.order[depth] = order;
+                return Answer::AtLeast(lb);
+            }
+            lb
+        } else {
+            lb0
+        };
         self.counters.expanded += 1;
         if self.check_limits() {
             self.order[depth] = order;

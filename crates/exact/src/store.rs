@@ -57,6 +57,7 @@ impl Evictor {
         let threshold = threshold(eng, keep_bytes);
         let before = eng.memo.len();
         eng.memo.retain(|set, _| set.len() > threshold);
+        eng.covered.retain(|set| set.len() > threshold);
         // Compact the arenas in place: move each kept record's candidates
         // down, in ascending order of offset (never onto unread entries).
         let mut kept: Vec<(u32, Bits<W>)> = eng.memo.iter().map(|(s, r)| (r.off, *s)).collect();

@@ -53,10 +53,8 @@ impl<const W: usize> Engine<'_, W> {
             return None;
         }
         let off = self.cand_value.len() as u32;
-        b.cover_floors(set, &mut info, &self.sw);
         self.splits.clear();
-        for (x, &i) in info.split_tasks.iter().enumerate() {
-            let floor = info.floor.get(x).copied().unwrap_or(0.0);
+        for &i in &info.split_tasks {
             if self.sw.dominance && !b.stationary(i) && b.dominated(set, i) {
                 self.counters.dominated += 1;
                 continue;
@@ -66,13 +64,7 @@ impl<const W: usize> Engine<'_, W> {
                 self.child_bound(&set.and_not(fails), i, &info, None)
                     + self.child_bound(&set.and(fails), i, &info, None)
             } else {
-                let v = self.robotic_candidate_bound(set, i, &info);
-                if v >= floor {
-                    v
-                } else {
-                    self.counters.cover_raises += 1;
-                    floor
-                }
+                self.robotic_candidate_bound(set, i, &info)
             };
             self.cand_value.push(v);
             self.cand_task.push(i as u16);
@@ -225,7 +217,7 @@ impl<const W: usize> Engine<'_, W> {
         }
     }
 
-    pub(super) fn lb_any(&self, off: usize, len: usize, mass: f64) -> f64 {
+    pub(crate) fn lb_any(&self, off: usize, len: usize, mass: f64) -> f64 {
         (off..off + len)
             .map(|c| {
                 mass * self.b.min_in[(self.cand_task[c] & !EXACT) as usize] + self.cand_value[c]

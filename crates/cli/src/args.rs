@@ -128,9 +128,13 @@ pub struct ExactArgs {
     /// Exact: do not solve two-fault sets in closed form.
     #[arg(long)]
     pub no_terminal: bool,
-    /// Exact: switch on the cover bound (per fault, the priced tasks that tell it apart).
-    #[arg(long)]
+    /// Exact: the cover bound (on by default; the flag is kept for old command lines).
+    #[arg(long, conflicts_with = "no_cover_bound")]
     pub cover_bound: bool,
+    /// Exact: switch off the cover bound (per fault, the priced tasks that tell
+    /// it apart; at the top states once the bound raising runs).
+    #[arg(long)]
+    pub no_cover_bound: bool,
     /// Exact: switch off the iterative bound raising at the root (anytime bound).
     #[arg(long)]
     pub no_bound_raising: bool,
@@ -159,7 +163,7 @@ impl ExactArgs {
             child_ordering: !self.no_child_ordering,
             cache: !self.no_cache,
             terminal: !self.no_terminal,
-            cover_bound: self.cover_bound,
+            cover_bound: !self.no_cover_bound,
             bound_raising: !self.no_bound_raising,
             split_bound: !self.no_split_bound,
             similarity: !self.no_similarity,
@@ -178,6 +182,7 @@ impl ExactArgs {
             (self.no_cache, "--no-cache"),
             (self.no_terminal, "--no-terminal"),
             (self.cover_bound, "--cover-bound"),
+            (self.no_cover_bound, "--no-cover-bound"),
             (self.no_bound_raising, "--no-bound-raising"),
             (self.no_split_bound, "--no-split-bound"),
             (self.no_similarity, "--no-similarity"),

@@ -212,15 +212,16 @@ thread_local! {
 impl<const W: usize> Engine<'_, W> {
     /// The cover floors of `set`, the first time it is expanded (a set
     /// pruned by its static bounds never pays for them) with at least
-    /// `cover_min` faults, and not in a depth-first phase that will hand
-    /// over to the bound raising: raises its robotic
+    /// `cover_min` faults, once the root is searched again (or from the
+    /// start with `cover_from_start`): raises its robotic
     /// candidates' bounds to their floors and its `lb_any`. Returns whether
     /// a bound rose.
     pub(crate) fn cover_raise(&mut self, set: &Bits<W>, rec: &Rec) -> bool {
-        // Not while a plain depth-first phase is to hand over to the bound
-        // raising: a proof that ends within it never pays for the floors.
+        // Only once the root is searched again (the bound raising, or after
+        // an eviction; a trace point marks it): a proof that ends in the
+        // first search never pays for the floors.
         if !(self.sw.cover_bound && self.sw.move_bound)
-            || self.switch_at.is_some()
+            || (self.trace.is_empty() && !self.cover_from_start)
             || (set.len() as usize) < self.cover_min
             || !self.covered.insert(*set)
         {

@@ -2,17 +2,25 @@
 //! set, at least the greedy dual.
 
 use super::*;
+use crate::engine::Engine;
 use crate::Switches;
 use diagseq_core::generator::{generate, GeneratorConfig};
 use diagseq_core::Instance;
 
-/// A small instance: single-fault at `density`, or its m = 2 expansion.
+/// A small instance: single-fault at `density`, or its m = 2 expansion
+/// (its quotient when hypotheses share a signature).
 fn instance(n: usize, k: usize, seed: u64, density: f64, m2: bool) -> Instance {
     let mut g = GeneratorConfig::new(n, k, seed);
     g.fail_density = density;
     if m2 {
         let data = diagseq_core::multifault::generated(&g, 1, 2, 0.3).unwrap();
-        Instance::new(data, Default::default()).unwrap().0
+        let inst = Instance::new(data, Default::default()).unwrap().0;
+        // Hypotheses of one signature: one fault of the quotient (as the
+        // runner solves them).
+        match inst.has_groups() {
+            true => inst.quotient().unwrap().0,
+            false => inst,
+        }
     } else {
         generate(&g, 1).unwrap()
     }
@@ -106,6 +114,96 @@ fn the_dual_is_feasible_below_the_cheapest_hitting_set_and_above_the_greedy() {
     assert!(checked > 1000, "{checked}");
 }
 
+/// The exact W(F', j) by the engine with the cover bound off.
+fn exact_w<const W: usize>(b: &Renumbered<W>, set: Bits<W>, j: usize) -> f64 {
+    let cfg = crate::ExactConfig::default();
+    let mut eng = Engine::<W>::new(b, &cfg, std::time::Instant::now(), set);
+    match eng.solve(set, j, f64::INFINITY, 0) {
+        crate::engine::Answer::Exact(v) => v,
+        a => panic!("no exact value: {a:?}"),
+    }
+}
+
+#[test]
+fn every_cover_floor_is_at_most_the_candidates_exact_cost() {
+    // Thousands of (set, candidate) pairs: sparse, dense, and m = 2.
+    let mut checked = 0;
+    let mut raised = 0;
+    for seed in 0..150u64 {
+        let density = [0.1, 0.3, 0.5][seed as usize % 3];
+        let m2 = seed % 2 == 1;
+        let (n, k) = if m2 { (6, 5) } else { (7, 9) };
+        let inst = instance(n, k, seed, density, m2);
+        let b = Renumbered::<1>::new(&inst);
+        let sw = Switches {
+            cover_bound: true,
+            ..Default::default()
+        };
+        for set in subsets::<1>(b.p.len(), seed, 6) {
+            let mut info = b.state_info(&set, &sw);
+            b.cover_floors(&set, &mut info, &sw);
+            let static_sw = Switches::default();
+            let plain = b.state_info(&set, &static_sw);
+            for (x, &i) in info.split_tasks.iter().enumerate() {
+                if b.stationary(i) {
+                    continue;
+                }
+                let fails = &b.fails[i];
+                let q = b.after(0, i);
+                let c = exact_w(&b, set.and_not(fails), q) + exact_w(&b, set.and(fails), q);
+                let floor = info.floor[x];
+                assert!(
+                    floor <= c * (1.0 + 1e-9) + 1e-12,
+                    "seed {seed} m2 {m2} density {density}: floor {floor} > C {c}"
+                );
+                let sb = b.child_lower_bound(&set.and_not(fails), i, &plain, &static_sw, None)
+                    + b.child_lower_bound(&set.and(fails), i, &plain, &static_sw, None);
+                raised += usize::from(floor > sb + 1e-9);
+                checked += 1;
+            }
+        }
+    }
+    assert!(checked > 2000, "{checked}");
+    // The floor is no decoration: it beats the static bound somewhere.
+    assert!(raised > checked / 20, "{raised} of {checked}");
+}
+
+#[test]
+fn with_cover_floors_on_every_set_the_optimum_is_the_brute_force_one() {
+    for seed in 0..120u64 {
+        let density = [0.1, 0.3, 0.5][seed as usize % 3];
+        let m2 = seed % 2 == 1;
+        let (n, k) = if m2 { (5, 4) } else { (6, 7) };
+        let inst = instance(n, k, seed, density, m2);
+        let (bf, _) = diagseq_core::oracle::brute_force(&inst).unwrap();
+        let b = Renumbered::<1>::new(&inst);
+        let all = Bits::<1>::full(b.p.len());
+        for mask in [0u32, 1 << 2, 1 << 8] {
+            // The cover on, the others as the default but for `mask`.
+            let mut sw = Switches {
+                cover_bound: true,
+                ..Default::default()
+            };
+            sw.huffman_bound ^= mask & (1 << 2) != 0;
+            sw.split_bound ^= mask & (1 << 8) != 0;
+            let cfg = crate::ExactConfig {
+                switches: sw,
+                ..Default::default()
+            };
+            let mut eng = Engine::<1>::new(&b, &cfg, std::time::Instant::now(), all);
+            eng.cover_min = 0;
+            eng.cover_from_start = true;
+            // Budgets below the optimum: the bound proven stays below it.
+            for f in [0.5, 0.9, 0.99] {
+                let lb = eng.solve(all, 0, bf * f, 0).value();
+                assert!(lb <= bf * (1.0 + 1e-9), "seed {seed}: bound {lb} above {bf}");
+            }
+            let v = eng.solve(all, 0, f64::INFINITY, 0).value();
+            assert!((v - bf).abs() <= 1e-9 * bf.max(1.0), "seed {seed} m2 {m2}: {v} vs {bf}");
+        }
+    }
+}
+
 /// Root values for the record (`cargo test -p diagseq-exact --release
 /// root_cover_values -- --ignored --nocapture`).
 #[test]
@@ -191,3 +289,4 @@ fn root_integer_cover_values() {
     }
     eprintln!("top 60: mass {mass:.3} lp {lp:.3} ip {ip:.3} nodes {nodes} {:?}; ret {}", t.elapsed(), info.ret);
 }
+

@@ -165,6 +165,9 @@ pub(crate) struct Engine<'a, const W: usize> {
     pub covered: rustc_hash::FxHashSet<Bits<W>>,
     /// The least set size that gets cover floors ([`crate::cover::min_faults`]).
     pub cover_min: usize,
+    /// Cover floors from the first search on (tests), not only once the
+    /// root is searched again.
+    pub cover_from_start: bool,
 }
 
 impl<'a, const W: usize> Engine<'a, W> {
@@ -194,6 +197,7 @@ impl<'a, const W: usize> Engine<'a, W> {
             splits: Splits::default(),
             covered: Default::default(),
             cover_min: crate::cover::min_faults(root.len() as usize),
+            cover_from_start: false,
         }
     }
 

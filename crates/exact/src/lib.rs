@@ -191,7 +191,7 @@ impl Default for Switches {
             child_ordering: true,
             cache: true,
             terminal: true,
-            cover_bound: false,
+            cover_bound: true,
             bound_raising: true,
             split_bound: true,
             similarity: true,

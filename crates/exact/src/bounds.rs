@@ -67,26 +67,9 @@
 //! fails under few faults). A child uses its parent's peel (valid for a
 //! subset). Measured: 1 % fewer states at density 0.1, none at 0.3.
 //!
-//! Cover bound ([`Switches::cover_bound`], off by default). Fault k's path
-//! must hold, for every other fault k' of F, a task telling k and k' apart
-//! (their signatures differ on it): the path's tasks are a hitting set of
-//! the sets D(k, k'). Any y >= 0 over the k' with sum over the k' whose
-//! D(k, k') holds o of y_k' <= e(o) for every splitting task o (the LP dual
-//! of the hitting set priced with e) gives sum_o in path e(o) >= sum y =: LB_k.
-//! The solver builds a maximal such y greedily, the k' with the fewest
-//! telling tasks first. For a robotic first task i, every later task o
-//! costs at least e(o), and the y of the k' that i already tells apart sum
-//! to used_k(i) <= e(i) (dual feasibility), so
-//!
-//! ```text
-//! C(F, i) >= sum_k p_k (LB_k - used_k(i) + ret)
-//! ```
-//!
-//! a floor under the robotic candidates' static bounds (counted in
-//! `cover_raises`). Measured at density 0.1, 25x40: 3 % fewer states than
-//! without, at 2.5x the time per state, hence off by default; the root
-//! bound it gives at 25x40 is below the Huffman-depth bound (the greedy
-//! dual is far from the hitting set's LP optimum).
+//! Cover bound ([`Switches::cover_bound`]): per fault, the priced tasks
+//! that tell it apart from the rest of its set, joined to the depth bound;
+//! see the `cover` module ([`Renumbered::cover_floors`] is its hook).
 
 use crate::bits::Bits;
 use crate::Switches;

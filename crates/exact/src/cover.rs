@@ -1,47 +1,67 @@
-//! The priced cover bound ([`crate::Switches::cover_bound`]).
+//! The priced cover bound ([`crate::Switches::cover_bound`], on).
 //!
 //! Fault k's path below a state F must hold, for every other fault k' of
 //! F, a task telling k and k' apart (their signatures differ on it): the
 //! path's tasks hit every set D(k, k') (restricted to the tasks splitting
 //! F). Let e(o) be a lower bound of the cost of any move into task o after
 //! the state's first task (`StateInfo::entry`: the cheapest move into o
-//! from a robotic task of another class splitting F, or o's duration).
-//! Any y >= 0 over the sets with
+//! from a robotic task of another class splitting F, or o's duration), and
+//! z <= every e(o) (the least entry). Any y >= 0 over the sets with
 //!
 //! ```text
-//! sum over the sets s holding o of y_s <= e(o)   for every splitting task o
+//! sum over the sets s holding o of y_s <= e(o) - z   for every splitting task o
 //! ```
 //!
-//! (a feasible point of the LP dual of the hitting set priced with e)
-//! gives, for any hitting set S, sum_{o in S} e(o) >= sum_{o in S} sum_{s
-//! holding o} y_s >= sum_s y_s =: LB_k, since every set holds some o of S.
-//! A set that holds another (a dominated set) is hit whenever the smaller
-//! one is, so only the inclusion-minimal sets are kept (duplicates once):
-//! the LP optimum is unchanged, the problem much smaller.
+//! (a feasible point of the LP dual of the hitting set priced with e - z)
+//! gives, for any hitting set S, sum_{o in S} (e(o) - z) >= sum_{o in S}
+//! sum_{s holding o} y_s >= sum_s y_s =: LB_k, since every set holds some
+//! o of S. A set that holds another (a dominated set) is hit whenever the
+//! smaller one is, so only the inclusion-minimal sets are kept (duplicates
+//! once): the LP optimum is unchanged, the problem much smaller.
 //!
-//! Below a robotic first task i, the path's later tasks each cost at least
-//! their e, its last move home at least `ret`, and the sets that i hits
-//! (i in s) are done: the others, sum_s y_s - used_k(i) with used_k(i) =
-//! sum over the sets holding i of y_s, must be hit by the later tasks.
-//! Every set not holding i is D(k, k') for a k' on k's side of i, so it is
-//! hit below i. Hence
+//! Below a robotic first task i, fault k's path has d'_k later tasks (its
+//! depth in i's child holding k), each costing at least its e, and a last
+//! move home of at least `ret`; the sets that i hits (i in s) are done, and
+//! every other set is D(k, k') for a k' on k's side of i, so the later
+//! tasks hit it: they cost at least z d'_k + LB_k - used_k(i), with
+//! used_k(i) = sum over the sets holding i of y_s. Summed with the priors,
+//! and since sum_{k in F'} p_k d'_k >= H(F') (the Huffman cost, or the
+//! split-size bound with the parent's peel, of each child F'),
 //!
 //! ```text
-//! C(F, i) >= sum_k p_k (LB_k - used_k(i) + ret)
+//! C(F, i) >= sum_k p_k (LB_k - used_k(i) + ret) + z (H(F_pass) + H(F_fail))
 //! ```
 //!
-//! a floor under the robotic candidates' static bounds (the larger of two
-//! admissible bounds is admissible; counted in `cover_raises`).
+//! a floor under the robotic candidates' bounds (the larger of two
+//! admissible bounds is admissible; counted in `cover_raises`). With z = 0
+//! it is the plain priced hitting set; z > 0 joins it to the depth bound:
+//! the cheapest move per task is paid through the depths, the excess e - z
+//! through the hitting set.
 //!
-//! The dual: per fault, the sets (`nw` words each, over tasks) are reduced
-//! to the minimal ones, then y is the optimum of the packing LP max sum y
-//! by a small dense primal simplex (the slack basis is feasible since e >=
-//! 0, and every pivot keeps feasibility, so a capped run still gives a
-//! valid y) on faults with at least [`LP_MIN_SETS`] sets, and a greedy
-//! (the sets with the fewest tasks first, each raised to its tightest
-//! slack) on the others. Rounding: the y read from the tableau is checked
-//! against every constraint and scaled down where a load exceeds e(o), so
-//! feasibility holds in floating point.
+//! The dual: per fault, the minimal sets (`nw` words each, over tasks);
+//! then y is the optimum of the packing LP max sum y by a small dense
+//! primal simplex (the slack basis is feasible since e - z >= 0, every
+//! pivot keeps feasibility, so a capped run still gives a valid y; Bland's
+//! rule after a degenerate pivot) for faults with at least [`LP_MIN_SETS`]
+//! sets, and greedily (each set raised to its tightest slack) for the
+//! others, where it is optimal. Rounding: the y read from the tableau is
+//! checked against every constraint and scaled down where a load exceeds
+//! its price, so feasibility holds in floating point.
+//!
+//! Where it pays (measured, the lead's machine shared): the floors cost
+//! |F|^2 set differences and an LP per fault of a state. On every state
+//! they cut the states of a sparse 25x40 proof by 42 % at 1.3x its CPU,
+//! and of a 15x20 multi-fault proof by 4 % at 2.7x; on a 25x40 multi-fault
+//! instance they raise the root bound from 8.01 to 9.97 (incumbent 18.09),
+//! and the bound after 60 s is the same with floors on every set as on
+//! sets of at least 400 faults only. Hence a floor is computed only (a)
+//! for a set the search expands (one pruned by its static bounds never
+//! pays), once per set; (b) on sets of more than half the root's faults
+//! and at least [`MIN_FAULTS`] ([`min_faults`]): the top of the tree,
+//! where the global bound is decided; (c) once the root is searched again
+//! (the bound raising or a search after an eviction), so a proof that
+//! ends in the first depth-first search never pays for them. Instances of
+//! fewer than 64 faults never compute them.
 
 use crate::bits::Bits;
 use crate::bounds::{Renumbered, StateInfo};
@@ -439,5 +459,3 @@ fn make_feasible(s: &mut Scratch, nw: usize) -> f64 {
 #[cfg(test)]
 #[path = "cover_tests.rs"]
 mod tests;
-
-

@@ -33,8 +33,10 @@ fn subsets<const W: usize>(k: usize, seed: u64, count: usize) -> Vec<Bits<W>> {
     for _ in 1..count {
         let mut s = Bits::<W>::EMPTY;
         for f in 0..k {
-            x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            if (x >> 33) % 3 != 0 {
+            x = x
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            if !(x >> 33).is_multiple_of(3) {
                 s.insert(f);
             }
         }
@@ -52,7 +54,10 @@ fn cheapest_hitting_set(s: &Scratch, nw: usize, n: usize) -> f64 {
     let mut best = f64::INFINITY;
     for pick in 0u64..1 << n {
         if (0..m).all(|c| s.sets[c * nw] & pick != 0) {
-            let cost: f64 = (0..n).filter(|&o| pick >> o & 1 == 1).map(|o| s.price[o]).sum();
+            let cost: f64 = (0..n)
+                .filter(|&o| pick >> o & 1 == 1)
+                .map(|o| s.price[o])
+                .sum();
             best = best.min(cost);
         }
     }
@@ -95,11 +100,14 @@ fn the_dual_is_feasible_below_the_cheapest_hitting_set_and_above_the_greedy() {
                     assert!(s.y[c] >= 0.0);
                     for_tasks(&s.sets, 1, c, |o| load[o] += s.y[c]);
                 }
-                for o in 0..b.n {
-                    assert!(load[o] <= s.price[o], "task {o}: load {} > price {}", load[o], s.price[o]);
+                for (o, (l, p)) in load.iter().zip(&s.price).enumerate() {
+                    assert!(l <= p, "task {o}: load {l} > price {p}");
                 }
                 let hs = cheapest_hitting_set(&s, 1, b.n);
-                assert!(lb <= hs * (1.0 + 1e-12) + 1e-12, "dual {lb} above the hitting set {hs}");
+                assert!(
+                    lb <= hs * (1.0 + 1e-12) + 1e-12,
+                    "dual {lb} above the hitting set {hs}"
+                );
                 let y = s.y.clone();
                 s.y.iter_mut().for_each(|v| *v = 0.0);
                 greedy(&mut s, 1);
@@ -196,11 +204,48 @@ fn with_cover_floors_on_every_set_the_optimum_is_the_brute_force_one() {
             // Budgets below the optimum: the bound proven stays below it.
             for f in [0.5, 0.9, 0.99] {
                 let lb = eng.solve(all, 0, bf * f, 0).value();
-                assert!(lb <= bf * (1.0 + 1e-9), "seed {seed}: bound {lb} above {bf}");
+                assert!(
+                    lb <= bf * (1.0 + 1e-9),
+                    "seed {seed}: bound {lb} above {bf}"
+                );
             }
             let v = eng.solve(all, 0, f64::INFINITY, 0).value();
-            assert!((v - bf).abs() <= 1e-9 * bf.max(1.0), "seed {seed} m2 {m2}: {v} vs {bf}");
+            assert!(
+                (v - bf).abs() <= 1e-9 * bf.max(1.0),
+                "seed {seed} m2 {m2}: {v} vs {bf}"
+            );
         }
+    }
+}
+
+#[test]
+fn with_the_bound_raising_the_floors_act_on_the_top_states_and_keep_the_optimum() {
+    for seed in 1..4u64 {
+        // 12 x 14 with m = 2: 105 hypotheses before the quotient.
+        let inst = instance(12, 14, seed, 0.3, true);
+        assert!(inst.n_faults() >= 64, "{}", inst.n_faults());
+        let run = |cover: bool| {
+            let cfg = crate::ExactConfig {
+                switches: Switches {
+                    cover_bound: cover,
+                    incumbent: false,
+                    ..Default::default()
+                },
+                raise_after: Some(std::time::Duration::ZERO),
+                ..Default::default()
+            };
+            let (out, trace) = crate::solve_traced(&inst, &cfg);
+            assert_eq!(out.status, diagseq_core::Status::Optimal);
+            let raises = out.stats.get("cover_raises").copied().unwrap_or(0.0);
+            (out.value.unwrap(), trace, raises)
+        };
+        let (off, _, none) = run(false);
+        let (on, trace, raises) = run(true);
+        assert_eq!(none, 0.0);
+        assert!(raises > 0.0, "seed {seed}: no floor raised a candidate");
+        assert!((on - off).abs() <= 1e-9 * off, "seed {seed}: {on} vs {off}");
+        assert!(trace.windows(2).all(|w| w[0].bound <= w[1].bound));
+        assert!(trace.iter().all(|t| t.bound <= on * (1.0 + 1e-9)));
     }
 }
 
@@ -209,7 +254,11 @@ fn with_cover_floors_on_every_set_the_optimum_is_the_brute_force_one() {
 #[test]
 #[ignore]
 fn root_cover_values() {
-    for (n, k, d, m2) in [(25, 40, 0.3, true), (25, 40, 0.1, false), (25, 40, 0.3, false)] {
+    for (n, k, d, m2) in [
+        (25, 40, 0.3, true),
+        (25, 40, 0.1, false),
+        (25, 40, 0.3, false),
+    ] {
         let inst = instance(n, k, 1, d, m2);
         let kk = inst.n_faults();
         let b = Renumbered::<16>::new(&inst);
@@ -241,7 +290,10 @@ fn bb(sets: &[u64], price: &[f64], picked: u64, cost: f64, best: &mut f64, nodes
     if cost >= *best || *nodes > 2_000_000 {
         return;
     }
-    let open = sets.iter().filter(|&&s| s & picked == 0).min_by_key(|s| s.count_ones());
+    let open = sets
+        .iter()
+        .filter(|&&s| s & picked == 0)
+        .min_by_key(|s| s.count_ones());
     let Some(&s) = open else {
         *best = cost;
         return;
@@ -259,7 +311,10 @@ fn bb(sets: &[u64], price: &[f64], picked: u64, cost: f64, best: &mut f64, nodes
 fn root_integer_cover_values() {
     let inst = instance(25, 40, 1, 0.3, true);
     let b = Renumbered::<16>::new(&inst);
-    let sw = Switches { cover_bound: true, ..Default::default() };
+    let sw = Switches {
+        cover_bound: true,
+        ..Default::default()
+    };
     let all = Bits::<16>::full(b.p.len());
     let mut info = b.state_info(&all, &sw);
     let mut s = std::mem::take(&mut info.cover);
@@ -284,9 +339,16 @@ fn root_integer_cover_values() {
         ip += b.p[k] * best;
         mass += b.p[k];
         if x > s.members.len() - 6 {
-            eprintln!("k {k} p {:.4} sets {} lp {l:.3} ip {best:.3} nodes {nd}", b.p[k], s.sets.len() / b.nw);
+            eprintln!(
+                "k {k} p {:.4} sets {} lp {l:.3} ip {best:.3} nodes {nd}",
+                b.p[k],
+                s.sets.len() / b.nw
+            );
         }
     }
-    eprintln!("top 60: mass {mass:.3} lp {lp:.3} ip {ip:.3} nodes {nodes} {:?}; ret {}", t.elapsed(), info.ret);
+    eprintln!(
+        "top 60: mass {mass:.3} lp {lp:.3} ip {ip:.3} nodes {nodes} {:?}; ret {}",
+        t.elapsed(),
+        info.ret
+    );
 }
-

@@ -13,7 +13,7 @@
 //! is solved by a memoised depth-first branch and bound ([`engine`]) with the
 //! admissible lower bounds of [`bounds`] (first move + moves home + a
 //! Huffman bound on how many more tasks each fault needs, with the cost of
-//! the deeper moves; optionally a priced cover bound). The store is keyed by
+//! the deeper moves; and a priced cover bound at the top states). The store is keyed by
 //! the fault set alone, a fixed-width bitset (`[u64; W]`, W chosen from K
 //! up to 1024 faults); for each set it keeps what is known of C(F, i) =
 //! W(F_pass, j') + W(F_fail, j') for every splitting task i, in two flat
@@ -34,8 +34,11 @@
 //! more than it saves on leaving dominates another where both split a set
 //! alike (the `dominance` module, a switch).
 //!
-//! Bounds that see sparse signatures: the split-size depth bound and the
-//! cover bound of [`bounds`], and the similarity bound of the `similar`
+//! Bounds that see sparse signatures: the split-size depth bound of
+//! [`bounds`], the cover bound of the `cover` module (the LP dual of each
+//! fault's hitting set, joined to the depth bound; on the top states once
+//! the bound raising runs: on a 25x40 multi-fault instance the bound after
+//! 60 s rises from 9.22 to 10.62, incumbent 18.09), and the similarity bound of the `similar`
 //! module (a new set's candidates start from what the store knows of its
 //! one-smaller subsets; 15-20 % fewer states at density 0.1, 4 % at 0.3).
 //!
@@ -128,9 +131,11 @@ pub struct Switches {
     pub cache: bool,
     /// Solve two-fault sets directly.
     pub terminal: bool,
-    /// The cover bound: per fault, a greedy dual of the set of tasks that
-    /// tells it apart from the rest of its set, priced with the cheapest
-    /// moves into those tasks (off by default: measured below).
+    /// The cover bound: per fault, the LP dual of the hitting set of the
+    /// tasks that tell it apart from the rest of its set, priced with the
+    /// cheapest moves into those tasks beyond the least, joined to the
+    /// depth bound; applied to the top states once the root is searched
+    /// again (the bound raising), see the `cover` module.
     pub cover_bound: bool,
     /// Iterative bound raising at the root: under a time limit, once half
     /// of it is spent, search with budgets that rise from the root's bound

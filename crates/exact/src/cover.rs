@@ -61,7 +61,8 @@
 //! where the global bound is decided; (c) once the root is searched again
 //! (the bound raising or a search after an eviction), so a proof that
 //! ends in the first depth-first search never pays for them. Instances of
-//! fewer than 64 faults never compute them.
+//! fewer than 64 faults or more than [`MAX_TASKS`] tasks never compute
+//! them (at 200x400 the root's floors alone took seconds).
 
 use crate::bits::Bits;
 use crate::bounds::{Renumbered, StateInfo};
@@ -75,13 +76,23 @@ pub(crate) const LP_MIN_SETS: usize = 3;
 /// Sets of fewer faults than this never get cover floors.
 pub(crate) const MIN_FAULTS: usize = 64;
 
+/// Instances of more tasks than this never get cover floors (their top
+/// states' sets and LPs cost seconds each: 200x400).
+pub(crate) const MAX_TASKS: usize = 64;
+
+/// The largest simplex tableau (cells); larger problems get the greedy dual.
+const MAX_CELLS: usize = 1 << 14;
+
 /// The least size of a set that gets cover floors, for a root of `k`
-/// faults: the top of the tree only (more than half the root's faults, and
-/// at least [`MIN_FAULTS`]), where the global bound is decided and the
-/// per-state cost (|F|^2 set differences, an LP per fault) is paid by few
-/// states (module docs: measured).
-pub(crate) fn min_faults(k: usize) -> usize {
-    (k / 2 + 1).max(MIN_FAULTS)
+/// faults and `n` tasks: the top of the tree only (more than half the
+/// root's faults, and at least [`MIN_FAULTS`]), where the global bound is
+/// decided and the per-state cost (|F|^2 set differences, an LP per fault)
+/// is paid by few states (module docs: measured); none above [`MAX_TASKS`].
+pub(crate) fn min_faults(k: usize, n: usize) -> usize {
+    match n > MAX_TASKS {
+        true => usize::MAX,
+        false => (k / 2 + 1).max(MIN_FAULTS),
+    }
 }
 
 /// Simplex pivots per fault at most, a multiple of the rows.
@@ -294,7 +305,7 @@ fn dual(s: &mut Scratch, nw: usize, n: usize) -> f64 {
     if m == 0 {
         return 0.0;
     }
-    if m >= LP_MIN_SETS {
+    if m >= LP_MIN_SETS && n * (m + n) <= MAX_CELLS {
         simplex(s, nw, n);
     } else {
         greedy(s, nw);

@@ -196,7 +196,7 @@ impl<'a, const W: usize> Engine<'a, W> {
             info: None,
             splits: Splits::default(),
             covered: Default::default(),
-            cover_min: crate::cover::min_faults(root.len() as usize),
+            cover_min: crate::cover::min_faults(root.len() as usize, b.n),
             cover_from_start: false,
         }
     }

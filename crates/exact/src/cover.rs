@@ -95,7 +95,7 @@ pub(crate) fn min_faults(k: usize, n: usize) -> usize {
     }
 }
 
-/// Simplex pivots per fault at most, a multiple of the rows.
+/// Simplex pivots per fault at most, a multiple of rows + columns.
 const PIVOTS_PER_ROW: usize = 4;
 
 /// Buffers reused across states (no allocation per state once grown).

@@ -38,7 +38,7 @@
 //! [`bounds`], the cover bound of the `cover` module (the LP dual of each
 //! fault's hitting set, joined to the depth bound; on the top states once
 //! the bound raising runs: at 25x40 with `--max-faults 2` the median gap
-//! after 60 s falls from 50.3 % to 42.8 %), and the similarity bound of the `similar`
+//! after 60 s falls from 50.3 % to 40.0 %), and the similarity bound of the `similar`
 //! module (a new set's candidates start from what the store knows of its
 //! one-smaller subsets; 15-20 % fewer states at density 0.1, 4 % at 0.3).
 //!

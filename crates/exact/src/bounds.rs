@@ -67,26 +67,9 @@
 //! fails under few faults). A child uses its parent's peel (valid for a
 //! subset). Measured: 1 % fewer states at density 0.1, none at 0.3.
 //!
-//! Cover bound ([`Switches::cover_bound`], off by default). Fault k's path
-//! must hold, for every other fault k' of F, a task telling k and k' apart
-//! (their signatures differ on it): the path's tasks are a hitting set of
-//! the sets D(k, k'). Any y >= 0 over the k' with sum over the k' whose
-//! D(k, k') holds o of y_k' <= e(o) for every splitting task o (the LP dual
-//! of the hitting set priced with e) gives sum_o in path e(o) >= sum y =: LB_k.
-//! The solver builds a maximal such y greedily, the k' with the fewest
-//! telling tasks first. For a robotic first task i, every later task o
-//! costs at least e(o), and the y of the k' that i already tells apart sum
-//! to used_k(i) <= e(i) (dual feasibility), so
-//!
-//! ```text
-//! C(F, i) >= sum_k p_k (LB_k - used_k(i) + ret)
-//! ```
-//!
-//! a floor under the robotic candidates' static bounds (counted in
-//! `cover_raises`). Measured at density 0.1, 25x40: 3 % fewer states than
-//! without, at 2.5x the time per state, hence off by default; the root
-//! bound it gives at 25x40 is below the Huffman-depth bound (the greedy
-//! dual is far from the hitting set's LP optimum).
+//! Cover bound ([`Switches::cover_bound`]): per fault, the priced tasks
+//! that tell it apart from the rest of its set, joined to the depth bound;
+//! see the `cover` module ([`Renumbered::cover_floors`] is its hook).
 
 use crate::bits::Bits;
 use crate::Switches;
@@ -123,8 +106,8 @@ pub(crate) struct StateInfo {
     pub entry: Vec<f64>,
     /// Per splitting task: the cover floor of C(F, i) ([`Renumbered::cover_floors`]).
     pub floor: Vec<f64>,
-    slack: Vec<f64>,
-    members: Vec<usize>,
+    /// The cover bound's buffers.
+    pub(crate) cover: crate::cover::Scratch,
 }
 
 /// The instance in the solver's internal numbering: faults sorted by prior
@@ -174,9 +157,9 @@ pub(crate) struct Renumbered<const W: usize> {
     /// pair_unit for every pair a < b and position j, when small enough.
     pair_table: Option<Vec<(f64, u16)>>,
     /// Words per signature bitset over tasks.
-    nw: usize,
+    pub(crate) nw: usize,
     /// Each fault's signature over tasks, `nw` words per fault.
-    sig: Vec<u64>,
+    pub(crate) sig: Vec<u64>,
 }
 
 /// Whether `t[a][c] <= t[a][b] + t[b][c]` for all distinct positions a, b, c
@@ -743,79 +726,14 @@ impl<const W: usize> Renumbered<W> {
         info.mass = self.mass(set);
     }
 
-    /// The cover floors of the robotic candidates (module docs, "cover
-    /// bound"): `floor[x]` bounds C(F, i) for `i = split_tasks[x]` from
-    /// below. Per fault k, a greedy dual of the hitting set "tasks telling k
-    /// apart from every other fault of F", priced with `entry` (a lower
-    /// bound of the cost of any later move into each task); empty when the
-    /// switch is off.
+    /// The cover floors of the robotic candidates (the `cover` module):
+    /// `floor[x]` bounds C(F, i) for `i = split_tasks[x]` from below; empty
+    /// when the switch is off.
     pub fn cover_floors(&self, set: &Bits<W>, info: &mut StateInfo, sw: &Switches) {
         info.floor.clear();
-        if !(sw.cover_bound && sw.move_bound) {
-            return;
+        if sw.cover_bound && sw.move_bound {
+            self.cover_floors_of(set, info);
         }
-        let nw = self.nw;
-        let mut slack = std::mem::take(&mut info.slack);
-        slack.clear();
-        slack.resize(self.n, 0.0);
-        let mut used = vec![0.0; info.split_tasks.len()];
-        let mut total = 0.0;
-        let mut members = std::mem::take(&mut info.members);
-        members.clear();
-        set.for_each(|k| members.push(k));
-        let mut order: Vec<(u32, u32)> = Vec::with_capacity(members.len());
-        for &k in &members {
-            for (x, &i) in info.split_tasks.iter().enumerate() {
-                slack[i] = info.entry[x];
-            }
-            let sk = &self.sig[k * nw..(k + 1) * nw];
-            let mut lb = 0.0;
-            // The most constrained faults first (fewest tasks telling them
-            // from k): their few tasks' prices are the dual's.
-            order.clear();
-            for &o in &members {
-                if o != k {
-                    let so = &self.sig[o * nw..(o + 1) * nw];
-                    let d: u32 = (0..nw)
-                        .map(|w| ((sk[w] ^ so[w]) & info.split_mask[w]).count_ones())
-                        .sum();
-                    order.push((d, o as u32));
-                }
-            }
-            order.sort_unstable();
-            for &(_, o) in order.iter() {
-                let o = o as usize;
-                let so = &self.sig[o * nw..(o + 1) * nw];
-                let mut y = f64::INFINITY;
-                for w in 0..nw {
-                    let mut d = (sk[w] ^ so[w]) & info.split_mask[w];
-                    while d != 0 {
-                        y = y.min(slack[w * 64 + d.trailing_zeros() as usize]);
-                        d &= d - 1;
-                    }
-                }
-                if !y.is_finite() || y <= 0.0 {
-                    continue;
-                }
-                lb += y;
-                for w in 0..nw {
-                    let mut d = (sk[w] ^ so[w]) & info.split_mask[w];
-                    while d != 0 {
-                        slack[w * 64 + d.trailing_zeros() as usize] -= y;
-                        d &= d - 1;
-                    }
-                }
-            }
-            let pk = self.p[k];
-            total += pk * lb;
-            for (x, &i) in info.split_tasks.iter().enumerate() {
-                used[x] += pk * (info.entry[x] - slack[i]);
-            }
-        }
-        let base = total + info.mass * info.ret;
-        info.floor.extend(used.iter().map(|u| (base - u).max(0.0)));
-        info.slack = slack;
-        info.members = members;
     }
 
     /// The position of a robotic task, None for a stationary one.

@@ -56,11 +56,18 @@ pub fn validate(a: ValidateArgs) -> Result<()> {
         output::check_output(out, "--repair-out", &[&a.instance])?;
     }
     let inst = load(&a.instance, a.normalise)?;
+    // A max_faults instance is read expanded: its "faults" are hypotheses.
+    let multi = {
+        let data = json::instance_data_from_str(&json::read_text(&a.instance)?, &a.instance)?;
+        data.max_faults.map(|m| (m, data.faults.len()))
+    };
     let v = inst.triangle_violations();
     let mass: f64 = inst.probabilities().iter().sum();
     if a.json {
         let out = json!({
-            "instance": inst.name(), "tasks": inst.n_tasks(), "faults": inst.n_faults(),
+            "instance": inst.name(), "tasks": inst.n_tasks(), "faults": multi.map_or(inst.n_faults(), |(_, k)| k),
+            "max_faults": multi.map(|(m, _)| m),
+            "hypotheses": multi.map(|_| inst.n_faults()),
             "probability_mass": json_f64(mass), "triangle_violations": v.len(), "valid": true,
             "ambiguity_groups": groups(&inst),
             "misdiagnosis_cost": inst.uncertain().map(|u| json_f64(u.misdiagnosis_cost)),
@@ -80,7 +87,13 @@ pub fn validate(a: ValidateArgs) -> Result<()> {
                 p.len()
             ));
         }
-        line(&format!("  faults        {}", inst.n_faults()));
+        match multi {
+            Some((m, k)) => line(&format!(
+                "  faults        {k} (max_faults {m}: {} hypotheses, each a set of 1 to {m} faults)",
+                inst.n_faults()
+            )),
+            None => line(&format!("  faults        {}", inst.n_faults())),
+        }
         line(&format!("  probability   {mass:.9} (sum of priors)"));
         if inst.has_groups() {
             line(&format!(

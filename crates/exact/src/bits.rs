@@ -39,6 +39,21 @@ impl<const W: usize> Bits<W> {
     pub fn len(&self) -> u32 {
         self.0.iter().map(|w| w.count_ones()).sum()
     }
+    /// Whether the set has exactly one member (no count of the members).
+    #[inline(always)]
+    pub fn is_single(&self) -> bool {
+        let mut seen = false;
+        for w in 0..W {
+            let x = self.0[w];
+            if x != 0 {
+                if seen || x & (x - 1) != 0 {
+                    return false;
+                }
+                seen = true;
+            }
+        }
+        seen
+    }
     #[inline(always)]
     pub fn first(&self) -> usize {
         for w in 0..W {

@@ -225,14 +225,17 @@ fn keep_least_per_class(
 /// Sets of at most this many faults build their Huffman queues on the stack.
 const STACK_QUEUE: usize = 16;
 
-/// [`Renumbered::huffman`] of the ascending priors `q1` (`q2`: scratch of
-/// the same length): (mass, H, depth terms).
-fn huffman_of_sorted(q1: &[f64], q2: &mut [f64], incr: &[f64], peel: usize) -> (f64, f64, f64) {
+/// [`Renumbered::huffman`] of the ascending priors `q1` of sum `mass`
+/// (summed in that order; `q2`: scratch of the same length): (mass, H,
+/// depth terms).
+fn huffman_of_sorted(
+    q1: &[f64],
+    q2: &mut [f64],
+    mass: f64,
+    incr: &[f64],
+    peel: usize,
+) -> (f64, f64, f64) {
     let n = q1.len();
-    let mut mass = 0.0;
-    for &p in q1 {
-        mass += p;
-    }
     if n < 2 {
         return (mass, 0.0, 0.0);
     }
@@ -560,34 +563,60 @@ impl<const W: usize> Renumbered<W> {
     /// Also returns the set's mass, summed on the way: (mass, H, extra),
     /// H raised to P(F) + sum_m L_m where that is larger.
     pub fn huffman(&self, set: &Bits<W>, incr: &[f64], peel: usize) -> (f64, f64, f64) {
-        if set.len() == 3 {
+        self.huffman_of_len(set, set.len() as usize, incr, peel)
+    }
+
+    /// [`Renumbered::huffman`] of a set of `n` faults (its size, known to
+    /// the caller: one count less).
+    #[inline]
+    pub fn huffman_of_len(
+        &self,
+        set: &Bits<W>,
+        n: usize,
+        incr: &[f64],
+        peel: usize,
+    ) -> (f64, f64, f64) {
+        if n == 3 {
             return self.huffman3(set);
         }
-        self.huffman_queues(set, incr, peel)
+        self.queues_of_len(set, n, incr, peel)
     }
 
     /// [`Renumbered::huffman`] by the two-queue merge, any set.
+    #[cfg(test)]
     fn huffman_queues(&self, set: &Bits<W>, incr: &[f64], peel: usize) -> (f64, f64, f64) {
-        let n = set.len() as usize;
+        self.queues_of_len(set, set.len() as usize, incr, peel)
+    }
+
+    /// The two-queue merge of a set of `n` faults; the mass is summed while
+    /// the queue is filled (ascending, as before).
+    fn queues_of_len(&self, set: &Bits<W>, n: usize, incr: &[f64], peel: usize) -> (f64, f64, f64) {
+        let mut mass = 0.0;
         if n <= STACK_QUEUE {
             // Small sets on the stack: no scratch borrow, no growth checks.
             let (mut q1, mut q2) = ([0.0; STACK_QUEUE], [0.0; STACK_QUEUE]);
             let mut x = 0;
             set.for_each(|k| {
-                q1[x] = self.p[k];
+                let p = self.p[k];
+                q1[x] = p;
+                mass += p;
                 x += 1;
             });
-            return huffman_of_sorted(&q1[..n], &mut q2[..n], incr, peel);
+            return huffman_of_sorted(&q1[..n], &mut q2[..n], mass, incr, peel);
         }
         let mut s = self.scratch.borrow_mut();
         let (q1, q2) = &mut *s;
         q1.clear();
-        set.for_each(|k| q1.push(self.p[k]));
+        set.for_each(|k| {
+            let p = self.p[k];
+            q1.push(p);
+            mass += p;
+        });
         // Written before read: grown once, never cleared.
         if q2.len() < n {
             q2.resize(n, 0.0);
         }
-        huffman_of_sorted(q1, &mut q2[..n], incr, peel)
+        huffman_of_sorted(q1, &mut q2[..n], mass, incr, peel)
     }
 
     /// [`Renumbered::huffman`] of a three-fault set a <= b <= c, the same
@@ -635,14 +664,13 @@ impl<const W: usize> Renumbered<W> {
         let size = set.len();
         let want_peel = sw.split_bound && sw.huffman_bound;
         // The similarity bound reads them on sets of 4 faults or more.
-        let want_singles = sw.similarity && self.metric && set.len() >= 4;
+        let want_singles = sw.similarity && self.metric && size >= 4;
         let mut peel = 0;
         info.singles.clear();
         for i in 0..self.n {
             // Splits iff 0 < f < |F|, f = |F ∩ fails_i|.
             let fs = set.and(&self.fails[i]);
-            let f = fs.len();
-            if f == 0 || f == size {
+            if fs == Bits::EMPTY || fs == *set {
                 continue;
             }
             info.split_tasks.push(i);
@@ -661,14 +689,22 @@ impl<const W: usize> Renumbered<W> {
                     lo[1] = (m, c);
                 }
             }
-            peel = peel.max(f.min(size - f));
+            // No split puts more than |F| / 2 faults on its smaller side:
+            // once one does, the others need no count.
+            if want_peel && peel < size / 2 {
+                let f = fs.len();
+                peel = peel.max(f.min(size - f));
+            }
             // A task that splits off one fault k: F \ {k} is its child.
-            if want_singles && (f == 1 || f == size - 1) {
-                info.singles.push(if f == 1 {
-                    fs.first()
+            if want_singles {
+                if fs.is_single() {
+                    info.singles.push(fs.first());
                 } else {
-                    set.and_not(&fs).first()
-                });
+                    let rest = set.and_not(&fs);
+                    if rest.is_single() {
+                        info.singles.push(rest.first());
+                    }
+                }
             }
         }
         info.min_in_lo = lo;
@@ -895,6 +931,24 @@ impl<const W: usize> Renumbered<W> {
     ) -> (f64, f64, f64) {
         if sw.huffman_bound {
             self.huffman(set, incr, peel)
+        } else {
+            let m = self.mass(set);
+            (m, m, 0.0)
+        }
+    }
+
+    /// [`Renumbered::child_depth`] of a set of `n` faults.
+    #[inline]
+    pub fn child_depth_of_len(
+        &self,
+        set: &Bits<W>,
+        n: usize,
+        incr: &[f64],
+        peel: usize,
+        sw: &Switches,
+    ) -> (f64, f64, f64) {
+        if sw.huffman_bound {
+            self.huffman_of_len(set, n, incr, peel)
         } else {
             let m = self.mass(set);
             (m, m, 0.0)

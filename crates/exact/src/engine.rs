@@ -270,7 +270,12 @@ impl<'a, const W: usize> Engine<'a, W> {
     /// Exact W(F', i) for |F'| <= 2 (no store needed), else None.
     #[inline]
     fn closed_form(&mut self, set: &Bits<W>, j: usize) -> Option<(f64, u16)> {
-        let n = set.len();
+        self.closed_form_of_len(set, set.len() as usize, j)
+    }
+
+    /// [`Engine::closed_form`] of a set of `n` faults.
+    #[inline]
+    fn closed_form_of_len(&mut self, set: &Bits<W>, n: usize, j: usize) -> Option<(f64, u16)> {
         if n == 1 {
             return Some((self.b.p[set.first()] * self.b.ret(j), u16::MAX));
         }

@@ -154,7 +154,8 @@ impl<const W: usize> Engine<'_, W> {
 
     /// The set-dependent part of a child's bound below a robotic task.
     fn part(&self, g: &Bits<W>, info: &StateInfo) -> Part {
-        match g.len() {
+        let n = g.len() as usize;
+        match n {
             1 => return Part::Single(self.b.p[g.first()]),
             2 if self.sw.terminal => return Part::Pair,
             _ => {}
@@ -167,7 +168,9 @@ impl<const W: usize> Engine<'_, W> {
         if !self.sw.move_bound {
             return Part::Known(0.0);
         }
-        let (mass, h, extra) = self.b.child_depth(g, &info.incr, info.peel, &self.sw);
+        let (mass, h, extra) = self
+            .b
+            .child_depth_of_len(g, n, &info.incr, info.peel, &self.sw);
         Part::Static(mass, h, extra)
     }
 
@@ -245,7 +248,8 @@ impl<const W: usize> Engine<'_, W> {
         i: usize,
         parent: &Rec,
     ) -> f64 {
-        if let Some((v, _)) = self.closed_form(set, pos) {
+        let n = set.len() as usize;
+        if let Some((v, _)) = self.closed_form_of_len(set, n, pos) {
             return v;
         }
         if self.sw.cache {
@@ -270,7 +274,7 @@ impl<const W: usize> Engine<'_, W> {
         } else {
             parent.ret
         };
-        let (mass, h, extra) = b.child_depth(set, &[], parent.peel as usize, &self.sw);
+        let (mass, h, extra) = b.child_depth_of_len(set, n, &[], parent.peel as usize, &self.sw);
         crate::bounds::combine(mass, h, extra, first, ret, parent.arr)
     }
 

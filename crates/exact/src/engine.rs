@@ -361,6 +361,17 @@ impl<'a, const W: usize> Engine<'a, W> {
         let b = self.b;
         let off = rec.off as usize;
         order.clear();
+        if self.sw.cache && !b.has_stationary {
+            // Every candidate robotic: the record's knowledge is the key's.
+            let end = off + rec.len as usize;
+            let (tasks, values) = (&self.cand_task[off..end], &self.cand_value[off..end]);
+            order.extend(
+                tasks.iter().zip(values).enumerate().map(|(x, (&t, &v))| {
+                    (rec.mass * b.cost(j, (t & !EXACT) as usize) + v, x as u16)
+                }),
+            );
+            return;
+        }
         for c in off..off + rec.len as usize {
             let i = (self.cand_task[c] & !EXACT) as usize;
             let known = if self.sw.cache {

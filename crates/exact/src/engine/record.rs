@@ -101,35 +101,35 @@ impl<const W: usize> Engine<'_, W> {
     fn robotic_candidate_bound(&mut self, set: &Bits<W>, i: usize, info: &StateInfo) -> f64 {
         let b = self.b;
         let fs = set.and(&b.fails[i]);
-        // The split's key: its side holding the set's first member.
-        let key = if fs.contains(set.first()) {
-            fs
-        } else {
-            set.and_not(&fs)
-        };
         // Only split classes share splits often enough to pay for the
         // lookup (measured: 3 % more instructions on plain 25x40 sets).
-        let shared = b.shared_classes;
-        let known = if shared {
-            self.splits
+        let sides = if b.shared_classes {
+            // The split's key: its side holding the set's first member.
+            let key = if fs.contains(set.first()) {
+                fs
+            } else {
+                set.and_not(&fs)
+            };
+            let known = self
+                .splits
                 .ids
                 .get(&key)
-                .map(|&id| self.splits.sides[id as usize])
-        } else {
-            None
-        };
-        let sides = known.unwrap_or_else(|| {
-            let other = set.and_not(&key);
-            let sides = [
-                (key, self.part(&key, info)),
-                (other, self.part(&other, info)),
-            ];
-            if shared {
+                .map(|&id| self.splits.sides[id as usize]);
+            known.unwrap_or_else(|| {
+                let other = set.and_not(&key);
+                let sides = [
+                    (key, self.part(&key, info)),
+                    (other, self.part(&other, info)),
+                ];
                 self.splits.ids.insert(key, self.splits.sides.len() as u32);
                 self.splits.sides.push(sides);
-            }
-            sides
-        });
+                sides
+            })
+        } else {
+            // The sum of the two sides is the same in either order.
+            let ps = set.and_not(&fs);
+            [(fs, self.part(&fs, info)), (ps, self.part(&ps, info))]
+        };
         let pos = b.after(0, i);
         let moves = if sides.iter().any(|s| matches!(s.1, Part::Static(..))) {
             b.child_moves(i, info, None)
@@ -190,11 +190,12 @@ impl<const W: usize> Engine<'_, W> {
     /// valid for every j).
     #[inline(always)]
     pub fn known(&self, set: &Bits<W>, j: usize, c: usize) -> (f64, bool) {
-        let i = self.cand_task[c] & !EXACT;
+        let t = self.cand_task[c];
+        let i = t & !EXACT;
         if self.b.stationary(i as usize) {
             return self.known_stationary(set, j, c, i);
         }
-        (self.cand_value[c], self.cand_task[c] & EXACT != 0)
+        (self.cand_value[c], t & EXACT != 0)
     }
 
     #[inline(never)]
@@ -283,6 +284,19 @@ impl<const W: usize> Engine<'_, W> {
     pub(super) fn record_bound(&self, set: &Bits<W>, j: usize) -> Option<f64> {
         let r = self.memo.get(set)?;
         let (off, len) = (r.off as usize, r.len as usize);
+        if !self.b.has_stationary {
+            // Every candidate robotic: its knowledge is the record's.
+            let b = self.b;
+            let tasks = &self.cand_task[off..off + len];
+            let values = &self.cand_value[off..off + len];
+            return Some(
+                tasks
+                    .iter()
+                    .zip(values)
+                    .map(|(&t, &v)| r.mass * b.cost(j, (t & !EXACT) as usize) + v)
+                    .fold(f64::INFINITY, f64::min),
+            );
+        }
         Some(
             (off..off + len)
                 .map(|c| {

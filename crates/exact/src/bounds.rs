@@ -98,6 +98,8 @@ use std::cell::RefCell;
 #[derive(Default)]
 pub(crate) struct StateInfo {
     pub mass: f64,
+    /// The number of faults of the set.
+    pub size: usize,
     pub split_tasks: Vec<usize>,
     pub n_split: usize,
     pub split_mask: Vec<u64>,
@@ -777,6 +779,7 @@ impl<const W: usize> Renumbered<W> {
         info.arr = arr;
         info.n_split = info.split_tasks.len();
         info.mass = self.mass(set);
+        info.size = members;
     }
 
     /// The cover floors of the robotic candidates (module docs, "cover

@@ -126,9 +126,14 @@ impl<const W: usize> Engine<'_, W> {
                 sides
             })
         } else {
-            // The sum of the two sides is the same in either order.
+            // The sum of the two sides is the same in either order; one
+            // count gives both sides' sizes.
             let ps = set.and_not(&fs);
-            [(fs, self.part(&fs, info)), (ps, self.part(&ps, info))]
+            let nf = fs.len() as usize;
+            [
+                (fs, self.part_of_len(&fs, nf, info)),
+                (ps, self.part_of_len(&ps, info.size - nf, info)),
+            ]
         };
         let pos = b.after(0, i);
         let moves = if sides.iter().any(|s| matches!(s.1, Part::Static(..))) {
@@ -154,7 +159,12 @@ impl<const W: usize> Engine<'_, W> {
 
     /// The set-dependent part of a child's bound below a robotic task.
     fn part(&self, g: &Bits<W>, info: &StateInfo) -> Part {
-        let n = g.len() as usize;
+        self.part_of_len(g, g.len() as usize, info)
+    }
+
+    /// [`Engine::part`] of a set of `n` faults.
+    #[inline]
+    fn part_of_len(&self, g: &Bits<W>, n: usize, info: &StateInfo) -> Part {
         match n {
             1 => return Part::Single(self.b.p[g.first()]),
             2 if self.sw.terminal => return Part::Pair,

@@ -260,8 +260,15 @@ fn huffman_of_sorted(
         if kraft && t >= 2 && t - 2 >= incr.len() {
             break;
         }
-        shed = shed.saturating_add(peel.min(1usize << (t - 1)));
-        let cap = shed.saturating_add(1).min(1usize << t);
+        // With Kraft's bound N_t = 2^t wherever N_t < n: level t is reached
+        // only when 2^(t-1) < n, so either peel >= 2^(t-1) (the shed sum
+        // is 2^t - 1) or 2^(t-1) > n/2 and both N_t and 2^t are >= n.
+        let cap = if kraft {
+            1usize << t
+        } else {
+            shed = shed.saturating_add(peel.min(1usize << (t - 1)));
+            shed.saturating_add(1).min(1usize << t)
+        };
         if cap >= n {
             break;
         }

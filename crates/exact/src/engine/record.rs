@@ -126,14 +126,14 @@ impl<const W: usize> Engine<'_, W> {
                 sides
             })
         } else {
-            // The sum of the two sides is the same in either order; one
-            // count gives both sides' sizes.
+            // One count gives both sides' sizes; each side priced at once
+            // (no `Part` to dispatch on: measured, its jump table's
+            // branch mispredicted 40 % of the time).
             let ps = set.and_not(&fs);
             let nf = fs.len() as usize;
-            [
-                (fs, self.part_of_len(&fs, nf, info)),
-                (ps, self.part_of_len(&ps, info.size - nf, info)),
-            ]
+            let mut moves = None;
+            let vf = self.plain_side(&fs, nf, i, info, &mut moves);
+            return vf + self.plain_side(&ps, info.size - nf, i, info, &mut moves);
         };
         let pos = b.after(0, i);
         let moves = if sides.iter().any(|s| matches!(s.1, Part::Static(..))) {
@@ -155,6 +155,40 @@ impl<const W: usize> Engine<'_, W> {
                 }
             })
             .sum()
+    }
+
+    /// A side's term of [`Engine::robotic_candidate_bound`] without shared
+    /// splits: the value [`Engine::part_of_len`] leads to, with the moves
+    /// below task i computed once for both sides (`moves`).
+    #[inline]
+    fn plain_side(
+        &mut self,
+        g: &Bits<W>,
+        n: usize,
+        i: usize,
+        info: &StateInfo,
+        moves: &mut Option<(f64, f64)>,
+    ) -> f64 {
+        let b = self.b;
+        let pos = b.after(0, i);
+        if n == 1 {
+            return b.p[g.first()] * b.ret(pos);
+        }
+        if n == 2 && self.sw.terminal {
+            self.counters.terminal += 1;
+            return b.pair(g, pos).0;
+        }
+        if self.sw.cache {
+            if let Some(r) = self.memo.get(g) {
+                return r.lb_any;
+            }
+        }
+        if !self.sw.move_bound {
+            return 0.0;
+        }
+        let (mass, h, extra) = b.child_depth_of_len(g, n, &info.incr, info.peel, &self.sw);
+        let m = *moves.get_or_insert_with(|| b.child_moves(i, info, None));
+        crate::bounds::combine(mass, h, extra, m.0, m.1, info.arr)
     }
 
     /// The set-dependent part of a child's bound below a robotic task.

@@ -79,7 +79,11 @@
 //! Measured on this project's 2-core machine (`diagseq bench --method exact
 //! --sizes 10x10,25x40,30x60,40x80,50x100 --instances 10 --repeat 1
 //! --time-limit 60`, medians, local-search incumbent included): see
-//! `results/bench/exact.txt`.
+//! `results/bench/exact.txt`. On those plain instances, against the binary
+//! behind that file (f27cd4d), paired whole-process CPU is 0.99x at 25x40
+//! and 30x60, 1.06x at 40x80 and 1.05x on one 50x100 instance (a shared
+//! machine), with the same optima, 4-7 % fewer states and fewer
+//! instructions (`results/bench/exact-plain-ratio.txt`).
 //!
 //! The solver does not depend on the heuristics; a caller may pass an
 //! incumbent tree ([`ExactConfig::incumbent`]) to prune from the start.

@@ -281,7 +281,12 @@ impl<'a, const W: usize> Engine<'a, W> {
     /// Exact W(F', i) for |F'| <= 2 (no store needed), else None.
     #[inline]
     fn closed_form(&mut self, set: &Bits<W>, j: usize) -> Option<(f64, u16)> {
-        let n = set.len();
+        self.closed_form_of_len(set, set.len() as usize, j)
+    }
+
+    /// [`Engine::closed_form`] of a set of `n` faults.
+    #[inline]
+    fn closed_form_of_len(&mut self, set: &Bits<W>, n: usize, j: usize) -> Option<(f64, u16)> {
         if n == 1 {
             return Some((self.b.p[set.first()] * self.b.ret(j), u16::MAX));
         }
@@ -379,6 +384,17 @@ impl<'a, const W: usize> Engine<'a, W> {
         let b = self.b;
         let off = rec.off as usize;
         order.clear();
+        if self.sw.cache && !b.has_stationary {
+            // Every candidate robotic: the record's knowledge is the key's.
+            let end = off + rec.len as usize;
+            let (tasks, values) = (&self.cand_task[off..end], &self.cand_value[off..end]);
+            order.extend(
+                tasks.iter().zip(values).enumerate().map(|(x, (&t, &v))| {
+                    (rec.mass * b.cost(j, (t & !EXACT) as usize) + v, x as u16)
+                }),
+            );
+            return;
+        }
         for c in off..off + rec.len as usize {
             let i = (self.cand_task[c] & !EXACT) as usize;
             let known = if self.sw.cache {

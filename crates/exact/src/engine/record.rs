@@ -93,35 +93,40 @@ impl<const W: usize> Engine<'_, W> {
     fn robotic_candidate_bound(&mut self, set: &Bits<W>, i: usize, info: &StateInfo) -> f64 {
         let b = self.b;
         let fs = set.and(&b.fails[i]);
-        // The split's key: its side holding the set's first member.
-        let key = if fs.contains(set.first()) {
-            fs
-        } else {
-            set.and_not(&fs)
-        };
         // Only split classes share splits often enough to pay for the
         // lookup (measured: 3 % more instructions on plain 25x40 sets).
-        let shared = b.shared_classes;
-        let known = if shared {
-            self.splits
+        let sides = if b.shared_classes {
+            // The split's key: its side holding the set's first member.
+            let key = if fs.contains(set.first()) {
+                fs
+            } else {
+                set.and_not(&fs)
+            };
+            let known = self
+                .splits
                 .ids
                 .get(&key)
-                .map(|&id| self.splits.sides[id as usize])
-        } else {
-            None
-        };
-        let sides = known.unwrap_or_else(|| {
-            let other = set.and_not(&key);
-            let sides = [
-                (key, self.part(&key, info)),
-                (other, self.part(&other, info)),
-            ];
-            if shared {
+                .map(|&id| self.splits.sides[id as usize]);
+            known.unwrap_or_else(|| {
+                let other = set.and_not(&key);
+                let sides = [
+                    (key, self.part(&key, info)),
+                    (other, self.part(&other, info)),
+                ];
                 self.splits.ids.insert(key, self.splits.sides.len() as u32);
                 self.splits.sides.push(sides);
-            }
-            sides
-        });
+                sides
+            })
+        } else {
+            // One count gives both sides' sizes; each side priced at once
+            // (no `Part` to dispatch on: measured, its jump table's
+            // branch mispredicted 40 % of the time).
+            let ps = set.and_not(&fs);
+            let nf = fs.len() as usize;
+            let mut moves = None;
+            let vf = self.plain_side(&fs, nf, i, info, &mut moves);
+            return vf + self.plain_side(&ps, info.size - nf, i, info, &mut moves);
+        };
         let pos = b.after(0, i);
         let moves = if sides.iter().any(|s| matches!(s.1, Part::Static(..))) {
             b.child_moves(i, info, None)
@@ -144,9 +149,49 @@ impl<const W: usize> Engine<'_, W> {
             .sum()
     }
 
+    /// A side's term of [`Engine::robotic_candidate_bound`] without shared
+    /// splits: the value [`Engine::part_of_len`] leads to, with the moves
+    /// below task i computed once for both sides (`moves`).
+    #[inline]
+    fn plain_side(
+        &mut self,
+        g: &Bits<W>,
+        n: usize,
+        i: usize,
+        info: &StateInfo,
+        moves: &mut Option<(f64, f64)>,
+    ) -> f64 {
+        let b = self.b;
+        let pos = b.after(0, i);
+        if n == 1 {
+            return b.p[g.first()] * b.ret(pos);
+        }
+        if n == 2 && self.sw.terminal {
+            self.counters.terminal += 1;
+            return b.pair(g, pos).0;
+        }
+        if self.sw.cache {
+            if let Some(r) = self.memo.get(g) {
+                return r.lb_any;
+            }
+        }
+        if !self.sw.move_bound {
+            return 0.0;
+        }
+        let (mass, h, extra) = b.child_depth_of_len(g, n, &info.incr, info.peel, &self.sw);
+        let m = *moves.get_or_insert_with(|| b.child_moves(i, info, None));
+        crate::bounds::combine(mass, h, extra, m.0, m.1, info.arr)
+    }
+
     /// The set-dependent part of a child's bound below a robotic task.
     fn part(&self, g: &Bits<W>, info: &StateInfo) -> Part {
-        match g.len() {
+        self.part_of_len(g, g.len() as usize, info)
+    }
+
+    /// [`Engine::part`] of a set of `n` faults.
+    #[inline]
+    fn part_of_len(&self, g: &Bits<W>, n: usize, info: &StateInfo) -> Part {
+        match n {
             1 => return Part::Single(self.b.p[g.first()]),
             2 if self.sw.terminal => return Part::Pair,
             _ => {}
@@ -159,7 +204,9 @@ impl<const W: usize> Engine<'_, W> {
         if !self.sw.move_bound {
             return Part::Known(0.0);
         }
-        let (mass, h, extra) = self.b.child_depth(g, &info.incr, info.peel, &self.sw);
+        let (mass, h, extra) = self
+            .b
+            .child_depth_of_len(g, n, &info.incr, info.peel, &self.sw);
         Part::Static(mass, h, extra)
     }
 
@@ -179,11 +226,12 @@ impl<const W: usize> Engine<'_, W> {
     /// valid for every j).
     #[inline(always)]
     pub fn known(&self, set: &Bits<W>, j: usize, c: usize) -> (f64, bool) {
-        let i = self.cand_task[c] & !EXACT;
+        let t = self.cand_task[c];
+        let i = t & !EXACT;
         if self.b.stationary(i as usize) {
             return self.known_stationary(set, j, c, i);
         }
-        (self.cand_value[c], self.cand_task[c] & EXACT != 0)
+        (self.cand_value[c], t & EXACT != 0)
     }
 
     #[inline(never)]
@@ -237,7 +285,8 @@ impl<const W: usize> Engine<'_, W> {
         i: usize,
         parent: &Rec,
     ) -> f64 {
-        if let Some((v, _)) = self.closed_form(set, pos) {
+        let n = set.len() as usize;
+        if let Some((v, _)) = self.closed_form_of_len(set, n, pos) {
             return v;
         }
         if self.sw.cache {
@@ -262,7 +311,7 @@ impl<const W: usize> Engine<'_, W> {
         } else {
             parent.ret
         };
-        let (mass, h, extra) = b.child_depth(set, &[], parent.peel as usize, &self.sw);
+        let (mass, h, extra) = b.child_depth_of_len(set, n, &[], parent.peel as usize, &self.sw);
         crate::bounds::combine(mass, h, extra, first, ret, parent.arr)
     }
 
@@ -271,6 +320,19 @@ impl<const W: usize> Engine<'_, W> {
     pub(super) fn record_bound(&self, set: &Bits<W>, j: usize) -> Option<f64> {
         let r = self.memo.get(set)?;
         let (off, len) = (r.off as usize, r.len as usize);
+        if !self.b.has_stationary {
+            // Every candidate robotic: its knowledge is the record's.
+            let b = self.b;
+            let tasks = &self.cand_task[off..off + len];
+            let values = &self.cand_value[off..off + len];
+            return Some(
+                tasks
+                    .iter()
+                    .zip(values)
+                    .map(|(&t, &v)| r.mass * b.cost(j, (t & !EXACT) as usize) + v)
+                    .fold(f64::INFINITY, f64::min),
+            );
+        }
         Some(
             (off..off + len)
                 .map(|c| {

@@ -145,6 +145,9 @@ pub(crate) struct Renumbered<const W: usize> {
     /// Whether the durations satisfy the triangle inequality over the
     /// positions (home included), within 1e-9 relative.
     pub metric: bool,
+    /// Whether the similarity bound runs: [`Renumbered::metric`] and sparse
+    /// signatures (see [`SIMILARITY_MAX_SPLIT`]).
+    pub similarity: bool,
     /// For each robotic task, the other tasks by `cost(pos(task), other)`
     /// ascending (empty for a stationary task).
     out_sorted: Vec<Vec<u16>>,
@@ -162,6 +165,32 @@ pub(crate) struct Renumbered<const W: usize> {
     pub(crate) nw: usize,
     /// Each fault's signature over tasks, `nw` words per fault.
     pub(crate) sig: Vec<u64>,
+}
+
+/// The similarity bound (the `similar` module) runs on an instance whose
+/// tasks split off, on average, at most this share of the faults (the mean
+/// of min(f_i, K - f_i) / K, f_i the faults failing task i). Measured on
+/// the ten seed-1 instances of each (whole `solve --method exact` runs,
+/// idle machine, with and without `--no-similarity`): at fail density 0.1,
+/// 25x40, similarity saves 16 % of the time (7.9 s against 9.4 s); at 0.2,
+/// 30x60, it costs 7 % (18.4 s against 17.2 s); at the default 0.3 it costs
+/// 8 % at 30x60 (4.6 s against 4.3 s) and 15 % at 40x80 (68.9 s against
+/// 60.1 s): its lookups of F \ {k} miss a store larger than the cache.
+pub const SIMILARITY_MAX_SPLIT: f64 = 0.15;
+
+/// The mean over tasks of min(f_i, K - f_i) / K.
+fn mean_split_share<const W: usize>(fails: &[Bits<W>], k: usize) -> f64 {
+    if fails.is_empty() || k == 0 {
+        return 0.0;
+    }
+    let sum: f64 = fails
+        .iter()
+        .map(|f| {
+            let c = (f.len() as usize).min(k);
+            c.min(k - c) as f64 / k as f64
+        })
+        .sum();
+    sum / fails.len() as f64
 }
 
 /// Whether `t[a][c] <= t[a][b] + t[b][c]` for all distinct positions a, b, c
@@ -397,6 +426,7 @@ impl<const W: usize> Renumbered<W> {
             ret,
             has_stationary,
             metric: metric(inst),
+            similarity: false,
             out_sorted,
             in_sorted,
             scratch: RefCell::new((Vec::with_capacity(k), Vec::with_capacity(k))),
@@ -406,6 +436,7 @@ impl<const W: usize> Renumbered<W> {
             nw: n.div_ceil(64),
             sig: Vec::new(),
         };
+        b.similarity = b.metric && mean_split_share(&b.fails, k) <= SIMILARITY_MAX_SPLIT;
         b.sig = vec![0; k * b.nw];
         for (i, f) in b.fails.iter().enumerate() {
             f.for_each(|kk| b.sig[kk * b.nw + i / 64] |= 1 << (i % 64));
@@ -656,7 +687,7 @@ impl<const W: usize> Renumbered<W> {
         let size = set.len();
         let want_peel = sw.split_bound && sw.huffman_bound;
         // The similarity bound reads them on sets of 4 faults or more.
-        let want_singles = sw.similarity && self.metric && size >= 4;
+        let want_singles = sw.similarity && self.similarity && size >= 4;
         let mut peel = 0;
         info.singles.clear();
         for i in 0..self.n {

@@ -40,7 +40,9 @@
 //! the bound raising runs: at 25x40 with `--max-faults 2` the median gap
 //! after 60 s falls from 50.3 % to 40.0 %), and the similarity bound of the `similar`
 //! module (a new set's candidates start from what the store knows of its
-//! one-smaller subsets; 15-20 % fewer states at density 0.1, 4 % at 0.3).
+//! one-smaller subsets; 15-20 % fewer states at density 0.1, 4 % at 0.3;
+//! it runs where tasks split off at most 15 % of the faults on average,
+//! since at density 0.3 it cost 8-15 % of the time).
 //!
 //! Every technique is a switch ([`Switches`]): turning one off may change
 //! the time, never the optimum (the tests check every combination). Under a

@@ -11,7 +11,9 @@
 //! W(G, pos) <= C(F, i) for the position pos after i, so the stored bound
 //! for every position, `lb_any` of G, is one of C(F, i). When a new set F
 //! is recorded, its candidates' static bounds are raised by what the store
-//! knows of each F \ {k} (statistic `similarity_raises`).
+//! knows of each F \ {k} (statistic `similarity_raises`). It runs only on
+//! sparse signatures ([`crate::bounds::SIMILARITY_MAX_SPLIT`]): on dense
+//! ones its lookups cost more time than the states it saves.
 
 use crate::bits::Bits;
 use crate::engine::{Engine, EXACT};
@@ -29,7 +31,7 @@ impl<const W: usize> Engine<'_, W> {
     /// subsets are children, likely searched; looking up every k costs more
     /// than it finds on dense signatures).
     pub(crate) fn similar(&mut self, set: &Bits<W>, off: usize, len: usize, singles: &[usize]) {
-        if !(self.sw.similarity && self.sw.cache && self.b.metric) || set.len() < 4 {
+        if !(self.sw.similarity && self.sw.cache && self.b.similarity) || set.len() < 4 {
             return;
         }
         for &k in singles {

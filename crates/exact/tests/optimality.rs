@@ -76,6 +76,32 @@ fn turning_any_switch_off_never_changes_the_optimum() {
         let v = optimum(&inst, sw, true);
         assert!((v - reference).abs() <= 1e-9 * reference, "{sw:?}");
     }
+    // Sparse signatures, where the similarity bound runs (it is gated to
+    // them: SIMILARITY_MAX_SPLIT).
+    let mut cfg = GeneratorConfig::new(12, 14, 6);
+    cfg.fail_density = 0.1;
+    let inst = generate(&cfg, 1).unwrap();
+    let reference = optimum(&inst, Switches::default(), false);
+    for sw in all_switch_combinations().into_iter().filter(|s| s.cache) {
+        let v = optimum(&inst, sw, true);
+        assert!((v - reference).abs() <= 1e-9 * reference, "{sw:?}");
+    }
+}
+
+/// The similarity bound acts on sparse signatures and is skipped on dense
+/// ones, where its lookups cost more than they save.
+#[test]
+fn similarity_runs_on_sparse_signatures_only() {
+    let raises = |density: f64| {
+        let mut cfg = GeneratorConfig::new(20, 30, 1);
+        cfg.fail_density = density;
+        let inst = generate(&cfg, 1).unwrap();
+        let out = solve(&inst, &ExactConfig::default());
+        assert_eq!(out.status, Status::Optimal);
+        out.stats["similarity_raises"]
+    };
+    assert!(raises(0.1) > 0.0, "no raise at density 0.1");
+    assert_eq!(raises(0.3), 0.0, "similarity ran at density 0.3");
 }
 
 /// Every bipartition of the faults is a task and every move costs c: the

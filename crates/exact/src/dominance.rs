@@ -68,6 +68,10 @@ pub(crate) fn dominators(
         for j in (0..np).filter(|&j| pos_class[j] != ca && pos_class[j] != cb) {
             gain = gain.min(cost(j, b) - cost(j, a));
             loss = loss.max(t(qa, j) - t(qb, j));
+            // gain only falls and loss only rises: decided once below
+            if gain < loss {
+                return false;
+            }
         }
         gain >= loss
     };

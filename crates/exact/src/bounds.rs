@@ -69,7 +69,7 @@
 //!
 //! Cover bound ([`Switches::cover_bound`]): per fault, the priced tasks
 //! that tell it apart from the rest of its set, joined to the depth bound;
-//! see the `cover` module ([`Renumbered::cover_floors`] is its hook).
+//! see the `cover` module (`Renumbered::cover_floors` is its hook).
 
 use crate::bits::Bits;
 use crate::Switches;

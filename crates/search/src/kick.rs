@@ -16,9 +16,9 @@
 //! `kicks` of them, and never the same (set, position, task) twice: after
 //! an improvement the list is drawn again from the new tree. On the seed-1
 //! instances every improving kick of the earlier vertex-by-vertex order was
-//! among the first third by ratio. A kicked tree more than [`SCREEN`] times
+//! among the first third by ratio. A kicked tree more than `SCREEN` times
 //! the best before polishing is dropped unpolished (it counts as a kick);
-//! with the best tree's prices ([`crate::climb::Start::Replaced`]) the
+//! with the best tree's prices (`climb::Start::Replaced`) the
 //! polish re-prices only the kicked subtree and its ancestors.
 
 use crate::climb::{Priced, Start};

@@ -6,13 +6,20 @@ use std::path::Path;
 use std::process::Command;
 
 mod common;
-use common::{bin, fails_cleanly};
+use common::{bin, fails_cleanly, usage_error};
 
 const GOOD: &str = r#"{"name": "g", "tasks": ["A", "B"],
  "faults": [{"name": "ok", "probability": 0.5, "signature": "00"},
             {"name": "x", "probability": 0.3, "signature": "01"},
             {"name": "dead", "probability": 0.2, "signature": "11"}],
  "durations": [[0, 1, 2], [1, 0, 1.5], [2, 1.5, 0]]}"#;
+
+/// Writes GOOD into `dir` as g.json.
+fn good_instance(dir: &Path) -> std::path::PathBuf {
+    let inst = dir.join("g.json");
+    std::fs::write(&inst, GOOD).unwrap();
+    inst
+}
 
 fn run_bad(dir: &Path, name: &str, text: &str, expect: &str) {
     let inst = dir.join(format!("{name}.json"));
@@ -73,8 +80,7 @@ fn every_kind_of_bad_instance_gets_a_one_line_error_and_a_non_zero_exit() {
 #[test]
 fn bad_trees_are_rejected_naming_the_vertex() {
     let dir = tempfile::tempdir().unwrap();
-    let inst = dir.path().join("g.json");
-    std::fs::write(&inst, GOOD).unwrap();
+    let inst = good_instance(dir.path());
     let cases = [
         (
             r#"{"tree": {"task": "Z", "pass": {"fault": "ok"}, "fail": {"fault": "x"}}}"#,
@@ -266,8 +272,7 @@ fn bad_experiment_configs_are_refused_before_any_run() {
 #[test]
 fn an_output_never_replaces_an_input_file() {
     let dir = tempfile::tempdir().unwrap();
-    let inst = dir.path().join("g.json");
-    std::fs::write(&inst, GOOD).unwrap();
+    let inst = good_instance(dir.path());
     let i = inst.to_str().unwrap();
     // the same file under another spelling is caught too
     let other = dir.path().join(".").join("g.json");
@@ -285,8 +290,7 @@ fn an_output_never_replaces_an_input_file() {
 #[test]
 fn options_that_contradict_the_method_are_usage_errors() {
     let dir = tempfile::tempdir().unwrap();
-    let inst = dir.path().join("g.json");
-    std::fs::write(&inst, GOOD).unwrap();
+    let inst = good_instance(dir.path());
     let i = inst.to_str().unwrap();
     for (args, expect) in [
         (
@@ -302,10 +306,7 @@ fn options_that_contradict_the_method_are_usage_errors() {
             "rollout parameter leaf is given twice",
         ),
     ] {
-        let out = Command::new(bin()).args(&args).output().unwrap();
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
-        assert!(err.contains(expect), "{args:?}: {err}");
+        usage_error(&args, &[expect]);
     }
 }
 
@@ -331,10 +332,8 @@ fn generate_refuses_rates_that_make_outcomes_meaningless_and_convert_names_the_b
         "-o",
         o,
     ];
-    let gen = Command::new(bin()).args(args).output().unwrap();
-    let err = String::from_utf8_lossy(&gen.stderr).to_string();
     // a parameter out of range: a usage error, said once, on one line
-    assert_eq!(gen.status.code(), Some(2), "{err}");
+    let err = usage_error(&args, &[]);
     assert_eq!(err.trim().lines().count(), 1, "{err}");
     assert_eq!(
         err.matches("--false-alarm 0.5 plus --missed-detection 0.5 must be below 1")
@@ -365,8 +364,7 @@ fn generate_refuses_rates_that_make_outcomes_meaningless_and_convert_names_the_b
 fn a_tree_nested_one_level_per_task_of_a_large_instance_is_read_without_overflow() {
     // 15,000 levels: more than the main thread's stack held (about 12,000)
     let dir = tempfile::tempdir().unwrap();
-    let inst = dir.path().join("g.json");
-    std::fs::write(&inst, GOOD).unwrap();
+    let inst = good_instance(dir.path());
     let depth = 15_000;
     let mut tree = String::from(r#"{"instance": "g", "tree": "#);
     for _ in 0..depth {
@@ -388,8 +386,7 @@ fn a_tree_nested_one_level_per_task_of_a_large_instance_is_read_without_overflow
 #[test]
 fn bench_and_the_studies_print_nothing_before_refusing_their_input() {
     let dir = tempfile::tempdir().unwrap();
-    let inst = dir.path().join("g.json");
-    std::fs::write(&inst, GOOD).unwrap();
+    let inst = good_instance(dir.path());
     let i = inst.to_str().unwrap();
     for (args, expect) in [
         (

@@ -70,14 +70,8 @@ fn a_trace_ends_at_the_result_and_plots_as_two_charts() {
 
 /// A usage error: exit 2 (as clap's), one line naming the flag, no panic.
 fn refused(args: &[&str], expect: &[&str]) {
-    let out = Command::new(bin()).args(args).output().unwrap();
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+    let err = common::usage_error(args, expect);
     assert_eq!(err.trim().lines().count(), 1, "{err}");
-    assert!(!err.contains("panicked"), "{err}");
-    for e in expect {
-        assert!(err.contains(e), "{err:?} lacks {e:?}");
-    }
 }
 
 #[test]

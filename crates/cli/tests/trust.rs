@@ -22,17 +22,11 @@ fn s(p: &Path) -> String {
 
 /// A usage error: exit 2 (clap), the message naming the flag and value.
 fn usage_error(args: &[&str], expect: &[&str]) {
-    let o = run(args);
-    let err = String::from_utf8_lossy(&o.stderr).to_string();
-    assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
-    assert!(!err.contains("panicked"), "{args:?}: {err}");
+    let err = common::usage_error(args, expect);
     assert!(
         !err.contains("'-- "),
         "{args:?}: clap's misleading tip: {err}"
     );
-    for e in expect {
-        assert!(err.contains(e), "{args:?}: {err:?} lacks {e:?}");
-    }
 }
 
 #[test]

@@ -12,7 +12,14 @@ use std::path::{Path, PathBuf};
 
 /// Reads and validates an instance, printing the notes (e.g. normalisation).
 pub fn load(path: &Path, normalise: bool) -> Result<Instance> {
-    let (inst, notes) = json::read_instance(path, ValidateOptions { normalise })?;
+    let data = json::instance_data_from_str(&json::read_text(path)?, path)?;
+    load_data(path, data, normalise)
+}
+
+/// Validates instance data read from `path`, printing the notes.
+fn load_data(path: &Path, data: diagseq_core::InstanceData, normalise: bool) -> Result<Instance> {
+    let (inst, notes) = Instance::new(data, ValidateOptions { normalise })
+        .map_err(|e| diagseq_core::Error::Validation(e).in_file(path))?;
     for n in notes {
         eprintln!("note: {}: {n}", path.display());
     }
@@ -55,12 +62,10 @@ pub fn validate(a: ValidateArgs) -> Result<()> {
     if let Some(out) = &a.repair_out {
         output::check_output(out, "--repair-out", &[&a.instance])?;
     }
-    let inst = load(&a.instance, a.normalise)?;
+    let data = json::instance_data_from_str(&json::read_text(&a.instance)?, &a.instance)?;
     // A max_faults instance is read expanded: its "faults" are hypotheses.
-    let multi = {
-        let data = json::instance_data_from_str(&json::read_text(&a.instance)?, &a.instance)?;
-        data.max_faults.map(|m| (m, data.faults.len()))
-    };
+    let multi = data.max_faults.map(|m| (m, data.faults.len()));
+    let inst = load_data(&a.instance, data, a.normalise)?;
     let v = inst.triangle_violations();
     let mass: f64 = inst.probabilities().iter().sum();
     if a.json {

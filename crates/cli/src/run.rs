@@ -12,7 +12,7 @@ use clap::Args;
 use diagseq_core::json;
 use diagseq_core::walk::{outcomes_key, Named, Outcomes};
 use diagseq_core::{
-    Instance, Observation, PolicyTree, Position, TaskOutcome, ValidateOptions, Walk,
+    Instance, Observation, PolicyTree, Position, TaskOutcome, ValidateOptions, Walk, WalkError,
 };
 use serde_json::{json, Value};
 use std::io::{BufRead, Write};
@@ -34,15 +34,21 @@ pub struct RunArgs {
     /// A policy tree for it (JSON, as `solve --tree-out` writes).
     tree: PathBuf,
     /// JSON lines on stdin and stdout, for a controller.
-    #[arg(long, conflicts_with = "outcomes")]
+    #[arg(long, conflicts_with = "one_shot")]
     jsonl: bool,
     /// One shot: the outcomes so far, `T3=fail,T1=pass` (any order) or a
     /// string such as `pfp` / `010` in tree order; prints the next task or
-    /// the diagnosis.
-    #[arg(long, value_name = "OUTCOMES")]
+    /// the diagnosis. Each item is split at its last `=`; write a `,` in a
+    /// task name as `\,` (and a `\` as `\\`), or use --outcome.
+    #[arg(long, value_name = "OUTCOMES", group = "one_shot")]
     outcomes: Option<String>,
-    /// With --outcomes: print the state as one JSON object.
-    #[arg(long, requires = "outcomes")]
+    /// One shot, one outcome per flag (repeat it): `--outcome T3=fail
+    /// --outcome "Probe, left=pass"`. The task name is everything before
+    /// the last `=`, as written, so any task name can be given.
+    #[arg(long, value_name = "TASK=OUTCOME", group = "one_shot")]
+    outcome: Vec<String>,
+    /// With --outcomes or --outcome: print the state as one JSON object.
+    #[arg(long, requires = "one_shot")]
     json: bool,
     /// Read a tree whose `instance` field names another instance.
     #[arg(long)]
@@ -81,7 +87,18 @@ pub fn run(a: RunArgs) -> Result<()> {
     let (inst, tf) = load_pair(&a.instance, &a.tree, a.ignore_name)?;
     let mut walk = start(&inst, &tf.tree, &a.tree)?;
     let code = if let Some(text) = &a.outcomes {
-        one_shot(&mut walk, text, a.json)?
+        let outcomes = Outcomes::parse(walk.instance(), text)
+            .map_err(|e| outcomes_error("--outcomes", walk.instance(), e))?;
+        one_shot(
+            &mut walk,
+            &outcomes,
+            &format!("--outcomes {text:?}"),
+            a.json,
+        )?
+    } else if !a.outcome.is_empty() {
+        let outcomes = Outcomes::parse_each(walk.instance(), &a.outcome)
+            .map_err(|e| outcomes_error("--outcome", walk.instance(), e))?;
+        one_shot(&mut walk, &outcomes, "--outcome", a.json)?
     } else if a.jsonl {
         jsonl(
             &mut walk,
@@ -108,11 +125,22 @@ pub fn run(a: RunArgs) -> Result<()> {
     Ok(())
 }
 
-fn one_shot(walk: &mut Walk<'_>, text: &str, as_json: bool) -> Result<i32> {
-    let outcomes = Outcomes::parse(walk.instance(), text).with_context(|| "--outcomes")?;
-    let used = outcomes
-        .apply(walk)
-        .with_context(|| format!("--outcomes {text:?}"))?;
+/// A one-shot's parse error, with a hint where a task name has a comma
+/// (the likely cause of an unknown name in `--outcomes`).
+fn outcomes_error(flag: &str, inst: &Instance, e: WalkError) -> anyhow::Error {
+    let hint = match &e {
+        WalkError::UnknownTask { .. } | WalkError::MissingOutcome { .. }
+            if flag == "--outcomes" && inst.tasks().iter().any(|t| t.contains(',')) =>
+        {
+            " (a ',' in a task name is written '\\,', or give each outcome with --outcome TASK=OUTCOME)"
+        }
+        _ => "",
+    };
+    anyhow::anyhow!("{flag}: {e}{hint}")
+}
+
+fn one_shot(walk: &mut Walk<'_>, outcomes: &Outcomes, what: &str, as_json: bool) -> Result<i32> {
+    let used = outcomes.apply(walk).with_context(|| what.to_string())?;
     let mut out = std::io::stdout().lock();
     if as_json {
         writeln!(out, "{}", protocol::state_line(walk))?;
@@ -126,7 +154,8 @@ fn one_shot(walk: &mut Walk<'_>, text: &str, as_json: bool) -> Result<i32> {
             1 => "; the outcome after it was not used".into(),
             n => format!("; the {n} outcomes after it were not used"),
         };
-        eprintln!("error: --outcomes: {}{unused}", c.message(walk.instance()));
+        let flag = what.split(' ').next().unwrap_or(what);
+        eprintln!("error: {flag}: {}{unused}", c.message(walk.instance()));
         return Ok(EXIT_CONTRADICTION);
     }
     Ok(0)

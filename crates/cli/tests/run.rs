@@ -4,6 +4,8 @@
 //! round-trips (with undo); the exported table reproduces `run` on every
 //! state; the interactive prompt works in a real pseudo-terminal.
 
+mod common;
+
 use serde_json::Value;
 use std::io::{BufRead, BufReader, Write};
 use std::path::{Path, PathBuf};
@@ -342,6 +344,110 @@ fn the_exported_table_reproduces_run_on_every_reachable_state() {
     }
 }
 
+/// pcb4 and its optimal tree with the tasks renamed `Probe, left`, `V=5`,
+/// `back\` and `T4`: valid names that the `--outcomes` syntax must escape.
+fn odd_names(dir: &Path) -> (String, String) {
+    let rename = |text: String| {
+        text.replace("\"T1\"", "\"Probe, left\"")
+            .replace("\"T2\"", "\"V=5\"")
+            .replace("\"T3\"", "\"back\\\\\"")
+            .replace("\"pcb4\"", "\"odd\"")
+    };
+    let (i, t) = (dir.join("odd.json"), dir.join("odd.tree.json"));
+    for (from, to) in [("pcb4.json", &i), ("pcb4.tree.json", &t)] {
+        let text = std::fs::read_to_string(example(from)).unwrap();
+        std::fs::write(to, rename(text)).unwrap();
+    }
+    (i.display().to_string(), t.display().to_string())
+}
+
+#[test]
+fn task_names_with_commas_and_equals_signs_can_be_given_and_exported_keys_read_back() {
+    let dir = tempfile::tempdir().unwrap();
+    let (i, t) = odd_names(dir.path());
+    let (i, t) = (i.as_str(), t.as_str());
+    // One outcome per --outcome: the name is all before the last '='.
+    let s = ok_json(&[
+        "run",
+        i,
+        t,
+        "--outcome",
+        "Probe, left=pass",
+        "--outcome",
+        "V=5=fail",
+        "--json",
+    ]);
+    assert_eq!(s["next"]["task"], "back\\");
+    let s = ok_json(&[
+        "run",
+        i,
+        t,
+        "--outcome",
+        "Probe, left=pass",
+        "--outcome",
+        "V=5=fail",
+        "--outcome",
+        "back\\=fail",
+        "--json",
+    ]);
+    assert_eq!(s["diagnosis"], "F2");
+    // --outcomes with the comma escaped gives the same state.
+    let s = ok_json(&[
+        "run",
+        i,
+        t,
+        "--outcomes",
+        r"Probe\, left=pass,V=5=fail,back\\=1",
+        "--json",
+    ]);
+    assert_eq!(s["diagnosis"], "F2");
+    // Every exported key reads back as its own state.
+    let out = diagseq(&["export", i, t]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let rows = csv_rows(&String::from_utf8(out.stdout).unwrap());
+    assert_eq!(rows.len(), 7);
+    assert_eq!(rows[2]["outcomes"], r"Probe\, left=pass,V\=5=pass");
+    for row in &rows {
+        let s = ok_json(&["run", i, t, "--outcomes", &row["outcomes"], "--json"]);
+        assert_eq!(s["next"]["task"].as_str().unwrap_or(""), row["next_task"]);
+        assert_eq!(s["diagnosis"].as_str().unwrap_or(""), row["diagnosis"]);
+        let depth: usize = row["depth"].parse().unwrap();
+        assert_eq!(s["path"].as_array().unwrap().len(), depth);
+    }
+    // An unknown name: one line naming it, exit 1; the comma hint in --outcomes.
+    for (args, want) in [
+        (
+            vec!["--outcome", "Probe=pass"],
+            "--outcome: unknown task \"Probe\"",
+        ),
+        (
+            vec!["--outcome", "Probe, left"],
+            "\"Probe, left\": expected TASK=pass or TASK=fail",
+        ),
+        (vec!["--outcomes", "Probe, left=pass"], "'\\,'"),
+        (
+            vec!["--outcomes", "Probe\\, right=pass"],
+            "unknown task \"Probe, right\"",
+        ),
+    ] {
+        let mut all = vec!["run", i, t];
+        all.extend(args);
+        common::fails_cleanly(&all, &[want]);
+    }
+    common::usage_error(
+        &["run", i, t, "--jsonl", "--outcome", "V=5=pass"],
+        &["--outcome"],
+    );
+    common::usage_error(
+        &["run", i, t, "--outcomes", "p", "--outcome", "V=5=pass"],
+        &["--outcome"],
+    );
+}
+
 #[test]
 fn bad_outcomes_and_bad_trees_get_one_line_errors_and_exit_1() {
     let dir = tempfile::tempdir().unwrap();
@@ -357,7 +463,10 @@ fn bad_outcomes_and_bad_trees_get_one_line_errors_and_exit_1() {
             &["--outcomes", "T1=pass,T1=fail"],
             "\"T1\" already has the outcome pass",
         ),
-        (&["--outcomes", "pz"], "\"z\": expected pass or fail"),
+        (
+            &["--outcomes", "pz"],
+            "\"pz\": expected outcomes in tree order",
+        ),
     ];
     for (extra, want) in cases {
         let mut args = vec!["run", i.as_str(), t.as_str()];

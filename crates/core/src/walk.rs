@@ -29,7 +29,7 @@
 mod outcomes;
 mod table;
 
-pub use outcomes::{outcomes_key, Named, Outcomes};
+pub use outcomes::{escape_task_name, outcomes_key, parse_named, Named, Outcomes};
 pub use table::{lookup_table, TableRow};
 
 use crate::error::TreeError;
@@ -94,6 +94,12 @@ pub enum WalkError {
     /// An outcome that is none of p, pass, 0, f, fail, 1.
     #[error("outcome {value:?}: expected pass or fail (p/f, 0/1)")]
     BadOutcome { value: String },
+    /// A named outcome without its `=OUTCOME`.
+    #[error("{item:?}: expected TASK=pass or TASK=fail")]
+    MissingOutcome { item: String },
+    /// Text that is neither a tree-order string nor `TASK=OUTCOME` pairs.
+    #[error("{text:?}: expected outcomes in tree order (p/f or 0/1, such as pfp) or TASK=OUTCOME pairs (such as T1=pass,T2=fail)")]
+    NotOutcomes { text: String },
     /// A second outcome for a task that has one.
     #[error("task {task:?} already has the outcome {known}; a task's outcome does not change")]
     Repeated { task: String, known: &'static str },

@@ -7,6 +7,7 @@
 
 use super::{diagnosis_name, exit_code, key_or_dash, named, secs, EXIT_UNFINISHED};
 use anyhow::{Context, Result};
+use diagseq_core::walk::parse_named;
 use diagseq_core::{Instance, Position, TaskOutcome, Walk};
 use std::fmt::Write as _;
 use std::io::{BufRead, Write};
@@ -137,12 +138,11 @@ fn parse(inst: &Instance, line: &str) -> Command {
     if let Some(o) = TaskOutcome::parse(l) {
         return Command::Record(None, o);
     }
-    if let Some((task, value)) = l.split_once('=') {
-        let (task, value) = (task.trim(), value.trim());
-        return match (inst.task_index(task), TaskOutcome::parse(value)) {
-            (Some(i), Some(o)) => Command::Record(Some(i), o),
-            (None, _) => Command::Unknown(format!("unknown task {task:?}")),
-            (_, None) => Command::Unknown(format!("outcome {value:?}: expected p or f")),
+    // `--outcomes`'s item syntax: split at the last `=`, `\,` for a comma.
+    if l.contains('=') {
+        return match parse_named(inst, line.trim_end_matches(['\n', '\r'])) {
+            Ok(o) => Command::Record(Some(o.task), o.outcome),
+            Err(e) => Command::Unknown(e.to_string()),
         };
     }
     Command::Unknown(format!("{l:?} is not a command"))

@@ -1,5 +1,13 @@
 //! Outcomes written down: the `--outcomes` syntax (`T3=fail,T1=pass` or a
 //! tree-order string such as `pfp`) and the contradiction message.
+//!
+//! Every valid task name can be written: an item is split at its *last*
+//! unescaped `=` (outcomes never contain one, so a name may), items at
+//! unescaped commas, and `\,`, `\=` and `\\` stand for `,`, `=` and `\` in
+//! a name (any other backslash is itself). [`outcomes_key`] writes names
+//! that way, so a key read back gives the same outcomes. A name is looked
+//! up as written, then with the spaces around it trimmed, so
+//! `T1=pass, T2=fail` reads as it looks.
 
 use super::{Contradiction, Observation, Position, TaskOutcome, Walk, WalkError};
 use crate::instance::Instance;
@@ -14,12 +22,93 @@ pub enum Outcomes {
     Named(Vec<Observation>),
 }
 
+/// Splits `text` at the unescaped occurrences of `sep` (escapes kept).
+fn split_unescaped(text: &str, sep: char) -> Vec<&str> {
+    let mut parts = Vec::new();
+    let (mut start, mut escaped) = (0, false);
+    for (i, c) in text.char_indices() {
+        if escaped {
+            escaped = false;
+        } else if c == '\\' {
+            escaped = true;
+        } else if c == sep {
+            parts.push(&text[start..i]);
+            start = i + c.len_utf8();
+        }
+    }
+    parts.push(&text[start..]);
+    parts
+}
+
+/// `text` with `\,`, `\=` and `\\` read as `,`, `=` and `\`.
+fn unescape(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    let mut chars = text.chars().peekable();
+    while let Some(c) = chars.next() {
+        match (c, chars.peek()) {
+            ('\\', Some(&n)) if matches!(n, ',' | '=' | '\\') => {
+                out.push(n);
+                chars.next();
+            }
+            _ => out.push(c),
+        }
+    }
+    out
+}
+
+/// A task name as the `--outcomes` syntax writes it (`,`, `=` and `\`
+/// escaped with `\`).
+pub fn escape_task_name(name: &str) -> String {
+    let mut out = String::with_capacity(name.len());
+    for c in name.chars() {
+        if matches!(c, ',' | '=' | '\\') {
+            out.push('\\');
+        }
+        out.push(c);
+    }
+    out
+}
+
+/// The task named `name` (as written, else trimmed).
+fn find_task(instance: &Instance, name: &str) -> Result<usize, WalkError> {
+    instance
+        .task_index(name)
+        .or_else(|| instance.task_index(name.trim()))
+        .ok_or_else(|| WalkError::UnknownTask {
+            name: name.trim().to_string(),
+        })
+}
+
+/// One `TASK=OUTCOME` (the name unescaped, split at the last unescaped
+/// `=`), as `--outcomes` items, `run --outcome` and the prompt read it.
+pub fn parse_named(instance: &Instance, item: &str) -> Result<Observation, WalkError> {
+    let parts = split_unescaped(item, '=');
+    if parts.len() < 2 {
+        return Err(WalkError::MissingOutcome {
+            item: item.trim().to_string(),
+        });
+    }
+    let value = parts[parts.len() - 1];
+    let name = &item[..item.len() - value.len() - 1];
+    let task = find_task(instance, &unescape(name))?;
+    let outcome = TaskOutcome::parse(value).ok_or_else(|| WalkError::BadOutcome {
+        value: item.trim().to_string(),
+    })?;
+    Ok(Observation { task, outcome })
+}
+
 impl Outcomes {
     /// Parses either form: with an `=` the named form, otherwise a string
     /// of `p`/`f`/`0`/`1` in tree order (empty: no outcome yet).
     pub fn parse(instance: &Instance, text: &str) -> Result<Outcomes, WalkError> {
-        let text = text.trim();
         if !text.contains('=') {
+            let text = text.trim();
+            if !text
+                .chars()
+                .all(|c| c.is_whitespace() || "pPfF01".contains(c))
+            {
+                return Err(WalkError::NotOutcomes { text: text.into() });
+            }
             return text
                 .chars()
                 .filter(|c| !c.is_whitespace())
@@ -31,19 +120,38 @@ impl Outcomes {
                 .collect::<Result<_, _>>()
                 .map(Outcomes::TreeOrder);
         }
-        let mut out = Vec::new();
-        for item in text.split(',').map(str::trim).filter(|s| !s.is_empty()) {
-            let (name, value) = item.split_once('=').unwrap_or((item, ""));
-            let (name, value) = (name.trim(), value.trim());
-            let task = instance
-                .task_index(name)
-                .ok_or_else(|| WalkError::UnknownTask { name: name.into() })?;
-            let outcome = TaskOutcome::parse(value).ok_or_else(|| WalkError::BadOutcome {
-                value: item.to_string(),
-            })?;
-            out.push(Observation { task, outcome });
-        }
-        Ok(Outcomes::Named(out))
+        split_unescaped(text, ',')
+            .into_iter()
+            .filter(|s| !s.trim().is_empty())
+            .map(|item| parse_named(instance, item))
+            .collect::<Result<_, _>>()
+            .map(Outcomes::Named)
+    }
+
+    /// Named outcomes given one per item (`run --outcome NAME=VALUE`,
+    /// repeated): the name is everything before the item's last `=`, as
+    /// written (no escapes, no comma splits it), else trimmed.
+    pub fn parse_each<S: AsRef<str>>(
+        instance: &Instance,
+        items: &[S],
+    ) -> Result<Outcomes, WalkError> {
+        items
+            .iter()
+            .map(|item| {
+                let item = item.as_ref();
+                let (name, value) =
+                    item.rsplit_once('=')
+                        .ok_or_else(|| WalkError::MissingOutcome {
+                            item: item.trim().to_string(),
+                        })?;
+                let task = find_task(instance, name)?;
+                let outcome = TaskOutcome::parse(value).ok_or_else(|| WalkError::BadOutcome {
+                    value: item.trim().to_string(),
+                })?;
+                Ok(Observation { task, outcome })
+            })
+            .collect::<Result<_, _>>()
+            .map(Outcomes::Named)
     }
 
     /// The number of outcomes.
@@ -77,13 +185,14 @@ impl Outcomes {
     }
 }
 
-/// An observation as `T3=fail`.
+/// An observation as `T3=fail`, in the `--outcomes` syntax (a `,`, `=`
+/// or `\` in the task's name escaped with `\`).
 pub struct Named<'a>(pub &'a Instance, pub Observation);
 
 impl fmt::Display for Named<'_> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let name = self.0.tasks().get(self.1.task).map_or("?", |s| s.as_str());
-        write!(f, "{name}={}", self.1.outcome.as_str())
+        write!(f, "{}={}", escape_task_name(name), self.1.outcome.as_str())
     }
 }
 

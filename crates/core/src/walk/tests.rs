@@ -179,7 +179,66 @@ fn repeated_and_surplus_outcomes_are_errors() {
     ));
     assert!(matches!(
         Outcomes::parse(&inst, "px"),
-        Err(WalkError::BadOutcome { .. })
+        Err(WalkError::NotOutcomes { .. })
+    ));
+    assert!(matches!(
+        Outcomes::parse(&inst, "T1"),
+        Err(WalkError::NotOutcomes { .. })
+    ));
+    assert!(matches!(
+        Outcomes::parse(&inst, "T1=pass,T2"),
+        Err(WalkError::MissingOutcome { .. })
+    ));
+}
+
+/// pcb4 with tasks named `a,b`, `x=y`, `back\` and ` sp ` (every one a
+/// valid name: non-empty, unique).
+fn odd_names() -> Instance {
+    let mut data = crate::json::instance_data_from_str(
+        &crate::json::instance_to_string(&pcb4()),
+        std::path::Path::new("pcb4.json"),
+    )
+    .unwrap();
+    data.tasks = ["a,b", "x=y", "back\\", " sp "].map(String::from).to_vec();
+    Instance::new(data, crate::ValidateOptions::default())
+        .unwrap()
+        .0
+}
+
+#[test]
+fn every_valid_task_name_can_be_written_in_the_outcomes_syntax() {
+    let inst = odd_names();
+    let obs = |task, outcome| Observation { task, outcome };
+    let (p, f) = (TaskOutcome::Pass, TaskOutcome::Fail);
+    let all = vec![obs(0, p), obs(1, f), obs(2, f), obs(3, p)];
+    // Escaped commas; the last `=` splits; `\\` is one backslash.
+    let o = Outcomes::parse(&inst, "a\\,b=pass,x=y=fail,back\\\\=1, sp =p").unwrap();
+    assert_eq!(o, Outcomes::Named(all.clone()));
+    // The key writes the names so that it reads back as the same outcomes.
+    let key = outcomes_key(&inst, &all);
+    assert_eq!(key, "a\\,b=pass,x\\=y=fail,back\\\\=fail, sp =pass");
+    assert_eq!(
+        Outcomes::parse(&inst, &key).unwrap(),
+        Outcomes::Named(all.clone())
+    );
+    // One item per `--outcome`: verbatim up to the last `=`, no escapes.
+    let each = ["a,b=pass", "x=y=fail", "back\\=fail", " sp =pass"];
+    assert_eq!(
+        Outcomes::parse_each(&inst, &each).unwrap(),
+        Outcomes::Named(all)
+    );
+    // An unknown name is named, without the escapes.
+    assert_eq!(
+        Outcomes::parse(&inst, "a=pass").unwrap_err(),
+        WalkError::UnknownTask { name: "a".into() }
+    );
+    assert_eq!(
+        Outcomes::parse_each(&inst, &["a,c=pass"]).unwrap_err(),
+        WalkError::UnknownTask { name: "a,c".into() }
+    );
+    assert!(matches!(
+        Outcomes::parse_each(&inst, &["a,b"]),
+        Err(WalkError::MissingOutcome { .. })
     ));
 }
 

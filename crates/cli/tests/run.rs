@@ -449,6 +449,41 @@ fn task_names_with_commas_and_equals_signs_can_be_given_and_exported_keys_read_b
 }
 
 #[test]
+fn a_leaf_of_probability_zero_exports_no_time_to_come() {
+    let dir = tempfile::tempdir().unwrap();
+    let inst = dir.path().join("z.json");
+    std::fs::write(
+        &inst,
+        r#"{"name": "z", "tasks": ["T1", "T2"],
+            "faults": [{"name": "F1", "probability": 1.0, "signature": "00"},
+                       {"name": "F2", "probability": 0.0, "signature": "10"}],
+            "durations": [[0, 1, 1], [1, 0, 1], [1, 1, 0]]}"#,
+    )
+    .unwrap();
+    let tree = dir.path().join("z.tree.json");
+    std::fs::write(
+        &tree,
+        r#"{"instance": "z", "tree": {"task": "T1", "pass": {"fault": "F1"}, "fail": {"fault": "F2"}}}"#,
+    )
+    .unwrap();
+    let (i, t) = (inst.to_str().unwrap(), tree.to_str().unwrap());
+    let out = diagseq(&["export", i, t]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let rows = csv_rows(&String::from_utf8(out.stdout).unwrap());
+    let f2 = rows.iter().find(|r| r["diagnosis"] == "F2").unwrap();
+    assert_eq!(f2["probability"], "0");
+    assert_eq!(f2["expected_remaining"], "0");
+    let table = ok_json(&["export", i, t, "--format", "json-table"]);
+    let rows = table["rows"].as_array().unwrap();
+    let f2 = rows.iter().find(|r| r["diagnosis"] == "F2").unwrap();
+    assert_eq!(f2["expected_remaining"], 0.0);
+}
+
+#[test]
 fn bad_outcomes_and_bad_trees_get_one_line_errors_and_exit_1() {
     let dir = tempfile::tempdir().unwrap();
     let (i, t) = (example("pcb4.json"), example("pcb4.tree.json"));

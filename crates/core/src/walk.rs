@@ -431,10 +431,17 @@ impl<'a> Walk<'a> {
         Some((1.0 - fail, fail))
     }
 
-    /// The expected planned time still to come (0 at a diagnosis), over the
-    /// posterior; `None` in a contradiction or when the posterior is undefined.
+    /// The expected planned time still to come, over the posterior: 0 at a
+    /// diagnosis, whatever its probability (nothing is left to run, the
+    /// return home is in [`Walk::elapsed`]); `None` in a contradiction or at
+    /// a task whose possible faults all have prior 0 (the posterior is then
+    /// undefined).
     pub fn expected_remaining(&self) -> Option<f64> {
         let s = self.current();
+        let leaf = matches!(self.tree.get(s.vertex), Some(Vertex::Leaf { .. }));
+        if leaf && !s.possible.is_empty() {
+            return Some(0.0);
+        }
         let mass = self.mass();
         if s.possible.is_empty() || mass <= 0.0 {
             return None;

@@ -243,6 +243,34 @@ fn every_valid_task_name_can_be_written_in_the_outcomes_syntax() {
 }
 
 #[test]
+fn a_diagnosis_of_prior_zero_expects_no_time_to_come() {
+    let inst = instance(
+        "z",
+        &["00", "01", "11"],
+        &[1.0, 0.0, 0.0],
+        crate::instance::build::uniform_durations(2, 1.0),
+    )
+    .unwrap();
+    let mut b = PolicyTree::builder();
+    let (a, c, d) = (b.leaf(0), b.leaf(1), b.leaf(2));
+    let t1 = b.test(0, c, d);
+    let root = b.test(1, a, t1);
+    let tree = b.finish(root);
+    let mut w = Walk::new(&inst, &tree).unwrap();
+    w.record(TaskOutcome::Fail).unwrap();
+    w.record(TaskOutcome::Pass).unwrap();
+    assert!(matches!(w.position(), Position::Diagnosis(_)));
+    assert_eq!(w.expected_remaining(), Some(0.0));
+    let mut w = Walk::new(&inst, &tree).unwrap();
+    let rows = lookup_table(&mut w).unwrap();
+    for r in &rows {
+        if let Position::Diagnosis(_) = r.position {
+            assert_eq!(r.expected_remaining, Some(0.0), "{r:?}");
+        }
+    }
+}
+
+#[test]
 fn faults_of_prior_zero_leave_the_posterior_undefined_not_nan() {
     let inst = instance(
         "z",

@@ -18,6 +18,25 @@ impl std::fmt::Display for Usage {
 
 impl std::error::Error for Usage {}
 
+/// Refuses `flag` (a usage error naming it and the method) when it was
+/// `given` but the method does not take it (`ok` false); `to` names the
+/// methods it is for. `solve` and `bench` check every method option so.
+pub fn applies(
+    given: bool,
+    flag: &str,
+    ok: bool,
+    method: diagseq_runner::Method,
+    to: &str,
+) -> anyhow::Result<()> {
+    if given && !ok {
+        return Err(Usage(format!(
+            "{flag} does not apply to --method {method}: it is for {to}"
+        ))
+        .into());
+    }
+    Ok(())
+}
+
 /// The longest time limit accepted, in seconds (about 31 years: anything
 /// longer is a typo, and would overflow a `Duration` deadline).
 pub const MAX_SECONDS: f64 = 1e9;

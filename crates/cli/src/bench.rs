@@ -3,6 +3,7 @@
 //! (a log file, a Slurm job), and the largest gap of a run to its own bound
 //! ("–" for a method without a bound).
 
+use crate::args::applies;
 use crate::model_args::ModelArgs;
 use anyhow::Result;
 use clap::Args;
@@ -27,20 +28,22 @@ pub(crate) struct BenchArgs {
     /// Repetitions per instance (the minimum is kept, to reduce noise).
     #[arg(long, default_value_t = 3, value_parser = crate::args::positive)]
     repeat: usize,
-    /// Exact: do not hand over the local-search incumbent.
+    /// Exact: do not hand over the local-search incumbent (exact only).
     #[arg(long)]
     no_incumbent: bool,
     /// How the instances are drawn (the flags of `generate`).
     #[command(flatten)]
     model: ModelArgs,
-    /// A time limit per run, in seconds.
+    /// A time limit per run, in seconds (not for the fixed sequences).
     #[arg(long, value_name = "SECONDS", value_parser = crate::args::seconds, allow_hyphen_values = true)]
     time_limit: Option<f64>,
     /// Exact: the state store's memory limit in MB (with a time limit the
-    /// store evicts there instead of stopping).
+    /// store evicts there instead of stopping); milp: the largest model
+    /// built (its estimated memory). Refused for the other methods.
     #[arg(long, value_name = "MB", value_parser = crate::args::megabytes, allow_hyphen_values = true)]
     memory_limit: Option<u64>,
-    /// Exact: 2 runs the two-thread portfolio (default 1).
+    /// Exact: 2 runs the two-thread portfolio (default 1); milp: HiGHS's
+    /// threads. Refused for the other methods, which run on one thread.
     #[arg(long, value_name = "N", value_parser = crate::args::positive, allow_hyphen_values = true)]
     threads: Option<usize>,
 }
@@ -127,9 +130,41 @@ fn bench_size(
     Ok(r)
 }
 
+/// Refuses a flag the method does not take, as `solve` does (exit 2, the
+/// flag and the method named), before anything is generated or printed.
+fn check_flags(a: &BenchArgs, method: Method) -> Result<()> {
+    let (exact, milp) = (
+        method == Method::Exact,
+        matches!(method, Method::Milp { .. }),
+    );
+    applies(
+        a.time_limit.is_some(),
+        "--time-limit",
+        method.takes_time_limit(),
+        method,
+        "every method but the fixed sequences",
+    )?;
+    applies(
+        a.memory_limit.is_some(),
+        "--memory-limit",
+        exact || milp,
+        method,
+        "exact and milp",
+    )?;
+    applies(
+        a.threads.is_some(),
+        "--threads",
+        exact || milp,
+        method,
+        "exact and milp",
+    )?;
+    applies(a.no_incumbent, "--no-incumbent", exact, method, "exact")
+}
+
 pub(crate) fn run(a: BenchArgs) -> Result<()> {
     let method =
         Method::parse(&a.method).map_err(|e| crate::args::Usage(format!("--method: {e}")))?;
+    check_flags(&a, method)?;
     // Every size is read before anything is printed.
     let mut sizes = Vec::new();
     for size in a.sizes.split(',') {

@@ -92,6 +92,50 @@ fn trace_and_threads_are_refused_where_they_do_not_apply() {
 }
 
 #[test]
+fn bench_refuses_a_flag_its_method_ignores_naming_both() {
+    for (method, flag, value, to) in [
+        ("epc", "--threads", Some("2"), "exact and milp"),
+        ("ls", "--memory-limit", Some("100"), "exact and milp"),
+        ("rollout", "--no-incumbent", None, "exact"),
+        ("fixed-full", "--time-limit", Some("1"), "fixed sequences"),
+    ] {
+        let mut args = vec![
+            "bench",
+            "--method",
+            method,
+            "--sizes",
+            "5x5",
+            "--instances",
+            "1",
+            flag,
+        ];
+        args.extend(value);
+        let o = Command::new(bin()).args(&args).output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert_eq!(err.trim().lines().count(), 1, "{err}");
+        let want = format!("{flag} does not apply to --method {method}");
+        assert!(err.contains(&want) && err.contains(to), "{args:?}: {err}");
+        assert!(o.stdout.is_empty(), "nothing printed before the refusal");
+    }
+    // Where the flag applies, it runs.
+    let o = Command::new(bin())
+        .args([
+            "bench",
+            "--method",
+            "exact",
+            "--sizes",
+            "5x5",
+            "--instances",
+            "1",
+        ])
+        .args(["--repeat", "1", "--threads", "2", "--no-incumbent"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+#[test]
 fn two_exact_threads_give_the_single_thread_optimum() {
     let dir = tempfile::tempdir().unwrap();
     let inst = generate(dir.path(), "12", "20", "2");

@@ -2,7 +2,7 @@
 //! optionally saved. Every option is checked against the method before the
 //! solve starts: an option that does not apply is an error naming the method.
 
-use crate::args::{self, ExactArgs, ModelArg, WarmStartArg};
+use crate::args::{self, applies, ExactArgs, ModelArg, WarmStartArg};
 use crate::commands::inspect::load;
 use crate::output;
 use anyhow::{bail, Context, Result};
@@ -85,17 +85,6 @@ pub struct SolveArgs {
     /// Show HiGHS's own log (milp; HiGHS writes it to stdout).
     #[arg(long)]
     solver_log: bool,
-}
-
-/// Refuses `flag` unless the method takes it.
-fn applies(given: bool, flag: &str, ok: bool, method: Method, to: &str) -> Result<()> {
-    if given && !ok {
-        return Err(args::Usage(format!(
-            "{flag} does not apply to --method {method}: it is for {to}"
-        ))
-        .into());
-    }
-    Ok(())
 }
 
 /// The method and its options, every flag checked against the method.

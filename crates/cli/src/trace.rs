@@ -5,37 +5,85 @@
 //! time since the solve started, the incumbent's local search included),
 //! `incumbent`, `bound` (empty when not known yet) and `gap_percent`
 //! (100 (incumbent - bound) / incumbent).
+//!
+//! Unlike the other outputs, the trace is not written whole at the end: the
+//! file is created when the solve starts and each row is written and
+//! flushed as it arrives, so `tail -f` shows the progress and a run that is
+//! killed or fails keeps the rows it reported (without the final row).
 
+use anyhow::Context;
 use diagseq_core::{Outcome, Progress, ProgressSink};
-use std::fmt::Write as _;
-use std::path::Path;
+use std::fs::File;
+use std::io::Write;
+use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
-/// One row: (time_s, incumbent, bound).
-type Row = (f64, Option<f64>, Option<f64>);
+/// The header line of a trace.
+const HEADER: &str = "time_s,incumbent,bound,gap_percent\n";
 
-/// Collects the rows of a trace.
+/// One row of a trace as a CSV line (with its newline).
+fn line(t: f64, inc: Option<f64>, lb: Option<f64>) -> String {
+    let num = |x: Option<f64>| x.map_or(String::new(), |v| format!("{v:.9}"));
+    let gap = match (inc, lb) {
+        (Some(i), Some(b)) if i > 0.0 => Some(100.0 * (i - b).max(0.0) / i),
+        _ => None,
+    };
+    format!("{t:.3},{},{},{}\n", num(inc), num(lb), num(gap))
+}
+
+/// The open trace file and the first write error (a sink cannot return one).
+struct Output {
+    file: File,
+    error: Option<std::io::Error>,
+}
+
+impl Output {
+    /// Writes `text` and flushes it, unless an earlier write failed.
+    fn put(&mut self, text: &str) {
+        if self.error.is_none() {
+            if let Err(e) = self
+                .file
+                .write_all(text.as_bytes())
+                .and_then(|()| self.file.flush())
+            {
+                self.error = Some(e);
+            }
+        }
+    }
+}
+
+/// Writes the rows of a trace as they arrive.
 pub(crate) struct Recorder {
     start: Instant,
-    rows: Arc<Mutex<Vec<Row>>>,
+    path: PathBuf,
+    out: Arc<Mutex<Output>>,
 }
 
 impl Recorder {
-    /// A recorder whose clock starts now.
-    pub(crate) fn new() -> Self {
-        Recorder {
+    /// Creates (or truncates) `path` and writes the header; the clock
+    /// starts now.
+    pub(crate) fn create(path: &Path) -> anyhow::Result<Self> {
+        crate::output::create_parent_dir(path)?;
+        let mut file = File::create(path).with_context(|| format!("--trace {}", path.display()))?;
+        file.write_all(HEADER.as_bytes())
+            .and_then(|()| file.flush())
+            .with_context(|| format!("--trace {}", path.display()))?;
+        Ok(Recorder {
             start: Instant::now(),
-            rows: Arc::new(Mutex::new(Vec::new())),
-        }
+            path: path.to_path_buf(),
+            out: Arc::new(Mutex::new(Output { file, error: None })),
+        })
     }
 
-    /// A progress sink that records each report, then passes it to `inner`.
+    /// A progress sink that writes each report as a row (flushed at
+    /// once), then passes it to `inner`.
     pub(crate) fn sink(&self, inner: Option<ProgressSink>) -> ProgressSink {
-        let (rows, start) = (Arc::clone(&self.rows), self.start);
+        let (out, start) = (Arc::clone(&self.out), self.start);
         Arc::new(move |p: &Progress| {
-            if let Ok(mut r) = rows.lock() {
-                r.push((start.elapsed().as_secs_f64(), p.incumbent, p.bound));
+            let row = line(start.elapsed().as_secs_f64(), p.incumbent, p.bound);
+            if let Ok(mut o) = out.lock() {
+                o.put(&row);
             }
             if let Some(f) = &inner {
                 f(p);
@@ -43,30 +91,22 @@ impl Recorder {
         })
     }
 
-    /// The CSV text: the recorded rows, then the final result's.
-    pub(crate) fn csv(&self, out: &Outcome) -> String {
-        let mut rows = self.rows.lock().map(|r| r.clone()).unwrap_or_default();
-        rows.push((
+    /// Writes the final result's row; reports the first write error.
+    pub(crate) fn finish(&self, result: &Outcome) -> anyhow::Result<()> {
+        let row = line(
             self.start.elapsed().as_secs_f64(),
-            out.value,
-            out.lower_bound,
-        ));
-        let num = |x: Option<f64>| x.map_or(String::new(), |v| format!("{v:.9}"));
-        let mut s = String::from("time_s,incumbent,bound,gap_percent\n");
-        for (t, inc, lb) in rows {
-            let gap = match (inc, lb) {
-                (Some(i), Some(b)) if i > 0.0 => Some(100.0 * (i - b).max(0.0) / i),
-                _ => None,
-            };
-            let _ = writeln!(s, "{t:.3},{},{},{}", num(inc), num(lb), num(gap));
+            result.value,
+            result.lower_bound,
+        );
+        let mut o = self
+            .out
+            .lock()
+            .map_err(|_| anyhow::anyhow!("--trace {}: the writer failed", self.path.display()))?;
+        o.put(&row);
+        if let Some(e) = o.error.take() {
+            return Err(anyhow::Error::new(e).context(format!("--trace {}", self.path.display())));
         }
-        s
-    }
-
-    /// Writes the trace to `path` (whole or not at all).
-    pub(crate) fn write(&self, path: &Path, out: &Outcome) -> anyhow::Result<()> {
-        diagseq_core::write::write_atomic(path, self.csv(out).as_bytes())?;
-        eprintln!("wrote {}", path.display());
+        eprintln!("wrote {}", self.path.display());
         Ok(())
     }
 }
@@ -78,8 +118,12 @@ mod tests {
     use std::time::Duration;
 
     #[test]
-    fn the_csv_has_a_row_per_report_and_the_final_result() {
-        let rec = Recorder::new();
+    fn each_report_is_in_the_file_before_the_next_and_the_result_ends_it() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("sub/t.csv");
+        let rec = Recorder::create(&path).unwrap();
+        let read = || std::fs::read_to_string(&path).unwrap();
+        assert_eq!(read(), HEADER, "the header as soon as the solve starts");
         let sink = rec.sink(None);
         sink(&Progress {
             elapsed: Duration::from_secs(1),
@@ -87,18 +131,25 @@ mod tests {
             bound: Some(8.0),
             ..Default::default()
         });
+        let first = read();
+        assert_eq!(first.lines().count(), 2, "{first}");
+        assert!(
+            first.ends_with(",10.000000000,8.000000000,20.000000000\n"),
+            "{first}"
+        );
         sink(&Progress::default());
+        let second = read();
+        assert!(
+            second.starts_with(&first) && second.ends_with(",,,\n"),
+            "{second}"
+        );
         let mut out = Outcome::with_tree("exact", PolicyTree::leaf(0), 9.5, Status::TimeLimit);
         out.lower_bound = Some(9.0);
-        let csv = rec.csv(&out);
+        rec.finish(&out).unwrap();
+        let csv = read();
+        assert!(csv.starts_with(&second), "{csv}");
         let lines: Vec<&str> = csv.lines().collect();
-        assert_eq!(lines[0], "time_s,incumbent,bound,gap_percent");
         assert_eq!(lines.len(), 4, "{csv}");
-        assert!(
-            lines[1].ends_with(",10.000000000,8.000000000,20.000000000"),
-            "{csv}"
-        );
-        assert!(lines[2].ends_with(",,,"), "{csv}");
         assert!(
             lines[3].ends_with(",9.500000000,9.000000000,5.263157895"),
             "{csv}"

@@ -68,6 +68,50 @@ fn a_trace_ends_at_the_result_and_plots_as_two_charts() {
     assert!(out.join("t-gap.png").exists());
 }
 
+#[test]
+fn trace_rows_reach_the_file_while_the_solve_runs() {
+    let dir = tempfile::tempdir().unwrap();
+    let inst = generate(dir.path(), "40", "80", "9");
+    let trace = dir.path().join("live.csv");
+    let mut child = Command::new(bin())
+        .arg("solve")
+        .arg(&inst)
+        .args(["-m", "exact", "-t", "4", "-q", "--trace"])
+        .arg(&trace)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    // The header and at least one progress row, read while the solve runs.
+    let mut seen = None;
+    let begun = std::time::Instant::now();
+    while begun.elapsed() < std::time::Duration::from_secs(60) {
+        let running = child.try_wait().unwrap().is_none();
+        let text = std::fs::read_to_string(&trace).unwrap_or_default();
+        if !running {
+            break;
+        }
+        if text.lines().count() >= 2 && text.ends_with('\n') {
+            seen = Some(text);
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    let status = child.wait().unwrap();
+    assert!(status.success());
+    let seen = seen.expect("no trace row was in the file before the solve ended");
+    assert!(
+        seen.starts_with("time_s,incumbent,bound,gap_percent\n"),
+        "{seen}"
+    );
+    let last = std::fs::read_to_string(&trace).unwrap();
+    assert!(
+        last.starts_with(&seen),
+        "{seen}\nis not a prefix of\n{last}"
+    );
+    assert!(last.lines().count() > seen.lines().count(), "{last}");
+}
+
 /// A usage error: exit 2 (as clap's), one line naming the flag, no panic.
 fn refused(args: &[&str], expect: &[&str]) {
     let err = common::usage_error(args, expect);

@@ -207,7 +207,12 @@ pub fn run(a: SolveArgs) -> Result<()> {
     let mut opts = opts;
     opts.control.interrupt = Some(crate::interrupt::install()?);
     opts.control.progress = crate::progress::sink(a.verbose, a.quiet);
-    let recorder = a.trace.as_ref().map(|_| crate::trace::Recorder::new());
+    // The trace file is written as the solve goes (rows flushed as they come).
+    let recorder = a
+        .trace
+        .as_deref()
+        .map(crate::trace::Recorder::create)
+        .transpose()?;
     if let Some(r) = &recorder {
         opts.control.progress = Some(r.sink(opts.control.progress.take()));
     }
@@ -263,8 +268,8 @@ pub fn run(a: SolveArgs) -> Result<()> {
             ),
         }
     }
-    if let (Some(r), Some(path)) = (&recorder, &a.trace) {
-        r.write(path, &o)?;
+    if let Some(r) = &recorder {
+        r.finish(&o)?;
     }
     // After Ctrl-C the best tree so far is printed and saved, then exit 130.
     crate::interrupt::exit_if_interrupted(&o);

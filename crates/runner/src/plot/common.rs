@@ -91,6 +91,18 @@ fn layout(f: &FontRef<'static>, em: f32, text: &str) -> (Vec<Glyph>, f32) {
     (glyphs, caret)
 }
 
+/// The width in pixels of `text` set at plotters' font size `size` (as
+/// [`px`] gives it), by the compiled-in font: what both formats draw, so
+/// labels can be laid out before drawing. Without the font (a build defect)
+/// an estimate of 0.62 em per character.
+pub(crate) fn text_width(size: f64, text: &str) -> f64 {
+    let em = size / 1.24;
+    match font() {
+        Some(f) => f64::from(layout(f, em as f32, text).1),
+        None => 0.62 * em * text.chars().count() as f64,
+    }
+}
+
 /// The error of a [`Canvas`].
 #[derive(Debug, thiserror::Error)]
 #[error("{0}")]

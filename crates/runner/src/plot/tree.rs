@@ -1,9 +1,12 @@
 //! Pictures of a policy tree, in two layouts ([`TreeLayout`]): `tidy`
 //! (top-down, leaves side by side) and `compact` (left to right, one leaf
 //! per row, so a 60-leaf tree fits a page). The labels are
-//! [`diagseq_core::dot`]'s, so DOT and pictures agree.
+//! [`diagseq_core::dot`]'s, so DOT and pictures agree. A leaf shows every
+//! fault name whole (a group's several): measured with the picture's font
+//! and wrapped under the circle (tidy) or written along the leaf's row
+//! (compact), the picture grown to hold them.
 
-use super::common::{px, render, Area, DrawResult, PlotError, FONT};
+use super::common::{px, render, text_width, Area, DrawResult, PlotError, FONT};
 use diagseq_core::dot::{prob_label, reach_probabilities, seconds_label, title, LEGEND};
 use diagseq_core::{evaluate, Evaluation, Instance, PolicyTree, Vertex};
 use plotters::prelude::*;
@@ -84,12 +87,126 @@ fn slots(tree: &PolicyTree) -> Slots {
     }
 }
 
+/// A leaf's names in a tidy picture: inside the circle when it is one
+/// name that fits there, else wrapped into lines under the circle (above
+/// its p and t), a group's names separated by commas and a name too wide
+/// for a line split across lines, so every fault name is shown whole.
+#[derive(Debug, Clone, PartialEq, Default)]
+struct LeafLabel {
+    inside: Option<String>,
+    below: Vec<String>,
+}
+
+/// The font size of a name inside a leaf's circle, and of the lines under it.
+const INSIDE_SIZE: f64 = 13.5;
+const BELOW_SIZE: f64 = 13.0;
+/// The widest name inside a circle, and the widest line under a leaf (a
+/// leaf's column is one slot wide: nothing is drawn under a leaf within a
+/// slot of it but the labels of its neighbours).
+const INSIDE_W: f64 = (2 * RADIUS - 6) as f64;
+const BELOW_W: f64 = SLOT - 10.0;
+/// The distance between the lines under a leaf.
+const BELOW_LINE: i32 = 17;
+
+fn leaf_label(names: &[String]) -> LeafLabel {
+    if let [one] = names {
+        if text_width(px(INSIDE_SIZE), one) <= INSIDE_W {
+            return LeafLabel {
+                inside: Some(one.clone()),
+                below: Vec::new(),
+            };
+        }
+    }
+    LeafLabel {
+        inside: None,
+        below: wrap(names, BELOW_W, px(BELOW_SIZE)),
+    }
+}
+
+/// `names` as `a, b, c` in lines at most `width` pixels wide at font size
+/// `size`, greedily; a name wider than a line continues on the next.
+fn wrap(names: &[String], width: f64, size: f64) -> Vec<String> {
+    let mut lines = Vec::new();
+    let mut line = String::new();
+    for (i, name) in names.iter().enumerate() {
+        let piece = if i + 1 < names.len() {
+            format!("{name},")
+        } else {
+            name.clone()
+        };
+        let joined = if line.is_empty() {
+            piece.clone()
+        } else {
+            format!("{line} {piece}")
+        };
+        if text_width(size, &joined) <= width {
+            line = joined;
+            continue;
+        }
+        if !line.is_empty() {
+            lines.push(std::mem::take(&mut line));
+        }
+        for c in piece.chars() {
+            let mut longer = line.clone();
+            longer.push(c);
+            if !line.is_empty() && text_width(size, &longer) > width {
+                lines.push(std::mem::take(&mut line));
+            }
+            line.push(c);
+        }
+    }
+    if !line.is_empty() {
+        lines.push(line);
+    }
+    lines
+}
+
+/// The one-line text of a compact leaf: every name, its p and t.
+fn compact_label(names: &[String], p: f64, t: f64) -> String {
+    format!(
+        "{}  p={}  t={}",
+        names.join(", "),
+        prob_label(p),
+        seconds_label(t)
+    )
+}
+
+/// Per vertex (by id) the label of a leaf in each layout (empty for tasks).
+struct Labels {
+    tidy: Vec<LeafLabel>,
+    compact: Vec<String>,
+}
+
+impl Labels {
+    fn new(inst: &Instance, tree: &PolicyTree, eval: &Evaluation) -> Labels {
+        let n = tree.vertices().len();
+        let mut l = Labels {
+            tidy: vec![LeafLabel::default(); n],
+            compact: vec![String::new(); n],
+        };
+        for (id, v) in tree.vertices().iter().enumerate() {
+            if let Vertex::Leaf { fault } = v {
+                let names = inst.fault_names(&inst.group(*fault));
+                l.tidy[id] = leaf_label(&names);
+                l.compact[id] = compact_label(
+                    &names,
+                    inst.leaf_probability(*fault),
+                    eval.durations[*fault],
+                );
+            }
+        }
+        l
+    }
+}
+
 /// Pixel geometry of one layout.
 struct Geometry {
     compact: bool,
     /// Centre of each vertex (tidy) or its left edge's middle (compact).
     xy: Vec<(i32, i32)>,
     size: (u32, u32),
+    /// Each leaf's label, which the size leaves room for.
+    labels: Labels,
 }
 
 const TOP: f64 = 96.0;
@@ -110,7 +227,7 @@ fn tidy_width(s: &Slots) -> f64 {
 /// Pixel position of a (leaf slot, depth).
 type Place = dyn Fn(f64, usize) -> (f64, f64);
 
-fn geometry(s: &Slots, layout: TreeLayout) -> Geometry {
+fn geometry(s: &Slots, layout: TreeLayout, labels: Labels) -> Geometry {
     let compact = match layout {
         TreeLayout::Tidy => false,
         TreeLayout::Compact => true,
@@ -136,7 +253,7 @@ fn geometry(s: &Slots, layout: TreeLayout) -> Geometry {
             }),
         )
     };
-    let xy = s
+    let xy: Vec<(i32, i32)> = s
         .pos
         .iter()
         .map(|&(slot, d)| {
@@ -144,10 +261,25 @@ fn geometry(s: &Slots, layout: TreeLayout) -> Geometry {
             (x.round() as i32, y.round() as i32)
         })
         .collect();
+    // Room for every leaf's whole label: to the right of a compact leaf,
+    // under a tidy one.
+    let (mut w, mut h) = (w, h);
+    for &id in &s.preorder {
+        let (x, y) = (f64::from(xy[id].0), f64::from(xy[id].1));
+        if compact && !labels.compact[id].is_empty() {
+            let end = x + 22.0 + text_width(px(13.0), &labels.compact[id]);
+            w = w.max(end + MARGIN);
+        } else if !compact {
+            let lines = labels.tidy[id].below.len() as i32 + 2;
+            let bottom = y + f64::from(RADIUS + 4 + BELOW_LINE * lines);
+            h = h.max(bottom + 12.0);
+        }
+    }
     Geometry {
         compact,
         xy,
         size: (w.ceil() as u32, h.ceil() as u32),
+        labels,
     }
 }
 
@@ -230,8 +362,10 @@ fn task(area: &Area<'_, '_>, g: &Geometry, id: usize, name: &str, mass: f64) -> 
     Ok(())
 }
 
-/// A fault leaf: a circle with its name, its prior and its duration.
-fn leaf(area: &Area<'_, '_>, g: &Geometry, id: usize, name: &str, p: f64, t: f64) -> DrawResult {
+/// A fault leaf: a circle with its names (every one of a group), its prior
+/// (a group's mass) and its duration.
+fn leaf(area: &Area<'_, '_>, g: &Geometry, id: usize, p: f64, t: f64) -> DrawResult {
+    let labels = &g.labels;
     let (x, y) = g.xy[id];
     let fill = RGBColor(250, 240, 215).filled();
     let line = RGBColor(150, 110, 30).stroke_width(1);
@@ -239,33 +373,28 @@ fn leaf(area: &Area<'_, '_>, g: &Geometry, id: usize, name: &str, p: f64, t: f64
         let c = (x + 8, y);
         area.draw(&Circle::new(c, 8, fill))?;
         area.draw(&Circle::new(c, 8, line))?;
-        let label = format!(
-            "{}  p={}  t={}",
-            shorten(name, 10),
-            prob_label(p),
-            seconds_label(t)
-        );
         area.draw(&Text::new(
-            label,
+            labels.compact[id].clone(),
             (x + 22, y),
             style(13.0, HPos::Left, VPos::Center),
         ))?;
     } else {
         area.draw(&Circle::new((x, y), RADIUS as u32, fill))?;
         area.draw(&Circle::new((x, y), RADIUS as u32, line))?;
-        let centre = style(13.5, HPos::Center, VPos::Center);
-        area.draw(&Text::new(shorten(name, 5), (x, y), centre))?;
-        let below = style(13.0, HPos::Center, VPos::Top);
-        area.draw(&Text::new(
+        let label = &labels.tidy[id];
+        if let Some(name) = &label.inside {
+            let centre = style(INSIDE_SIZE, HPos::Center, VPos::Center);
+            area.draw(&Text::new(name.clone(), (x, y), centre))?;
+        }
+        let below = style(BELOW_SIZE, HPos::Center, VPos::Top);
+        let lines = label.below.iter().cloned().chain([
             format!("p={}", prob_label(p)),
-            (x, y + RADIUS + 4),
-            below.clone(),
-        ))?;
-        area.draw(&Text::new(
             format!("t={}", seconds_label(t)),
-            (x, y + RADIUS + 21),
-            below,
-        ))?;
+        ]);
+        for (i, text) in lines.enumerate() {
+            let at = (x, y + RADIUS + 4 + BELOW_LINE * i as i32);
+            area.draw(&Text::new(text, at, below.clone()))?;
+        }
     }
     Ok(())
 }
@@ -305,7 +434,6 @@ fn paint(
                 area,
                 g,
                 id,
-                &inst.leaf_name(*fault),
                 inst.leaf_probability(*fault),
                 eval.durations[*fault],
             )?,
@@ -328,7 +456,8 @@ pub fn tree(
 ) -> Result<(), PlotError> {
     let eval = evaluate(inst, tree)?;
     let s = slots(tree);
-    let g = geometry(&s, layout);
+    let labels = Labels::new(inst, tree, &eval);
+    let g = geometry(&s, layout, labels);
     let heading = title(inst, tree, method);
     render(path, g.size, "; try --layout compact", |area| {
         paint(area, inst, tree, &eval, &s, &g, &heading)
@@ -370,8 +499,9 @@ mod tests {
         let t = diagseq_search::epc(&inst).tree.unwrap();
         let s = slots(&t);
         assert_eq!(s.leaves, 60);
-        let tidy = geometry(&s, TreeLayout::Tidy);
-        let auto = geometry(&s, TreeLayout::Auto);
+        let labels = || Labels::new(&inst, &t, &evaluate(&inst, &t).unwrap());
+        let tidy = geometry(&s, TreeLayout::Tidy, labels());
+        let auto = geometry(&s, TreeLayout::Auto, labels());
         assert!(!tidy.compact && auto.compact);
         assert!(f64::from(tidy.size.0) > AUTO_WIDTH);
         assert_eq!(
@@ -388,6 +518,104 @@ mod tests {
         ys.sort();
         ys.dedup();
         assert_eq!(ys.len(), 60, "one row per leaf");
+    }
+
+    /// T2 splits a group of three long names from F4 and a dead board,
+    /// which T1 tells apart.
+    fn group_tree() -> (Instance, PolicyTree) {
+        let text = r#"{"name": "g", "tasks": ["T1", "T2"], "ambiguity_groups": true,
+            "faults": [{"name": "Capacitor_C12", "probability": 0.3, "signature": "00"},
+                       {"name": "Resistor_R7", "probability": 0.2, "signature": "00"},
+                       {"name": "Solder_bridge_between_U3_pins_4_and_5", "probability": 0.1, "signature": "00"},
+                       {"name": "F4", "probability": 0.3, "signature": "01"},
+                       {"name": "Dead_board", "probability": 0.1, "signature": "11"}],
+            "durations": [[0, 1, 1], [1, 0, 1], [1, 1, 0]]}"#;
+        let (inst, _) = diagseq_core::json::instance_from_str(
+            text,
+            std::path::Path::new("g.json"),
+            Default::default(),
+        )
+        .unwrap();
+        let mut b = PolicyTree::builder();
+        let (group, f4, dead) = (b.leaf(1), b.leaf(3), b.leaf(4));
+        let t1 = b.test(0, f4, dead);
+        let root = b.test(1, group, t1);
+        (inst, b.finish(root))
+    }
+
+    #[test]
+    fn a_group_leaf_shows_every_fault_name_whole_within_its_column() {
+        let (inst, t) = group_tree();
+        let eval = evaluate(&inst, &t).unwrap();
+        let labels = Labels::new(&inst, &t, &eval);
+        let group = t
+            .vertices()
+            .iter()
+            .position(|v| matches!(v, Vertex::Leaf { fault: 1 }))
+            .unwrap();
+        let label = &labels.tidy[group];
+        assert_eq!(label.inside, None, "{label:?}");
+        assert!(label.below.len() >= 3, "{label:?}");
+        for line in &label.below {
+            assert!(text_width(px(BELOW_SIZE), line) <= BELOW_W, "{line:?}");
+        }
+        // Read back, the lines give every name of the group, whole, in order.
+        let text: String = label.below.concat();
+        let names: Vec<&str> = text.split(',').collect();
+        assert_eq!(
+            names,
+            [
+                "Capacitor_C12",
+                "Resistor_R7",
+                "Solder_bridge_between_U3_pins_4_and_5"
+            ]
+        );
+        // A short single name stays in its circle.
+        let f4 = t
+            .vertices()
+            .iter()
+            .position(|v| matches!(v, Vertex::Leaf { fault: 3 }))
+            .unwrap();
+        assert_eq!(labels.tidy[f4].inside.as_deref(), Some("F4"));
+        // The compact label lists every name on the leaf's row.
+        for name in inst.fault_names(&inst.group(1)) {
+            assert!(
+                labels.compact[group].contains(&name),
+                "{}",
+                labels.compact[group]
+            );
+        }
+        // The picture has room for them: under the tidy leaf, right of the compact one.
+        let s = slots(&t);
+        let tidy = geometry(&s, TreeLayout::Tidy, Labels::new(&inst, &t, &eval));
+        let (_, y) = tidy.xy[group];
+        let last = y + RADIUS + 4 + BELOW_LINE * (label.below.len() as i32 + 1);
+        assert!(last + 17 <= tidy.size.1 as i32, "{last} vs {:?}", tidy.size);
+        let compact = geometry(&s, TreeLayout::Compact, Labels::new(&inst, &t, &eval));
+        let (x, _) = compact.xy[group];
+        let end = f64::from(x) + 22.0 + text_width(px(13.0), &labels.compact[group]);
+        assert!(
+            end <= f64::from(compact.size.0),
+            "{end} vs {:?}",
+            compact.size
+        );
+        let dir = tempfile::tempdir().unwrap();
+        for layout in [TreeLayout::Tidy, TreeLayout::Compact] {
+            tree(&inst, &t, "exact", layout, &dir.path().join("g.png")).unwrap();
+        }
+    }
+
+    #[test]
+    fn wrapping_splits_a_name_wider_than_a_line_and_keeps_every_character() {
+        let long = "X".repeat(60);
+        let names = vec!["A1".to_string(), long.clone(), "B2".to_string()];
+        let lines = wrap(&names, 60.0, px(13.0));
+        assert!(lines.len() > 3, "{lines:?}");
+        assert!(
+            lines.iter().all(|l| text_width(px(13.0), l) <= 60.0),
+            "{lines:?}"
+        );
+        assert_eq!(lines.concat(), format!("A1,{long},B2"));
     }
 
     #[test]

@@ -2,7 +2,7 @@
 //!
 //! Three front ends over one [`Walk`]: an interactive prompt for an
 //! operator (the default), JSON lines for a controller (`--jsonl`), and a
-//! one-shot answer for scripts (`--outcomes`). Exit codes: 0 a diagnosis
+//! one-shot answer for scripts (`--outcomes`, or `--outcome` repeated). Exit codes: 0 a diagnosis
 //! (or, with `--outcomes`, the next task), 1 bad input, 2 usage,
 //! [`EXIT_CONTRADICTION`] outcomes no known fault explains,
 //! [`EXIT_UNFINISHED`] the session ended before a diagnosis.

@@ -90,7 +90,7 @@ pub enum Cmd {
         after_help = "Example:\n  diagseq bench --method exact --sizes 10x10,25x40,30x60 --instances 10"
     )]
     Bench(crate::bench::BenchArgs),
-    /// Step through a policy tree: interactive, JSON lines (--jsonl) or one shot (--outcomes).
+    /// Step through a policy tree: interactive, JSON lines (--jsonl) or one shot (--outcomes, --outcome).
     #[command(
         after_help = "Examples:\n  diagseq run examples/pcb4.json examples/pcb4.tree.json\n  diagseq run inst.json tree.json --outcomes T1=pass,T2=fail\n  diagseq run inst.json tree.json --outcomes pf --json\n  diagseq run inst.json tree.json --outcome \"Probe, left=pass\" --outcome T2=fail\n  diagseq run inst.json tree.json --jsonl < outcomes.jsonl\nExit codes: 0 diagnosis (or next task with --outcomes), 1 bad input, 2 usage,\n  3 outcomes no known fault explains, 4 ended before a diagnosis."
     )]

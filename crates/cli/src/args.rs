@@ -170,6 +170,11 @@ pub struct ExactArgs {
     /// Exact: switch off the dominance between tasks that split a set alike.
     #[arg(long)]
     pub no_dominance: bool,
+    /// Exact: switch off the zone bound (with the cover bound: the changeovers
+    /// between groups of cheap moves, such as instruments, that a fault's path
+    /// cannot avoid).
+    #[arg(long)]
+    pub no_zone_bound: bool,
 }
 
 impl ExactArgs {
@@ -188,6 +193,7 @@ impl ExactArgs {
             similarity: !self.no_similarity,
             evict: !self.no_evict,
             dominance: !self.no_dominance,
+            zone_bound: !self.no_zone_bound,
         }
     }
 
@@ -207,6 +213,7 @@ impl ExactArgs {
             (self.no_similarity, "--no-similarity"),
             (self.no_evict, "--no-evict"),
             (self.no_dominance, "--no-dominance"),
+            (self.no_zone_bound, "--no-zone-bound"),
         ]
         .into_iter()
         .filter_map(|(on, name)| on.then_some(name))

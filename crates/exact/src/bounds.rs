@@ -165,6 +165,8 @@ pub(crate) struct Renumbered<const W: usize> {
     pub(crate) nw: usize,
     /// Each fault's signature over tasks, `nw` words per fault.
     pub(crate) sig: Vec<u64>,
+    /// The zones of the zone bound (the `zones` module), if derived.
+    pub(crate) zones: Option<crate::zones::Zones>,
 }
 
 /// The similarity bound (the `similar` module) runs on an instance whose
@@ -435,6 +437,7 @@ impl<const W: usize> Renumbered<W> {
             pair_table: None,
             nw: n.div_ceil(64),
             sig: Vec::new(),
+            zones: None,
         };
         b.similarity = b.metric && mean_split_share(&b.fails, k) <= SIMILARITY_MAX_SPLIT;
         b.sig = vec![0; k * b.nw];
@@ -444,7 +447,24 @@ impl<const W: usize> Renumbered<W> {
         if k * k * np <= PAIR_TABLE_MAX {
             b.pair_table = Some(b.pair_table());
         }
+        // Zones serve the cover floors only: none where those never run.
+        if crate::cover::min_faults(k, n) <= k {
+            b.derive_zones();
+        }
         b
+    }
+
+    /// The position of robotic task `task` (a stationary one's is not one).
+    #[inline(always)]
+    pub(crate) fn pos_of_task(&self, task: usize) -> usize {
+        self.pos_of[task] as usize
+    }
+
+    /// The other robotic tasks of another class by the move into `task`,
+    /// cheapest first (empty for a stationary task).
+    #[inline]
+    pub(crate) fn in_sorted_of(&self, task: usize) -> &[u16] {
+        &self.in_sorted[task]
     }
 
     /// The faults by ascending prior (ties by index): the order, the priors

@@ -272,16 +272,31 @@ impl<const W: usize> Engine<'_, W> {
                 s.task_x[i] = x;
             }
             let mut raised = false;
+            // The zone terms join the floors (the `zones` module).
+            let zones = self.sw.zone_bound && b.zones.is_some();
+            if zones {
+                b.prepare_zones(set, info, &mut self.zone_state);
+            }
             for c in rec.off as usize..rec.off as usize + rec.len as usize {
                 let t = self.cand_task[c];
                 let i = (t & !EXACT) as usize;
                 if t & EXACT != 0 || b.stationary(i) {
                     continue;
                 }
-                let f = info.floor[s.task_x[i]];
+                let floor = info.floor[info.cover.task_x[i]];
+                let mut f = floor;
+                if zones {
+                    let fails = &b.fails[i];
+                    for side in [set.and_not(fails), set.and(fails)] {
+                        if !side.is_single() {
+                            f += b.zone_term(&side, Some(i), &mut self.zone_state);
+                        }
+                    }
+                }
                 if f > self.cand_value[c] {
                     self.cand_value[c] = f;
                     self.counters.cover_raises += 1;
+                    self.counters.zone_raises += u64::from(f > floor);
                     raised = true;
                 }
             }

@@ -125,6 +125,7 @@ pub(crate) struct Counters {
     pub candidate_prunes: u64,
     pub terminal: u64,
     pub cover_raises: u64,
+    pub zone_raises: u64,
     pub similarity_raises: u64,
     pub dominated: u64,
     pub child_prunes: u64,
@@ -168,6 +169,8 @@ pub(crate) struct Engine<'a, const W: usize> {
     /// Cover floors from the first search on (tests), not only once the
     /// root is searched again.
     pub cover_from_start: bool,
+    /// The zone bound's buffers (the `zones` module).
+    pub(crate) zone_state: crate::zones::ZoneState<W>,
 }
 
 impl<'a, const W: usize> Engine<'a, W> {
@@ -198,6 +201,7 @@ impl<'a, const W: usize> Engine<'a, W> {
             covered: Default::default(),
             cover_min: crate::cover::min_faults(root.len() as usize, b.n),
             cover_from_start: false,
+            zone_state: Default::default(),
         }
     }
 

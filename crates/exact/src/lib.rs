@@ -113,6 +113,7 @@ mod raise;
 mod similar;
 mod store;
 pub mod uncertain;
+mod zones;
 
 pub use uncertain::solve_uncertain;
 
@@ -163,16 +164,21 @@ pub struct Switches {
     /// that is never dearer to enter by more than it saves on leaving
     /// splits the set alike (see the `dominance` module).
     pub dominance: bool,
+    /// The zone bound: with the cover floors, the changeovers between
+    /// zones of cheap moves (instruments, found in the durations) that a
+    /// fault's path cannot avoid (see the `zones` module).
+    pub zone_bound: bool,
 }
 
 impl Switches {
     /// How many switches [`Switches::combination`] varies.
-    pub const TOGGLES: u32 = 11;
+    pub const TOGGLES: u32 = 12;
 
     /// One combination of the switches, for tests that try them all: bit b
     /// of `mask` sets the b-th switch in the order incumbent, move_bound,
     /// huffman_bound, child_ordering, cache, terminal, cover_bound,
-    /// bound_raising, split_bound, similarity, dominance; `evict` stays on
+    /// bound_raising, split_bound, similarity, dominance, zone_bound;
+    /// `evict` stays on
     /// (it acts only at a memory limit).
     pub fn combination(mask: u32) -> Switches {
         let on = |b: u32| mask & (1 << b) != 0;
@@ -188,6 +194,7 @@ impl Switches {
             split_bound: on(8),
             similarity: on(9),
             dominance: on(10),
+            zone_bound: on(11),
             evict: true,
         }
     }
@@ -208,6 +215,7 @@ impl Default for Switches {
             similarity: true,
             evict: true,
             dominance: true,
+            zone_bound: true,
         }
     }
 }
@@ -260,6 +268,8 @@ pub struct ExactStats {
     pub terminal_solves: u64,
     /// Candidates whose static bound the cover floor raised.
     pub cover_raises: u64,
+    /// Candidates whose cover floor the zone bound raised.
+    pub zone_raises: u64,
     /// Candidate bounds raised from a stored one-smaller subset.
     pub similarity_raises: u64,
     /// Candidates left out of a record by a dominating task that splits
@@ -427,6 +437,7 @@ fn stats_of<const W: usize>(eng: &Engine<'_, W>, evictor: &store::Evictor) -> Ex
         candidate_prunes: c.candidate_prunes,
         terminal_solves: c.terminal,
         cover_raises: c.cover_raises,
+        zone_raises: c.zone_raises,
         similarity_raises: c.similarity_raises,
         dominated_candidates: c.dominated,
         child_prunes: c.child_prunes,

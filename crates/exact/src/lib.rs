@@ -57,6 +57,11 @@
 //! threads ([`ExactConfig::threads`]) run a portfolio of two searches (the
 //! `parallel` module).
 //!
+//! Zone bound ([`Switches::zone_bound`], on): the changeovers between
+//! groups of cheap moves (instruments) that a fault's path cannot avoid,
+//! found in the durations and added to the cover floors (the `zones`
+//! module).
+//!
 //! Anytime bound ([`Switches::bound_raising`], on): under a time limit the
 //! plain depth-first search has the first half (or
 //! [`ExactConfig::raise_after`]); if it has not finished, the root is

@@ -448,7 +448,6 @@ impl<const W: usize> Renumbered<W> {
         });
         total
     }
-
 }
 
 #[cfg(test)]

@@ -175,7 +175,10 @@ fn with_zoned_cover_floors_on_every_set_the_optimum_is_the_brute_force_one() {
         // Budgets below the optimum: the bound proven stays below it.
         for f in [0.5, 0.9, 0.99] {
             let lb = eng.solve(all, 0, bf * f, 0).value();
-            assert!(lb <= bf * (1.0 + 1e-9), "seed {seed}: bound {lb} above {bf}");
+            assert!(
+                lb <= bf * (1.0 + 1e-9),
+                "seed {seed}: bound {lb} above {bf}"
+            );
         }
         let v = eng.solve(all, 0, f64::INFINITY, 0).value();
         assert!(

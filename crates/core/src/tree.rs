@@ -435,10 +435,13 @@ pub fn evaluate(instance: &Instance, tree: &PolicyTree) -> Result<Evaluation, Tr
         at: "tree".to_string(),
     }];
     while let Some(f) = stack.pop() {
-        let v = tree.vertices.get(f.id).ok_or(TreeError::DanglingVertex {
-            at: f.at.clone(),
-            id: f.id,
-        })?;
+        let v = tree
+            .vertices
+            .get(f.id)
+            .ok_or_else(|| TreeError::DanglingVertex {
+                at: f.at.clone(),
+                id: f.id,
+            })?;
         match *v {
             Vertex::Test { task, pass, fail } => {
                 stack.extend(visit_test(instance, tree, f, task, pass, fail)?);

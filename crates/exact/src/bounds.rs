@@ -142,11 +142,10 @@ pub(crate) struct Renumbered<const W: usize> {
     task_ret: Vec<f64>,
     /// Whether some task is stationary.
     pub has_stationary: bool,
-    /// Whether the durations satisfy the triangle inequality over the
-    /// positions (home included), within 1e-9 relative.
-    pub metric: bool,
-    /// Whether the similarity bound runs: [`Renumbered::metric`] and sparse
-    /// signatures (see [`SIMILARITY_MAX_SPLIT`]).
+    /// Whether the similarity bound runs: sparse signatures (see
+    /// [`SIMILARITY_MAX_SPLIT`]) and durations that satisfy the triangle
+    /// inequality over the positions (home included), within 1e-9 relative
+    /// (checked only on sparse signatures).
     pub similarity: bool,
     /// For each robotic task, the other tasks by `cost(pos(task), other)`
     /// ascending (empty for a stationary task).
@@ -194,10 +193,8 @@ fn mean_split_share<const W: usize>(fails: &[Bits<W>], k: usize) -> f64 {
 }
 
 /// Whether `t[a][c] <= t[a][b] + t[b][c]` for all distinct positions a, b, c
-/// (1e-9 relative).
-fn metric(inst: &Instance) -> bool {
-    let np = inst.n_positions();
-    let t: Vec<f64> = (0..np * np).map(|x| inst.t(x / np, x % np)).collect();
+/// (1e-9 relative), `t[a * np + b]` the travel time from a to b.
+fn metric(t: &[f64], np: usize) -> bool {
     (0..np).all(|a| {
         (0..np).filter(|&b| b != a).all(|b| {
             let ab = t[a * np + b];
@@ -375,30 +372,38 @@ impl<const W: usize> Renumbered<W> {
         let c = |q: usize, i: usize| cost[q * n + i];
         let robotic = |i: usize| pos_of[i] != STATIONARY;
         let sorted = |key: &dyn Fn(usize, usize) -> f64, want: &dyn Fn(usize) -> bool| {
+            let mut keyed: Vec<(f64, u16)> = Vec::with_capacity(n);
             (0..n)
                 .map(|i| {
                     if !robotic(i) {
                         return Vec::new();
                     }
-                    // A path holds at most one task of a class.
-                    let mut v: Vec<u16> = (0..n)
-                        .filter(|&o| class[o] != class[i] && want(o))
-                        .map(|o| o as u16)
-                        .collect();
-                    v.sort_by(|&a, &b| key(i, a as usize).total_cmp(&key(i, b as usize)));
-                    v
+                    // A path holds at most one task of a class. The keys
+                    // are taken once; the stable sort keeps ties in index
+                    // order.
+                    keyed.clear();
+                    keyed.extend(
+                        (0..n)
+                            .filter(|&o| class[o] != class[i] && want(o))
+                            .map(|o| (key(i, o), o as u16)),
+                    );
+                    keyed.sort_by(|a, b| a.0.total_cmp(&b.0));
+                    keyed.iter().map(|&(_, o)| o).collect()
                 })
                 .collect::<Vec<Vec<u16>>>()
         };
         let out_sorted = sorted(&|i, o| c(pos_of[i] as usize, o), &|_| true);
         let in_sorted = sorted(&|i, o| c(pos_of[o] as usize, i), &robotic);
+        // The travel times between positions, read once for the dominance
+        // table and the triangle check.
+        let t: Vec<f64> = (0..np * np).map(|x| inst.t(x / np, x % np)).collect();
         // Task i is entered from home or from a robotic task of another
         // class (one of its own class leaves it nothing to split).
         let dominators = crate::dominance::dominators(
             n,
             np,
-            &|q, i| c(q, i),
-            &|a, b| inst.t(a, b),
+            |q, i| c(q, i),
+            |a, b| t[a * np + b],
             &pos_of,
             &class,
         );
@@ -425,7 +430,6 @@ impl<const W: usize> Renumbered<W> {
             task_ret,
             ret,
             has_stationary,
-            metric: metric(inst),
             similarity: false,
             out_sorted,
             in_sorted,
@@ -436,7 +440,7 @@ impl<const W: usize> Renumbered<W> {
             nw: n.div_ceil(64),
             sig: Vec::new(),
         };
-        b.similarity = b.metric && mean_split_share(&b.fails, k) <= SIMILARITY_MAX_SPLIT;
+        b.similarity = mean_split_share(&b.fails, k) <= SIMILARITY_MAX_SPLIT && metric(&t, np);
         b.sig = vec![0; k * b.nw];
         for (i, f) in b.fails.iter().enumerate() {
             f.for_each(|kk| b.sig[kk * b.nw + i / 64] |= 1 << (i % 64));
@@ -480,17 +484,19 @@ impl<const W: usize> Renumbered<W> {
     fn pair_table(&self) -> Vec<(f64, u16)> {
         let (k, n, np) = (self.k, self.n, self.np);
         let mut table = vec![(f64::INFINITY, u16::MAX); k * k * np];
-        let mut by_cost: Vec<usize> = (0..n).collect();
+        let mut by_cost: Vec<(f64, usize)> = Vec::with_capacity(n);
         for j in 0..np {
             let cost = |i: usize| self.cost(j, i) + self.ret[self.after(j, i)];
-            by_cost.sort_by(|&x, &y| cost(x).total_cmp(&cost(y)).then(x.cmp(&y)));
+            by_cost.clear();
+            by_cost.extend((0..n).map(|i| (cost(i), i)));
+            by_cost.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
             for a in 0..k {
                 for c in a + 1..k {
-                    if let Some(&i) = by_cost
+                    if let Some(&(ci, i)) = by_cost
                         .iter()
-                        .find(|&&i| self.fails[i].contains(a) != self.fails[i].contains(c))
+                        .find(|&&(_, i)| self.fails[i].contains(a) != self.fails[i].contains(c))
                     {
-                        table[(a * k + c) * np + j] = (cost(i), i as u16);
+                        table[(a * k + c) * np + j] = (ci, i as u16);
                     }
                 }
             }

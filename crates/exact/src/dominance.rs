@@ -44,8 +44,8 @@ const MAX_WORK: usize = 1 << 26;
 pub(crate) fn dominators(
     n: usize,
     np: usize,
-    cost: &dyn Fn(usize, usize) -> f64,
-    t: &dyn Fn(usize, usize) -> f64,
+    cost: impl Fn(usize, usize) -> f64,
+    t: impl Fn(usize, usize) -> f64,
     pos_of: &[u32],
     class: &[u32],
 ) -> Vec<Vec<u16>> {

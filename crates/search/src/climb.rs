@@ -43,6 +43,16 @@ struct Climber<'a, 'b, R: Regenerate> {
     stop: Stop,
     /// Whether re-pose moves exist (some class has two or more tasks).
     classes: bool,
+    /// Scratch of [`Climber::price`]: the tasks on the vertex's path and a
+    /// child's pass and fail words (kept to spare an allocation per vertex).
+    scratch: Scratch,
+}
+
+#[derive(Default)]
+struct Scratch {
+    on_path: Vec<bool>,
+    pw: Vec<u64>,
+    fw: Vec<u64>,
 }
 
 impl<R: Regenerate> Climber<'_, '_, R> {
@@ -64,24 +74,27 @@ impl<R: Regenerate> Climber<'_, '_, R> {
         }
     }
 
-    /// Every neighbour of vertex `v`, priced.
-    fn price(&mut self, flat: &Flat, memo: &mut DupMemo, v: usize) -> Vec<Cand> {
+    /// Every neighbour of vertex `v`, priced into `out` (cleared first).
+    fn price(&mut self, flat: &Flat, memo: &mut DupMemo, v: usize, out: &mut Vec<Cand>) {
+        out.clear();
         if !matches!(flat.node[v], Node::Test { .. }) {
-            return Vec::new();
+            return;
         }
         let inst = self.inst;
         let n = inst.n_tasks();
-        let on_path = flat.path(n, v);
+        let mut sc = std::mem::take(&mut self.scratch);
+        flat.path_into(n, v, &mut sc.on_path);
         let k = inst.n_faults();
         let w = self.fw.w;
-        let (mut pw, mut fw) = (vec![0u64; w], vec![0u64; w]);
-        let mut out = Vec::new();
+        sc.pw.resize(w, 0);
+        sc.fw.resize(w, 0);
+        let (pw, fw) = (&mut sc.pw[..w], &mut sc.fw[..w]);
         let regen_tasks = if self.ops.regeneration {
             self.epc.regen_tasks(flat.set(v), k, flat.parent_pos[v])
         } else {
             None
         };
-        for (i, &on) in on_path.iter().enumerate() {
+        for (i, &on) in sc.on_path.iter().enumerate() {
             if on || !flat.splits(&self.fw, v, i) {
                 continue;
             }
@@ -99,7 +112,7 @@ impl<R: Regenerate> Climber<'_, '_, R> {
                     fw[j] = set[j] & fail[j];
                 }
                 let q = inst.after(flat.parent_pos[v], i);
-                base + self.epc.cost_words(&pw, k, q) + self.epc.cost_words(&fw, k, q)
+                base + self.epc.cost_words(pw, k, q) + self.epc.cost_words(fw, k, q)
             } else {
                 f64::NAN
             };
@@ -110,7 +123,7 @@ impl<R: Regenerate> Climber<'_, '_, R> {
                 repose,
             });
         }
-        out
+        self.scratch = sc;
     }
 
     /// The best neighbour in scan order: (delta, vertex, task, operator).
@@ -157,16 +170,15 @@ impl<R: Regenerate> Climber<'_, '_, R> {
     /// Prices every vertex of `tree`; `None` when the deadline passed.
     fn start(&mut self, tree: PolicyTree) -> Result<State, PolicyTree> {
         let flat = Flat::new(self.inst, &self.fw, &tree);
-        let mut cands = Vec::with_capacity(flat.len());
+        let mut cands: Vec<Vec<Cand>> = (0..flat.len()).map(|_| Vec::new()).collect();
         let mut memo = DupMemo((0..flat.len()).map(|_| Vec::new()).collect());
         // Children first, so that their walks are in the memo for the parents.
         for v in (0..flat.len()).rev() {
             if self.late() {
                 return Err(tree);
             }
-            cands.push(self.price(&flat, &mut memo, v));
+            self.price(&flat, &mut memo, v, &mut cands[v]);
         }
-        cands.reverse();
         Ok(State {
             tree,
             flat,
@@ -190,24 +202,23 @@ impl<R: Regenerate> Climber<'_, '_, R> {
         let inst = self.inst;
         st.tree = tree;
         let old_size = st.flat.size[v];
-        st.flat = Flat::new(inst, &self.fw, &st.tree);
+        st.flat.refill(inst, &self.fw, &st.tree);
         let flat = &st.flat;
         let new_size = flat.size[v];
-        let tail = st.cands.split_off(v + old_size);
-        let memo_tail = st.memo.0.split_off(v + old_size);
-        st.cands.truncate(v);
-        st.memo.0.truncate(v);
-        st.memo.0.extend((0..new_size).map(|_| Vec::new()));
-        st.memo.0.extend(memo_tail);
-        let mut fresh = Vec::with_capacity(new_size);
+        // v's subtree now has new_size vertices: the slots of the old one
+        // are reused (cleared: no prices, no walks), more added or the
+        // surplus dropped.
+        resize_range(&mut st.cands, v, old_size, new_size);
+        resize_range(&mut st.memo.0, v, old_size, new_size);
+        for u in (v..v + new_size).rev() {
+            st.memo.0[u].clear();
+        }
         for u in (v..v + new_size).rev() {
             if self.late() {
                 return false;
             }
-            fresh.push(self.price(flat, &mut st.memo, u));
+            self.price(flat, &mut st.memo, u, &mut st.cands[u]);
         }
-        st.cands.extend(fresh.into_iter().rev());
-        st.cands.extend(tail);
         // The ancestors' subtrees changed: forget their walks, re-price.
         let mut u = flat.up[v];
         while u != usize::MAX {
@@ -231,6 +242,18 @@ impl<R: Regenerate> Climber<'_, '_, R> {
             }
         }
         true
+    }
+}
+
+/// Makes `list[v..v + old]` `new` long, keeping the first `min(old, new)`
+/// entries in place (their buffers are reused) and inserting empty ones or
+/// dropping the rest after them.
+fn resize_range<T>(list: &mut Vec<Vec<T>>, v: usize, old: usize, new: usize) {
+    if new > old {
+        let at = v + old;
+        list.splice(at..at, (old..new).map(|_| Vec::new()));
+    } else {
+        list.drain(v + new..v + old);
     }
 }
 
@@ -293,6 +316,7 @@ pub(crate) fn climb_from<R: Regenerate>(
         epc,
         stop,
         classes: has_classes(inst),
+        scratch: Scratch::default(),
     };
     let mut stats = SearchStats::default();
     let started = match start {
@@ -468,6 +492,7 @@ mod tests {
                 epc: &mut epc,
                 stop: Stop::default(),
                 classes: has_classes(&inst),
+                scratch: Scratch::default(),
             };
             let Ok(mut st) = c.start(t0) else {
                 panic!("no deadline")

@@ -43,7 +43,20 @@ struct Slot {
     more: Vec<(u32, f64, u32)>,
 }
 
+/// A memo key made for a look-up, kept for the insertion that follows a miss.
+enum Key {
+    Small(u128),
+    Large(Vec<u64>),
+}
+
 impl Slot {
+    fn new(first: (u32, f64, u32)) -> Slot {
+        Slot {
+            first,
+            more: Vec::new(),
+        }
+    }
+
     fn get(&self, parent: u32) -> Option<(f64, u32)> {
         std::iter::once(&self.first)
             .chain(&self.more)
@@ -52,14 +65,50 @@ impl Slot {
     }
 }
 
+/// The memo's map, keyed by a set's words (see [`FailWords`]) so that a
+/// look-up can be made from words without building a set: up to 128 faults
+/// (one or two words) the key is the words as one `u128`, stored inline (no
+/// allocation per entry, which dominated small instances); beyond, the words
+/// are boxed.
+enum Memo {
+    Small(FxHashMap<u128, Slot>),
+    Large(FxHashMap<Box<[u64]>, Slot>),
+}
+
+/// The inline key of at most two words.
+#[inline]
+fn small_key(w0: u64, w1: u64) -> u128 {
+    w0 as u128 | (w1 as u128) << 64
+}
+
+impl Memo {
+    fn new(w: usize) -> Memo {
+        if w <= 2 {
+            Memo::Small(FxHashMap::default())
+        } else {
+            Memo::Large(FxHashMap::default())
+        }
+    }
+
+    /// The slot of the set whose words are `words` (all `w` of them).
+    #[inline]
+    fn get(&self, words: &[u64]) -> Option<&Slot> {
+        match self {
+            Memo::Small(m) => m.get(&small_key(
+                words.first().copied().unwrap_or(0),
+                words.get(1).copied().unwrap_or(0),
+            )),
+            Memo::Large(m) => m.get(words),
+        }
+    }
+}
+
 /// The EPC rule and a memo of EPC subtrees for one instance.
 pub struct Epc<'a> {
     inst: &'a Instance,
     /// By set: the (parent, cost, task) of each parent seen with it (most
     /// sets are met below one parent only, so the first is inline).
-    /// Keyed by the set's words (see [`FailWords`]), so that a look-up
-    /// can be made from words without building a set.
-    memo: FxHashMap<Box<[u64]>, Slot>,
+    memo: Memo,
     keybuf: Vec<u64>,
     entries: usize,
     /// Memo look-ups that found a stored subtree.
@@ -91,7 +140,7 @@ impl<'a> Epc<'a> {
     pub fn with_stop(inst: &'a Instance, stop: Stop) -> Self {
         Epc {
             inst,
-            memo: FxHashMap::default(),
+            memo: Memo::new(inst.n_faults().div_ceil(64).max(1)),
             keybuf: Vec::new(),
             entries: 0,
             hits: 0,
@@ -134,12 +183,13 @@ impl<'a> Epc<'a> {
         }
         let inst = self.inst;
         if self.order[parent].is_empty() {
-            let mut o: Vec<u32> = (0..inst.n_tasks() as u32).collect();
-            o.sort_by(|&a, &b| {
-                inst.cost(parent, a as usize)
-                    .total_cmp(&inst.cost(parent, b as usize))
-            });
-            self.order[parent] = o;
+            // The costs are read once; the stable sort keeps ties in index
+            // order.
+            let mut keyed: Vec<(f64, u32)> = (0..inst.n_tasks() as u32)
+                .map(|i| (inst.cost(parent, i as usize), i))
+                .collect();
+            keyed.sort_by(|a, b| a.0.total_cmp(&b.0));
+            self.order[parent] = keyed.into_iter().map(|(_, i)| i).collect();
         }
         let p = inst.probabilities();
         let (mass, top) = set
@@ -242,12 +292,25 @@ impl<'a> Epc<'a> {
             return (c, LEAF);
         }
         let parent32 = parent as u32;
-        let mut key = std::mem::take(&mut self.keybuf);
-        key.clear();
-        key.extend((0..self.fw.w).map(|j| set.word(j)));
-        if let Some(e) = self.memo.get(&key[..]).and_then(|s| s.get(parent32)) {
+        let key = match &self.memo {
+            Memo::Small(_) => Key::Small(small_key(set.word(0), set.word(1))),
+            Memo::Large(_) => {
+                let mut key = std::mem::take(&mut self.keybuf);
+                key.clear();
+                key.extend((0..self.fw.w).map(|j| set.word(j)));
+                Key::Large(key)
+            }
+        };
+        let found = match (&self.memo, &key) {
+            (Memo::Small(m), Key::Small(k)) => m.get(k),
+            (Memo::Large(m), Key::Large(k)) => m.get(&k[..]),
+            _ => None,
+        };
+        if let Some(e) = found.and_then(|s| s.get(parent32)) {
             self.hits += 1;
-            self.keybuf = key;
+            if let Key::Large(k) = key {
+                self.keybuf = k;
+            }
             return e;
         }
         let e = match self.pick(set, parent) {
@@ -264,15 +327,22 @@ impl<'a> Epc<'a> {
             None => (f64::INFINITY, LEAF),
         };
         self.entries += 1;
-        match self.memo.get_mut(&key[..]) {
-            Some(slot) => slot.more.push((parent32, e.0, e.1)),
-            None => {
-                let slot = Slot {
-                    first: (parent32, e.0, e.1),
-                    more: Vec::new(),
-                };
-                self.memo.insert(key.into_boxed_slice(), slot);
-            }
+        let first = (parent32, e.0, e.1);
+        match (&mut self.memo, key) {
+            (Memo::Small(m), Key::Small(k)) => match m.get_mut(&k) {
+                Some(slot) => slot.more.push(first),
+                None => {
+                    m.insert(k, Slot::new(first));
+                }
+            },
+            (Memo::Large(m), Key::Large(k)) => match m.get_mut(&k[..]) {
+                Some(slot) => slot.more.push(first),
+                None => {
+                    m.insert(k.into_boxed_slice(), Slot::new(first));
+                }
+            },
+            // The key is made from the memo's own kind above.
+            _ => {}
         }
         e
     }

@@ -35,7 +35,8 @@ impl FailWords {
         let w = inst.n_faults().div_ceil(64).max(1);
         let mut fail = Vec::with_capacity(w * inst.n_tasks());
         for i in 0..inst.n_tasks() {
-            fail.extend(inst.fail_set(i).to_words(w));
+            let f = inst.fail_set(i);
+            fail.extend((0..w).map(|j| f.word(j)));
         }
         FailWords { w, fail }
     }
@@ -119,19 +120,39 @@ impl Flat {
             up: Vec::with_capacity(n),
             size: Vec::with_capacity(n),
         };
-        let all = inst.all_faults().to_words(fw.w);
-        f.go(inst, fw, tree, tree.root(), &all, 0, usize::MAX);
+        f.fill(inst, fw, tree);
         f
     }
 
-    #[allow(clippy::too_many_arguments)]
+    /// Makes this the flattening of `tree` ([`Flat::new`]), reusing the
+    /// buffers.
+    pub fn refill(&mut self, inst: &Instance, fw: &FailWords, tree: &PolicyTree) {
+        self.w = fw.w;
+        self.id.clear();
+        self.node.clear();
+        self.sets.clear();
+        self.mass.clear();
+        self.cost.clear();
+        self.parent_pos.clear();
+        self.up.clear();
+        self.size.clear();
+        self.fill(inst, fw, tree);
+    }
+
+    fn fill(&mut self, inst: &Instance, fw: &FailWords, tree: &PolicyTree) {
+        let all = inst.all_faults();
+        self.sets.extend((0..fw.w).map(|j| all.word(j)));
+        self.go(inst, fw, tree, tree.root(), 0, usize::MAX);
+    }
+
+    /// Flattens the subtree at `id`, whose set the caller has pushed onto
+    /// `sets` already (so that no set is allocated on the way down).
     fn go(
         &mut self,
         inst: &Instance,
         fw: &FailWords,
         tree: &PolicyTree,
         id: VertexId,
-        set: &[u64],
         parent: usize,
         up: usize,
     ) -> f64 {
@@ -139,22 +160,20 @@ impl Flat {
         let p = inst.probabilities();
         self.id.push(id);
         self.node.push(Node::Leaf(usize::MAX));
-        self.sets.extend_from_slice(set);
-        self.mass.push(mass_of(p, set.iter().copied()));
+        self.mass.push(mass_of(p, self.set(me).iter().copied()));
         self.cost.push(0.0);
         self.parent_pos.push(parent);
         self.up.push(up);
         self.size.push(1);
         let cost = match tree.get(id) {
             Some(&Vertex::Test { task, pass, fail }) => {
-                let fs = fw.of(task);
-                let ps: Vec<u64> = set.iter().zip(fs).map(|(a, b)| a & !b).collect();
-                let fl: Vec<u64> = set.iter().zip(fs).map(|(a, b)| a & b).collect();
                 let q = inst.after(parent, task);
                 let pi = self.id.len();
-                let cp = self.go(inst, fw, tree, pass, &ps, q, me);
+                self.push_child_set(fw, me, task, false);
+                let cp = self.go(inst, fw, tree, pass, q, me);
                 let fi = self.id.len();
-                let cf = self.go(inst, fw, tree, fail, &fl, q, me);
+                self.push_child_set(fw, me, task, true);
+                let cf = self.go(inst, fw, tree, fail, q, me);
                 self.node[me] = Node::Test {
                     task,
                     pass: pi,
@@ -175,6 +194,16 @@ impl Flat {
         self.cost[me] = cost;
         self.size[me] = self.id.len() - me;
         cost
+    }
+
+    /// Pushes the set of vertex `v`'s pass (or fail) child under `task`.
+    #[inline]
+    fn push_child_set(&mut self, fw: &FailWords, v: usize, task: usize, fail: bool) {
+        let flip = if fail { 0 } else { u64::MAX };
+        for j in 0..self.w {
+            let word = self.sets[v * self.w + j] & (fw.of(task)[j] ^ flip);
+            self.sets.push(word);
+        }
     }
 
     /// The number of vertices.
@@ -211,7 +240,15 @@ impl Flat {
 
     /// The tasks on the path from the root to v (v's own task excluded).
     pub fn path(&self, n_tasks: usize, v: usize) -> Vec<bool> {
-        let mut on = vec![false; n_tasks];
+        let mut on = Vec::new();
+        self.path_into(n_tasks, v, &mut on);
+        on
+    }
+
+    /// [`Flat::path`] into `on` (its buffer reused).
+    pub fn path_into(&self, n_tasks: usize, v: usize, on: &mut Vec<bool>) {
+        on.clear();
+        on.resize(n_tasks, false);
         let mut u = self.up[v];
         while u != usize::MAX {
             if let Node::Test { task, .. } = self.node[u] {
@@ -219,7 +256,6 @@ impl Flat {
             }
             u = self.up[u];
         }
-        on
     }
 
     /// v's subtree contribution when its parent is at position `parent`

@@ -362,7 +362,14 @@ fn visit_test(
         time,
         used,
         depth: f.depth + 1,
-        at: format!("{}.{side}", f.at),
+        at: {
+            // format!'s machinery cost more than the walk on small trees.
+            let mut at = String::with_capacity(f.at.len() + 1 + side.len());
+            at.push_str(&f.at);
+            at.push('.');
+            at.push_str(side);
+            at
+        },
     };
     Ok([
         child(fail, fs, used.clone(), "fail"),

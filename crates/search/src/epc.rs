@@ -83,10 +83,13 @@ fn small_key(w0: u64, w1: u64) -> u128 {
 
 impl Memo {
     fn new(w: usize) -> Memo {
+        // Room for the sets of a small instance's whole search (growing
+        // from empty rehashed five times on 10x10).
+        const START: usize = 64;
         if w <= 2 {
-            Memo::Small(FxHashMap::default())
+            Memo::Small(FxHashMap::with_capacity_and_hasher(START, Default::default()))
         } else {
-            Memo::Large(FxHashMap::default())
+            Memo::Large(FxHashMap::with_capacity_and_hasher(START, Default::default()))
         }
     }
 

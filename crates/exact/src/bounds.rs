@@ -402,7 +402,7 @@ impl<const W: usize> Renumbered<W> {
         let dominators = crate::dominance::dominators(
             n,
             np,
-            |q, i| c(q, i),
+            c,
             |a, b| t[a * np + b],
             &pos_of,
             &class,

@@ -87,9 +87,15 @@ impl Memo {
         // from empty rehashed five times on 10x10).
         const START: usize = 64;
         if w <= 2 {
-            Memo::Small(FxHashMap::with_capacity_and_hasher(START, Default::default()))
+            Memo::Small(FxHashMap::with_capacity_and_hasher(
+                START,
+                Default::default(),
+            ))
         } else {
-            Memo::Large(FxHashMap::with_capacity_and_hasher(START, Default::default()))
+            Memo::Large(FxHashMap::with_capacity_and_hasher(
+                START,
+                Default::default(),
+            ))
         }
     }
 

@@ -399,14 +399,8 @@ impl<const W: usize> Renumbered<W> {
         let t: Vec<f64> = (0..np * np).map(|x| inst.t(x / np, x % np)).collect();
         // Task i is entered from home or from a robotic task of another
         // class (one of its own class leaves it nothing to split).
-        let dominators = crate::dominance::dominators(
-            n,
-            np,
-            c,
-            |a, b| t[a * np + b],
-            &pos_of,
-            &class,
-        );
+        let dominators =
+            crate::dominance::dominators(n, np, c, |a, b| t[a * np + b], &pos_of, &class);
         let task_ret = pos_of
             .iter()
             .map(|&q| match q {

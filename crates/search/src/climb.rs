@@ -579,6 +579,57 @@ mod tests {
     }
 
     #[test]
+    fn resize_range_keeps_the_slots_before_and_after_the_range() {
+        let list = || (0..6).map(|x| vec![x]).collect::<Vec<Vec<i32>>>();
+        // Grow the range 2..4 to 4 slots: two empty ones after the kept two.
+        let mut grown = list();
+        resize_range(&mut grown, 2, 2, 4);
+        assert_eq!(
+            grown,
+            vec![
+                vec![0],
+                vec![1],
+                vec![2],
+                vec![3],
+                vec![],
+                vec![],
+                vec![4],
+                vec![5]
+            ]
+        );
+        // Shrink the range 1..5 to 1 slot.
+        let mut shrunk = list();
+        resize_range(&mut shrunk, 1, 4, 1);
+        assert_eq!(shrunk, vec![vec![0], vec![1], vec![5]]);
+        let mut same = list();
+        resize_range(&mut same, 3, 2, 2);
+        assert_eq!(same, list());
+    }
+
+    #[test]
+    fn a_refilled_flat_tree_equals_a_new_one() {
+        let inst = generate(&GeneratorConfig::new(12, 30, 3), 1).unwrap();
+        let fw = FailWords::new(&inst);
+        let mut epc = Epc::new(&inst);
+        let (t0, _) = epc.tree();
+        let c = climb(&inst, t0.clone(), Operators::default(), &mut epc, None);
+        assert!(c.stats.iterations > 0, "the climb moved");
+        let mut flat = Flat::new(&inst, &fw, &t0);
+        flat.refill(&inst, &fw, &c.tree);
+        let fresh = Flat::new(&inst, &fw, &c.tree);
+        assert_eq!(flat.len(), fresh.len());
+        assert_eq!(flat.id, fresh.id);
+        assert_eq!(flat.node, fresh.node);
+        assert_eq!(flat.sets, fresh.sets);
+        assert_eq!(flat.parent_pos, fresh.parent_pos);
+        assert_eq!((&flat.up, &flat.size), (&fresh.up, &fresh.size));
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&flat.mass), bits(&fresh.mass));
+        assert_eq!(bits(&flat.cost), bits(&fresh.cost));
+        assert_eq!(fresh.cost[0].to_bits(), c.value.to_bits());
+    }
+
+    #[test]
     fn a_passed_deadline_returns_the_start_tree_as_time_limited() {
         let inst = generate(&GeneratorConfig::new(20, 40, 5), 1).unwrap();
         let mut epc = Epc::new(&inst);

@@ -362,7 +362,14 @@ fn visit_test(
         time,
         used,
         depth: f.depth + 1,
-        at: format!("{}.{side}", f.at),
+        at: {
+            // format!'s machinery cost more than the walk on small trees.
+            let mut at = String::with_capacity(f.at.len() + 1 + side.len());
+            at.push_str(&f.at);
+            at.push('.');
+            at.push_str(side);
+            at
+        },
     };
     Ok([
         child(fail, fs, used.clone(), "fail"),
@@ -435,10 +442,13 @@ pub fn evaluate(instance: &Instance, tree: &PolicyTree) -> Result<Evaluation, Tr
         at: "tree".to_string(),
     }];
     while let Some(f) = stack.pop() {
-        let v = tree.vertices.get(f.id).ok_or(TreeError::DanglingVertex {
-            at: f.at.clone(),
-            id: f.id,
-        })?;
+        let v = tree
+            .vertices
+            .get(f.id)
+            .ok_or_else(|| TreeError::DanglingVertex {
+                at: f.at.clone(),
+                id: f.id,
+            })?;
         match *v {
             Vertex::Test { task, pass, fail } => {
                 stack.extend(visit_test(instance, tree, f, task, pass, fail)?);

@@ -171,6 +171,10 @@ pub(crate) struct Engine<'a, const W: usize> {
     pub cover_from_start: bool,
     /// The zone bound's buffers (the `zones` module).
     pub(crate) zone_state: crate::zones::ZoneState<W>,
+    /// The first step of a root search of the bound raising, as a share of
+    /// the gap (halved after a round at the memory limit that learnt
+    /// nothing the store keeps: the `store` module).
+    pub first_share: f64,
 }
 
 impl<'a, const W: usize> Engine<'a, W> {
@@ -202,6 +206,7 @@ impl<'a, const W: usize> Engine<'a, W> {
             cover_min: crate::cover::min_faults(root.len() as usize, b.n),
             cover_from_start: false,
             zone_state: Default::default(),
+            first_share: crate::raise::FIRST_SHARE,
         }
     }
 

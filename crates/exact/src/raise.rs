@@ -16,9 +16,9 @@ use std::time::Instant;
 // the smallest; at least MIN_STEP of the bound, and UNBOUNDED_STEP of it
 // without an incumbent. A root search quicker than 1/QUICK of the time
 // left widens the step, one slower than 1/SLOW narrows it.
-const FIRST_SHARE: f64 = 0.02;
+pub(crate) const FIRST_SHARE: f64 = 0.02;
 const MAX_SHARE: f64 = 0.2;
-const MIN_SHARE: f64 = 0.005;
+pub(crate) const MIN_SHARE: f64 = 0.005;
 const MIN_STEP: f64 = 0.001;
 const UNBOUNDED_STEP: f64 = 0.05;
 const QUICK: u32 = 40;
@@ -32,9 +32,16 @@ pub(crate) struct Stepper {
 
 impl Stepper {
     /// A stepper whose first search starts now.
+    #[cfg(test)]
     pub(crate) fn new() -> Self {
+        Self::starting_at(FIRST_SHARE)
+    }
+
+    /// A stepper whose first step is `share` of the gap (clamped to the
+    /// smallest and largest shares), its first search starting now.
+    pub(crate) fn starting_at(share: f64) -> Self {
         Stepper {
-            frac: FIRST_SHARE,
+            frac: share.clamp(MIN_SHARE, MAX_SHARE),
             last: Instant::now(),
         }
     }

@@ -18,7 +18,10 @@
 //!
 //! A round between two evictions that changed nothing the store keeps (no
 //! new set among the kept sizes, no kept value raised) would repeat
-//! itself: the search then stops with status `memory_limit`.
+//! itself: the next round's first target is then nearer the bound (its
+//! step halved, down to the bound raising's least share), and when even
+//! the least step learns nothing the search stops with status
+//! `memory_limit`.
 
 use crate::bits::Bits;
 use crate::engine::{set_bytes, sval_bytes, Abort, Answer, Engine, CAND_BYTES, EXACT};
@@ -43,7 +46,9 @@ pub(crate) struct Evictor {
 impl Evictor {
     /// Evicts all but the largest sets of `eng`'s store within `keep_bytes`;
     /// false (nothing changed) when the round since the last eviction
-    /// learnt nothing among the sets that were kept then.
+    /// learnt nothing among the sets that were kept then and its first
+    /// step was the least already (else the next round's first step is
+    /// halved).
     pub(crate) fn evict<const W: usize>(
         &mut self,
         eng: &mut Engine<'_, W>,
@@ -51,7 +56,10 @@ impl Evictor {
     ) -> bool {
         if let Some(before) = self.kept {
             if knowledge(eng, self.threshold) == before {
-                return false;
+                if eng.first_share <= crate::raise::MIN_SHARE {
+                    return false;
+                }
+                eng.first_share = (eng.first_share / 2.0).max(crate::raise::MIN_SHARE);
             }
         }
         let threshold = threshold(eng, keep_bytes);
@@ -170,5 +178,31 @@ pub(crate) fn resume<const W: usize>(
         } else {
             eng.solve(all, 0, budget, 0)
         };
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bounds::Renumbered;
+    use diagseq_core::generator::{generate, GeneratorConfig};
+
+    #[test]
+    fn a_round_that_learnt_nothing_halves_the_first_step_before_it_stops() {
+        let inst = generate(&GeneratorConfig::new(5, 6, 1), 1).unwrap();
+        let b = Renumbered::<1>::new(&inst);
+        let all = Bits::<1>::full(6);
+        let cfg = crate::ExactConfig::default();
+        let mut eng = Engine::<1>::new(&b, &cfg, std::time::Instant::now(), all);
+        let mut ev = Evictor::default();
+        // The first eviction always goes ahead; the store then never changes.
+        assert!(ev.evict(&mut eng, 1e9));
+        let first = eng.first_share;
+        assert!(ev.evict(&mut eng, 1e9));
+        assert_eq!(eng.first_share, first / 2.0);
+        assert!(ev.evict(&mut eng, 1e9));
+        assert_eq!(eng.first_share, crate::raise::MIN_SHARE);
+        assert!(!ev.evict(&mut eng, 1e9));
+        assert_eq!(ev.evictions, 3);
     }
 }

@@ -39,7 +39,7 @@ impl<const W: usize> Engine<'_, W> {
     pub fn raise_root(&mut self, all: Bits<W>, budget: f64) -> Answer {
         // Budget 0: only records the root, with its static bound.
         let mut lb = self.solve(all, 0, 0.0, 0).value();
-        let mut stepper = crate::raise::Stepper::new();
+        let mut stepper = crate::raise::Stepper::starting_at(self.first_share);
         loop {
             if self.abort.is_some() {
                 return Answer::AtLeast(lb);

@@ -52,7 +52,7 @@
 //! the zone terms raised). Measured on the ten seed-1 25x40 multi-fault
 //! instances (m = 2): see `results/bench/exact-multifault-25x40.txt`.
 //! Tried and left: the terms on every set of 16 faults or more, in the
-//! move bound's child bounds (branch `zones-try`): a sparse 25x40 proof
+//! move bound's child bounds (session 7, not kept): a sparse 25x40 proof
 //! expands 36 % fewer states but takes 1.12x the CPU.
 
 use crate::bits::Bits;

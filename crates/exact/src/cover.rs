@@ -484,4 +484,4 @@ fn make_feasible(s: &mut Scratch, nw: usize) -> f64 {
 
 #[cfg(test)]
 #[path = "cover_tests.rs"]
-mod tests;
+pub(crate) mod tests;

@@ -10,8 +10,21 @@ use diagseq_core::Instance;
 /// A small instance: single-fault at `density`, or its m = 2 expansion
 /// (its quotient when hypotheses share a signature).
 fn instance(n: usize, k: usize, seed: u64, density: f64, m2: bool) -> Instance {
+    instance_with(n, k, seed, density, m2, 0)
+}
+
+/// [`instance`] with `stationary` software tasks.
+pub(crate) fn instance_with(
+    n: usize,
+    k: usize,
+    seed: u64,
+    density: f64,
+    m2: bool,
+    stationary: usize,
+) -> Instance {
     let mut g = GeneratorConfig::new(n, k, seed);
     g.fail_density = density;
+    g.stationary = stationary;
     if m2 {
         let data = diagseq_core::multifault::generated(&g, 1, 2, 0.3).unwrap();
         let inst = Instance::new(data, Default::default()).unwrap().0;
@@ -27,7 +40,7 @@ fn instance(n: usize, k: usize, seed: u64, density: f64, m2: bool) -> Instance {
 }
 
 /// Random subsets of the faults (the full set first), from a fixed LCG.
-fn subsets<const W: usize>(k: usize, seed: u64, count: usize) -> Vec<Bits<W>> {
+pub(crate) fn subsets<const W: usize>(k: usize, seed: u64, count: usize) -> Vec<Bits<W>> {
     let mut x = seed.wrapping_mul(6364136223846793005).wrapping_add(1);
     let mut out = vec![Bits::<W>::full(k)];
     for _ in 1..count {
@@ -123,7 +136,7 @@ fn the_dual_is_feasible_below_the_cheapest_hitting_set_and_above_the_greedy() {
 }
 
 /// The exact W(F', j) by the engine with the cover bound off.
-fn exact_w<const W: usize>(b: &Renumbered<W>, set: Bits<W>, j: usize) -> f64 {
+pub(crate) fn exact_w<const W: usize>(b: &Renumbered<W>, set: Bits<W>, j: usize) -> f64 {
     let cfg = crate::ExactConfig::default();
     let mut eng = Engine::<W>::new(b, &cfg, std::time::Instant::now(), set);
     match eng.solve(set, j, f64::INFINITY, 0) {

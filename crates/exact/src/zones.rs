@@ -66,9 +66,6 @@ pub(crate) const MAX_ZONES: usize = 4;
 pub(crate) struct Zones {
     /// Per task: its zone, [`NO_ZONE`] for a stationary task.
     pub of_task: Vec<u8>,
-    /// How many zones.
-    #[allow(dead_code)]
-    pub count: usize,
 }
 
 /// A stationary task's zone.
@@ -198,7 +195,7 @@ impl<const W: usize> Renumbered<W> {
                 }
                 of_task[robotic[u]] = label[root] as u8;
             }
-            let zones = Zones { of_task, count };
+            let zones = Zones { of_task };
             self.zones = Some(zones.clone());
             let info = self.state_info(&all, &sw);
             let mut zs = ZoneState::<W>::default();

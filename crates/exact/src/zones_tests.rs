@@ -4,27 +4,14 @@
 //! optimum stays the brute-force one.
 
 use super::*;
-use crate::engine::{Answer, Engine};
+use crate::cover::tests::{exact_w, instance_with, subsets};
+use crate::engine::Engine;
 use crate::Switches;
-use diagseq_core::generator::{generate, GeneratorConfig};
 use diagseq_core::Instance;
 
-/// A small instance: single-fault at `density` (with `stationary` software
-/// tasks), or its m = 2 expansion (its quotient).
+/// A small instance with `stationary` software tasks (the cover tests').
 fn instance(n: usize, k: usize, seed: u64, density: f64, m2: bool, stationary: usize) -> Instance {
-    let mut g = GeneratorConfig::new(n, k, seed);
-    g.fail_density = density;
-    g.stationary = stationary;
-    if m2 {
-        let data = diagseq_core::multifault::generated(&g, 1, 2, 0.3).unwrap();
-        let inst = Instance::new(data, Default::default()).unwrap().0;
-        match inst.has_groups() {
-            true => inst.quotient().unwrap().0,
-            false => inst,
-        }
-    } else {
-        generate(&g, 1).unwrap()
-    }
+    instance_with(n, k, seed, density, m2, stationary)
 }
 
 /// Zones for a test: the derived ones if any, else every robotic task's
@@ -42,45 +29,7 @@ fn force_zones<const W: usize>(b: &mut Renumbered<W>, z: usize, derived: bool) {
             None => NO_ZONE,
         })
         .collect();
-    b.zones = Some(Zones { of_task, count: z });
-}
-
-/// Random subsets of at least 3 faults (the full set first), from an LCG.
-fn subsets<const W: usize>(k: usize, seed: u64, count: usize) -> Vec<Bits<W>> {
-    let mut x = seed.wrapping_mul(6364136223846793005).wrapping_add(1);
-    let mut out = vec![Bits::<W>::full(k)];
-    for _ in 1..count {
-        let mut s = Bits::<W>::EMPTY;
-        for f in 0..k {
-            x = x
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            if !(x >> 33).is_multiple_of(3) {
-                s.insert(f);
-            }
-        }
-        if s.len() >= 3 {
-            out.push(s);
-        }
-    }
-    out
-}
-
-/// The exact W(F', j), by the engine with the cover and zone bounds off.
-fn exact_w<const W: usize>(b: &Renumbered<W>, set: Bits<W>, j: usize) -> f64 {
-    let cfg = crate::ExactConfig {
-        switches: Switches {
-            cover_bound: false,
-            zone_bound: false,
-            ..Default::default()
-        },
-        ..Default::default()
-    };
-    let mut eng = Engine::<W>::new(b, &cfg, std::time::Instant::now(), set);
-    match eng.solve(set, j, f64::INFINITY, 0) {
-        Answer::Exact(v) => v,
-        a => panic!("no exact value: {a:?}"),
-    }
+    b.zones = Some(Zones { of_task });
 }
 
 #[test]
@@ -104,7 +53,10 @@ fn the_zones_found_in_the_durations_are_the_generators_instruments() {
                 );
             }
         }
-        assert_eq!(zones.count, 3);
+        let mut labels = zones.of_task.clone();
+        labels.sort_unstable();
+        labels.dedup();
+        assert_eq!(labels.len(), 3);
     }
 }
 

@@ -175,6 +175,10 @@ pub struct ExactArgs {
     /// cannot avoid).
     #[arg(long)]
     pub no_zone_bound: bool,
+    /// Exact: switch off the deferred candidate bounds (every candidate of a
+    /// new set gets its full static bound at once).
+    #[arg(long)]
+    pub no_lazy_bounds: bool,
 }
 
 impl ExactArgs {
@@ -194,6 +198,7 @@ impl ExactArgs {
             evict: !self.no_evict,
             dominance: !self.no_dominance,
             zone_bound: !self.no_zone_bound,
+            lazy_bounds: !self.no_lazy_bounds,
         }
     }
 
@@ -214,6 +219,7 @@ impl ExactArgs {
             (self.no_evict, "--no-evict"),
             (self.no_dominance, "--no-dominance"),
             (self.no_zone_bound, "--no-zone-bound"),
+            (self.no_lazy_bounds, "--no-lazy-bounds"),
         ]
         .into_iter()
         .filter_map(|(on, name)| on.then_some(name))

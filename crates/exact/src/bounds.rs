@@ -759,6 +759,33 @@ impl<const W: usize> Renumbered<W> {
         ret
     }
 
+    /// The part of a state's information that its children's static
+    /// bounds read (the splitting tasks' mask), the rest from its record
+    /// (`mass`, `ret`, `arr`, `peel`), without the depth terms' increments:
+    /// a cheaper, weaker [`Renumbered::fill_state_info`] for the deferred
+    /// bounds ([`Switches::lazy_bounds`]).
+    pub(crate) fn fill_light_info(
+        &self,
+        set: &Bits<W>,
+        (mass, ret, arr, peel): (f64, f64, f64, usize),
+        info: &mut StateInfo,
+    ) {
+        info.split_mask.clear();
+        info.split_mask.resize(self.n.div_ceil(64), 0);
+        for i in 0..self.n {
+            let fs = set.and(&self.fails[i]);
+            if fs != Bits::EMPTY && fs != *set {
+                info.split_mask[i / 64] |= 1 << (i % 64);
+            }
+        }
+        info.incr.clear();
+        info.mass = mass;
+        info.ret = ret;
+        info.arr = arr;
+        info.peel = peel;
+        info.size = set.len() as usize;
+    }
+
     /// The cheapest moves into the splitting tasks (the arrival and the
     /// depth terms' increments), the cover bound's entries, and the mass.
     #[inline]

@@ -66,7 +66,7 @@
 
 use crate::bits::Bits;
 use crate::bounds::{Renumbered, StateInfo};
-use crate::engine::{Engine, Rec, EXACT};
+use crate::engine::{Engine, Rec, EXACT, TASK};
 use std::cell::RefCell;
 
 /// Faults with at least this many minimal sets get the LP dual; the
@@ -279,7 +279,7 @@ impl<const W: usize> Engine<'_, W> {
             }
             for c in rec.off as usize..rec.off as usize + rec.len as usize {
                 let t = self.cand_task[c];
-                let i = (t & !EXACT) as usize;
+                let i = (t & TASK) as usize;
                 if t & EXACT != 0 || b.stationary(i) {
                     continue;
                 }

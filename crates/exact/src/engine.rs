@@ -35,6 +35,14 @@ use std::time::Instant;
 /// The task field's flag: C(F, task) is exact.
 pub(crate) const EXACT: u16 = 1 << 15;
 
+/// The task field's flag: `cand_value` is the deferred (cheap) bound of
+/// [`Switches::lazy_bounds`], refined when the candidate is first about to
+/// be searched.
+pub(crate) const LAZY: u16 = 1 << 14;
+
+/// The task field's task bits.
+pub(crate) const TASK: u16 = !(EXACT | LAZY);
+
 /// Where a set's candidates live in the arenas.
 #[derive(Clone, Copy)]
 pub(crate) struct Rec {
@@ -129,6 +137,8 @@ pub(crate) struct Counters {
     pub similarity_raises: u64,
     pub dominated: u64,
     pub child_prunes: u64,
+    /// Deferred candidate bounds made full ([`Switches::lazy_bounds`]).
+    pub refined: u64,
 }
 
 pub(crate) struct Engine<'a, const W: usize> {
@@ -160,6 +170,10 @@ pub(crate) struct Engine<'a, const W: usize> {
     pub trace: Vec<crate::TracePoint>,
     /// Scratch for a new record's state information.
     info: Option<Box<crate::bounds::StateInfo>>,
+    /// p_k log2 p_k per fault (the deferred bounds' entropy terms).
+    pub plogp: Vec<f64>,
+    /// Spare state information for the visits that refine deferred bounds.
+    spare_infos: Vec<crate::bounds::StateInfo>,
     /// Scratch for a new record's distinct splits.
     splits: Splits<W>,
     /// The sets whose cover floors were applied (the `cover` module).
@@ -201,6 +215,12 @@ impl<'a, const W: usize> Engine<'a, W> {
             trace: Vec::new(),
             switch_at: None,
             info: None,
+            spare_infos: Vec::new(),
+            plogp: b
+                .p
+                .iter()
+                .map(|&p| if p > 0.0 { p * p.log2() } else { 0.0 })
+                .collect(),
             splits: Splits::default(),
             covered: Default::default(),
             cover_min: crate::cover::min_faults(root.len() as usize, b.n),
@@ -346,11 +366,36 @@ impl<'a, const W: usize> Engine<'a, W> {
         let mut found = false;
         // The least lower bound over the candidates not below the budget.
         let mut rest = f64::INFINITY;
+        // This visit's state information, filled when a deferred bound is
+        // first refined.
+        let mut vinfo: Option<crate::bounds::StateInfo> = None;
         for oi in 0..order.len() {
             if self.sw.child_ordering {
                 select_least(&mut order, oi);
             }
-            let (key, idx) = order[oi];
+            let (mut key, mut idx) = order[oi];
+            // A deferred bound about to be tried is made full first (it
+            // may then lose its place, or be pruned).
+            while key < best && self.cand_task[rec.off as usize + idx as usize] & LAZY != 0 {
+                let info = vinfo.get_or_insert_with(|| {
+                    let mut info = self.spare_infos.pop().unwrap_or_default();
+                    let peel = match rec.peel {
+                        u16::MAX => usize::MAX,
+                        p => p as usize,
+                    };
+                    self.b
+                        .fill_light_info(&set, (rec.mass, rec.ret, rec.arr, peel), &mut info);
+                    info
+                });
+                let c = rec.off as usize + idx as usize;
+                self.refine(&set, c, info);
+                let i = (self.cand_task[c] & TASK) as usize;
+                order[oi].0 = rec.mass * self.b.cost(j, i) + self.known(&set, j, c).0;
+                if self.sw.child_ordering {
+                    select_least(&mut order, oi);
+                }
+                (key, idx) = order[oi];
+            }
             if key >= best {
                 self.counters.candidate_prunes += 1;
                 rest = rest.min(key);
@@ -371,6 +416,9 @@ impl<'a, const W: usize> Engine<'a, W> {
             }
         }
         self.order[depth] = order;
+        if let Some(info) = vinfo {
+            self.spare_infos.push(info);
+        }
         if self.abort.is_some() {
             return Answer::AtLeast(lb0);
         }
@@ -398,14 +446,16 @@ impl<'a, const W: usize> Engine<'a, W> {
             let end = off + rec.len as usize;
             let (tasks, values) = (&self.cand_task[off..end], &self.cand_value[off..end]);
             order.extend(
-                tasks.iter().zip(values).enumerate().map(|(x, (&t, &v))| {
-                    (rec.mass * b.cost(j, (t & !EXACT) as usize) + v, x as u16)
-                }),
+                tasks
+                    .iter()
+                    .zip(values)
+                    .enumerate()
+                    .map(|(x, (&t, &v))| (rec.mass * b.cost(j, (t & TASK) as usize) + v, x as u16)),
             );
             return;
         }
         for c in off..off + rec.len as usize {
-            let i = (self.cand_task[c] & !EXACT) as usize;
+            let i = (self.cand_task[c] & TASK) as usize;
             let known = if self.sw.cache {
                 let (v, exact) = self.known(set, j, c);
                 if b.stationary(i) && !exact && !self.sval.contains_key(&(*set, j as u32, i as u16))
@@ -445,7 +495,7 @@ impl<'a, const W: usize> Engine<'a, W> {
         depth: usize,
     ) -> Answer {
         let b = self.b;
-        let i = (self.cand_task[c] & !EXACT) as usize;
+        let i = (self.cand_task[c] & TASK) as usize;
         let base = rec.mass * b.cost(j, i);
         if self.sw.cache && self.known(set, j, c).1 {
             return Answer::Exact(key);

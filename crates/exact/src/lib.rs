@@ -173,16 +173,22 @@ pub struct Switches {
     /// zones of cheap moves (instruments, found in the durations) that a
     /// fault's path cannot avoid (see the `zones` module).
     pub zone_bound: bool,
+    /// Deferred candidate bounds: a new set's robotic candidates get a
+    /// cheap bound (the children's moves and a Huffman term shared by both
+    /// sides) and their full static bound only when a search is about to
+    /// try them (most never are: pruned by the cheap bound alone).
+    pub lazy_bounds: bool,
 }
 
 impl Switches {
     /// How many switches [`Switches::combination`] varies.
-    pub const TOGGLES: u32 = 12;
+    pub const TOGGLES: u32 = 13;
 
     /// One combination of the switches, for tests that try them all: bit b
     /// of `mask` sets the b-th switch in the order incumbent, move_bound,
     /// huffman_bound, child_ordering, cache, terminal, cover_bound,
-    /// bound_raising, split_bound, similarity, dominance, zone_bound;
+    /// bound_raising, split_bound, similarity, dominance, zone_bound,
+    /// lazy_bounds;
     /// `evict` stays on
     /// (it acts only at a memory limit).
     pub fn combination(mask: u32) -> Switches {
@@ -200,6 +206,7 @@ impl Switches {
             similarity: on(9),
             dominance: on(10),
             zone_bound: on(11),
+            lazy_bounds: on(12),
             evict: true,
         }
     }
@@ -221,6 +228,7 @@ impl Default for Switches {
             evict: true,
             dominance: true,
             zone_bound: true,
+            lazy_bounds: true,
         }
     }
 }
@@ -283,6 +291,10 @@ pub struct ExactStats {
     /// Candidates not searched because their children's bounds at the
     /// position reached the budget.
     pub child_prunes: u64,
+    /// Deferred candidate bounds made full before a search tried the
+    /// candidate ([`Switches::lazy_bounds`]; the rest of
+    /// `candidates_stored` kept their cheap bound).
+    pub lazy_refined: u64,
     /// Root searches of the bound raising (1 without it).
     pub root_searches: u64,
     /// Evictions at the memory limit ([`Switches::evict`]).
@@ -446,6 +458,7 @@ fn stats_of<const W: usize>(eng: &Engine<'_, W>, evictor: &store::Evictor) -> Ex
         similarity_raises: c.similarity_raises,
         dominated_candidates: c.dominated,
         child_prunes: c.child_prunes,
+        lazy_refined: c.refined,
         root_searches: eng.trace.len().max(1) as u64,
         evictions: evictor.evictions,
         sets_evicted: evictor.sets_dropped,

@@ -16,7 +16,7 @@
 //! ones its lookups cost more time than the states it saves.
 
 use crate::bits::Bits;
-use crate::engine::{Engine, EXACT};
+use crate::engine::{Engine, TASK};
 
 impl<const W: usize> Engine<'_, W> {
     /// Whether task `i` splits `set`.
@@ -45,11 +45,11 @@ impl<const W: usize> Engine<'_, W> {
             // tasks are among the set's.
             let (mut x, end) = (r.off as usize, (r.off + r.len as u32) as usize);
             for c in off..off + len {
-                let i = self.cand_task[c] & !EXACT;
-                while x < end && (self.cand_task[x] & !EXACT) < i {
+                let i = self.cand_task[c] & TASK;
+                while x < end && (self.cand_task[x] & TASK) < i {
                     x += 1;
                 }
-                let known = if x < end && (self.cand_task[x] & !EXACT) == i {
+                let known = if x < end && (self.cand_task[x] & TASK) == i {
                     self.cand_value[x]
                 } else if self.task_splits(&sub, i as usize) {
                     // Splits the subset, but dominated there: nothing known.

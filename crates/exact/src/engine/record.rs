@@ -2,7 +2,7 @@
 //! what the store knows of each candidate since, and the children's bounds
 //! during a visit.
 
-use super::{Abort, Engine, Rec, EXACT};
+use super::{Abort, Engine, Rec, EXACT, LAZY, TASK};
 use crate::bits::Bits;
 use crate::bounds::StateInfo;
 use rustc_hash::FxHashMap;
@@ -54,9 +54,25 @@ impl<const W: usize> Engine<'_, W> {
         }
         let off = self.cand_value.len() as u32;
         self.splits.clear();
+        // Deferred bounds: the Huffman cost of the set, shared by every
+        // candidate's cheap bound.
+        let lazy = self.lazy_ok();
+        let whole = if lazy {
+            let mut pl = 0.0;
+            set.for_each(|k| pl += self.plogp[k]);
+            (b.huffman_of_len(set, info.size, &[], usize::MAX).1, pl)
+        } else {
+            (0.0, 0.0)
+        };
         for &i in &info.split_tasks {
             if self.sw.dominance && !b.stationary(i) && b.dominated(set, i) {
                 self.counters.dominated += 1;
+                continue;
+            }
+            if lazy && !b.stationary(i) {
+                let v = self.cheap_candidate_bound(set, i, &info, whole);
+                self.cand_value.push(v);
+                self.cand_task.push(i as u16 | LAZY);
                 continue;
             }
             let v = if b.stationary(i) {
@@ -84,6 +100,98 @@ impl<const W: usize> Engine<'_, W> {
         self.memo.insert(*set, rec);
         self.info = Some(info);
         Some(rec)
+    }
+
+    /// Whether new records defer their robotic candidates' bounds
+    /// ([`crate::Switches::lazy_bounds`]): with the store, the move and
+    /// Huffman bounds, and no split classes (whose shared splits are
+    /// priced once per record anyway).
+    fn lazy_ok(&self) -> bool {
+        let sw = &self.sw;
+        sw.lazy_bounds
+            && sw.cache
+            && sw.move_bound
+            && sw.huffman_bound
+            && !self.b.shared_classes
+            && self.b.n < LAZY as usize
+    }
+
+    /// The cheap bound of a robotic candidate's C(F, i), a lower bound of
+    /// its static bound ([`Engine::robotic_candidate_bound`]): sides of
+    /// one or two faults exactly; the larger sides together pay their
+    /// mass times (first + ret - arr) plus arr times their Huffman costs,
+    /// whose sum is at least H(F) - P(F) less the small sides' (a split
+    /// of F into A and B followed by Huffman trees is a tree over F, so
+    /// P(F) + H(A) + H(B) >= H(F)) and at least the sum of the sides'
+    /// entropy bounds P(S) log2 P(S) - sum_{k in S} p_k log2 p_k
+    /// (Shannon); the depth terms are left out. `whole`: H(F) and
+    /// sum_{k in F} p_k log2 p_k.
+    fn cheap_candidate_bound(
+        &mut self,
+        set: &Bits<W>,
+        i: usize,
+        info: &StateInfo,
+        whole: (f64, f64),
+    ) -> f64 {
+        let b = self.b;
+        let fs = set.and(&b.fails[i]);
+        let nf = fs.len() as usize;
+        let (mut mass_f, mut pl_f) = (0.0, 0.0);
+        fs.for_each(|k| {
+            mass_f += b.p[k];
+            pl_f += self.plogp[k];
+        });
+        let sides = [
+            (mass_f, pl_f, nf),
+            (info.mass - mass_f, whole.1 - pl_f, info.size - nf),
+        ];
+        let mut entropy = 0.0;
+        for (m, pl, n) in sides {
+            if n >= 3 || (n == 2 && !self.sw.terminal) {
+                entropy += (m * m.max(f64::MIN_POSITIVE).log2() - pl).max(0.0);
+            }
+        }
+        let pos = b.after(0, i);
+        let (mut exact, mut small_mass, mut small_h, mut big_sides) = (0.0, 0.0, 0.0, 0);
+        for (g, n) in [(fs, nf), (set.and_not(&fs), info.size - nf)] {
+            if n >= 3 || (n == 2 && !self.sw.terminal) {
+                big_sides += 1;
+            } else if n == 1 {
+                let p = b.p[g.first()];
+                exact += p * b.ret(pos);
+                small_mass += p;
+            } else if n == 2 && self.sw.terminal {
+                self.counters.terminal += 1;
+                exact += b.pair(&g, pos).0;
+                let m = b.mass(&g);
+                small_mass += m;
+                small_h += m;
+            }
+        }
+        if big_sides == 0 {
+            return exact;
+        }
+        let big_mass = info.mass - small_mass;
+        let (first, ret) = b.child_moves(i, info, None);
+        // Less a margin for the rounding of the sums taken apart.
+        let depth = (whole.0 - info.mass - small_h).max(entropy * (1.0 - 1e-9));
+        let big = big_mass * (first + ret - info.arr) + info.arr * depth.max(0.0);
+        exact + big.max(0.0)
+    }
+
+    /// Makes candidate `c`'s deferred bound full: the static bound of
+    /// [`Engine::robotic_candidate_bound`] with what the store knows of
+    /// its children now (`info`: its set's state information).
+    pub(super) fn refine(&mut self, set: &Bits<W>, c: usize, info: &StateInfo) {
+        let i = (self.cand_task[c] & TASK) as usize;
+        let fs = set.and(&self.b.fails[i]);
+        let nf = fs.len() as usize;
+        let mut moves = None;
+        let v = self.plain_side(&fs, nf, i, info, &mut moves)
+            + self.plain_side(&set.and_not(&fs), info.size - nf, i, info, &mut moves);
+        self.cand_value[c] = self.cand_value[c].max(v);
+        self.cand_task[c] &= !LAZY;
+        self.counters.refined += 1;
     }
 
     /// The static bound of a robotic candidate's C(F, i) (the sum of
@@ -227,7 +335,7 @@ impl<const W: usize> Engine<'_, W> {
     #[inline(always)]
     pub fn known(&self, set: &Bits<W>, j: usize, c: usize) -> (f64, bool) {
         let t = self.cand_task[c];
-        let i = t & !EXACT;
+        let i = t & TASK;
         if self.b.stationary(i as usize) {
             return self.known_stationary(set, j, c, i);
         }
@@ -246,7 +354,7 @@ impl<const W: usize> Engine<'_, W> {
     /// lower bound (kept if higher) or the exact value.
     #[inline]
     pub(super) fn learn(&mut self, set: &Bits<W>, j: usize, c: usize, v: f64, exact: bool) {
-        let i = self.cand_task[c] & !EXACT;
+        let i = self.cand_task[c] & TASK;
         if self.b.stationary(i as usize) {
             let e = self
                 .sval
@@ -259,7 +367,7 @@ impl<const W: usize> Engine<'_, W> {
             }
         } else if exact {
             self.cand_value[c] = v;
-            self.cand_task[c] |= EXACT;
+            self.cand_task[c] = (self.cand_task[c] | EXACT) & !LAZY;
         } else {
             self.cand_value[c] = self.cand_value[c].max(v);
         }
@@ -267,9 +375,7 @@ impl<const W: usize> Engine<'_, W> {
 
     pub(crate) fn lb_any(&self, off: usize, len: usize, mass: f64) -> f64 {
         (off..off + len)
-            .map(|c| {
-                mass * self.b.min_in[(self.cand_task[c] & !EXACT) as usize] + self.cand_value[c]
-            })
+            .map(|c| mass * self.b.min_in[(self.cand_task[c] & TASK) as usize] + self.cand_value[c])
             .fold(f64::INFINITY, f64::min)
     }
 
@@ -300,7 +406,7 @@ impl<const W: usize> Engine<'_, W> {
         let b = self.b;
         let (off, len) = (parent.off as usize, parent.len as usize);
         let first = (off..off + len)
-            .map(|c| (self.cand_task[c] & !EXACT) as usize)
+            .map(|c| (self.cand_task[c] & TASK) as usize)
             .filter(|&o| b.class[o] != b.class[i])
             .map(|o| b.cost(pos, o))
             .fold(f64::INFINITY, f64::min);
@@ -329,14 +435,14 @@ impl<const W: usize> Engine<'_, W> {
                 tasks
                     .iter()
                     .zip(values)
-                    .map(|(&t, &v)| r.mass * b.cost(j, (t & !EXACT) as usize) + v)
+                    .map(|(&t, &v)| r.mass * b.cost(j, (t & TASK) as usize) + v)
                     .fold(f64::INFINITY, f64::min),
             );
         }
         Some(
             (off..off + len)
                 .map(|c| {
-                    let i = (self.cand_task[c] & !EXACT) as usize;
+                    let i = (self.cand_task[c] & TASK) as usize;
                     r.mass * self.b.cost(j, i) + self.known(set, j, c).0
                 })
                 .fold(f64::INFINITY, f64::min),

@@ -1,7 +1,7 @@
 //! The root: the anytime bound (iterative bound raising, the trace) and
 //! the rebuild of the tree from the store.
 
-use super::{Answer, Engine, EXACT};
+use super::{Answer, Engine, TASK};
 use crate::bits::Bits;
 use diagseq_core::{PolicyTree, TreeBuilder, VertexId};
 
@@ -64,7 +64,7 @@ impl<const W: usize> Engine<'_, W> {
         let r = self.memo.get(set)?;
         let mut best: Option<(f64, usize, bool)> = None;
         for c in r.off as usize..r.off as usize + r.len as usize {
-            let i = (self.cand_task[c] & !EXACT) as usize;
+            let i = (self.cand_task[c] & TASK) as usize;
             let (known, exact) = self.known(set, j, c);
             let v = r.mass * self.b.cost(j, i) + known;
             let better = match best {
@@ -90,7 +90,7 @@ impl<const W: usize> Engine<'_, W> {
         (r.off as usize..r.off as usize + r.len as usize)
             .filter(|&c| self.known(&all, 0, c).1)
             .map(|c| {
-                let i = (self.cand_task[c] & !EXACT) as usize;
+                let i = (self.cand_task[c] & TASK) as usize;
                 (r.mass * self.b.cost(0, i) + self.known(&all, 0, c).0, i)
             })
             .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)))

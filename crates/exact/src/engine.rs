@@ -172,6 +172,8 @@ pub(crate) struct Engine<'a, const W: usize> {
     info: Option<Box<crate::bounds::StateInfo>>,
     /// p_k log2 p_k per fault (the deferred bounds' entropy terms).
     pub plogp: Vec<f64>,
+    /// The table of the deferred bounds' `log2_below`.
+    log2_table: Vec<f64>,
     /// Spare state information for the visits that refine deferred bounds.
     spare_infos: Vec<crate::bounds::StateInfo>,
     /// Scratch for a new record's distinct splits.
@@ -216,6 +218,7 @@ impl<'a, const W: usize> Engine<'a, W> {
             switch_at: None,
             info: None,
             spare_infos: Vec::new(),
+            log2_table: record::log2_table(),
             plogp: b
                 .p
                 .iter()

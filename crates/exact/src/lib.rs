@@ -62,6 +62,20 @@
 //! found in the durations and added to the cover floors (the `zones`
 //! module).
 //!
+//! Deferred candidate bounds ([`Switches::lazy_bounds`], on; statistic
+//! `lazy_refined`): a new set's robotic candidates are recorded with a
+//! cheap bound of C(F, i) — its sides of one or two faults exactly, the
+//! larger sides' moves, and arr times the larger of H(F) - P(F) (a split
+//! followed by Huffman trees is a tree over F, so H(A) + H(B) >= H(F) -
+//! P(F)) and the sides' entropy bounds — that needs no look-up in the
+//! store and no Huffman merge per side. A candidate's full static bound
+//! (the store's knowledge of its children, their own Huffman costs) is
+//! computed only when a search is about to try it; the cheap bound alone
+//! prunes the others. On plain 40x80 instances 80-85 % of the candidates
+//! never need the full bound; the proof of 60x120 (seed 1, first instance)
+//! falls from 108 s to 58 s (the module `engine::record`; the cheap bound
+//! is at most the static one, a test checks it on 2,000+ candidates).
+//!
 //! Anytime bound ([`Switches::bound_raising`], on): under a time limit the
 //! plain depth-first search has the first half (or
 //! [`ExactConfig::raise_after`]); if it has not finished, the root is

@@ -58,9 +58,7 @@ impl<const W: usize> Engine<'_, W> {
         // candidate's cheap bound.
         let lazy = self.lazy_ok();
         let whole = if lazy {
-            let mut pl = 0.0;
-            set.for_each(|k| pl += self.plogp[k]);
-            (b.huffman_of_len(set, info.size, &[], usize::MAX).1, pl)
+            self.whole_terms(set, info.size)
         } else {
             (0.0, 0.0)
         };
@@ -148,7 +146,7 @@ impl<const W: usize> Engine<'_, W> {
         let mut entropy = 0.0;
         for (m, pl, n) in sides {
             if n >= 3 || (n == 2 && !self.sw.terminal) {
-                entropy += (m * m.max(f64::MIN_POSITIVE).log2() - pl).max(0.0);
+                entropy += (m * log2_below(m, &self.log2_table) - pl).max(0.0);
             }
         }
         let pos = b.after(0, i);
@@ -177,6 +175,14 @@ impl<const W: usize> Engine<'_, W> {
         let depth = (whole.0 - info.mass - small_h).max(entropy * (1.0 - 1e-9));
         let big = big_mass * (first + ret - info.arr) + info.arr * depth.max(0.0);
         exact + big.max(0.0)
+    }
+
+    /// The set-wide terms of [`Engine::cheap_candidate_bound`] for a set of
+    /// `size` faults: its Huffman cost H(F) and sum_{k in F} p_k log2 p_k.
+    fn whole_terms(&self, set: &Bits<W>, size: usize) -> (f64, f64) {
+        let mut pl = 0.0;
+        set.for_each(|k| pl += self.plogp[k]);
+        (self.b.huffman_of_len(set, size, &[], usize::MAX).1, pl)
     }
 
     /// Makes candidate `c`'s deferred bound full: the static bound of
@@ -478,5 +484,108 @@ impl<const W: usize> Engine<'_, W> {
             }
         }
         self.b.child_lower_bound(set, i, parent, &self.sw, j)
+    }
+}
+
+/// Segments of the mantissa in [`log2_below`]'s table.
+const LOG2_SEGMENTS: usize = 256;
+
+/// The table of [`log2_below`]: log2(1 + s / 256) for s = 0..=256.
+pub(super) fn log2_table() -> Vec<f64> {
+    (0..=LOG2_SEGMENTS)
+        .map(|s| (1.0 + s as f64 / LOG2_SEGMENTS as f64).log2())
+        .collect()
+}
+
+/// A lower bound of log2(x) for x > 0, cheaper than `log2`: the exponent
+/// plus the chord of log2 over the mantissa's 1/256 segment (below the
+/// concave curve, by at most 3e-6), less a margin for rounding.
+#[inline]
+pub(super) fn log2_below(x: f64, table: &[f64]) -> f64 {
+    if !(x >= f64::MIN_POSITIVE) || !x.is_finite() || table.len() != LOG2_SEGMENTS + 1 {
+        return x.log2();
+    }
+    let bits = x.to_bits();
+    let e = ((bits >> 52) & 0x7ff) as i64 - 1023;
+    let mant = bits & ((1u64 << 52) - 1);
+    let s = (mant >> 44) as usize;
+    let frac = (mant & ((1u64 << 44) - 1)) as f64 / (1u64 << 44) as f64;
+    let (lo, hi) = (table[s], table[s + 1]);
+    e as f64 + lo + (hi - lo) * frac - 1e-9
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{log2_below, log2_table};
+    use crate::bounds::Renumbered;
+    use crate::cover::tests::{exact_w, instance_with, subsets};
+    use crate::engine::Engine;
+    use crate::{ExactConfig, Switches};
+
+    #[test]
+    fn the_deferred_bound_is_at_most_the_static_bound_and_the_exact_cost() {
+        // Sparse, dense and m = 2 instances, random sets, every robotic
+        // candidate: cheap <= static <= C(F, i).
+        let (mut checked, mut ratio) = (0usize, 0.0);
+        for seed in 0..150u64 {
+            let density = [0.1, 0.3, 0.5][seed as usize % 3];
+            let m2 = seed % 2 == 1;
+            let (n, k) = if m2 { (6, 5) } else { (7, 9) };
+            let inst = instance_with(n, k, seed, density, m2, (seed % 5 == 4) as usize);
+            let b = Renumbered::<1>::new(&inst);
+            let sw = Switches::default();
+            let cfg = ExactConfig::default();
+            for set in subsets::<1>(b.p.len(), seed, 6) {
+                let mut eng = Engine::<1>::new(&b, &cfg, std::time::Instant::now(), set);
+                let info = b.state_info(&set, &sw);
+                let whole = eng.whole_terms(&set, info.size);
+                for &i in &info.split_tasks {
+                    if b.stationary(i) {
+                        continue;
+                    }
+                    let cheap = eng.cheap_candidate_bound(&set, i, &info, whole);
+                    let full = eng.robotic_candidate_bound(&set, i, &info);
+                    let fails = &b.fails[i];
+                    let q = b.after(0, i);
+                    let c = exact_w(&b, set.and_not(fails), q) + exact_w(&b, set.and(fails), q);
+                    assert!(
+                        cheap <= full * (1.0 + 1e-12) + 1e-12,
+                        "seed {seed}: cheap {cheap} > static {full}"
+                    );
+                    assert!(
+                        full <= c * (1.0 + 1e-9) + 1e-12,
+                        "seed {seed}: {full} > C {c}"
+                    );
+                    if full > 0.0 {
+                        ratio += cheap / full;
+                        checked += 1;
+                    }
+                }
+            }
+        }
+        assert!(checked > 2000, "{checked}");
+        // Close enough to prune most candidates without the full bound.
+        let mean = ratio / checked as f64;
+        assert!(mean > 0.8, "mean cheap / static {mean}");
+    }
+
+    #[test]
+    fn log2_below_is_a_close_lower_bound_of_log2() {
+        let table = log2_table();
+        let mut x = 1e-300_f64;
+        let mut worst = 0.0_f64;
+        while x < 1e300 {
+            for f in [1.0, 1.0001, 1.3, 1.5, 1.7777, 1.99999] {
+                let y = x * f;
+                let (lb, exact) = (log2_below(y, &table), y.log2());
+                assert!(lb <= exact, "{y}: {lb} > {exact}");
+                worst = worst.max(exact - lb);
+            }
+            x *= 1.37;
+        }
+        assert!(worst < 1e-5, "worst gap {worst}");
+        // Zero and subnormals take the exact path.
+        assert_eq!(log2_below(0.0, &table), f64::NEG_INFINITY);
+        assert_eq!(log2_below(1e-310, &table), 1e-310_f64.log2());
     }
 }

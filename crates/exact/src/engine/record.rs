@@ -502,7 +502,8 @@ pub(super) fn log2_table() -> Vec<f64> {
 /// concave curve, by at most 3e-6), less a margin for rounding.
 #[inline]
 pub(super) fn log2_below(x: f64, table: &[f64]) -> f64 {
-    if !(x >= f64::MIN_POSITIVE) || !x.is_finite() || table.len() != LOG2_SEGMENTS + 1 {
+    let normal = x.is_normal() && x > 0.0;
+    if !normal || table.len() != LOG2_SEGMENTS + 1 {
         return x.log2();
     }
     let bits = x.to_bits();

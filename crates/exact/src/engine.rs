@@ -118,6 +118,9 @@ pub(crate) enum Abort {
     /// The depth-first phase's share of the time limit is over: the bound
     /// raising takes over (not a stop).
     Switch,
+    /// A root search of the bound raising has had its share of the time
+    /// left: the raising retries with a smaller step (not a stop).
+    Step,
     Memory,
     Interrupt,
 }
@@ -166,6 +169,9 @@ pub(crate) struct Engine<'a, const W: usize> {
     order: Vec<Vec<(f64, u16)>>,
     /// When the plain depth-first search hands over to the bound raising.
     pub switch_at: Option<Instant>,
+    /// When the root search in progress of the bound raising has had its
+    /// share of the time left ([`Abort::Step`]).
+    pub step_deadline: Option<Instant>,
     /// The anytime trace: a point per root search (see [`crate::TracePoint`]).
     pub trace: Vec<crate::TracePoint>,
     /// Scratch for a new record's state information.
@@ -173,7 +179,7 @@ pub(crate) struct Engine<'a, const W: usize> {
     /// p_k log2 p_k per fault (the deferred bounds' entropy terms).
     pub plogp: Vec<f64>,
     /// The table of the deferred bounds' `log2_below`.
-    log2_table: Vec<f64>,
+    log2_table: &'static [f64],
     /// Spare state information for the visits that refine deferred bounds.
     spare_infos: Vec<crate::bounds::StateInfo>,
     /// Scratch for a new record's distinct splits.
@@ -216,6 +222,7 @@ impl<'a, const W: usize> Engine<'a, W> {
             order: Vec::new(),
             trace: Vec::new(),
             switch_at: None,
+            step_deadline: None,
             info: None,
             spare_infos: Vec::new(),
             log2_table: record::log2_table(),
@@ -284,6 +291,11 @@ impl<'a, const W: usize> Engine<'a, W> {
             if self.switch_at.is_some_and(|d| now >= d) {
                 self.switch_at = None;
                 self.abort = Some(Abort::Switch);
+                return true;
+            }
+            if self.step_deadline.is_some_and(|d| now >= d) {
+                self.step_deadline = None;
+                self.abort = Some(Abort::Step);
                 return true;
             }
             if self.control.progress.is_some() && now >= self.next_report {

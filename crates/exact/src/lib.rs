@@ -81,7 +81,8 @@
 //! [`ExactConfig::raise_after`]); if it has not finished, the root is
 //! searched again with budgets rising from its bound towards the incumbent
 //! (steps of 0.5 % to 20 % of the remaining gap, adapted to how long
-//! each search takes: the `raise` module). A search below a target T
+//! each search takes, a search that overruns a quarter of the time left
+//! stopped and followed by a smaller step: the `raise` module). A search below a target T
 //! either finds the optimum or proves V >= T, and the store keeps what each
 //! step learnt, so the global bound rises after every step.
 //! [`solve_traced`] returns the bound and the incumbent over time (a point

@@ -8,7 +8,11 @@
 //! (up to a fifth) after a root search that took less than 1/40 of the
 //! time left and halves (down to 0.5 %) after one that took more than 1/8.
 //! Every target is above the bound, so each finished search still raises
-//! it; the step only changes how often.
+//! it; the step only changes how often. A search that has not finished
+//! after a quarter of the time left stops (what it learnt stays in the
+//! store, all of it valid bounds) and the next one aims a quarter as far:
+//! before, at 100x200 one overlong step could take the last 30 s and leave
+//! the bound where it was (seed 1, instance 1, 60 s: bound 7.73, now 8.11).
 
 use std::time::Instant;
 
@@ -23,6 +27,9 @@ const MIN_STEP: f64 = 0.001;
 const UNBOUNDED_STEP: f64 = 0.05;
 const QUICK: u32 = 40;
 const SLOW: u32 = 8;
+/// A root search stops after 1/STEP_SLICE of the time left (then the
+/// step is quartered and the next search starts from what it learnt).
+pub(crate) const STEP_SLICE: u32 = 4;
 
 /// The adaptive step (module docs).
 pub(crate) struct Stepper {
@@ -44,6 +51,12 @@ impl Stepper {
             frac: share.clamp(MIN_SHARE, MAX_SHARE),
             last: Instant::now(),
         }
+    }
+
+    /// A root search overran its share of the time: the next step is a
+    /// quarter (at least the smallest share).
+    pub(crate) fn overran(&mut self) {
+        self.frac = (self.frac * 0.25).max(MIN_SHARE);
     }
 
     /// The next step above `lb` towards `ub`, after a root search that
@@ -90,6 +103,16 @@ mod tests {
             s.step(10.0, 20.0, past);
         }
         assert!((s.step(10.0, 20.0, past) - 0.05).abs() < 1e-12);
+        // A search that overran its slice: a quarter, down to the least.
+        let mut s = Stepper::starting_at(0.2);
+        s.overran();
+        let far = Some(Instant::now() + Duration::from_secs(3600));
+        assert!((s.step(10.0, 20.0, far) - 10.0 * 0.05 * 2.0).abs() < 1e-12);
+        for _ in 0..5 {
+            s.overran();
+        }
+        assert_eq!(s.frac, MIN_SHARE);
+        let mut s = Stepper::new();
         // Without an upper bound: 5 % of the bound.
         assert!((s.step(10.0, f64::INFINITY, None) - 0.5).abs() < 1e-12);
     }

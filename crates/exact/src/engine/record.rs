@@ -146,7 +146,7 @@ impl<const W: usize> Engine<'_, W> {
         let mut entropy = 0.0;
         for (m, pl, n) in sides {
             if n >= 3 || (n == 2 && !self.sw.terminal) {
-                entropy += (m * log2_below(m, &self.log2_table) - pl).max(0.0);
+                entropy += (m * log2_below(m, self.log2_table) - pl).max(0.0);
             }
         }
         let pos = b.after(0, i);
@@ -490,11 +490,15 @@ impl<const W: usize> Engine<'_, W> {
 /// Segments of the mantissa in [`log2_below`]'s table.
 const LOG2_SEGMENTS: usize = 256;
 
-/// The table of [`log2_below`]: log2(1 + s / 256) for s = 0..=256.
-pub(super) fn log2_table() -> Vec<f64> {
-    (0..=LOG2_SEGMENTS)
-        .map(|s| (1.0 + s as f64 / LOG2_SEGMENTS as f64).log2())
-        .collect()
+/// The table of [`log2_below`]: log2(1 + s / 256) for s = 0..=256, built
+/// once per process.
+pub(super) fn log2_table() -> &'static [f64] {
+    static TABLE: std::sync::OnceLock<Vec<f64>> = std::sync::OnceLock::new();
+    TABLE.get_or_init(|| {
+        (0..=LOG2_SEGMENTS)
+            .map(|s| (1.0 + s as f64 / LOG2_SEGMENTS as f64).log2())
+            .collect()
+    })
 }
 
 /// A lower bound of log2(x) for x > 0, cheaper than `log2`: the exponent
@@ -578,7 +582,7 @@ mod tests {
         while x < 1e300 {
             for f in [1.0, 1.0001, 1.3, 1.5, 1.7777, 1.99999] {
                 let y = x * f;
-                let (lb, exact) = (log2_below(y, &table), y.log2());
+                let (lb, exact) = (log2_below(y, table), y.log2());
                 assert!(lb <= exact, "{y}: {lb} > {exact}");
                 worst = worst.max(exact - lb);
             }
@@ -586,7 +590,7 @@ mod tests {
         }
         assert!(worst < 1e-5, "worst gap {worst}");
         // Zero and subnormals take the exact path.
-        assert_eq!(log2_below(0.0, &table), f64::NEG_INFINITY);
-        assert_eq!(log2_below(1e-310, &table), 1e-310_f64.log2());
+        assert_eq!(log2_below(0.0, table), f64::NEG_INFINITY);
+        assert_eq!(log2_below(1e-310, table), 1e-310_f64.log2());
     }
 }

@@ -1,7 +1,7 @@
 //! The root: the anytime bound (iterative bound raising, the trace) and
 //! the rebuild of the tree from the store.
 
-use super::{Answer, Engine, TASK};
+use super::{Abort, Answer, Engine, TASK};
 use crate::bits::Bits;
 use diagseq_core::{PolicyTree, TreeBuilder, VertexId};
 
@@ -51,7 +51,21 @@ impl<const W: usize> Engine<'_, W> {
             if target >= budget || !target.is_finite() {
                 return self.solve(all, 0, budget, 0);
             }
-            match self.solve(all, 0, target, 0) {
+            // A search gets a share of the time left; one that overruns
+            // it stops, keeps what it learnt, and the next aims lower.
+            self.step_deadline = self.control.deadline.map(|d| {
+                let now = std::time::Instant::now();
+                now + d.saturating_duration_since(now) / crate::raise::STEP_SLICE
+            });
+            let answer = self.solve(all, 0, target, 0);
+            self.step_deadline = None;
+            if self.abort == Some(Abort::Step) {
+                self.abort = None;
+                stepper.overran();
+                lb = lb.max(self.root_bound(all));
+                continue;
+            }
+            match answer {
                 Answer::Exact(v) => return Answer::Exact(v),
                 Answer::AtLeast(v) => lb = lb.max(v).max(self.root_bound(all)),
             }

@@ -55,8 +55,9 @@ impl<const W: usize> Engine<'_, W> {
         let off = self.cand_value.len() as u32;
         self.splits.clear();
         // Deferred bounds: the Huffman cost of the set, shared by every
-        // candidate's cheap bound.
-        let lazy = self.lazy_ok();
+        // candidate's cheap bound. Not at the root, whose candidates'
+        // bounds are the global bound.
+        let lazy = self.lazy_ok() && *set != self.root;
         let whole = if lazy {
             self.whole_terms(set, info.size)
         } else {

@@ -178,8 +178,6 @@ pub(crate) struct Engine<'a, const W: usize> {
     info: Option<Box<crate::bounds::StateInfo>>,
     /// p_k log2 p_k per fault (the deferred bounds' entropy terms).
     pub plogp: Vec<f64>,
-    /// The table of the deferred bounds' `log2_below`.
-    log2_table: &'static [f64],
     /// Spare state information for the visits that refine deferred bounds.
     spare_infos: Vec<crate::bounds::StateInfo>,
     /// Scratch for a new record's distinct splits.
@@ -225,12 +223,11 @@ impl<'a, const W: usize> Engine<'a, W> {
             step_deadline: None,
             info: None,
             spare_infos: Vec::new(),
-            log2_table: record::log2_table(),
-            plogp: b
-                .p
-                .iter()
-                .map(|&p| if p > 0.0 { p * p.log2() } else { 0.0 })
-                .collect(),
+            plogp: if root.len() as usize >= record::LAZY_MIN_FAULTS {
+                record::plogp_of(&b.p)
+            } else {
+                Vec::new()
+            },
             splits: Splits::default(),
             covered: Default::default(),
             cover_min: crate::cover::min_faults(root.len() as usize, b.n),

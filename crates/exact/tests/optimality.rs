@@ -261,3 +261,52 @@ fn progress_is_reported_about_every_second_with_a_bound_below_the_incumbent() {
         assert!(lb <= v && p.states.unwrap() > 0, "{p:?}");
     }
 }
+
+/// The deferred candidate bounds act on sets of 16 faults or more: there,
+/// with and without them, the same optimum (dense, sparse, stationary
+/// tasks, m = 2 expansions), and they leave most candidates unrefined.
+#[test]
+fn deferred_bounds_keep_the_optimum_on_sets_large_enough_to_defer() {
+    let mut refined = 0.0;
+    let mut stored = 0.0;
+    for seed in 0..40u64 {
+        let mut g = GeneratorConfig::new(10 + seed as usize % 6, 18 + seed as usize % 13, seed);
+        g.fail_density = [0.3, 0.1][seed as usize % 2];
+        g.stationary = (seed % 3 == 2) as usize;
+        let inst = if seed % 4 == 3 {
+            let mut m = GeneratorConfig::new(8, 9, seed);
+            m.fail_density = 0.3;
+            let data = diagseq_core::multifault::generated(&m, 1, 2, 0.3).unwrap();
+            let inst = Instance::new(data, Default::default()).unwrap().0;
+            match inst.has_groups() {
+                true => inst.quotient().unwrap().0,
+                false => inst,
+            }
+        } else {
+            generate(&g, 1).unwrap()
+        };
+        let run = |lazy: bool| {
+            let cfg = ExactConfig {
+                // No incumbent: the search must find the optimum itself.
+                switches: Switches {
+                    lazy_bounds: lazy,
+                    incumbent: false,
+                    ..Default::default()
+                },
+                ..Default::default()
+            };
+            let mut out = solve(&inst, &cfg);
+            assert_eq!(out.status, Status::Optimal);
+            out.verify(&inst, 1e-9).unwrap();
+            out
+        };
+        let (on, off) = (run(true), run(false));
+        let (a, b) = (on.value.unwrap(), off.value.unwrap());
+        assert!((a - b).abs() <= 1e-9 * b, "seed {seed}: {a} vs {b}");
+        assert_eq!(off.stats["lazy_refined"], 0.0);
+        refined += on.stats["lazy_refined"];
+        stored += on.stats["candidates_stored"];
+    }
+    assert!(refined > 0.0, "no deferred bound was refined");
+    assert!(refined < stored / 2.0, "{refined} of {stored} refined");
+}

@@ -57,7 +57,7 @@ impl<const W: usize> Engine<'_, W> {
         // Deferred bounds: the Huffman cost of the set, shared by every
         // candidate's cheap bound. Not at the root, whose candidates'
         // bounds are the global bound.
-        let lazy = self.lazy_ok() && *set != self.root;
+        let lazy = self.lazy_ok() && info.size >= LAZY_MIN_FAULTS && *set != self.root;
         let whole = if lazy {
             self.whole_terms(set, info.size)
         } else {
@@ -147,7 +147,7 @@ impl<const W: usize> Engine<'_, W> {
         let mut entropy = 0.0;
         for (m, pl, n) in sides {
             if n >= 3 || (n == 2 && !self.sw.terminal) {
-                entropy += (m * log2_below(m, self.log2_table) - pl).max(0.0);
+                entropy += (m * log2_below(m, log2_table()) - pl).max(0.0);
             }
         }
         let pos = b.after(0, i);
@@ -488,6 +488,18 @@ impl<const W: usize> Engine<'_, W> {
     }
 }
 
+/// The least set size whose candidates' bounds are deferred: below it the
+/// full bounds are cheap and most get refined anyway (at 10x10 deferring
+/// every set cost 8 % more instructions).
+pub(super) const LAZY_MIN_FAULTS: usize = 16;
+
+/// p log2 p of each prior (0 for 0).
+pub(super) fn plogp_of(p: &[f64]) -> Vec<f64> {
+    p.iter()
+        .map(|&p| if p > 0.0 { p * p.log2() } else { 0.0 })
+        .collect()
+}
+
 /// Segments of the mantissa in [`log2_below`]'s table.
 const LOG2_SEGMENTS: usize = 256;
 
@@ -543,6 +555,7 @@ mod tests {
             let cfg = ExactConfig::default();
             for set in subsets::<1>(b.p.len(), seed, 6) {
                 let mut eng = Engine::<1>::new(&b, &cfg, std::time::Instant::now(), set);
+                eng.plogp = super::plogp_of(&b.p);
                 let info = b.state_info(&set, &sw);
                 let whole = eng.whole_terms(&set, info.size);
                 for &i in &info.split_tasks {

@@ -176,7 +176,8 @@ pub(crate) struct Engine<'a, const W: usize> {
     pub trace: Vec<crate::TracePoint>,
     /// Scratch for a new record's state information.
     info: Option<Box<crate::bounds::StateInfo>>,
-    /// p_k log2 p_k per fault (the deferred bounds' entropy terms).
+    /// p_k log2 p_k per fault (the deferred bounds' entropy terms); empty
+    /// on instances too small to defer ([`record::LAZY_MIN_FAULTS`]).
     pub plogp: Vec<f64>,
     /// Spare state information for the visits that refine deferred bounds.
     spare_infos: Vec<crate::bounds::StateInfo>,

@@ -63,7 +63,8 @@
 //! module).
 //!
 //! Deferred candidate bounds ([`Switches::lazy_bounds`], on; statistic
-//! `lazy_refined`): a new set's robotic candidates are recorded with a
+//! `lazy_refined`): on instances of 16 faults or more, a new set's (but
+//! the root's) robotic candidates are recorded with a
 //! cheap bound of C(F, i) — its sides of one or two faults exactly, the
 //! larger sides' moves, and arr times the larger of H(F) - P(F) (a split
 //! followed by Huffman trees is a tree over F, so H(A) + H(B) >= H(F) -
@@ -73,7 +74,7 @@
 //! computed only when a search is about to try it; the cheap bound alone
 //! prunes the others. On plain 40x80 instances 80-85 % of the candidates
 //! never need the full bound; the proof of 60x120 (seed 1, first instance)
-//! falls from 108 s to 58 s (the module `engine::record`; the cheap bound
+//! falls from 108 s to 44-49 s (the module `engine::record`; the cheap bound
 //! is at most the static one, a test checks it on 2,000+ candidates).
 //!
 //! Anytime bound ([`Switches::bound_raising`], on): under a time limit the

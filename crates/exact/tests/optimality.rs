@@ -262,11 +262,11 @@ fn progress_is_reported_about_every_second_with_a_bound_below_the_incumbent() {
     }
 }
 
-/// The deferred candidate bounds act on sets of 16 faults or more: there,
+/// The deferred candidate bounds act on instances of 16 faults or more: there,
 /// with and without them, the same optimum (dense, sparse, stationary
 /// tasks, m = 2 expansions), and they leave most candidates unrefined.
 #[test]
-fn deferred_bounds_keep_the_optimum_on_sets_large_enough_to_defer() {
+fn deferred_bounds_keep_the_optimum_on_instances_large_enough_to_defer() {
     let mut refined = 0.0;
     let mut stored = 0.0;
     for seed in 0..40u64 {

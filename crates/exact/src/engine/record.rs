@@ -57,7 +57,7 @@ impl<const W: usize> Engine<'_, W> {
         // Deferred bounds: the Huffman cost of the set, shared by every
         // candidate's cheap bound. Not at the root, whose candidates'
         // bounds are the global bound.
-        let lazy = self.lazy_ok() && info.size >= LAZY_MIN_FAULTS && *set != self.root;
+        let lazy = self.lazy_ok() && !self.plogp.is_empty() && *set != self.root;
         let whole = if lazy {
             self.whole_terms(set, info.size)
         } else {
@@ -488,9 +488,12 @@ impl<const W: usize> Engine<'_, W> {
     }
 }
 
-/// The least set size whose candidates' bounds are deferred: below it the
-/// full bounds are cheap and most get refined anyway (at 10x10 deferring
-/// every set cost 8 % more instructions).
+/// The least number of faults of an instance whose sets' candidate bounds
+/// are deferred: on smaller ones the full bounds are cheap and most get
+/// refined anyway (at 10x10 deferring cost 8 % more instructions). On
+/// larger ones every set defers, the small ones too: they are most of the
+/// records (at 40x80, deferring on sets of 16 faults or more only kept a
+/// sixth of the refinements and none of the gain).
 pub(super) const LAZY_MIN_FAULTS: usize = 16;
 
 /// p log2 p of each prior (0 for 0).

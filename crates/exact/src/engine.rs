@@ -177,7 +177,8 @@ pub(crate) struct Engine<'a, const W: usize> {
     /// Scratch for a new record's state information.
     info: Option<Box<crate::bounds::StateInfo>>,
     /// p_k log2 p_k per fault (the deferred bounds' entropy terms); empty
-    /// on instances too small to defer ([`record::LAZY_MIN_FAULTS`]).
+    /// on instances too small to defer ([`record::LAZY_MIN_FAULTS`],
+    /// [`record::LAZY_MIN_TASKS`]).
     pub plogp: Vec<f64>,
     /// Spare state information for the visits that refine deferred bounds.
     spare_infos: Vec<crate::bounds::StateInfo>,
@@ -224,7 +225,9 @@ impl<'a, const W: usize> Engine<'a, W> {
             step_deadline: None,
             info: None,
             spare_infos: Vec::new(),
-            plogp: if root.len() as usize >= record::LAZY_MIN_FAULTS {
+            plogp: if root.len() as usize >= record::LAZY_MIN_FAULTS
+                && b.n >= record::LAZY_MIN_TASKS
+            {
                 record::plogp_of(&b.p)
             } else {
                 Vec::new()

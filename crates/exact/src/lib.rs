@@ -63,7 +63,7 @@
 //! module).
 //!
 //! Deferred candidate bounds ([`Switches::lazy_bounds`], on; statistic
-//! `lazy_refined`): on instances of 16 faults or more, a new set's (but
+//! `lazy_refined`): on instances of 16 faults and 20 tasks or more, a new set's (but
 //! the root's) robotic candidates are recorded with a
 //! cheap bound of C(F, i) — its sides of one or two faults exactly, the
 //! larger sides' moves, and arr times the larger of H(F) - P(F) (a split

@@ -262,7 +262,8 @@ fn progress_is_reported_about_every_second_with_a_bound_below_the_incumbent() {
     }
 }
 
-/// The deferred candidate bounds act on instances of 16 faults or more: there,
+/// The deferred candidate bounds act on instances of 16 faults or more and
+/// 20 tasks or more: there,
 /// with and without them, the same optimum (dense, sparse, stationary
 /// tasks, m = 2 expansions), and they leave most candidates unrefined.
 #[test]
@@ -270,11 +271,11 @@ fn deferred_bounds_keep_the_optimum_on_instances_large_enough_to_defer() {
     let mut refined = 0.0;
     let mut stored = 0.0;
     for seed in 0..40u64 {
-        let mut g = GeneratorConfig::new(10 + seed as usize % 6, 18 + seed as usize % 13, seed);
+        let mut g = GeneratorConfig::new(20 + seed as usize % 6, 18 + seed as usize % 13, seed);
         g.fail_density = [0.3, 0.1][seed as usize % 2];
         g.stationary = (seed % 3 == 2) as usize;
         let inst = if seed % 4 == 3 {
-            let mut m = GeneratorConfig::new(8, 9, seed);
+            let mut m = GeneratorConfig::new(20, 7, seed);
             m.fail_density = 0.3;
             let data = diagseq_core::multifault::generated(&m, 1, 2, 0.3).unwrap();
             let inst = Instance::new(data, Default::default()).unwrap().0;

@@ -496,6 +496,11 @@ impl<const W: usize> Engine<'_, W> {
 /// sixth of the refinements and none of the gain).
 pub(super) const LAZY_MIN_FAULTS: usize = 16;
 
+/// The least number of tasks of an instance that defers: with fewer, a set
+/// has few candidates and most of them get tried (m = 2 at 15x20: 70 % of
+/// the deferred bounds were refined, 28 % more states, 1.32 times the CPU).
+pub(super) const LAZY_MIN_TASKS: usize = 20;
+
 /// p log2 p of each prior (0 for 0).
 pub(super) fn plogp_of(p: &[f64]) -> Vec<f64> {
     p.iter()

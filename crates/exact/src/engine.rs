@@ -177,8 +177,7 @@ pub(crate) struct Engine<'a, const W: usize> {
     /// Scratch for a new record's state information.
     info: Option<Box<crate::bounds::StateInfo>>,
     /// p_k log2 p_k per fault (the deferred bounds' entropy terms); empty
-    /// on instances too small to defer ([`record::LAZY_MIN_FAULTS`],
-    /// [`record::LAZY_MIN_TASKS`]).
+    /// where the engine does not defer ([`record::defers`]).
     pub plogp: Vec<f64>,
     /// Spare state information for the visits that refine deferred bounds.
     spare_infos: Vec<crate::bounds::StateInfo>,
@@ -225,9 +224,7 @@ impl<'a, const W: usize> Engine<'a, W> {
             step_deadline: None,
             info: None,
             spare_infos: Vec::new(),
-            plogp: if root.len() as usize >= record::LAZY_MIN_FAULTS
-                && b.n >= record::LAZY_MIN_TASKS
-            {
+            plogp: if record::defers(&cfg.switches, b, root.len() as usize) {
                 record::plogp_of(&b.p)
             } else {
                 Vec::new()
@@ -395,12 +392,8 @@ impl<'a, const W: usize> Engine<'a, W> {
             while key < best && self.cand_task[rec.off as usize + idx as usize] & LAZY != 0 {
                 let info = vinfo.get_or_insert_with(|| {
                     let mut info = self.spare_infos.pop().unwrap_or_default();
-                    let peel = match rec.peel {
-                        u16::MAX => usize::MAX,
-                        p => p as usize,
-                    };
-                    self.b
-                        .fill_light_info(&set, (rec.mass, rec.ret, rec.arr, peel), &mut info);
+                    let parts = (rec.mass, rec.ret, rec.arr, rec.peel as usize);
+                    self.b.fill_light_info(&set, parts, &mut info);
                     info
                 });
                 let c = rec.off as usize + idx as usize;

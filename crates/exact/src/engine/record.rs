@@ -57,7 +57,7 @@ impl<const W: usize> Engine<'_, W> {
         // Deferred bounds: the Huffman cost of the set, shared by every
         // candidate's cheap bound. Not at the root, whose candidates'
         // bounds are the global bound.
-        let lazy = self.lazy_ok() && !self.plogp.is_empty() && *set != self.root;
+        let lazy = !self.plogp.is_empty() && *set != self.root;
         let whole = if lazy {
             self.whole_terms(set, info.size)
         } else {
@@ -101,20 +101,6 @@ impl<const W: usize> Engine<'_, W> {
         Some(rec)
     }
 
-    /// Whether new records defer their robotic candidates' bounds
-    /// ([`crate::Switches::lazy_bounds`]): with the store, the move and
-    /// Huffman bounds, and no split classes (whose shared splits are
-    /// priced once per record anyway).
-    fn lazy_ok(&self) -> bool {
-        let sw = &self.sw;
-        sw.lazy_bounds
-            && sw.cache
-            && sw.move_bound
-            && sw.huffman_bound
-            && !self.b.shared_classes
-            && self.b.n < LAZY as usize
-    }
-
     /// The cheap bound of a robotic candidate's C(F, i), a lower bound of
     /// its static bound ([`Engine::robotic_candidate_bound`]): sides of
     /// one or two faults exactly; the larger sides together pay their
@@ -141,25 +127,27 @@ impl<const W: usize> Engine<'_, W> {
             pl_f += self.plogp[k];
         });
         let sides = [
-            (mass_f, pl_f, nf),
-            (info.mass - mass_f, whole.1 - pl_f, info.size - nf),
+            (fs, mass_f, pl_f, nf),
+            (
+                set.and_not(&fs),
+                info.mass - mass_f,
+                whole.1 - pl_f,
+                info.size - nf,
+            ),
         ];
-        let mut entropy = 0.0;
-        for (m, pl, n) in sides {
-            if n >= 3 || (n == 2 && !self.sw.terminal) {
-                entropy += (m * log2_below(m, log2_table()) - pl).max(0.0);
-            }
-        }
         let pos = b.after(0, i);
-        let (mut exact, mut small_mass, mut small_h, mut big_sides) = (0.0, 0.0, 0.0, 0);
-        for (g, n) in [(fs, nf), (set.and_not(&fs), info.size - nf)] {
+        let (mut exact, mut small_mass, mut small_h) = (0.0, 0.0, 0.0);
+        let (mut entropy, mut big_sides) = (0.0, 0);
+        for (g, m, pl, n) in sides {
             if n >= 3 || (n == 2 && !self.sw.terminal) {
                 big_sides += 1;
+                entropy += (m * log2_below(m, log2_table()) - pl).max(0.0);
             } else if n == 1 {
+                // The side's own prior and mass, not the difference of sums.
                 let p = b.p[g.first()];
                 exact += p * b.ret(pos);
                 small_mass += p;
-            } else if n == 2 && self.sw.terminal {
+            } else if n == 2 {
                 self.counters.terminal += 1;
                 exact += b.pair(&g, pos).0;
                 let m = b.mass(&g);
@@ -501,6 +489,25 @@ pub(super) const LAZY_MIN_FAULTS: usize = 16;
 /// the deferred bounds were refined, 28 % more states, 1.32 times the CPU).
 pub(super) const LAZY_MIN_TASKS: usize = 20;
 
+/// Whether an engine defers its new sets' robotic candidates' bounds
+/// ([`crate::Switches::lazy_bounds`]): with the store, the move and
+/// Huffman bounds, no split classes (whose shared splits are priced once
+/// per record anyway), and an instance large enough.
+pub(super) fn defers<const W: usize>(
+    sw: &crate::Switches,
+    b: &crate::bounds::Renumbered<W>,
+    faults: usize,
+) -> bool {
+    sw.lazy_bounds
+        && sw.cache
+        && sw.move_bound
+        && sw.huffman_bound
+        && !b.shared_classes
+        && b.n < LAZY as usize
+        && b.n >= LAZY_MIN_TASKS
+        && faults >= LAZY_MIN_FAULTS
+}
+
 /// p log2 p of each prior (0 for 0).
 pub(super) fn plogp_of(p: &[f64]) -> Vec<f64> {
     p.iter()
@@ -594,6 +601,47 @@ mod tests {
         // Close enough to prune most candidates without the full bound.
         let mean = ratio / checked as f64;
         assert!(mean > 0.8, "mean cheap / static {mean}");
+    }
+
+    /// The deferred candidate bounds act on instances of 16 faults and 20
+    /// tasks or more: there, with and without them, the same optimum
+    /// (dense, sparse, stationary tasks, m = 2 expansions), and they leave
+    /// most candidates unrefined.
+    #[test]
+    fn deferred_bounds_keep_the_optimum_on_instances_large_enough_to_defer() {
+        let (mut refined, mut stored) = (0.0, 0.0);
+        for seed in 0..40u64 {
+            let inst = if seed % 4 == 3 {
+                instance_with(20, 7, seed, 0.3, true, 0)
+            } else {
+                let (n, k) = (20 + seed as usize % 6, 18 + seed as usize % 13);
+                let density = [0.3, 0.1][seed as usize % 2];
+                instance_with(n, k, seed, density, false, (seed % 3 == 2) as usize)
+            };
+            let run = |lazy: bool| {
+                let cfg = ExactConfig {
+                    // No incumbent: the search must find the optimum itself.
+                    switches: Switches {
+                        lazy_bounds: lazy,
+                        incumbent: false,
+                        ..Default::default()
+                    },
+                    ..Default::default()
+                };
+                let mut out = crate::solve(&inst, &cfg);
+                assert_eq!(out.status, diagseq_core::Status::Optimal);
+                out.verify(&inst, 1e-9).unwrap();
+                out
+            };
+            let (on, off) = (run(true), run(false));
+            let (a, b) = (on.value.unwrap(), off.value.unwrap());
+            assert!((a - b).abs() <= 1e-9 * b, "seed {seed}: {a} vs {b}");
+            assert_eq!(off.stats["lazy_refined"], 0.0);
+            refined += on.stats["lazy_refined"];
+            stored += on.stats["candidates_stored"];
+        }
+        assert!(refined > 0.0, "no deferred bound was refined");
+        assert!(refined < stored / 2.0, "{refined} of {stored} refined");
     }
 
     #[test]

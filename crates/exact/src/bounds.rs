@@ -101,8 +101,6 @@ pub(crate) struct StateInfo {
     /// smaller side: max over splitting tasks of min(f_i, |F| - f_i), with
     /// f_i = |F ∩ fails_i| ([`Switches::split_bound`]; else usize::MAX).
     pub peel: usize,
-    /// The faults some splitting task splits off alone (ascending).
-    pub singles: Vec<usize>,
     /// Per splitting task (as `split_tasks`): a lower bound of the cost of
     /// any move into it after the state's first task.
     pub entry: Vec<f64>,
@@ -706,10 +704,7 @@ impl<const W: usize> Renumbered<W> {
         let mut lo = [(f64::INFINITY, usize::MAX); 2];
         let size = set.len();
         let want_peel = sw.split_bound && sw.huffman_bound;
-        // The similarity bound reads them on sets of 4 faults or more.
-        let want_singles = sw.similarity && self.similarity && size >= 4;
         let mut peel = 0;
-        info.singles.clear();
         for i in 0..self.n {
             // Splits iff 0 < f < |F|, f = |F ∩ fails_i|.
             let fs = set.and(&self.fails[i]);
@@ -738,24 +733,9 @@ impl<const W: usize> Renumbered<W> {
                 let f = fs.len();
                 peel = peel.max(f.min(size - f));
             }
-            // A task that splits off one fault k: F \ {k} is its child.
-            if want_singles {
-                if fs.is_single() {
-                    info.singles.push(fs.first());
-                } else {
-                    let rest = set.and_not(&fs);
-                    if rest.is_single() {
-                        info.singles.push(rest.first());
-                    }
-                }
-            }
         }
         info.min_in_lo = lo;
         info.peel = if want_peel { peel as usize } else { usize::MAX };
-        if info.singles.len() > 1 {
-            info.singles.sort_unstable();
-            info.singles.dedup();
-        }
         ret
     }
 

@@ -196,6 +196,10 @@ pub(crate) struct Engine<'a, const W: usize> {
     /// the gap (halved after a round at the memory limit that learnt
     /// nothing the store keeps: the `store` module).
     pub first_share: f64,
+    /// Scratch of the similarity bound (the `similar` module): per
+    /// candidate of the new set, a path's least cost below it and its fail
+    /// side's size; the small sides already looked up.
+    pub similar_scratch: (Vec<(f64, u32)>, Vec<Bits<W>>),
 }
 
 impl<'a, const W: usize> Engine<'a, W> {
@@ -235,6 +239,7 @@ impl<'a, const W: usize> Engine<'a, W> {
             cover_from_start: false,
             zone_state: Default::default(),
             first_share: crate::raise::FIRST_SHARE,
+            similar_scratch: Default::default(),
         }
     }
 

@@ -1,22 +1,53 @@
 //! Similarity between ambiguity sets (after STreeD's similarity bound).
 //!
 //! On an instance whose durations satisfy the triangle inequality (over
-//! the positions, home included), V is monotone in the set: a tree for F
-//! restricted to a subset G (faults of F \ G dropped, vertices that no
-//! longer split removed) is a tree for G whose every path is a subsequence
-//! of the same fault's path in F, so no dearer (skipping a stop never costs
-//! more; a stationary task's duration is >= 0). Per candidate, the same
-//! holds below a first task i: if i splits G, C(G, i) <= C(F, i); if not (i
-//! splits off faults of F \ G only), the restricted tree starts below i and
-//! W(G, pos) <= C(F, i) for the position pos after i, so the stored bound
-//! for every position, `lb_any` of G, is one of C(F, i). When a new set F
-//! is recorded, its candidates' static bounds are raised by what the store
-//! knows of each F \ {k} (statistic `similarity_raises`). It runs only on
-//! sparse signatures ([`crate::bounds::SIMILARITY_MAX_SPLIT`]): on dense
-//! ones its lookups cost more time than the states it saves.
+//! the positions, home included), a tree for F restricted to a subset G
+//! (faults of F \ G dropped, vertices that no longer split removed) is a
+//! tree for G whose every path is a subsequence of the same fault's path
+//! in F, so no dearer (skipping a stop never costs more; a stationary
+//! task's duration is >= 0). So the cost of a tree splits over any
+//! partition of its faults, each part paying at least what it would pay
+//! alone.
+//!
+//! When a new set F is recorded, each split of F by one of its candidates
+//! i0 that puts at most [`MAX_SIDE`] faults on one side A gives the
+//! partition F = G + A with G = F \ A (a child of F, often searched
+//! already from another parent: the same tasks passed in another order).
+//! If G is stored, every robotic candidate i of F (position q) gets
+//!
+//! ```text
+//! C(F, i) >= [C(G, i) if i splits G, else lb_any(G)] + sum over the parts S of A by i of own(S)
+//! ```
+//!
+//! Take the best subtrees below i. Restricted to G they form a tree for G
+//! that starts with i if i splits G (at least C(G, i), what the store knows
+//! of it), or else a tree for G from q (at least `lb_any` of G, valid from
+//! every position: q is of another split class than G's candidates). The
+//! faults of A pay besides: a part S of A on a side X of i pays p_k ret(q)
+//! if X = {k}; else each of its faults has a further task below i, at
+//! least the cheapest move from q into another task splitting F plus the
+//! cheapest move home (`child_moves`), and a part of two faults at least
+//! its own two-fault value from q (the tree restricted to it), whichever is
+//! more. The parts are disjoint, so the terms add. With A = {k} and
+//! without the faults' own parts this is STreeD's similarity bound; the
+//! parts and the larger sides are worth it on sparse signatures (25x40 at
+//! density 0.1: 3.2 times fewer states and 1.5 times less CPU than the
+//! one-fault subsets alone).
+//!
+//! It runs only on sparse signatures
+//! ([`crate::bounds::SIMILARITY_MAX_SPLIT`]): on dense ones its look-ups
+//! of sets that are not stored cost more time than the states it saves
+//! (40x80 at density 0.3: 40 % fewer states, 1.9 times the time).
+//! Statistic `similarity_raises`.
 
 use crate::bits::Bits;
+use crate::bounds::StateInfo;
 use crate::engine::{Engine, TASK};
+
+/// The largest side of a split whose complement is looked up (measured on
+/// sparse 25x40: 1 gives 3.0 M states over ten instances, 2 1.6 M, 4 1.0 M,
+/// 6 1.0 M at more time).
+pub(crate) const MAX_SIDE: usize = 4;
 
 impl<const W: usize> Engine<'_, W> {
     /// Whether task `i` splits `set`.
@@ -26,42 +57,93 @@ impl<const W: usize> Engine<'_, W> {
     }
 
     /// Raises the static bounds of the new record `set` (candidates at
-    /// `off..off + len`) from its stored one-smaller subsets F \ {k}, for
-    /// the faults k that some task splits off alone (`singles`: those
-    /// subsets are children, likely searched; looking up every k costs more
-    /// than it finds on dense signatures).
-    pub(crate) fn similar(&mut self, set: &Bits<W>, off: usize, len: usize, singles: &[usize]) {
+    /// `off..off + len`, `info` its state information) from its stored
+    /// subsets F \ A, A a side of at most [`MAX_SIDE`] faults of one of
+    /// its splits (module docs).
+    pub(crate) fn similar(&mut self, set: &Bits<W>, off: usize, len: usize, info: &StateInfo) {
         if !(self.sw.similarity && self.sw.cache && self.b.similarity) || set.len() < 4 {
             return;
         }
-        for &k in singles {
-            let mut one = Bits::<W>::EMPTY;
-            one.insert(k);
-            let sub = set.and_not(&one);
+        let b = self.b;
+        let n = set.len() as usize;
+        let lim = MAX_SIDE;
+        // Per candidate: its fail side's size in F, and (once needed) the
+        // least cost of a fault's path below it that has another task.
+        let mut scratch = std::mem::take(&mut self.similar_scratch.0);
+        scratch.clear();
+        scratch.extend((off..off + len).map(|c| {
+            let i = (self.cand_task[c] & TASK) as usize;
+            (f64::NAN, set.and(&b.fails[i]).len())
+        }));
+        let mut seen = std::mem::take(&mut self.similar_scratch.1);
+        seen.clear();
+        for x0 in 0..len {
+            let i0 = (self.cand_task[off + x0] & TASK) as usize;
+            let nf = scratch[x0].1 as usize;
+            let small = if nf <= lim {
+                set.and(&b.fails[i0])
+            } else if n - nf <= lim {
+                set.and_not(&b.fails[i0])
+            } else {
+                continue;
+            };
+            if n - (small.len() as usize) <= 2 || seen.contains(&small) {
+                continue;
+            }
+            seen.push(small);
+            let sub = set.and_not(&small);
             let Some(r) = self.memo.get(&sub).copied() else {
                 continue;
             };
-            // Both candidate lists ascend by task; the subset's splitting
-            // tasks are among the set's.
             let (mut x, end) = (r.off as usize, (r.off + r.len as u32) as usize);
-            for c in off..off + len {
-                let i = self.cand_task[c] & TASK;
-                while x < end && (self.cand_task[x] & TASK) < i {
+            for (y, slot) in scratch.iter_mut().enumerate() {
+                let c = off + y;
+                let t = self.cand_task[c] & TASK;
+                let i = t as usize;
+                while x < end && (self.cand_task[x] & TASK) < t {
                     x += 1;
                 }
-                let known = if x < end && (self.cand_task[x] & TASK) == i {
+                let Some(q) = b.robotic_pos(i) else {
+                    continue;
+                };
+                let rest = if x < end && (self.cand_task[x] & TASK) == t {
                     self.cand_value[x]
-                } else if self.task_splits(&sub, i as usize) {
-                    // Splits the subset, but dominated there: nothing known.
+                } else if self.task_splits(&sub, i) {
                     continue;
                 } else {
                     r.lb_any
                 };
+                // The small side's own part below i: each side of it by i
+                // from q (a tree restricted to it), or each fault's path.
+                let fails = &b.fails[i];
+                let nfi = slot.1 as usize;
+                let mut own = 0.0;
+                for (part, whole) in [(small.and(fails), nfi), (small.and_not(fails), n - nfi)] {
+                    let np = part.len();
+                    if np == 0 {
+                        continue;
+                    }
+                    if whole == 1 {
+                        own += b.p[part.first()] * b.ret(q);
+                        continue;
+                    }
+                    if slot.0.is_nan() {
+                        let (first, ret) = b.child_moves(i, info, None);
+                        slot.0 = first + ret;
+                    }
+                    let mut v = b.mass(&part) * slot.0;
+                    if np == 2 && self.sw.terminal {
+                        v = v.max(b.pair(&part, q).0);
+                    }
+                    own += v;
+                }
+                let known = rest + own;
                 if known > self.cand_value[c] {
                     self.cand_value[c] = known;
                     self.counters.similarity_raises += 1;
                 }
             }
         }
+        self.similar_scratch = (scratch, seen);
     }
 }

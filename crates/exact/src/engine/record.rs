@@ -85,7 +85,7 @@ impl<const W: usize> Engine<'_, W> {
             self.cand_task.push(i as u16);
         }
         let len = self.cand_value.len() - off as usize;
-        self.similar(set, off as usize, len, &info.singles);
+        self.similar(set, off as usize, len, &info);
         let lb_any = self.lb_any(off as usize, len, info.mass);
         let rec = Rec {
             mass: info.mass,
@@ -550,9 +550,11 @@ pub(super) fn log2_below(x: f64, table: &[f64]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::{log2_below, log2_table};
+    use crate::bits::Bits;
     use crate::bounds::Renumbered;
     use crate::cover::tests::{exact_w, instance_with, subsets};
     use crate::engine::Engine;
+    use crate::engine::TASK;
     use crate::{ExactConfig, Switches};
 
     #[test]
@@ -642,6 +644,89 @@ mod tests {
         }
         assert!(refined > 0.0, "no deferred bound was refined");
         assert!(refined < stored / 2.0, "{refined} of {stored} refined");
+    }
+
+    /// W(F, j) by the plain recursion (no bounds, no store but its own).
+    fn plain_w(
+        b: &Renumbered<1>,
+        set: Bits<1>,
+        j: usize,
+        memo: &mut std::collections::HashMap<(Bits<1>, usize), f64>,
+    ) -> f64 {
+        if set.len() == 1 {
+            return b.p[set.first()] * b.ret(j);
+        }
+        if let Some(&v) = memo.get(&(set, j)) {
+            return v;
+        }
+        let mass = b.mass(&set);
+        let mut best = f64::INFINITY;
+        for i in 0..b.n {
+            let fs = set.and(&b.fails[i]);
+            if fs == Bits::EMPTY || fs == set {
+                continue;
+            }
+            let q = b.after(j, i);
+            let v = mass * b.cost(j, i)
+                + plain_w(b, fs, q, memo)
+                + plain_w(b, set.and_not(&fs), q, memo);
+            best = best.min(v);
+        }
+        memo.insert((set, j), best);
+        best
+    }
+
+    /// The similarity bound (the `similar` module) never raises a
+    /// candidate above its exact C(F, i): sets recorded afresh once the
+    /// store holds a whole search's knowledge, on sparse and denser
+    /// signatures, against the plain recursion.
+    #[test]
+    fn similarity_raises_no_candidate_above_its_exact_cost() {
+        let (mut checked, mut raised) = (0usize, 0u64);
+        for seed in 0..60u64 {
+            let density = [0.1, 0.15, 0.3][seed as usize % 3];
+            let inst = instance_with(8, 11, seed, density, false, 0);
+            let mut b = Renumbered::<1>::new(&inst);
+            // On every instance (the solver turns it on for sparse ones).
+            b.similarity = true;
+            let cfg = ExactConfig {
+                switches: Switches {
+                    incumbent: false,
+                    ..Default::default()
+                },
+                ..Default::default()
+            };
+            let all = Bits::<1>::full(b.p.len());
+            let mut eng = Engine::<1>::new(&b, &cfg, std::time::Instant::now(), all);
+            eng.solve(all, 0, f64::INFINITY, 0);
+            let mut sets: Vec<Bits<1>> =
+                eng.memo.keys().copied().filter(|s| s.len() >= 4).collect();
+            sets.sort_unstable_by_key(|s| s.0);
+            let mut memo = std::collections::HashMap::new();
+            for set in sets {
+                // Recorded again, with all the store knows of its subsets.
+                eng.memo.remove(&set);
+                let before = eng.counters.similarity_raises;
+                let rec = eng.record(&set).unwrap();
+                raised += eng.counters.similarity_raises - before;
+                for c in rec.off as usize..(rec.off + rec.len as u32) as usize {
+                    let i = (eng.cand_task[c] & TASK) as usize;
+                    let fs = set.and(&b.fails[i]);
+                    let q = b.after(0, i);
+                    let exact =
+                        plain_w(&b, fs, q, &mut memo) + plain_w(&b, set.and_not(&fs), q, &mut memo);
+                    let v = eng.cand_value[c];
+                    assert!(
+                        v <= exact * (1.0 + 1e-9) + 1e-12,
+                        "seed {seed}: candidate {i} of {:b}: {v} > C {exact}",
+                        set.0[0]
+                    );
+                    checked += 1;
+                }
+            }
+        }
+        assert!(checked > 5000, "{checked}");
+        assert!(raised > 1000, "{raised} raises");
     }
 
     #[test]

@@ -16,23 +16,25 @@
 //! If G is stored, every robotic candidate i of F (position q) gets
 //!
 //! ```text
-//! C(F, i) >= [C(G, i) if i splits G, else lb_any(G)] + sum over the parts S of A by i of own(S)
+//! C(F, i) >= [C(G, i) if i splits G, else V(G, q)] + sum over the parts S of A by i of own(S)
 //! ```
 //!
 //! Take the best subtrees below i. Restricted to G they form a tree for G
 //! that starts with i if i splits G (at least C(G, i), what the store knows
-//! of it), or else a tree for G from q (at least `lb_any` of G, valid from
-//! every position: q is of another split class than G's candidates). The
-//! faults of A pay besides: a part S of A on a side X of i pays p_k ret(q)
-//! if X = {k}; else each of its faults has a further task below i, at
-//! least the cheapest move from q into another task splitting F plus the
-//! cheapest move home (`child_moves`), and a part of two faults at least
-//! its own two-fault value from q (the tree restricted to it), whichever is
-//! more. The parts are disjoint, so the terms add. With A = {k} and
+//! of it), or else a tree for G from q (at least the store's bound of
+//! V(G, q): its candidates priced from q). The faults of A pay besides: a
+//! part S of A on a side X of i pays p_k ret(q) if X = {k}; else each of
+//! its faults has a further task below i, at least the cheapest move from
+//! q into another task splitting F plus the cheapest move home
+//! (`child_moves`), and the tree restricted to S is a tree for S from q:
+//! own(S) is the larger of that sum and S's own value from q (exact for
+//! two faults, the store's bound for more, if stored). The parts are
+//! disjoint, so the terms add. With A = {k} and
 //! without the faults' own parts this is STreeD's similarity bound; the
-//! parts and the larger sides are worth it on sparse signatures (25x40 at
-//! density 0.1: 3.2 times fewer states and 1.5 times less CPU than the
-//! one-fault subsets alone).
+//! parts, the positions and the larger sides are worth it on sparse
+//! signatures (25x40 at density 0.1, ten instances: 3.25 M states with
+//! the one-fault subsets alone, 1.02 M with the sides of up to four
+//! faults, 0.64 M with the stored values priced from q).
 //!
 //! It runs only on sparse signatures
 //! ([`crate::bounds::SIMILARITY_MAX_SPLIT`]): on dense ones its look-ups
@@ -111,7 +113,7 @@ impl<const W: usize> Engine<'_, W> {
                 } else if self.task_splits(&sub, i) {
                     continue;
                 } else {
-                    r.lb_any
+                    self.record_bound(&sub, q).unwrap_or(r.lb_any)
                 };
                 // The small side's own part below i: each side of it by i
                 // from q (a tree restricted to it), or each fault's path.
@@ -134,6 +136,10 @@ impl<const W: usize> Engine<'_, W> {
                     let mut v = b.mass(&part) * slot.0;
                     if np == 2 && self.sw.terminal {
                         v = v.max(b.pair(&part, q).0);
+                    } else if np >= 3 {
+                        if let Some(w) = self.record_bound(&part, q) {
+                            v = v.max(w);
+                        }
                     }
                     own += v;
                 }

@@ -418,7 +418,7 @@ impl<const W: usize> Engine<'_, W> {
 
     /// min over the stored candidates of P(F) `t[j][i]` + C(F, i), if stored.
     #[inline]
-    pub(super) fn record_bound(&self, set: &Bits<W>, j: usize) -> Option<f64> {
+    pub(crate) fn record_bound(&self, set: &Bits<W>, j: usize) -> Option<f64> {
         let r = self.memo.get(set)?;
         let (off, len) = (r.off as usize, r.len as usize);
         if !self.b.has_stationary {

@@ -34,12 +34,14 @@
 //! parts, the positions and the larger sides are worth it on sparse
 //! signatures (25x40 at density 0.1, ten instances: 3.25 M states with
 //! the one-fault subsets alone, 1.02 M with the sides of up to four
-//! faults, 0.64 M with the stored values priced from q).
+//! faults, 0.64 M with the stored values priced from q, 0.57 M with sides
+//! of up to six).
 //!
 //! It runs only on sparse signatures
 //! ([`crate::bounds::SIMILARITY_MAX_SPLIT`]): on dense ones its look-ups
-//! of sets that are not stored cost more time than the states it saves
-//! (40x80 at density 0.3: 40 % fewer states, 1.9 times the time).
+//! cost more time than the states it saves (40x80 at density 0.3, sides
+//! of up to four: 40 % fewer states, 1.9 times the time; on sets of 12
+//! faults or more only: 10 % fewer states, 1.25 times the time).
 //! Statistic `similarity_raises`.
 
 use crate::bits::Bits;
@@ -47,9 +49,9 @@ use crate::bounds::StateInfo;
 use crate::engine::{Engine, TASK};
 
 /// The largest side of a split whose complement is looked up (measured on
-/// sparse 25x40: 1 gives 3.0 M states over ten instances, 2 1.6 M, 4 1.0 M,
-/// 6 1.0 M at more time).
-pub(crate) const MAX_SIDE: usize = 4;
+/// the ten sparse 25x40 instances, seed 1: 0.64 M states with 4, 0.57 M
+/// with 6 at 1.15x less CPU than 4, 0.58 M with 8 at more time).
+pub(crate) const MAX_SIDE: usize = 6;
 
 impl<const W: usize> Engine<'_, W> {
     /// Whether task `i` splits `set`.

@@ -199,7 +199,8 @@ pub(crate) struct Engine<'a, const W: usize> {
     /// Scratch of the similarity bound (the `similar` module): per
     /// candidate of the new set, a path's least cost below it and its fail
     /// side's size; the small sides already looked up.
-    pub similar_scratch: (Vec<(f64, u32)>, Vec<Bits<W>>),
+    #[allow(clippy::type_complexity)]
+    pub similar_scratch: (Vec<(f64, u32)>, Vec<Bits<W>>, Vec<(Bits<W>, Rec)>),
 }
 
 impl<'a, const W: usize> Engine<'a, W> {

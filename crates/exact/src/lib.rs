@@ -39,10 +39,14 @@
 //! fault's hitting set, joined to the depth bound; on the top states once
 //! the bound raising runs: at 25x40 with `--max-faults 2` the median gap
 //! after 60 s falls from 50.3 % to 40.0 %), and the similarity bound of the `similar`
-//! module (a new set's candidates start from what the store knows of its
-//! one-smaller subsets; 15-20 % fewer states at density 0.1, 4 % at 0.3;
-//! it runs where tasks split off at most 15 % of the faults on average,
-//! since at density 0.3 it cost 8-15 % of the time).
+//! module (a tree's cost splits over any partition of its faults: a new
+//! set F's candidates start from what the store knows of F \ A, for every
+//! side A of at most six faults of a split of F, plus A's own part below
+//! each candidate, priced from the candidate's position; at density 0.1,
+//! 25x40, 5.7 times fewer states than without it and 2.1 times less CPU
+//! than its one-fault form before; it runs where tasks split off at most
+//! 15 % of the faults on average, since on dense signatures its look-ups
+//! cost more than they save).
 //!
 //! Every technique is a switch ([`Switches`]): turning one off may change
 //! the time, never the optimum (the tests check every combination). Under a
@@ -174,8 +178,9 @@ pub struct Switches {
     /// (sparse signatures), fewer faults can end shallow than Kraft's 2^m.
     pub split_bound: bool,
     /// Similarity: a new set's candidates start from what the store knows
-    /// of its one-smaller subsets (on instances satisfying the triangle
-    /// inequality; see the `similar` module).
+    /// of its subsets F \ A, A a small side of one of its splits, plus A's
+    /// own part (on sparse instances satisfying the triangle inequality;
+    /// see the `similar` module).
     pub similarity: bool,
     /// At the memory limit, under a time limit: keep the sets nearest the
     /// root, drop the rest and search on (see the `store` module) instead

@@ -79,11 +79,14 @@ impl<const W: usize> Engine<'_, W> {
             let i = (self.cand_task[c] & TASK) as usize;
             (f64::NAN, set.and(&b.fails[i]).len())
         }));
+        // The distinct small sides, then their complements' records (the
+        // look-ups apart from the merges, so that their cache misses
+        // overlap).
         let mut seen = std::mem::take(&mut self.similar_scratch.1);
         seen.clear();
-        for x0 in 0..len {
-            let i0 = (self.cand_task[off + x0] & TASK) as usize;
-            let nf = scratch[x0].1 as usize;
+        for (c0, &(_, nf)) in (off..off + len).zip(scratch.iter()) {
+            let i0 = (self.cand_task[c0] & TASK) as usize;
+            let nf = nf as usize;
             let small = if nf <= lim {
                 set.and(&b.fails[i0])
             } else if n - nf <= lim {
@@ -91,14 +94,19 @@ impl<const W: usize> Engine<'_, W> {
             } else {
                 continue;
             };
-            if n - (small.len() as usize) <= 2 || seen.contains(&small) {
-                continue;
+            if n - (small.len() as usize) > 2 && !seen.contains(&small) {
+                seen.push(small);
             }
-            seen.push(small);
+        }
+        let mut found = std::mem::take(&mut self.similar_scratch.2);
+        found.clear();
+        for small in &seen {
+            if let Some(r) = self.memo.get(&set.and_not(small)) {
+                found.push((*small, *r));
+            }
+        }
+        for &(small, r) in &found {
             let sub = set.and_not(&small);
-            let Some(r) = self.memo.get(&sub).copied() else {
-                continue;
-            };
             let (mut x, end) = (r.off as usize, (r.off + r.len as u32) as usize);
             for (y, slot) in scratch.iter_mut().enumerate() {
                 let c = off + y;
@@ -152,6 +160,6 @@ impl<const W: usize> Engine<'_, W> {
                 }
             }
         }
-        self.similar_scratch = (scratch, seen);
+        self.similar_scratch = (scratch, seen, found);
     }
 }

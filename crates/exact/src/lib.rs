@@ -43,8 +43,8 @@
 //! set F's candidates start from what the store knows of F \ A, for every
 //! side A of at most six faults of a split of F, plus A's own part below
 //! each candidate, priced from the candidate's position; at density 0.1,
-//! 25x40, 5.7 times fewer states than without it and 2.1 times less CPU
-//! than its one-fault form before; it runs where tasks split off at most
+//! 25x40, ten instances: 0.57 M states against 5.23 M without it and 3.25 M
+//! with its one-fault form before; it runs where tasks split off at most
 //! 15 % of the faults on average, since on dense signatures its look-ups
 //! cost more than they save).
 //!

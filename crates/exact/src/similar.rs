@@ -107,6 +107,8 @@ impl<const W: usize> Engine<'_, W> {
         }
         for &(small, r) in &found {
             let sub = set.and_not(&small);
+            // A's own record, looked up once (most candidates leave A whole).
+            let mut small_rec: Option<Option<crate::engine::Rec>> = None;
             let (mut x, end) = (r.off as usize, (r.off + r.len as u32) as usize);
             for (y, slot) in scratch.iter_mut().enumerate() {
                 let c = off + y;
@@ -123,7 +125,7 @@ impl<const W: usize> Engine<'_, W> {
                 } else if self.task_splits(&sub, i) {
                     continue;
                 } else {
-                    self.record_bound(&sub, q).unwrap_or(r.lb_any)
+                    self.bound_of(&sub, &r, q)
                 };
                 // The small side's own part below i: each side of it by i
                 // from q (a tree restricted to it), or each fault's path.
@@ -147,8 +149,13 @@ impl<const W: usize> Engine<'_, W> {
                     if np == 2 && self.sw.terminal {
                         v = v.max(b.pair(&part, q).0);
                     } else if np >= 3 {
-                        if let Some(w) = self.record_bound(&part, q) {
-                            v = v.max(w);
+                        let rec = if part == small {
+                            *small_rec.get_or_insert_with(|| self.memo.get(&small).copied())
+                        } else {
+                            self.memo.get(&part).copied()
+                        };
+                        if let Some(pr) = rec {
+                            v = v.max(self.bound_of(&part, &pr, q));
                         }
                     }
                     own += v;

@@ -420,28 +420,30 @@ impl<const W: usize> Engine<'_, W> {
     #[inline]
     pub(crate) fn record_bound(&self, set: &Bits<W>, j: usize) -> Option<f64> {
         let r = self.memo.get(set)?;
+        Some(self.bound_of(set, r, j))
+    }
+
+    /// [`Engine::record_bound`] of `set`, whose record `r` is at hand.
+    #[inline]
+    pub(crate) fn bound_of(&self, set: &Bits<W>, r: &Rec, j: usize) -> f64 {
         let (off, len) = (r.off as usize, r.len as usize);
         if !self.b.has_stationary {
             // Every candidate robotic: its knowledge is the record's.
             let b = self.b;
             let tasks = &self.cand_task[off..off + len];
             let values = &self.cand_value[off..off + len];
-            return Some(
-                tasks
-                    .iter()
-                    .zip(values)
-                    .map(|(&t, &v)| r.mass * b.cost(j, (t & TASK) as usize) + v)
-                    .fold(f64::INFINITY, f64::min),
-            );
+            return tasks
+                .iter()
+                .zip(values)
+                .map(|(&t, &v)| r.mass * b.cost(j, (t & TASK) as usize) + v)
+                .fold(f64::INFINITY, f64::min);
         }
-        Some(
-            (off..off + len)
-                .map(|c| {
-                    let i = (self.cand_task[c] & TASK) as usize;
-                    r.mass * self.b.cost(j, i) + self.known(set, j, c).0
-                })
-                .fold(f64::INFINITY, f64::min),
-        )
+        (off..off + len)
+            .map(|c| {
+                let i = (self.cand_task[c] & TASK) as usize;
+                r.mass * self.b.cost(j, i) + self.known(set, j, c).0
+            })
+            .fold(f64::INFINITY, f64::min)
     }
 
     /// A lower bound of W(F', after(j, i)) for a child below task i, cheap:

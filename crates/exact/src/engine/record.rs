@@ -687,7 +687,9 @@ mod tests {
         let (mut checked, mut raised) = (0usize, 0u64);
         for seed in 0..60u64 {
             let density = [0.1, 0.15, 0.3][seed as usize % 3];
-            let inst = instance_with(8, 11, seed, density, false, 0);
+            // Every fourth with a stationary task (whose candidates are left
+            // alone, but which may lie on the subsets' paths).
+            let inst = instance_with(8, 11, seed, density, false, (seed % 4 == 3) as usize);
             let mut b = Renumbered::<1>::new(&inst);
             // On every instance (the solver turns it on for sparse ones).
             b.similarity = true;

@@ -196,11 +196,8 @@ pub(crate) struct Engine<'a, const W: usize> {
     /// the gap (halved after a round at the memory limit that learnt
     /// nothing the store keeps: the `store` module).
     pub first_share: f64,
-    /// Scratch of the similarity bound (the `similar` module): per
-    /// candidate of the new set, a path's least cost below it and its fail
-    /// side's size; the small sides already looked up.
-    #[allow(clippy::type_complexity)]
-    pub similar_scratch: (Vec<(f64, u32)>, Vec<Bits<W>>, Vec<(Bits<W>, Rec)>),
+    /// Scratch of the similarity bound (the `similar` module).
+    pub similar_scratch: crate::similar::Scratch<W>,
 }
 
 impl<'a, const W: usize> Engine<'a, W> {

@@ -46,7 +46,20 @@
 
 use crate::bits::Bits;
 use crate::bounds::StateInfo;
-use crate::engine::{Engine, TASK};
+use crate::engine::{Engine, Rec, TASK};
+
+/// The similarity bound's buffers, reused from one new set to the next.
+#[derive(Default)]
+pub(crate) struct Scratch<const W: usize> {
+    /// Per candidate of the new set: the least cost of a fault's path
+    /// below it that has another task (NaN until needed), and its fail
+    /// side's size.
+    cands: Vec<(f64, u32)>,
+    /// The distinct small sides of the set's splits.
+    sides: Vec<Bits<W>>,
+    /// The small sides whose complements are stored, with their records.
+    found: Vec<(Bits<W>, Rec)>,
+}
 
 /// The largest side of a split whose complement is looked up (measured on
 /// the ten sparse 25x40 instances, seed 1: 0.64 M states with 4, 0.57 M
@@ -71,9 +84,11 @@ impl<const W: usize> Engine<'_, W> {
         let b = self.b;
         let n = set.len() as usize;
         let lim = MAX_SIDE;
-        // Per candidate: its fail side's size in F, and (once needed) the
-        // least cost of a fault's path below it that has another task.
-        let mut scratch = std::mem::take(&mut self.similar_scratch.0);
+        let Scratch {
+            cands: mut scratch,
+            sides: mut seen,
+            mut found,
+        } = std::mem::take(&mut self.similar_scratch);
         scratch.clear();
         scratch.extend((off..off + len).map(|c| {
             let i = (self.cand_task[c] & TASK) as usize;
@@ -82,7 +97,6 @@ impl<const W: usize> Engine<'_, W> {
         // The distinct small sides, then their complements' records (the
         // look-ups apart from the merges, so that their cache misses
         // overlap).
-        let mut seen = std::mem::take(&mut self.similar_scratch.1);
         seen.clear();
         for (c0, &(_, nf)) in (off..off + len).zip(scratch.iter()) {
             let i0 = (self.cand_task[c0] & TASK) as usize;
@@ -98,7 +112,6 @@ impl<const W: usize> Engine<'_, W> {
                 seen.push(small);
             }
         }
-        let mut found = std::mem::take(&mut self.similar_scratch.2);
         found.clear();
         for small in &seen {
             if let Some(r) = self.memo.get(&set.and_not(small)) {
@@ -108,7 +121,7 @@ impl<const W: usize> Engine<'_, W> {
         for &(small, r) in &found {
             let sub = set.and_not(&small);
             // A's own record, looked up once (most candidates leave A whole).
-            let mut small_rec: Option<Option<crate::engine::Rec>> = None;
+            let mut small_rec: Option<Option<Rec>> = None;
             let (mut x, end) = (r.off as usize, (r.off + r.len as u32) as usize);
             for (y, slot) in scratch.iter_mut().enumerate() {
                 let c = off + y;
@@ -167,6 +180,10 @@ impl<const W: usize> Engine<'_, W> {
                 }
             }
         }
-        self.similar_scratch = (scratch, seen, found);
+        self.similar_scratch = Scratch {
+            cands: scratch,
+            sides: seen,
+            found,
+        };
     }
 }

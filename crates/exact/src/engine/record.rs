@@ -418,7 +418,7 @@ impl<const W: usize> Engine<'_, W> {
 
     /// min over the stored candidates of P(F) `t[j][i]` + C(F, i), if stored.
     #[inline]
-    pub(crate) fn record_bound(&self, set: &Bits<W>, j: usize) -> Option<f64> {
+    pub(super) fn record_bound(&self, set: &Bits<W>, j: usize) -> Option<f64> {
         let r = self.memo.get(set)?;
         Some(self.bound_of(set, r, j))
     }

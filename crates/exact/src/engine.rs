@@ -57,8 +57,38 @@ pub(crate) struct Rec {
     pub arr: f64,
     pub off: u32,
     pub len: u16,
-    /// The set's [`crate::bounds::StateInfo::peel`], saturated.
+    /// The set's [`crate::bounds::StateInfo::peel`], saturated at
+    /// [`PEEL`] (at most 512 with at most 1,024 faults), and in the bits
+    /// above, the store's [`generation`] when the similarity bound was
+    /// last applied to the set.
     pub peel: u16,
+}
+
+/// The peel field's peel bits.
+pub(crate) const PEEL: u16 = (1 << 10) - 1;
+
+/// The store's generation: twice the log2 of its number of sets, rounded
+/// down, at most 63 (each step a growth by about 1.41).
+pub(crate) fn generation(sets: usize) -> u16 {
+    let s = sets.max(1) as f64;
+    ((2.0 * s.log2()) as u16).min(63)
+}
+
+impl Rec {
+    /// The set's peel.
+    pub fn peel(&self) -> usize {
+        (self.peel & PEEL) as usize
+    }
+
+    /// The store's generation when the similarity bound was last applied.
+    pub fn generation(&self) -> u16 {
+        self.peel >> 10
+    }
+
+    /// `peel` with the generation `g`.
+    pub fn with_generation(peel: u16, g: u16) -> u16 {
+        (peel & PEEL) | (g.min(63) << 10)
+    }
 }
 
 /// Bytes of one stored set besides its candidates (key, record, hash
@@ -138,6 +168,7 @@ pub(crate) struct Counters {
     pub cover_raises: u64,
     pub zone_raises: u64,
     pub similarity_raises: u64,
+    pub similarity_reapplied: u64,
     pub dominated: u64,
     pub child_prunes: u64,
     /// Deferred candidate bounds made full ([`Switches::lazy_bounds`]).
@@ -180,7 +211,7 @@ pub(crate) struct Engine<'a, const W: usize> {
     /// where the engine does not defer ([`record::defers`]).
     pub plogp: Vec<f64>,
     /// Spare state information for the visits that refine deferred bounds.
-    spare_infos: Vec<crate::bounds::StateInfo>,
+    pub(crate) spare_infos: Vec<crate::bounds::StateInfo>,
     /// Scratch for a new record's distinct splits.
     splits: Splits<W>,
     /// The sets whose cover floors were applied (the `cover` module).
@@ -347,7 +378,7 @@ impl<'a, const W: usize> Engine<'a, W> {
         if let Some((v, _)) = self.closed_form(&set, j) {
             return Answer::Exact(v);
         }
-        let Some(rec) = self.record(&set) else {
+        let Some(mut rec) = self.record(&set) else {
             return Answer::AtLeast(0.0);
         };
         if self.order.len() <= depth {
@@ -355,11 +386,21 @@ impl<'a, const W: usize> Engine<'a, W> {
         }
         let mut order = std::mem::take(&mut self.order[depth]);
         self.candidate_keys(&set, j, &rec, &mut order);
-        let lb0 = order.iter().map(|o| o.0).fold(f64::INFINITY, f64::min);
+        let mut lb0 = order.iter().map(|o| o.0).fold(f64::INFINITY, f64::min);
         if lb0 >= budget {
             self.counters.bound_prunes += 1;
             self.order[depth] = order;
             return Answer::AtLeast(lb0);
+        }
+        if self.similar_again(&set, &rec) {
+            rec = self.apply_similar(&set, rec);
+            self.candidate_keys(&set, j, &rec, &mut order);
+            lb0 = order.iter().map(|o| o.0).fold(f64::INFINITY, f64::min);
+            if lb0 >= budget {
+                self.counters.bound_prunes += 1;
+                self.order[depth] = order;
+                return Answer::AtLeast(lb0);
+            }
         }
         let lb0 = if self.cover_raise(&set, &rec) {
             self.candidate_keys(&set, j, &rec, &mut order);
@@ -395,7 +436,7 @@ impl<'a, const W: usize> Engine<'a, W> {
             while key < best && self.cand_task[rec.off as usize + idx as usize] & LAZY != 0 {
                 let info = vinfo.get_or_insert_with(|| {
                     let mut info = self.spare_infos.pop().unwrap_or_default();
-                    let parts = (rec.mass, rec.ret, rec.arr, rec.peel as usize);
+                    let parts = (rec.mass, rec.ret, rec.arr, rec.peel());
                     self.b.fill_light_info(&set, parts, &mut info);
                     info
                 });

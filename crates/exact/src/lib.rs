@@ -304,8 +304,11 @@ pub struct ExactStats {
     pub cover_raises: u64,
     /// Candidates whose cover floor the zone bound raised.
     pub zone_raises: u64,
-    /// Candidate bounds raised from a stored one-smaller subset.
+    /// Candidate bounds raised from a stored subset (the similarity bound).
     pub similarity_raises: u64,
+    /// Visits that applied the similarity bound again, the store having
+    /// grown since it was last applied to their set.
+    pub similarity_reapplied: u64,
     /// Candidates left out of a record by a dominating task that splits
     /// the set alike.
     pub dominated_candidates: u64,
@@ -477,6 +480,7 @@ fn stats_of<const W: usize>(eng: &Engine<'_, W>, evictor: &store::Evictor) -> Ex
         cover_raises: c.cover_raises,
         zone_raises: c.zone_raises,
         similarity_raises: c.similarity_raises,
+        similarity_reapplied: c.similarity_reapplied,
         dominated_candidates: c.dominated,
         child_prunes: c.child_prunes,
         lazy_refined: c.refined,

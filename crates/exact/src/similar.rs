@@ -37,6 +37,15 @@
 //! faults, 0.64 M with the stored values priced from q, 0.57 M with sides
 //! of up to six).
 //!
+//! The bound is applied when a set is recorded, and again at a later
+//! visit that is about to expand the set once the store has grown by a
+//! factor of about 1.41 since (a [`generation`](crate::engine::generation)
+//! kept in spare bits of the record: no more bytes per set), since the
+//! subsets stored meanwhile and what was learnt of them raise it further
+//! (ten sparse 25x40 instances: 0.57 M states expanded with the bound
+//! applied once, 0.37 M with it applied again; the whole-process CPU time
+//! 1.08 times less). Statistic `similarity_reapplied`.
+//!
 //! It runs only on sparse signatures
 //! ([`crate::bounds::SIMILARITY_MAX_SPLIT`]): on dense ones its look-ups
 //! cost more time than the states it saves (40x80 at density 0.3, sides
@@ -46,7 +55,7 @@
 
 use crate::bits::Bits;
 use crate::bounds::StateInfo;
-use crate::engine::{Engine, Rec, TASK};
+use crate::engine::{Engine, Rec, EXACT, TASK};
 
 /// The similarity bound's buffers, reused from one new set to the next.
 #[derive(Default)]
@@ -66,6 +75,10 @@ pub(crate) struct Scratch<const W: usize> {
 /// with 6 at 1.15x less CPU than 4, 0.58 M with 8 at more time).
 pub(crate) const MAX_SIDE: usize = 6;
 
+/// The store's growth, in generations, before the bound is applied again
+/// to a set about to be expanded.
+pub(crate) const REAPPLY_STEPS: u16 = 1;
+
 impl<const W: usize> Engine<'_, W> {
     /// Whether task `i` splits `set`.
     fn task_splits(&self, set: &Bits<W>, i: usize) -> bool {
@@ -73,12 +86,43 @@ impl<const W: usize> Engine<'_, W> {
         f != 0 && f != set.len()
     }
 
+    /// Whether the similarity bound acts on `set`.
+    pub(crate) fn similar_applies(&self, set: &Bits<W>) -> bool {
+        self.sw.similarity && self.sw.cache && self.b.similarity && set.len() >= 4
+    }
+
+    /// Whether the similarity bound is worth applying again to the stored
+    /// `set` (record `rec`) about to be expanded: the store has grown by
+    /// [`REAPPLY_STEPS`] generations since it was last applied.
+    pub(crate) fn similar_again(&self, set: &Bits<W>, rec: &Rec) -> bool {
+        let g = crate::engine::generation(self.memo.len());
+        g >= rec.generation() + REAPPLY_STEPS && self.similar_applies(set)
+    }
+
+    /// Applies the similarity bound again at `set`'s record `rec`: its
+    /// candidates raised, its `lb_any` refreshed, its generation now's.
+    /// The new record.
+    pub(crate) fn apply_similar(&mut self, set: &Bits<W>, mut rec: Rec) -> Rec {
+        let mut info = self.spare_infos.pop().unwrap_or_default();
+        let parts = (rec.mass, rec.ret, rec.arr, rec.peel());
+        self.b.fill_light_info(set, parts, &mut info);
+        self.similar(set, rec.off as usize, rec.len as usize, &info);
+        self.spare_infos.push(info);
+        self.counters.similarity_reapplied += 1;
+        rec.peel = Rec::with_generation(rec.peel, crate::engine::generation(self.memo.len()));
+        rec.lb_any = self.lb_any(rec.off as usize, rec.len as usize, rec.mass);
+        if let Some(r) = self.memo.get_mut(set) {
+            *r = rec;
+        }
+        rec
+    }
+
     /// Raises the static bounds of the new record `set` (candidates at
     /// `off..off + len`, `info` its state information) from its stored
     /// subsets F \ A, A a side of at most [`MAX_SIDE`] faults of one of
     /// its splits (module docs).
     pub(crate) fn similar(&mut self, set: &Bits<W>, off: usize, len: usize, info: &StateInfo) {
-        if !(self.sw.similarity && self.sw.cache && self.b.similarity) || set.len() < 4 {
+        if !self.similar_applies(set) {
             return;
         }
         let b = self.b;
@@ -133,6 +177,10 @@ impl<const W: usize> Engine<'_, W> {
                 let Some(q) = b.robotic_pos(i) else {
                     continue;
                 };
+                if self.cand_task[c] & EXACT != 0 {
+                    // Known exactly (on a visit after the first).
+                    continue;
+                }
                 let rest = if x < end && (self.cand_task[x] & TASK) == t {
                     self.cand_value[x]
                 } else if self.task_splits(&sub, i) {

@@ -94,7 +94,10 @@ impl<const W: usize> Engine<'_, W> {
             arr: info.arr,
             off,
             len: len as u16,
-            peel: info.peel.min(u16::MAX as usize) as u16,
+            peel: Rec::with_generation(
+                info.peel.min(super::PEEL as usize) as u16,
+                super::generation(self.memo.len()),
+            ),
         };
         self.memo.insert(*set, rec);
         self.info = Some(info);
@@ -412,7 +415,7 @@ impl<const W: usize> Engine<'_, W> {
         } else {
             parent.ret
         };
-        let (mass, h, extra) = b.child_depth_of_len(set, n, &[], parent.peel as usize, &self.sw);
+        let (mass, h, extra) = b.child_depth_of_len(set, n, &[], parent.peel(), &self.sw);
         crate::bounds::combine(mass, h, extra, first, ret, parent.arr)
     }
 
@@ -712,6 +715,10 @@ mod tests {
                 eng.memo.remove(&set);
                 let before = eng.counters.similarity_raises;
                 let rec = eng.record(&set).unwrap();
+                // And applied again, as on a later visit (from the record
+                // alone, without the new record's state information).
+                let again = eng.apply_similar(&set, rec);
+                assert_eq!((again.off, again.len), (rec.off, rec.len));
                 raised += eng.counters.similarity_raises - before;
                 for c in rec.off as usize..(rec.off + rec.len as u32) as usize {
                     let i = (eng.cand_task[c] & TASK) as usize;

@@ -44,7 +44,9 @@
 //! side A of at most six faults of a split of F, plus A's own part below
 //! each candidate, priced from the candidate's position; at density 0.1,
 //! 25x40, ten instances: 0.57 M states against 5.23 M without it and 3.25 M
-//! with its one-fault form before; it runs where tasks split off at most
+//! with its one-fault form before, and 0.37 M with the bound applied
+//! again to a set about to be expanded once the store has grown by about
+//! 1.41 times; it runs where tasks split off at most
 //! 15 % of the faults on average, since on dense signatures its look-ups
 //! cost more than they save).
 //!

@@ -687,7 +687,7 @@ mod tests {
     /// signatures, against the plain recursion.
     #[test]
     fn similarity_raises_no_candidate_above_its_exact_cost() {
-        let (mut checked, mut raised) = (0usize, 0u64);
+        let (mut checked, mut raised, mut reapplied) = (0usize, 0u64, 0u64);
         for seed in 0..60u64 {
             let density = [0.1, 0.15, 0.3][seed as usize % 3];
             // Every fourth with a stationary task (whose candidates are left
@@ -705,11 +705,19 @@ mod tests {
             };
             let all = Bits::<1>::full(b.p.len());
             let mut eng = Engine::<1>::new(&b, &cfg, std::time::Instant::now(), all);
-            eng.solve(all, 0, f64::INFINITY, 0);
+            let mut memo = std::collections::HashMap::new();
+            // The search with the bound (applied again on its later
+            // visits) finds the optimum.
+            let v = eng.solve(all, 0, f64::INFINITY, 0);
+            let opt = plain_w(&b, all, 0, &mut memo);
+            assert!(
+                v.is_exact() && (v.value() - opt).abs() <= 1e-9 * opt,
+                "seed {seed}: {v:?} vs {opt}"
+            );
+            reapplied += eng.counters.similarity_reapplied;
             let mut sets: Vec<Bits<1>> =
                 eng.memo.keys().copied().filter(|s| s.len() >= 4).collect();
             sets.sort_unstable_by_key(|s| s.0);
-            let mut memo = std::collections::HashMap::new();
             for set in sets {
                 // Recorded again, with all the store knows of its subsets.
                 eng.memo.remove(&set);
@@ -738,6 +746,7 @@ mod tests {
         }
         assert!(checked > 5000, "{checked}");
         assert!(raised > 1000, "{raised} raises");
+        assert!(reapplied > 100, "{reapplied} applied again");
     }
 
     #[test]

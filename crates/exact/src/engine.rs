@@ -68,10 +68,10 @@ pub(crate) struct Rec {
 pub(crate) const PEEL: u16 = (1 << 10) - 1;
 
 /// The store's generation: twice the log2 of its number of sets, rounded
-/// down, at most 63 (each step a growth by about 1.41).
+/// down (the log2 of its square), at most 63 (each step a growth by about
+/// 1.41).
 pub(crate) fn generation(sets: usize) -> u16 {
-    let s = sets.max(1) as f64;
-    ((2.0 * s.log2()) as u16).min(63)
+    ((sets.max(1) as u128).pow(2).ilog2() as u16).min(63)
 }
 
 impl Rec {
@@ -385,35 +385,21 @@ impl<'a, const W: usize> Engine<'a, W> {
             self.order.push(Vec::new());
         }
         let mut order = std::mem::take(&mut self.order[depth]);
-        self.candidate_keys(&set, j, &rec, &mut order);
-        let mut lb0 = order.iter().map(|o| o.0).fold(f64::INFINITY, f64::min);
+        // The keys, then each raise that applies on this visit with the
+        // keys again, as long as the least key is below the budget.
+        let mut lb0 = self.least_key(&set, j, &rec, &mut order);
+        if lb0 < budget && self.similar_again(&set, &rec) {
+            rec = self.apply_similar(&set, rec);
+            lb0 = self.least_key(&set, j, &rec, &mut order);
+        }
+        if lb0 < budget && self.cover_raise(&set, &rec) {
+            lb0 = self.least_key(&set, j, &rec, &mut order);
+        }
         if lb0 >= budget {
             self.counters.bound_prunes += 1;
             self.order[depth] = order;
             return Answer::AtLeast(lb0);
         }
-        if self.similar_again(&set, &rec) {
-            rec = self.apply_similar(&set, rec);
-            self.candidate_keys(&set, j, &rec, &mut order);
-            lb0 = order.iter().map(|o| o.0).fold(f64::INFINITY, f64::min);
-            if lb0 >= budget {
-                self.counters.bound_prunes += 1;
-                self.order[depth] = order;
-                return Answer::AtLeast(lb0);
-            }
-        }
-        let lb0 = if self.cover_raise(&set, &rec) {
-            self.candidate_keys(&set, j, &rec, &mut order);
-            let lb = order.iter().map(|o| o.0).fold(f64::INFINITY, f64::min);
-            if lb >= budget {
-                self.counters.bound_prunes += 1;
-                self.order[depth] = order;
-                return Answer::AtLeast(lb);
-            }
-            lb
-        } else {
-            lb0
-        };
         self.counters.expanded += 1;
         if self.check_limits() {
             self.order[depth] = order;
@@ -434,12 +420,7 @@ impl<'a, const W: usize> Engine<'a, W> {
             // A deferred bound about to be tried is made full first (it
             // may then lose its place, or be pruned).
             while key < best && self.cand_task[rec.off as usize + idx as usize] & LAZY != 0 {
-                let info = vinfo.get_or_insert_with(|| {
-                    let mut info = self.spare_infos.pop().unwrap_or_default();
-                    let parts = (rec.mass, rec.ret, rec.arr, rec.peel());
-                    self.b.fill_light_info(&set, parts, &mut info);
-                    info
-                });
+                let info = vinfo.get_or_insert_with(|| self.light_info(&set, &rec));
                 let c = rec.off as usize + idx as usize;
                 self.refine(&set, c, info);
                 let i = (self.cand_task[c] & TASK) as usize;
@@ -484,6 +465,28 @@ impl<'a, const W: usize> Engine<'a, W> {
         } else {
             Answer::AtLeast(rest.max(lb0))
         }
+    }
+
+    /// [`Engine::candidate_keys`] into `order`, and the least key.
+    fn least_key(
+        &mut self,
+        set: &Bits<W>,
+        j: usize,
+        rec: &Rec,
+        order: &mut Vec<(f64, u16)>,
+    ) -> f64 {
+        self.candidate_keys(set, j, rec, order);
+        order.iter().map(|o| o.0).fold(f64::INFINITY, f64::min)
+    }
+
+    /// The light state information of the stored `set` (record `rec`) in
+    /// a spare buffer ([`Renumbered::fill_light_info`]); push it back to
+    /// `spare_infos` when done.
+    pub(crate) fn light_info(&mut self, set: &Bits<W>, rec: &Rec) -> crate::bounds::StateInfo {
+        let mut info = self.spare_infos.pop().unwrap_or_default();
+        let parts = (rec.mass, rec.ret, rec.arr, rec.peel());
+        self.b.fill_light_info(set, parts, &mut info);
+        info
     }
 
     /// This visit's key of each candidate of (set, j): P(F) cost(j, i) +

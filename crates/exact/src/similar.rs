@@ -103,9 +103,7 @@ impl<const W: usize> Engine<'_, W> {
     /// candidates raised, its `lb_any` refreshed, its generation now's.
     /// The new record.
     pub(crate) fn apply_similar(&mut self, set: &Bits<W>, mut rec: Rec) -> Rec {
-        let mut info = self.spare_infos.pop().unwrap_or_default();
-        let parts = (rec.mass, rec.ret, rec.arr, rec.peel());
-        self.b.fill_light_info(set, parts, &mut info);
+        let info = self.light_info(set, &rec);
         self.similar(set, rec.off as usize, rec.len as usize, &info);
         self.spare_infos.push(info);
         self.counters.similarity_reapplied += 1;

@@ -57,17 +57,39 @@ use crate::bits::Bits;
 use crate::bounds::StateInfo;
 use crate::engine::{Engine, Rec, EXACT, TASK};
 
+/// A candidate the similarity bound may raise: robotic, not known exactly.
+#[derive(Clone, Copy)]
+struct Raisable<const W: usize> {
+    /// Its task's fail set.
+    fails: Bits<W>,
+    /// The least cost of a fault's path below it that has another task
+    /// (NaN until needed).
+    moves: f64,
+    /// Its value, raised.
+    value: f64,
+    /// Its index in the candidate arena.
+    c: u32,
+    /// Its task's position.
+    q: u32,
+    /// Its fail side's size in the set.
+    nf: u32,
+    task: u16,
+}
+
 /// The similarity bound's buffers, reused from one new set to the next.
 #[derive(Default)]
 pub(crate) struct Scratch<const W: usize> {
-    /// Per candidate of the new set: the least cost of a fault's path
-    /// below it that has another task (NaN until needed), and its fail
-    /// side's size.
-    cands: Vec<(f64, u32)>,
+    /// The candidates of the new set that the bound may raise.
+    cands: Vec<Raisable<W>>,
     /// The distinct small sides of the set's splits.
     sides: Vec<Bits<W>>,
     /// The small sides whose complements are stored, with their records.
     found: Vec<(Bits<W>, Rec)>,
+    /// The parts of one small side looked up so far, with their records.
+    parts: Vec<(Bits<W>, Option<Rec>)>,
+    /// Per candidate of the set being recorded, its `moves` if its static
+    /// bound computed them (else NaN), filled by the record.
+    pub(crate) moves: Vec<f64>,
 }
 
 /// The largest side of a split whose complement is looked up (measured on
@@ -80,12 +102,6 @@ pub(crate) const MAX_SIDE: usize = 6;
 pub(crate) const REAPPLY_STEPS: u16 = 1;
 
 impl<const W: usize> Engine<'_, W> {
-    /// Whether task `i` splits `set`.
-    fn task_splits(&self, set: &Bits<W>, i: usize) -> bool {
-        let f = set.and(&self.b.fails[i]).len();
-        f != 0 && f != set.len()
-    }
-
     /// Whether the similarity bound acts on `set`.
     pub(crate) fn similar_applies(&self, set: &Bits<W>) -> bool {
         self.sw.similarity && self.sw.cache && self.b.similarity && set.len() >= 4
@@ -104,6 +120,7 @@ impl<const W: usize> Engine<'_, W> {
     /// The new record.
     pub(crate) fn apply_similar(&mut self, set: &Bits<W>, mut rec: Rec) -> Rec {
         let info = self.light_info(set, &rec);
+        self.similar_scratch.moves.clear();
         self.similar(set, rec.off as usize, rec.len as usize, &info);
         self.spare_infos.push(info);
         self.counters.similarity_reapplied += 1;
@@ -127,26 +144,42 @@ impl<const W: usize> Engine<'_, W> {
         let n = set.len() as usize;
         let lim = MAX_SIDE;
         let Scratch {
-            cands: mut scratch,
+            mut cands,
             sides: mut seen,
             mut found,
+            parts: mut parts_seen,
+            moves,
         } = std::mem::take(&mut self.similar_scratch);
-        scratch.clear();
-        scratch.extend((off..off + len).map(|c| {
-            let i = (self.cand_task[c] & TASK) as usize;
-            (f64::NAN, set.and(&b.fails[i]).len())
-        }));
+        // The record's moves, where it computed them (not on a later visit).
+        let known_moves = (moves.len() == len).then_some(&moves[..]);
         // The distinct small sides, then their complements' records (the
         // look-ups apart from the merges, so that their cache misses
         // overlap).
+        cands.clear();
         seen.clear();
-        for (c0, &(_, nf)) in (off..off + len).zip(scratch.iter()) {
-            let i0 = (self.cand_task[c0] & TASK) as usize;
-            let nf = nf as usize;
+        for c0 in off..off + len {
+            let t = self.cand_task[c0];
+            let i0 = (t & TASK) as usize;
+            let fails = b.fails[i0];
+            let nf = set.and(&fails).len() as usize;
+            if let Some(q) = b.robotic_pos(i0) {
+                // Known exactly (on a visit after the first): left alone.
+                if t & EXACT == 0 {
+                    cands.push(Raisable {
+                        fails,
+                        moves: known_moves.map_or(f64::NAN, |m| m[c0 - off]),
+                        value: self.cand_value[c0],
+                        c: c0 as u32,
+                        q: q as u32,
+                        nf: nf as u32,
+                        task: t & TASK,
+                    });
+                }
+            }
             let small = if nf <= lim {
-                set.and(&b.fails[i0])
+                set.and(&fails)
             } else if n - nf <= lim {
-                set.and_not(&b.fails[i0])
+                set.and_not(&fails)
             } else {
                 continue;
             };
@@ -160,39 +193,62 @@ impl<const W: usize> Engine<'_, W> {
                 found.push((*small, *r));
             }
         }
+        // A first read of each found record's candidates, so that their
+        // cache misses overlap too instead of one merge waiting for each.
+        let mut touch = 0u16;
+        for (_, r) in found.iter().filter(|(_, r)| r.len > 0) {
+            let (a, z) = (r.off as usize, (r.off + r.len as u32) as usize - 1);
+            touch ^= self.cand_task[a];
+            touch ^= self.cand_value[a].to_bits() as u16 ^ self.cand_value[z].to_bits() as u16;
+        }
+        std::hint::black_box(touch);
+        // The raises are kept beside the candidates and written back at
+        // the end (the subsets' records are other arena ranges).
+        let mut raises = 0;
         for &(small, r) in &found {
             let sub = set.and_not(&small);
-            // A's own record, looked up once (most candidates leave A whole).
-            let mut small_rec: Option<Option<Rec>> = None;
-            let (mut x, end) = (r.off as usize, (r.off + r.len as u32) as usize);
-            for (y, slot) in scratch.iter_mut().enumerate() {
-                let c = off + y;
-                let t = self.cand_task[c] & TASK;
-                let i = t as usize;
-                while x < end && (self.cand_task[x] & TASK) < t {
+            let (small_len, small_mass) = (small.len(), b.mass(&small));
+            // The records of A's parts (A itself the most often: most
+            // candidates leave it whole), each looked up once.
+            parts_seen.clear();
+            let range = r.off as usize..(r.off + r.len as u32) as usize;
+            let (sub_tasks, sub_values) = (&self.cand_task[range.clone()], &self.cand_value[range]);
+            let mut x = 0;
+            for cd in cands.iter_mut() {
+                let t = cd.task;
+                while x < sub_tasks.len() && (sub_tasks[x] & TASK) < t {
                     x += 1;
                 }
-                let Some(q) = b.robotic_pos(i) else {
-                    continue;
-                };
-                if self.cand_task[c] & EXACT != 0 {
-                    // Known exactly (on a visit after the first).
-                    continue;
-                }
-                let rest = if x < end && (self.cand_task[x] & TASK) == t {
-                    self.cand_value[x]
-                } else if self.task_splits(&sub, i) {
-                    continue;
+                let q = cd.q as usize;
+                let rest = if x < sub_tasks.len() && (sub_tasks[x] & TASK) == t {
+                    sub_values[x]
                 } else {
+                    let f = sub.and(&cd.fails).len();
+                    if f != 0 && f != sub.len() {
+                        continue;
+                    }
                     self.bound_of(&sub, &r, q)
                 };
                 // The small side's own part below i: each side of it by i
                 // from q (a tree restricted to it), or each fault's path.
-                let fails = &b.fails[i];
-                let nfi = slot.1 as usize;
+                // (part, its side's size in F, its size, its mass or NaN.)
+                let nfi = cd.nf as usize;
+                let fpart = small.and(&cd.fails);
+                let nfp = fpart.len();
+                let none = (Bits::EMPTY, 0, 0, 0.0);
+                let parts = if nfp == 0 {
+                    [none, (small, n - nfi, small_len, small_mass)]
+                } else if nfp == small_len {
+                    [(small, nfi, small_len, small_mass), none]
+                } else {
+                    let ppart = small.and_not(&cd.fails);
+                    [
+                        (fpart, nfi, nfp, f64::NAN),
+                        (ppart, n - nfi, small_len - nfp, f64::NAN),
+                    ]
+                };
                 let mut own = 0.0;
-                for (part, whole) in [(small.and(fails), nfi), (small.and_not(fails), n - nfi)] {
-                    let np = part.len();
+                for (part, whole, np, mass) in parts {
                     if np == 0 {
                         continue;
                     }
@@ -200,18 +256,22 @@ impl<const W: usize> Engine<'_, W> {
                         own += b.p[part.first()] * b.ret(q);
                         continue;
                     }
-                    if slot.0.is_nan() {
-                        let (first, ret) = b.child_moves(i, info, None);
-                        slot.0 = first + ret;
+                    if cd.moves.is_nan() {
+                        let (first, ret) = b.child_moves(t as usize, info, None);
+                        cd.moves = first + ret;
                     }
-                    let mut v = b.mass(&part) * slot.0;
+                    let mass = if mass.is_nan() { b.mass(&part) } else { mass };
+                    let mut v = mass * cd.moves;
                     if np == 2 && self.sw.terminal {
                         v = v.max(b.pair(&part, q).0);
                     } else if np >= 3 {
-                        let rec = if part == small {
-                            *small_rec.get_or_insert_with(|| self.memo.get(&small).copied())
-                        } else {
-                            self.memo.get(&part).copied()
+                        let rec = match parts_seen.iter().find(|(s, _)| *s == part) {
+                            Some(&(_, rec)) => rec,
+                            None => {
+                                let rec = self.memo.get(&part).copied();
+                                parts_seen.push((part, rec));
+                                rec
+                            }
                         };
                         if let Some(pr) = rec {
                             v = v.max(self.bound_of(&part, &pr, q));
@@ -220,16 +280,22 @@ impl<const W: usize> Engine<'_, W> {
                     own += v;
                 }
                 let known = rest + own;
-                if known > self.cand_value[c] {
-                    self.cand_value[c] = known;
-                    self.counters.similarity_raises += 1;
+                if known > cd.value {
+                    cd.value = known;
+                    raises += 1;
                 }
             }
         }
+        for cd in &cands {
+            self.cand_value[cd.c as usize] = cd.value;
+        }
+        self.counters.similarity_raises += raises;
         self.similar_scratch = Scratch {
-            cands: scratch,
+            cands,
             sides: seen,
             found,
+            parts: parts_seen,
+            moves,
         };
     }
 }

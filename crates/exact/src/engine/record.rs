@@ -54,6 +54,7 @@ impl<const W: usize> Engine<'_, W> {
         }
         let off = self.cand_value.len() as u32;
         self.splits.clear();
+        self.similar_scratch.moves.clear();
         // Deferred bounds: the Huffman cost of the set, shared by every
         // candidate's cheap bound. Not at the root, whose candidates'
         // bounds are the global bound.
@@ -69,18 +70,21 @@ impl<const W: usize> Engine<'_, W> {
                 continue;
             }
             if lazy && !b.stationary(i) {
-                let v = self.cheap_candidate_bound(set, i, &info, whole);
+                let (v, moves) = self.cheap_candidate_bound(set, i, &info, whole);
+                self.similar_scratch.moves.push(moves);
                 self.cand_value.push(v);
                 self.cand_task.push(i as u16 | LAZY);
                 continue;
             }
-            let v = if b.stationary(i) {
+            let (v, moves) = if b.stationary(i) {
                 let fails = &b.fails[i];
-                self.child_bound(&set.and_not(fails), i, &info, None)
-                    + self.child_bound(&set.and(fails), i, &info, None)
+                let v = self.child_bound(&set.and_not(fails), i, &info, None)
+                    + self.child_bound(&set.and(fails), i, &info, None);
+                (v, f64::NAN)
             } else {
                 self.robotic_candidate_bound(set, i, &info)
             };
+            self.similar_scratch.moves.push(moves);
             self.cand_value.push(v);
             self.cand_task.push(i as u16);
         }
@@ -120,7 +124,7 @@ impl<const W: usize> Engine<'_, W> {
         i: usize,
         info: &StateInfo,
         whole: (f64, f64),
-    ) -> f64 {
+    ) -> (f64, f64) {
         let b = self.b;
         let fs = set.and(&b.fails[i]);
         let nf = fs.len() as usize;
@@ -159,14 +163,14 @@ impl<const W: usize> Engine<'_, W> {
             }
         }
         if big_sides == 0 {
-            return exact;
+            return (exact, f64::NAN);
         }
         let big_mass = info.mass - small_mass;
         let (first, ret) = b.child_moves(i, info, None);
         // Less a margin for the rounding of the sums taken apart.
         let depth = (whole.0 - info.mass - small_h).max(entropy * (1.0 - 1e-9));
         let big = big_mass * (first + ret - info.arr) + info.arr * depth.max(0.0);
-        exact + big.max(0.0)
+        (exact + big.max(0.0), first + ret)
     }
 
     /// The set-wide terms of [`Engine::cheap_candidate_bound`] for a set of
@@ -196,7 +200,7 @@ impl<const W: usize> Engine<'_, W> {
     /// [`Engine::child_bound`] over its two children). Tasks that split F
     /// alike (more of them the smaller F, and a user task's poses) share
     /// the children's set-dependent parts, computed once per split.
-    fn robotic_candidate_bound(&mut self, set: &Bits<W>, i: usize, info: &StateInfo) -> f64 {
+    fn robotic_candidate_bound(&mut self, set: &Bits<W>, i: usize, info: &StateInfo) -> (f64, f64) {
         let b = self.b;
         let fs = set.and(&b.fails[i]);
         // Only split classes share splits often enough to pay for the
@@ -231,15 +235,17 @@ impl<const W: usize> Engine<'_, W> {
             let nf = fs.len() as usize;
             let mut moves = None;
             let vf = self.plain_side(&fs, nf, i, info, &mut moves);
-            return vf + self.plain_side(&ps, info.size - nf, i, info, &mut moves);
+            let v = vf + self.plain_side(&ps, info.size - nf, i, info, &mut moves);
+            return (v, moves.map_or(f64::NAN, |(first, ret)| first + ret));
         };
         let pos = b.after(0, i);
-        let moves = if sides.iter().any(|s| matches!(s.1, Part::Static(..))) {
+        let computed = sides.iter().any(|s| matches!(s.1, Part::Static(..)));
+        let moves = if computed {
             b.child_moves(i, info, None)
         } else {
             (0.0, 0.0)
         };
-        sides
+        let v = sides
             .iter()
             .map(|(g, part)| match *part {
                 Part::Single(p) => p * b.ret(pos),
@@ -252,7 +258,15 @@ impl<const W: usize> Engine<'_, W> {
                     crate::bounds::combine(mass, h, extra, moves.0, moves.1, info.arr)
                 }
             })
-            .sum()
+            .sum();
+        (
+            v,
+            if computed {
+                moves.0 + moves.1
+            } else {
+                f64::NAN
+            },
+        )
     }
 
     /// A side's term of [`Engine::robotic_candidate_bound`] without shared
@@ -584,8 +598,8 @@ mod tests {
                     if b.stationary(i) {
                         continue;
                     }
-                    let cheap = eng.cheap_candidate_bound(&set, i, &info, whole);
-                    let full = eng.robotic_candidate_bound(&set, i, &info);
+                    let cheap = eng.cheap_candidate_bound(&set, i, &info, whole).0;
+                    let full = eng.robotic_candidate_bound(&set, i, &info).0;
                     let fails = &b.fails[i];
                     let q = b.after(0, i);
                     let c = exact_w(&b, set.and_not(fails), q) + exact_w(&b, set.and(fails), q);

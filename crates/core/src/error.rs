@@ -136,6 +136,8 @@ pub enum TreeError {
     UnknownTask { at: String, name: String },
     #[error("{at}: unknown fault {name:?}")]
     UnknownFault { at: String, name: String },
+    #[error("{at}: the leaf lists {name:?} twice: a group leaf names each of its faults once")]
+    RepeatedFault { at: String, name: String },
     #[error("{at}: task {task:?} repeats on its path")]
     RepeatedTask { at: String, task: String },
     #[error("{at}: task {task:?} is redundant: it does not split the ambiguity set {faults:?}")]

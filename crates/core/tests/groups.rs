@@ -162,3 +162,42 @@ fn a_multi_fault_instance_is_its_expansion_and_masking_makes_groups() {
     let (b, _) = brute_force(&again).unwrap();
     assert!((a - b).abs() < 1e-12);
 }
+
+const MASKED: &str = r#"{"name": "mf", "tasks": ["A", "B"], "max_faults": 2,
+  "faults": [{"name": "F1", "probability": 0.1, "signature": "00"},
+             {"name": "F2", "probability": 0.2, "signature": "01"},
+             {"name": "F3", "probability": 0.3, "signature": "10"},
+             {"name": "F4", "probability": 0.05, "signature": "11"}],
+  "durations": [[0, 1, 2], [1, 0, 1.5], [2, 1.5, 0]]}"#;
+
+#[test]
+fn a_group_leaf_naming_a_fault_twice_is_refused_naming_the_leaf_and_the_fault() {
+    let inst = load(GROUPS);
+    // A singleton written as a list with a repeat: it used to read as {"fault": "dead"}.
+    let e = value(
+        &inst,
+        r#"{"task": "B", "pass": {"fault": "ok"},
+            "fail": {"task": "A", "pass": {"faults": ["x", "y"]}, "fail": {"faults": ["dead", "dead"]}}}"#,
+    )
+    .unwrap_err();
+    assert!(
+        e.contains("tree.fail.fail") && e.contains("lists \"dead\" twice"),
+        "{e}"
+    );
+    // The whole group, with one member again.
+    let e = value(
+        &inst,
+        r#"{"task": "B", "pass": {"fault": "ok"},
+            "fail": {"task": "A", "pass": {"faults": ["x", "y", "x"]}, "fail": {"fault": "dead"}}}"#,
+    )
+    .unwrap_err();
+    assert!(
+        e.contains("tree.fail.pass") && e.contains("lists \"x\" twice"),
+        "{e}"
+    );
+    // Hypothesis names of a max_faults instance: F2 and F1+F2 (F1 is 00)
+    // form a group, and a repeat in its leaf is refused as well.
+    let mf = load(MASKED);
+    let e = value(&mf, r#"{"faults": ["F2", "F1+F2", "F2"]}"#).unwrap_err();
+    assert!(e.contains("tree: the leaf lists \"F2\" twice"), "{e}");
+}

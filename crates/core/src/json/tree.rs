@@ -4,6 +4,7 @@
 
 use super::{json_f64, parse, read_text};
 use crate::error::{Error, TreeError};
+use crate::faultset::FaultSet;
 use crate::instance::Instance;
 use crate::tree::{PolicyTree, TreeBuilder, Vertex, VertexId};
 use serde_json::{Map, Value};
@@ -59,8 +60,18 @@ pub fn tree_to_value(instance: &Instance, tree: &PolicyTree) -> Value {
     go(instance, tree, tree.root())
 }
 
-/// A group leaf's `faults` list: known faults, one signature, the whole
-/// group; the leaf is stored by the group's representative.
+/// The fault named `name`, or the error naming the vertex.
+fn known_fault(instance: &Instance, name: &str, at: &str) -> Result<usize, TreeError> {
+    instance
+        .fault_index(name)
+        .ok_or_else(|| TreeError::UnknownFault {
+            at: at.to_string(),
+            name: name.to_string(),
+        })
+}
+
+/// A group leaf's `faults` list: known faults, each once, one signature,
+/// the whole group; the leaf is stored by the group's representative.
 fn group_leaf(instance: &Instance, list: &Value, at: &str) -> Result<usize, TreeError> {
     let names: Vec<&str> = list
         .as_array()
@@ -71,13 +82,17 @@ fn group_leaf(instance: &Instance, list: &Value, at: &str) -> Result<usize, Tree
             what: format!("expected a non-empty list of fault names, found {list}"),
         })?;
     let mut members = Vec::with_capacity(names.len());
+    let mut listed = FaultSet::empty(instance.n_faults());
     for name in &names {
-        let k = instance
-            .fault_index(name)
-            .ok_or_else(|| TreeError::UnknownFault {
+        let k = known_fault(instance, name, at)?;
+        // A repeat would be dropped silently (the leaf stores the group).
+        if listed.contains(k) {
+            return Err(TreeError::RepeatedFault {
                 at: at.to_string(),
                 name: name.to_string(),
-            })?;
+            });
+        }
+        listed.insert(k);
         members.push(k);
     }
     let first = members[0];
@@ -91,7 +106,7 @@ fn group_leaf(instance: &Instance, list: &Value, at: &str) -> Result<usize, Tree
             second: instance.faults()[other].name.clone(),
         });
     }
-    if let Some(missing) = instance.group(first).iter().find(|j| !members.contains(j)) {
+    if let Some(missing) = instance.group(first).iter().find(|&j| !listed.contains(j)) {
         return Err(TreeError::GroupIncomplete {
             at: at.to_string(),
             listed: names.iter().map(|s| s.to_string()).collect(),
@@ -160,12 +175,7 @@ pub fn tree_from_value(instance: &Instance, v: &Value) -> Result<PolicyTree, Tre
                     at: format!("{at}.fault"),
                     what: format!("expected a fault name (string), found {f}"),
                 })?;
-                let k = instance
-                    .fault_index(name)
-                    .ok_or_else(|| TreeError::UnknownFault {
-                        at: at.clone(),
-                        name: name.to_string(),
-                    })?;
+                let k = known_fault(instance, name, &at)?;
                 let group = instance.group(k);
                 if let Some(missing) = group.iter().find(|&j| j != k) {
                     return Err(TreeError::GroupIncomplete {

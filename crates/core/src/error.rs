@@ -136,6 +136,13 @@ pub enum TreeError {
     UnknownTask { at: String, name: String },
     #[error("{at}: unknown fault {name:?}")]
     UnknownFault { at: String, name: String },
+    #[error("{at}: unknown fault {name:?}; did you mean {hypothesis:?}? (a hypothesis names its faults in file order)")]
+    MisorderedHypothesis {
+        at: String,
+        name: String,
+        /// The hypothesis of the same faults, named in file order.
+        hypothesis: String,
+    },
     #[error("{at}: the leaf lists {name:?} twice: a group leaf names each of its faults once")]
     RepeatedFault { at: String, name: String },
     #[error("{at}: task {task:?} repeats on its path")]

@@ -18,7 +18,7 @@
 //! proportional to p_k / (1 - p_k) (SPEC 7.6).
 
 use crate::error::ValidationError;
-use crate::instance::{InstanceData, MAX_FAULTS};
+use crate::instance::{Instance, InstanceData, MAX_FAULTS};
 
 /// The number of hypotheses of `k` faults with at most `m` at once,
 /// sum_{s=1}^{m} C(k, s) (saturating).
@@ -176,6 +176,32 @@ pub fn expand(data: &InstanceData) -> Result<InstanceData, ValidationError> {
         classes: data.classes.clone(),
         extra,
     })
+}
+
+/// The hypothesis that `name` means when it lists known faults in another
+/// order than the file's (`"F5+F1"` for `"F1+F5"`): the members are
+/// faults of the instance (the hypotheses of one fault, which come first
+/// in file order), each once, and their file-order name is a hypothesis of
+/// it. `None` otherwise, and for a name that is already a fault. Names in
+/// another order stay refused (SPEC 7.4); this only helps the message.
+pub fn file_order_name(instance: &Instance, name: &str) -> Option<String> {
+    if instance.fault_index(name).is_some() || !name.contains('+') {
+        return None;
+    }
+    let mut members = name
+        .split('+')
+        .map(|part| instance.fault_index(part).filter(|_| !part.contains('+')))
+        .collect::<Option<Vec<usize>>>()?;
+    members.sort_unstable();
+    if members.windows(2).any(|w| w[0] == w[1]) {
+        return None;
+    }
+    let ordered = members
+        .iter()
+        .map(|&k| instance.faults()[k].name.as_str())
+        .collect::<Vec<_>>()
+        .join("+");
+    instance.fault_index(&ordered).map(|_| ordered)
 }
 
 #[cfg(test)]

@@ -201,3 +201,26 @@ fn a_group_leaf_naming_a_fault_twice_is_refused_naming_the_leaf_and_the_fault() 
     let e = value(&mf, r#"{"faults": ["F2", "F1+F2", "F2"]}"#).unwrap_err();
     assert!(e.contains("tree: the leaf lists \"F2\" twice"), "{e}");
 }
+
+#[test]
+fn a_hypothesis_named_out_of_file_order_is_refused_with_the_name_it_has() {
+    let inst = load(MASKED);
+    // F2 and F1+F2 share the signature 01 (F1 is 00): a leaf naming the
+    // group with "F2+F1" is refused, with the hint.
+    let e = value(&inst, r#"{"faults": ["F2", "F2+F1"]}"#).unwrap_err();
+    assert!(
+        e.contains("unknown fault \"F2+F1\"; did you mean \"F1+F2\"?"),
+        "{e}"
+    );
+    let e = value(&inst, r#"{"fault": "F4+F3"}"#).unwrap_err();
+    assert!(e.contains("did you mean \"F3+F4\"?"), "{e}");
+    // No hint where the members are no hypothesis: a repeat, an unknown
+    // member, three faults with max_faults 2.
+    for bad in ["F2+F2", "F2+F9", "F3+F2+F1"] {
+        let e = value(&inst, &format!(r#"{{"fault": "{bad}"}}"#)).unwrap_err();
+        assert!(
+            e.contains(&format!("unknown fault \"{bad}\"")) && !e.contains("did you mean"),
+            "{e}"
+        );
+    }
+}

@@ -60,14 +60,23 @@ pub fn tree_to_value(instance: &Instance, tree: &PolicyTree) -> Value {
     go(instance, tree, tree.root())
 }
 
-/// The fault named `name`, or the error naming the vertex.
+/// The fault named `name`, or the error naming the vertex: a hypothesis
+/// whose members are in another order than the file's gets the name it
+/// has (SPEC 7.4 names them in file order) as a hint.
 fn known_fault(instance: &Instance, name: &str, at: &str) -> Result<usize, TreeError> {
-    instance
-        .fault_index(name)
-        .ok_or_else(|| TreeError::UnknownFault {
-            at: at.to_string(),
-            name: name.to_string(),
-        })
+    instance.fault_index(name).ok_or_else(|| {
+        match crate::multifault::file_order_name(instance, name) {
+            Some(hypothesis) => TreeError::MisorderedHypothesis {
+                at: at.to_string(),
+                name: name.to_string(),
+                hypothesis,
+            },
+            None => TreeError::UnknownFault {
+                at: at.to_string(),
+                name: name.to_string(),
+            },
+        }
+    })
 }
 
 /// A group leaf's `faults` list: known faults, each once, one signature,

@@ -301,6 +301,84 @@ fn a_closed_pipe_ends_the_program_quietly() {
 }
 
 #[test]
+fn a_closed_stdout_never_costs_the_tree_file_or_the_trace() {
+    let dir = tempfile::tempdir().unwrap();
+    let gen = s(&dir.path().join("mf"));
+    let o = run(&[
+        "generate",
+        "-n",
+        "6",
+        "-k",
+        "6",
+        "-s",
+        "3",
+        "--max-faults",
+        "2",
+        "-o",
+        &gen,
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let inst = format!("{gen}/diag6x6_1.json");
+    for json in [false, true] {
+        let tree = dir.path().join(format!("out/t{json}.json"));
+        let trace = dir.path().join(format!("out/t{json}.csv"));
+        let mut args = vec![
+            "solve".to_string(),
+            inst.clone(),
+            "-m".into(),
+            "exact".into(),
+            "-o".into(),
+            s(&tree),
+            "--trace".into(),
+            s(&trace),
+        ];
+        if json {
+            args.push("--json".into());
+        }
+        let mut child = Command::new(bin())
+            .args(&args)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        // Closed before the first line, as `| head -0` does: the report is
+        // lost (exit by SIGPIPE), the files must not be.
+        drop(child.stdout.take());
+        let mut err = String::new();
+        child
+            .stderr
+            .take()
+            .unwrap()
+            .read_to_string(&mut err)
+            .unwrap();
+        child.wait().unwrap();
+        assert!(!err.contains("panicked"), "{err}");
+        assert!(tree.exists(), "--json {json}: no tree file: {err}");
+        let e = run(&["evaluate", &inst, &s(&tree), "--json"]);
+        assert!(e.status.success(), "{}", String::from_utf8_lossy(&e.stderr));
+        let csv = std::fs::read_to_string(&trace).unwrap();
+        let last = csv.lines().last().unwrap();
+        assert!(
+            csv.lines().count() >= 2 && !last.contains(",,"),
+            "the final row is missing: {csv}"
+        );
+    }
+    // validate --repair-out, the same way.
+    let pcb = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/pcb4.json");
+    let fixed = dir.path().join("out/closure.json");
+    let mut child = Command::new(bin())
+        .args(["validate", pcb, "--repair-out", &s(&fixed)])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    child.wait().unwrap();
+    let v = run(&["validate", &s(&fixed)]);
+    assert!(v.status.success(), "{}", String::from_utf8_lossy(&v.stderr));
+}
+
+#[test]
 fn outputs_are_checked_before_solving_and_nothing_is_half_written() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();

@@ -68,6 +68,13 @@ pub fn validate(a: ValidateArgs) -> Result<()> {
     let inst = load_data(&a.instance, data, a.normalise)?;
     let v = inst.triangle_violations();
     let mass: f64 = inst.probabilities().iter().sum();
+    // Written before the summary is printed: a closed stdout (`| head`)
+    // must not cost the file.
+    if let Some(out) = &a.repair_out {
+        let fixed = inst.metric_closure();
+        write_atomic(out, json::instance_to_string(&fixed).as_bytes())?;
+        eprintln!("wrote the metric closure to {}", out.display());
+    }
     if a.json {
         let out = json!({
             "instance": inst.name(), "tasks": inst.n_tasks(), "faults": multi.map_or(inst.n_faults(), |(_, k)| k),
@@ -138,11 +145,6 @@ pub fn validate(a: ValidateArgs) -> Result<()> {
             a.instance.display(),
             v.len()
         );
-    }
-    if let Some(out) = &a.repair_out {
-        let fixed = inst.metric_closure();
-        write_atomic(out, json::instance_to_string(&fixed).as_bytes())?;
-        eprintln!("wrote the metric closure to {}", out.display());
     }
     Ok(())
 }

@@ -9,9 +9,10 @@ use anyhow::{bail, Context, Result};
 use clap::Args;
 use diagseq_core::json::{self, json_f64};
 use diagseq_core::write::write_atomic;
+use diagseq_core::{Instance, Outcome};
 use diagseq_runner::{Method, RunOptions, WarmStart};
 use serde_json::{json, Map, Value};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 /// The `--method` parser: a name of the runner's table, or `rollout:PARAMS`.
@@ -222,56 +223,63 @@ pub fn run(a: SolveArgs) -> Result<()> {
     if let Some(mb) = crate::bench::peak_rss_mb() {
         o.stats.insert("peak_rss_mb".into(), mb);
     }
-    // The result is printed before the tree file is written, so a failing
-    // write never loses a long solve's answer.
+    // The files are written before the report is printed: a closed stdout
+    // (`| head`) ends the process at the first line it cannot print, and
+    // must not cost the tree or the trace's last row. A failing write is
+    // reported after the report, so the answer is never lost either.
+    let written = match &a.tree_out {
+        Some(path) => write_tree(&a, path, &inst, &o),
+        None => Ok(()),
+    };
+    let traced = recorder.as_ref().map_or(Ok(()), |r| r.finish(&o));
     if a.json {
         output::line(&output::outcome_json(&inst, &o).to_string());
     } else {
         output::print_outcome(&inst, &o);
     }
-    if let Some(path) = &a.tree_out {
-        match (&o.tree, o.value) {
-            (Some(t), Some(v)) => {
-                let mut extra = Map::new();
-                // Uncertain outcomes: the file's expected_duration is the
-                // duration alone, the value (the objective) beside it.
-                let v = match diagseq_core::evaluate(&inst, t)
-                    .ok()
-                    .and_then(|e| e.uncertain)
-                {
-                    Some(u) => {
-                        extra.insert("objective".into(), json_f64(u.objective));
-                        extra.insert(
-                            "misdiagnosis_probability".into(),
-                            json_f64(u.misdiagnosis_probability),
-                        );
-                        u.expected_duration
-                    }
-                    None => v,
-                };
-                extra.insert("status".into(), json!(o.status.as_str()));
-                extra.insert(
-                    "lower_bound".into(),
-                    o.lower_bound.map(json_f64).unwrap_or(Value::Null),
-                );
-                write_atomic(
-                    path,
-                    json::tree_file_to_string(&inst, &o.method, v, &extra, t).as_bytes(),
-                )?;
-                eprintln!("wrote {}", path.display());
-            }
-            _ => bail!(
-                "{}: {} returns a task sequence, not a policy tree: nothing to write to {}",
-                a.instance.display(),
-                o.method,
-                path.display()
-            ),
-        }
-    }
-    if let Some(r) = &recorder {
-        r.finish(&o)?;
-    }
+    written?;
+    traced?;
     // After Ctrl-C the best tree so far is printed and saved, then exit 130.
     crate::interrupt::exit_if_interrupted(&o);
+    Ok(())
+}
+
+/// Writes the outcome's tree to `path` (`--tree-out`), whole or not at all.
+fn write_tree(a: &SolveArgs, path: &Path, inst: &Instance, o: &Outcome) -> Result<()> {
+    let (Some(t), Some(v)) = (&o.tree, o.value) else {
+        bail!(
+            "{}: {} returns a task sequence, not a policy tree: nothing to write to {}",
+            a.instance.display(),
+            o.method,
+            path.display()
+        );
+    };
+    let mut extra = Map::new();
+    // Uncertain outcomes: the file's expected_duration is the duration
+    // alone, the value (the objective) beside it.
+    let v = match diagseq_core::evaluate(inst, t)
+        .ok()
+        .and_then(|e| e.uncertain)
+    {
+        Some(u) => {
+            extra.insert("objective".into(), json_f64(u.objective));
+            extra.insert(
+                "misdiagnosis_probability".into(),
+                json_f64(u.misdiagnosis_probability),
+            );
+            u.expected_duration
+        }
+        None => v,
+    };
+    extra.insert("status".into(), json!(o.status.as_str()));
+    extra.insert(
+        "lower_bound".into(),
+        o.lower_bound.map(json_f64).unwrap_or(Value::Null),
+    );
+    write_atomic(
+        path,
+        json::tree_file_to_string(inst, &o.method, v, &extra, t).as_bytes(),
+    )?;
+    eprintln!("wrote {}", path.display());
     Ok(())
 }

@@ -3,14 +3,16 @@
 //!
 //! A row's key is the outcomes so far, in the `--outcomes` syntax of
 //! `diagseq run` (`T1=pass,T2=fail`, empty at the root) and as a tree-order
-//! string (`pf`); its value is the next task (and pose) or the diagnosis.
+//! string (`pf`); its value is the next task (and pose) or the diagnosis
+//! (in the CSV, fault names escaped by the key's rule and a group leaf's
+//! joined by `,`: [`diagnosis_key`]).
 //! `pass` and `fail` give the row reached by each outcome, so the table is
 //! also a state machine.
 
-use crate::run::{diagnosis_json, diagnosis_name, load_pair, start};
+use crate::run::{diagnosis_json, load_pair, start};
 use anyhow::Result;
 use clap::{Args, ValueEnum};
-use diagseq_core::walk::{lookup_table, outcomes_key, TableRow};
+use diagseq_core::walk::{diagnosis_key, lookup_table, outcomes_key, TableRow};
 use diagseq_core::write::write_atomic;
 use diagseq_core::{Instance, Position, TaskOutcome};
 use serde::Serialize;
@@ -104,11 +106,7 @@ fn action(inst: &Instance, row: &TableRow) -> (String, String, String) {
                 .to_string(),
             String::new(),
         ),
-        Position::Diagnosis(d) => (
-            String::new(),
-            String::new(),
-            diagnosis_name(inst, &d.faults),
-        ),
+        Position::Diagnosis(d) => (String::new(), String::new(), diagnosis_key(inst, &d.faults)),
         // A valid tree walked by its own outcomes never contradicts itself.
         Position::Contradiction(_) => (String::new(), String::new(), String::new()),
     }

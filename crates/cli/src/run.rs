@@ -161,16 +161,6 @@ fn one_shot(walk: &mut Walk<'_>, outcomes: &Outcomes, what: &str, as_json: bool)
     Ok(0)
 }
 
-/// A diagnosis for people and CSV: a fault's name; a group leaf's names
-/// would read `F3 or F7` (`+` is taken: SPEC 7.4 names fault sets with it).
-pub(crate) fn diagnosis_name(inst: &Instance, faults: &[usize]) -> String {
-    let names: Vec<&str> = faults
-        .iter()
-        .map(|&k| inst.faults()[k].name.as_str())
-        .collect();
-    names.join(" or ")
-}
-
 /// A diagnosis in JSON: the fault's name, or the list of a group leaf's names.
 pub(crate) fn diagnosis_json(inst: &Instance, faults: &[usize]) -> Value {
     match faults {

@@ -597,3 +597,69 @@ fn the_interactive_prompt_works_in_a_terminal_with_undo() {
         WaitStatus::Exited(_, 4)
     ));
 }
+
+/// Two groups, {A, "B or C"} and {"A or B", C}, and the single faults
+/// "X or Y" and "P,Q": names that " or " would run together.
+const OR_NAMES: &str = r#"{"name": "ors", "tasks": ["T1", "T2"], "ambiguity_groups": true,
+ "faults": [{"name": "A", "probability": 0.2, "signature": "01"},
+            {"name": "B or C", "probability": 0.2, "signature": "01"},
+            {"name": "A or B", "probability": 0.2, "signature": "10"},
+            {"name": "C", "probability": 0.2, "signature": "10"},
+            {"name": "X or Y", "probability": 0.1, "signature": "11"},
+            {"name": "P,Q", "probability": 0.1, "signature": "00"}],
+ "durations": [[0, 1, 2], [1, 0, 1.5], [2, 1.5, 0]]}"#;
+
+const OR_TREE: &str = r#"{"instance": "ors", "tree": {"task": "T1",
+ "pass": {"task": "T2", "pass": {"fault": "P,Q"}, "fail": {"faults": ["A", "B or C"]}},
+ "fail": {"task": "T2", "pass": {"faults": ["C", "A or B"]}, "fail": {"fault": "X or Y"}}}}"#;
+
+#[test]
+fn a_group_diagnosis_is_written_unambiguously_with_the_outcomes_rule() {
+    let dir = tempfile::tempdir().unwrap();
+    let (i, t) = (
+        dir.path().join("ors.json"),
+        dir.path().join("ors.tree.json"),
+    );
+    std::fs::write(&i, OR_NAMES).unwrap();
+    std::fs::write(&t, OR_TREE).unwrap();
+    let (i, t) = (i.to_str().unwrap(), t.to_str().unwrap());
+    let out = diagseq(&["export", i, t, "--format", "csv"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let rows = csv_rows(&String::from_utf8(out.stdout).unwrap());
+    let by_key = |key: &str| {
+        rows.iter()
+            .find(|r| r["tree_order"] == key)
+            .map(|r| r["diagnosis"].clone())
+            .unwrap()
+    };
+    // Names escaped as task names are in `outcomes` (`,` `=` `\` by `\`),
+    // a group's joined by `,` in file order.
+    assert_eq!(by_key("pp"), r"P\,Q");
+    assert_eq!(by_key("pf"), "A,B or C");
+    assert_eq!(by_key("fp"), "A or B,C");
+    assert_eq!(by_key("ff"), "X or Y");
+    // The json-table keeps its lists.
+    let table = ok_json(&["export", i, t, "--format", "json-table"]);
+    let pf = table["rows"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|r| r["tree_order"] == "pf")
+        .unwrap();
+    assert_eq!(pf["diagnosis"], serde_json::json!(["A", "B or C"]));
+    // run's text names the group the same way, with the posteriors.
+    let out = diagseq(&["run", i, t, "--outcomes", "fp"]);
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        text.contains("diagnosis     A or B,C (an ambiguity group: one of these 2")
+            && text.contains("possible    A or B 0.500  C 0.500"),
+        "{text}"
+    );
+    let out = diagseq(&["run", i, t, "--outcomes", "ff"]);
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.starts_with("diagnosis     X or Y\n"), "{text}");
+}

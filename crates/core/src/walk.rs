@@ -29,7 +29,7 @@
 mod outcomes;
 mod table;
 
-pub use outcomes::{escape_task_name, outcomes_key, parse_named, Named, Outcomes};
+pub use outcomes::{diagnosis_key, escape_task_name, outcomes_key, parse_named, Named, Outcomes};
 pub use table::{lookup_table, TableRow};
 
 use crate::error::TreeError;

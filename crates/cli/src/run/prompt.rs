@@ -5,9 +5,9 @@
 //! pipe. Commands: `p`/`f` (also `pass`/`fail`, `0`/`1`), `u` undo, `q`
 //! quit, `TASK=p|f` the outcome of a task the tree did not ask for, `?`.
 
-use super::{diagnosis_name, exit_code, key_or_dash, named, secs, EXIT_UNFINISHED};
+use super::{exit_code, key_or_dash, named, secs, EXIT_UNFINISHED};
 use anyhow::{Context, Result};
-use diagseq_core::walk::parse_named;
+use diagseq_core::walk::{diagnosis_key, parse_named};
 use diagseq_core::{Instance, Position, TaskOutcome, Walk};
 use std::fmt::Write as _;
 use std::io::{BufRead, Write};
@@ -57,7 +57,19 @@ pub(super) fn state_text(walk: &Walk<'_>) -> String {
             );
         }
         Position::Diagnosis(d) => {
-            let _ = writeln!(s, "diagnosis     {}", diagnosis_name(inst, &d.faults));
+            let names = diagnosis_key(inst, &d.faults);
+            if d.faults.len() > 1 {
+                // A group leaf: its names as the export writes them, and
+                // the members' posteriors.
+                let _ = writeln!(
+                    s,
+                    "diagnosis     {names} (an ambiguity group: one of these {}, no probe tells them apart)",
+                    d.faults.len()
+                );
+                let _ = writeln!(s, "  possible    {}", possible_text(walk));
+            } else {
+                let _ = writeln!(s, "diagnosis     {names}");
+            }
             let _ = writeln!(s, "  elapsed     {} s planned", secs(walk.elapsed()));
         }
         Position::Contradiction(c) => {

@@ -5,7 +5,8 @@
 //! unescaped `=` (outcomes never contain one, so a name may), items at
 //! unescaped commas, and `\,`, `\=` and `\\` stand for `,`, `=` and `\` in
 //! a name (any other backslash is itself). [`outcomes_key`] writes names
-//! that way, so a key read back gives the same outcomes. A name is looked
+//! that way, so a key read back gives the same outcomes; [`diagnosis_key`]
+//! writes a diagnosis's fault names by the same rule. A name is looked
 //! up as written, then with the spaces around it trimmed, so
 //! `T1=pass, T2=fail` reads as it looks.
 
@@ -200,6 +201,19 @@ impl fmt::Display for Named<'_> {
 pub fn outcomes_key(instance: &Instance, obs: &[Observation]) -> String {
     obs.iter()
         .map(|&o| Named(instance, o).to_string())
+        .collect::<Vec<_>>()
+        .join(",")
+}
+
+/// A diagnosis written with the same rule as [`outcomes_key`]: each fault's
+/// name with `,`, `=` and `\` escaped by `\`, a group leaf's names joined
+/// by `,` (in file order). So a group {`A`, `B or C`} (`A,B or C`), a group
+/// {`A or B`, `C`} (`A or B,C`) and a single fault `A,B` (`A\,B`) read
+/// apart, and splitting at the unescaped commas gives the names back.
+pub fn diagnosis_key(instance: &Instance, faults: &[usize]) -> String {
+    faults
+        .iter()
+        .map(|&k| escape_task_name(instance.faults().get(k).map_or("?", |f| f.name.as_str())))
         .collect::<Vec<_>>()
         .join(",")
 }

@@ -352,3 +352,26 @@ fn the_lookup_table_lists_every_vertex_once_and_links_the_children() {
     assert_eq!(leaves, inst.n_faults());
     assert!((rows[0].expected_remaining.unwrap() - e.expected_duration).abs() < 1e-12);
 }
+
+#[test]
+fn a_diagnosis_key_keeps_groups_and_names_with_separators_apart() {
+    let mut data = crate::json::instance_data_from_str(
+        &crate::json::instance_to_string(&pcb4()),
+        std::path::Path::new("pcb4.json"),
+    )
+    .unwrap();
+    for (f, name) in data
+        .faults
+        .iter_mut()
+        .zip(["A", "B or C", "A or B,C", "x=y\\"])
+    {
+        f.0 = name.into();
+    }
+    let inst = Instance::new(data, crate::ValidateOptions::default())
+        .unwrap()
+        .0;
+    assert_eq!(diagnosis_key(&inst, &[0, 1]), "A,B or C");
+    assert_eq!(diagnosis_key(&inst, &[2]), "A or B\\,C");
+    assert_eq!(diagnosis_key(&inst, &[3]), "x\\=y\\\\");
+    assert_ne!(diagnosis_key(&inst, &[0, 1]), diagnosis_key(&inst, &[2]));
+}

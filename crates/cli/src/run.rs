@@ -33,7 +33,14 @@ pub struct RunArgs {
     instance: PathBuf,
     /// A policy tree for it (JSON, as `solve --tree-out` writes).
     tree: PathBuf,
-    /// JSON lines on stdin and stdout, for a controller.
+    /// JSON lines on stdin and stdout, for a controller (the protocol is in
+    /// the README).
+    ///
+    /// At the leaf, `diagnosis` is the fault's name (a string) for a single
+    /// fault, and at an ambiguity group's leaf the list of its faults' names
+    /// in file order, such as `["F3", "F7"]`; a group's state also has
+    /// `possible`, each member's posterior (`[{"fault", "probability"}]`,
+    /// most likely first).
     #[arg(long, conflicts_with = "one_shot")]
     jsonl: bool,
     /// One shot: the outcomes so far, `T3=fail,T1=pass` (any order) or a
@@ -47,7 +54,8 @@ pub struct RunArgs {
     /// the last `=`, as written, so any task name can be given.
     #[arg(long, value_name = "TASK=OUTCOME", group = "one_shot")]
     outcome: Vec<String>,
-    /// With --outcomes or --outcome: print the state as one JSON object.
+    /// With --outcomes or --outcome: print the state as one JSON object
+    /// (a `--jsonl` state: `diagnosis` a name, or a list at a group leaf).
     #[arg(long, requires = "one_shot")]
     json: bool,
     /// Read a tree whose `instance` field names another instance.

@@ -663,3 +663,68 @@ fn a_group_diagnosis_is_written_unambiguously_with_the_outcomes_rule() {
     let text = String::from_utf8(out.stdout).unwrap();
     assert!(text.starts_with("diagnosis     X or Y\n"), "{text}");
 }
+
+#[test]
+fn a_group_diagnosis_in_json_is_the_list_of_its_names_with_their_posteriors() {
+    let dir = tempfile::tempdir().unwrap();
+    let (i, t) = (
+        dir.path().join("ors.json"),
+        dir.path().join("ors.tree.json"),
+    );
+    // Unequal priors within the group {A or B, C}, so the order shows.
+    std::fs::write(
+        &i,
+        OR_NAMES
+            .replace(
+                r#""A or B", "probability": 0.2"#,
+                r#""A or B", "probability": 0.1"#,
+            )
+            .replace(
+                r#""X or Y", "probability": 0.1"#,
+                r#""X or Y", "probability": 0.2"#,
+            ),
+    )
+    .unwrap();
+    std::fs::write(&t, OR_TREE).unwrap();
+    let (i, t) = (i.to_str().unwrap(), t.to_str().unwrap());
+    let s = ok_json(&["run", i, t, "--outcomes", "fp", "--json"]);
+    assert_eq!(s["diagnosis"], serde_json::json!(["A or B", "C"]));
+    let possible = s["possible"].as_array().unwrap();
+    assert_eq!(possible.len(), 2, "{s}");
+    assert_eq!(possible[0]["fault"], "C");
+    assert_eq!(possible[1]["fault"], "A or B");
+    let (c, ab) = (
+        possible[0]["probability"].as_f64().unwrap(),
+        possible[1]["probability"].as_f64().unwrap(),
+    );
+    assert!(close(c, 2.0 / 3.0) && close(ab, 1.0 / 3.0), "{s}");
+    // A single fault: a string, and no `possible` (the protocol as it was).
+    let s = ok_json(&["run", i, t, "--outcomes", "ff", "--json"]);
+    assert_eq!(s["diagnosis"], "X or Y");
+    assert!(s.get("possible").is_none(), "{s}");
+    // The same objects in a --jsonl session.
+    let mut child = Command::new(bin())
+        .args(["run", i, t, "--jsonl"])
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .spawn()
+        .unwrap();
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(b"{\"outcome\": \"fail\"}\n{\"outcome\": \"pass\"}\n")
+        .unwrap();
+    let out = child.wait_with_output().unwrap();
+    assert!(out.status.success());
+    let last: Value = serde_json::from_str(
+        String::from_utf8(out.stdout)
+            .unwrap()
+            .lines()
+            .last()
+            .unwrap(),
+    )
+    .unwrap();
+    assert_eq!(last["diagnosis"], serde_json::json!(["A or B", "C"]));
+    assert_eq!(last["possible"][0]["fault"], "C");
+}

@@ -63,7 +63,11 @@ enum State<'a> {
         off_path: Vec<Obs<'a>>,
     },
     Diagnosis {
+        /// The fault's name; at a group leaf the list of its names.
         diagnosis: serde_json::Value,
+        /// At a group leaf only: each member's posterior.
+        #[serde(skip_serializing_if = "Option::is_none")]
+        possible: Option<Vec<Possible<'a>>>,
         elapsed: f64,
         path: Vec<Obs<'a>>,
         #[serde(skip_serializing_if = "Vec::is_empty")]
@@ -109,6 +113,15 @@ pub(crate) fn state_line(walk: &Walk<'_>) -> String {
         observations(inst, walk.path()),
         observations(inst, walk.extra()),
     );
+    let possible = || {
+        walk.posterior()
+            .into_iter()
+            .map(|(k, probability)| Possible {
+                fault: &inst.faults()[k].name,
+                probability,
+            })
+            .collect()
+    };
     let state = match walk.position() {
         Position::Next(n) => State::Next {
             next: Next {
@@ -118,14 +131,7 @@ pub(crate) fn state_line(walk: &Walk<'_>) -> String {
             outcome_probability: walk
                 .outcome_probabilities()
                 .map(|(pass, fail)| Probabilities { pass, fail }),
-            possible: walk
-                .posterior()
-                .into_iter()
-                .map(|(k, probability)| Possible {
-                    fault: &inst.faults()[k].name,
-                    probability,
-                })
-                .collect(),
+            possible: possible(),
             elapsed: walk.elapsed(),
             expected_remaining: walk.expected_remaining(),
             path,
@@ -133,6 +139,7 @@ pub(crate) fn state_line(walk: &Walk<'_>) -> String {
         },
         Position::Diagnosis(d) => State::Diagnosis {
             diagnosis: super::diagnosis_json(inst, &d.faults),
+            possible: (d.faults.len() > 1).then(possible),
             elapsed: walk.elapsed(),
             path,
             off_path,

@@ -2,6 +2,7 @@
 //! outcome as JSON, the tree as indented text, and output paths checked
 //! before any long work starts.
 
+use crate::commands::inspect::MultiFault;
 use anyhow::{Context, Result};
 use diagseq_core::json::{self, json_f64};
 use diagseq_core::{Instance, Outcome, PolicyTree, Vertex};
@@ -102,12 +103,35 @@ pub fn gap(value: Option<f64>, bound: Option<f64>) -> Option<f64> {
     diagseq_runner::summary::bound_gap(value, bound)
 }
 
-/// The JSON object of one outcome (`solve --json`).
-pub fn outcome_json(inst: &Instance, o: &Outcome) -> Value {
+/// The instance's size for a report's header: `(6 tasks, 4 faults)`, or
+/// for a `max_faults` instance, which is solved over its hypotheses,
+/// `(6 tasks, 21 hypotheses of 6 faults, at most 2 at once)`.
+pub fn instance_size(inst: &Instance, multi: Option<MultiFault>) -> String {
+    match multi {
+        Some(m) => format!(
+            "({} tasks, {} hypotheses of {} faults, at most {} at once)",
+            inst.n_tasks(),
+            inst.n_faults(),
+            m.faults,
+            m.effective()
+        ),
+        None => format!("({} tasks, {} faults)", inst.n_tasks(), inst.n_faults()),
+    }
+}
+
+/// The JSON object of one outcome (`solve --json`). `faults` counts the
+/// file's faults, as `validate --json` does; a `max_faults` instance also
+/// has `max_faults` and `hypotheses` (null otherwise).
+pub fn outcome_json(inst: &Instance, multi: Option<MultiFault>, o: &Outcome) -> Value {
     let mut m = Map::new();
     m.insert("instance".into(), json!(inst.name()));
     m.insert("tasks".into(), json!(inst.n_tasks()));
-    m.insert("faults".into(), json!(inst.n_faults()));
+    m.insert(
+        "faults".into(),
+        json!(multi.map_or(inst.n_faults(), |mf| mf.faults)),
+    );
+    m.insert("max_faults".into(), json!(multi.map(|mf| mf.max_faults)));
+    m.insert("hypotheses".into(), json!(multi.map(|_| inst.n_faults())));
     m.insert("method".into(), json!(o.method));
     m.insert("value".into(), o.value.map(json_f64).unwrap_or(Value::Null));
     m.insert(
@@ -142,12 +166,11 @@ pub fn outcome_json(inst: &Instance, o: &Outcome) -> Value {
 }
 
 /// The human-readable report of one outcome (`solve` without `--json`).
-pub fn print_outcome(inst: &Instance, o: &Outcome) {
+pub fn print_outcome(inst: &Instance, multi: Option<MultiFault>, o: &Outcome) {
     line(&format!(
-        "instance        {} ({} tasks, {} faults)",
+        "instance        {} {}",
         inst.name(),
-        inst.n_tasks(),
-        inst.n_faults()
+        instance_size(inst, multi)
     ));
     line(&format!("method          {}", o.method));
     // Under uncertain outcomes the value is the objective (SPEC 7.5).

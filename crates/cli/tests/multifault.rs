@@ -43,7 +43,18 @@ fn expand_writes_the_hypotheses_and_solving_either_file_agrees() {
     let a = json(&["solve", mf_s, "-m", "exact", "--json"]);
     let b = json(&["solve", out_s, "-m", "exact", "--json"]);
     assert_eq!(a["value"], b["value"]);
-    assert_eq!(a["faults"], 6);
+    // `faults` counts the file's faults, as in `validate --json`; the
+    // expanded file's faults are the six hypotheses.
+    assert_eq!(
+        (&a["faults"], &a["max_faults"], &a["hypotheses"]),
+        (
+            &serde_json::json!(3),
+            &serde_json::json!(2),
+            &serde_json::json!(6)
+        )
+    );
+    assert_eq!(b["faults"], 6);
+    assert!(b["max_faults"].is_null() && b["hypotheses"].is_null());
     assert!(a["tree"].to_string().contains("F1+F2"));
     // A plain instance has nothing to expand.
     let pcb = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/pcb4.json");
@@ -159,5 +170,51 @@ fn generate_writes_multi_fault_instances_and_single_fault_cost_judges_them() {
     fails_cleanly(
         &["single-fault-cost", plain.to_str().unwrap()],
         &["no max_faults"],
+    );
+}
+
+#[test]
+fn reports_tell_hypotheses_from_faults_and_name_the_bound_in_effect() {
+    let dir = tempfile::tempdir().unwrap();
+    let mf = dir.path().join("mf.json");
+    std::fs::write(&mf, MF).unwrap();
+    let mf_s = mf.to_str().unwrap();
+    let text = |args: &[&str]| {
+        let o = Command::new(bin()).args(args).output().unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        String::from_utf8(o.stdout).unwrap()
+    };
+    let s = text(&["solve", mf_s, "-m", "exact"]);
+    assert!(
+        s.starts_with(
+            "instance        mf (3 tasks, 6 hypotheses of 3 faults, at most 2 at once)\n"
+        ),
+        "{s}"
+    );
+    // max_faults above the number of faults: the bound in effect is K.
+    let m50 = dir.path().join("m50.json");
+    std::fs::write(&m50, MF.replace("\"max_faults\": 2", "\"max_faults\": 50")).unwrap();
+    let m50_s = m50.to_str().unwrap();
+    let v = text(&["validate", m50_s]);
+    assert!(
+        v.contains("faults        3 (max_faults 50, so at most 3 at once: 7 hypotheses, each a set of 1 to 3 faults)"),
+        "{v}"
+    );
+    let s = text(&["solve", m50_s, "-m", "epc"]);
+    assert!(
+        s.contains("(3 tasks, 7 hypotheses of 3 faults, at most 3 at once)"),
+        "{s}"
+    );
+    let v = json(&["validate", m50_s, "--json"]);
+    assert_eq!(
+        (&v["faults"], &v["max_faults"]),
+        (&serde_json::json!(3), &serde_json::json!(50))
+    );
+    // A plain instance keeps its header.
+    let pcb = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/pcb4.json");
+    let s = text(&["solve", pcb, "-m", "epc"]);
+    assert!(
+        s.starts_with("instance        pcb4 (4 tasks, 4 faults)\n"),
+        "{s}"
     );
 }

@@ -10,10 +10,41 @@ use diagseq_core::{evaluate, Instance, ValidateOptions};
 use serde_json::{json, Map, Value};
 use std::path::{Path, PathBuf};
 
+/// What a `max_faults` instance was read from (SPEC 7.4): it is solved
+/// over its hypotheses, so the [`Instance`]'s faults are those.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct MultiFault {
+    /// The faults of the file.
+    pub faults: usize,
+    /// `max_faults` as written.
+    pub max_faults: usize,
+}
+
+impl MultiFault {
+    /// The file's multi-fault fields, if it has `max_faults`.
+    fn of(data: &diagseq_core::InstanceData) -> Option<MultiFault> {
+        data.max_faults.map(|max_faults| MultiFault {
+            faults: data.faults.len(),
+            max_faults,
+        })
+    }
+
+    /// The bound in effect: m > K means m = K (SPEC 7.4).
+    pub fn effective(&self) -> usize {
+        self.max_faults.min(self.faults)
+    }
+}
+
 /// Reads and validates an instance, printing the notes (e.g. normalisation).
 pub fn load(path: &Path, normalise: bool) -> Result<Instance> {
+    Ok(load_multi(path, normalise)?.0)
+}
+
+/// [`load`], with what a `max_faults` instance was expanded from.
+pub fn load_multi(path: &Path, normalise: bool) -> Result<(Instance, Option<MultiFault>)> {
     let data = json::instance_data_from_str(&json::read_text(path)?, path)?;
-    load_data(path, data, normalise)
+    let multi = MultiFault::of(&data);
+    Ok((load_data(path, data, normalise)?, multi))
 }
 
 /// Validates instance data read from `path`, printing the notes.
@@ -62,10 +93,8 @@ pub fn validate(a: ValidateArgs) -> Result<()> {
     if let Some(out) = &a.repair_out {
         output::check_output(out, "--repair-out", &[&a.instance])?;
     }
-    let data = json::instance_data_from_str(&json::read_text(&a.instance)?, &a.instance)?;
     // A max_faults instance is read expanded: its "faults" are hypotheses.
-    let multi = data.max_faults.map(|m| (m, data.faults.len()));
-    let inst = load_data(&a.instance, data, a.normalise)?;
+    let (inst, multi) = load_multi(&a.instance, a.normalise)?;
     let v = inst.triangle_violations();
     let mass: f64 = inst.probabilities().iter().sum();
     // Written before the summary is printed: a closed stdout (`| head`)
@@ -77,8 +106,8 @@ pub fn validate(a: ValidateArgs) -> Result<()> {
     }
     if a.json {
         let out = json!({
-            "instance": inst.name(), "tasks": inst.n_tasks(), "faults": multi.map_or(inst.n_faults(), |(_, k)| k),
-            "max_faults": multi.map(|(m, _)| m),
+            "instance": inst.name(), "tasks": inst.n_tasks(), "faults": multi.map_or(inst.n_faults(), |m| m.faults),
+            "max_faults": multi.map(|m| m.max_faults),
             "hypotheses": multi.map(|_| inst.n_faults()),
             "probability_mass": json_f64(mass), "triangle_violations": v.len(), "valid": true,
             "ambiguity_groups": groups(&inst),
@@ -100,9 +129,17 @@ pub fn validate(a: ValidateArgs) -> Result<()> {
             ));
         }
         match multi {
-            Some((m, k)) => line(&format!(
-                "  faults        {k} (max_faults {m}: {} hypotheses, each a set of 1 to {m} faults)",
-                inst.n_faults()
+            Some(m) => line(&format!(
+                "  faults        {} (max_faults {}{}: {} hypotheses, each a set of 1 to {} faults)",
+                m.faults,
+                m.max_faults,
+                if m.effective() < m.max_faults {
+                    format!(", so at most {} at once", m.effective())
+                } else {
+                    String::new()
+                },
+                inst.n_faults(),
+                m.effective()
             )),
             None => line(&format!("  faults        {}", inst.n_faults())),
         }

@@ -3,7 +3,7 @@
 //! solve starts: an option that does not apply is an error naming the method.
 
 use crate::args::{self, applies, ExactArgs, ModelArg, WarmStartArg};
-use crate::commands::inspect::load;
+use crate::commands::inspect::load_multi;
 use crate::output;
 use anyhow::{bail, Context, Result};
 use clap::Args;
@@ -204,7 +204,7 @@ pub fn run(a: SolveArgs) -> Result<()> {
     if let Some(path) = &a.trace {
         output::check_output(path, "--trace", &[&a.instance])?;
     }
-    let inst = load(&a.instance, a.normalise)?;
+    let (inst, multi) = load_multi(&a.instance, a.normalise)?;
     let mut opts = opts;
     opts.control.interrupt = Some(crate::interrupt::install()?);
     opts.control.progress = crate::progress::sink(a.verbose, a.quiet);
@@ -233,9 +233,9 @@ pub fn run(a: SolveArgs) -> Result<()> {
     };
     let traced = recorder.as_ref().map_or(Ok(()), |r| r.finish(&o));
     if a.json {
-        output::line(&output::outcome_json(&inst, &o).to_string());
+        output::line(&output::outcome_json(&inst, multi, &o).to_string());
     } else {
-        output::print_outcome(&inst, &o);
+        output::print_outcome(&inst, multi, &o);
     }
     written?;
     traced?;

@@ -41,7 +41,8 @@ pub(crate) struct ModelArgs {
     /// Multi-fault instances (`"max_faults": M`): faults occur
     /// independently, fault k with marginal probability RATE x prior_k (the
     /// single-fault prior the generator draws), and up to M at once. F1 (the
-    /// fault-free board) is left out: a hypothesis has 1..M faults.
+    /// fault-free board) is left out: a hypothesis has 1..M faults. M is at
+    /// most K.
     #[arg(long, value_name = "M", value_parser = args::positive)]
     pub max_faults: Option<usize>,
     /// With --max-faults: the expected number of faults present on a board,
@@ -88,6 +89,14 @@ impl ModelArgs {
         // A parameter out of range is a usage error (exit 2).
         let usage = |e: diagseq_core::Error| crate::args::Usage(e.to_string());
         cfg.check().map_err(usage)?;
+        // The file says "max_faults": M as given, so an M that could only
+        // mean K (SPEC 7.4: m > K means m = K) is refused, not rewritten.
+        if let Some(m) = self.max_faults.filter(|&m| m > k) {
+            return Err(crate::args::Usage(format!(
+                "--max-faults {m}: above the {k} faults of each instance (at most {k} can be present at once); give --max-faults {k} or less"
+            ))
+            .into());
+        }
         if let Some(g) = self.uncertain_model() {
             g.check().map_err(usage)?;
         }

@@ -217,4 +217,43 @@ fn reports_tell_hypotheses_from_faults_and_name_the_bound_in_effect() {
         s.starts_with("instance        pcb4 (4 tasks, 4 faults)\n"),
         "{s}"
     );
+    // generate writes max_faults as given, so it refuses one above K.
+    let out = dir.path().join("gen");
+    common::usage_error(
+        &[
+            "generate",
+            "-n",
+            "6",
+            "-k",
+            "5",
+            "-s",
+            "1",
+            "--max-faults",
+            "9",
+            "-o",
+            out.to_str().unwrap(),
+        ],
+        &[
+            "--max-faults 9: above the 5 faults of each instance",
+            "give --max-faults 5 or less",
+        ],
+    );
+    assert!(!out.exists(), "nothing written");
+    let o = Command::new(bin())
+        .args([
+            "generate",
+            "-n",
+            "6",
+            "-k",
+            "5",
+            "-s",
+            "1",
+            "--max-faults",
+            "5",
+            "-o",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
 }

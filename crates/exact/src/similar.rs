@@ -132,6 +132,52 @@ impl<const W: usize> Engine<'_, W> {
         rec
     }
 
+    /// The own share of a part S of the small side below candidate `cd`
+    /// (`part`: S, its size, its mass or NaN), on the side of `whole` faults
+    /// of F (module docs): p_k ret(q) if that side is {k}, else the larger
+    /// of each fault's further task and S's own value from q (exact for
+    /// two faults, the store's bound for more if stored; `seen`: the parts
+    /// looked up so far, with their records).
+    #[inline(always)]
+    fn part_own(
+        &self,
+        (part, np, mass): (Bits<W>, u32, f64),
+        whole: usize,
+        cd: &mut Raisable<W>,
+        info: &StateInfo,
+        seen: &mut Vec<(Bits<W>, Option<Rec>)>,
+    ) -> f64 {
+        let b = self.b;
+        let q = cd.q as usize;
+        if whole == 1 {
+            return b.p[part.first()] * b.ret(q);
+        }
+        if cd.moves.is_nan() {
+            let (first, ret) = b.child_moves(cd.task as usize, info, None);
+            cd.moves = first + ret;
+        }
+        let mass = if mass.is_nan() { b.mass(&part) } else { mass };
+        let v = mass * cd.moves;
+        if np == 2 && self.sw.terminal {
+            return v.max(b.pair(&part, q).0);
+        }
+        if np < 3 {
+            return v;
+        }
+        let rec = match seen.iter().find(|(s, _)| *s == part) {
+            Some(&(_, rec)) => rec,
+            None => {
+                let rec = self.memo.get(&part).copied();
+                seen.push((part, rec));
+                rec
+            }
+        };
+        match rec {
+            Some(pr) => v.max(self.bound_of(&part, &pr, q)),
+            None => v,
+        }
+    }
+
     /// Raises the static bounds of the new record `set` (candidates at
     /// `off..off + len`, `info` its state information) from its stored
     /// subsets F \ A, A a side of at most [`MAX_SIDE`] faults of one of
@@ -235,49 +281,22 @@ impl<const W: usize> Engine<'_, W> {
                 let nfi = cd.nf as usize;
                 let fpart = small.and(&cd.fails);
                 let nfp = fpart.len();
-                let none = (Bits::EMPTY, 0, 0, 0.0);
-                let parts = if nfp == 0 {
-                    [none, (small, n - nfi, small_len, small_mass)]
-                } else if nfp == small_len {
-                    [(small, nfi, small_len, small_mass), none]
-                } else {
-                    let ppart = small.and_not(&cd.fails);
-                    [
-                        (fpart, nfi, nfp, f64::NAN),
-                        (ppart, n - nfi, small_len - nfp, f64::NAN),
-                    ]
-                };
                 let mut own = 0.0;
-                for (part, whole, np, mass) in parts {
-                    if np == 0 {
-                        continue;
-                    }
-                    if whole == 1 {
-                        own += b.p[part.first()] * b.ret(q);
-                        continue;
-                    }
-                    if cd.moves.is_nan() {
-                        let (first, ret) = b.child_moves(t as usize, info, None);
-                        cd.moves = first + ret;
-                    }
-                    let mass = if mass.is_nan() { b.mass(&part) } else { mass };
-                    let mut v = mass * cd.moves;
-                    if np == 2 && self.sw.terminal {
-                        v = v.max(b.pair(&part, q).0);
-                    } else if np >= 3 {
-                        let rec = match parts_seen.iter().find(|(s, _)| *s == part) {
-                            Some(&(_, rec)) => rec,
-                            None => {
-                                let rec = self.memo.get(&part).copied();
-                                parts_seen.push((part, rec));
-                                rec
-                            }
-                        };
-                        if let Some(pr) = rec {
-                            v = v.max(self.bound_of(&part, &pr, q));
-                        }
-                    }
-                    own += v;
+                if nfp == 0 || nfp == small_len {
+                    // A whole on one side of i (the most common case).
+                    let whole = if nfp == 0 { n - nfi } else { nfi };
+                    own += self.part_own(
+                        (small, small_len, small_mass),
+                        whole,
+                        cd,
+                        info,
+                        &mut parts_seen,
+                    );
+                } else {
+                    let (fs, ps) = (fpart, small.and_not(&cd.fails));
+                    own += self.part_own((fs, nfp, f64::NAN), nfi, cd, info, &mut parts_seen);
+                    let pass = (ps, small_len - nfp, f64::NAN);
+                    own += self.part_own(pass, n - nfi, cd, info, &mut parts_seen);
                 }
                 let known = rest + own;
                 if known > cd.value {

@@ -561,7 +561,7 @@ impl<const W: usize> Renumbered<W> {
 
     /// Exact cost of a two-fault set below position j, and its task: the
     /// cheapest task distinguishing the two, then home.
-    #[inline]
+    #[inline(always)]
     pub fn pair(&self, set: &Bits<W>, j: usize) -> (f64, u16) {
         let a = set.first();
         let b = set.last();
@@ -576,6 +576,7 @@ impl<const W: usize> Renumbered<W> {
 
     /// min over tasks i distinguishing faults a and b of the cost of i from
     /// j plus the return home after it.
+    #[inline(never)]
     fn pair_unit(&self, a: usize, b: usize, j: usize) -> (f64, u16) {
         let mut best = (f64::INFINITY, u16::MAX);
         for i in 0..self.n {

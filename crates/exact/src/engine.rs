@@ -128,6 +128,19 @@ impl Answer {
     }
 }
 
+/// The least of `values` (infinity if none) by plain comparisons (one
+/// minsd each), not `f64::min`'s NaN handling: no bound or key is NaN.
+#[inline(always)]
+pub(crate) fn least(values: impl Iterator<Item = f64>) -> f64 {
+    let mut m = f64::INFINITY;
+    for v in values {
+        if v < m {
+            m = v;
+        }
+    }
+    m
+}
+
 /// Moves the least (key, index) of `order[from..]` to `from`: a selection,
 /// not a sort, since most visits try one or two candidates before the rest
 /// are pruned.
@@ -476,7 +489,7 @@ impl<'a, const W: usize> Engine<'a, W> {
         order: &mut Vec<(f64, u16)>,
     ) -> f64 {
         self.candidate_keys(set, j, rec, order);
-        order.iter().map(|o| o.0).fold(f64::INFINITY, f64::min)
+        least(order.iter().map(|o| o.0))
     }
 
     /// The light state information of the stored `set` (record `rec`) in

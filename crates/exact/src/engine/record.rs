@@ -386,9 +386,16 @@ impl<const W: usize> Engine<'_, W> {
     }
 
     pub(crate) fn lb_any(&self, off: usize, len: usize, mass: f64) -> f64 {
-        (off..off + len)
-            .map(|c| mass * self.b.min_in[(self.cand_task[c] & TASK) as usize] + self.cand_value[c])
-            .fold(f64::INFINITY, f64::min)
+        let (tasks, values) = (
+            &self.cand_task[off..off + len],
+            &self.cand_value[off..off + len],
+        );
+        super::least(
+            tasks
+                .iter()
+                .zip(values)
+                .map(|(&t, &v)| mass * self.b.min_in[(t & TASK) as usize] + v),
+        )
     }
 
     /// A lower bound of W(F', pos) for a child of the state with record
@@ -449,11 +456,12 @@ impl<const W: usize> Engine<'_, W> {
             let b = self.b;
             let tasks = &self.cand_task[off..off + len];
             let values = &self.cand_value[off..off + len];
-            return tasks
-                .iter()
-                .zip(values)
-                .map(|(&t, &v)| r.mass * b.cost(j, (t & TASK) as usize) + v)
-                .fold(f64::INFINITY, f64::min);
+            return super::least(
+                tasks
+                    .iter()
+                    .zip(values)
+                    .map(|(&t, &v)| r.mass * b.cost(j, (t & TASK) as usize) + v),
+            );
         }
         (off..off + len)
             .map(|c| {

@@ -276,22 +276,7 @@ fn a_closed_pipe_ends_the_program_quietly() {
         vec!["solve", pcb, "-m", "exact"],
         vec!["evaluate", pcb, tree],
     ] {
-        let mut child = Command::new(bin())
-            .args(&args)
-            .stdout(Stdio::piped())
-            .stderr(Stdio::piped())
-            .spawn()
-            .unwrap();
-        // Read nothing: close the pipe at once, as `| head -0` does.
-        drop(child.stdout.take());
-        let mut err = String::new();
-        child
-            .stderr
-            .take()
-            .unwrap()
-            .read_to_string(&mut err)
-            .unwrap();
-        let status = child.wait().unwrap();
+        let (err, status) = with_closed_stdout(&args);
         assert!(
             !err.contains("panicked") && !err.contains("Broken pipe"),
             "{args:?}: {err}"
@@ -335,23 +320,8 @@ fn a_closed_stdout_never_costs_the_tree_file_or_the_trace() {
         if json {
             args.push("--json".into());
         }
-        let mut child = Command::new(bin())
-            .args(&args)
-            .stdout(Stdio::piped())
-            .stderr(Stdio::piped())
-            .spawn()
-            .unwrap();
-        // Closed before the first line, as `| head -0` does: the report is
-        // lost (exit by SIGPIPE), the files must not be.
-        drop(child.stdout.take());
-        let mut err = String::new();
-        child
-            .stderr
-            .take()
-            .unwrap()
-            .read_to_string(&mut err)
-            .unwrap();
-        child.wait().unwrap();
+        // The report is lost (exit by SIGPIPE), the files must not be.
+        let (err, _) = with_closed_stdout(&args);
         assert!(!err.contains("panicked"), "{err}");
         assert!(tree.exists(), "--json {json}: no tree file: {err}");
         let e = run(&["evaluate", &inst, &s(&tree), "--json"]);
@@ -464,4 +434,24 @@ fn report_of_an_empty_csv_is_an_error_like_plot() {
         &["plot", &s(&empty), "--out", &s(&dir.path().join("p"))],
         &["no rows"],
     );
+}
+
+/// Runs the binary with `args`, its stdout closed before the first line
+/// (as `| head -0` does): its stderr and exit status.
+fn with_closed_stdout<S: AsRef<std::ffi::OsStr>>(args: &[S]) -> (String, std::process::ExitStatus) {
+    let mut child = Command::new(bin())
+        .args(args)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let mut err = String::new();
+    child
+        .stderr
+        .take()
+        .unwrap()
+        .read_to_string(&mut err)
+        .unwrap();
+    (err, child.wait().unwrap())
 }

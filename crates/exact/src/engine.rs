@@ -242,6 +242,10 @@ pub(crate) struct Engine<'a, const W: usize> {
     pub first_share: f64,
     /// Scratch of the similarity bound (the `similar` module).
     pub similar_scratch: crate::similar::Scratch<W>,
+    /// Per candidate of the set being recorded, the moves below it
+    /// (first + ret) where its static bound computed them, else NaN: handed
+    /// to the similarity bound.
+    record_moves: Vec<f64>,
 }
 
 impl<'a, const W: usize> Engine<'a, W> {
@@ -282,6 +286,7 @@ impl<'a, const W: usize> Engine<'a, W> {
             zone_state: Default::default(),
             first_share: crate::raise::FIRST_SHARE,
             similar_scratch: Default::default(),
+            record_moves: Vec::new(),
         }
     }
 

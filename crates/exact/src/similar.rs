@@ -87,9 +87,6 @@ pub(crate) struct Scratch<const W: usize> {
     found: Vec<(Bits<W>, Rec)>,
     /// The parts of one small side looked up so far, with their records.
     parts: Vec<(Bits<W>, Option<Rec>)>,
-    /// Per candidate of the set being recorded, its `moves` if its static
-    /// bound computed them (else NaN), filled by the record.
-    pub(crate) moves: Vec<f64>,
 }
 
 /// The largest side of a split whose complement is looked up (measured on
@@ -120,8 +117,7 @@ impl<const W: usize> Engine<'_, W> {
     /// The new record.
     pub(crate) fn apply_similar(&mut self, set: &Bits<W>, mut rec: Rec) -> Rec {
         let info = self.light_info(set, &rec);
-        self.similar_scratch.moves.clear();
-        self.similar(set, rec.off as usize, rec.len as usize, &info);
+        self.similar(set, rec.off as usize, rec.len as usize, &info, None);
         self.spare_infos.push(info);
         self.counters.similarity_reapplied += 1;
         rec.peel = Rec::with_generation(rec.peel, crate::engine::generation(self.memo.len()));
@@ -181,8 +177,17 @@ impl<const W: usize> Engine<'_, W> {
     /// Raises the static bounds of the new record `set` (candidates at
     /// `off..off + len`, `info` its state information) from its stored
     /// subsets F \ A, A a side of at most [`MAX_SIDE`] faults of one of
-    /// its splits (module docs).
-    pub(crate) fn similar(&mut self, set: &Bits<W>, off: usize, len: usize, info: &StateInfo) {
+    /// its splits (module docs). `moves`: per candidate, the moves below it
+    /// (first + ret) where the record's static bounds computed them, else
+    /// NaN (None on a later visit: computed when needed).
+    pub(crate) fn similar(
+        &mut self,
+        set: &Bits<W>,
+        off: usize,
+        len: usize,
+        info: &StateInfo,
+        moves: Option<&[f64]>,
+    ) {
         if !self.similar_applies(set) {
             return;
         }
@@ -194,10 +199,7 @@ impl<const W: usize> Engine<'_, W> {
             sides: mut seen,
             mut found,
             parts: mut parts_seen,
-            moves,
         } = std::mem::take(&mut self.similar_scratch);
-        // The record's moves, where it computed them (not on a later visit).
-        let known_moves = (moves.len() == len).then_some(&moves[..]);
         // The distinct small sides, then their complements' records (the
         // look-ups apart from the merges, so that their cache misses
         // overlap).
@@ -213,7 +215,7 @@ impl<const W: usize> Engine<'_, W> {
                 if t & EXACT == 0 {
                     cands.push(Raisable {
                         fails,
-                        moves: known_moves.map_or(f64::NAN, |m| m[c0 - off]),
+                        moves: moves.map_or(f64::NAN, |m| m[c0 - off]),
                         value: self.cand_value[c0],
                         c: c0 as u32,
                         q: q as u32,
@@ -314,7 +316,6 @@ impl<const W: usize> Engine<'_, W> {
             sides: seen,
             found,
             parts: parts_seen,
-            moves,
         };
     }
 }

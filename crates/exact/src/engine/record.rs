@@ -54,7 +54,8 @@ impl<const W: usize> Engine<'_, W> {
         }
         let off = self.cand_value.len() as u32;
         self.splits.clear();
-        self.similar_scratch.moves.clear();
+        let mut moves_of = std::mem::take(&mut self.record_moves);
+        moves_of.clear();
         // Deferred bounds: the Huffman cost of the set, shared by every
         // candidate's cheap bound. Not at the root, whose candidates'
         // bounds are the global bound.
@@ -71,7 +72,7 @@ impl<const W: usize> Engine<'_, W> {
             }
             if lazy && !b.stationary(i) {
                 let (v, moves) = self.cheap_candidate_bound(set, i, &info, whole);
-                self.similar_scratch.moves.push(moves);
+                moves_of.push(moves);
                 self.cand_value.push(v);
                 self.cand_task.push(i as u16 | LAZY);
                 continue;
@@ -84,12 +85,13 @@ impl<const W: usize> Engine<'_, W> {
             } else {
                 self.robotic_candidate_bound(set, i, &info)
             };
-            self.similar_scratch.moves.push(moves);
+            moves_of.push(moves);
             self.cand_value.push(v);
             self.cand_task.push(i as u16);
         }
         let len = self.cand_value.len() - off as usize;
-        self.similar(set, off as usize, len, &info);
+        self.similar(set, off as usize, len, &info, Some(&moves_of));
+        self.record_moves = moves_of;
         let lb_any = self.lb_any(off as usize, len, info.mass);
         let rec = Rec {
             mass: info.mass,
@@ -239,12 +241,10 @@ impl<const W: usize> Engine<'_, W> {
             return (v, moves.map_or(f64::NAN, |(first, ret)| first + ret));
         };
         let pos = b.after(0, i);
-        let computed = sides.iter().any(|s| matches!(s.1, Part::Static(..)));
-        let moves = if computed {
-            b.child_moves(i, info, None)
-        } else {
-            (0.0, 0.0)
-        };
+        let moves = sides
+            .iter()
+            .any(|s| matches!(s.1, Part::Static(..)))
+            .then(|| b.child_moves(i, info, None));
         let v = sides
             .iter()
             .map(|(g, part)| match *part {
@@ -255,18 +255,12 @@ impl<const W: usize> Engine<'_, W> {
                 }
                 Part::Known(v) => v,
                 Part::Static(mass, h, extra) => {
-                    crate::bounds::combine(mass, h, extra, moves.0, moves.1, info.arr)
+                    let (first, ret) = moves.unwrap_or_default();
+                    crate::bounds::combine(mass, h, extra, first, ret, info.arr)
                 }
             })
             .sum();
-        (
-            v,
-            if computed {
-                moves.0 + moves.1
-            } else {
-                f64::NAN
-            },
-        )
+        (v, moves.map_or(f64::NAN, |(first, ret)| first + ret))
     }
 
     /// A side's term of [`Engine::robotic_candidate_bound`] without shared

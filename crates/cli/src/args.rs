@@ -160,7 +160,8 @@ pub struct ExactArgs {
     /// Exact: switch off the split-size depth bound (few faults split off per task).
     #[arg(long)]
     pub no_split_bound: bool,
-    /// Exact: switch off the similarity bound (from stored one-smaller subsets).
+    /// Exact: switch off the similarity bound (a set priced from its stored subsets
+    /// that lack a small side of one of its splits; sparse signatures only).
     #[arg(long)]
     pub no_similarity: bool,
     /// Exact: at the memory limit stop instead of evicting the deepest sets

@@ -168,14 +168,22 @@ pub(crate) struct Renumbered<const W: usize> {
 
 /// The similarity bound (the `similar` module) runs on an instance whose
 /// tasks split off, on average, at most this share of the faults (the mean
-/// of min(f_i, K - f_i) / K, f_i the faults failing task i). Measured on
-/// the ten seed-1 instances of each (whole `solve --method exact` runs,
-/// idle machine, with and without `--no-similarity`): at fail density 0.1,
-/// 25x40, similarity saves 16 % of the time (7.9 s against 9.4 s); at 0.2,
-/// 30x60, it costs 7 % (18.4 s against 17.2 s); at the default 0.3 it costs
-/// 8 % at 30x60 (4.6 s against 4.3 s) and 15 % at 40x80 (68.9 s against
-/// 60.1 s): its lookups of F \ {k} miss a store larger than the cache.
-pub const SIMILARITY_MAX_SPLIT: f64 = 0.15;
+/// of min(f_i, K - f_i) / K, f_i the faults failing task i; about the fail
+/// density below one half). Measured with the bound's present form (sides
+/// of up to six faults, priced from the position), `solve --method exact`
+/// on seed-1 instances with and without it, one core, medians of each
+/// instance's run: at fail density 0.2 (shares 0.19-0.23), 25x40, ten
+/// instances, 147 ms against 188 ms (5-8 times fewer states), 30x60, four,
+/// 7.2 s against 9.3 s in all, 40x80, three, 26 s against 49 s on the
+/// first (1.8 GB against 0.6 GB) and on the other two a bound 6.8 % below
+/// the tree after 60 s against 11.9 %, and a proof in 59 s against none;
+/// at 0.25 (shares 0.24-0.29) 25x40 took a median 120 ms against 110 ms,
+/// 30x60 the same 4.2 s in all, 40x80 6.9 s against 7.3 s and 39 s
+/// against 56 s; at the default 0.3 (shares about 0.30) its look-ups miss
+/// a store larger than the cache and it costs time: 1.4 times at 25x40
+/// (three instances) and 1.5 times at 40x80 (two: 14.9 s against 10.8 s),
+/// for 2-4 times fewer states.
+pub const SIMILARITY_MAX_SPLIT: f64 = 0.26;
 
 /// The mean over tasks of min(f_i, K - f_i) / K.
 fn mean_split_share<const W: usize>(fails: &[Bits<W>], k: usize) -> f64 {

@@ -46,11 +46,10 @@
 //! applied once, 0.37 M with it applied again; the whole-process CPU time
 //! 1.08 times less). Statistic `similarity_reapplied`.
 //!
-//! It runs only on sparse signatures
-//! ([`crate::bounds::SIMILARITY_MAX_SPLIT`]): on dense ones its look-ups
-//! cost more time than the states it saves (40x80 at density 0.3, sides
-//! of up to four: 40 % fewer states, 1.9 times the time; on sets of 12
-//! faults or more only: 10 % fewer states, 1.25 times the time).
+//! It runs only on sparse signatures, up to a mean split share of 0.26
+//! ([`crate::bounds::SIMILARITY_MAX_SPLIT`], with the measurements): on
+//! dense ones its look-ups cost more time than the states it saves (40x80
+//! at the default density 0.3: 2-4 times fewer states, 1.5 times the time).
 //! Statistic `similarity_raises`.
 
 use crate::bits::Bits;

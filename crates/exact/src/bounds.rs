@@ -185,6 +185,16 @@ pub(crate) struct Renumbered<const W: usize> {
 /// for 2-4 times fewer states.
 pub const SIMILARITY_MAX_SPLIT: f64 = 0.26;
 
+/// Above [`SIMILARITY_MAX_FAULTS`] faults the similarity bound runs only up
+/// to this share (its earlier threshold): on the quotients of `max_faults:
+/// 2` instances at fail density 0.1 (15x20, 150-210 hypotheses, shares
+/// between the two thresholds) it halved the states but cost 12-18 % more
+/// instructions (cachegrind, two instances).
+pub const SIMILARITY_MAX_SPLIT_WIDE: f64 = 0.15;
+
+/// The most faults at which [`SIMILARITY_MAX_SPLIT`] applies.
+pub const SIMILARITY_MAX_FAULTS: usize = 128;
+
 /// The mean over tasks of min(f_i, K - f_i) / K.
 fn mean_split_share<const W: usize>(fails: &[Bits<W>], k: usize) -> f64 {
     if fails.is_empty() || k == 0 {
@@ -443,7 +453,11 @@ impl<const W: usize> Renumbered<W> {
             sig: Vec::new(),
             zones: None,
         };
-        b.similarity = mean_split_share(&b.fails, k) <= SIMILARITY_MAX_SPLIT && metric(&t, np);
+        let max_split = match k <= SIMILARITY_MAX_FAULTS {
+            true => SIMILARITY_MAX_SPLIT,
+            false => SIMILARITY_MAX_SPLIT_WIDE,
+        };
+        b.similarity = mean_split_share(&b.fails, k) <= max_split && metric(&t, np);
         b.sig = vec![0; k * b.nw];
         for (i, f) in b.fails.iter().enumerate() {
             f.for_each(|kk| b.sig[kk * b.nw + i / 64] |= 1 << (i % 64));

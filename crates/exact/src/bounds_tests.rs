@@ -72,3 +72,19 @@ fn the_three_fault_huffman_shortcut_equals_the_queue_merge() {
         }
     }
 }
+
+/// The similarity bound runs up to a mean split share of 0.26 on at most
+/// 128 faults, and up to 0.15 above (SIMILARITY_MAX_FAULTS).
+#[test]
+fn the_similarity_threshold_is_narrower_above_128_faults() {
+    let runs = |k: usize, density: f64| {
+        let mut cfg = GeneratorConfig::new(30, k, 1);
+        cfg.fail_density = density;
+        let inst = generate(&cfg, 1).unwrap();
+        Renumbered::<3>::new(&inst).similarity
+    };
+    assert!(runs(100, 0.2), "no similarity at density 0.2, 100 faults");
+    assert!(runs(150, 0.1), "no similarity at density 0.1, 150 faults");
+    assert!(!runs(150, 0.2), "similarity at density 0.2, 150 faults");
+    assert!(!runs(100, 0.3), "similarity at density 0.3, 100 faults");
+}

@@ -46,10 +46,10 @@
 //! 25x40, ten instances: 0.57 M states against 5.23 M without it and 3.25 M
 //! with its one-fault form before, and 0.37 M with the bound applied
 //! again to a set about to be expanded once the store has grown by about
-//! 1.41 times; it runs where tasks split off at most
-//! 26 % of the faults on average, since on dense signatures its look-ups
-//! cost more than they save; at density 0.2, 40x80, it halves the time of
-//! a proof).
+//! 1.41 times; it runs where tasks split off at most 26 % of the faults
+//! on average (15 % above 128 faults), since on dense signatures its
+//! look-ups cost more than they save; at density 0.2, 40x80, it halves
+//! the time of a proof).
 //!
 //! Every technique is a switch ([`Switches`]): turning one off may change
 //! the time, never the optimum (the tests check every combination). Under a

@@ -175,7 +175,7 @@ pub(crate) struct Renumbered<const W: usize> {
 /// instance's run: at fail density 0.2 (shares 0.19-0.23), 25x40, ten
 /// instances, 147 ms against 188 ms (5-8 times fewer states), 30x60, four,
 /// 7.2 s against 9.3 s in all, 40x80, three, 26 s against 49 s on the
-/// first (1.8 GB against 0.6 GB) and on the other two a bound 6.8 % below
+/// first (0.6 GB against 1.8 GB) and on the other two a bound 6.8 % below
 /// the tree after 60 s against 11.9 %, and a proof in 59 s against none;
 /// at 0.25 (shares 0.24-0.29) 25x40 took a median 120 ms against 110 ms,
 /// 30x60 the same 4.2 s in all, 40x80 6.9 s against 7.3 s and 39 s
@@ -453,9 +453,10 @@ impl<const W: usize> Renumbered<W> {
             sig: Vec::new(),
             zones: None,
         };
-        let max_split = match k <= SIMILARITY_MAX_FAULTS {
-            true => SIMILARITY_MAX_SPLIT,
-            false => SIMILARITY_MAX_SPLIT_WIDE,
+        let max_split = if k <= SIMILARITY_MAX_FAULTS {
+            SIMILARITY_MAX_SPLIT
+        } else {
+            SIMILARITY_MAX_SPLIT_WIDE
         };
         b.similarity = mean_split_share(&b.fails, k) <= max_split && metric(&t, np);
         b.sig = vec![0; k * b.nw];

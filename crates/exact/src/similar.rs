@@ -48,9 +48,9 @@
 //!
 //! It runs only on sparse signatures, up to a mean split share of 0.26
 //! (0.15 above 128 faults; [`crate::bounds::SIMILARITY_MAX_SPLIT`], with
-//! the measurements): on
-//! dense ones its look-ups cost more time than the states it saves (40x80
-//! at the default density 0.3: 2-4 times fewer states, 1.5 times the time).
+//! the measurements): on dense ones its look-ups cost more time than the
+//! states it saves (40x80 at the default density 0.3: 2-4 times fewer
+//! states, 1.5 times the time).
 //! Statistic `similarity_raises`.
 
 use crate::bits::Bits;

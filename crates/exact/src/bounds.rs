@@ -65,7 +65,12 @@
 //! all but the N_t largest priors, with sum_t Q_t >= sum_t L_t in place of
 //! H(F) - P(F) where larger. With sparse signatures peel is small (a task
 //! fails under few faults). A child uses its parent's peel (valid for a
-//! subset). Measured: 1 % fewer states at density 0.1, none at 0.3.
+//! subset). The caps are applied only where |F| > 6 peel: with equal
+//! priors their sum beats Huffman's only from |F| / peel of about 6.7 on
+//! (10 to 160 faults), and below it the loop over the depths cost 1.3 %
+//! of the instructions of sparse 25x40 solves (instances 3 and 7,
+//! density 0.1) while changing the states of none of the ten by more
+//! than one.
 //!
 //! Cover bound ([`Switches::cover_bound`]): per fault, the priced tasks
 //! that tell it apart from the rest of its set, joined to the depth bound;
@@ -254,6 +259,10 @@ fn keep_least_per_class(
 /// Sets of at most this many faults build their Huffman queues on the stack.
 const STACK_QUEUE: usize = 16;
 
+/// The split-size caps are applied only where a set has at least this
+/// many faults per fault its splits can peel off (module docs).
+const SPLIT_MIN_RATIO: usize = 6;
+
 /// [`Renumbered::huffman`] of the ascending priors `q1` of sum `mass`
 /// (summed in that order; `q2`: scratch of the same length): (mass, H,
 /// depth terms).
@@ -281,7 +290,7 @@ fn huffman_of_sorted(
     let peel = peel.max(1);
     // With peel >= n/2, N_t = 2^t at every depth that counts, and sum_t
     // L_t <= H - P (Kraft): only the depth terms are needed.
-    let kraft = peel >= n / 2;
+    let kraft = peel.saturating_mul(SPLIT_MIN_RATIO) >= n;
     let (mut t, mut shed, mut top, mut taken) = (1usize, 0usize, 0.0, 0usize);
     while t < 63 {
         if kraft && t >= 2 && t - 2 >= incr.len() {

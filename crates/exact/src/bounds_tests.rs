@@ -35,9 +35,16 @@ fn the_depth_terms_use_the_mass_beyond_the_largest_priors_at_each_depth() {
         let incr: Vec<f64> = (0..8).map(|m| 0.1 * (m + 1) as f64).collect();
         for peel in [usize::MAX, 1, 3, 7] {
             let (mass, h, extra) = b.huffman(&all, &incr, peel);
+            // The split-size caps where the set has more than
+            // SPLIT_MIN_RATIO faults per peeled fault, else Kraft's.
+            let split = peel.saturating_mul(SPLIT_MIN_RATIO) < k;
             let cap = |t: usize| {
                 let shed: usize = (0..t).map(|v| peel.min(1 << v)).sum();
-                (shed + 1).min(1 << t)
+                if split {
+                    (shed + 1).min(1 << t)
+                } else {
+                    1 << t
+                }
             };
             let (want, sum_l) = reference(&b.p, &incr, cap);
             assert!((mass - 1.0).abs() < 1e-9);

@@ -32,8 +32,21 @@
 //! about 110 of the 1,560 ordered pairs, on 25x40 with up to 3 poses 70
 //! of about 2,200. They pay where sets are small and many tasks split
 //! them alike.
+//!
+//! Without split classes (no poses: no two tasks split every set alike)
+//! the check runs only on sets of at most [`PLAIN_MAX_SET`] faults: two
+//! tasks of other fail sets seldom split a larger set alike, and the
+//! check of every candidate of every new set cost more than the few
+//! candidates it left out (cachegrind, one `solve` each: 40x80 at the
+//! default density 11.23 G instructions against 11.86 G when checked on
+//! every set and 11.28 G never; sparse 25x40 (density 0.1) instances 3,
+//! 7 and 9: 1.373, 1.551 and 1.188 G against 1.424, 1.557 and 1.217 G).
 
 use crate::bounds::STATIONARY;
+
+/// Without split classes, the largest set whose candidates are checked
+/// (module docs).
+pub(crate) const PLAIN_MAX_SET: usize = 6;
 
 /// The most `n * n * positions` steps spent on the table; larger instances
 /// get none (the search is unchanged, only without the pruning).

@@ -65,8 +65,12 @@ impl<const W: usize> Engine<'_, W> {
         } else {
             (0.0, 0.0)
         };
+        // Dominance: everywhere with split classes (poses), else only on
+        // small sets (`dominance::PLAIN_MAX_SET`).
+        let dom = self.sw.dominance
+            && (b.shared_classes || set.len() as usize <= crate::dominance::PLAIN_MAX_SET);
         for &i in &info.split_tasks {
-            if self.sw.dominance && !b.stationary(i) && b.dominated(set, i) {
+            if dom && !b.stationary(i) && b.dominated(set, i) {
                 self.counters.dominated += 1;
                 continue;
             }

@@ -1,0 +1,157 @@
+//! The exact solver against the committed results: every optimum that a
+//! committed `runs.csv` holds as proven (status optimal) is found again by
+//! today's solver on the same instance, regenerated from the experiment's
+//! config (and, where the row has one, with the same instance digest), to a
+//! relative 1e-6; and the committed files agree with each other where they
+//! hold the same instance.
+//!
+//! The test run checks the instances of at most 60 faults (the sweep's
+//! 5x5 to 30x60, Table 1's 5x5 and 10x10, the heuristics' 10x10 to 30x60);
+//! the ignored test checks every size up to 100 faults (40x80 and 50x100
+//! take minutes):
+//!
+//! ```text
+//! cargo test --release -p diagseq-runner --test committed -- --ignored
+//! ```
+
+use diagseq_core::generator::generate;
+use diagseq_core::{Instance, Status};
+use diagseq_runner::experiment::{instance_digest, read_config, read_rows, Row};
+use diagseq_runner::{run, Method, RunOptions};
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+/// The committed result folders and the configs that made them.
+const COMMITTED: [(&str, &str); 7] = [
+    ("experiments/sweep.toml", "results/sweep/runs.csv"),
+    ("experiments/heuristics.toml", "results/heuristics/runs.csv"),
+    ("experiments/table1.toml", "results/table1-30s/runs.csv"),
+    ("experiments/table1.toml", "results/table1-600s/runs.csv"),
+    ("experiments/milp10-ls.toml", "results/milp10-ls/runs.csv"),
+    (
+        "experiments/milp-models.toml",
+        "results/milp-models/before/runs.csv",
+    ),
+    (
+        "experiments/milp-models.toml",
+        "results/milp-models/after/runs.csv",
+    ),
+];
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+/// The instances of a config by name, as the experiment runner makes them.
+fn instances(config: &str) -> HashMap<String, Instance> {
+    let cfg = read_config(&root().join(config)).unwrap();
+    let mut out = HashMap::new();
+    for block in &cfg.instances {
+        let g = block.generator(cfg.seed);
+        for i in 1..=block.count {
+            let inst = generate(&g, i).unwrap();
+            out.insert(inst.name().to_string(), inst);
+        }
+    }
+    out
+}
+
+/// The proven optima of a committed runs.csv.
+fn proven(csv: &str) -> Vec<Row> {
+    read_rows(&root().join(csv))
+        .unwrap()
+        .into_iter()
+        .filter(|r| r.method == "exact" && r.status == Status::Optimal)
+        .collect()
+}
+
+/// Solves every committed proven optimum of at most `max_faults` faults
+/// again; returns how many were checked.
+fn check(max_faults: usize) -> usize {
+    let mut solved: HashMap<String, f64> = HashMap::new();
+    let mut checked = 0;
+    for (config, csv) in COMMITTED {
+        let insts = instances(config);
+        for row in proven(csv) {
+            let want = row.value.unwrap();
+            let Some(inst) = insts.get(&row.instance) else {
+                panic!("{csv}: {} is not an instance of {config}", row.instance);
+            };
+            assert_eq!(row.faults, inst.faults().len(), "{csv}: {}", row.instance);
+            if !row.digest.is_empty() {
+                assert_eq!(
+                    row.digest,
+                    instance_digest(inst),
+                    "{csv}: {} is not the instance {config} makes",
+                    row.instance
+                );
+            }
+            if row.faults > max_faults {
+                continue;
+            }
+            let got = *solved.entry(row.instance.clone()).or_insert_with(|| {
+                let out = run(inst, Method::Exact, &RunOptions::default()).unwrap();
+                assert_eq!(out.status, Status::Optimal, "{}", row.instance);
+                out.value.unwrap()
+            });
+            assert!(
+                (got - want).abs() <= 1e-6 * want,
+                "{csv}: {}: the solver's optimum {got} against the committed {want}",
+                row.instance
+            );
+            checked += 1;
+        }
+    }
+    checked
+}
+
+#[test]
+fn the_committed_proven_optima_are_found_again_up_to_60_faults() {
+    let checked = check(60);
+    // The sweep's 50 (5x5 to 30x60), the heuristics' 30 (10x10 to 30x60),
+    // Table 1's 2 x 10, milp10-ls's 5 and milp-models' 2 x 10.
+    assert!(checked >= 120, "only {checked} rows checked");
+}
+
+#[test]
+#[ignore = "minutes: every committed size up to 50x100"]
+fn the_committed_proven_optima_are_found_again_at_every_size() {
+    assert!(check(100) >= 180);
+}
+
+#[test]
+fn the_committed_files_agree_on_every_instance_they_share() {
+    let mut seen: HashMap<String, (f64, &str)> = HashMap::new();
+    let mut shared = 0;
+    for (_, csv) in COMMITTED {
+        for row in proven(csv) {
+            let v = row.value.unwrap();
+            match seen.get(&row.instance) {
+                Some(&(w, first)) => {
+                    assert!(
+                        (v - w).abs() <= 1e-9 * w,
+                        "{}: {v} in {csv} against {w} in {first}",
+                        row.instance
+                    );
+                    shared += 1;
+                }
+                None => {
+                    seen.insert(row.instance.clone(), (v, csv));
+                }
+            }
+        }
+    }
+    // The bench's cached optima (the same seed-1 instances).
+    let text = std::fs::read_to_string(root().join("results/bench/optima.csv")).unwrap();
+    for line in text.lines().skip(1) {
+        let (name, v) = line.split_once(',').unwrap();
+        let v: f64 = v.parse().unwrap();
+        let (w, first) = seen[name];
+        assert!(
+            (v - w).abs() <= 1e-9 * w,
+            "{name}: {v} in optima.csv against {w} in {first}"
+        );
+        shared += 1;
+    }
+    assert!(shared >= 100, "only {shared} shared instances");
+}

@@ -110,13 +110,16 @@ fn the_committed_proven_optima_are_found_again_up_to_60_faults() {
     let checked = check(60);
     // The sweep's 50 (5x5 to 30x60), the heuristics' 30 (10x10 to 30x60),
     // Table 1's 2 x 10, milp10-ls's 5 and milp-models' 2 x 10.
-    assert!(checked >= 120, "only {checked} rows checked");
+    assert_eq!(checked, 125, "{checked} rows checked");
 }
 
 #[test]
 #[ignore = "minutes: every committed size up to 50x100"]
 fn the_committed_proven_optima_are_found_again_at_every_size() {
-    assert!(check(100) >= 180);
+    // The sweep's 70, the heuristics' 48 (two 50x100 runs hit their
+    // limit), Table 1's 2 x 10, milp10-ls's 5 and milp-models' 2 x 10.
+    let checked = check(100);
+    assert_eq!(checked, 163, "{checked} rows checked");
 }
 
 #[test]

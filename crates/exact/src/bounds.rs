@@ -259,7 +259,7 @@ fn keep_least_per_class(
 /// Sets of at most this many faults build their Huffman queues on the stack.
 const STACK_QUEUE: usize = 16;
 
-/// The split-size caps are applied only where a set has at least this
+/// The split-size caps are applied only where a set has more than this
 /// many faults per fault its splits can peel off (module docs).
 const SPLIT_MIN_RATIO: usize = 6;
 
@@ -288,17 +288,18 @@ fn huffman_of_sorted(
     // The N_t largest priors are the last N_t of q1: their sum grows
     // with t from the end, and L_t = mass - that sum.
     let peel = peel.max(1);
-    // With peel >= n/2, N_t = 2^t at every depth that counts, and sum_t
-    // L_t <= H - P (Kraft): only the depth terms are needed.
+    // Where 6 peel >= n the split caps are skipped (module docs; with
+    // peel >= n/2 they equal Kraft's at every depth that counts): N_t =
+    // 2^t, valid for any binary tree, so sum_t L_t <= H - P and only the
+    // depth terms are needed.
     let kraft = peel.saturating_mul(SPLIT_MIN_RATIO) >= n;
     let (mut t, mut shed, mut top, mut taken) = (1usize, 0usize, 0.0, 0usize);
     while t < 63 {
         if kraft && t >= 2 && t - 2 >= incr.len() {
             break;
         }
-        // With Kraft's bound N_t = 2^t wherever N_t < n: level t is reached
-        // only when 2^(t-1) < n, so either peel >= 2^(t-1) (the shed sum
-        // is 2^t - 1) or 2^(t-1) > n/2 and both N_t and 2^t are >= n.
+        // Kraft's N_t = 2^t (the split caps, where they apply, are never
+        // larger).
         let cap = if kraft {
             1usize << t
         } else {
@@ -633,7 +634,8 @@ impl<const W: usize> Renumbered<W> {
     /// iterate in ascending prior order), and the depth term
     /// sum over m >= 2 of `incr[m - 2]` * L_m, with L_m the mass of all but the
     /// N_m largest priors (module docs: N_m = 2^m, or fewer when every
-    /// split below peels off at most `peel` faults).
+    /// split below peels off at most `peel` faults and the set has more
+    /// than `SPLIT_MIN_RATIO` (6) faults per peeled fault).
     /// Also returns the set's mass, summed on the way: (mass, H, extra),
     /// H raised to P(F) + sum_m L_m where that is larger.
     pub fn huffman(&self, set: &Bits<W>, incr: &[f64], peel: usize) -> (f64, f64, f64) {

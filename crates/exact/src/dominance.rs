@@ -33,14 +33,17 @@
 //! of about 2,200. They pay where sets are small and many tasks split
 //! them alike.
 //!
-//! Without split classes (no poses: no two tasks split every set alike)
-//! the check runs only on sets of at most [`PLAIN_MAX_SET`] faults: two
-//! tasks of other fail sets seldom split a larger set alike, and the
-//! check of every candidate of every new set cost more than the few
-//! candidates it left out (cachegrind, one `solve` each: 40x80 at the
-//! default density 11.23 G instructions against 11.86 G when checked on
-//! every set and 11.28 G never; sparse 25x40 (density 0.1) instances 3,
-//! 7 and 9: 1.373, 1.551 and 1.188 G against 1.424, 1.557 and 1.217 G).
+//! Without split classes (no two tasks with equal or complementary fail
+//! sets, as on instances without poses) the check runs only on sets of at
+//! most [`PLAIN_MAX_SET`] faults: tasks of other fail sets seldom split a
+//! larger set alike, and checking every candidate of every new set cost
+//! more than the few candidates it left out. Cachegrind, one `solve`
+//! each, with the set-size limit L read from the environment in a trial
+//! build (`results/bench/exact-dominance.txt`): L = 6 took the fewest
+//! instructions of L = 0, 6, 10 and unlimited on six of seven seed-1
+//! instances (40x80 at the default density: 11.23 G against 11.28 G with
+//! L = 0 and 11.86 G unlimited); on the seventh, sparse 25x40 #7, L = 0
+//! was best (1.513 G against 1.551 G, unlimited 1.562 G).
 
 use crate::bounds::STATIONARY;
 

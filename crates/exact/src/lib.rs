@@ -32,8 +32,9 @@
 //! depth terms count one move per class), a record prices each distinct
 //! split of its set once, and a pose that is never dearer to enter by
 //! more than it saves on leaving dominates another where both split a set
-//! alike (the `dominance` module, a switch; on instances without poses it
-//! checks sets of at most six faults only, where other tasks split alike).
+//! alike (the `dominance` module, a switch; without split classes, as on
+//! instances without poses, it checks sets of at most six faults only:
+//! tasks of different fail sets seldom split larger sets alike).
 //!
 //! Bounds that see sparse signatures: the split-size depth bound of
 //! [`bounds`], the cover bound of the `cover` module (the LP dual of each

@@ -1,9 +1,11 @@
 //! The exact solver against the committed results: every optimum that a
 //! committed `runs.csv` holds as proven (status optimal) is found again by
 //! today's solver on the same instance, regenerated from the experiment's
-//! config (and, where the row has one, with the same instance digest), to a
+//! config (and, where the row has one, with the same instance digest: the
+//! heuristics' 48 rows; the older files have no digest column), to a
 //! relative 1e-6; and the committed files agree with each other where they
-//! hold the same instance.
+//! hold the same instance. Instances are keyed by (seed, name): the name
+//! gives the size, poses and stationary tasks, which is all a block sets.
 //!
 //! The test run checks the instances of at most 60 faults (the sweep's
 //! 5x5 to 30x60, Table 1's 5x5 and 10x10, the heuristics' 10x10 to 30x60);
@@ -42,18 +44,23 @@ fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
 }
 
-/// The instances of a config by name, as the experiment runner makes them.
-fn instances(config: &str) -> HashMap<String, Instance> {
+/// The seed of a config and its instances by name, as the experiment
+/// runner makes them.
+fn instances(config: &str) -> (u64, HashMap<String, Instance>) {
     let cfg = read_config(&root().join(config)).unwrap();
     let mut out = HashMap::new();
     for block in &cfg.instances {
         let g = block.generator(cfg.seed);
         for i in 1..=block.count {
             let inst = generate(&g, i).unwrap();
-            out.insert(inst.name().to_string(), inst);
+            let name = inst.name().to_string();
+            assert!(
+                out.insert(name.clone(), inst).is_none(),
+                "{config}: {name} twice"
+            );
         }
     }
-    out
+    (cfg.seed, out)
 }
 
 /// The proven optima of a committed runs.csv.
@@ -68,16 +75,18 @@ fn proven(csv: &str) -> Vec<Row> {
 /// Solves every committed proven optimum of at most `max_faults` faults
 /// again; returns how many were checked.
 fn check(max_faults: usize) -> usize {
-    let mut solved: HashMap<String, f64> = HashMap::new();
+    let mut solved: HashMap<(u64, String), f64> = HashMap::new();
     let mut checked = 0;
     for (config, csv) in COMMITTED {
-        let insts = instances(config);
+        let (seed, insts) = instances(config);
         for row in proven(csv) {
             let want = row.value.unwrap();
             let Some(inst) = insts.get(&row.instance) else {
                 panic!("{csv}: {} is not an instance of {config}", row.instance);
             };
+            assert_eq!(row.seed, seed, "{csv}: {}", row.instance);
             assert_eq!(row.faults, inst.faults().len(), "{csv}: {}", row.instance);
+            assert_eq!(row.tasks, inst.tasks().len(), "{csv}: {}", row.instance);
             if !row.digest.is_empty() {
                 assert_eq!(
                     row.digest,
@@ -89,7 +98,8 @@ fn check(max_faults: usize) -> usize {
             if row.faults > max_faults {
                 continue;
             }
-            let got = *solved.entry(row.instance.clone()).or_insert_with(|| {
+            let key = (seed, row.instance.clone());
+            let got = *solved.entry(key).or_insert_with(|| {
                 let out = run(inst, Method::Exact, &RunOptions::default()).unwrap();
                 assert_eq!(out.status, Status::Optimal, "{}", row.instance);
                 out.value.unwrap()
@@ -123,13 +133,38 @@ fn the_committed_proven_optima_are_found_again_at_every_size() {
 }
 
 #[test]
+fn the_list_holds_every_committed_runs_csv() {
+    fn walk(dir: &Path, out: &mut Vec<String>) {
+        for entry in std::fs::read_dir(dir).unwrap() {
+            let path = entry.unwrap().path();
+            if path.is_dir() {
+                walk(&path, out);
+            } else if path.file_name().is_some_and(|n| n == "runs.csv") {
+                let rel = path.strip_prefix(root()).unwrap();
+                out.push(rel.to_string_lossy().replace('\\', "/"));
+            }
+        }
+    }
+    let mut found = Vec::new();
+    walk(&root().join("results"), &mut found);
+    found.sort();
+    let mut listed: Vec<String> = COMMITTED.iter().map(|(_, c)| c.to_string()).collect();
+    listed.sort();
+    assert_eq!(
+        found, listed,
+        "add a new runs.csv to COMMITTED with its config"
+    );
+}
+
+#[test]
 fn the_committed_files_agree_on_every_instance_they_share() {
-    let mut seen: HashMap<String, (f64, &str)> = HashMap::new();
+    let mut seen: HashMap<(u64, String), (f64, &str)> = HashMap::new();
     let mut shared = 0;
     for (_, csv) in COMMITTED {
         for row in proven(csv) {
             let v = row.value.unwrap();
-            match seen.get(&row.instance) {
+            let key = (row.seed, row.instance.clone());
+            match seen.get(&key) {
                 Some(&(w, first)) => {
                     assert!(
                         (v - w).abs() <= 1e-9 * w,
@@ -139,7 +174,7 @@ fn the_committed_files_agree_on_every_instance_they_share() {
                     shared += 1;
                 }
                 None => {
-                    seen.insert(row.instance.clone(), (v, csv));
+                    seen.insert(key, (v, csv));
                 }
             }
         }
@@ -149,12 +184,15 @@ fn the_committed_files_agree_on_every_instance_they_share() {
     for line in text.lines().skip(1) {
         let (name, v) = line.split_once(',').unwrap();
         let v: f64 = v.parse().unwrap();
-        let (w, first) = seen[name];
+        let Some(&(w, first)) = seen.get(&(1, name.to_string())) else {
+            panic!("optima.csv: {name} is in no committed runs.csv");
+        };
         assert!(
             (v - w).abs() <= 1e-9 * w,
             "{name}: {v} in optima.csv against {w} in {first}"
         );
         shared += 1;
     }
-    assert!(shared >= 100, "only {shared} shared instances");
+    // 163 proven rows of 70 instances, and optima.csv's 50.
+    assert_eq!(shared, 143, "{shared} shared rows");
 }

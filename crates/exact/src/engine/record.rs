@@ -67,8 +67,8 @@ impl<const W: usize> Engine<'_, W> {
         };
         // Dominance: everywhere with split classes (poses), else only on
         // small sets (`dominance::PLAIN_MAX_SET`).
-        let dom = self.sw.dominance
-            && (b.shared_classes || set.len() as usize <= crate::dominance::PLAIN_MAX_SET);
+        let dom =
+            self.sw.dominance && (b.shared_classes || info.size <= crate::dominance::PLAIN_MAX_SET);
         for &i in &info.split_tasks {
             if dom && !b.stationary(i) && b.dominated(set, i) {
                 self.counters.dominated += 1;

@@ -142,12 +142,27 @@ proptest! {
         }
     }
 
+    /// Scaling every duration by c scales the optimum by c. With c a power
+    /// of two the scaling is exact in floating point, so every method makes
+    /// the same choices and its value scales too; with other factors the
+    /// rounding can break a heuristic's near-tie the other way (a 7x4 case
+    /// this test found: ls-dup 6.8394 x 3 against 21.489), so there the
+    /// heuristics' trees need only stay valid, no better than the optimum.
     #[test]
-    fn scaling_durations_scales_every_value(inst in instance(), c in prop_oneof![Just(0.001), Just(0.5), Just(3.0), Just(1000.0)]) {
+    fn scaling_durations_scales_every_value(
+        inst in instance(),
+        c in prop_oneof![Just(0.001), Just(0.5), Just(3.0), Just(1000.0), Just(0.25), Just(1024.0)],
+    ) {
         let scaled = inst.scaled(c);
+        let power_of_two = c.log2().fract() == 0.0;
+        let optimum = value(&scaled, "exact");
         for m in HEURISTICS {
             let (a, b) = (value(&inst, m), value(&scaled, m));
-            prop_assert!(close(a * c, b, 1e-9), "{}: {} * {} != {}", m, a, c, b);
+            if power_of_two || m == "exact" {
+                prop_assert!(close(a * c, b, 1e-9), "{}: {} * {} != {}", m, a, c, b);
+            } else {
+                prop_assert!(b >= optimum * (1.0 - 1e-9), "{}: {} below the optimum {}", m, b, optimum);
+            }
         }
     }
 }

@@ -102,7 +102,6 @@ fn similarity_runs_on_sparse_signatures_only() {
     };
     assert!(raises(0.1) > 0.0, "no raise at density 0.1");
     assert!(raises(0.2) > 0.0, "no raise at density 0.2");
-    assert!(raises(0.2) > 0.0, "no raise at density 0.2");
     assert_eq!(raises(0.3), 0.0, "similarity ran at density 0.3");
 }
 

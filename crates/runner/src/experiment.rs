@@ -324,25 +324,37 @@ fn plan(
     opts: &ExperimentOptions,
 ) -> Result<(Vec<Instance>, Vec<Job>), ExperimentError> {
     let limits = Limits::new(cfg, opts);
-    let mut instances: Vec<Instance> = Vec::new();
+    let instances = config_instances(cfg)?;
     let mut jobs = Vec::new();
+    let mut at = 0;
     for block in &cfg.instances {
-        let g = block.generator(cfg.seed);
         let methods = block.methods.as_ref().unwrap_or(&cfg.methods);
-        for i in 1..=block.count {
-            instances.push(generate(&g, i)?);
+        for _ in 1..=block.count {
             for &method in methods {
                 let (options, settings) = limits.for_method(method, cfg.seed);
                 jobs.push(Job {
-                    instance: instances.len() - 1,
+                    instance: at,
                     method,
                     options,
                     settings,
                 });
             }
+            at += 1;
         }
     }
     Ok((instances, jobs))
+}
+
+/// The instances of a config, block by block, as its runs see them.
+pub fn config_instances(cfg: &Config) -> Result<Vec<Instance>, ExperimentError> {
+    let mut instances = Vec::new();
+    for block in &cfg.instances {
+        let g = block.generator(cfg.seed);
+        for i in 1..=block.count {
+            instances.push(generate(&g, i)?);
+        }
+    }
+    Ok(instances)
 }
 
 /// Reads a result CSV (missing file: no rows).

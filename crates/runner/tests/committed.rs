@@ -16,9 +16,8 @@
 //! cargo test --release -p diagseq-runner --test committed -- --ignored
 //! ```
 
-use diagseq_core::generator::generate;
 use diagseq_core::{Instance, Status};
-use diagseq_runner::experiment::{instance_digest, read_config, read_rows, Row};
+use diagseq_runner::experiment::{config_instances, instance_digest, read_config, read_rows, Row};
 use diagseq_runner::{run, Method, RunOptions};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -49,16 +48,12 @@ fn root() -> PathBuf {
 fn instances(config: &str) -> (u64, HashMap<String, Instance>) {
     let cfg = read_config(&root().join(config)).unwrap();
     let mut out = HashMap::new();
-    for block in &cfg.instances {
-        let g = block.generator(cfg.seed);
-        for i in 1..=block.count {
-            let inst = generate(&g, i).unwrap();
-            let name = inst.name().to_string();
-            assert!(
-                out.insert(name.clone(), inst).is_none(),
-                "{config}: {name} twice"
-            );
-        }
+    for inst in config_instances(&cfg).unwrap() {
+        let name = inst.name().to_string();
+        assert!(
+            out.insert(name.clone(), inst).is_none(),
+            "{config}: {name} twice"
+        );
     }
     (cfg.seed, out)
 }

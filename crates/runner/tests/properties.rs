@@ -155,10 +155,11 @@ proptest! {
     ) {
         let scaled = inst.scaled(c);
         let power_of_two = c.log2().fract() == 0.0;
-        let optimum = value(&scaled, "exact");
-        for m in HEURISTICS {
-            let (a, b) = (value(&inst, m), value(&scaled, m));
-            if power_of_two || m == "exact" {
+        let values: Vec<(f64, f64)> =
+            HEURISTICS.iter().map(|m| (value(&inst, m), value(&scaled, m))).collect();
+        let optimum = values[6].1;
+        for (m, &(a, b)) in HEURISTICS.iter().zip(&values) {
+            if power_of_two || *m == "exact" {
                 prop_assert!(close(a * c, b, 1e-9), "{}: {} * {} != {}", m, a, c, b);
             } else {
                 prop_assert!(b >= optimum * (1.0 - 1e-9), "{}: {} below the optimum {}", m, b, optimum);

@@ -126,6 +126,17 @@ impl ValidationError {
                 | ValidationError::BadDuration { .. }
         )
     }
+
+    /// The error with `sig` as the signature it quotes, for a check made on
+    /// a rewritten copy of the signature.
+    pub(crate) fn quoting_signature(mut self, sig: &str) -> Self {
+        if let ValidationError::SignatureLength { value, .. }
+        | ValidationError::SignatureCharacter { value, .. } = &mut self
+        {
+            *value = sig.to_string();
+        }
+        self
+    }
 }
 
 /// What is wrong with a policy tree for a given instance. `at` is the path of

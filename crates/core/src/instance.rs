@@ -656,7 +656,7 @@ fn read_uncertain(
     let n = data.tasks.len();
     for (index, (_, _, sig)) in data.faults.iter().enumerate() {
         // Length and characters first, with '0', '1' and 'x' allowed.
-        read_signature(index, &sig.replace('x', "0"), n)?;
+        read_signature(index, &sig.replace('x', "0"), n).map_err(|e| e.quoting_signature(sig))?;
     }
     crate::uncertain::build(
         &data.tasks,

@@ -79,6 +79,15 @@ fn every_validation_error_kind_is_reported() {
             ..
         }
     ));
+    // A don't-care signature of the wrong length is quoted as written.
+    let mut d = data();
+    d.faults[1].2 = "0x".into();
+    d.faults[0].2 = "01x".into();
+    let e = err(d);
+    assert!(
+        matches!(&e, ValidationError::SignatureLength { index: 0, value, .. } if value == "01x"),
+        "{e}"
+    );
     let mut d = data();
     d.faults[2].2 = "01".into();
     let e = err(d);

@@ -281,13 +281,17 @@ fn ctrl_c_during_the_milp_reports_the_incumbent_as_interrupted_and_exits_130() {
     let _serial = timing();
     let dir = tempfile::tempdir().unwrap();
     let inst = instance(dir.path(), 15, 30);
-    let child = spawn_solve(&inst, &["--method", "milp", "-q"]);
-    // Past building (about 0.5 s), inside HiGHS.
-    std::thread::sleep(std::time::Duration::from_millis(2500));
-    let (code, r) = interrupt(child, 2.0);
-    assert_eq!(code, Some(130));
-    assert_eq!(r["status"], "interrupted");
-    assert!(r["tree"].is_object() && r["value"].is_number());
+    // Past building (about 0.5 s), inside HiGHS's presolve: at 2.5 s in a
+    // phase with time checks, at 3.5 s (here) in its enumeration, which has
+    // none and ran 1.5 s; HiGHS is then left behind after a 0.3 s grace.
+    for ms in [2500, 3500] {
+        let child = spawn_solve(&inst, &["--method", "milp", "-q"]);
+        std::thread::sleep(std::time::Duration::from_millis(ms));
+        let (code, r) = interrupt(child, 1.5);
+        assert_eq!(code, Some(130), "{ms} ms");
+        assert_eq!(r["status"], "interrupted", "{ms} ms");
+        assert!(r["tree"].is_object() && r["value"].is_number(), "{ms} ms");
+    }
 }
 
 #[test]

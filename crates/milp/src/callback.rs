@@ -10,18 +10,28 @@
 //!
 //! - the deadline is also HiGHS's own `time_limit` (the time left when the
 //!   solve starts), which presolve and every LP solve honour;
-//! - the time-limit trick for interrupts ([`solve_watched`]): a watcher
-//!   thread polls the interrupt flag every 20 ms during the solve and, when
-//!   it is set, sets the running model's `time_limit` to 0. HiGHS's MIP
-//!   solver reads that option from the model's live options at each of its
-//!   time checks (presolve, each relaxation LP started, the B&B loop), so
-//!   it stops at the next one and returns its incumbent. Writing the option
-//!   while HiGHS reads it is a race on one aligned f64 (a plain store and
-//!   load): the reader sees the old or the new value, either is harmless.
+//! - the time-limit trick for interrupts ([`solve_watched`]): HiGHS runs on
+//!   a thread of its own while the caller's thread polls the interrupt flag
+//!   every 20 ms; when it is set, the caller's thread sets the running
+//!   model's `time_limit` to 0. HiGHS's MIP solver reads that option from
+//!   the model's live options at each of its time checks (presolve, each
+//!   relaxation LP started, the B&B loop), so it stops at the next one and
+//!   returns its incumbent. Writing the option while HiGHS reads it is a
+//!   race on one aligned f64 (a plain store and load): the reader sees the
+//!   old or the new value, either is harmless.
+//! - a grace for the phases with no time check at all (presolve's
+//!   enumeration of small rows' solutions runs 1.5 s at 15x30 without
+//!   one): an interrupt that HiGHS has not obeyed within [`GRACE`] leaves
+//!   HiGHS behind on its thread, and the solve answers with the best tree
+//!   known without it (the warm start). HiGHS stops at its next time check
+//!   and frees its model; a process that exits does not wait for it.
 
+use crate::MilpError;
 use diagseq_core::{Control, Progress, PROGRESS_INTERVAL};
 use std::os::raw::{c_char, c_int, c_void};
-use std::time::Instant;
+use std::sync::atomic::Ordering;
+use std::sync::mpsc;
+use std::time::{Duration, Instant};
 
 /// What the callback reads and writes; it must outlive the solve.
 pub(crate) struct Watch {
@@ -96,7 +106,7 @@ unsafe extern "C" fn on_callback(
 ///
 /// # Safety
 /// `watch` must stay alive and unmoved until the solve has returned.
-pub(crate) unsafe fn install(model: &mut highs::Model, watch: &mut Watch) -> bool {
+unsafe fn install(model: &mut highs::Model, watch: &mut Watch) -> bool {
     let ptr = model.as_mut_ptr();
     // SAFETY: a valid model pointer and a callback with the C signature.
     let mut ok = unsafe {
@@ -108,43 +118,122 @@ pub(crate) unsafe fn install(model: &mut highs::Model, watch: &mut Watch) -> boo
     ok
 }
 
-/// A model pointer that the watcher thread may use (see [`solve_watched`]).
+/// How often the interrupt flag is looked at while HiGHS runs.
+const WATCH_EVERY: Duration = Duration::from_millis(20);
+
+/// How long an interrupted solve waits for HiGHS to stop before it leaves
+/// HiGHS behind (see [`solve_watched`]).
+pub(crate) const GRACE: Duration = Duration::from_millis(300);
+
+/// Stack of the thread that runs HiGHS (untouched pages cost no memory).
+const HIGHS_STACK_BYTES: usize = 64 << 20;
+
+/// What a watched solve came to.
+pub(crate) enum Watched {
+    /// HiGHS returned.
+    Solved(Result<highs::SolvedModel, highs::HighsStatus>),
+    /// Interrupted, and HiGHS did not stop within [`GRACE`]: it was left
+    /// running on its own thread (it stops at its next time check and frees
+    /// the model), and the caller answers without it.
+    LeftBehind,
+}
+
+/// A model and its watch, moved together to the thread that solves.
+struct Job {
+    model: highs::Model,
+    watch: Box<Watch>,
+}
+// SAFETY: a HiGHS object has no tie to the thread that made it: it is
+// solved and dropped on the one thread it moves to, and HiGHS's scheduler
+// is set up by the thread that calls run. The watch holds only Send data.
+unsafe impl Send for Job {}
+
+/// HiGHS's answer and the watch, moved back from the solving thread. The
+/// fields drop in this order: the model (after which HiGHS can no longer
+/// call back), then the watch.
+struct Done {
+    solved: Result<highs::SolvedModel, highs::HighsStatus>,
+    _watch: Box<Watch>,
+}
+// SAFETY: as for `Job`.
+unsafe impl Send for Done {}
+
+/// A model pointer for setting one option from the waiting thread.
 struct ModelPtr(*mut c_void);
-// SAFETY: only used to set one option while the model is alive (the scope
-// in `solve_watched` joins the watcher before the model can be dropped).
-unsafe impl Send for ModelPtr {}
 
-/// How often the watcher looks at the interrupt flag.
-const WATCH_EVERY: std::time::Duration = std::time::Duration::from_millis(20);
-
-/// Runs HiGHS on `model`; an interrupt sets its time limit to 0 (the
-/// time-limit trick of the module docs).
+/// Runs HiGHS on `model` with `watch` as its callback.
+///
+/// Without an interrupt flag HiGHS runs on this thread. With one, HiGHS
+/// runs on a thread of its own and this thread looks at the flag every
+/// 20 ms; when it is set, this thread sets the running model's
+/// `time_limit` to 0 (the time-limit trick of the module docs) and waits
+/// up to [`GRACE`] for HiGHS to return. Some phases of HiGHS's presolve
+/// (the enumeration of small rows' solutions, 1.5 s at 15x30) never look
+/// at the clock; an interrupt that lands in one returns
+/// [`Watched::LeftBehind`] after the grace.
 pub(crate) fn solve_watched(
     mut model: highs::Model,
+    watch: Watch,
     control: &Control,
-) -> Result<highs::SolvedModel, highs::HighsStatus> {
+) -> Result<Watched, MilpError> {
+    let mut watch = Box::new(watch);
+    // SAFETY: the watch is boxed, and the box travels with the model and is
+    // dropped after it (`Done`'s field order, or this frame's locals).
+    if !unsafe { install(&mut model, &mut watch) } {
+        return Err(MilpError::Backend(
+            "cannot install the interrupt callback".into(),
+        ));
+    }
     let Some(flag) = control.interrupt.clone() else {
-        return model.try_solve();
+        let solved = model.try_solve();
+        drop(watch);
+        return Ok(Watched::Solved(solved));
     };
     let ptr = ModelPtr(model.as_mut_ptr());
-    let done = std::sync::atomic::AtomicBool::new(false);
-    std::thread::scope(|s| {
-        let done = &done;
-        s.spawn(move || {
-            let ptr = ptr;
-            while !done.load(std::sync::atomic::Ordering::Relaxed) {
-                if flag.load(std::sync::atomic::Ordering::Relaxed) {
-                    // SAFETY: the model is alive until this scope ends.
-                    unsafe {
-                        highs_sys::Highs_setDoubleOptionValue(ptr.0, c"time_limit".as_ptr(), 0.0)
-                    };
-                    return;
-                }
-                std::thread::park_timeout(WATCH_EVERY);
+    let (tx, rx) = mpsc::channel::<Done>();
+    let job = Job { model, watch };
+    std::thread::Builder::new()
+        .name("highs".into())
+        .stack_size(HIGHS_STACK_BYTES)
+        .spawn(move || {
+            // The whole job moves in (not its fields, which are not Send).
+            let job: Job = job;
+            let Job { model, watch } = job;
+            let solved = model.try_solve();
+            // When the receiver has gone (left behind), the answer drops
+            // here: the model, then the watch.
+            let _ = tx.send(Done {
+                solved,
+                _watch: watch,
+            });
+        })
+        .map_err(|e| MilpError::Backend(format!("cannot start HiGHS's thread: {e}")))?;
+    let mut asked: Option<Instant> = None;
+    loop {
+        match rx.recv_timeout(WATCH_EVERY) {
+            Ok(done) => return Ok(Watched::Solved(done.solved)),
+            Err(mpsc::RecvTimeoutError::Disconnected) => {
+                return Err(MilpError::Backend(
+                    "HiGHS's thread ended without an answer".into(),
+                ))
             }
-        });
-        let solved = model.try_solve();
-        done.store(true, std::sync::atomic::Ordering::Relaxed);
-        solved
-    })
+            Err(mpsc::RecvTimeoutError::Timeout) => {}
+        }
+        if !flag.load(Ordering::Relaxed) {
+            continue;
+        }
+        match asked {
+            None => {
+                // SAFETY: the model is alive: it is dropped on the solving
+                // thread only after `rx` is gone, and `rx` lives on this
+                // frame; a model already sent back lives in the channel.
+                unsafe {
+                    highs_sys::Highs_setDoubleOptionValue(ptr.0, c"time_limit".as_ptr(), 0.0)
+                };
+                asked = Some(Instant::now());
+            }
+            Some(t) if t.elapsed() >= GRACE => return Ok(Watched::LeftBehind),
+            Some(_) => {}
+        }
+    }
 }

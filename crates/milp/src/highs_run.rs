@@ -1,7 +1,7 @@
 //! Solving a built model with HiGHS: options, MIP start, limits, and the
 //! information good_lp does not expose (dual bound, node count).
 
-use crate::callback::{install, solve_watched, Watch};
+use crate::callback::{solve_watched, Watch, Watched};
 use crate::{Built, MilpConfig, MilpError, MilpStats, ModelSize};
 use diagseq_core::Status;
 use highs::{HighsModelStatus, HighsSolutionStatus};
@@ -64,16 +64,30 @@ pub(crate) fn run(
     if let Some(path) = &cfg.write_model {
         write_model(&mut model, path)?;
     }
-    let mut watch = Watch::new(cfg.control.clone(), t0);
-    // SAFETY: `watch` lives on this frame, unmoved, until after the solve.
-    if !unsafe { install(&mut model, &mut watch) } {
-        return Err(MilpError::Backend(
-            "cannot install the interrupt callback".into(),
-        ));
-    }
+    let watch = Watch::new(cfg.control.clone(), t0);
     let t = Instant::now();
-    let solved = solve_watched(model, &cfg.control)
-        .map_err(|e| MilpError::Backend(format!("solve failed: {e:?}")))?;
+    let solved = match solve_watched(model, watch, &cfg.control)? {
+        Watched::Solved(s) => s.map_err(|e| MilpError::Backend(format!("solve failed: {e:?}")))?,
+        Watched::LeftBehind => {
+            // Interrupted in a phase of HiGHS with no time check: no
+            // solution from HiGHS, so the caller answers with the warm start.
+            return Ok(RunResult {
+                status: Status::Interrupted,
+                objective: None,
+                dual_bound: None,
+                columns: None,
+                costs,
+                stats: MilpStats {
+                    columns: n_cols as u64,
+                    rows: n_rows as u64,
+                    build_s,
+                    highs_s: t.elapsed().as_secs_f64(),
+                    mip_start: used_start,
+                    ..Default::default()
+                },
+            });
+        }
+    };
     let highs_s = t.elapsed().as_secs_f64();
     let has_solution = matches!(
         solved.primal_solution_status(),

@@ -45,7 +45,8 @@
 //! set up in the time left ([`ModelSize::build_seconds`],
 //! [`ModelSize::setup_seconds`]) is not started: the warm start is then the
 //! answer (status `time_limit`, statistic `model_built` 0). The interrupt
-//! flag stops HiGHS through the callback and a time-limit trick (status
+//! flag stops HiGHS through the callback and a time-limit trick, or leaves
+//! it behind after a 0.3 s grace in a phase with no time check (status
 //! `interrupted`; see the `callback` module). A model whose estimated
 //! memory ([`ModelSize::bytes`]) exceeds [`MilpConfig::memory_limit_bytes`]
 //! is refused before it is built.

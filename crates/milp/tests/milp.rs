@@ -169,33 +169,49 @@ fn thread_cpu(tid: &str) -> Duration {
     Duration::from_millis(ticks * 10)
 }
 
-/// This thread's id, for [`thread_cpu`].
-fn this_thread_id() -> String {
-    let link = std::fs::read_link("/proc/thread-self").expect("Linux's /proc/thread-self");
-    let name = link.file_name().expect("a task id").to_string_lossy();
-    name.into_owned()
+/// The CPU time of the thread that runs HiGHS under an interrupt flag (the
+/// solve's thread named "highs"), if one is running. Only the tests that
+/// hold [`WATCHED`] start such a thread, so there is at most one.
+fn highs_cpu() -> Option<Duration> {
+    let tasks = std::fs::read_dir("/proc/self/task").expect("Linux's /proc/self/task");
+    tasks.flatten().find_map(|t| {
+        let comm = std::fs::read_to_string(t.path().join("comm")).ok()?;
+        (comm.trim_end() == "highs").then(|| thread_cpu(&t.file_name().to_string_lossy()))
+    })
 }
+
+/// Held by the tests that solve with an interrupt flag (see [`highs_cpu`]).
+static WATCHED: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
 #[test]
 fn an_interrupt_during_highs_stops_it_with_status_interrupted() {
+    let _one = WATCHED.lock().unwrap_or_else(|e| e.into_inner());
     let inst = generate(&GeneratorConfig::new(20, 30, 1), 5).unwrap();
     let epc = diagseq_search::epc(&inst);
     let flag = Arc::new(AtomicBool::new(false));
     let setter = flag.clone();
-    // Timed in the solving thread's CPU seconds, so that a loaded machine
+    let returned = Arc::new(AtomicBool::new(false));
+    let watcher_returned = returned.clone();
+    // Timed in HiGHS's thread's CPU seconds, so that a loaded machine
     // (other tests, other builds) moves neither the trigger nor the check:
-    // the flag is set after 3 s of the solver's CPU, when the model (about
-    // 1 s) is built and HiGHS is in its presolve (over 10 s of CPU here),
-    // which never calls the interrupt callback (the time-limit trick stops
-    // it).
-    let tid = this_thread_id();
-    let when = std::thread::spawn(move || loop {
-        let used = thread_cpu(&tid);
-        if used >= Duration::from_secs(3) {
-            setter.store(true, std::sync::atomic::Ordering::Relaxed);
-            return used;
+    // the flag is set after 2 s of HiGHS's CPU, when HiGHS is in its
+    // presolve (over 10 s of CPU here), which never calls the interrupt
+    // callback (the time-limit trick stops it). The last CPU reading before
+    // the solve returns tells how much HiGHS ran after the flag.
+    let when = std::thread::spawn(move || {
+        let mut set_at = None;
+        let mut last = Duration::ZERO;
+        while !watcher_returned.load(std::sync::atomic::Ordering::Relaxed) {
+            if let Some(used) = highs_cpu() {
+                last = used;
+                if set_at.is_none() && used >= Duration::from_secs(2) {
+                    setter.store(true, std::sync::atomic::Ordering::Relaxed);
+                    set_at = Some(used);
+                }
+            }
+            std::thread::sleep(Duration::from_millis(10));
         }
-        std::thread::sleep(Duration::from_millis(10));
+        (set_at, last)
     });
     let mut out = solve(
         &inst,
@@ -210,12 +226,14 @@ fn an_interrupt_during_highs_stops_it_with_status_interrupted() {
         },
     )
     .unwrap();
-    let after = thread_cpu(&this_thread_id());
-    let set_at = when.join().unwrap();
-    let late = after.saturating_sub(set_at);
+    returned.store(true, std::sync::atomic::Ordering::Relaxed);
+    let (set_at, last) = when.join().unwrap();
+    let set_at = set_at.expect("HiGHS ran 2 s of CPU before the solve returned");
+    let late = last.saturating_sub(set_at);
     assert!(
-        // HiGHS polls the stop between its own work units: 0.3-0.45 s of
-        // CPU were seen, against more than 10 s of presolve left.
+        // HiGHS polls the stop between its own work units (0.3-0.45 s of
+        // CPU were seen), or is left behind after a grace of 0.3 s of wall
+        // time, against more than 10 s of presolve left.
         late < Duration::from_millis(1500),
         "stopped after {late:?} of CPU after the flag"
     );
@@ -227,13 +245,32 @@ fn an_interrupt_during_highs_stops_it_with_status_interrupted() {
 
 /// The interrupt watcher must not change or slow a solve that is never
 /// interrupted: the same search (single-threaded HiGHS with a fixed seed is
-/// deterministic without a time limit) in about the same CPU time.
+/// deterministic without a time limit) in about the same CPU time (with
+/// the flag, this thread's, which builds the model and waits, and HiGHS's
+/// thread's, sampled every 2 ms; without it, this thread's).
 #[test]
 fn an_unset_interrupt_flag_changes_nothing() {
+    let _one = WATCHED.lock().unwrap_or_else(|e| e.into_inner());
     let inst = generate(&GeneratorConfig::new(5, 6, 1), 1).unwrap();
     let warm_start = diagseq_search::ls(&inst, Default::default()).tree;
-    let tid = this_thread_id();
+    let tid = std::fs::read_link("/proc/thread-self").expect("Linux's /proc/thread-self");
+    let tid = tid
+        .file_name()
+        .expect("a task id")
+        .to_string_lossy()
+        .into_owned();
     let run = |interrupt: Option<Arc<AtomicBool>>| {
+        let watched = interrupt.is_some();
+        let done = Arc::new(AtomicBool::new(false));
+        let sampler_done = done.clone();
+        let sampler = std::thread::spawn(move || {
+            let mut last = Duration::ZERO;
+            while !sampler_done.load(std::sync::atomic::Ordering::Relaxed) {
+                last = highs_cpu().unwrap_or(last);
+                std::thread::sleep(Duration::from_millis(2));
+            }
+            last
+        });
         let before = thread_cpu(&tid);
         let cfg = MilpConfig {
             control: Control {
@@ -244,7 +281,10 @@ fn an_unset_interrupt_flag_changes_nothing() {
             ..Default::default()
         };
         let out = solve(&inst, &cfg).unwrap();
-        (out, thread_cpu(&tid).saturating_sub(before))
+        let own = thread_cpu(&tid).saturating_sub(before);
+        done.store(true, std::sync::atomic::Ordering::Relaxed);
+        let highs = sampler.join().unwrap();
+        (out, if watched { own + highs } else { own })
     };
     let (plain, plain_cpu) = run(None);
     let (watched, watched_cpu) = run(Some(Arc::new(AtomicBool::new(false))));

@@ -97,10 +97,12 @@ fn slack(limit_s: f64) -> f64 {
     limit_s * 1.02 + 0.5
 }
 
-/// The MILP's slack: HiGHS's setup and presolve cannot be interrupted, and
-/// up to 1.4 s over a 3 s limit was seen at 15x30 on this machine.
+/// The MILP's slack: HiGHS is left behind 0.3 s after the deadline if it
+/// has not stopped (a phase of its presolve with no time check); up to
+/// 0.35 s over a 3 s limit were seen at 15x30 on this machine (1.45 s
+/// before that grace).
 fn milp_slack(limit_s: f64) -> f64 {
-    limit_s * 1.02 + 2.0
+    limit_s * 1.02 + 1.0
 }
 
 /// Runs `solve` with `args`; returns the JSON, stderr and the wall seconds.

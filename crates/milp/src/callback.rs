@@ -21,15 +21,15 @@
 //!   old or the new value, either is harmless.
 //! - a grace for the phases with no time check at all (presolve's
 //!   enumeration of small rows' solutions runs 1.5 s at 15x30 without
-//!   one): an interrupt that HiGHS has not obeyed within [`GRACE`] leaves
-//!   HiGHS behind on its thread, and the solve answers with the best tree
-//!   known without it (the warm start). HiGHS stops at its next time check
-//!   and frees its model; a process that exits does not wait for it.
+//!   one): an interrupt, or a deadline, that HiGHS has not obeyed within
+//!   [`GRACE`] leaves HiGHS behind on its thread, and the solve answers
+//!   with the best tree known without it (the warm start). HiGHS stops at
+//!   its next time check and frees its model; a process that exits does
+//!   not wait for it.
 
 use crate::MilpError;
 use diagseq_core::{Control, Progress, PROGRESS_INTERVAL};
 use std::os::raw::{c_char, c_int, c_void};
-use std::sync::atomic::Ordering;
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
@@ -132,7 +132,8 @@ const HIGHS_STACK_BYTES: usize = 64 << 20;
 pub(crate) enum Watched {
     /// HiGHS returned.
     Solved(Result<highs::SolvedModel, highs::HighsStatus>),
-    /// Interrupted, and HiGHS did not stop within [`GRACE`]: it was left
+    /// Interrupted or past the deadline, and HiGHS did not stop within
+    /// [`GRACE`]: it was left
     /// running on its own thread (it stops at its next time check and frees
     /// the model), and the caller answers without it.
     LeftBehind,
@@ -163,14 +164,14 @@ struct ModelPtr(*mut c_void);
 
 /// Runs HiGHS on `model` with `watch` as its callback.
 ///
-/// Without an interrupt flag HiGHS runs on this thread. With one, HiGHS
-/// runs on a thread of its own and this thread looks at the flag every
-/// 20 ms; when it is set, this thread sets the running model's
-/// `time_limit` to 0 (the time-limit trick of the module docs) and waits
-/// up to [`GRACE`] for HiGHS to return. Some phases of HiGHS's presolve
-/// (the enumeration of small rows' solutions, 1.5 s at 15x30) never look
-/// at the clock; an interrupt that lands in one returns
-/// [`Watched::LeftBehind`] after the grace.
+/// Without an interrupt flag or a deadline HiGHS runs on this thread. With
+/// either, HiGHS runs on a thread of its own and this thread looks every
+/// 20 ms at the flag and the clock; once the flag is set or the deadline
+/// has passed, this thread sets the running model's `time_limit` to 0 (the
+/// time-limit trick of the module docs) and waits up to [`GRACE`] for
+/// HiGHS to return. Some phases of HiGHS's presolve (the enumeration of
+/// small rows' solutions, 1.5 s at 15x30) never look at the clock; a stop
+/// that lands in one returns [`Watched::LeftBehind`] after the grace.
 pub(crate) fn solve_watched(
     mut model: highs::Model,
     watch: Watch,
@@ -184,11 +185,11 @@ pub(crate) fn solve_watched(
             "cannot install the interrupt callback".into(),
         ));
     }
-    let Some(flag) = control.interrupt.clone() else {
+    if control.interrupt.is_none() && control.deadline.is_none() {
         let solved = model.try_solve();
         drop(watch);
         return Ok(Watched::Solved(solved));
-    };
+    }
     let ptr = ModelPtr(model.as_mut_ptr());
     let (tx, rx) = mpsc::channel::<Done>();
     let job = Job { model, watch };
@@ -219,7 +220,7 @@ pub(crate) fn solve_watched(
             }
             Err(mpsc::RecvTimeoutError::Timeout) => {}
         }
-        if !flag.load(Ordering::Relaxed) {
+        if !control.interrupted() && !control.past_deadline() {
             continue;
         }
         match asked {

@@ -69,10 +69,15 @@ pub(crate) fn run(
     let solved = match solve_watched(model, watch, &cfg.control)? {
         Watched::Solved(s) => s.map_err(|e| MilpError::Backend(format!("solve failed: {e:?}")))?,
         Watched::LeftBehind => {
-            // Interrupted in a phase of HiGHS with no time check: no
-            // solution from HiGHS, so the caller answers with the warm start.
+            // Stopped in a phase of HiGHS with no time check: no solution
+            // from HiGHS, so the caller answers with the warm start.
+            let status = if cfg.control.interrupted() {
+                Status::Interrupted
+            } else {
+                Status::TimeLimit
+            };
             return Ok(RunResult {
-                status: Status::Interrupted,
+                status,
                 objective: None,
                 dual_bound: None,
                 columns: None,
@@ -83,6 +88,7 @@ pub(crate) fn run(
                     build_s,
                     highs_s: t.elapsed().as_secs_f64(),
                     mip_start: used_start,
+                    highs_left_behind: true,
                     ..Default::default()
                 },
             });

@@ -45,9 +45,10 @@
 //! set up in the time left ([`ModelSize::build_seconds`],
 //! [`ModelSize::setup_seconds`]) is not started: the warm start is then the
 //! answer (status `time_limit`, statistic `model_built` 0). The interrupt
-//! flag stops HiGHS through the callback and a time-limit trick, or leaves
-//! it behind after a 0.3 s grace in a phase with no time check (status
-//! `interrupted`; see the `callback` module). A model whose estimated
+//! flag stops HiGHS through the callback and a time-limit trick (status
+//! `interrupted`); after an interrupt or the deadline, a phase of HiGHS
+//! with no time check is not waited for more than 0.3 s (statistic
+//! `highs_left_behind`; see the `callback` module). A model whose estimated
 //! memory ([`ModelSize::bytes`]) exceeds [`MilpConfig::memory_limit_bytes`]
 //! is refused before it is built.
 //! The lower bound is HiGHS's dual bound (at least 0), and at a proven
@@ -134,6 +135,10 @@ pub struct MilpStats {
     pub highs_s: f64,
     /// Whether HiGHS was given a full MIP start.
     pub mip_start: bool,
+    /// True when HiGHS had not stopped 0.3 s after an interrupt or the
+    /// deadline (a phase of its presolve with no time check) and the answer
+    /// came without it (the warm start).
+    pub highs_left_behind: bool,
     /// The incumbent's objective, recomputed from the model's costs.
     pub objective: Option<f64>,
     /// HiGHS's own figure (0 when presolve proves a MIP start optimal).

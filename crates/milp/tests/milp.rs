@@ -58,6 +58,7 @@ fn both_models_reach_the_brute_force_optimum_on_small_instances() {
 
 #[test]
 fn a_time_limited_10x10_run_returns_a_tree_and_a_bound_within_the_limit() {
+    let _one = WATCHED.lock().unwrap_or_else(|e| e.into_inner());
     let inst = generate(&GeneratorConfig::new(10, 10, 1), 2).unwrap();
     let start_tree = diagseq_search::ls(&inst, Default::default()).tree.unwrap();
     let limit = Duration::from_secs(2);
@@ -83,6 +84,7 @@ fn a_time_limited_10x10_run_returns_a_tree_and_a_bound_within_the_limit() {
 
 #[test]
 fn a_mip_start_is_used_the_incumbent_is_no_worse_than_the_start() {
+    let _one = WATCHED.lock().unwrap_or_else(|e| e.into_inner());
     let inst = generate(&GeneratorConfig::new(10, 10, 1), 3).unwrap();
     let epc = diagseq_search::epc(&inst);
     let out = solve(
@@ -169,9 +171,9 @@ fn thread_cpu(tid: &str) -> Duration {
     Duration::from_millis(ticks * 10)
 }
 
-/// The CPU time of the thread that runs HiGHS under an interrupt flag (the
-/// solve's thread named "highs"), if one is running. Only the tests that
-/// hold [`WATCHED`] start such a thread, so there is at most one.
+/// The CPU time of the thread that runs HiGHS under an interrupt flag or a
+/// deadline (the solve's thread named "highs"), if one is running. Only the
+/// tests that hold [`WATCHED`] start such a thread, so there is at most one.
 fn highs_cpu() -> Option<Duration> {
     let tasks = std::fs::read_dir("/proc/self/task").expect("Linux's /proc/self/task");
     tasks.flatten().find_map(|t| {
@@ -180,7 +182,8 @@ fn highs_cpu() -> Option<Duration> {
     })
 }
 
-/// Held by the tests that solve with an interrupt flag (see [`highs_cpu`]).
+/// Held by the tests that solve with an interrupt flag or a deadline (see
+/// [`highs_cpu`]).
 static WATCHED: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
 #[test]

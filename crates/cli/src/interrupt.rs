@@ -34,7 +34,20 @@ pub(crate) fn install() -> Result<Arc<AtomicBool>> {
 /// After the result is printed: exit with 130 when the run was interrupted.
 pub(crate) fn exit_if_interrupted(o: &Outcome) {
     if o.status == Status::Interrupted {
-        let _ = std::io::stdout().flush();
-        std::process::exit(EXIT_INTERRUPTED);
+        exit(EXIT_INTERRUPTED);
     }
+}
+
+/// Ends the process with `code` after flushing stdout and stderr. While a
+/// HiGHS run that a stop left behind is still working on its own thread,
+/// the process ends without its exit handlers (`_exit`): C++ static
+/// destructors must not run under HiGHS.
+pub(crate) fn exit(code: i32) -> ! {
+    let _ = std::io::stdout().flush();
+    let _ = std::io::stderr().flush();
+    if diagseq_runner::methods::solver_runs_left_running() > 0 {
+        // SAFETY: _exit ends the process at once; the output is flushed.
+        unsafe { libc::_exit(code) }
+    }
+    std::process::exit(code)
 }

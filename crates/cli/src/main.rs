@@ -58,17 +58,21 @@ fn main() -> ExitCode {
             .unwrap_or_else(|_| Err(anyhow::anyhow!("internal error: the command panicked"))),
         Err(e) => Err(anyhow::anyhow!("cannot start the command's thread: {e}")),
     };
-    match result {
-        Ok(()) => ExitCode::SUCCESS,
+    let code: u8 = match result {
+        Ok(()) => 0,
         Err(e) => {
             eprintln!("error: {}", one_line(&format!("{e:#}")));
             if e.downcast_ref::<args::Usage>().is_some() {
-                ExitCode::from(2)
+                2
             } else {
-                ExitCode::FAILURE
+                1
             }
         }
+    };
+    if diagseq_runner::methods::solver_runs_left_running() > 0 {
+        interrupt::exit(code.into());
     }
+    ExitCode::from(code)
 }
 
 /// Folds a multi-line message (a TOML caret diagram, say) into one line

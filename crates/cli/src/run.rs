@@ -128,7 +128,7 @@ pub fn run(a: RunArgs) -> Result<()> {
     };
     std::io::stdout().flush()?;
     if code != 0 {
-        std::process::exit(code);
+        crate::interrupt::exit(code);
     }
     Ok(())
 }

@@ -30,6 +30,7 @@
 use crate::MilpError;
 use diagseq_core::{Control, Progress, PROGRESS_INTERVAL};
 use std::os::raw::{c_char, c_int, c_void};
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
@@ -159,6 +160,17 @@ struct Done {
 // SAFETY: as for `Job`.
 unsafe impl Send for Done {}
 
+/// HiGHS runs left behind that have not ended yet (see [`left_running`]).
+static LEFT_RUNNING: AtomicUsize = AtomicUsize::new(0);
+
+/// How many HiGHS runs a stop left behind are still working on their own
+/// threads. A process that ends while one runs should end without running
+/// its exit handlers (`libc::_exit`): C++ static destructors would run
+/// under HiGHS.
+pub fn left_running() -> usize {
+    LEFT_RUNNING.load(Ordering::SeqCst)
+}
+
 /// A model pointer for setting one option from the waiting thread.
 struct ModelPtr(*mut c_void);
 
@@ -203,10 +215,15 @@ pub(crate) fn solve_watched(
             let solved = model.try_solve();
             // When the receiver has gone (left behind), the answer drops
             // here: the model, then the watch.
-            let _ = tx.send(Done {
+            let sent = tx.send(Done {
                 solved,
                 _watch: watch,
             });
+            if let Err(unsent) = sent {
+                drop(unsent);
+                // Counted up before the receiver went (below).
+                LEFT_RUNNING.fetch_sub(1, Ordering::SeqCst);
+            }
         })
         .map_err(|e| MilpError::Backend(format!("cannot start HiGHS's thread: {e}")))?;
     let mut asked: Option<Instant> = None;
@@ -233,7 +250,11 @@ pub(crate) fn solve_watched(
                 };
                 asked = Some(Instant::now());
             }
-            Some(t) if t.elapsed() >= GRACE => return Ok(Watched::LeftBehind),
+            Some(t) if t.elapsed() >= GRACE => {
+                // Before `rx` drops, so before the thread can count down.
+                LEFT_RUNNING.fetch_add(1, Ordering::SeqCst);
+                return Ok(Watched::LeftBehind);
+            }
             Some(_) => {}
         }
     }

@@ -58,6 +58,7 @@
 //! compare fairly.
 
 mod callback;
+pub use callback::left_running;
 pub mod highs_run;
 pub mod scenario;
 pub mod size;

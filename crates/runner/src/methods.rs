@@ -436,6 +436,21 @@ fn run_on_compiled(
     Ok(out)
 }
 
+/// How many solver runs a stop (interrupt or deadline) left behind are
+/// still working on their own threads (HiGHS in a phase with no time
+/// check; always 0 without the milp feature). A process that ends while one
+/// runs should end with `libc::_exit` after flushing its output.
+pub fn solver_runs_left_running() -> usize {
+    #[cfg(feature = "milp")]
+    {
+        diagseq_milp::left_running()
+    }
+    #[cfg(not(feature = "milp"))]
+    {
+        0
+    }
+}
+
 #[cfg(feature = "milp")]
 fn run_milp(
     inst: &Instance,

@@ -38,14 +38,14 @@ pub(crate) fn exit_if_interrupted(o: &Outcome) {
     }
 }
 
-/// Ends the process with `code` after flushing stdout and stderr. While a
-/// HiGHS run that a stop left behind is still working on its own thread,
-/// the process ends without its exit handlers (`_exit`): C++ static
-/// destructors must not run under HiGHS.
+/// Ends the process with `code` after flushing stdout and stderr. Once a
+/// stop has left a HiGHS run behind (it may still be working on its own
+/// thread), the process ends without its exit handlers (`_exit`): C++
+/// static destructors must not run under HiGHS.
 pub(crate) fn exit(code: i32) -> ! {
     let _ = std::io::stdout().flush();
     let _ = std::io::stderr().flush();
-    if diagseq_runner::methods::solver_runs_left_running() > 0 {
+    if diagseq_runner::methods::solver_run_left_behind() {
         // SAFETY: _exit ends the process at once; the output is flushed.
         unsafe { libc::_exit(code) }
     }

@@ -69,7 +69,7 @@ fn main() -> ExitCode {
             }
         }
     };
-    if diagseq_runner::methods::solver_runs_left_running() > 0 {
+    if diagseq_runner::methods::solver_run_left_behind() {
         interrupt::exit(code.into());
     }
     ExitCode::from(code)

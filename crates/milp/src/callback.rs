@@ -10,28 +10,39 @@
 //!
 //! - the deadline is also HiGHS's own `time_limit` (the time left when the
 //!   solve starts), which presolve and every LP solve honour;
-//! - the time-limit trick for interrupts ([`solve_watched`]): HiGHS runs on
-//!   a thread of its own while the caller's thread polls the interrupt flag
-//!   every 20 ms; when it is set, the caller's thread sets the running
-//!   model's `time_limit` to 0. HiGHS's MIP solver reads that option from
-//!   the model's live options at each of its time checks (presolve, each
-//!   relaxation LP started, the B&B loop), so it stops at the next one and
-//!   returns its incumbent. Writing the option while HiGHS reads it is a
-//!   race on one aligned f64 (a plain store and load): the reader sees the
-//!   old or the new value, either is harmless.
+//! - the time-limit trick ([`solve_watched`]): with an interrupt flag or a
+//!   deadline, HiGHS runs on a thread of its own while the caller's thread
+//!   looks at the flag and the clock every 20 ms; once a stop is due, the
+//!   caller's thread sets the running model's `time_limit` to 0. HiGHS's
+//!   MIP solver reads that option from the model's live options at each of
+//!   its time checks (presolve, each relaxation LP started, the B&B loop),
+//!   so it stops at the next one and returns its incumbent. Writing the
+//!   option while HiGHS reads it is a race on one aligned f64 (a plain store
+//!   and load): the reader sees the old or the new value, either is
+//!   harmless. (HiGHS's `optionChangeAction` also runs: it clears an IIS,
+//!   which no solve here computes, so it only reads a false flag.)
 //! - a grace for the phases with no time check at all (presolve's
 //!   enumeration of small rows' solutions runs 1.5 s at 15x30 without
-//!   one): an interrupt, or a deadline, that HiGHS has not obeyed within
-//!   [`GRACE`] leaves HiGHS behind on its thread, and the solve answers
-//!   with the best tree known without it (the warm start). HiGHS stops at
-//!   its next time check and frees its model; a process that exits does
-//!   not wait for it.
+//!   one): a stop that HiGHS has not obeyed within the grace
+//!   ([`GRACE`], 0.3 s of wall time by default) leaves HiGHS behind on its
+//!   thread, and the solve answers with the best tree known without it
+//!   (the warm start). HiGHS stops at its next time check and frees its
+//!   model; a process that exits does not wait for it (and should exit with
+//!   `_exit`, see [`ever_left_behind`]). On a loaded machine a slow stop
+//!   in the branch and bound can be left behind too, losing HiGHS's
+//!   incumbent and bound; a process that runs more solves after one was
+//!   left behind shares the machine with it until it stops.
+//!
+//! HiGHS is run with `Highs_run` directly ([`Ran`]): the highs crate's
+//! `try_solve` frees the model when the run fails, which would leave the
+//! caller's thread a dangling pointer.
 
 use crate::MilpError;
 use diagseq_core::{Control, Progress, PROGRESS_INTERVAL};
 use std::os::raw::{c_char, c_int, c_void};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU8, AtomicUsize, Ordering};
 use std::sync::mpsc;
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 /// What the callback reads and writes; it must outlive the solve.
@@ -106,69 +117,140 @@ unsafe extern "C" fn on_callback(
 /// Registers `watch` as the model's callback on the interrupt points.
 ///
 /// # Safety
-/// `watch` must stay alive and unmoved until the solve has returned.
-unsafe fn install(model: &mut highs::Model, watch: &mut Watch) -> bool {
+/// `watch` must stay valid until the run has returned and the callback has
+/// been cleared.
+unsafe fn install(model: &mut highs::Model, watch: *mut Watch) -> bool {
     let ptr = model.as_mut_ptr();
     // SAFETY: a valid model pointer and a callback with the C signature.
-    let mut ok = unsafe {
-        highs_sys::Highs_setCallback(ptr, Some(on_callback), watch as *mut Watch as *mut c_void)
-    } >= 0;
+    let mut ok =
+        unsafe { highs_sys::Highs_setCallback(ptr, Some(on_callback), watch as *mut c_void) } >= 0;
     for kind in STARTED {
         ok &= unsafe { highs_sys::Highs_startCallback(ptr, kind) } >= 0;
     }
     ok
 }
 
-/// How often the interrupt flag is looked at while HiGHS runs.
+/// How often the interrupt flag and the clock are looked at while HiGHS
+/// runs on its own thread.
 const WATCH_EVERY: Duration = Duration::from_millis(20);
 
-/// How long an interrupted solve waits for HiGHS to stop before it leaves
-/// HiGHS behind (see [`solve_watched`]).
-pub(crate) const GRACE: Duration = Duration::from_millis(300);
+/// How long a stopped solve waits by default for HiGHS to return before it
+/// leaves HiGHS behind ([`MilpConfig::stop_grace`](crate::MilpConfig)).
+pub const GRACE: Duration = Duration::from_millis(300);
 
 /// Stack of the thread that runs HiGHS (untouched pages cost no memory).
 const HIGHS_STACK_BYTES: usize = 64 << 20;
 
+/// A model that `Highs_run` has run, with its status and the CPU seconds
+/// of the thread that ran it. The model is never freed inside a run (the
+/// highs crate's `try_solve` frees it on an error), so a pointer to it stays
+/// valid for as long as this value lives.
+pub(crate) struct Ran {
+    pub model: highs::Model,
+    pub status: Result<(), highs::HighsStatus>,
+    pub cpu_s: f64,
+}
+
 /// What a watched solve came to.
 pub(crate) enum Watched {
     /// HiGHS returned.
-    Solved(Result<highs::SolvedModel, highs::HighsStatus>),
-    /// Interrupted or past the deadline, and HiGHS did not stop within
-    /// [`GRACE`]: it was left
-    /// running on its own thread (it stops at its next time check and frees
-    /// the model), and the caller answers without it.
+    Ran(Ran),
+    /// Interrupted or past the deadline, and HiGHS did not return within
+    /// the grace: it was left running on its own thread (it stops at its
+    /// next time check and frees the model), and the caller answers
+    /// without it.
     LeftBehind,
 }
 
-/// A model and its watch, moved together to the thread that solves.
-struct Job {
-    model: highs::Model,
-    watch: Box<Watch>,
+/// The boxed watch, owned through a raw pointer (HiGHS holds a copy of it
+/// as the callback's data): freed on drop, which comes after the model's
+/// callback has been cleared or the model destroyed (field order below).
+struct WatchBox(*mut Watch);
+impl Drop for WatchBox {
+    fn drop(&mut self) {
+        // SAFETY: made by Box::into_raw in `solve_watched`, freed once here.
+        drop(unsafe { Box::from_raw(self.0) });
+    }
 }
-// SAFETY: a HiGHS object has no tie to the thread that made it: it is
-// solved and dropped on the one thread it moves to, and HiGHS's scheduler
-// is set up by the thread that calls run. The watch holds only Send data.
-unsafe impl Send for Job {}
 
-/// HiGHS's answer and the watch, moved back from the solving thread. The
+/// A model and its watch, moved together to the thread that solves. The
 /// fields drop in this order: the model (after which HiGHS can no longer
 /// call back), then the watch.
-struct Done {
-    solved: Result<highs::SolvedModel, highs::HighsStatus>,
-    _watch: Box<Watch>,
+struct Job {
+    model: highs::Model,
+    watch: WatchBox,
 }
-// SAFETY: as for `Job`.
-unsafe impl Send for Done {}
+// SAFETY: a HiGHS object has no tie to the thread that made it: it is run
+// on the one thread it moves to (HiGHS's scheduler is set up by the thread
+// that calls run) and read afterwards by the thread it is sent back to.
+// The watch holds only Send data (a Control: Arcs and an Instant).
+unsafe impl Send for Job {}
+
+/// A run's states, shared by the solving and the waiting thread: whichever
+/// moves it out of RUNNING first decides whether the answer is sent back
+/// (FINISHED) or dropped by the solving thread (ABANDONED).
+const RUNNING: u8 = 0;
+const FINISHED: u8 = 1;
+const ABANDONED: u8 = 2;
 
 /// HiGHS runs left behind that have not ended yet (see [`left_running`]).
 static LEFT_RUNNING: AtomicUsize = AtomicUsize::new(0);
+/// Whether any run was ever left behind in this process.
+static EVER_LEFT: AtomicBool = AtomicBool::new(false);
 
 /// How many HiGHS runs a stop left behind are still working on their own
-/// threads. A process that ends while one runs should end without running
-/// its exit handlers (`libc::_exit`): C++ static destructors would run
-/// under HiGHS.
+/// threads.
 pub fn left_running() -> usize {
     LEFT_RUNNING.load(Ordering::SeqCst)
+}
+
+/// Whether a stop ever left a HiGHS run behind in this process. A process
+/// for which this is true should end without running its exit handlers
+/// (`libc::_exit`, after flushing its output): C++ static destructors must
+/// not run under HiGHS, nor under the thread-local clean-up of a HiGHS
+/// thread that has just finished.
+pub fn ever_left_behind() -> bool {
+    EVER_LEFT.load(Ordering::SeqCst)
+}
+
+/// The calling thread's CPU seconds (user + system).
+fn thread_cpu_s() -> f64 {
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: a valid clock id and out-pointer.
+    let rc = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    if rc != 0 {
+        return 0.0;
+    }
+    ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9
+}
+
+/// Runs HiGHS on `job`'s model on this thread, then clears the callback
+/// (so the watch may go before the model).
+fn run_job(job: Job) -> (Ran, WatchBox) {
+    let Job { mut model, watch } = job;
+    let cpu0 = thread_cpu_s();
+    let ptr = model.as_mut_ptr();
+    // SAFETY: a valid model pointer; the model outlives the call.
+    let rc = unsafe { highs_sys::Highs_run(ptr) };
+    let cpu_s = thread_cpu_s() - cpu0;
+    // SAFETY: as above; a null callback clears it.
+    unsafe { highs_sys::Highs_setCallback(ptr, None, std::ptr::null_mut()) };
+    let status = match highs::HighsStatus::try_from(rc) {
+        Ok(highs::HighsStatus::Error) => Err(highs::HighsStatus::Error),
+        Ok(_) => Ok(()),
+        Err(_) => Err(highs::HighsStatus::Error),
+    };
+    (
+        Ran {
+            model,
+            status,
+            cpu_s,
+        },
+        watch,
+    )
 }
 
 /// A model pointer for setting one option from the waiting thread.
@@ -180,48 +262,49 @@ struct ModelPtr(*mut c_void);
 /// either, HiGHS runs on a thread of its own and this thread looks every
 /// 20 ms at the flag and the clock; once the flag is set or the deadline
 /// has passed, this thread sets the running model's `time_limit` to 0 (the
-/// time-limit trick of the module docs) and waits up to [`GRACE`] for
-/// HiGHS to return. Some phases of HiGHS's presolve (the enumeration of
-/// small rows' solutions, 1.5 s at 15x30) never look at the clock; a stop
-/// that lands in one returns [`Watched::LeftBehind`] after the grace.
+/// time-limit trick of the module docs) and waits up to `grace` for HiGHS
+/// to return. Some phases of HiGHS's presolve (the enumeration of small
+/// rows' solutions, 1.5 s at 15x30) never look at the clock; a stop that
+/// lands in one returns [`Watched::LeftBehind`] after the grace.
 pub(crate) fn solve_watched(
     mut model: highs::Model,
     watch: Watch,
     control: &Control,
+    grace: Duration,
 ) -> Result<Watched, MilpError> {
-    let mut watch = Box::new(watch);
-    // SAFETY: the watch is boxed, and the box travels with the model and is
-    // dropped after it (`Done`'s field order, or this frame's locals).
-    if !unsafe { install(&mut model, &mut watch) } {
+    let watch = WatchBox(Box::into_raw(Box::new(watch)));
+    // SAFETY: the watch lives until after the run (it travels with the
+    // model in `Job` and is dropped after the callback is cleared).
+    if !unsafe { install(&mut model, watch.0) } {
         return Err(MilpError::Backend(
             "cannot install the interrupt callback".into(),
         ));
     }
-    if control.interrupt.is_none() && control.deadline.is_none() {
-        let solved = model.try_solve();
-        drop(watch);
-        return Ok(Watched::Solved(solved));
-    }
-    let ptr = ModelPtr(model.as_mut_ptr());
-    let (tx, rx) = mpsc::channel::<Done>();
     let job = Job { model, watch };
+    if control.interrupt.is_none() && control.deadline.is_none() {
+        return Ok(Watched::Ran(run_job(job).0));
+    }
+    let mut job = job;
+    let ptr = ModelPtr(job.model.as_mut_ptr());
+    let state = Arc::new(AtomicU8::new(RUNNING));
+    let thread_state = state.clone();
+    let (tx, rx) = mpsc::channel::<Sent>();
     std::thread::Builder::new()
         .name("highs".into())
         .stack_size(HIGHS_STACK_BYTES)
         .spawn(move || {
             // The whole job moves in (not its fields, which are not Send).
             let job: Job = job;
-            let Job { model, watch } = job;
-            let solved = model.try_solve();
-            // When the receiver has gone (left behind), the answer drops
-            // here: the model, then the watch.
-            let sent = tx.send(Done {
-                solved,
-                _watch: watch,
-            });
-            if let Err(unsent) = sent {
-                drop(unsent);
-                // Counted up before the receiver went (below).
+            let (ran, watch) = run_job(job);
+            let done = Sent(ran, watch);
+            let finished = thread_state
+                .compare_exchange(RUNNING, FINISHED, Ordering::SeqCst, Ordering::SeqCst)
+                .is_ok();
+            if finished {
+                let _ = tx.send(done);
+            } else {
+                // Abandoned: the waiting thread counted this run up first.
+                drop(done);
                 LEFT_RUNNING.fetch_sub(1, Ordering::SeqCst);
             }
         })
@@ -229,7 +312,7 @@ pub(crate) fn solve_watched(
     let mut asked: Option<Instant> = None;
     loop {
         match rx.recv_timeout(WATCH_EVERY) {
-            Ok(done) => return Ok(Watched::Solved(done.solved)),
+            Ok(Sent(ran, _watch)) => return Ok(Watched::Ran(ran)),
             Err(mpsc::RecvTimeoutError::Disconnected) => {
                 return Err(MilpError::Backend(
                     "HiGHS's thread ended without an answer".into(),
@@ -242,20 +325,43 @@ pub(crate) fn solve_watched(
         }
         match asked {
             None => {
-                // SAFETY: the model is alive: it is dropped on the solving
-                // thread only after `rx` is gone, and `rx` lives on this
-                // frame; a model already sent back lives in the channel.
+                // SAFETY: the model is alive: Highs_run never frees it, the
+                // solving thread drops it only once this thread has moved
+                // the state to ABANDONED (after which it no longer uses the
+                // pointer), and a model sent back lives in the channel
+                // until this frame ends.
                 unsafe {
                     highs_sys::Highs_setDoubleOptionValue(ptr.0, c"time_limit".as_ptr(), 0.0)
                 };
                 asked = Some(Instant::now());
             }
-            Some(t) if t.elapsed() >= GRACE => {
-                // Before `rx` drops, so before the thread can count down.
+            Some(t) if t.elapsed() >= grace => {
+                // Counted up before the state changes, so that the solving
+                // thread's count-down always follows.
                 LEFT_RUNNING.fetch_add(1, Ordering::SeqCst);
-                return Ok(Watched::LeftBehind);
+                EVER_LEFT.store(true, Ordering::SeqCst);
+                let abandoned = state
+                    .compare_exchange(RUNNING, ABANDONED, Ordering::SeqCst, Ordering::SeqCst)
+                    .is_ok();
+                if abandoned {
+                    return Ok(Watched::LeftBehind);
+                }
+                // HiGHS finished meanwhile: its answer is on its way.
+                LEFT_RUNNING.fetch_sub(1, Ordering::SeqCst);
+                return match rx.recv() {
+                    Ok(Sent(ran, _watch)) => Ok(Watched::Ran(ran)),
+                    Err(_) => Err(MilpError::Backend(
+                        "HiGHS's thread ended without an answer".into(),
+                    )),
+                };
             }
             Some(_) => {}
         }
     }
 }
+
+/// A run's answer sent back to the waiting thread (the model, then the
+/// watch, drop in this order).
+struct Sent(Ran, WatchBox);
+// SAFETY: as for `Job`.
+unsafe impl Send for Sent {}

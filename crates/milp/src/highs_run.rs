@@ -66,8 +66,8 @@ pub(crate) fn run(
     }
     let watch = Watch::new(cfg.control.clone(), t0);
     let t = Instant::now();
-    let solved = match solve_watched(model, watch, &cfg.control)? {
-        Watched::Solved(s) => s.map_err(|e| MilpError::Backend(format!("solve failed: {e:?}")))?,
+    let ran = match solve_watched(model, watch, &cfg.control, cfg.stop_grace)? {
+        Watched::Ran(r) => r,
         Watched::LeftBehind => {
             // Stopped in a phase of HiGHS with no time check: no solution
             // from HiGHS, so the caller answers with the warm start.
@@ -94,26 +94,30 @@ pub(crate) fn run(
             });
         }
     };
+    ran.status
+        .map_err(|e| MilpError::Backend(format!("solve failed: {e:?}")))?;
     let highs_s = t.elapsed().as_secs_f64();
+    let solved = Solved(ran.model.as_ptr());
     let has_solution = matches!(
-        solved.primal_solution_status(),
+        solved.primal_solution_status()?,
         HighsSolutionStatus::Feasible
     );
-    let status = status_of(solved.status(), cfg.control.interrupted(), has_solution)?;
-    let dual_bound = solved.double_info_value(c"mip_dual_bound").ok();
+    let status = status_of(solved.status()?, cfg.control.interrupted(), has_solution)?;
+    let dual_bound = solved.double_info(c"mip_dual_bound");
     let mut stats = MilpStats {
         columns: n_cols as u64,
         rows: n_rows as u64,
-        nodes: node_count(&solved)?,
+        nodes: solved.nodes(),
         build_s,
         highs_s,
+        highs_cpu_s: ran.cpu_s,
         mip_start: used_start,
         ..Default::default()
     };
     // The objective is recomputed from the solution and the model's costs:
     // HiGHS 1.16 reports 0 when a MIP start is proven optimal in presolve.
     let (objective, columns) = if has_solution {
-        let cols = solved.get_solution().columns().to_vec();
+        let cols = solved.columns()?;
         let obj: f64 = costs.iter().zip(&cols).map(|(c, x)| c * x).sum();
         stats.highs_objective = Some(solved.objective_value());
         (Some(obj), Some(cols))
@@ -201,16 +205,72 @@ fn status_of(
     }
 }
 
-/// Branch-and-bound nodes explored (an int64 info, which the highs crate
-/// does not read).
-fn node_count(solved: &highs::SolvedModel) -> Result<u64, MilpError> {
-    let mut nodes: i64 = 0;
-    let key = CString::new("mip_node_count").map_err(|_| opt_err("mip_node_count"))?;
-    // SAFETY: valid model pointer, NUL-terminated key, valid out-pointer.
-    unsafe {
-        highs_sys::Highs_getInt64InfoValue(solved.as_ptr(), key.as_ptr(), &mut nodes);
+/// What HiGHS left in a model it has run, read through the C API (the
+/// model is run with `Highs_run` itself, see `callback::Ran`). The pointer
+/// is valid for as long as the model it came from.
+struct Solved(*const std::os::raw::c_void);
+
+impl Solved {
+    fn status(&self) -> Result<HighsModelStatus, MilpError> {
+        // SAFETY: a valid model pointer (see the type's docs).
+        let s = unsafe { highs_sys::Highs_getModelStatus(self.0) };
+        HighsModelStatus::try_from(s)
+            .map_err(|_| MilpError::Backend(format!("unknown model status {s}")))
     }
-    Ok(nodes.max(0) as u64)
+
+    fn primal_solution_status(&self) -> Result<HighsSolutionStatus, MilpError> {
+        let mut v: highs_sys::HighsInt = 0;
+        // SAFETY: a valid model pointer, NUL-terminated key, out-pointer.
+        unsafe {
+            highs_sys::Highs_getIntInfoValue(self.0, c"primal_solution_status".as_ptr(), &mut v)
+        };
+        HighsSolutionStatus::try_from(v)
+            .map_err(|_| MilpError::Backend(format!("unknown solution status {v}")))
+    }
+
+    /// A double info value, None where HiGHS has none.
+    fn double_info(&self, key: &std::ffi::CStr) -> Option<f64> {
+        let mut v = 0.0;
+        // SAFETY: a valid model pointer, NUL-terminated key, out-pointer.
+        let rc = unsafe { highs_sys::Highs_getDoubleInfoValue(self.0, key.as_ptr(), &mut v) };
+        (rc != highs_sys::kHighsStatusError).then_some(v)
+    }
+
+    /// Branch-and-bound nodes explored (an int64 info).
+    fn nodes(&self) -> u64 {
+        let mut nodes: i64 = 0;
+        // SAFETY: a valid model pointer, NUL-terminated key, out-pointer.
+        unsafe {
+            highs_sys::Highs_getInt64InfoValue(self.0, c"mip_node_count".as_ptr(), &mut nodes)
+        };
+        nodes.max(0) as u64
+    }
+
+    fn objective_value(&self) -> f64 {
+        // SAFETY: a valid model pointer.
+        unsafe { highs_sys::Highs_getObjectiveValue(self.0) }
+    }
+
+    /// The primal column values.
+    fn columns(&self) -> Result<Vec<f64>, MilpError> {
+        // SAFETY: a valid model pointer.
+        let n = unsafe { highs_sys::Highs_getNumCol(self.0) }.max(0) as usize;
+        let mut cols = vec![0.0; n];
+        // SAFETY: `cols` has one slot per column; null pointers are skipped.
+        let rc = unsafe {
+            highs_sys::Highs_getSolution(
+                self.0,
+                cols.as_mut_ptr(),
+                std::ptr::null_mut(),
+                std::ptr::null_mut(),
+                std::ptr::null_mut(),
+            )
+        };
+        if rc == highs_sys::kHighsStatusError {
+            return Err(MilpError::Backend("cannot read the solution".into()));
+        }
+        Ok(cols)
+    }
 }
 
 /// Writes the model through HiGHS (its format follows the extension) under

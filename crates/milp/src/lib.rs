@@ -58,7 +58,7 @@
 //! compare fairly.
 
 mod callback;
-pub use callback::left_running;
+pub use callback::{ever_left_behind, left_running, GRACE};
 pub mod highs_run;
 pub mod scenario;
 pub mod size;
@@ -97,6 +97,11 @@ pub struct MilpConfig {
     pub state_cap: usize,
     /// Let HiGHS print its own log (to stdout, HiGHS's choice).
     pub solver_log: bool,
+    /// How long to wait for HiGHS to return once the interrupt flag is set
+    /// or the deadline has passed; then HiGHS is left behind and the warm
+    /// start is the answer (statistic `highs_left_behind`). Default
+    /// [`GRACE`], 0.3 s.
+    pub stop_grace: std::time::Duration,
 }
 
 impl Default for MilpConfig {
@@ -111,6 +116,7 @@ impl Default for MilpConfig {
             write_model: None,
             state_cap: 200_000,
             solver_log: false,
+            stop_grace: GRACE,
         }
     }
 }
@@ -136,10 +142,13 @@ pub struct MilpStats {
     pub highs_s: f64,
     /// Whether HiGHS was given a full MIP start.
     pub mip_start: bool,
-    /// True when HiGHS had not stopped 0.3 s after an interrupt or the
-    /// deadline (a phase of its presolve with no time check) and the answer
-    /// came without it (the warm start).
+    /// True when HiGHS had not returned within [`MilpConfig::stop_grace`]
+    /// after an interrupt or the deadline (a phase of its presolve with no
+    /// time check, or a slow stop on a loaded machine) and the answer came
+    /// without it (the warm start).
     pub highs_left_behind: bool,
+    /// CPU seconds of the thread that ran HiGHS (0 when it was left behind).
+    pub highs_cpu_s: f64,
     /// The incumbent's objective, recomputed from the model's costs.
     pub objective: Option<f64>,
     /// HiGHS's own figure (0 when presolve proves a MIP start optimal).

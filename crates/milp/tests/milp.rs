@@ -58,7 +58,7 @@ fn both_models_reach_the_brute_force_optimum_on_small_instances() {
 
 #[test]
 fn a_time_limited_10x10_run_returns_a_tree_and_a_bound_within_the_limit() {
-    let _one = WATCHED.lock().unwrap_or_else(|e| e.into_inner());
+    let _one = watched();
     let inst = generate(&GeneratorConfig::new(10, 10, 1), 2).unwrap();
     let start_tree = diagseq_search::ls(&inst, Default::default()).tree.unwrap();
     let limit = Duration::from_secs(2);
@@ -67,6 +67,8 @@ fn a_time_limited_10x10_run_returns_a_tree_and_a_bound_within_the_limit() {
         &inst,
         &MilpConfig {
             warm_start: Some(start_tree),
+            // HiGHS itself must honour the limit (not be left behind).
+            stop_grace: Duration::from_secs(30),
             ..limited(limit)
         },
     )
@@ -78,13 +80,14 @@ fn a_time_limited_10x10_run_returns_a_tree_and_a_bound_within_the_limit() {
         t.elapsed()
     );
     assert_eq!(out.status, Status::TimeLimit);
+    assert_eq!(out.stats["highs_left_behind"], 0.0, "{:?}", out.stats);
     let e = evaluate(&inst, out.tree.as_ref().unwrap()).unwrap();
     assert!(out.lower_bound.unwrap() <= e.expected_duration);
 }
 
 #[test]
 fn a_mip_start_is_used_the_incumbent_is_no_worse_than_the_start() {
-    let _one = WATCHED.lock().unwrap_or_else(|e| e.into_inner());
+    let _one = watched();
     let inst = generate(&GeneratorConfig::new(10, 10, 1), 3).unwrap();
     let epc = diagseq_search::epc(&inst);
     let out = solve(
@@ -159,6 +162,11 @@ fn a_model_above_the_memory_limit_is_refused_before_it_is_built() {
 fn thread_cpu(tid: &str) -> Duration {
     let stat = std::fs::read_to_string(format!("/proc/self/task/{tid}/stat"))
         .expect("the test reads thread CPU times from Linux's /proc");
+    stat_cpu(&stat)
+}
+
+/// The CPU time in a /proc stat line.
+fn stat_cpu(stat: &str) -> Duration {
     // Fields after the command name (which may hold spaces) in parentheses:
     // the 12th and 13th are utime and stime.
     let rest = &stat[stat.rfind(')').expect("a stat line") + 2..];
@@ -173,12 +181,18 @@ fn thread_cpu(tid: &str) -> Duration {
 
 /// The CPU time of the thread that runs HiGHS under an interrupt flag or a
 /// deadline (the solve's thread named "highs"), if one is running. Only the
-/// tests that hold [`WATCHED`] start such a thread, so there is at most one.
+/// tests that hold [`watched`] start such a thread, and each waits until no
+/// HiGHS run is left behind, so there is at most one.
 fn highs_cpu() -> Option<Duration> {
     let tasks = std::fs::read_dir("/proc/self/task").expect("Linux's /proc/self/task");
     tasks.flatten().find_map(|t| {
         let comm = std::fs::read_to_string(t.path().join("comm")).ok()?;
-        (comm.trim_end() == "highs").then(|| thread_cpu(&t.file_name().to_string_lossy()))
+        if comm.trim_end() != "highs" {
+            return None;
+        }
+        // The thread may end between the two reads.
+        let stat = std::fs::read_to_string(t.path().join("stat")).ok()?;
+        Some(stat_cpu(&stat))
     })
 }
 
@@ -186,35 +200,47 @@ fn highs_cpu() -> Option<Duration> {
 /// [`highs_cpu`]).
 static WATCHED: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
-#[test]
-fn an_interrupt_during_highs_stops_it_with_status_interrupted() {
-    let _one = WATCHED.lock().unwrap_or_else(|e| e.into_inner());
+/// Takes [`WATCHED`] once no thread of HiGHS's from an earlier test (one
+/// left behind, or one that has sent its answer and is ending) is left (at
+/// most 60 s).
+fn watched() -> std::sync::MutexGuard<'static, ()> {
+    let guard = WATCHED.lock().unwrap_or_else(|e| e.into_inner());
+    let t = Instant::now();
+    while highs_cpu().is_some() && t.elapsed() < Duration::from_secs(60) {
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    assert!(highs_cpu().is_none(), "a HiGHS thread still runs");
+    guard
+}
+
+/// Solves 20x30 (seed 5) with an interrupt flag that is set after 2 s of
+/// HiGHS's thread's CPU, when HiGHS is in its presolve (over 10 s of CPU
+/// here); returns the outcome, HiGHS's CPU when the flag was set and the
+/// wall seconds from the flag to the answer, and the EPC value (the warm
+/// start). Timed in CPU, so that a loaded machine (other tests, other
+/// builds) does not move the trigger.
+fn interrupted_in_presolve(grace: Duration) -> (diagseq_core::Outcome, Duration, f64, f64) {
     let inst = generate(&GeneratorConfig::new(20, 30, 1), 5).unwrap();
     let epc = diagseq_search::epc(&inst);
     let flag = Arc::new(AtomicBool::new(false));
     let setter = flag.clone();
     let returned = Arc::new(AtomicBool::new(false));
     let watcher_returned = returned.clone();
-    // Timed in HiGHS's thread's CPU seconds, so that a loaded machine
-    // (other tests, other builds) moves neither the trigger nor the check:
-    // the flag is set after 2 s of HiGHS's CPU, when HiGHS is in its
-    // presolve (over 10 s of CPU here), which never calls the interrupt
-    // callback (the time-limit trick stops it). The last CPU reading before
-    // the solve returns tells how much HiGHS ran after the flag.
     let when = std::thread::spawn(move || {
-        let mut set_at = None;
-        let mut last = Duration::ZERO;
+        let t = Instant::now();
         while !watcher_returned.load(std::sync::atomic::Ordering::Relaxed) {
-            if let Some(used) = highs_cpu() {
-                last = used;
-                if set_at.is_none() && used >= Duration::from_secs(2) {
-                    setter.store(true, std::sync::atomic::Ordering::Relaxed);
-                    set_at = Some(used);
-                }
+            if let Some(used) = highs_cpu().filter(|u| *u >= Duration::from_secs(2)) {
+                setter.store(true, std::sync::atomic::Ordering::Relaxed);
+                return Some((used, Instant::now()));
+            }
+            if t.elapsed() > Duration::from_secs(120) {
+                // No HiGHS thread seen: stop the solve, and fail below.
+                setter.store(true, std::sync::atomic::Ordering::Relaxed);
+                return None;
             }
             std::thread::sleep(Duration::from_millis(10));
         }
-        (set_at, last)
+        None
     });
     let mut out = solve(
         &inst,
@@ -225,35 +251,70 @@ fn an_interrupt_during_highs_stops_it_with_status_interrupted() {
             },
             warm_start: epc.tree.clone(),
             solver_log: std::env::var("DBG").is_ok(),
+            stop_grace: grace,
             ..Default::default()
         },
     )
     .unwrap();
+    let end = Instant::now();
     returned.store(true, std::sync::atomic::Ordering::Relaxed);
-    let (set_at, last) = when.join().unwrap();
-    let set_at = set_at.expect("HiGHS ran 2 s of CPU before the solve returned");
-    let late = last.saturating_sub(set_at);
+    let (set_at, set_when) = when
+        .join()
+        .unwrap()
+        .expect("HiGHS ran 2 s of CPU before the solve returned");
+    out.verify(&inst, 1e-6).unwrap();
+    let wall = (end - set_when).as_secs_f64();
+    (out, set_at, wall, epc.value.unwrap())
+}
+
+#[test]
+fn an_interrupt_during_highs_stops_it_with_status_interrupted() {
+    let _one = watched();
+    // A grace far longer than HiGHS needs: HiGHS itself must stop (the
+    // time-limit trick), not be left behind.
+    let (out, set_at, _, epc) = interrupted_in_presolve(Duration::from_secs(30));
+    assert_eq!(out.stats["highs_left_behind"], 0.0, "{:?}", out.stats);
+    let late = Duration::from_secs_f64(out.stats["highs_cpu_s"]).saturating_sub(set_at);
     assert!(
-        // HiGHS polls the stop between its own work units (0.3-0.45 s of
-        // CPU were seen), or is left behind after a grace of 0.3 s of wall
-        // time, against more than 10 s of presolve left.
+        // HiGHS polls the stop between its own work units: 0.3-0.45 s of
+        // CPU were seen, against more than 10 s of presolve left.
         late < Duration::from_millis(1500),
         "stopped after {late:?} of CPU after the flag"
     );
     assert_eq!(out.status, Status::Interrupted);
     assert!(out.stats["highs_s"] > 0.0, "HiGHS ran: {:?}", out.stats);
-    out.verify(&inst, 1e-6).unwrap();
-    assert!(out.value.unwrap() <= epc.value.unwrap() * (1.0 + 1e-9));
+    assert!(out.value.unwrap() <= epc * (1.0 + 1e-9));
+}
+
+#[test]
+fn an_interrupt_that_highs_does_not_obey_within_the_grace_leaves_it_behind() {
+    let _one = watched();
+    // No grace: the solve answers at the first look after the trick, while
+    // HiGHS (which needs 0.3-0.45 s of CPU to stop) is still at work.
+    let (out, _, wall, epc) = interrupted_in_presolve(Duration::ZERO);
+    assert_eq!(out.stats["highs_left_behind"], 1.0, "{:?}", out.stats);
+    assert_eq!(out.status, Status::Interrupted);
+    assert!(wall < 1.0, "answered {wall} s after the flag");
+    // The answer is the warm start, with the trivial bound.
+    assert!((out.value.unwrap() - epc).abs() <= 1e-9 * epc);
+    assert_eq!(out.lower_bound, Some(0.0));
+    // HiGHS stops on its own at its next time check and is counted down.
+    let t = Instant::now();
+    while diagseq_milp::left_running() > 0 {
+        assert!(t.elapsed() < Duration::from_secs(60), "HiGHS never stopped");
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    assert!(diagseq_milp::ever_left_behind());
 }
 
 /// The interrupt watcher must not change or slow a solve that is never
 /// interrupted: the same search (single-threaded HiGHS with a fixed seed is
 /// deterministic without a time limit) in about the same CPU time (with
-/// the flag, this thread's, which builds the model and waits, and HiGHS's
-/// thread's, sampled every 2 ms; without it, this thread's).
+/// the flag, this thread's, which builds the model and waits, and that of
+/// HiGHS's own thread; without it, this thread's).
 #[test]
 fn an_unset_interrupt_flag_changes_nothing() {
-    let _one = WATCHED.lock().unwrap_or_else(|e| e.into_inner());
+    let _one = watched();
     let inst = generate(&GeneratorConfig::new(5, 6, 1), 1).unwrap();
     let warm_start = diagseq_search::ls(&inst, Default::default()).tree;
     let tid = std::fs::read_link("/proc/thread-self").expect("Linux's /proc/thread-self");
@@ -264,16 +325,6 @@ fn an_unset_interrupt_flag_changes_nothing() {
         .into_owned();
     let run = |interrupt: Option<Arc<AtomicBool>>| {
         let watched = interrupt.is_some();
-        let done = Arc::new(AtomicBool::new(false));
-        let sampler_done = done.clone();
-        let sampler = std::thread::spawn(move || {
-            let mut last = Duration::ZERO;
-            while !sampler_done.load(std::sync::atomic::Ordering::Relaxed) {
-                last = highs_cpu().unwrap_or(last);
-                std::thread::sleep(Duration::from_millis(2));
-            }
-            last
-        });
         let before = thread_cpu(&tid);
         let cfg = MilpConfig {
             control: Control {
@@ -285,8 +336,7 @@ fn an_unset_interrupt_flag_changes_nothing() {
         };
         let out = solve(&inst, &cfg).unwrap();
         let own = thread_cpu(&tid).saturating_sub(before);
-        done.store(true, std::sync::atomic::Ordering::Relaxed);
-        let highs = sampler.join().unwrap();
+        let highs = Duration::from_secs_f64(out.stats["highs_cpu_s"]);
         (out, if watched { own + highs } else { own })
     };
     let (plain, plain_cpu) = run(None);

@@ -436,18 +436,18 @@ fn run_on_compiled(
     Ok(out)
 }
 
-/// How many solver runs a stop (interrupt or deadline) left behind are
-/// still working on their own threads (HiGHS in a phase with no time
-/// check; always 0 without the milp feature). A process that ends while one
-/// runs should end with `libc::_exit` after flushing its output.
-pub fn solver_runs_left_running() -> usize {
+/// Whether a stop (interrupt or deadline) ever left a solver run behind in
+/// this process, still working on its own thread (HiGHS in a phase with no
+/// time check; always false without the milp feature). Such a process
+/// should end with `libc::_exit` after flushing its output.
+pub fn solver_run_left_behind() -> bool {
     #[cfg(feature = "milp")]
     {
-        diagseq_milp::left_running()
+        diagseq_milp::ever_left_behind()
     }
     #[cfg(not(feature = "milp"))]
     {
-        0
+        false
     }
 }
 
@@ -479,6 +479,7 @@ fn run_milp(
         write_model: opts.write_model.clone(),
         state_cap: opts.state_cap,
         solver_log: opts.solver_log,
+        ..Default::default()
     };
     let name = if state_graph { "milp-sg" } else { "milp" };
     diagseq_milp::solve(inst, &cfg).map_err(|e| RunError::Backend {

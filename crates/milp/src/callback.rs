@@ -267,24 +267,27 @@ struct ModelPtr(*mut c_void);
 /// rows' solutions, 1.5 s at 15x30) never look at the clock; a stop that
 /// lands in one returns [`Watched::LeftBehind`] after the grace.
 pub(crate) fn solve_watched(
-    mut model: highs::Model,
+    model: highs::Model,
     watch: Watch,
     control: &Control,
     grace: Duration,
 ) -> Result<Watched, MilpError> {
-    let watch = WatchBox(Box::into_raw(Box::new(watch)));
+    // The model goes into the job first, so that every way out drops it
+    // before the watch (the job's field order).
+    let mut job = Job {
+        model,
+        watch: WatchBox(Box::into_raw(Box::new(watch))),
+    };
     // SAFETY: the watch lives until after the run (it travels with the
     // model in `Job` and is dropped after the callback is cleared).
-    if !unsafe { install(&mut model, watch.0) } {
+    if !unsafe { install(&mut job.model, job.watch.0) } {
         return Err(MilpError::Backend(
             "cannot install the interrupt callback".into(),
         ));
     }
-    let job = Job { model, watch };
     if control.interrupt.is_none() && control.deadline.is_none() {
         return Ok(Watched::Ran(run_job(job).0));
     }
-    let mut job = job;
     let ptr = ModelPtr(job.model.as_mut_ptr());
     let state = Arc::new(AtomicU8::new(RUNNING));
     let thread_state = state.clone();
@@ -339,11 +342,11 @@ pub(crate) fn solve_watched(
                 // Counted up before the state changes, so that the solving
                 // thread's count-down always follows.
                 LEFT_RUNNING.fetch_add(1, Ordering::SeqCst);
-                EVER_LEFT.store(true, Ordering::SeqCst);
                 let abandoned = state
                     .compare_exchange(RUNNING, ABANDONED, Ordering::SeqCst, Ordering::SeqCst)
                     .is_ok();
                 if abandoned {
+                    EVER_LEFT.store(true, Ordering::SeqCst);
                     return Ok(Watched::LeftBehind);
                 }
                 // HiGHS finished meanwhile: its answer is on its way.

@@ -97,7 +97,7 @@ pub(crate) fn run(
     ran.status
         .map_err(|e| MilpError::Backend(format!("solve failed: {e:?}")))?;
     let highs_s = t.elapsed().as_secs_f64();
-    let solved = Solved(ran.model.as_ptr());
+    let solved = Solved(&ran.model);
     let has_solution = matches!(
         solved.primal_solution_status()?,
         HighsSolutionStatus::Feasible
@@ -206,14 +206,18 @@ fn status_of(
 }
 
 /// What HiGHS left in a model it has run, read through the C API (the
-/// model is run with `Highs_run` itself, see `callback::Ran`). The pointer
-/// is valid for as long as the model it came from.
-struct Solved(*const std::os::raw::c_void);
+/// model is run with `Highs_run` itself, see `callback::Ran`); the model
+/// outlives every read.
+struct Solved<'a>(&'a highs::Model);
 
-impl Solved {
+impl Solved<'_> {
+    fn ptr(&self) -> *const std::os::raw::c_void {
+        self.0.as_ptr()
+    }
+
     fn status(&self) -> Result<HighsModelStatus, MilpError> {
         // SAFETY: a valid model pointer (see the type's docs).
-        let s = unsafe { highs_sys::Highs_getModelStatus(self.0) };
+        let s = unsafe { highs_sys::Highs_getModelStatus(self.ptr()) };
         HighsModelStatus::try_from(s)
             .map_err(|_| MilpError::Backend(format!("unknown model status {s}")))
     }
@@ -222,7 +226,7 @@ impl Solved {
         let mut v: highs_sys::HighsInt = 0;
         // SAFETY: a valid model pointer, NUL-terminated key, out-pointer.
         unsafe {
-            highs_sys::Highs_getIntInfoValue(self.0, c"primal_solution_status".as_ptr(), &mut v)
+            highs_sys::Highs_getIntInfoValue(self.ptr(), c"primal_solution_status".as_ptr(), &mut v)
         };
         HighsSolutionStatus::try_from(v)
             .map_err(|_| MilpError::Backend(format!("unknown solution status {v}")))
@@ -232,7 +236,7 @@ impl Solved {
     fn double_info(&self, key: &std::ffi::CStr) -> Option<f64> {
         let mut v = 0.0;
         // SAFETY: a valid model pointer, NUL-terminated key, out-pointer.
-        let rc = unsafe { highs_sys::Highs_getDoubleInfoValue(self.0, key.as_ptr(), &mut v) };
+        let rc = unsafe { highs_sys::Highs_getDoubleInfoValue(self.ptr(), key.as_ptr(), &mut v) };
         (rc != highs_sys::kHighsStatusError).then_some(v)
     }
 
@@ -241,25 +245,25 @@ impl Solved {
         let mut nodes: i64 = 0;
         // SAFETY: a valid model pointer, NUL-terminated key, out-pointer.
         unsafe {
-            highs_sys::Highs_getInt64InfoValue(self.0, c"mip_node_count".as_ptr(), &mut nodes)
+            highs_sys::Highs_getInt64InfoValue(self.ptr(), c"mip_node_count".as_ptr(), &mut nodes)
         };
         nodes.max(0) as u64
     }
 
     fn objective_value(&self) -> f64 {
         // SAFETY: a valid model pointer.
-        unsafe { highs_sys::Highs_getObjectiveValue(self.0) }
+        unsafe { highs_sys::Highs_getObjectiveValue(self.ptr()) }
     }
 
     /// The primal column values.
     fn columns(&self) -> Result<Vec<f64>, MilpError> {
         // SAFETY: a valid model pointer.
-        let n = unsafe { highs_sys::Highs_getNumCol(self.0) }.max(0) as usize;
+        let n = unsafe { highs_sys::Highs_getNumCol(self.ptr()) }.max(0) as usize;
         let mut cols = vec![0.0; n];
         // SAFETY: `cols` has one slot per column; null pointers are skipped.
         let rc = unsafe {
             highs_sys::Highs_getSolution(
-                self.0,
+                self.ptr(),
                 cols.as_mut_ptr(),
                 std::ptr::null_mut(),
                 std::ptr::null_mut(),

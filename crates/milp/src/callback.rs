@@ -26,11 +26,13 @@
 //!   one): a stop that HiGHS has not obeyed within the grace
 //!   ([`GRACE`], 0.3 s of wall time by default) leaves HiGHS behind on its
 //!   thread, and the solve answers with the best tree known without it
-//!   (the warm start). HiGHS stops at its next time check and frees its
-//!   model; a process that exits does not wait for it (and should exit with
-//!   `_exit`, see [`ever_left_behind`]). On a loaded machine a slow stop
-//!   in the branch and bound can be left behind too, losing HiGHS's
-//!   incumbent and bound; a process that runs more solves after one was
+//!   (the warm start), but only when HiGHS holds nothing better: its best
+//!   objective so far (from the improving-solution and MIP callbacks) is no
+//!   lower than the warm start's, or with no warm start it has no solution
+//!   ([`nothing_to_lose`]); otherwise the solve waits for HiGHS. HiGHS
+//!   stops at its next time check and frees its model; a process that
+//!   exits does not wait for it (and should exit with `_exit`, see
+//!   [`ever_left_behind`]). A process that runs more solves after one was
 //!   left behind shares the machine with it until it stops.
 //!
 //! HiGHS is run with `Highs_run` directly ([`Ran`]): the highs crate's
@@ -40,7 +42,7 @@
 use crate::MilpError;
 use diagseq_core::{Control, Progress, PROGRESS_INTERVAL};
 use std::os::raw::{c_char, c_int, c_void};
-use std::sync::atomic::{AtomicBool, AtomicU8, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, AtomicU8, AtomicUsize, Ordering};
 use std::sync::mpsc;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -50,6 +52,9 @@ pub(crate) struct Watch {
     control: Control,
     start: Instant,
     next_report: Instant,
+    /// The objective of HiGHS's best solution so far (f64 bits; +inf while
+    /// it has none), for the waiting thread.
+    incumbent: Arc<AtomicU64>,
 }
 
 impl Watch {
@@ -59,6 +64,16 @@ impl Watch {
             control,
             start,
             next_report: Instant::now() + PROGRESS_INTERVAL,
+            incumbent: Arc::new(AtomicU64::new(f64::INFINITY.to_bits())),
+        }
+    }
+
+    /// Records a solution objective HiGHS reported (only HiGHS's thread
+    /// writes).
+    fn saw(&self, objective: f64) {
+        let best = f64::from_bits(self.incumbent.load(Ordering::Relaxed));
+        if objective.is_finite() && objective < best {
+            self.incumbent.store(objective.to_bits(), Ordering::Relaxed);
         }
     }
 
@@ -85,10 +100,11 @@ impl Watch {
 }
 
 /// The interrupt callback types started on the model.
-const STARTED: [c_int; 3] = [
+const STARTED: [c_int; 4] = [
     highs_sys::kHighsCallbackMipInterrupt,
     highs_sys::kHighsCallbackSimplexInterrupt,
     highs_sys::kHighsCallbackIpmInterrupt,
+    highs_sys::kHighsCallbackMipImprovingSolution,
 ];
 
 unsafe extern "C" fn on_callback(
@@ -108,6 +124,18 @@ unsafe extern "C" fn on_callback(
         // for this call as HiGHS documents.
         let watch = unsafe { &mut *(data as *mut Watch) };
         let out = unsafe { out.as_ref() };
+        if kind == highs_sys::kHighsCallbackMipImprovingSolution {
+            // Only recorded: HiGHS asserts that this one never interrupts.
+            if let Some(o) = out {
+                watch.saw(o.objective_function_value);
+            }
+            return;
+        }
+        if kind == highs_sys::kHighsCallbackMipInterrupt {
+            if let Some(o) = out {
+                watch.saw(o.mip_primal_bound);
+            }
+        }
         if watch.check(out, kind == highs_sys::kHighsCallbackMipInterrupt) {
             unsafe { (*input).user_interrupt = 1 };
         }
@@ -253,6 +281,16 @@ fn run_job(job: Job) -> (Ran, WatchBox) {
     )
 }
 
+/// Whether leaving HiGHS behind loses nothing: HiGHS's best objective so
+/// far (+inf: none) is no better than the warm start's (None: no warm
+/// start, and then HiGHS must have no solution either).
+pub(crate) fn nothing_to_lose(highs_best: f64, start_objective: Option<f64>) -> bool {
+    match start_objective {
+        Some(s) => highs_best >= s - 1e-9 * s.abs().max(1.0),
+        None => !highs_best.is_finite(),
+    }
+}
+
 /// A model pointer for setting one option from the waiting thread.
 struct ModelPtr(*mut c_void);
 
@@ -271,7 +309,9 @@ pub(crate) fn solve_watched(
     watch: Watch,
     control: &Control,
     grace: Duration,
+    start_objective: Option<f64>,
 ) -> Result<Watched, MilpError> {
+    let incumbent = watch.incumbent.clone();
     // The model goes into the job first, so that every way out drops it
     // before the watch (the job's field order).
     let mut job = Job {
@@ -339,6 +379,11 @@ pub(crate) fn solve_watched(
                 asked = Some(Instant::now());
             }
             Some(t) if t.elapsed() >= grace => {
+                let highs_best = f64::from_bits(incumbent.load(Ordering::Relaxed));
+                if !nothing_to_lose(highs_best, start_objective) {
+                    // HiGHS holds a better tree than the warm start: wait.
+                    continue;
+                }
                 // Counted up before the state changes, so that the solving
                 // thread's count-down always follows.
                 LEFT_RUNNING.fetch_add(1, Ordering::SeqCst);
@@ -368,3 +413,22 @@ pub(crate) fn solve_watched(
 struct Sent(Ran, WatchBox);
 // SAFETY: as for `Job`.
 unsafe impl Send for Sent {}
+
+#[cfg(test)]
+mod tests {
+    use super::nothing_to_lose;
+
+    #[test]
+    fn highs_is_left_behind_only_when_its_best_is_no_better_than_the_warm_start() {
+        // No solution from HiGHS: nothing to lose, with or without a start.
+        assert!(nothing_to_lose(f64::INFINITY, Some(10.0)));
+        assert!(nothing_to_lose(f64::INFINITY, None));
+        // HiGHS holds the start itself (or a worse tree): nothing to lose.
+        assert!(nothing_to_lose(10.0, Some(10.0)));
+        assert!(nothing_to_lose(10.0 - 1e-12, Some(10.0)));
+        assert!(nothing_to_lose(11.0, Some(10.0)));
+        // A better tree, or any tree without a start: wait for HiGHS.
+        assert!(!nothing_to_lose(9.9, Some(10.0)));
+        assert!(!nothing_to_lose(9.0, None));
+    }
+}

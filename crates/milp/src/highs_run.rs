@@ -66,7 +66,13 @@ pub(crate) fn run(
     }
     let watch = Watch::new(cfg.control.clone(), t0);
     let t = Instant::now();
-    let ran = match solve_watched(model, watch, &cfg.control, cfg.stop_grace)? {
+    // The warm start's objective: HiGHS is left behind only when it holds
+    // nothing better.
+    let start_objective = start
+        .as_deref()
+        .filter(|_| used_start)
+        .map(|s| costs.iter().zip(s).map(|(c, x)| c * x).sum::<f64>());
+    let ran = match solve_watched(model, watch, &cfg.control, cfg.stop_grace, start_objective)? {
         Watched::Ran(r) => r,
         Watched::LeftBehind => {
             // Stopped in a phase of HiGHS with no time check: no solution

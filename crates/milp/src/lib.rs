@@ -98,9 +98,9 @@ pub struct MilpConfig {
     /// Let HiGHS print its own log (to stdout, HiGHS's choice).
     pub solver_log: bool,
     /// How long to wait for HiGHS to return once the interrupt flag is set
-    /// or the deadline has passed; then HiGHS is left behind and the warm
-    /// start is the answer (statistic `highs_left_behind`). Default
-    /// [`GRACE`], 0.3 s.
+    /// or the deadline has passed; then, if HiGHS holds no better tree than
+    /// the warm start, HiGHS is left behind and the warm start is the
+    /// answer (statistic `highs_left_behind`). Default [`GRACE`], 0.3 s.
     pub stop_grace: std::time::Duration,
 }
 
@@ -144,8 +144,8 @@ pub struct MilpStats {
     pub mip_start: bool,
     /// True when HiGHS had not returned within [`MilpConfig::stop_grace`]
     /// after an interrupt or the deadline (a phase of its presolve with no
-    /// time check, or a slow stop on a loaded machine) and the answer came
-    /// without it (the warm start).
+    /// time check, say) while it held no better tree than the warm start,
+    /// and the answer came without it (the warm start).
     pub highs_left_behind: bool,
     /// CPU seconds of the thread that ran HiGHS (0 when it was left behind).
     pub highs_cpu_s: f64,

@@ -266,10 +266,13 @@ fn run_job(job: Job) -> (Ran, WatchBox) {
     let cpu_s = thread_cpu_s() - cpu0;
     // SAFETY: as above; a null callback clears it.
     unsafe { highs_sys::Highs_setCallback(ptr, None, std::ptr::null_mut()) };
-    let status = match highs::HighsStatus::try_from(rc) {
-        Ok(highs::HighsStatus::Error) => Err(highs::HighsStatus::Error),
-        Ok(_) => Ok(()),
-        Err(_) => Err(highs::HighsStatus::Error),
+    // OK and warning are success (as in the highs crate); anything else
+    // is an error.
+    let ok = rc == highs_sys::kHighsStatusOk || rc == highs_sys::kHighsStatusWarning;
+    let status = if ok {
+        Ok(())
+    } else {
+        Err(highs::HighsStatus::Error)
     };
     (
         Ran {
@@ -290,9 +293,6 @@ pub(crate) fn nothing_to_lose(highs_best: f64, start_objective: Option<f64>) -> 
         None => !highs_best.is_finite(),
     }
 }
-
-/// A model pointer for setting one option from the waiting thread.
-struct ModelPtr(*mut c_void);
 
 /// Runs HiGHS on `model` with `watch` as its callback.
 ///
@@ -328,7 +328,8 @@ pub(crate) fn solve_watched(
     if control.interrupt.is_none() && control.deadline.is_none() {
         return Ok(Watched::Ran(run_job(job).0));
     }
-    let ptr = ModelPtr(job.model.as_mut_ptr());
+    // For setting one option from this thread while HiGHS runs.
+    let ptr = job.model.as_mut_ptr();
     let state = Arc::new(AtomicU8::new(RUNNING));
     let thread_state = state.clone();
     let (tx, rx) = mpsc::channel::<Sent>();
@@ -373,9 +374,7 @@ pub(crate) fn solve_watched(
                 // the state to ABANDONED (after which it no longer uses the
                 // pointer), and a model sent back lives in the channel
                 // until this frame ends.
-                unsafe {
-                    highs_sys::Highs_setDoubleOptionValue(ptr.0, c"time_limit".as_ptr(), 0.0)
-                };
+                unsafe { highs_sys::Highs_setDoubleOptionValue(ptr, c"time_limit".as_ptr(), 0.0) };
                 asked = Some(Instant::now());
             }
             Some(t) if t.elapsed() >= grace => {
@@ -394,14 +393,9 @@ pub(crate) fn solve_watched(
                     EVER_LEFT.store(true, Ordering::SeqCst);
                     return Ok(Watched::LeftBehind);
                 }
-                // HiGHS finished meanwhile: its answer is on its way.
+                // HiGHS finished meanwhile: its answer is on its way (the
+                // next look receives it).
                 LEFT_RUNNING.fetch_sub(1, Ordering::SeqCst);
-                return match rx.recv() {
-                    Ok(Sent(ran, _watch)) => Ok(Watched::Ran(ran)),
-                    Err(_) => Err(MilpError::Backend(
-                        "HiGHS's thread ended without an answer".into(),
-                    )),
-                };
             }
             Some(_) => {}
         }

@@ -72,11 +72,21 @@ pub(crate) fn run(
         .as_deref()
         .filter(|_| used_start)
         .map(|s| costs.iter().zip(s).map(|(c, x)| c * x).sum::<f64>());
-    let ran = match solve_watched(model, watch, &cfg.control, cfg.stop_grace, start_objective)? {
+    let watched = solve_watched(model, watch, &cfg.control, cfg.stop_grace, start_objective)?;
+    let mut stats = MilpStats {
+        columns: n_cols as u64,
+        rows: n_rows as u64,
+        build_s,
+        highs_s: t.elapsed().as_secs_f64(),
+        mip_start: used_start,
+        ..Default::default()
+    };
+    let ran = match watched {
         Watched::Ran(r) => r,
         Watched::LeftBehind => {
             // Stopped in a phase of HiGHS with no time check: no solution
             // from HiGHS, so the caller answers with the warm start.
+            stats.highs_left_behind = true;
             let status = if cfg.control.interrupted() {
                 Status::Interrupted
             } else {
@@ -88,21 +98,12 @@ pub(crate) fn run(
                 dual_bound: None,
                 columns: None,
                 costs,
-                stats: MilpStats {
-                    columns: n_cols as u64,
-                    rows: n_rows as u64,
-                    build_s,
-                    highs_s: t.elapsed().as_secs_f64(),
-                    mip_start: used_start,
-                    highs_left_behind: true,
-                    ..Default::default()
-                },
+                stats,
             });
         }
     };
     ran.status
         .map_err(|e| MilpError::Backend(format!("solve failed: {e:?}")))?;
-    let highs_s = t.elapsed().as_secs_f64();
     let solved = Solved(&ran.model);
     let has_solution = matches!(
         solved.primal_solution_status()?,
@@ -110,16 +111,8 @@ pub(crate) fn run(
     );
     let status = status_of(solved.status()?, cfg.control.interrupted(), has_solution)?;
     let dual_bound = solved.double_info(c"mip_dual_bound");
-    let mut stats = MilpStats {
-        columns: n_cols as u64,
-        rows: n_rows as u64,
-        nodes: solved.nodes(),
-        build_s,
-        highs_s,
-        highs_cpu_s: ran.cpu_s,
-        mip_start: used_start,
-        ..Default::default()
-    };
+    stats.nodes = solved.nodes();
+    stats.highs_cpu_s = ran.cpu_s;
     // The objective is recomputed from the solution and the model's costs:
     // HiGHS 1.16 reports 0 when a MIP start is proven optimal in presolve.
     let (objective, columns) = if has_solution {

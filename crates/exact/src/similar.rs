@@ -85,8 +85,93 @@ pub(crate) struct Scratch<const W: usize> {
     sides: Vec<Bits<W>>,
     /// The small sides whose complements are stored, with their records.
     found: Vec<(Bits<W>, Rec)>,
-    /// The parts of one small side looked up so far, with their records.
-    parts: Vec<(Bits<W>, Option<Rec>)>,
+    /// What is known of the parts of the small side being merged, indexed
+    /// by the part's members as a mask over the side's (see [`Parts`]);
+    /// boxed once, so that taking the scratch copies no table.
+    parts: Option<Box<Parts>>,
+}
+
+/// The parts of one small side A (at most [`MAX_SIDE`] faults): each part
+/// S of A below a candidate is a subset of A, so it is named by a mask over
+/// A's members (bit x: A's x-th fault), and its mass and its record (looked
+/// up once) are kept per mask, valid while `stamp` equals `now`.
+pub(crate) struct Parts {
+    now: u32,
+    stamp: [u32; 1 << MAX_SIDE],
+    mass: [f64; 1 << MAX_SIDE],
+    /// The part's record, if it was looked up (`looked`) and is stored.
+    rec: [Option<Rec>; 1 << MAX_SIDE],
+    looked: [bool; 1 << MAX_SIDE],
+    /// A's members, ascending, and their priors.
+    members: [usize; MAX_SIDE],
+    priors: [f64; MAX_SIDE],
+    len: usize,
+}
+
+impl Default for Parts {
+    fn default() -> Self {
+        Parts {
+            now: 0,
+            stamp: [0; 1 << MAX_SIDE],
+            mass: [0.0; 1 << MAX_SIDE],
+            rec: [None; 1 << MAX_SIDE],
+            looked: [false; 1 << MAX_SIDE],
+            members: [0; MAX_SIDE],
+            priors: [0.0; MAX_SIDE],
+            len: 0,
+        }
+    }
+}
+
+impl Parts {
+    /// Starts the side `small` (at most [`MAX_SIDE`] faults): every mask
+    /// forgotten.
+    fn start<const W: usize>(&mut self, small: &Bits<W>, p: &[f64]) {
+        self.now = self.now.wrapping_add(1);
+        if self.now == 0 {
+            self.stamp = [0; 1 << MAX_SIDE];
+            self.now = 1;
+        }
+        let mut n = 0;
+        small.for_each(|k| {
+            self.members[n] = k;
+            self.priors[n] = p[k];
+            n += 1;
+        });
+        self.len = n;
+    }
+
+    /// The mask of the side's members that are in `set`.
+    #[inline(always)]
+    fn mask_of<const W: usize>(&self, set: &Bits<W>) -> usize {
+        let mut m = 0;
+        for x in 0..self.len {
+            m |= (set.contains(self.members[x]) as usize) << x;
+        }
+        m
+    }
+
+    /// The mask of the whole side.
+    #[inline(always)]
+    fn full(&self) -> usize {
+        (1 << self.len) - 1
+    }
+
+    /// Makes the slot of `mask` current (its mass summed once).
+    #[inline(always)]
+    fn slot(&mut self, mask: usize) {
+        if self.stamp[mask] != self.now {
+            self.stamp[mask] = self.now;
+            let mut m = 0.0;
+            for x in 0..self.len {
+                if mask >> x & 1 == 1 {
+                    m += self.priors[x];
+                }
+            }
+            self.mass[mask] = m;
+            self.looked[mask] = false;
+        }
+    }
 }
 
 /// The largest side of a split whose complement is looked up (measured on
@@ -129,19 +214,19 @@ impl<const W: usize> Engine<'_, W> {
     }
 
     /// The own share of a part S of the small side below candidate `cd`
-    /// (`part`: S, its size, its mass or NaN), on the side of `whole` faults
-    /// of F (module docs): p_k ret(q) if that side is {k}, else the larger
-    /// of each fault's further task and S's own value from q (exact for
-    /// two faults, the store's bound for more if stored; `seen`: the parts
-    /// looked up so far, with their records).
+    /// (`part`: S, its size, its mask over the side in `parts`), on the
+    /// side of `whole` faults of F (module docs): p_k ret(q) if that side is
+    /// {k}, else the larger of each fault's further task and S's own value
+    /// from q (exact for two faults, the store's bound for more if stored;
+    /// `parts`: the side's masses and records, each looked up once).
     #[inline(always)]
     fn part_own(
         &self,
-        (part, np, mass): (Bits<W>, u32, f64),
+        (part, np, mask): (Bits<W>, u32, usize),
         whole: usize,
         cd: &mut Raisable<W>,
         info: &StateInfo,
-        seen: &mut Vec<(Bits<W>, Option<Rec>)>,
+        parts: &mut Parts,
     ) -> f64 {
         let b = self.b;
         let q = cd.q as usize;
@@ -152,23 +237,19 @@ impl<const W: usize> Engine<'_, W> {
             let (first, ret) = b.child_moves(cd.task as usize, info, None);
             cd.moves = first + ret;
         }
-        let mass = if mass.is_nan() { b.mass(&part) } else { mass };
-        let v = mass * cd.moves;
+        parts.slot(mask);
+        let v = parts.mass[mask] * cd.moves;
         if np == 2 && self.sw.terminal {
             return v.max(b.pair(&part, q).0);
         }
         if np < 3 {
             return v;
         }
-        let rec = match seen.iter().find(|(s, _)| *s == part) {
-            Some(&(_, rec)) => rec,
-            None => {
-                let rec = self.memo.get(&part).copied();
-                seen.push((part, rec));
-                rec
-            }
-        };
-        match rec {
+        if !parts.looked[mask] {
+            parts.looked[mask] = true;
+            parts.rec[mask] = self.memo.get(&part).copied();
+        }
+        match parts.rec[mask] {
             Some(pr) => v.max(self.bound_of(&part, &pr, q)),
             None => v,
         }
@@ -198,8 +279,9 @@ impl<const W: usize> Engine<'_, W> {
             mut cands,
             sides: mut seen,
             mut found,
-            parts: mut parts_seen,
+            parts,
         } = std::mem::take(&mut self.similar_scratch);
+        let mut parts = parts.unwrap_or_default();
         // The distinct small sides, then their complements' records (the
         // look-ups apart from the merges, so that their cache misses
         // overlap).
@@ -255,10 +337,11 @@ impl<const W: usize> Engine<'_, W> {
         let mut raises = 0;
         for &(small, r) in &found {
             let sub = set.and_not(&small);
-            let (small_len, small_mass) = (small.len(), b.mass(&small));
-            // The records of A's parts (A itself the most often: most
-            // candidates leave it whole), each looked up once.
-            parts_seen.clear();
+            let small_len = small.len();
+            // The masses and records of A's parts (A itself the most
+            // often: most candidates leave it whole), each found once.
+            parts.start(&small, &b.p);
+            let full = parts.full();
             let range = r.off as usize..(r.off + r.len as u32) as usize;
             let (sub_tasks, sub_values) = (&self.cand_task[range.clone()], &self.cand_value[range]);
             let mut x = 0;
@@ -281,24 +364,19 @@ impl<const W: usize> Engine<'_, W> {
                 // from q (a tree restricted to it), or each fault's path.
                 // (part, its side's size in F, its size, its mass or NaN.)
                 let nfi = cd.nf as usize;
-                let fpart = small.and(&cd.fails);
-                let nfp = fpart.len();
+                let fmask = parts.mask_of(&cd.fails);
+                let nfp = fmask.count_ones();
                 let mut own = 0.0;
                 if nfp == 0 || nfp == small_len {
                     // A whole on one side of i (the most common case).
                     let whole = if nfp == 0 { n - nfi } else { nfi };
-                    own += self.part_own(
-                        (small, small_len, small_mass),
-                        whole,
-                        cd,
-                        info,
-                        &mut parts_seen,
-                    );
+                    let side = (small, small_len, full);
+                    own += self.part_own(side, whole, cd, info, &mut parts);
                 } else {
-                    let (fs, ps) = (fpart, small.and_not(&cd.fails));
-                    own += self.part_own((fs, nfp, f64::NAN), nfi, cd, info, &mut parts_seen);
-                    let pass = (ps, small_len - nfp, f64::NAN);
-                    own += self.part_own(pass, n - nfi, cd, info, &mut parts_seen);
+                    let (fs, ps) = (small.and(&cd.fails), small.and_not(&cd.fails));
+                    own += self.part_own((fs, nfp, fmask), nfi, cd, info, &mut parts);
+                    let pass = (ps, small_len - nfp, full ^ fmask);
+                    own += self.part_own(pass, n - nfi, cd, info, &mut parts);
                 }
                 let known = rest + own;
                 if known > cd.value {
@@ -315,7 +393,7 @@ impl<const W: usize> Engine<'_, W> {
             cands,
             sides: seen,
             found,
-            parts: parts_seen,
+            parts: Some(parts),
         };
     }
 }

@@ -180,6 +180,11 @@ pub struct ExactArgs {
     /// new set gets its full static bound at once).
     #[arg(long)]
     pub no_lazy_bounds: bool,
+    /// Exact: switch off the information bound (what the splits below a
+    /// candidate must learn, bought at the cheapest moves into the tasks
+    /// that can teach it).
+    #[arg(long)]
+    pub no_info_bound: bool,
 }
 
 impl ExactArgs {
@@ -200,6 +205,7 @@ impl ExactArgs {
             dominance: !self.no_dominance,
             zone_bound: !self.no_zone_bound,
             lazy_bounds: !self.no_lazy_bounds,
+            info_bound: !self.no_info_bound,
         }
     }
 
@@ -221,6 +227,7 @@ impl ExactArgs {
             (self.no_dominance, "--no-dominance"),
             (self.no_zone_bound, "--no-zone-bound"),
             (self.no_lazy_bounds, "--no-lazy-bounds"),
+            (self.no_info_bound, "--no-info-bound"),
         ]
         .into_iter()
         .filter_map(|(on, name)| on.then_some(name))

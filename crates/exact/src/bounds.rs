@@ -169,6 +169,15 @@ pub(crate) struct Renumbered<const W: usize> {
     pub(crate) sig: Vec<u64>,
     /// The zones of the zone bound (the `zones` module), if derived.
     pub(crate) zones: Option<crate::zones::Zones>,
+    /// Whether the information bound runs (the `info` module): no
+    /// stationary task and sparse signatures ([`crate::info::INFO_MAX_SPLIT`]).
+    pub(crate) info: bool,
+    /// The least set size it acts on ([`crate::info::INFO_MIN_FAULTS`];
+    /// tests lower it).
+    pub(crate) info_min: usize,
+    /// The least set size whose candidates get the greedy again from their
+    /// own split (the `info` module).
+    pub(crate) info_cond_min: usize,
 }
 
 /// The similarity bound (the `similar` module) runs on an instance whose
@@ -462,13 +471,19 @@ impl<const W: usize> Renumbered<W> {
             nw: n.div_ceil(64),
             sig: Vec::new(),
             zones: None,
+            info: false,
+            info_min: crate::info::INFO_MIN_FAULTS,
+            info_cond_min: usize::MAX,
         };
         let max_split = if k <= SIMILARITY_MAX_FAULTS {
             SIMILARITY_MAX_SPLIT
         } else {
             SIMILARITY_MAX_SPLIT_WIDE
         };
-        b.similarity = mean_split_share(&b.fails, k) <= max_split && metric(&t, np);
+        let share = mean_split_share(&b.fails, k);
+        b.similarity = share <= max_split && metric(&t, np);
+        b.info = share <= crate::info::INFO_MAX_SPLIT && !b.has_stationary;
+        b.info_cond_min = (crate::info::INFO_CONDITIONED_SHARE * k as f64).ceil() as usize;
         b.sig = vec![0; k * b.nw];
         for (i, f) in b.fails.iter().enumerate() {
             f.for_each(|kk| b.sig[kk * b.nw + i / 64] |= 1 << (i % 64));
@@ -820,7 +835,7 @@ impl<const W: usize> Renumbered<W> {
             1
         };
         // `entry` serves the cover bound alone.
-        let want_entry = sw.cover_bound && sw.move_bound;
+        let want_entry = (sw.cover_bound || sw.info_bound) && sw.move_bound;
         info.incr.clear();
         info.incr_class.clear();
         info.entry.clear();

@@ -24,6 +24,10 @@
 mod record;
 mod root;
 
+#[cfg(test)]
+pub(crate) use record::plogp_of;
+pub(crate) use record::{log2_below, log2_table};
+
 use crate::bits::Bits;
 use crate::bounds::Renumbered;
 use crate::{ExactConfig, Switches};
@@ -186,6 +190,8 @@ pub(crate) struct Counters {
     pub child_prunes: u64,
     /// Deferred candidate bounds made full ([`Switches::lazy_bounds`]).
     pub refined: u64,
+    /// Candidates raised by their information floor ([`Switches::info_bound`]).
+    pub info_raises: u64,
 }
 
 pub(crate) struct Engine<'a, const W: usize> {
@@ -246,6 +252,12 @@ pub(crate) struct Engine<'a, const W: usize> {
     /// (first + ret) where its static bound computed them, else NaN: handed
     /// to the similarity bound.
     record_moves: Vec<f64>,
+    /// The information bound's buffers (the `info` module).
+    pub(crate) info_scratch: crate::info::Scratch<W>,
+    /// p log2 p per fault, where the information bound runs.
+    pub(crate) info_plogp: Vec<f64>,
+    pub(crate) info_tasks: Vec<u16>,
+    pub(crate) info_floors: Vec<f64>,
 }
 
 impl<'a, const W: usize> Engine<'a, W> {
@@ -287,6 +299,14 @@ impl<'a, const W: usize> Engine<'a, W> {
             first_share: crate::raise::FIRST_SHARE,
             similar_scratch: Default::default(),
             record_moves: Vec::new(),
+            info_scratch: Default::default(),
+            info_plogp: if b.info && cfg.switches.info_bound {
+                record::plogp_of(&b.p)
+            } else {
+                Vec::new()
+            },
+            info_tasks: Vec::new(),
+            info_floors: Vec::new(),
         }
     }
 

@@ -53,6 +53,19 @@
 //! look-ups cost more than they save; at density 0.2, 40x80, it halves
 //! the time of a proof).
 //!
+//! Information bound ([`Switches::info_bound`], on; statistic
+//! `info_raises`): below a candidate i, the splits must learn what is
+//! left of the entropy of F's priors once i's own split is known, a task t
+//! teaches at most what its outcomes add to those of the tasks before it
+//! (a polymatroid: the entropy of the partition its outcomes cut), and a
+//! vertex costs at least the cheapest move into its task. Edmonds' greedy
+//! over the tasks by that move prices every candidate of a set from one
+//! sequence (the `info` module, with the proof). It runs on sparse
+//! signatures only (the share of [`info::INFO_MAX_SPLIT`]), where a task
+//! splits off few faults and so teaches little: at density 0.1, 40x80
+//! (seed 1, first instance) the root's bound rises from 6.89 to 8.16 (the
+//! tree costs 16.08).
+//!
 //! Every technique is a switch ([`Switches`]): turning one off may change
 //! the time, never the optimum (the tests check every combination). Under a
 //! time or memory limit the solver returns its best tree (the caller's
@@ -138,6 +151,7 @@ pub mod bounds;
 mod cover;
 mod dominance;
 pub mod engine;
+pub mod info;
 mod parallel;
 mod raise;
 mod similar;
@@ -204,17 +218,22 @@ pub struct Switches {
     /// sides) and their full static bound only when a search is about to
     /// try them (most never are: pruned by the cheap bound alone).
     pub lazy_bounds: bool,
+    /// The information bound: what the splits below a candidate must
+    /// learn of the fault (the entropy of the set's priors less the
+    /// candidate's split), bought at the cheapest moves into the tasks
+    /// that can teach it (a polymatroid greedy; see the `info` module).
+    pub info_bound: bool,
 }
 
 impl Switches {
     /// How many switches [`Switches::combination`] varies.
-    pub const TOGGLES: u32 = 13;
+    pub const TOGGLES: u32 = 14;
 
     /// One combination of the switches, for tests that try them all: bit b
     /// of `mask` sets the b-th switch in the order incumbent, move_bound,
     /// huffman_bound, child_ordering, cache, terminal, cover_bound,
     /// bound_raising, split_bound, similarity, dominance, zone_bound,
-    /// lazy_bounds;
+    /// lazy_bounds, info_bound;
     /// `evict` stays on
     /// (it acts only at a memory limit).
     pub fn combination(mask: u32) -> Switches {
@@ -233,6 +252,7 @@ impl Switches {
             dominance: on(10),
             zone_bound: on(11),
             lazy_bounds: on(12),
+            info_bound: on(13),
             evict: true,
         }
     }
@@ -255,6 +275,7 @@ impl Default for Switches {
             dominance: true,
             zone_bound: true,
             lazy_bounds: true,
+            info_bound: true,
         }
     }
 }
@@ -324,6 +345,9 @@ pub struct ExactStats {
     /// candidate ([`Switches::lazy_bounds`]; the rest of
     /// `candidates_stored` kept their cheap bound).
     pub lazy_refined: u64,
+    /// Candidate bounds raised by their information floor
+    /// ([`Switches::info_bound`]).
+    pub info_raises: u64,
     /// Root searches of the bound raising (1 without it).
     pub root_searches: u64,
     /// Evictions at the memory limit ([`Switches::evict`]).
@@ -489,6 +513,7 @@ fn stats_of<const W: usize>(eng: &Engine<'_, W>, evictor: &store::Evictor) -> Ex
         dominated_candidates: c.dominated,
         child_prunes: c.child_prunes,
         lazy_refined: c.refined,
+        info_raises: c.info_raises,
         root_searches: eng.trace.len().max(1) as u64,
         evictions: evictor.evictions,
         sets_evicted: evictor.sets_dropped,

@@ -41,12 +41,13 @@ fn at_the_memory_limit_the_store_evicts_and_still_proves_the_optimum() {
         let free = solve(&inst, &ExactConfig::default());
         assert_eq!(free.status, Status::Optimal);
         let (v, bytes) = (free.value.unwrap(), stat(&free, "store_bytes"));
-        // Well below what the unlimited search stores: 40 % of it. (A
+        // Well below what the unlimited search stores: half of it. (A
         // quarter was used until the similarity bound shrank the store:
-        // on 18x36 seed 1 it now stores 2.1 MB, and 528 KB is too little
-        // for this code and for the code before; this one proves from
-        // 800 KB, the one before from 1 MB.)
-        let cap = (bytes * 0.4) as u64;
+        // on 18x36 seed 1 it then stored 2.1 MB, and 528 KB was too
+        // little; 40 % until the information bound shrank it again: on
+        // 20x40 seed 2 it stores 1.71 MB, was 2.11 MB, and 685 KB is too
+        // little where 845 KB was enough.)
+        let cap = (bytes * 0.5) as u64;
         let (mut out, trace) = capped(&inst, cap, true);
         let name = format!("{n}x{k} seed {seed} density {density}, cap {cap} B");
         assert_eq!(out.status, Status::Optimal, "{name}");

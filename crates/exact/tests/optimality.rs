@@ -105,6 +105,44 @@ fn similarity_runs_on_sparse_signatures_only() {
     assert_eq!(raises(0.3), 0.0, "similarity ran at density 0.3");
 }
 
+/// The information bound acts on sparse signatures (it raises candidates;
+/// the optimum stays) and is skipped on dense ones.
+#[test]
+fn the_information_bound_runs_on_sparse_signatures_only() {
+    let run = |density: f64, info_bound: bool| {
+        let mut cfg = GeneratorConfig::new(20, 30, 1);
+        cfg.fail_density = density;
+        let inst = generate(&cfg, 1).unwrap();
+        let switches = Switches {
+            info_bound,
+            ..Default::default()
+        };
+        let out = solve(
+            &inst,
+            &ExactConfig {
+                switches,
+                ..Default::default()
+            },
+        );
+        assert_eq!(out.status, Status::Optimal);
+        (out.value.unwrap(), out.stats["info_raises"])
+    };
+    for density in [0.1, 0.2] {
+        let (v, raises) = run(density, true);
+        let (v0, _) = run(density, false);
+        assert!(
+            (v - v0).abs() <= 1e-9 * v0,
+            "density {density}: {v} vs {v0}"
+        );
+        assert!(raises > 0.0, "no raise at density {density}");
+    }
+    assert_eq!(
+        run(0.3, true).1,
+        0.0,
+        "the information bound ran at density 0.3"
+    );
+}
+
 /// Every bipartition of the faults is a task and every move costs c: the
 /// optimum is c * (expected Huffman code length + 1).
 #[test]

@@ -94,6 +94,9 @@ impl<const W: usize> Engine<'_, W> {
             self.cand_task.push(i as u16);
         }
         let len = self.cand_value.len() - off as usize;
+        if self.sw.info_bound && self.sw.move_bound {
+            self.info_raise(set, off as usize, len, &info);
+        }
         self.similar(set, off as usize, len, &info, Some(&moves_of));
         self.record_moves = moves_of;
         let lb_any = self.lb_any(off as usize, len, info.mass);
@@ -501,6 +504,34 @@ impl<const W: usize> Engine<'_, W> {
     }
 }
 
+impl<const W: usize> Engine<'_, W> {
+    /// Raises the new record's candidates (at `off..off + len`) to their
+    /// information floors (the `info` module).
+    fn info_raise(&mut self, set: &Bits<W>, off: usize, len: usize, info: &StateInfo) {
+        let mut tasks = std::mem::take(&mut self.info_tasks);
+        let mut floors = std::mem::take(&mut self.info_floors);
+        tasks.clear();
+        tasks.extend(self.cand_task[off..off + len].iter().map(|&t| t & TASK));
+        self.b.info_floors(
+            set,
+            info,
+            &tasks,
+            &self.info_plogp,
+            &mut self.info_scratch,
+            &mut floors,
+        );
+        for (x, &f) in floors.iter().enumerate() {
+            let v = &mut self.cand_value[off + x];
+            if f > *v {
+                *v = f;
+                self.counters.info_raises += 1;
+            }
+        }
+        self.info_tasks = tasks;
+        self.info_floors = floors;
+    }
+}
+
 /// The least number of faults of an instance whose sets' candidate bounds
 /// are deferred: on smaller ones the full bounds are cheap and most get
 /// refined anyway (at 10x10 deferring cost 8 % more instructions). On
@@ -534,7 +565,7 @@ pub(super) fn defers<const W: usize>(
 }
 
 /// p log2 p of each prior (0 for 0).
-pub(super) fn plogp_of(p: &[f64]) -> Vec<f64> {
+pub(crate) fn plogp_of(p: &[f64]) -> Vec<f64> {
     p.iter()
         .map(|&p| if p > 0.0 { p * p.log2() } else { 0.0 })
         .collect()
@@ -545,7 +576,7 @@ const LOG2_SEGMENTS: usize = 256;
 
 /// The table of [`log2_below`]: log2(1 + s / 256) for s = 0..=256, built
 /// once per process.
-pub(super) fn log2_table() -> &'static [f64] {
+pub(crate) fn log2_table() -> &'static [f64] {
     static TABLE: std::sync::OnceLock<Vec<f64>> = std::sync::OnceLock::new();
     TABLE.get_or_init(|| {
         (0..=LOG2_SEGMENTS)
@@ -558,7 +589,7 @@ pub(super) fn log2_table() -> &'static [f64] {
 /// plus the chord of log2 over the mantissa's 1/256 segment (below the
 /// concave curve, by at most 3e-6), less a margin for rounding.
 #[inline]
-pub(super) fn log2_below(x: f64, table: &[f64]) -> f64 {
+pub(crate) fn log2_below(x: f64, table: &[f64]) -> f64 {
     let normal = x.is_normal() && x > 0.0;
     if !normal || table.len() != LOG2_SEGMENTS + 1 {
         return x.log2();

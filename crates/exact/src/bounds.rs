@@ -834,7 +834,7 @@ impl<const W: usize> Renumbered<W> {
         } else {
             1
         };
-        // `entry` serves the cover bound alone.
+        // `entry` serves the cover and information bounds alone.
         let want_entry = (sw.cover_bound || sw.info_bound) && sw.move_bound;
         info.incr.clear();
         info.incr_class.clear();

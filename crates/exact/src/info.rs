@@ -157,7 +157,9 @@ impl<const W: usize> Renumbered<W> {
             info.split_tasks
                 .iter()
                 .zip(&info.entry)
-                .map(|(&i, &e)| (e.max(0.0).to_bits(), i as u16)),
+                // +0 for any entry not above 0 (a -0.0 duration is valid
+                // input, and its bits would sort after every positive one).
+                .map(|(&i, &e)| ((if e > 0.0 { e } else { 0.0 }).to_bits(), i as u16)),
         );
         s.order.sort_unstable();
         s.cells.clear();

@@ -63,8 +63,9 @@
 //! sequence (the `info` module, with the proof). It runs on sparse
 //! signatures only (the share of [`info::INFO_MAX_SPLIT`]), where a task
 //! splits off few faults and so teaches little: at density 0.1, 40x80
-//! (seed 1, first instance) the root's bound rises from 6.89 to 8.16 (the
-//! tree costs 16.08).
+//! (seed 1, first instance) the root's bound rises from 6.89 to 9.01 (the
+//! tree costs 16.08), and the ten seed-1 instances end a median 11.6 %
+//! below the tree after 60 s, against 14.0 % without it.
 //!
 //! Every technique is a switch ([`Switches`]): turning one off may change
 //! the time, never the optimum (the tests check every combination). Under a

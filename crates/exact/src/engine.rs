@@ -226,9 +226,11 @@ pub(crate) struct Engine<'a, const W: usize> {
     pub trace: Vec<crate::TracePoint>,
     /// Scratch for a new record's state information.
     info: Option<Box<crate::bounds::StateInfo>>,
-    /// p_k log2 p_k per fault (the deferred bounds' entropy terms); empty
-    /// where the engine does not defer ([`record::defers`]).
+    /// p_k log2 p_k per fault (the entropy terms of the deferred bounds and
+    /// of the information bound); empty where neither runs.
     pub plogp: Vec<f64>,
+    /// Whether new sets' candidate bounds are deferred ([`record::defers`]).
+    pub defers: bool,
     /// Spare state information for the visits that refine deferred bounds.
     pub(crate) spare_infos: Vec<crate::bounds::StateInfo>,
     /// Scratch for a new record's distinct splits.
@@ -254,14 +256,13 @@ pub(crate) struct Engine<'a, const W: usize> {
     record_moves: Vec<f64>,
     /// The information bound's buffers (the `info` module).
     pub(crate) info_scratch: crate::info::Scratch<W>,
-    /// p log2 p per fault, where the information bound runs.
-    pub(crate) info_plogp: Vec<f64>,
     pub(crate) info_tasks: Vec<u16>,
     pub(crate) info_floors: Vec<f64>,
 }
 
 impl<'a, const W: usize> Engine<'a, W> {
     pub fn new(b: &'a Renumbered<W>, cfg: &ExactConfig, start: Instant, root: Bits<W>) -> Self {
+        let defers = record::defers(&cfg.switches, b, root.len() as usize);
         Engine {
             b,
             sw: cfg.switches,
@@ -286,11 +287,12 @@ impl<'a, const W: usize> Engine<'a, W> {
             step_deadline: None,
             info: None,
             spare_infos: Vec::new(),
-            plogp: if record::defers(&cfg.switches, b, root.len() as usize) {
+            plogp: if defers || (b.info && cfg.switches.info_bound) {
                 record::plogp_of(&b.p)
             } else {
                 Vec::new()
             },
+            defers,
             splits: Splits::default(),
             covered: Default::default(),
             cover_min: crate::cover::min_faults(root.len() as usize, b.n),
@@ -300,11 +302,6 @@ impl<'a, const W: usize> Engine<'a, W> {
             similar_scratch: Default::default(),
             record_moves: Vec::new(),
             info_scratch: Default::default(),
-            info_plogp: if b.info && cfg.switches.info_bound {
-                record::plogp_of(&b.p)
-            } else {
-                Vec::new()
-            },
             info_tasks: Vec::new(),
             info_floors: Vec::new(),
         }

@@ -24,6 +24,37 @@ fn exact_plain<const W: usize>(b: &Renumbered<W>, set: Bits<W>, j: usize) -> f64
     }
 }
 
+/// The instance of `seed` (density and m = 2 by seed, as the tests vary
+/// them) with the information bound forced on from three faults, every set
+/// priced by candidate too on odd seeds; `zero`: with the moves into one
+/// task at -0.0 (valid input). Its renumbering and p log2 p table.
+fn forced(seed: u64, zero: bool) -> (Renumbered<1>, Vec<f64>, f64, bool) {
+    let density = [0.1, 0.2, 0.3, 0.5][seed as usize % 4];
+    let m2 = seed % 3 == 2;
+    let (n, k) = if m2 { (6, 5) } else { (7, 10) };
+    let mut inst = instance_with(n, k, seed, density, m2, 0);
+    if zero {
+        let mut data = inst.to_data();
+        let t = 1 + seed as usize % n;
+        for (q, row) in data.durations.iter_mut().enumerate() {
+            if q != t {
+                row[t] = -0.0;
+            }
+        }
+        inst = diagseq_core::Instance::new(data, Default::default())
+            .unwrap()
+            .0;
+    }
+    let mut b = Renumbered::<1>::new(&inst);
+    b.info = true;
+    b.info_min = 3;
+    if seed % 2 == 1 {
+        b.info_cond_min = 3;
+    }
+    let plogp = crate::engine::plogp_of(&b.p);
+    (b, plogp, density, m2)
+}
+
 #[test]
 fn every_information_floor_is_at_most_the_candidates_exact_cost() {
     // Thousands of (set, candidate) pairs: sparse, dense and m = 2, the
@@ -32,18 +63,7 @@ fn every_information_floor_is_at_most_the_candidates_exact_cost() {
     let mut scratch = Default::default();
     let mut floors = Vec::new();
     for seed in 0..180u64 {
-        let density = [0.1, 0.2, 0.3, 0.5][seed as usize % 4];
-        let m2 = seed % 3 == 2;
-        let (n, k) = if m2 { (6, 5) } else { (7, 10) };
-        let inst = instance_with(n, k, seed, density, m2, 0);
-        let mut b = Renumbered::<1>::new(&inst);
-        b.info = true;
-        b.info_min = 3;
-        // Every other instance: every set priced by candidate (conditioned).
-        if seed % 2 == 1 {
-            b.info_cond_min = 3;
-        }
-        let plogp = crate::engine::plogp_of(&b.p);
+        let (b, plogp, density, m2) = forced(seed, false);
         let sw = Switches::default();
         for set in subsets::<1>(b.p.len(), seed, 8) {
             let info = b.state_info(&set, &sw);
@@ -166,32 +186,11 @@ fn the_floors_are_the_greedy_relaxation_priced_plainly() {
     let mut scratch = Default::default();
     let mut floors = Vec::new();
     for seed in 0..120u64 {
-        let density = [0.1, 0.2, 0.3, 0.5][seed as usize % 4];
-        let m2 = seed % 3 == 2;
-        let (n, k) = if m2 { (6, 5) } else { (7, 10) };
-        let mut inst = instance_with(n, k, seed, density, m2, 0);
-        if seed % 5 == 0 {
-            let mut data = inst.to_data();
-            let t = 1 + seed as usize % n;
-            for (q, row) in data.durations.iter_mut().enumerate() {
-                if q != t {
-                    row[t] = -0.0;
-                }
-            }
-            inst = diagseq_core::Instance::new(data, Default::default())
-                .unwrap()
-                .0;
-            zeros += 1;
-        }
-        let mut b = Renumbered::<1>::new(&inst);
-        b.info = true;
-        b.info_min = 3;
-        // Every other instance: every set priced by candidate too (else
-        // only the sets of at least 90 % of the faults).
-        if seed % 2 == 1 {
-            b.info_cond_min = 3;
-        }
-        let plogp = crate::engine::plogp_of(&b.p);
+        let zero = seed % 5 == 0;
+        zeros += usize::from(zero);
+        // Odd seeds: every set priced by candidate too (else only the sets
+        // of at least 90 % of the faults).
+        let (b, plogp, density, m2) = forced(seed, zero);
         let sw = Switches::default();
         for set in subsets::<1>(b.p.len(), seed, 8) {
             let info = b.state_info(&set, &sw);

@@ -59,7 +59,7 @@ impl<const W: usize> Engine<'_, W> {
         // Deferred bounds: the Huffman cost of the set, shared by every
         // candidate's cheap bound. Not at the root, whose candidates'
         // bounds are the global bound.
-        let lazy = !self.plogp.is_empty() && *set != self.root;
+        let lazy = self.defers && *set != self.root;
         let whole = if lazy {
             self.whole_terms(set, info.size)
         } else {
@@ -516,7 +516,7 @@ impl<const W: usize> Engine<'_, W> {
             set,
             info,
             &tasks,
-            &self.info_plogp,
+            &self.plogp,
             &mut self.info_scratch,
             &mut floors,
         );
@@ -629,6 +629,7 @@ mod tests {
             for set in subsets::<1>(b.p.len(), seed, 6) {
                 let mut eng = Engine::<1>::new(&b, &cfg, std::time::Instant::now(), set);
                 eng.plogp = super::plogp_of(&b.p);
+                eng.defers = true;
                 let info = b.state_info(&set, &sw);
                 let whole = eng.whole_terms(&set, info.size);
                 for &i in &info.split_tasks {

@@ -364,16 +364,17 @@ impl<const W: usize> Engine<'_, W> {
                 // from q (a tree restricted to it), or each fault's path.
                 // (part, its side's size in F, its size, its mass or NaN.)
                 let nfi = cd.nf as usize;
-                let fmask = parts.mask_of(&cd.fails);
-                let nfp = fmask.count_ones();
+                let fs = small.and(&cd.fails);
                 let mut own = 0.0;
-                if nfp == 0 || nfp == small_len {
+                if fs == Bits::EMPTY || fs == small {
                     // A whole on one side of i (the most common case).
-                    let whole = if nfp == 0 { n - nfi } else { nfi };
+                    let whole = if fs == Bits::EMPTY { n - nfi } else { nfi };
                     let side = (small, small_len, full);
                     own += self.part_own(side, whole, cd, info, &mut parts);
                 } else {
-                    let (fs, ps) = (small.and(&cd.fails), small.and_not(&cd.fails));
+                    let fmask = parts.mask_of(&fs);
+                    let nfp = fmask.count_ones();
+                    let ps = small.and_not(&cd.fails);
                     own += self.part_own((fs, nfp, fmask), nfi, cd, info, &mut parts);
                     let pass = (ps, small_len - nfp, full ^ fmask);
                     own += self.part_own(pass, n - nfi, cd, info, &mut parts);

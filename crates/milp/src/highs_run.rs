@@ -112,7 +112,7 @@ pub(crate) fn run(
     let status = status_of(solved.status()?, cfg.control.interrupted(), has_solution)?;
     let dual_bound = solved.double_info(c"mip_dual_bound");
     stats.nodes = solved.nodes();
-    stats.highs_cpu_s = ran.cpu_s;
+    stats.highs_cpu_s = Some(ran.cpu_s);
     // The objective is recomputed from the solution and the model's costs:
     // HiGHS 1.16 reports 0 when a MIP start is proven optimal in presolve.
     let (objective, columns) = if has_solution {

@@ -147,8 +147,10 @@ pub struct MilpStats {
     /// time check, say) while it held no better tree than the warm start,
     /// and the answer came without it (the warm start).
     pub highs_left_behind: bool,
-    /// CPU seconds of the thread that ran HiGHS (0 when it was left behind).
-    pub highs_cpu_s: f64,
+    /// CPU seconds of the thread that ran HiGHS; None (no statistic) when
+    /// it was left behind, as its thread still runs and its total is not
+    /// known.
+    pub highs_cpu_s: Option<f64>,
     /// The incumbent's objective, recomputed from the model's costs.
     pub objective: Option<f64>,
     /// HiGHS's own figure (0 when presolve proves a MIP start optimal).

@@ -293,6 +293,8 @@ fn an_interrupt_that_highs_does_not_obey_within_the_grace_leaves_it_behind() {
     // HiGHS (which needs 0.3-0.45 s of CPU to stop) is still at work.
     let (out, _, wall, epc) = interrupted_in_presolve(Duration::ZERO);
     assert_eq!(out.stats["highs_left_behind"], 1.0, "{:?}", out.stats);
+    // Its CPU is not known (its thread still runs): no figure, not a 0.
+    assert!(!out.stats.contains_key("highs_cpu_s"), "{:?}", out.stats);
     assert_eq!(out.status, Status::Interrupted);
     assert!(wall < 1.0, "answered {wall} s after the flag");
     // The answer is the warm start, with the trivial bound.

@@ -41,10 +41,36 @@ pub fn time(seconds: f64) -> String {
     }
 }
 
+/// Whether a closed stdout drops the lines printed to it instead of
+/// ending the process ([`outlive_closed_stdout`]).
+static OUTLIVE_STDOUT: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// From now on, a closed stdout (`| head`) no longer ends the process: the
+/// lines printed to it are dropped and the command goes on, for a command
+/// whose output files matter more than its report (a study's `--csv` and
+/// `--plot`, written at its end).
+pub fn outlive_closed_stdout() {
+    #[cfg(unix)]
+    // SAFETY: changing SIGPIPE's disposition has no memory-safety
+    // preconditions; writes to a closed pipe then fail with EPIPE, which
+    // `line` ignores.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_IGN);
+    }
+    OUTLIVE_STDOUT.store(true, std::sync::atomic::Ordering::Relaxed);
+}
+
 /// Prints one line of data to stdout. A closed pipe (`| head`) ends the
-/// process quietly: SIGPIPE has its default action (see `main`).
+/// process quietly: SIGPIPE has its default action (see `main`), unless
+/// [`outlive_closed_stdout`] was called, when the line is dropped.
 pub fn line(s: &str) {
-    println!("{s}");
+    if OUTLIVE_STDOUT.load(std::sync::atomic::Ordering::Relaxed) {
+        use std::io::Write;
+        // A closed pipe: the report is lost, the command goes on.
+        let _ = writeln!(std::io::stdout().lock(), "{s}");
+    } else {
+        println!("{s}");
+    }
 }
 
 /// Creates the folder an output file goes into, if missing.

@@ -333,6 +333,24 @@ fn a_closed_stdout_never_costs_the_tree_file_or_the_trace() {
             "the final row is missing: {csv}"
         );
     }
+    // A study's CSV and chart, written at its end, outlive a reader that
+    // stopped early: the table is dropped, the study goes on.
+    let csv = dir.path().join("out/study.csv");
+    let plots = dir.path().join("out/plots");
+    let args = [
+        "single-fault-cost",
+        &inst,
+        "--csv",
+        &s(&csv),
+        "--plot",
+        &s(&plots),
+    ];
+    let (err, status) = with_closed_stdout(&args);
+    assert!(status.success(), "{status:?}: {err}");
+    let rows = std::fs::read_to_string(&csv).unwrap();
+    assert_eq!(rows.lines().count(), 2, "header and one row: {rows}");
+    assert!(rows.contains("diag6x6_1"), "{rows}");
+    assert!(std::fs::read_dir(&plots).unwrap().count() >= 1);
     // validate --repair-out, the same way.
     let pcb = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/pcb4.json");
     let fixed = dir.path().join("out/closure.json");

@@ -59,6 +59,11 @@ pub(crate) fn run<S: Study>(study: &S, a: &StudyArgs) -> Result<()> {
     if let Some(p) = &a.csv {
         output::check_writable(p, "--csv")?;
     }
+    if a.csv.is_some() || a.plot.is_some() {
+        // Its files are written at the end: a reader of the table that
+        // stops early (`| head`) must not lose them.
+        output::outlive_closed_stdout();
+    }
     let opts = RunOptions {
         time_limit: a.time_limit,
         ..RunOptions::default()

@@ -149,10 +149,15 @@ pub(crate) fn least(values: impl Iterator<Item = f64>) -> f64 {
 /// not a sort, since most visits try one or two candidates before the rest
 /// are pruned.
 fn select_least(order: &mut [(f64, u16)], from: usize) {
+    let Some(&(mut least, mut index)) = order.get(from) else {
+        return;
+    };
     let mut m = from;
-    for x in from + 1..order.len() {
-        if order[x].0 < order[m].0 || (order[x].0 == order[m].0 && order[x].1 < order[m].1) {
-            m = x;
+    // The least so far kept in registers, no bound checks (the scan is
+    // most of a dense visit's selection work).
+    for (x, &(key, i)) in order.iter().enumerate().skip(from + 1) {
+        if key < least || (key == least && i < index) {
+            (least, index, m) = (key, i, x);
         }
     }
     order.swap(from, m);

@@ -36,6 +36,21 @@ impl<const W: usize> Splits<W> {
     }
 }
 
+/// What [`Engine::cheap_candidate_bound`] sums over the two sides of a
+/// split.
+#[derive(Default)]
+struct CheapSides {
+    /// The sides of one or two faults, exactly.
+    exact: f64,
+    /// Their mass.
+    small_mass: f64,
+    /// The mass of the sides of two faults (their Huffman cost).
+    small_h: f64,
+    /// The larger sides' entropy terms.
+    entropy: f64,
+    big_sides: u32,
+}
+
 impl<const W: usize> Engine<'_, W> {
     /// The record of `set`, created with the static bounds of its
     /// candidates when new. None when the memory limit forbids a new one.
@@ -142,35 +157,20 @@ impl<const W: usize> Engine<'_, W> {
             mass_f += b.p[k];
             pl_f += self.plogp[k];
         });
-        let sides = [
-            (fs, mass_f, pl_f, nf),
-            (
-                set.and_not(&fs),
-                info.mass - mass_f,
-                whole.1 - pl_f,
-                info.size - nf,
-            ),
-        ];
         let pos = b.after(0, i);
-        let (mut exact, mut small_mass, mut small_h) = (0.0, 0.0, 0.0);
-        let (mut entropy, mut big_sides) = (0.0, 0);
-        for (g, m, pl, n) in sides {
-            if n >= 3 || (n == 2 && !self.sw.terminal) {
-                big_sides += 1;
-                entropy += (m * log2_below(m, log2_table()) - pl).max(0.0);
-            } else if n == 1 {
-                // The side's own prior and mass, not the difference of sums.
-                let p = b.p[g.first()];
-                exact += p * b.ret(pos);
-                small_mass += p;
-            } else if n == 2 {
-                self.counters.terminal += 1;
-                exact += b.pair(&g, pos).0;
-                let m = b.mass(&g);
-                small_mass += m;
-                small_h += m;
-            }
-        }
+        let mut sides = CheapSides::default();
+        self.cheap_side(&mut sides, (mass_f, pl_f, nf), pos, || fs);
+        let pass = (info.mass - mass_f, whole.1 - pl_f, info.size - nf);
+        // The pass side's set is built only when it is small (a big side
+        // needs only its mass and sum of p log2 p).
+        self.cheap_side(&mut sides, pass, pos, || set.and_not(&fs));
+        let CheapSides {
+            exact,
+            small_mass,
+            small_h,
+            entropy,
+            big_sides,
+        } = sides;
         if big_sides == 0 {
             return (exact, f64::NAN);
         }
@@ -180,6 +180,37 @@ impl<const W: usize> Engine<'_, W> {
         let depth = (whole.0 - info.mass - small_h).max(entropy * (1.0 - 1e-9));
         let big = big_mass * (first + ret - info.arr) + info.arr * depth.max(0.0);
         (exact + big.max(0.0), first + ret)
+    }
+
+    /// One side of [`Engine::cheap_candidate_bound`]'s split (its mass,
+    /// sum of p log2 p and size; `faults` builds its set, needed only for
+    /// one or two faults) into `acc`: a side of one or two faults exactly,
+    /// a larger one by its entropy term.
+    #[inline(always)]
+    fn cheap_side(
+        &mut self,
+        acc: &mut CheapSides,
+        (m, pl, n): (f64, f64, usize),
+        pos: usize,
+        faults: impl FnOnce() -> Bits<W>,
+    ) {
+        let b = self.b;
+        if n >= 3 || (n == 2 && !self.sw.terminal) {
+            acc.big_sides += 1;
+            acc.entropy += (m * log2_below(m, log2_table()) - pl).max(0.0);
+        } else if n == 1 {
+            // The side's own prior and mass, not the difference of sums.
+            let p = b.p[faults().first()];
+            acc.exact += p * b.ret(pos);
+            acc.small_mass += p;
+        } else if n == 2 {
+            let g = faults();
+            self.counters.terminal += 1;
+            acc.exact += b.pair(&g, pos).0;
+            let m = b.mass(&g);
+            acc.small_mass += m;
+            acc.small_h += m;
+        }
     }
 
     /// The set-wide terms of [`Engine::cheap_candidate_bound`] for a set of

@@ -155,7 +155,7 @@ fn select_least(order: &mut [(f64, u16)], from: usize) {
     let mut m = from;
     // The least so far kept in registers, no bound checks (the scan is
     // most of a dense visit's selection work).
-    for (x, &(key, i)) in order.iter().enumerate().skip(from + 1) {
+    for (x, &(key, i)) in (from + 1..).zip(&order[from + 1..]) {
         if key < least || (key == least && i < index) {
             (least, index, m) = (key, i, x);
         }

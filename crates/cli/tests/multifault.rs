@@ -257,3 +257,82 @@ fn reports_tell_hypotheses_from_faults_and_name_the_bound_in_effect() {
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
 }
+
+#[test]
+fn single_fault_cost_refuses_before_its_table_and_reports_once() {
+    let dir = tempfile::tempdir().unwrap();
+    // 200 faults with m = 3: 1,333,500 hypotheses, past the supported 100,000.
+    let faults: Vec<String> = (1..=200)
+        .map(|k| {
+            format!(
+                r#"{{"name": "F{k}", "probability": 0.001, "signature": "{:03b}"}}"#,
+                k % 8
+            )
+        })
+        .collect();
+    let big = format!(
+        r#"{{"name": "big", "tasks": ["A", "B", "C"], "max_faults": 3, "faults": [{}],
+ "durations": [[0, 1, 2, 3], [1, 0, 1, 2], [2, 1, 0, 1], [3, 2, 1, 0]]}}"#,
+        faults.join(",")
+    );
+    let big_p = dir.path().join("big.json");
+    std::fs::write(&big_p, big).unwrap();
+    let mf = dir.path().join("mf.json");
+    std::fs::write(&mf, MF).unwrap();
+    let (big_s, mf_s) = (big_p.to_str().unwrap(), mf.to_str().unwrap());
+    for (args, expect) in [
+        (
+            vec!["single-fault-cost", big_s],
+            vec!["big.json", "1333500 hypotheses", "at most 100000"],
+        ),
+        (
+            vec!["single-fault-cost", mf_s, "-m", "fixed-full"],
+            vec!["fixed-full runs a fixed sequence"],
+        ),
+    ] {
+        // One line (the cause not repeated after it), nothing on stdout.
+        let err = fails_cleanly(&args, &expect);
+        let last = expect[expect.len() - 1];
+        assert_eq!(err.matches(last).count(), 1, "the cause repeated: {err}");
+        let o = Command::new(bin()).args(&args).output().unwrap();
+        assert!(
+            o.stdout.is_empty(),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&o.stdout)
+        );
+    }
+    // Past 2^128 hypotheses, the count is written out, not a saturated one.
+    let all = dir.path().join("all.json");
+    std::fs::write(
+        &all,
+        std::fs::read_to_string(&big_p)
+            .unwrap()
+            .replace("\"max_faults\": 3", "\"max_faults\": 200"),
+    )
+    .unwrap();
+    fails_cleanly(
+        &["validate", all.to_str().unwrap()],
+        &["about 1.607e60 hypotheses"],
+    );
+    // A picture of a multi-fault tree counts hypotheses.
+    let tree = dir.path().join("t.json");
+    let dot = dir.path().join("t.dot");
+    let o = Command::new(bin())
+        .args(["solve", mf_s, "-m", "exact", "-o", tree.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = Command::new(bin())
+        .args([
+            "draw",
+            mf_s,
+            tree.to_str().unwrap(),
+            "-o",
+            dot.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let d = std::fs::read_to_string(&dot).unwrap();
+    assert!(d.contains("6 hypotheses of 3 faults"), "{d}");
+}

@@ -37,10 +37,13 @@ pub fn title(instance: &Instance, tree: &PolicyTree, method: &str) -> String {
     };
     match evaluate(instance, tree) {
         Ok(e) => format!(
-            "{who}: expected duration {:.4} s, {} task vertices, {} faults",
+            "{who}: expected duration {:.4} s, {} task vertices, {}",
             e.expected_duration,
             tree.n_tests(),
-            instance.n_faults()
+            match instance.hypotheses_of() {
+                Some(k) => format!("{} hypotheses of {k} faults", instance.n_faults()),
+                None => format!("{} faults", instance.n_faults()),
+            }
         ),
         Err(_) => who,
     }

@@ -109,7 +109,9 @@ pub enum ValidationError {
     TooManyHypotheses {
         m: usize,
         faults: usize,
-        count: u128,
+        /// The number of hypotheses, written out (exact, or about it in
+        /// scientific notation past 2^128).
+        count: String,
         max: usize,
     },
 }

@@ -131,6 +131,9 @@ pub struct Instance {
     has_groups: bool,
     /// The uncertain model, where the instance has `misdiagnosis_cost`.
     uncertain: Option<crate::uncertain::Uncertain>,
+    /// For a file with `max_faults`: its number of faults (the instance's
+    /// faults are then its hypotheses).
+    hypotheses_of: Option<usize>,
     extra: Map<String, Value>,
 }
 
@@ -141,6 +144,7 @@ impl Instance {
         data: InstanceData,
         opts: ValidateOptions,
     ) -> Result<(Instance, Vec<String>), ValidationError> {
+        let hypotheses_of = data.max_faults.map(|_| data.faults.len());
         let data = match data.max_faults {
             Some(_) => crate::multifault::expand(&data)?,
             None => data,
@@ -207,6 +211,7 @@ impl Instance {
                 representative,
                 has_groups: has_groups && uncertain.is_none(),
                 uncertain,
+                hypotheses_of,
                 extra: data.extra,
             },
             notes,
@@ -221,6 +226,12 @@ impl Instance {
     /// Whether the instance allows ambiguity groups (`ambiguity_groups`).
     pub fn ambiguity_groups(&self) -> bool {
         self.ambiguity_groups
+    }
+
+    /// For an instance read from a file with `max_faults`: the file's
+    /// number of faults (the instance's faults are its hypotheses).
+    pub fn hypotheses_of(&self) -> Option<usize> {
+        self.hypotheses_of
     }
 
     /// Whether some faults share a signature (groups of two or more).

@@ -33,6 +33,21 @@ pub fn hypothesis_count(k: usize, m: usize) -> u128 {
     total
 }
 
+/// [`hypothesis_count`] written out: exact while it fits in 128 bits, else
+/// about it in scientific notation (sum of the binomials in floating point).
+pub fn hypothesis_count_text(k: usize, m: usize) -> String {
+    let count = hypothesis_count(k, m);
+    if count < u128::MAX {
+        return count.to_string();
+    }
+    let (mut total, mut c) = (0.0f64, 1.0f64);
+    for s in 1..=m.min(k) {
+        c = c * (k - s + 1) as f64 / s as f64;
+        total += c;
+    }
+    format!("about {total:.3e}")
+}
+
 /// The generator's multi-fault model: fault k is present independently with
 /// marginal probability `rate * prior_k`, where `prior_k` is its
 /// single-fault prior in `data` (summing to 1), so `rate` is the expected
@@ -95,7 +110,7 @@ fn check(data: &InstanceData, m: usize) -> Result<(), ValidationError> {
         return Err(ValidationError::TooManyHypotheses {
             m,
             faults: k,
-            count,
+            count: hypothesis_count_text(k, m),
             max: MAX_FAULTS,
         });
     }
@@ -289,6 +304,9 @@ pub(crate) mod tests {
         );
         assert_eq!(hypothesis_count(40, 2), 820);
         assert_eq!(hypothesis_count(60, 2), 1830);
+        assert_eq!(hypothesis_count_text(60, 2), "1830");
+        // Past 2^128: 2^200 - 1 hypotheses, not the saturated u128.
+        assert_eq!(hypothesis_count_text(200, 200), "about 1.607e60");
         // 100 faults, at most 3 at once: 100 + 4950 + 161700 hypotheses.
         let mut big = data(3);
         big.faults = (0..100)

@@ -306,7 +306,7 @@ pub fn run(inst: &Instance, method: Method, opts: &RunOptions) -> Result<Outcome
             return Err(RunError::Backend {
                 method: "exact".into(),
                 message: format!(
-                    "at most {EXACT_MAX_FAULTS} faults (the solver's fixed set width); this instance has K = {}",
+                    "at most {EXACT_MAX_FAULTS} distinct signatures (the solver's fixed set width; faults or hypotheses of one signature count once, as their ambiguity group); this instance has {}",
                     inst.n_faults()
                 ),
             })

@@ -70,12 +70,14 @@ pub fn groups(rows: &[SingleFaultRow]) -> BTreeMap<GroupKey, Vec<&SingleFaultRow
 pub enum SingleFaultError {
     #[error("the instance has no max_faults field: it is not a multi-fault instance (SPEC 7.4)")]
     NotMultiFault,
-    #[error("{0}")]
+    #[error(transparent)]
     Invalid(#[from] ValidationError),
-    #[error("{0}")]
+    #[error(transparent)]
     Run(#[from] RunError),
-    #[error("{0}")]
+    #[error(transparent)]
     Judge(#[from] JudgeError),
+    #[error("{method} runs a fixed sequence, not a policy tree: the study needs a tree to run in the multi-fault world")]
+    NoTreeMethod { method: String },
     #[error("{method} returned no tree for the {which} instance (status {status})")]
     NoTree {
         method: String,
@@ -84,12 +86,24 @@ pub enum SingleFaultError {
     },
 }
 
-/// Refuses an instance the study cannot compare (no max_faults), before
-/// anything is solved.
+/// Refuses an instance the study cannot compare (no max_faults, or one
+/// that does not validate, such as an expansion past the supported number
+/// of hypotheses), before anything is solved.
 pub fn check(data: &InstanceData) -> Result<(), SingleFaultError> {
-    data.max_faults
-        .map(|_| ())
-        .ok_or(SingleFaultError::NotMultiFault)
+    data.max_faults.ok_or(SingleFaultError::NotMultiFault)?;
+    Instance::new(data.clone(), ValidateOptions::default())?;
+    Ok(())
+}
+
+/// Refuses a method whose answer is no policy tree (`fixed-full`), before
+/// anything is solved: the single-fault tree is run in the multi-fault world.
+pub fn check_method(method: Method) -> Result<(), SingleFaultError> {
+    match method {
+        Method::FixedFull => Err(SingleFaultError::NoTreeMethod {
+            method: method.to_string(),
+        }),
+        _ => Ok(()),
+    }
 }
 
 /// Compares (a) and (b) for the multi-fault instance `data` with `method`
@@ -127,7 +141,8 @@ pub fn compare(
         .iter()
         .filter(|h| h.name.contains('+'))
         .map(|h| h.probability)
-        .sum();
+        // From +0: an empty f64 sum is -0.0, which reads "-0.0%".
+        .fold(0.0, |a, p| a + p);
     let multi_ambiguous = match &b.tree {
         Some(t) => ambiguous_mass(&world, t),
         None => 0.0,
@@ -167,7 +182,7 @@ fn ambiguous_mass(world: &Instance, tree: &diagseq_core::PolicyTree) -> f64 {
             }
             _ => None,
         })
-        .sum()
+        .fold(0.0, |a, p| a + p)
 }
 
 #[cfg(test)]

@@ -143,7 +143,14 @@ pub fn validate(a: ValidateArgs) -> Result<()> {
             )),
             None => line(&format!("  faults        {}", inst.n_faults())),
         }
-        line(&format!("  probability   {mass:.9} (sum of priors)"));
+        match multi {
+            // The file's marginal rates need not sum to 1: the figure is
+            // the hypotheses' (normalised) priors'.
+            Some(_) => line(&format!(
+                "  probability   {mass:.9} (sum of the hypotheses' priors)"
+            )),
+            None => line(&format!("  probability   {mass:.9} (sum of priors)")),
+        }
         if inst.has_groups() {
             line(&format!(
                 "  groups        {} ambiguity group(s) of two or more faults",

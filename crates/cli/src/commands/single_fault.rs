@@ -33,6 +33,10 @@ impl Study for This {
         Ok(diagseq_runner::single_fault::check(data)?)
     }
 
+    fn check_method(&self, method: Method) -> Result<()> {
+        Ok(diagseq_runner::single_fault::check_method(method)?)
+    }
+
     fn header(&self) -> String {
         format!(
             "{:<18} {:>6} {:>7} {:>8} {:>9} {:>9} {:>8} {:>8} {:>8} {:>9} {:>7}",
@@ -64,15 +68,15 @@ impl Study for This {
             "{:<18} {:>6} {:>6.1}% {:>8.3} {:>9.3} {:>9.3} {:>7.1}% {:>7.1}% {:>7.1}% {:>8.1}% {:>6.1}%{}",
             row.instance,
             row.hypotheses,
-            100.0 * row.p_several,
+            pct(row.p_several),
             row.single_assumed,
             row.single_in_world,
             row.multi_value,
-            100.0 * row.single_correct,
-            100.0 * row.single_incomplete,
-            100.0 * row.single_wrong,
-            100.0 * row.multi_ambiguous,
-            100.0 * row.extra_time,
+            pct(row.single_correct),
+            pct(row.single_incomplete),
+            pct(row.single_wrong),
+            pct(row.multi_ambiguous),
+            pct(row.extra_time),
             if row.multi_status == diagseq_core::Status::Optimal {
                 String::new()
             } else {
@@ -96,6 +100,17 @@ pub fn run(a: SingleFaultArgs) -> Result<()> {
     study::run(&This, &a.study)
 }
 
+/// A share in percent for the table: what rounds to 0.0 shows as 0.0, not
+/// -0.0 (an extra time of -1e-16 between equal values, say).
+fn pct(x: f64) -> f64 {
+    let v = 100.0 * x;
+    if v.abs() < 0.05 {
+        0.0
+    } else {
+        v
+    }
+}
+
 /// Medians per (tasks, faults, max_faults).
 fn print_medians(rows: &[SingleFaultRow]) {
     let by = groups(rows);
@@ -106,7 +121,7 @@ fn print_medians(rows: &[SingleFaultRow]) {
     ));
     for ((n, k, m, rate), rs) in by {
         let med = |f: fn(&SingleFaultRow) -> f64| {
-            median(&rs.iter().map(|r| f(r)).collect::<Vec<_>>()).unwrap_or(f64::NAN) * 100.0
+            pct(median(&rs.iter().map(|r| f(r)).collect::<Vec<_>>()).unwrap_or(f64::NAN))
         };
         output::line(&format!(
             "{:<20} {:>3} {:>7.1}% {:>7.1}% {:>7.1}% {:>7.1}% {:>8.1}% {:>6.1}%",

@@ -43,6 +43,10 @@ pub(crate) trait Study {
     /// Refuses an instance the study cannot compare (checked for every
     /// instance before the header is printed).
     fn check(&self, data: &InstanceData) -> Result<()>;
+    /// Refuses a method the study cannot use (before any instance is read).
+    fn check_method(&self, _method: Method) -> Result<()> {
+        Ok(())
+    }
     /// Solves and compares the variants of one instance.
     fn compare(&self, data: &InstanceData, method: Method, opts: &RunOptions) -> Result<Self::Row>;
     /// The table's line of one row.
@@ -56,6 +60,7 @@ pub(crate) trait Study {
 /// Runs `study` on every instance of `a`: a table line per instance, the
 /// medians, then the CSV and the chart when asked for.
 pub(crate) fn run<S: Study>(study: &S, a: &StudyArgs) -> Result<()> {
+    study.check_method(a.method)?;
     if let Some(p) = &a.csv {
         output::check_writable(p, "--csv")?;
     }

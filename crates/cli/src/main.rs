@@ -61,7 +61,7 @@ fn main() -> ExitCode {
     let code: u8 = match result {
         Ok(()) => 0,
         Err(e) => {
-            eprintln!("error: {}", one_line(&format!("{e:#}")));
+            eprintln!("error: {}", one_line(&chain_text(&e)));
             if e.downcast_ref::<args::Usage>().is_some() {
                 2
             } else {
@@ -73,6 +73,24 @@ fn main() -> ExitCode {
         interrupt::exit(code.into());
     }
     ExitCode::from(code)
+}
+
+/// The error and its causes joined by ": ", a cause left out where the
+/// message before it already says it (an error that shows its source in
+/// its own message, as `#[error("invalid tree: {0}")]` over `#[from]`,
+/// would otherwise print it twice).
+fn chain_text(e: &anyhow::Error) -> String {
+    let mut text = String::new();
+    for cause in e.chain() {
+        let c = cause.to_string();
+        if text.is_empty() {
+            text = c;
+        } else if !text.contains(&c) {
+            text.push_str(": ");
+            text.push_str(&c);
+        }
+    }
+    text
 }
 
 /// Folds a multi-line message (a TOML caret diagram, say) into one line
@@ -89,6 +107,36 @@ fn one_line(s: &str) -> String {
 mod tests {
     use super::*;
     use clap::CommandFactory;
+
+    #[test]
+    fn a_cause_the_message_already_shows_is_not_repeated() {
+        use std::fmt;
+        #[derive(Debug)]
+        struct Inner;
+        impl fmt::Display for Inner {
+            fn fmt(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                write!(f, "bad cell")
+            }
+        }
+        impl std::error::Error for Inner {}
+        // As thiserror's #[error("invalid tree: {0}")] over #[from] Inner.
+        #[derive(Debug)]
+        struct Outer(Inner);
+        impl fmt::Display for Outer {
+            fn fmt(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                write!(f, "invalid tree: {}", self.0)
+            }
+        }
+        impl std::error::Error for Outer {
+            fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+                Some(&self.0)
+            }
+        }
+        let e = anyhow::Error::new(Outer(Inner)).context("t.json");
+        assert_eq!(chain_text(&e), "t.json: invalid tree: bad cell");
+        let e = anyhow::Error::new(Inner).context("t.json");
+        assert_eq!(chain_text(&e), "t.json: bad cell");
+    }
 
     #[test]
     fn every_argument_of_every_command_has_a_description() {

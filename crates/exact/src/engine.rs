@@ -558,8 +558,9 @@ impl<'a, const W: usize> Engine<'a, W> {
                 {
                     // First visit below j: the children's bounds at j.
                     let fails = &b.fails[i];
-                    let l = self.child_bound_now(&set.and_not(fails), j, i, rec)
-                        + self.child_bound_now(&set.and(fails), j, i, rec);
+                    let mut first = None;
+                    let l = self.child_bound_now(&set.and_not(fails), j, i, rec, &mut first)
+                        + self.child_bound_now(&set.and(fails), j, i, rec, &mut first);
                     // Kept, so that the rebuild sees what this visit saw.
                     self.learn(set, j, c, v.max(l), false);
                     v.max(l)
@@ -601,9 +602,10 @@ impl<'a, const W: usize> Engine<'a, W> {
         let to = b.after(j, i);
         // The child with the larger bound first: the likelier to exceed
         // its budget, which spares solving the other.
+        let mut first = None;
         let (lp, lf) = (
-            self.child_bound_now(&ps, to, i, rec),
-            self.child_bound_now(&fs, to, i, rec),
+            self.child_bound_now(&ps, to, i, rec, &mut first),
+            self.child_bound_now(&fs, to, i, rec, &mut first),
         );
         if base + lp + lf >= best {
             // The children's bounds as known now already reach the budget.

@@ -435,12 +435,15 @@ impl<const W: usize> Engine<'_, W> {
     /// the static child bound from the parent's record (its candidates are
     /// the parent's splitting tasks; the depth terms are left out), without
     /// computing the child's own information.
+    /// `first_move`: the cheapest move from `pos` into another of the
+    /// parent's candidates, shared by the two children of i (filled here).
     pub(super) fn child_bound_now(
         &mut self,
         set: &Bits<W>,
         pos: usize,
         i: usize,
         parent: &Rec,
+        first_move: &mut Option<f64>,
     ) -> f64 {
         let n = set.len() as usize;
         if let Some((v, _)) = self.closed_form_of_len(set, n, pos) {
@@ -455,13 +458,21 @@ impl<const W: usize> Engine<'_, W> {
             return 0.0;
         }
         let b = self.b;
-        let (off, len) = (parent.off as usize, parent.len as usize);
-        let first = (off..off + len)
-            .map(|c| (self.cand_task[c] & TASK) as usize)
-            .filter(|&o| b.class[o] != b.class[i])
-            .map(|o| b.cost(pos, o))
-            .fold(f64::INFINITY, f64::min);
-        let first = if first.is_finite() { first } else { 0.0 };
+        // The same for both children of i (from `pos`): computed once.
+        let first = match *first_move {
+            Some(f) => f,
+            None => {
+                let (off, len) = (parent.off as usize, parent.len as usize);
+                let f = (off..off + len)
+                    .map(|c| (self.cand_task[c] & TASK) as usize)
+                    .filter(|&o| b.class[o] != b.class[i])
+                    .map(|o| b.cost(pos, o))
+                    .fold(f64::INFINITY, f64::min);
+                let f = if f.is_finite() { f } else { 0.0 };
+                *first_move = Some(f);
+                f
+            }
+        };
         // Below a stationary task the last position may stay `pos`.
         let ret = if b.stationary(i) {
             parent.ret.min(b.ret(pos))

@@ -361,8 +361,10 @@ pub struct ExactStats {
     pub incumbent_value: Option<f64>,
 }
 
-/// The largest K the solver accepts (the core's limit).
-pub const MAX_FAULTS: usize = diagseq_core::MAX_FAULTS;
+/// The largest K the solver takes: its fault sets have fixed widths, the
+/// widest 16 words. [`solve`] of a larger instance returns no tree, status
+/// [`Status::Error`] (the runner refuses it first, with a message).
+pub const MAX_FAULTS: usize = 16 * 64;
 
 /// Solves `inst` to optimality, or to the limits of `cfg`.
 pub fn solve(inst: &Instance, cfg: &ExactConfig) -> Outcome {
@@ -385,11 +387,24 @@ pub struct TracePoint {
 /// time: a point after every root search (each step of the bound raising)
 /// and one at the end. The bound never decreases along the trace.
 pub fn solve_traced(inst: &Instance, cfg: &ExactConfig) -> (Outcome, Vec<TracePoint>) {
+    let k = inst.n_faults();
+    let mut trace = Vec::new();
+    if k > MAX_FAULTS {
+        let out = Outcome {
+            method: "exact".into(),
+            tree: None,
+            value: None,
+            lower_bound: None,
+            status: Status::Error,
+            time_s: 0.0,
+            stats: Default::default(),
+            sequence: None,
+        };
+        return (out, trace);
+    }
     if cfg.threads >= 2 {
         return parallel::solve_two(inst, cfg);
     }
-    let k = inst.n_faults();
-    let mut trace = Vec::new();
     let out = match k.div_ceil(64) {
         0 | 1 => run::<1>(inst, cfg, &mut trace),
         2 => run::<2>(inst, cfg, &mut trace),

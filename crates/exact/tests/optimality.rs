@@ -300,3 +300,23 @@ fn progress_is_reported_about_every_second_with_a_bound_below_the_incumbent() {
         assert!(lb <= v && p.states.unwrap() > 0, "{p:?}");
     }
 }
+
+/// An instance wider than the solver's sets is answered with status Error
+/// and no tree, on one thread or two, never a panic.
+#[test]
+fn an_instance_past_the_widest_sets_is_an_error_not_a_panic() {
+    let inst = generate(
+        &GeneratorConfig::new(12, diagseq_exact::MAX_FAULTS + 1, 1),
+        1,
+    )
+    .unwrap();
+    for threads in [1, 2] {
+        let cfg = ExactConfig {
+            threads,
+            ..ExactConfig::default()
+        };
+        let out = solve(&inst, &cfg);
+        assert_eq!(out.status, Status::Error, "threads {threads}");
+        assert!(out.tree.is_none() && out.value.is_none());
+    }
+}

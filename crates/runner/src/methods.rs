@@ -252,7 +252,7 @@ pub enum RunError {
 }
 
 /// The most faults the exact solver holds (its sets have fixed widths).
-pub const EXACT_MAX_FAULTS: usize = 1024;
+pub const EXACT_MAX_FAULTS: usize = diagseq_exact::MAX_FAULTS;
 
 /// Relative tolerance between a solver's value and the evaluator's.
 pub const VALUE_TOLERANCE: f64 = 1e-9;

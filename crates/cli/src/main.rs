@@ -61,7 +61,7 @@ fn main() -> ExitCode {
     let code: u8 = match result {
         Ok(()) => 0,
         Err(e) => {
-            eprintln!("error: {}", one_line(&chain_text(&e)));
+            output::note(&format!("error: {}", one_line(&chain_text(&e))));
             if e.downcast_ref::<args::Usage>().is_some() {
                 2
             } else {

@@ -73,6 +73,14 @@ pub fn line(s: &str) {
     }
 }
 
+/// Prints one line of log to stderr. A closed stderr ends the process as
+/// a closed stdout does, unless [`outlive_closed_stdout`] was called, when
+/// the line is dropped (`eprintln!` would panic on the failed write).
+pub fn note(s: &str) {
+    use std::io::Write;
+    let _ = writeln!(std::io::stderr().lock(), "{s}");
+}
+
 /// Creates the folder an output file goes into, if missing.
 pub fn create_parent_dir(path: &Path) -> Result<()> {
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {

@@ -347,6 +347,18 @@ fn a_closed_stdout_never_costs_the_tree_file_or_the_trace() {
     ];
     let (err, status) = with_closed_stdout(&args);
     assert!(status.success(), "{status:?}: {err}");
+    // stderr closed too: its "wrote" lines dropped, no panic.
+    std::fs::remove_file(&csv).unwrap();
+    let mut child = Command::new(bin())
+        .args(args)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    drop(child.stderr.take());
+    let status = child.wait().unwrap();
+    assert!(status.success(), "{status:?}");
     let rows = std::fs::read_to_string(&csv).unwrap();
     assert_eq!(rows.lines().count(), 2, "header and one row: {rows}");
     assert!(rows.contains("diag6x6_1"), "{rows}");

@@ -21,31 +21,52 @@ use crate::error::ValidationError;
 use crate::instance::{Instance, InstanceData, MAX_FAULTS};
 
 /// The number of hypotheses of `k` faults with at most `m` at once,
-/// sum_{s=1}^{m} C(k, s) (saturating).
+/// sum_{s=1}^{m} C(k, s), or `u128::MAX` where it does not fit.
 pub fn hypothesis_count(k: usize, m: usize) -> u128 {
     let mut total: u128 = 0;
     let mut c: u128 = 1;
     for s in 1..=m.min(k) {
-        // C(k, s) = C(k, s-1) * (k - s + 1) / s, exact in integers.
-        c = c.saturating_mul((k - s + 1) as u128) / s as u128;
-        total = total.saturating_add(c);
+        // C(k, s) = C(k, s-1) * (k - s + 1) / s, exact in integers, the
+        // division first (with g = gcd(C(k, s-1), s), s / g divides k - s + 1),
+        // so that only a C(k, s) past 128 bits overflows.
+        let (a, b) = (s as u128, (k - s + 1) as u128);
+        let g = gcd(c, a);
+        c = match (c / g).checked_mul(b / (a / g)) {
+            Some(x) => x,
+            None => return u128::MAX,
+        };
+        total = match total.checked_add(c) {
+            Some(t) => t,
+            None => return u128::MAX,
+        };
     }
     total
 }
 
-/// [`hypothesis_count`] written out: exact while it fits in 128 bits, else
-/// about it in scientific notation (sum of the binomials in floating point).
+fn gcd(mut a: u128, mut b: u128) -> u128 {
+    while b != 0 {
+        (a, b) = (b, a % b);
+    }
+    a
+}
+
+/// [`hypothesis_count`] written out: exact where it fits in 128 bits, else
+/// about it in scientific notation (the sum of the binomials in log10, so
+/// that no count overflows).
 pub fn hypothesis_count_text(k: usize, m: usize) -> String {
     let count = hypothesis_count(k, m);
     if count < u128::MAX {
         return count.to_string();
     }
-    let (mut total, mut c) = (0.0f64, 1.0f64);
+    // log10 of C(k, s) and of the running sum.
+    let (mut lc, mut lt) = (0.0f64, f64::NEG_INFINITY);
     for s in 1..=m.min(k) {
-        c = c * (k - s + 1) as f64 / s as f64;
-        total += c;
+        lc += ((k - s + 1) as f64).log10() - (s as f64).log10();
+        let (hi, lo) = if lc > lt { (lc, lt) } else { (lt, lc) };
+        lt = hi + (1.0 + 10f64.powf(lo - hi)).log10();
     }
-    format!("about {total:.3e}")
+    let e = lt.floor();
+    format!("about {:.3}e{e}", 10f64.powf(lt - e))
 }
 
 /// The generator's multi-fault model: fault k is present independently with
@@ -307,6 +328,13 @@ pub(crate) mod tests {
         assert_eq!(hypothesis_count_text(60, 2), "1830");
         // Past 2^128: 2^200 - 1 hypotheses, not the saturated u128.
         assert_eq!(hypothesis_count_text(200, 200), "about 1.607e60");
+        // C(200, 32) * 32 overflows 128 bits while the sum fits: exact.
+        assert_eq!(
+            hypothesis_count_text(200, 32),
+            "14607709904230462526429466687654500753"
+        );
+        // Past f64's range as a number, not in log10.
+        assert_eq!(hypothesis_count_text(2000, 2000), "about 1.148e602");
         // 100 faults, at most 3 at once: 100 + 4950 + 161700 hypotheses.
         let mut big = data(3);
         big.faults = (0..100)

@@ -254,6 +254,29 @@ pub enum RunError {
 /// The most faults the exact solver holds (its sets have fixed widths).
 pub const EXACT_MAX_FAULTS: usize = diagseq_exact::MAX_FAULTS;
 
+/// The exact solver's refusal of an instance of `distinct` signatures,
+/// past [`EXACT_MAX_FAULTS`].
+fn exact_too_wide(distinct: usize) -> RunError {
+    RunError::Backend {
+        method: "exact".into(),
+        message: format!(
+            "at most {EXACT_MAX_FAULTS} distinct signatures (the solver's fixed set width; faults or hypotheses of one signature count once, as their ambiguity group); this instance has {distinct}"
+        ),
+    }
+}
+
+/// Refuses, before any run, an instance the exact solver cannot hold (more
+/// than [`EXACT_MAX_FAULTS`] distinct signatures), when `method` is exact.
+pub fn check_width(inst: &Instance, method: Method) -> Result<(), RunError> {
+    let distinct = (0..inst.n_faults())
+        .filter(|&k| inst.representative(k) == k)
+        .count();
+    if method == Method::Exact && distinct > EXACT_MAX_FAULTS {
+        return Err(exact_too_wide(distinct));
+    }
+    Ok(())
+}
+
 /// Relative tolerance between a solver's value and the evaluator's.
 pub const VALUE_TOLERANCE: f64 = 1e-9;
 
@@ -303,13 +326,7 @@ pub fn run(inst: &Instance, method: Method, opts: &RunOptions) -> Result<Outcome
         Method::FixedFull => diagseq_search::fixed_full(inst),
         Method::FixedStop => diagseq_search::fixed_stop(inst),
         Method::Exact if inst.n_faults() > EXACT_MAX_FAULTS => {
-            return Err(RunError::Backend {
-                method: "exact".into(),
-                message: format!(
-                    "at most {EXACT_MAX_FAULTS} distinct signatures (the solver's fixed set width; faults or hypotheses of one signature count once, as their ambiguity group); this instance has {}",
-                    inst.n_faults()
-                ),
-            })
+            return Err(exact_too_wide(inst.n_faults()));
         }
         Method::Exact => {
             // The incumbent comes from local search, handed over here so

@@ -86,12 +86,14 @@ pub enum SingleFaultError {
     },
 }
 
-/// Refuses an instance the study cannot compare (no max_faults, or one
-/// that does not validate, such as an expansion past the supported number
-/// of hypotheses), before anything is solved.
-pub fn check(data: &InstanceData) -> Result<(), SingleFaultError> {
+/// Refuses an instance the study cannot compare with `method` (no
+/// max_faults, one that does not validate, such as an expansion past the
+/// supported number of hypotheses, or one too wide for the exact solver),
+/// before anything is solved.
+pub fn check(data: &InstanceData, method: Method) -> Result<(), SingleFaultError> {
     data.max_faults.ok_or(SingleFaultError::NotMultiFault)?;
-    Instance::new(data.clone(), ValidateOptions::default())?;
+    let (world, _) = Instance::new(data.clone(), ValidateOptions::default())?;
+    crate::methods::check_width(&world, method)?;
     Ok(())
 }
 

@@ -29,7 +29,7 @@ struct This;
 impl Study for This {
     type Row = PoseRow;
 
-    fn check(&self, data: &InstanceData) -> Result<()> {
+    fn check(&self, data: &InstanceData, _method: Method) -> Result<()> {
         Ok(diagseq_runner::poses_study::check(data)?)
     }
 

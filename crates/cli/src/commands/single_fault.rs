@@ -29,8 +29,8 @@ struct This;
 impl Study for This {
     type Row = SingleFaultRow;
 
-    fn check(&self, data: &InstanceData) -> Result<()> {
-        Ok(diagseq_runner::single_fault::check(data)?)
+    fn check(&self, data: &InstanceData, method: Method) -> Result<()> {
+        Ok(diagseq_runner::single_fault::check(data, method)?)
     }
 
     fn check_method(&self, method: Method) -> Result<()> {

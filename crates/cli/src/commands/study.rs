@@ -40,9 +40,9 @@ pub(crate) trait Study {
     type Row: Serialize;
     /// The table's header line.
     fn header(&self) -> String;
-    /// Refuses an instance the study cannot compare (checked for every
-    /// instance before the header is printed).
-    fn check(&self, data: &InstanceData) -> Result<()>;
+    /// Refuses an instance the study cannot compare with `method` (checked
+    /// for every instance before the header is printed).
+    fn check(&self, data: &InstanceData, method: Method) -> Result<()>;
     /// Refuses a method the study cannot use (before any instance is read).
     fn check_method(&self, _method: Method) -> Result<()> {
         Ok(())
@@ -79,7 +79,7 @@ pub(crate) fn run<S: Study>(study: &S, a: &StudyArgs) -> Result<()> {
         let text = json::read_text(path)?;
         let data = json::instance_data_from_str(&text, path)?;
         study
-            .check(&data)
+            .check(&data, a.method)
             .with_context(|| format!("{}", path.display()))?;
         datas.push(data);
     }
@@ -103,7 +103,7 @@ pub(crate) fn run<S: Study>(study: &S, a: &StudyArgs) -> Result<()> {
     }
     if let Some(dir) = &a.plot {
         for f in study.chart(&rows, dir)? {
-            eprintln!("wrote {}", f.display());
+            output::note(&format!("wrote {}", f.display()));
         }
     }
     Ok(())

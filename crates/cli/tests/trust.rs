@@ -349,12 +349,7 @@ fn a_closed_stdout_never_costs_the_tree_file_or_the_trace() {
     assert!(status.success(), "{status:?}: {err}");
     // stderr closed too: its "wrote" lines dropped, no panic.
     std::fs::remove_file(&csv).unwrap();
-    let mut child = Command::new(bin())
-        .args(args)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let mut child = spawn_piped(&args);
     drop(child.stdout.take());
     drop(child.stderr.take());
     let status = child.wait().unwrap();
@@ -469,12 +464,7 @@ fn report_of_an_empty_csv_is_an_error_like_plot() {
 /// Runs the binary with `args`, its stdout closed before the first line
 /// (as `| head -0` does): its stderr and exit status.
 fn with_closed_stdout<S: AsRef<std::ffi::OsStr>>(args: &[S]) -> (String, std::process::ExitStatus) {
-    let mut child = Command::new(bin())
-        .args(args)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let mut child = spawn_piped(args);
     drop(child.stdout.take());
     let mut err = String::new();
     child
@@ -484,4 +474,14 @@ fn with_closed_stdout<S: AsRef<std::ffi::OsStr>>(args: &[S]) -> (String, std::pr
         .read_to_string(&mut err)
         .unwrap();
     (err, child.wait().unwrap())
+}
+
+/// Starts the binary with `args`, its stdout and stderr piped to the test.
+fn spawn_piped<S: AsRef<std::ffi::OsStr>>(args: &[S]) -> std::process::Child {
+    Command::new(bin())
+        .args(args)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap()
 }

@@ -268,10 +268,13 @@ fn exact_too_wide(distinct: usize) -> RunError {
 /// Refuses, before any run, an instance the exact solver cannot hold (more
 /// than [`EXACT_MAX_FAULTS`] distinct signatures), when `method` is exact.
 pub fn check_width(inst: &Instance, method: Method) -> Result<(), RunError> {
+    if method != Method::Exact {
+        return Ok(());
+    }
     let distinct = (0..inst.n_faults())
         .filter(|&k| inst.representative(k) == k)
         .count();
-    if method == Method::Exact && distinct > EXACT_MAX_FAULTS {
+    if distinct > EXACT_MAX_FAULTS {
         return Err(exact_too_wide(distinct));
     }
     Ok(())

@@ -143,14 +143,14 @@ pub fn validate(a: ValidateArgs) -> Result<()> {
             )),
             None => line(&format!("  faults        {}", inst.n_faults())),
         }
-        match multi {
-            // The file's marginal rates need not sum to 1: the figure is
-            // the hypotheses' (normalised) priors'.
-            Some(_) => line(&format!(
-                "  probability   {mass:.9} (sum of the hypotheses' priors)"
-            )),
-            None => line(&format!("  probability   {mass:.9} (sum of priors)")),
-        }
+        // A max_faults file's marginal rates need not sum to 1: the figure
+        // is the hypotheses' (normalised) priors'.
+        let whose = if multi.is_some() {
+            "the hypotheses' priors"
+        } else {
+            "priors"
+        };
+        line(&format!("  probability   {mass:.9} (sum of {whose})"));
         if inst.has_groups() {
             line(&format!(
                 "  groups        {} ambiguity group(s) of two or more faults",

@@ -185,6 +185,10 @@ pub struct ExactArgs {
     /// that can teach it).
     #[arg(long)]
     pub no_info_bound: bool,
+    /// Exact: switch off the walk bound (a fault's moves below a task
+    /// priced as one walk through the positions).
+    #[arg(long)]
+    pub no_walk_bound: bool,
 }
 
 impl ExactArgs {
@@ -206,6 +210,7 @@ impl ExactArgs {
             zone_bound: !self.no_zone_bound,
             lazy_bounds: !self.no_lazy_bounds,
             info_bound: !self.no_info_bound,
+            walk_bound: !self.no_walk_bound,
         }
     }
 
@@ -228,6 +233,7 @@ impl ExactArgs {
             (self.no_zone_bound, "--no-zone-bound"),
             (self.no_lazy_bounds, "--no-lazy-bounds"),
             (self.no_info_bound, "--no-info-bound"),
+            (self.no_walk_bound, "--no-walk-bound"),
         ]
         .into_iter()
         .filter_map(|(on, name)| on.then_some(name))

@@ -178,6 +178,9 @@ pub(crate) struct Renumbered<const W: usize> {
     /// The least set size whose candidates get the greedy again from their
     /// own split (the `info` module).
     pub(crate) info_cond_min: usize,
+    /// The walk bound's table (the `walk` module; none with stationary
+    /// tasks).
+    pub(crate) walk: Option<crate::walk::Walk>,
 }
 
 /// The similarity bound (the `similar` module) runs on an instance whose
@@ -272,20 +275,42 @@ const STACK_QUEUE: usize = 16;
 /// many faults per fault its splits can peel off (module docs).
 const SPLIT_MIN_RATIO: usize = 6;
 
+/// A set's Huffman terms with the walk bound's (the `walk` module).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Terms {
+    pub mass: f64,
+    /// H, raised to P + sum_t L_t where that is larger.
+    pub h: f64,
+    /// sum over t >= 2 of `incr[t - 2]` L_t.
+    pub extra: f64,
+    /// sum over t >= 1 of `walk[t - 1]` L_t.
+    pub wextra: f64,
+    /// sum over t >= 1 of L_t.
+    pub sum_l: f64,
+}
+
 /// [`Renumbered::huffman`] of the ascending priors `q1` of sum `mass`
-/// (summed in that order; `q2`: scratch of the same length): (mass, H,
-/// depth terms).
-fn huffman_of_sorted(
+/// (summed in that order; `q2`: scratch of the same length), with the
+/// walk increments `walk` (r_1, r_2, ...; the `walk` module).
+fn huffman_of_sorted_walk(
     q1: &[f64],
     q2: &mut [f64],
     mass: f64,
     incr: &[f64],
     peel: usize,
-) -> (f64, f64, f64) {
+    walk: &[f64],
+) -> Terms {
     let n = q1.len();
     if n < 2 {
-        return (mass, 0.0, 0.0);
+        return Terms {
+            mass,
+            h: 0.0,
+            extra: 0.0,
+            wextra: 0.0,
+            sum_l: 0.0,
+        };
     }
+    let mut wextra = 0.0;
     // L_t (the mass of all but the N_t largest priors) from the prefix
     // sums of the ascending priors. N_t = 2^t (Kraft); with a split
     // bound, N_t <= 1 + sum_{v < t} min(peel, 2^v): along the spine of
@@ -304,7 +329,7 @@ fn huffman_of_sorted(
     let kraft = peel.saturating_mul(SPLIT_MIN_RATIO) >= n;
     let (mut t, mut shed, mut top, mut taken) = (1usize, 0usize, 0.0, 0usize);
     while t < 63 {
-        if kraft && t >= 2 && t - 2 >= incr.len() {
+        if kraft && t >= 2 && t - 2 >= incr.len() && t - 1 > walk.len() {
             break;
         }
         // Kraft's N_t = 2^t (the split caps, where they apply, are never
@@ -327,6 +352,7 @@ fn huffman_of_sorted(
         if t >= 2 {
             extra += incr.get(t - 2).copied().unwrap_or(0.0) * l;
         }
+        wextra += walk.get(t - 1).copied().unwrap_or(0.0) * l;
         t += 1;
     }
     // The two-queue merge: q2 holds the merged weights, ascending.
@@ -347,7 +373,13 @@ fn huffman_of_sorted(
         q2[w2] = a + b;
         w2 += 1;
     }
-    (mass, total.max(mass + sum_l), extra)
+    Terms {
+        mass,
+        h: total.max(mass + sum_l),
+        extra,
+        wextra,
+        sum_l,
+    }
 }
 
 /// The cheapest move into each task: from home, or (a robotic task) from
@@ -474,6 +506,7 @@ impl<const W: usize> Renumbered<W> {
             info: false,
             info_min: crate::info::INFO_MIN_FAULTS,
             info_cond_min: usize::MAX,
+            walk: None,
         };
         let max_split = if k <= SIMILARITY_MAX_FAULTS {
             SIMILARITY_MAX_SPLIT
@@ -490,6 +523,24 @@ impl<const W: usize> Renumbered<W> {
         }
         if k * k * np <= PAIR_TABLE_MAX {
             b.pair_table = Some(b.pair_table());
+        }
+        if !b.has_stationary {
+            let all = Bits::<W>::full(k);
+            let tasks: Vec<usize> = (0..n)
+                .filter(|&i| {
+                    let f = all.and(&b.fails[i]);
+                    f != Bits::EMPTY && f != all
+                })
+                .collect();
+            let pos = |t: usize| b.pos_of[t] as usize;
+            b.walk = Some(crate::walk::Walk::build(
+                n,
+                k,
+                &tasks,
+                &b.class,
+                |a, t| b.cost(pos(a), t),
+                |a| b.ret[pos(a)],
+            ));
         }
         // Zones serve the cover floors only: none where those never run.
         if crate::cover::min_faults(k, n) <= k {
@@ -673,6 +724,31 @@ impl<const W: usize> Renumbered<W> {
         self.queues_of_len(set, n, incr, peel)
     }
 
+    /// [`Renumbered::huffman_of_len`] with the walk increments `walk`.
+    #[inline]
+    pub(crate) fn terms_of_len(
+        &self,
+        set: &Bits<W>,
+        n: usize,
+        incr: &[f64],
+        peel: usize,
+        walk: &[f64],
+    ) -> Terms {
+        if n == 3 {
+            // L_1 = the least prior, the only depth term.
+            let (mass, h, extra) = self.huffman3(set);
+            let l1 = self.p[set.first()];
+            return Terms {
+                mass,
+                h,
+                extra,
+                wextra: walk.first().copied().unwrap_or(0.0) * l1,
+                sum_l: l1,
+            };
+        }
+        self.queues_walk(set, n, incr, peel, walk)
+    }
+
     /// [`Renumbered::huffman`] by the two-queue merge, any set.
     #[cfg(test)]
     fn huffman_queues(&self, set: &Bits<W>, incr: &[f64], peel: usize) -> (f64, f64, f64) {
@@ -682,6 +758,20 @@ impl<const W: usize> Renumbered<W> {
     /// The two-queue merge of a set of `n` faults; the mass is summed while
     /// the queue is filled (ascending, as before).
     fn queues_of_len(&self, set: &Bits<W>, n: usize, incr: &[f64], peel: usize) -> (f64, f64, f64) {
+        let t = self.queues_walk(set, n, incr, peel, &[]);
+        (t.mass, t.h, t.extra)
+    }
+
+    /// [`Renumbered::queues_of_len`] with the walk increments `walk`.
+    #[inline]
+    fn queues_walk(
+        &self,
+        set: &Bits<W>,
+        n: usize,
+        incr: &[f64],
+        peel: usize,
+        walk: &[f64],
+    ) -> Terms {
         let mut mass = 0.0;
         if n <= STACK_QUEUE {
             // Small sets on the stack: no scratch borrow, no growth checks.
@@ -693,7 +783,7 @@ impl<const W: usize> Renumbered<W> {
                 mass += p;
                 x += 1;
             });
-            return huffman_of_sorted(&q1[..n], &mut q2[..n], mass, incr, peel);
+            return huffman_of_sorted_walk(&q1[..n], &mut q2[..n], mass, incr, peel, walk);
         }
         let mut s = self.scratch.borrow_mut();
         let (q1, q2) = &mut *s;
@@ -707,7 +797,7 @@ impl<const W: usize> Renumbered<W> {
         if q2.len() < n {
             q2.resize(n, 0.0);
         }
-        huffman_of_sorted(q1, &mut q2[..n], mass, incr, peel)
+        huffman_of_sorted_walk(q1, &mut q2[..n], mass, incr, peel, walk)
     }
 
     /// [`Renumbered::huffman`] of a three-fault set a <= b <= c, the same
@@ -915,6 +1005,12 @@ impl<const W: usize> Renumbered<W> {
             return 0.0;
         }
         let (first, ret) = self.child_moves(i, parent, j);
+        if self.robotic_pos(i).is_some() {
+            let n = set.len() as usize;
+            let (mass, h, extra, walk) =
+                self.child_terms_of_len(set, n, &parent.incr, parent.peel, sw, i);
+            return combine(mass, h, extra, first, ret, parent.arr).max(walk);
+        }
         let (mass, h, extra) = self.child_depth(set, &parent.incr, parent.peel, sw);
         combine(mass, h, extra, first, ret, parent.arr)
     }
@@ -970,6 +1066,73 @@ impl<const W: usize> Renumbered<W> {
         } else {
             let m = self.mass(set);
             (m, m, 0.0)
+        }
+    }
+
+    /// [`Renumbered::child_depth_of_len`] and the walk bound of the set
+    /// below robotic task `task` (the `walk` module; 0 where it does not
+    /// run): (mass, H, depth terms, walk bound).
+    #[inline]
+    pub(crate) fn child_terms_of_len(
+        &self,
+        set: &Bits<W>,
+        n: usize,
+        incr: &[f64],
+        peel: usize,
+        sw: &Switches,
+        task: usize,
+    ) -> (f64, f64, f64, f64) {
+        if !sw.huffman_bound {
+            let m = self.mass(set);
+            return (m, m, 0.0, 0.0);
+        }
+        match &self.walk {
+            Some(w) if sw.walk_bound => {
+                let t = self.terms_of_len(set, n, incr, peel, w.incr(task));
+                let v = w.value(task, n, t.mass, t.h, t.wextra, t.sum_l);
+                (t.mass, t.h, t.extra, v)
+            }
+            _ => {
+                let (mass, h, extra) = self.huffman_of_len(set, n, incr, peel);
+                (mass, h, extra, 0.0)
+            }
+        }
+    }
+
+    /// The walk bound of a set of `n` faults below robotic task `task`
+    /// alone (its own Huffman pass; 0 where it does not run).
+    pub(crate) fn walk_bound(
+        &self,
+        set: &Bits<W>,
+        n: usize,
+        peel: usize,
+        sw: &Switches,
+        task: usize,
+    ) -> f64 {
+        match &self.walk {
+            Some(w) if sw.walk_bound && sw.huffman_bound => {
+                let t = self.terms_of_len(set, n, &[], peel, w.incr(task));
+                w.value(task, n, t.mass, t.h, t.wextra, t.sum_l)
+            }
+            _ => 0.0,
+        }
+    }
+
+    /// The walk bound of a side of `n` faults of mass `mass` below robotic
+    /// task `task` from a lower bound `depth` of its Huffman cost alone
+    /// (no depth terms; 0 where it does not run).
+    #[inline]
+    pub(crate) fn walk_of_depth(
+        &self,
+        task: usize,
+        n: usize,
+        mass: f64,
+        depth: f64,
+        sw: &Switches,
+    ) -> f64 {
+        match &self.walk {
+            Some(w) if sw.walk_bound && sw.huffman_bound => w.value(task, n, mass, depth, 0.0, 0.0),
+            _ => 0.0,
         }
     }
 

@@ -197,6 +197,8 @@ pub(crate) struct Counters {
     pub refined: u64,
     /// Candidates raised by their information floor ([`Switches::info_bound`]).
     pub info_raises: u64,
+    /// Child bounds the walk bound raised ([`Switches::walk_bound`]).
+    pub walk_raises: u64,
 }
 
 pub(crate) struct Engine<'a, const W: usize> {

@@ -158,6 +158,7 @@ mod raise;
 mod similar;
 mod store;
 pub mod uncertain;
+mod walk;
 mod zones;
 
 pub use uncertain::solve_uncertain;
@@ -224,17 +225,22 @@ pub struct Switches {
     /// candidate's split), bought at the cheapest moves into the tasks
     /// that can teach it (a polymatroid greedy; see the `info` module).
     pub info_bound: bool,
+    /// The walk bound: a fault's moves below a task priced as one walk
+    /// through the positions (the least walk of at least as many tasks,
+    /// with a table over the tasks), joined to the Huffman depth terms;
+    /// instances without stationary tasks (see the `walk` module).
+    pub walk_bound: bool,
 }
 
 impl Switches {
     /// How many switches [`Switches::combination`] varies.
-    pub const TOGGLES: u32 = 14;
+    pub const TOGGLES: u32 = 15;
 
     /// One combination of the switches, for tests that try them all: bit b
     /// of `mask` sets the b-th switch in the order incumbent, move_bound,
     /// huffman_bound, child_ordering, cache, terminal, cover_bound,
     /// bound_raising, split_bound, similarity, dominance, zone_bound,
-    /// lazy_bounds, info_bound;
+    /// lazy_bounds, info_bound, walk_bound;
     /// `evict` stays on
     /// (it acts only at a memory limit).
     pub fn combination(mask: u32) -> Switches {
@@ -254,6 +260,7 @@ impl Switches {
             zone_bound: on(11),
             lazy_bounds: on(12),
             info_bound: on(13),
+            walk_bound: on(14),
             evict: true,
         }
     }
@@ -277,6 +284,7 @@ impl Default for Switches {
             zone_bound: true,
             lazy_bounds: true,
             info_bound: true,
+            walk_bound: true,
         }
     }
 }
@@ -349,6 +357,9 @@ pub struct ExactStats {
     /// Candidate bounds raised by their information floor
     /// ([`Switches::info_bound`]).
     pub info_raises: u64,
+    /// Static child bounds of the search and of new records that the walk
+    /// bound raised ([`Switches::walk_bound`]).
+    pub walk_raises: u64,
     /// Root searches of the bound raising (1 without it).
     pub root_searches: u64,
     /// Evictions at the memory limit ([`Switches::evict`]).
@@ -530,6 +541,7 @@ fn stats_of<const W: usize>(eng: &Engine<'_, W>, evictor: &store::Evictor) -> Ex
         child_prunes: c.child_prunes,
         lazy_refined: c.refined,
         info_raises: c.info_raises,
+        walk_raises: c.walk_raises,
         root_searches: eng.trace.len().max(1) as u64,
         evictions: evictor.evictions,
         sets_evicted: evictor.sets_dropped,

@@ -179,7 +179,12 @@ impl<const W: usize> Engine<'_, W> {
         // Less a margin for the rounding of the sums taken apart.
         let depth = (whole.0 - info.mass - small_h).max(entropy * (1.0 - 1e-9));
         let big = big_mass * (first + ret - info.arr) + info.arr * depth.max(0.0);
-        (exact + big.max(0.0), first + ret)
+        // The walk bound of the larger sides together: their Huffman costs
+        // sum to at least `depth`, and the least increment over the deeper
+        // side's depths serves both (the `walk` module).
+        let deep = nf.max(info.size - nf);
+        let walk = b.walk_of_depth(i, deep, big_mass, depth.max(0.0), &self.sw);
+        (exact + big.max(walk).max(0.0), first + ret)
     }
 
     /// One side of [`Engine::cheap_candidate_bound`]'s split (its mass,
@@ -294,7 +299,11 @@ impl<const W: usize> Engine<'_, W> {
                 Part::Known(v) => v,
                 Part::Static(mass, h, extra) => {
                     let (first, ret) = moves.unwrap_or_default();
-                    crate::bounds::combine(mass, h, extra, first, ret, info.arr)
+                    let v = crate::bounds::combine(mass, h, extra, first, ret, info.arr);
+                    // The walk below this task (the part is shared by the
+                    // tasks of the split, at other positions).
+                    let n = g.len() as usize;
+                    v.max(b.walk_bound(g, n, info.peel, &self.sw, i))
                 }
             })
             .sum();
@@ -330,9 +339,14 @@ impl<const W: usize> Engine<'_, W> {
         if !self.sw.move_bound {
             return 0.0;
         }
-        let (mass, h, extra) = b.child_depth_of_len(g, n, &info.incr, info.peel, &self.sw);
+        let (mass, h, extra, walk) = b.child_terms_of_len(g, n, &info.incr, info.peel, &self.sw, i);
         let m = *moves.get_or_insert_with(|| b.child_moves(i, info, None));
-        crate::bounds::combine(mass, h, extra, m.0, m.1, info.arr)
+        let v = crate::bounds::combine(mass, h, extra, m.0, m.1, info.arr);
+        if walk > v {
+            self.counters.walk_raises += 1;
+            return walk;
+        }
+        v
     }
 
     /// The set-dependent part of a child's bound below a robotic task.
@@ -479,8 +493,17 @@ impl<const W: usize> Engine<'_, W> {
         } else {
             parent.ret
         };
-        let (mass, h, extra) = b.child_depth_of_len(set, n, &[], parent.peel(), &self.sw);
-        crate::bounds::combine(mass, h, extra, first, ret, parent.arr)
+        if b.stationary(i) {
+            let (mass, h, extra) = b.child_depth_of_len(set, n, &[], parent.peel(), &self.sw);
+            return crate::bounds::combine(mass, h, extra, first, ret, parent.arr);
+        }
+        let (mass, h, extra, walk) = b.child_terms_of_len(set, n, &[], parent.peel(), &self.sw, i);
+        let v = crate::bounds::combine(mass, h, extra, first, ret, parent.arr);
+        if walk > v {
+            self.counters.walk_raises += 1;
+            return walk;
+        }
+        v
     }
 
     /// min over the stored candidates of P(F) `t[j][i]` + C(F, i), if stored.

@@ -1,0 +1,199 @@
+//! The walk bound ([`crate::Switches::walk_bound`], on; statistic
+//! `walk_raises`): the moves of a fault's path priced as one walk through
+//! the positions instead of each move at its task's cheapest way in.
+//!
+//! On instances without stationary tasks, a fault's path below a robotic
+//! task q is a sequence of distinct tasks u_1, ..., u_d followed by the
+//! move home, each task of another split class than the one before it
+//! (tasks of one class split every set alike, so a path holds at most one
+//! of them) and than the one before that. Let
+//!
+//! ```text
+//! B_0(u)      = the cheapest way home from u's position, directly or through other tasks' positions
+//! B_d(u | c)  = min over tasks v of a class other than u's and c of  cost(pos(u), v) + B_{d-1}(v | class(u))
+//! B_d(q)      = B_d(q | none)
+//! ```
+//!
+//! so that B_d(q) is the least cost of a walk from q through at least d
+//! more tasks (with the two class rules above) and home. A real path of
+//! d' >= d tasks is such a walk (its tail after the d-th task is a way
+//! home through tasks), so it costs at least B_d(q), and B_d(q) does not
+//! decrease with d (by induction on d: the minimum runs over the same
+//! tasks v, and B_1(u | c) >= B_0(u) because B_0(u) <= cost(pos(u), v) +
+//! B_0(v)). The table keeps, per task and level, the best value and the
+//! class of its successor and the best value over the other classes,
+//! which answers B_{d-1}(v | class(u)) for every u: O(d m^2) for m tasks.
+//!
+//! In a tree over a set G of n >= 2 faults below q, fault k's path has
+//! d_k >= 1 tasks, so it pays at least B_{d_k}(q). With r_t = B_{t+1}(q) -
+//! B_t(q) >= 0 and Q_t the mass of the faults deeper than t,
+//!
+//! ```text
+//! sum_k p_k B_{d_k}(q) = P(G) B_1(q) + sum_{t>=1} r_t Q_t
+//!                     >= P(G) B_1(q) + r_min (H' - P(G) - sum_t L_t) + sum_{t>=1} r_t L_t
+//! ```
+//!
+//! where Q_t >= L_t (the mass of all but the N_t largest priors: the
+//! Huffman bound's depth terms, with its split-size caps), sum_t Q_t =
+//! sum_k p_k d_k - P(G) >= H' - P(G) with H' = max(H(G), P(G) + sum_t L_t),
+//! and r_min = min over t = 1..n-2 of r_t (no fault of G is deeper than
+//! n - 1, so Q_t = 0 beyond). A child's static bound is the larger of this
+//! and the bound of the `bounds` module (whose moves each pay their task's
+//! cheapest way in, from any task: on tasks placed in a plane the cheapest
+//! ways in seldom chain into one path). Measured at the default density:
+//! 40x80 (seed 1, first instance) proven in 0.36 s against 1.74 s (0.10 M
+//! states against 0.52 M); see `results/bench/exact-walk.txt`.
+//!
+//! Levels are kept up to K - 1 (or fewer when the table would take more
+//! than [`WORK`] steps; the increments beyond are then unknown, >= 0, and
+//! r_min is 0 for sets that deep), and a level where no walk exists ends
+//! the table.
+
+/// The most steps (levels x tasks^2) the table may take.
+const WORK: usize = 40_000_000;
+
+/// The walk bound's table: per robotic task q (the position a child
+/// starts from), B_1(q), the increments r_t and their running minima.
+pub(crate) struct Walk {
+    /// Increments kept per task: r_1 .. r_{levels - 1}.
+    stride: usize,
+    /// B_1(q) per task (0 for a task that splits nothing).
+    b1: Vec<f64>,
+    /// r_t at `task * stride + t - 1`.
+    incr: Vec<f64>,
+    /// min over t = 1..=m of r_t at `task * (stride + 1) + m` (m >= 1).
+    rmin: Vec<f64>,
+}
+
+impl Walk {
+    /// The table over the robotic `tasks` that split the whole set (no
+    /// stationary task), for `k` faults; `cost(a, b)`: executing b right
+    /// after a, `home(a)`: the move home from a, `class`: split classes.
+    pub(crate) fn build(
+        n: usize,
+        k: usize,
+        tasks: &[usize],
+        class: &[u32],
+        cost: impl Fn(usize, usize) -> f64,
+        home: impl Fn(usize) -> f64,
+    ) -> Walk {
+        let m = tasks.len();
+        let want = k.saturating_sub(1).min(WORK / (m * m).max(1)).max(1);
+        // B_0: the cheapest way home, through other tasks if shorter.
+        let mut sp: Vec<f64> = tasks.iter().map(|&t| home(t)).collect();
+        for _ in 0..m {
+            let mut changed = false;
+            for x in 0..m {
+                for y in 0..m {
+                    let v = cost(tasks[x], tasks[y]) + sp[y];
+                    if x != y && v < sp[x] {
+                        sp[x] = v;
+                        changed = true;
+                    }
+                }
+            }
+            if !changed {
+                break;
+            }
+        }
+        // Per task: (best, its successor's class, best over other classes).
+        let mut prev: Vec<(f64, u32, f64)> = sp.iter().map(|&v| (v, u32::MAX, v)).collect();
+        let mut cur = prev.clone();
+        // B_d per task for d = 1..=levels.
+        let mut b: Vec<Vec<f64>> = vec![Vec::with_capacity(want); m];
+        let mut levels = 0;
+        while levels < want {
+            for x in 0..m {
+                let cx = class[tasks[x]];
+                let (mut b1, mut c1, mut b2) = (f64::INFINITY, u32::MAX, f64::INFINITY);
+                for y in 0..m {
+                    let cy = class[tasks[y]];
+                    if cy == cx {
+                        continue;
+                    }
+                    let (p1, pc, p2) = prev[y];
+                    let v = cost(tasks[x], tasks[y]) + if pc != cx { p1 } else { p2 };
+                    if v < b1 {
+                        if cy != c1 {
+                            b2 = b1;
+                        }
+                        (b1, c1) = (v, cy);
+                    } else if cy != c1 && v < b2 {
+                        b2 = v;
+                    }
+                }
+                cur[x] = (b1, c1, b2);
+            }
+            // A level where some task has no walk ends the table (its
+            // increments would be unbounded).
+            if cur.iter().any(|c| !c.0.is_finite()) {
+                break;
+            }
+            for x in 0..m {
+                b[x].push(cur[x].0);
+            }
+            std::mem::swap(&mut prev, &mut cur);
+            levels += 1;
+        }
+        let stride = levels.saturating_sub(1);
+        let mut walk = Walk {
+            stride,
+            b1: vec![0.0; n],
+            incr: vec![0.0; n * stride],
+            rmin: vec![0.0; n * (stride + 1)],
+        };
+        for (x, &t) in tasks.iter().enumerate() {
+            let Some(&first) = b[x].first() else {
+                continue;
+            };
+            walk.b1[t] = first;
+            let mut lo = f64::INFINITY;
+            for lvl in 1..levels {
+                // Non-negative by the induction of the module docs; the
+                // max guards the rounding of the sums.
+                let r = (b[x][lvl] - b[x][lvl - 1]).max(0.0);
+                walk.incr[t * stride + lvl - 1] = r;
+                lo = lo.min(r);
+                walk.rmin[t * (stride + 1) + lvl] = lo;
+            }
+        }
+        walk
+    }
+
+    /// The increments r_1, r_2, ... below `task` (empty if none known).
+    #[inline(always)]
+    pub(crate) fn incr(&self, task: usize) -> &[f64] {
+        &self.incr[task * self.stride..(task + 1) * self.stride]
+    }
+
+    /// The walk bound of a set of `n` faults of mass `mass` below `task`,
+    /// from its Huffman terms: H' (`h`), sum_t r_t L_t (`wextra`) and
+    /// sum_t L_t (`sum_l`) (module docs), with a relative margin of 1e-12
+    /// for the rounding of the table's sums.
+    #[inline]
+    pub(crate) fn value(
+        &self,
+        task: usize,
+        n: usize,
+        mass: f64,
+        h: f64,
+        wextra: f64,
+        sum_l: f64,
+    ) -> f64 {
+        if n < 2 {
+            return 0.0;
+        }
+        let deep = n - 2;
+        let rmin = if deep >= 1 && deep <= self.stride {
+            self.rmin[task * (self.stride + 1) + deep]
+        } else {
+            0.0
+        };
+        let v = mass * self.b1[task] + rmin * (h - mass - sum_l).max(0.0) + wextra;
+        (v * (1.0 - 1e-12)).max(0.0)
+    }
+}
+
+#[cfg(test)]
+#[path = "walk_tests.rs"]
+mod tests;

@@ -1,0 +1,166 @@
+//! The walk bound: never above the exact cost of a set below a task (a
+//! direct DP of the recursion in the crate docs), on sparse, dense, m = 2
+//! and pose instances, and well above the per-move bound where the
+//! positions lie in a plane.
+
+use crate::bits::Bits;
+use crate::bounds::Renumbered;
+use crate::cover::tests::{instance_with, subsets};
+use crate::Switches;
+use diagseq_core::generator::{generate, GeneratorConfig};
+use rustc_hash::FxHashMap;
+
+/// V(F, j) by the recursion alone: the cheapest task splitting F from j,
+/// then each side (one fault: home).
+fn dp(
+    b: &Renumbered<1>,
+    memo: &mut FxHashMap<(Bits<1>, usize), f64>,
+    set: Bits<1>,
+    j: usize,
+) -> f64 {
+    if set.len() == 1 {
+        return b.p[set.first()] * b.ret(j);
+    }
+    if let Some(&v) = memo.get(&(set, j)) {
+        return v;
+    }
+    let mass = b.mass(&set);
+    let mut best = f64::INFINITY;
+    for i in 0..b.n {
+        let fails = set.and(&b.fails[i]);
+        if fails == Bits::EMPTY || fails == set {
+            continue;
+        }
+        let to = b.after(j, i);
+        let v = mass * b.cost(j, i) + dp(b, memo, set.and_not(&fails), to) + dp(b, memo, fails, to);
+        best = best.min(v);
+    }
+    memo.insert((set, j), best);
+    best
+}
+
+/// The most faults any task splitting `set` puts on its smaller side.
+fn peel_of(b: &Renumbered<1>, set: &Bits<1>) -> usize {
+    let n = set.len();
+    (0..b.n)
+        .map(|i| {
+            let f = set.and(&b.fails[i]).len();
+            if f == 0 || f == n {
+                0
+            } else {
+                f.min(n - f) as usize
+            }
+        })
+        .max()
+        .unwrap_or(0)
+}
+
+/// Checks, for every set S of `sets` and task q splitting S, both sides g
+/// of S below q (children): the walk bound, and g's static bound below q
+/// with it, at most the DP value of g from q's position. Returns (pairs,
+/// pairs where the walk bound raised the child's static bound).
+fn check(b: &Renumbered<1>, sets: &[Bits<1>], label: &str) -> (usize, usize) {
+    let sw = Switches::default();
+    let off = Switches {
+        walk_bound: false,
+        ..sw
+    };
+    let mut memo = FxHashMap::default();
+    let (mut pairs, mut above) = (0, 0);
+    for &parent in sets {
+        let info = b.state_info(&parent, &off);
+        for q in 0..b.n {
+            let Some(pos) = b.robotic_pos(q) else {
+                continue;
+            };
+            let fails = parent.and(&b.fails[q]);
+            if fails == Bits::EMPTY || fails == parent {
+                continue;
+            }
+            for g in [fails, parent.and_not(&fails)] {
+                let n = g.len() as usize;
+                if n < 2 {
+                    continue;
+                }
+                let v = dp(b, &mut memo, g, pos);
+                for p in [usize::MAX, peel_of(b, &g)] {
+                    let w = b.walk_bound(&g, n, p, &sw, q);
+                    assert!(
+                        w <= v * (1.0 + 1e-12) + 1e-12,
+                        "{label}: set {g:?} below task {q} (peel {p}): walk {w} > exact {v}"
+                    );
+                }
+                let before = b.child_lower_bound(&g, q, &info, &off, None);
+                let after = b.child_lower_bound(&g, q, &info, &sw, None);
+                assert!(
+                    after >= before && after <= v * (1.0 + 1e-12) + 1e-12,
+                    "{label}: set {g:?} below task {q}: {before} {after} {v}"
+                );
+                if after > before * (1.0 + 1e-9) {
+                    above += 1;
+                }
+                pairs += 1;
+            }
+        }
+    }
+    (pairs, above)
+}
+
+#[test]
+fn every_walk_bound_is_at_most_the_exact_cost_below_its_task() {
+    let mut total = 0;
+    for seed in 0..48u64 {
+        let density = [0.1, 0.2, 0.3, 0.5][seed as usize % 4];
+        let m2 = seed % 5 == 4;
+        let (n, k) = if m2 { (6, 5) } else { (7, 10) };
+        let inst = instance_with(n, k, seed, density, m2, 0);
+        let b = Renumbered::<1>::new(&inst);
+        assert!(
+            b.walk.is_some(),
+            "seed {seed}: no walk table without stationary tasks"
+        );
+        let sets = subsets::<1>(inst.n_faults(), seed, 20);
+        let (pairs, _) = check(&b, &sets, &format!("seed {seed} density {density} m2 {m2}"));
+        total += pairs;
+    }
+    assert!(total > 5000, "only {total} pairs checked");
+}
+
+#[test]
+fn the_walk_bound_is_admissible_on_compiled_poses() {
+    let mut total = 0;
+    for seed in 0..24u64 {
+        let mut g = GeneratorConfig::new(4 + (seed % 3) as usize, 8, seed);
+        g.pose_model = Some(diagseq_core::generator::extend::PoseModel::new(
+            1 + (seed % 3) as usize,
+        ));
+        let (compiled, _) = generate(&g, 1).unwrap().compile_poses().unwrap();
+        let b = Renumbered::<1>::new(&compiled);
+        let sets = subsets::<1>(compiled.n_faults(), seed, 20);
+        let (pairs, _) = check(&b, &sets, &format!("poses seed {seed}"));
+        total += pairs;
+    }
+    assert!(total > 2000, "only {total} pairs checked");
+}
+
+#[test]
+fn there_is_no_walk_table_with_stationary_tasks() {
+    let inst = instance_with(6, 8, 3, 0.3, false, 2);
+    assert!(Renumbered::<1>::new(&inst).walk.is_none());
+}
+
+#[test]
+fn on_the_generators_plane_the_walk_bound_raises_most_child_bounds() {
+    // Dense 12x16 instances (tasks in a plane, instrument changeovers):
+    // the walk raises most children's static bounds, never above the DP.
+    let (mut pairs, mut above) = (0, 0);
+    for seed in 0..6u64 {
+        let inst = generate(&GeneratorConfig::new(12, 16, seed), 1).unwrap();
+        let b = Renumbered::<1>::new(&inst);
+        let sets = subsets::<1>(16, seed, 10);
+        let (p, a) = check(&b, &sets, &format!("12x16 seed {seed}"));
+        pairs += p;
+        above += a;
+    }
+    assert!(pairs > 500 && above * 2 >= pairs, "{above} of {pairs}");
+}

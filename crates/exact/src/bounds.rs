@@ -72,6 +72,11 @@
 //! density 0.1) while changing the states of none of the ten by more
 //! than one.
 //!
+//! Walk bound ([`Switches::walk_bound`]): a child's static bound is the
+//! larger of the bound above and the walk bound of the `walk` module,
+//! which prices a fault's moves as one walk from the child's position
+//! through at least its depth in tasks, over the same depth terms L_t.
+//!
 //! Cover bound ([`Switches::cover_bound`]): per fault, the priced tasks
 //! that tell it apart from the rest of its set, joined to the depth bound;
 //! see the `cover` module (`Renumbered::cover_floors` is its hook).
@@ -319,15 +324,19 @@ fn huffman_of_sorted_walk(
     // leaves at depth <= t.
     let mut extra = 0.0;
     let mut sum_l = 0.0;
-    // The N_t largest priors are the last N_t of q1: their sum grows
-    // with t from the end, and L_t = mass - that sum.
     let peel = peel.max(1);
     // Where 6 peel >= n the split caps are skipped (module docs; with
     // peel >= n/2 they equal Kraft's at every depth that counts): N_t =
     // 2^t, valid for any binary tree, so sum_t L_t <= H - P and only the
     // depth terms are needed.
     let kraft = peel.saturating_mul(SPLIT_MIN_RATIO) >= n;
-    let (mut t, mut shed, mut top, mut taken) = (1usize, 0usize, 0.0, 0usize);
+    // The caps N_t first (non-decreasing in t), then each L_t as the sum
+    // of the n - N_t smallest priors, added upwards in one pass: never a
+    // difference against the mass, which would lose the small priors'
+    // digits when the priors span more than 16 orders of magnitude.
+    let mut caps = [0usize; 63];
+    let mut depths = 0;
+    let (mut t, mut shed) = (1usize, 0usize);
     while t < 63 {
         if kraft && t >= 2 && t - 2 >= incr.len() && t - 1 > walk.len() {
             break;
@@ -343,17 +352,26 @@ fn huffman_of_sorted_walk(
         if cap >= n {
             break;
         }
-        while taken < cap {
-            top += q1[n - 1 - taken];
-            taken += 1;
+        caps[depths] = cap;
+        depths += 1;
+        t += 1;
+    }
+    let mut ls = [0.0f64; 63];
+    let (mut acc, mut at) = (0.0, 0usize);
+    for x in (0..depths).rev() {
+        while at < n - caps[x] {
+            acc += q1[at];
+            at += 1;
         }
-        let l = (mass - top).max(0.0);
+        ls[x] = acc;
+    }
+    for (x, &l) in ls[..depths].iter().enumerate() {
+        let t = x + 1;
         sum_l += l;
         if t >= 2 {
             extra += incr.get(t - 2).copied().unwrap_or(0.0) * l;
         }
         wextra += walk.get(t - 1).copied().unwrap_or(0.0) * l;
-        t += 1;
     }
     // The two-queue merge: q2 holds the merged weights, ascending.
     let (mut i1, mut i2, mut w2, mut total) = (0usize, 0usize, 0usize, 0.0);
@@ -813,7 +831,8 @@ impl<const W: usize> Renumbered<W> {
         });
         let [a, b, c] = q;
         let mass = a + b + c;
-        let l1 = (mass - (c + b)).max(0.0);
+        // L_1: all but the two largest (no difference against the mass).
+        let l1 = a;
         let total = (a + b) + ((a + b) + c);
         (mass, total.max(mass + l1), 0.0)
     }

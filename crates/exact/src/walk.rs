@@ -41,8 +41,14 @@
 //! and the bound of the `bounds` module (whose moves each pay their task's
 //! cheapest way in, from any task: on tasks placed in a plane the cheapest
 //! ways in seldom chain into one path). Measured at the default density:
-//! 40x80 (seed 1, first instance) proven in 0.36 s against 1.74 s (0.10 M
-//! states against 0.52 M); see `results/bench/exact-walk.txt`.
+//! 40x80 (seed 1, first instance) proven in 0.33 s against 1.9 s (90,665
+//! states against 518,840); see `results/bench/exact-walk.txt`.
+//!
+//! The deferred cheap bound of a candidate (the `engine::record` module)
+//! gets the same term for its larger sides together: their Huffman costs
+//! sum to at least its depth term D, so they pay at least P B_1 + r_min
+//! (D - P) with P their mass and r_min taken over the deeper side's
+//! depths (a minimum over more increments serves both sides).
 //!
 //! Levels are kept up to K - 1 (or fewer when the table would take more
 //! than [`WORK`] steps; the increments beyond are then unknown, >= 0, and
@@ -63,6 +69,9 @@ pub(crate) struct Walk {
     incr: Vec<f64>,
     /// min over t = 1..=m of r_t at `task * (stride + 1) + m` (m >= 1).
     rmin: Vec<f64>,
+    /// The table's last B_d(q) per task: no term of the bound has a larger
+    /// factor (its rounding margin, see [`Walk::value`]).
+    bmax: Vec<f64>,
 }
 
 impl Walk {
@@ -79,21 +88,23 @@ impl Walk {
     ) -> Walk {
         let m = tasks.len();
         let want = k.saturating_sub(1).min(WORK / (m * m).max(1)).max(1);
-        // B_0: the cheapest way home, through other tasks if shorter.
+        // B_0: the cheapest way home, through other tasks if shorter
+        // (Dijkstra towards home over the complete graph; moves are >= 0).
         let mut sp: Vec<f64> = tasks.iter().map(|&t| home(t)).collect();
+        let mut done = vec![false; m];
         for _ in 0..m {
-            let mut changed = false;
-            for x in 0..m {
-                for y in 0..m {
-                    let v = cost(tasks[x], tasks[y]) + sp[y];
-                    if x != y && v < sp[x] {
-                        sp[x] = v;
-                        changed = true;
-                    }
-                }
-            }
-            if !changed {
+            let Some(x) = (0..m)
+                .filter(|&x| !done[x])
+                .min_by(|&a, &b| sp[a].total_cmp(&sp[b]))
+            else {
                 break;
+            };
+            done[x] = true;
+            for y in 0..m {
+                let v = cost(tasks[y], tasks[x]) + sp[x];
+                if !done[y] && v < sp[y] {
+                    sp[y] = v;
+                }
             }
         }
         // Per task: (best, its successor's class, best over other classes).
@@ -141,12 +152,14 @@ impl Walk {
             b1: vec![0.0; n],
             incr: vec![0.0; n * stride],
             rmin: vec![0.0; n * (stride + 1)],
+            bmax: vec![0.0; n],
         };
         for (x, &t) in tasks.iter().enumerate() {
             let Some(&first) = b[x].first() else {
                 continue;
             };
             walk.b1[t] = first;
+            walk.bmax[t] = b[x].last().copied().unwrap_or(first);
             let mut lo = f64::INFINITY;
             for lvl in 1..levels {
                 // Non-negative by the induction of the module docs; the
@@ -168,8 +181,12 @@ impl Walk {
 
     /// The walk bound of a set of `n` faults of mass `mass` below `task`,
     /// from its Huffman terms: H' (`h`), sum_t r_t L_t (`wextra`) and
-    /// sum_t L_t (`sum_l`) (module docs), with a relative margin of 1e-12
-    /// for the rounding of the table's sums.
+    /// sum_t L_t (`sum_l`) (module docs), less a margin for rounding: the
+    /// L_t are sums of priors (relative error at most n eps), but H' - P -
+    /// sum L_t is a difference of sums of the mass's order, so its error,
+    /// times r_min, is up to about n eps P B_max; the margin is 8 (n + 2)
+    /// eps P B_max, and the table's own sums are covered by a relative
+    /// 1e-12.
     #[inline]
     pub(crate) fn value(
         &self,
@@ -190,7 +207,8 @@ impl Walk {
             0.0
         };
         let v = mass * self.b1[task] + rmin * (h - mass - sum_l).max(0.0) + wextra;
-        (v * (1.0 - 1e-12)).max(0.0)
+        let margin = 8.0 * (n + 2) as f64 * f64::EPSILON * mass * self.bmax[task];
+        (v * (1.0 - 1e-12) - margin).max(0.0)
     }
 }
 

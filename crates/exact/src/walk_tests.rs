@@ -86,14 +86,14 @@ fn check(b: &Renumbered<1>, sets: &[Bits<1>], label: &str) -> (usize, usize) {
                 for p in [usize::MAX, peel_of(b, &g)] {
                     let w = b.walk_bound(&g, n, p, &sw, q);
                     assert!(
-                        w <= v * (1.0 + 1e-12) + 1e-12,
+                        w <= v * (1.0 + 1e-12),
                         "{label}: set {g:?} below task {q} (peel {p}): walk {w} > exact {v}"
                     );
                 }
                 let before = b.child_lower_bound(&g, q, &info, &off, None);
                 let after = b.child_lower_bound(&g, q, &info, &sw, None);
                 assert!(
-                    after >= before && after <= v * (1.0 + 1e-12) + 1e-12,
+                    after >= before && after <= v * (1.0 + 1e-12),
                     "{label}: set {g:?} below task {q}: {before} {after} {v}"
                 );
                 if after > before * (1.0 + 1e-9) {
@@ -163,4 +163,32 @@ fn on_the_generators_plane_the_walk_bound_raises_most_child_bounds() {
         above += a;
     }
     assert!(pairs > 500 && above * 2 >= pairs, "{above} of {pairs}");
+}
+
+#[test]
+fn priors_over_thirty_orders_of_magnitude_do_not_round_the_bound_above_the_cost() {
+    // Three faults of prior 1e-30 beside 0.1, 0.2 and 0.7, moves of 0 on
+    // one chain and 1e6 elsewhere (a review's counterexample): with each
+    // L_t taken as the mass less the largest priors, the walk bound below
+    // task q came to 1.1e-10 against an exact cost of 8e-24.
+    let c = 1e6;
+    // Tasks q, v, w1, w2, s1, s2; faults e, a, b, c, x, y, z.
+    let sigs = [
+        "100000", "000010", "000001", "000000", "011000", "010000", "000100",
+    ];
+    let p = [0.0, 1e-30, 1e-30, 1e-30, 0.1, 0.2, 0.7];
+    let mut d = vec![vec![c; 7]; 7];
+    for (i, row) in d.iter_mut().enumerate() {
+        row[i] = 0.0;
+    }
+    d[1][2] = 0.0; // q -> v
+    d[2][3] = 0.0; // v -> w1
+    d[2][4] = 0.0; // v -> w2
+    for t in [2, 3, 4] {
+        d[t][0] = 0.0; // home from v, w1, w2
+    }
+    let inst = diagseq_core::instance::build::instance("spread", &sigs, &p, d).unwrap();
+    let b = Renumbered::<1>::new(&inst);
+    let (pairs, _) = check(&b, &[Bits::<1>::full(7)], "spread priors");
+    assert!(pairs >= 6, "{pairs}");
 }

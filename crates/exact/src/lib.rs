@@ -80,6 +80,25 @@
 //! threads ([`ExactConfig::threads`]) run a portfolio of two searches (the
 //! `parallel` module).
 //!
+//! Walk bound ([`Switches::walk_bound`], on; statistic `walk_raises`):
+//! the bounds above price each move of a fault's path at its task's
+//! cheapest way in, from whichever task is nearest; on tasks placed in a
+//! plane those cheapest ways in seldom chain into one path. The `walk`
+//! module keeps, per task q, the least cost B_d(q) of a walk from q
+//! through at least d more tasks and home (no task of the class before,
+//! nor of the one before that), non-decreasing in d, and prices a child
+//! below q at sum_k p_k B_{d_k}(q) over the Huffman depth profile (its
+//! terms L_t and H), the larger of that and the per-move bound (the proof
+//! in the module). No table with stationary tasks. At the default density
+//! it is the bound that matters: 40x80 (seed 1, first instance) is proven
+//! with 0.09 M states against 0.52 M, the ten seed-1 60x120 instances are
+//! all proven, in a median of 10.4 s (2 of 10 within 60 s before), and
+//! at 100x200 2 of 10 are proven and the median gap after 60 s is 6.6 %
+//! (19.8 % before; `results/bench/exact-walk.txt`). The statistic counts
+//! the record candidates' sides and the search's child bounds it raised
+//! (not the deferred cheap bounds, the shared splits of poses, nor the
+//! bounds with the cache off).
+//!
 //! Zone bound ([`Switches::zone_bound`], on): the changeovers between
 //! groups of cheap moves (instruments) that a fault's path cannot avoid,
 //! found in the durations and added to the cover floors (the `zones`
@@ -357,8 +376,10 @@ pub struct ExactStats {
     /// Candidate bounds raised by their information floor
     /// ([`Switches::info_bound`]).
     pub info_raises: u64,
-    /// Static child bounds of the search and of new records that the walk
-    /// bound raised ([`Switches::walk_bound`]).
+    /// Static child bounds of the search and sides of new records' full
+    /// candidate bounds that the walk bound raised ([`Switches::walk_bound`];
+    /// the deferred cheap bounds and the shared splits of poses are not
+    /// counted).
     pub walk_raises: u64,
     /// Root searches of the bound raising (1 without it).
     pub root_searches: u64,

@@ -183,8 +183,7 @@ pub(crate) struct Renumbered<const W: usize> {
     /// The least set size whose candidates get the greedy again from their
     /// own split (the `info` module).
     pub(crate) info_cond_min: usize,
-    /// The walk bound's table (the `walk` module; none with stationary
-    /// tasks).
+    /// The walk bound's table (the `walk` module).
     pub(crate) walk: Option<crate::walk::Walk>,
 }
 
@@ -542,13 +541,17 @@ impl<const W: usize> Renumbered<W> {
         if k * k * np <= PAIR_TABLE_MAX {
             b.pair_table = Some(b.pair_table());
         }
-        if !b.has_stationary {
+        {
             let all = Bits::<W>::full(k);
-            let tasks: Vec<usize> = (0..n)
-                .filter(|&i| {
-                    let f = all.and(&b.fails[i]);
-                    f != Bits::EMPTY && f != all
-                })
+            let splits = |i: &usize| {
+                let f = all.and(&b.fails[*i]);
+                f != Bits::EMPTY && f != all
+            };
+            let moves = |i: usize| b.pos_of[i] != STATIONARY;
+            let tasks: Vec<usize> = (0..n).filter(|i| splits(i) && moves(*i)).collect();
+            let durations: Vec<f64> = (0..n)
+                .filter(|i| splits(i) && !moves(*i))
+                .map(|i| b.cost(0, i))
                 .collect();
             let pos = |t: usize| b.pos_of[t] as usize;
             b.walk = Some(crate::walk::Walk::build(
@@ -558,6 +561,7 @@ impl<const W: usize> Renumbered<W> {
                 &b.class,
                 |a, t| b.cost(pos(a), t),
                 |a| b.ret[pos(a)],
+                &durations,
             ));
         }
         // Zones serve the cover floors only: none where those never run.

@@ -89,7 +89,8 @@
 //! nor of the one before that), non-decreasing in d, and prices a child
 //! below q at sum_k p_k B_{d_k}(q) over the Huffman depth profile (its
 //! terms L_t and H), the larger of that and the per-move bound (the proof
-//! in the module). No table with stationary tasks. At the default density
+//! in the module; stationary tasks on the path are priced at their least
+//! durations). At the default density
 //! it is the bound that matters: 40x80 (seed 1, first instance) is proven
 //! with 0.09 M states against 0.52 M, the ten seed-1 60x120 instances are
 //! all proven, in a median of 10.4 s (2 of 10 within 60 s before), and
@@ -247,7 +248,7 @@ pub struct Switches {
     /// The walk bound: a fault's moves below a task priced as one walk
     /// through the positions (the least walk of at least as many tasks,
     /// with a table over the tasks), joined to the Huffman depth terms;
-    /// instances without stationary tasks (see the `walk` module).
+    /// children below robotic tasks (see the `walk` module).
     pub walk_bound: bool,
 }
 

@@ -2,7 +2,7 @@
 //! `walk_raises`): the moves of a fault's path priced as one walk through
 //! the positions instead of each move at its task's cheapest way in.
 //!
-//! On instances without stationary tasks, a fault's path below a robotic
+//! Without stationary tasks, a fault's path below a robotic
 //! task q is a sequence of distinct tasks u_1, ..., u_d followed by the
 //! move home, each task of another split class than the one before it
 //! (tasks of one class split every set alike, so a path holds at most one
@@ -50,6 +50,21 @@
 //! (D - P) with P their mass and r_min taken over the deeper side's
 //! depths (a minimum over more increments serves both sides).
 //!
+//! Stationary tasks (a fixed duration, the robot stays where it is):
+//! dropping them from a path leaves its robotic tasks with the same moves
+//! (a stationary task does not move the robot) and the same class rules,
+//! so a path below q of d' tasks, j' of them stationary, costs at least
+//! B_{d'-j'}(q) + s_{j'}, with s_j the sum of the j least durations of the
+//! stationary tasks. Let C_d(q) = min over j <= d of B_{d-j}(q) + s_j
+//! (j at most the number of stationary tasks). Every path of d' >= d tasks
+//! costs at least C_d(q): if j' <= d, B_{d'-j'} >= B_{d-j'} (B does not
+//! decrease); if j' > d, B_{d'-j'} + s_{j'} >= B_0 + s_d. C does not
+//! decrease with d either (each term of C_{d+1} is at least one of C_d's),
+//! so the formula above holds with C in place of B; the table holds C
+//! (equal to B without stationary tasks). The walk bound prices children
+//! below robotic tasks only (below a stationary task the position is the
+//! parent's).
+//!
 //! Levels are kept up to K - 1 (or fewer when the table would take more
 //! than [`WORK`] steps; the increments beyond are then unknown, >= 0, and
 //! r_min is 0 for sets that deep), and a level where no walk exists ends
@@ -75,9 +90,10 @@ pub(crate) struct Walk {
 }
 
 impl Walk {
-    /// The table over the robotic `tasks` that split the whole set (no
-    /// stationary task), for `k` faults; `cost(a, b)`: executing b right
-    /// after a, `home(a)`: the move home from a, `class`: split classes.
+    /// The table over the robotic `tasks` that split the whole set, for
+    /// `k` faults; `cost(a, b)`: executing b right after a, `home(a)`: the
+    /// move home from a, `class`: split classes; `stationary`: the
+    /// durations of the stationary tasks that split the whole set.
     pub(crate) fn build(
         n: usize,
         k: usize,
@@ -85,6 +101,7 @@ impl Walk {
         class: &[u32],
         cost: impl Fn(usize, usize) -> f64,
         home: impl Fn(usize) -> f64,
+        stationary: &[f64],
     ) -> Walk {
         let m = tasks.len();
         let want = k.saturating_sub(1).min(WORK / (m * m).max(1)).max(1);
@@ -154,17 +171,34 @@ impl Walk {
             rmin: vec![0.0; n * (stride + 1)],
             bmax: vec![0.0; n],
         };
+        // With stationary tasks: C_d = min over j of B_{d-j} + the j
+        // cheapest stationary durations (module docs).
+        let mut sigma = vec![0.0];
+        let mut durations = stationary.to_vec();
+        durations.sort_by(f64::total_cmp);
+        for d in durations {
+            sigma.push(sigma[sigma.len() - 1] + d);
+        }
+        let mut c = vec![0.0; levels];
         for (x, &t) in tasks.iter().enumerate() {
-            let Some(&first) = b[x].first() else {
-                continue;
-            };
+            if levels == 0 {
+                break;
+            }
+            for (d, cd) in c.iter_mut().enumerate() {
+                // B_{d+1-j} for j = 0..=min(d + 1, stationary tasks).
+                let walk_of = |r: usize| if r == 0 { sp[x] } else { b[x][r - 1] };
+                *cd = (0..sigma.len().min(d + 2))
+                    .map(|j| walk_of(d + 1 - j) + sigma[j])
+                    .fold(f64::INFINITY, f64::min);
+            }
+            let first = c[0];
             walk.b1[t] = first;
-            walk.bmax[t] = b[x].last().copied().unwrap_or(first);
+            walk.bmax[t] = c[levels - 1];
             let mut lo = f64::INFINITY;
             for lvl in 1..levels {
                 // Non-negative by the induction of the module docs; the
                 // max guards the rounding of the sums.
-                let r = (b[x][lvl] - b[x][lvl - 1]).max(0.0);
+                let r = (c[lvl] - c[lvl - 1]).max(0.0);
                 walk.incr[t * stride + lvl - 1] = r;
                 lo = lo.min(r);
                 walk.rmin[t * (stride + 1) + lvl] = lo;

@@ -144,9 +144,22 @@ fn the_walk_bound_is_admissible_on_compiled_poses() {
 }
 
 #[test]
-fn there_is_no_walk_table_with_stationary_tasks() {
-    let inst = instance_with(6, 8, 3, 0.3, false, 2);
-    assert!(Renumbered::<1>::new(&inst).walk.is_none());
+fn the_walk_bound_is_admissible_with_stationary_tasks() {
+    // Software tasks on the path: a fixed duration each, the robot stays.
+    let (mut total, mut above) = (0, 0);
+    for seed in 0..32u64 {
+        let density = [0.1, 0.3, 0.5][seed as usize % 3];
+        let inst = instance_with(6, 9, seed, density, false, 1 + (seed % 3) as usize);
+        let b = Renumbered::<1>::new(&inst);
+        assert!(b.has_stationary);
+        let sets = subsets::<1>(inst.n_faults(), seed, 20);
+        let (pairs, a) = check(&b, &sets, &format!("stationary seed {seed}"));
+        total += pairs;
+        above += a;
+    }
+    assert!(total > 2000, "only {total} pairs checked");
+    // It acts there too.
+    assert!(above * 4 >= total, "raised {above} of {total}");
 }
 
 #[test]

@@ -39,6 +39,35 @@ pub(crate) fn instance_with(
     }
 }
 
+/// W(F, j) by the plain recursion (no bounds, no store but its own).
+pub(crate) fn plain_w(
+    b: &Renumbered<1>,
+    set: Bits<1>,
+    j: usize,
+    memo: &mut std::collections::HashMap<(Bits<1>, usize), f64>,
+) -> f64 {
+    if set.len() == 1 {
+        return b.p[set.first()] * b.ret(j);
+    }
+    if let Some(&v) = memo.get(&(set, j)) {
+        return v;
+    }
+    let mass = b.mass(&set);
+    let mut best = f64::INFINITY;
+    for i in 0..b.n {
+        let fs = set.and(&b.fails[i]);
+        if fs == Bits::EMPTY || fs == set {
+            continue;
+        }
+        let q = b.after(j, i);
+        let v =
+            mass * b.cost(j, i) + plain_w(b, fs, q, memo) + plain_w(b, set.and_not(&fs), q, memo);
+        best = best.min(v);
+    }
+    memo.insert((set, j), best);
+    best
+}
+
 /// Random subsets of the faults (the full set first), from a fixed LCG.
 pub(crate) fn subsets<const W: usize>(k: usize, seed: u64, count: usize) -> Vec<Bits<W>> {
     let mut x = seed.wrapping_mul(6364136223846793005).wrapping_add(1);

@@ -1,43 +1,13 @@
-//! The walk bound: never above the exact cost of a set below a task (a
-//! direct DP of the recursion in the crate docs), on sparse, dense, m = 2
+//! The walk bound: never above the exact cost of a set below a task (the
+//! plain recursion of the crate docs, memoised), on sparse, dense, m = 2
 //! and pose instances, and well above the per-move bound where the
 //! positions lie in a plane.
 
 use crate::bits::Bits;
 use crate::bounds::Renumbered;
-use crate::cover::tests::{instance_with, subsets};
+use crate::cover::tests::{instance_with, plain_w, subsets};
 use crate::Switches;
 use diagseq_core::generator::{generate, GeneratorConfig};
-use rustc_hash::FxHashMap;
-
-/// V(F, j) by the recursion alone: the cheapest task splitting F from j,
-/// then each side (one fault: home).
-fn dp(
-    b: &Renumbered<1>,
-    memo: &mut FxHashMap<(Bits<1>, usize), f64>,
-    set: Bits<1>,
-    j: usize,
-) -> f64 {
-    if set.len() == 1 {
-        return b.p[set.first()] * b.ret(j);
-    }
-    if let Some(&v) = memo.get(&(set, j)) {
-        return v;
-    }
-    let mass = b.mass(&set);
-    let mut best = f64::INFINITY;
-    for i in 0..b.n {
-        let fails = set.and(&b.fails[i]);
-        if fails == Bits::EMPTY || fails == set {
-            continue;
-        }
-        let to = b.after(j, i);
-        let v = mass * b.cost(j, i) + dp(b, memo, set.and_not(&fails), to) + dp(b, memo, fails, to);
-        best = best.min(v);
-    }
-    memo.insert((set, j), best);
-    best
-}
 
 /// The most faults any task splitting `set` puts on its smaller side.
 fn peel_of(b: &Renumbered<1>, set: &Bits<1>) -> usize {
@@ -65,7 +35,7 @@ fn check(b: &Renumbered<1>, sets: &[Bits<1>], label: &str) -> (usize, usize) {
         walk_bound: false,
         ..sw
     };
-    let mut memo = FxHashMap::default();
+    let mut memo = std::collections::HashMap::new();
     let (mut pairs, mut above) = (0, 0);
     for &parent in sets {
         let info = b.state_info(&parent, &off);
@@ -82,7 +52,7 @@ fn check(b: &Renumbered<1>, sets: &[Bits<1>], label: &str) -> (usize, usize) {
                 if n < 2 {
                     continue;
                 }
-                let v = dp(b, &mut memo, g, pos);
+                let v = plain_w(b, g, pos, &mut memo);
                 for p in [usize::MAX, peel_of(b, &g)] {
                     let w = b.walk_bound(&g, n, p, &sw, q);
                     assert!(

@@ -673,7 +673,7 @@ mod tests {
     use super::{log2_below, log2_table};
     use crate::bits::Bits;
     use crate::bounds::Renumbered;
-    use crate::cover::tests::{exact_w, instance_with, subsets};
+    use crate::cover::tests::{exact_w, instance_with, plain_w, subsets};
     use crate::engine::Engine;
     use crate::engine::TASK;
     use crate::{ExactConfig, Switches};
@@ -766,36 +766,6 @@ mod tests {
         }
         assert!(refined > 0.0, "no deferred bound was refined");
         assert!(refined < stored / 2.0, "{refined} of {stored} refined");
-    }
-
-    /// W(F, j) by the plain recursion (no bounds, no store but its own).
-    fn plain_w(
-        b: &Renumbered<1>,
-        set: Bits<1>,
-        j: usize,
-        memo: &mut std::collections::HashMap<(Bits<1>, usize), f64>,
-    ) -> f64 {
-        if set.len() == 1 {
-            return b.p[set.first()] * b.ret(j);
-        }
-        if let Some(&v) = memo.get(&(set, j)) {
-            return v;
-        }
-        let mass = b.mass(&set);
-        let mut best = f64::INFINITY;
-        for i in 0..b.n {
-            let fs = set.and(&b.fails[i]);
-            if fs == Bits::EMPTY || fs == set {
-                continue;
-            }
-            let q = b.after(j, i);
-            let v = mass * b.cost(j, i)
-                + plain_w(b, fs, q, memo)
-                + plain_w(b, set.and_not(&fs), q, memo);
-            best = best.min(v);
-        }
-        memo.insert((set, j), best);
-        best
     }
 
     /// The similarity bound (the `similar` module) never raises a

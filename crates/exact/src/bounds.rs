@@ -740,10 +740,8 @@ impl<const W: usize> Renumbered<W> {
         incr: &[f64],
         peel: usize,
     ) -> (f64, f64, f64) {
-        if n == 3 {
-            return self.huffman3(set);
-        }
-        self.queues_of_len(set, n, incr, peel)
+        let t = self.terms_of_len(set, n, incr, peel, &[]);
+        (t.mass, t.h, t.extra)
     }
 
     /// [`Renumbered::huffman_of_len`] with the walk increments `walk`.
@@ -774,17 +772,13 @@ impl<const W: usize> Renumbered<W> {
     /// [`Renumbered::huffman`] by the two-queue merge, any set.
     #[cfg(test)]
     fn huffman_queues(&self, set: &Bits<W>, incr: &[f64], peel: usize) -> (f64, f64, f64) {
-        self.queues_of_len(set, set.len() as usize, incr, peel)
-    }
-
-    /// The two-queue merge of a set of `n` faults; the mass is summed while
-    /// the queue is filled (ascending, as before).
-    fn queues_of_len(&self, set: &Bits<W>, n: usize, incr: &[f64], peel: usize) -> (f64, f64, f64) {
-        let t = self.queues_walk(set, n, incr, peel, &[]);
+        let t = self.queues_walk(set, set.len() as usize, incr, peel, &[]);
         (t.mass, t.h, t.extra)
     }
 
-    /// [`Renumbered::queues_of_len`] with the walk increments `walk`.
+    /// The two-queue merge of a set of `n` faults, with the walk
+    /// increments `walk`; the mass is summed while the queue is filled
+    /// (ascending, as before).
     #[inline]
     fn queues_walk(
         &self,
@@ -1109,21 +1103,14 @@ impl<const W: usize> Renumbered<W> {
             let m = self.mass(set);
             return (m, m, 0.0, 0.0);
         }
-        match &self.walk {
-            Some(w) if sw.walk_bound => {
-                let t = self.terms_of_len(set, n, incr, peel, w.incr(task));
-                let v = w.value(task, n, t.mass, t.h, t.wextra, t.sum_l);
-                (t.mass, t.h, t.extra, v)
-            }
-            _ => {
-                let (mass, h, extra) = self.huffman_of_len(set, n, incr, peel);
-                (mass, h, extra, 0.0)
-            }
-        }
+        let walk = self.walk.as_ref().filter(|_| sw.walk_bound);
+        let t = self.terms_of_len(set, n, incr, peel, walk.map_or(&[][..], |w| w.incr(task)));
+        let v = walk.map_or(0.0, |w| w.value(task, n, t.mass, t.h, t.wextra, t.sum_l));
+        (t.mass, t.h, t.extra, v)
     }
 
     /// The walk bound of a set of `n` faults below robotic task `task`
-    /// alone (its own Huffman pass; 0 where it does not run).
+    /// alone (without the per-move depth terms; 0 where it does not run).
     pub(crate) fn walk_bound(
         &self,
         set: &Bits<W>,
@@ -1132,13 +1119,7 @@ impl<const W: usize> Renumbered<W> {
         sw: &Switches,
         task: usize,
     ) -> f64 {
-        match &self.walk {
-            Some(w) if sw.walk_bound && sw.huffman_bound => {
-                let t = self.terms_of_len(set, n, &[], peel, w.incr(task));
-                w.value(task, n, t.mass, t.h, t.wextra, t.sum_l)
-            }
-            _ => 0.0,
-        }
+        self.child_terms_of_len(set, n, &[], peel, sw, task).3
     }
 
     /// The walk bound of a side of `n` faults of mass `mass` below robotic

@@ -179,11 +179,11 @@ impl Walk {
         for d in durations {
             sigma.push(sigma[sigma.len() - 1] + d);
         }
+        if levels == 0 {
+            return walk;
+        }
         let mut c = vec![0.0; levels];
         for (x, &t) in tasks.iter().enumerate() {
-            if levels == 0 {
-                break;
-            }
             for (d, cd) in c.iter_mut().enumerate() {
                 // B_{d+1-j} for j = 0..=min(d + 1, stationary tasks).
                 let walk_of = |r: usize| if r == 0 { sp[x] } else { b[x][r - 1] };

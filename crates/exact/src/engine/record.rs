@@ -342,6 +342,13 @@ impl<const W: usize> Engine<'_, W> {
         let (mass, h, extra, walk) = b.child_terms_of_len(g, n, &info.incr, info.peel, &self.sw, i);
         let m = *moves.get_or_insert_with(|| b.child_moves(i, info, None));
         let v = crate::bounds::combine(mass, h, extra, m.0, m.1, info.arr);
+        self.walk_raised(v, walk)
+    }
+
+    /// The larger of a child's per-move bound `v` and its walk bound,
+    /// counted when the walk is larger (statistic `walk_raises`).
+    #[inline]
+    fn walk_raised(&mut self, v: f64, walk: f64) -> f64 {
         if walk > v {
             self.counters.walk_raises += 1;
             return walk;
@@ -493,17 +500,15 @@ impl<const W: usize> Engine<'_, W> {
         } else {
             parent.ret
         };
-        if b.stationary(i) {
+        // Below a stationary task the child stays at `pos`: no walk.
+        let (mass, h, extra, walk) = if b.stationary(i) {
             let (mass, h, extra) = b.child_depth_of_len(set, n, &[], parent.peel(), &self.sw);
-            return crate::bounds::combine(mass, h, extra, first, ret, parent.arr);
-        }
-        let (mass, h, extra, walk) = b.child_terms_of_len(set, n, &[], parent.peel(), &self.sw, i);
+            (mass, h, extra, 0.0)
+        } else {
+            b.child_terms_of_len(set, n, &[], parent.peel(), &self.sw, i)
+        };
         let v = crate::bounds::combine(mass, h, extra, first, ret, parent.arr);
-        if walk > v {
-            self.counters.walk_raises += 1;
-            return walk;
-        }
-        v
+        self.walk_raised(v, walk)
     }
 
     /// min over the stored candidates of P(F) `t[j][i]` + C(F, i), if stored.

@@ -23,6 +23,7 @@
 
 mod record;
 mod root;
+mod splice;
 
 #[cfg(test)]
 pub(crate) use record::plogp_of;

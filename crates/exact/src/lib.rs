@@ -138,6 +138,14 @@
 //! 40x80, density 0.1 (seed 9), 31 % (58 % without)
 //! (`results/bench/exact-sparse.txt`).
 //!
+//! Mended incumbent (statistic `spliced_subtrees`): a search stopped by a
+//! limit returns the incumbent with every subtree that the store proves
+//! dearer than one of its exact candidates replaced by that candidate's
+//! tree, bottom-up, so never dearer than the incumbent, and checked by the
+//! evaluator (the `engine::splice` module); the best root candidate proven
+//! exact still wins if cheaper. At 100x200 (seed 1, instance 7, 60 s) the
+//! local-search tree's 10.1541 becomes 10.1167.
+//!
 //! Statistics: [`ExactStats`], flattened into
 //! [`diagseq_core::Outcome::stats`]. The reported value is the search's own
 //! (the DP value of the rebuilt tree), so [`diagseq_core::Outcome::verify`]
@@ -392,6 +400,10 @@ pub struct ExactStats {
     pub store_bytes: u64,
     /// The incumbent's value, when one was given.
     pub incumbent_value: Option<f64>,
+    /// Subtrees of the incumbent that the store's exact candidates
+    /// replaced when the search stopped early (the module
+    /// `engine::splice`; 0 when the mended tree was not kept).
+    pub spliced_subtrees: u64,
 }
 
 /// The largest K the solver takes: its fault sets have fixed widths, the
@@ -516,7 +528,7 @@ fn run<const W: usize>(
     let first = eng.solve(all, 0, budget, 0);
     let answer = store::resume(&mut eng, all, budget, keep, &mut evictor, first);
     let (value, exact) = (answer.value(), answer.is_exact());
-    let stats = stats_of(&eng, &evictor);
+    let mut stats = stats_of(&eng, &evictor);
     // The value reported is the search's own (the DP value, or the
     // incumbent's): `Outcome::verify` compares it with the evaluator's.
     let (tree, tree_value, lower_bound, status) = if exact && eng.abort.is_none() {
@@ -532,7 +544,13 @@ fn run<const W: usize>(
             }
         }
     } else {
-        stopped_early(inst, &mut eng, all, incumbent)
+        let (t, v, lb, status, spliced) = stopped_early(inst, &mut eng, all, incumbent);
+        stats.spliced_subtrees = spliced;
+        if spliced > 0 {
+            // The trace's last point shows the mended tree's value.
+            eng.incumbent_value = Some(v);
+        }
+        (t, v, lb, status)
     };
     eng.mark(lower_bound);
     trace_out.clear();
@@ -569,6 +587,7 @@ fn stats_of<const W: usize>(eng: &Engine<'_, W>, evictor: &store::Evictor) -> Ex
         sets_evicted: evictor.sets_dropped,
         store_bytes: eng.store_bytes() as u64,
         incumbent_value: eng.incumbent_value,
+        spliced_subtrees: 0,
     }
 }
 
@@ -592,22 +611,34 @@ fn value_of(inst: &Instance, t: &PolicyTree) -> f64 {
         .unwrap_or(f64::INFINITY)
 }
 
-/// After a limit or an interrupt: the best of the incumbent and the best
-/// root candidate proven exact, else a tree chosen by the bounds; the
-/// global bound is the least recorded cost over the root's candidates.
+/// After a limit or an interrupt: the best of the incumbent (mended by
+/// the store, with the number of subtrees replaced) and the best root
+/// candidate proven exact, else a tree chosen by the bounds; the global
+/// bound is the least recorded cost over the root's candidates.
 fn stopped_early<const W: usize>(
     inst: &Instance,
     eng: &mut Engine<'_, W>,
     all: Bits<W>,
     incumbent: Option<(PolicyTree, f64)>,
-) -> (PolicyTree, f64, f64, Status) {
+) -> (PolicyTree, f64, f64, Status, u64) {
     let lb = eng.root_bound(all);
     let mut best = incumbent;
+    // The incumbent mended by the store's exact candidates (the module
+    // `engine::splice`), checked by the evaluator.
+    let mut spliced = 0;
+    if let Some((t, _, n)) = best.as_ref().and_then(|(t, _)| eng.splice(t, all)) {
+        let v = value_of(inst, &t);
+        if best.as_ref().is_none_or(|b| v < b.1) {
+            best = Some((t, v));
+            spliced = n;
+        }
+    }
     if let Some((v, task)) = eng.root_best(all) {
         if best.as_ref().is_none_or(|b| v < b.1) {
             let mut tb = PolicyTree::builder();
             let root = eng.build_with(all, 0, task, &mut tb);
             best = Some((tb.finish(root), v));
+            spliced = 0;
         }
     }
     let (t, v) = best.unwrap_or_else(|| {
@@ -621,5 +652,5 @@ fn stopped_early<const W: usize>(
         _ => Status::TimeLimit,
     };
     let lb = if lb.is_finite() { lb.min(v) } else { 0.0 };
-    (t, v, lb, status)
+    (t, v, lb, status, spliced)
 }

@@ -1,0 +1,229 @@
+//! The incumbent mended by the store, when a search stops early.
+//!
+//! A search stopped by a limit leaves the incumbent (the local search's
+//! tree) and a store in which many sets have candidates proven exact:
+//! below a task i, C(F, i) is exact when both children were solved. The
+//! incumbent's subtree below a vertex (F, j) costs what the evaluator says
+//! of it; if the store holds an exact candidate i of F with P(F) t[j][i] +
+//! C(F, i) below that cost, the store's tree for that candidate (rebuilt
+//! as the optimal tree is, from exact knowledge only) replaces it. Taken
+//! bottom-up, every vertex's own cost is its children's mended costs plus
+//! its move, so the mended tree is never dearer than the incumbent: its
+//! value is the sum of the kept moves and the replaced subtrees' exact
+//! costs. The value is checked by the evaluator like every returned tree.
+//!
+//! Measured at the limit of 60 s on 100x200 (seed 1, instance 7): the
+//! local-search tree's 10.1541 becomes 10.1167, 0.37 % lower.
+
+use super::{Engine, TASK};
+use crate::bits::Bits;
+use diagseq_core::{PolicyTree, TreeBuilder, Vertex, VertexId};
+use rustc_hash::FxHashMap;
+
+/// A replaced subtree must be cheaper by this relative margin (rounding
+/// in the sums must not swap equal subtrees).
+const MARGIN: f64 = 1e-12;
+
+impl<const W: usize> Engine<'_, W> {
+    /// `tree` (a tree for the whole set `all`) with every subtree that the
+    /// store proves dearer than one of its exact candidates replaced, and
+    /// its value and the number of replaced subtrees; None when nothing is
+    /// replaced or the tree does not fit the instance.
+    pub fn splice(&mut self, tree: &PolicyTree, all: Bits<W>) -> Option<(PolicyTree, f64, u64)> {
+        let mut swaps = FxHashMap::default();
+        let v = self.mended_cost(tree, tree.root(), all, 0, &mut swaps)?;
+        if swaps.is_empty() {
+            return None;
+        }
+        let mut tb = PolicyTree::builder();
+        let root = self.mended_build(tree, tree.root(), all, 0, &swaps, &mut tb);
+        Some((tb.finish(root), v, swaps.len() as u64))
+    }
+
+    /// The mended cost of the subtree at vertex `v`, reached with the set
+    /// `set` at position j; the vertices whose subtree the store's
+    /// candidate replaces go into `swaps` (with the candidate's task).
+    fn mended_cost(
+        &mut self,
+        tree: &PolicyTree,
+        v: VertexId,
+        set: Bits<W>,
+        j: usize,
+        swaps: &mut FxHashMap<VertexId, usize>,
+    ) -> Option<f64> {
+        let (task, pass, fail) = match *tree.get(v)? {
+            Vertex::Leaf { .. } => {
+                return (set.len() == 1).then(|| self.b.p[set.first()] * self.b.ret(j));
+            }
+            Vertex::Test { task, pass, fail } => (task, pass, fail),
+        };
+        if set.len() < 2 || task >= self.b.n {
+            return None;
+        }
+        let fails = &self.b.fails[task];
+        let (ps, fs) = (set.and_not(fails), set.and(fails));
+        if ps.len() == 0 || fs.len() == 0 {
+            return None;
+        }
+        let to = self.b.after(j, task);
+        let vp = self.mended_cost(tree, pass, ps, to, swaps)?;
+        let vf = self.mended_cost(tree, fail, fs, to, swaps)?;
+        let mut mass = 0.0;
+        set.for_each(|k| mass += self.b.p[k]);
+        let own = mass * self.b.cost(j, task) + (vp + vf);
+        let proven = if set.len() == 2 {
+            let (value, t) = self.b.pair(&set, j);
+            Some((value, t as usize))
+        } else {
+            self.cheapest_exact(&set, j)
+        };
+        match proven {
+            Some((value, t)) if t != task && value < own * (1.0 - MARGIN) => {
+                swaps.insert(v, t);
+                Some(value)
+            }
+            _ => Some(own),
+        }
+    }
+
+    /// The cheapest candidate of (set, j) whose cost is exact, proven
+    /// optimal or not: (P(F) t[j][i] + C(F, i), i).
+    fn cheapest_exact(&self, set: &Bits<W>, j: usize) -> Option<(f64, usize)> {
+        let r = self.memo.get(set)?;
+        let mut best: Option<(f64, usize)> = None;
+        for c in r.off as usize..r.off as usize + r.len as usize {
+            let (known, exact) = self.known(set, j, c);
+            if !exact {
+                continue;
+            }
+            let i = (self.cand_task[c] & TASK) as usize;
+            let v = r.mass * self.b.cost(j, i) + known;
+            if best.is_none_or(|(bv, bi)| v < bv || (v == bv && i < bi)) {
+                best = Some((v, i));
+            }
+        }
+        best
+    }
+
+    /// The mended tree below vertex `v` (see [`Engine::mended_cost`]).
+    fn mended_build(
+        &mut self,
+        tree: &PolicyTree,
+        v: VertexId,
+        set: Bits<W>,
+        j: usize,
+        swaps: &FxHashMap<VertexId, usize>,
+        tb: &mut TreeBuilder,
+    ) -> VertexId {
+        if let Some(&t) = swaps.get(&v) {
+            return self.build_with(set, j, t, tb);
+        }
+        match tree.get(v) {
+            Some(&Vertex::Test { task, pass, fail }) => {
+                let fails = &self.b.fails[task];
+                let (ps, fs) = (set.and_not(fails), set.and(fails));
+                let to = self.b.after(j, task);
+                let p = self.mended_build(tree, pass, ps, to, swaps, tb);
+                let f = self.mended_build(tree, fail, fs, to, swaps, tb);
+                tb.test(task, p, f)
+            }
+            // A leaf (mended_cost checked that its set is one fault).
+            _ => tb.leaf(self.b.to_orig[set.first()]),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bounds::Renumbered;
+    use crate::ExactConfig;
+    use diagseq_core::generator::{generate, GeneratorConfig};
+    use diagseq_core::{evaluate, Instance};
+
+    /// A valid but poor tree: at each vertex the splitting task of the
+    /// largest index.
+    fn last_task_tree(inst: &Instance) -> PolicyTree {
+        fn below(inst: &Instance, faults: Vec<usize>, tb: &mut TreeBuilder) -> VertexId {
+            if faults.len() == 1 {
+                return tb.leaf(faults[0]);
+            }
+            let fails = |k: usize, t: usize| inst.faults()[k].signature[t];
+            let t = (0..inst.n_tasks())
+                .rev()
+                .find(|&t| {
+                    let f = faults.iter().filter(|&&k| fails(k, t)).count();
+                    f > 0 && f < faults.len()
+                })
+                .expect("distinct signatures");
+            let (f, p): (Vec<usize>, Vec<usize>) = faults.iter().partition(|&&k| fails(k, t));
+            let pv = below(inst, p, tb);
+            let fv = below(inst, f, tb);
+            tb.test(t, pv, fv)
+        }
+        let mut tb = PolicyTree::builder();
+        let root = below(inst, (0..inst.n_faults()).collect(), &mut tb);
+        tb.finish(root)
+    }
+
+    #[test]
+    fn the_mended_tree_is_priced_right_never_dearer_and_optimal_after_a_proof() {
+        let (mut mended, mut cases) = (0, 0);
+        for seed in 0..40u64 {
+            for density in [0.1, 0.3] {
+                let mut g = GeneratorConfig::new(8, 14, seed);
+                g.fail_density = density;
+                let inst = generate(&g, 1).unwrap();
+                let b = Renumbered::<1>::new(&inst);
+                let all = Bits::<1>::full(inst.n_faults());
+                let cfg = ExactConfig::default();
+                let mut full = Engine::<1>::new(&b, &cfg, std::time::Instant::now(), all);
+                let opt = full.solve(all, 0, f64::INFINITY, 0).value();
+                let heuristic = |o: diagseq_core::Outcome| o.tree.expect("a tree");
+                let incumbents = [
+                    last_task_tree(&inst),
+                    heuristic(diagseq_search::epc(&inst)),
+                    heuristic(diagseq_search::ls(&inst, Default::default())),
+                    full.tree(all),
+                ];
+                for inc in &incumbents {
+                    let inc_v = evaluate(&inst, inc).unwrap().expected_duration;
+                    // A store from a search stopped below the optimum (part
+                    // of it exact, the root not), then a proof's.
+                    let mut eng = Engine::<1>::new(&b, &cfg, std::time::Instant::now(), all);
+                    for budget in [opt * 0.97, f64::INFINITY] {
+                        eng.solve(all, 0, budget, 0);
+                        let Some((t, v, n)) = eng.splice(inc, all) else {
+                            continue;
+                        };
+                        cases += 1;
+                        assert!(n > 0);
+                        let e = evaluate(&inst, &t).unwrap().expected_duration;
+                        assert!(
+                            (e - v).abs() <= 1e-9 * e,
+                            "seed {seed}: claimed {v}, evaluated {e}"
+                        );
+                        assert!(
+                            e < inc_v,
+                            "seed {seed}: {e} not below the incumbent's {inc_v}"
+                        );
+                        assert!(
+                            e >= opt * (1.0 - 1e-9),
+                            "seed {seed}: {e} below the optimum {opt}"
+                        );
+                        if budget.is_infinite() {
+                            // After a proof the root's exact candidate replaces all.
+                            assert!((e - opt).abs() <= 1e-9 * opt, "seed {seed}: {e} vs {opt}");
+                        } else {
+                            mended += 1;
+                        }
+                    }
+                }
+            }
+        }
+        assert!(
+            cases >= 250 && mended >= 100,
+            "{cases} cases, {mended} from a partial store"
+        );
+    }
+}

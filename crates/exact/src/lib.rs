@@ -70,8 +70,8 @@
 //! Every technique is a switch ([`Switches`]): turning one off may change
 //! the time, never the optimum (the tests check every combination). Under a
 //! time or memory limit the solver returns its best tree (the caller's
-//! incumbent, a tree completed at the root, or a tree chosen greedily by the
-//! bounds) and a valid global lower bound: the least recorded cost over the
+//! incumbent mended by the store, a tree completed at the root, or a tree
+//! chosen greedily by the bounds) and a valid global lower bound: the least recorded cost over the
 //! root's candidates. The memory limit caps the store's allocated bytes,
 //! counting the moment a growing table holds its old and new allocation.
 //! Under a time limit the store evicts at its limit instead of stopping
@@ -138,8 +138,9 @@
 //! 40x80, density 0.1 (seed 9), 31 % (58 % without)
 //! (`results/bench/exact-sparse.txt`).
 //!
-//! Mended incumbent (statistic `spliced_subtrees`): a search stopped by a
-//! limit returns the incumbent with every subtree that the store proves
+//! Mended incumbent (statistic `spliced_subtrees`): a search stopped early
+//! (a time or memory limit, an interrupt; not the uncertain-outcome
+//! solver's) returns the incumbent with every subtree that the store proves
 //! dearer than one of its exact candidates replaced by that candidate's
 //! tree, bottom-up, so never dearer than the incumbent, and checked by the
 //! evaluator (the `engine::splice` module); the best root candidate proven
@@ -149,7 +150,8 @@
 //! Statistics: [`ExactStats`], flattened into
 //! [`diagseq_core::Outcome::stats`]. The reported value is the search's own
 //! (the DP value of the rebuilt tree), so [`diagseq_core::Outcome::verify`]
-//! is a real check of the rebuilt tree. [`ExactConfig::control`] carries the
+//! is a real check of the rebuilt tree; a mended incumbent's is the
+//! evaluator's. [`ExactConfig::control`] carries the
 //! deadline (checked every 256 expanded states), an interrupt flag (status
 //! `interrupted`) and a progress sink called about every second.
 //!
@@ -530,7 +532,8 @@ fn run<const W: usize>(
     let (value, exact) = (answer.value(), answer.is_exact());
     let mut stats = stats_of(&eng, &evictor);
     // The value reported is the search's own (the DP value, or the
-    // incumbent's): `Outcome::verify` compares it with the evaluator's.
+    // incumbent's; a mended incumbent's is the evaluator's):
+    // `Outcome::verify` compares it with the evaluator's.
     let (tree, tree_value, lower_bound, status) = if exact && eng.abort.is_none() {
         (eng.tree(all), value, value, Status::Optimal)
     } else if eng.abort.is_none() {

@@ -9,8 +9,9 @@
 //! (both are valid, so their maximum is). The memory limit is split
 //! between the two stores. The trace merges both: at each point the best
 //! tree and the largest bound known by then. Only thread A reports
-//! progress. Statistics are thread A's, with `threads` and `winner` (0: A,
-//! 1: B, the thread whose tree is returned).
+//! progress. Statistics are thread A's (but `spliced_subtrees`, the
+//! winner's), with `threads` and `winner` (0: A, 1: B, the thread whose
+//! tree is returned).
 
 use crate::{solve_traced, ExactConfig, TracePoint};
 use diagseq_core::{Instance, Outcome, Status};
@@ -87,6 +88,10 @@ fn merge(a: Outcome, b: Outcome, interrupted: bool) -> Outcome {
     let time_s = a.time_s.max(b.time_s);
     let mut stats = a.stats.clone();
     let (mut out, winner) = if better_b { (b, 1.0) } else { (a, 0.0) };
+    // Whether the returned tree is a mended incumbent is the winner's.
+    if let Some(&n) = out.stats.get("spliced_subtrees") {
+        stats.insert("spliced_subtrees".into(), n);
+    }
     if let Some(v) = out.value {
         out.lower_bound = Some(if status == Status::Optimal {
             v

@@ -36,8 +36,10 @@ impl<const W: usize> Engine<'_, W> {
             return None;
         }
         let mut tb = PolicyTree::builder();
-        let root = self.mended_build(tree, tree.root(), all, 0, &swaps, &mut tb);
-        Some((tb.finish(root), v, swaps.len() as u64))
+        // Swaps below a swapped vertex are not reached: count those made.
+        let mut made = 0;
+        let root = self.mended_build(tree, tree.root(), all, 0, &swaps, &mut tb, &mut made);
+        Some((tb.finish(root), v, made))
     }
 
     /// The mended cost of the subtree at vertex `v`, reached with the set
@@ -105,7 +107,9 @@ impl<const W: usize> Engine<'_, W> {
         best
     }
 
-    /// The mended tree below vertex `v` (see [`Engine::mended_cost`]).
+    /// The mended tree below vertex `v` (see [`Engine::mended_cost`]),
+    /// counting the swaps made in `made`.
+    #[allow(clippy::too_many_arguments)]
     fn mended_build(
         &mut self,
         tree: &PolicyTree,
@@ -114,21 +118,60 @@ impl<const W: usize> Engine<'_, W> {
         j: usize,
         swaps: &FxHashMap<VertexId, usize>,
         tb: &mut TreeBuilder,
+        made: &mut u64,
     ) -> VertexId {
         if let Some(&t) = swaps.get(&v) {
-            return self.build_with(set, j, t, tb);
+            *made += 1;
+            return self.exact_build_with(set, j, t, tb);
         }
         match tree.get(v) {
             Some(&Vertex::Test { task, pass, fail }) => {
                 let fails = &self.b.fails[task];
                 let (ps, fs) = (set.and_not(fails), set.and(fails));
                 let to = self.b.after(j, task);
-                let p = self.mended_build(tree, pass, ps, to, swaps, tb);
-                let f = self.mended_build(tree, fail, fs, to, swaps, tb);
+                let p = self.mended_build(tree, pass, ps, to, swaps, tb, made);
+                let f = self.mended_build(tree, fail, fs, to, swaps, tb, made);
                 tb.test(task, p, f)
             }
             // A leaf (mended_cost checked that its set is one fault).
             _ => tb.leaf(self.b.to_orig[set.first()]),
+        }
+    }
+
+    /// The store's tree below (set, j) that runs `task` first and then, at
+    /// every set, its cheapest exact candidate (the closed form for two
+    /// faults): C(F, task) exact means both children were solved exactly,
+    /// so each holds an exact candidate of the value C was summed from
+    /// (the rebuild by least key could follow a bound that rounding put
+    /// a unit below it). A set without one, which no proof leaves, falls
+    /// back to [`Engine::build`]; the evaluator prices the tree anyway.
+    fn exact_build_with(
+        &mut self,
+        set: Bits<W>,
+        j: usize,
+        task: usize,
+        tb: &mut TreeBuilder,
+    ) -> VertexId {
+        let fails = &self.b.fails[task];
+        let (ps, fs) = (set.and_not(fails), set.and(fails));
+        let to = self.b.after(j, task);
+        let p = self.exact_build(ps, to, tb);
+        let f = self.exact_build(fs, to, tb);
+        tb.test(task, p, f)
+    }
+
+    /// [`Engine::exact_build_with`] of the set's cheapest exact candidate.
+    fn exact_build(&mut self, set: Bits<W>, j: usize, tb: &mut TreeBuilder) -> VertexId {
+        match set.len() {
+            1 => tb.leaf(self.b.to_orig[set.first()]),
+            2 => {
+                let task = self.b.pair(&set, j).1 as usize;
+                self.exact_build_with(set, j, task, tb)
+            }
+            _ => match self.cheapest_exact(&set, j) {
+                Some((_, task)) => self.exact_build_with(set, j, task, tb),
+                None => self.build(set, j, tb),
+            },
         }
     }
 }
@@ -173,6 +216,9 @@ mod tests {
             for density in [0.1, 0.3] {
                 let mut g = GeneratorConfig::new(8, 14, seed);
                 g.fail_density = density;
+                // Every fourth with two software tasks (they keep the
+                // robot where it was).
+                g.stationary = if seed % 4 == 3 { 2 } else { 0 };
                 let inst = generate(&g, 1).unwrap();
                 let b = Renumbered::<1>::new(&inst);
                 let all = Bits::<1>::full(inst.n_faults());
@@ -198,6 +244,7 @@ mod tests {
                         };
                         cases += 1;
                         assert!(n > 0);
+                        assert_ne!(t, *inc, "seed {seed}: {n} swaps, the same tree");
                         let e = evaluate(&inst, &t).unwrap().expected_duration;
                         assert!(
                             (e - v).abs() <= 1e-9 * e,
@@ -225,5 +272,36 @@ mod tests {
             cases >= 250 && mended >= 100,
             "{cases} cases, {mended} from a partial store"
         );
+    }
+
+    #[test]
+    fn a_search_stopped_by_its_memory_limit_returns_the_mended_local_search_tree() {
+        let mut spliced = 0;
+        // The CLI's `generate -n 50 -k 100 -s 1 -c 4`: 16 MiB stop each
+        // search before its proof.
+        for seed in 1..=4usize {
+            let inst = generate(&GeneratorConfig::new(50, 100, 1), seed).unwrap();
+            let ls = diagseq_search::ls(&inst, Default::default());
+            let ls_v = ls.value.unwrap();
+            let cfg = ExactConfig {
+                incumbent: ls.tree,
+                memory_limit_bytes: Some(16 << 20),
+                ..Default::default()
+            };
+            let mut out = crate::solve(&inst, &cfg);
+            assert_eq!(out.status, diagseq_core::Status::MemoryLimit, "seed {seed}");
+            out.verify(&inst, 1e-9).unwrap();
+            let v = out.value.unwrap();
+            let n = out.stats["spliced_subtrees"];
+            assert!(
+                v <= ls_v * (1.0 + 1e-12),
+                "seed {seed}: {v} above the local search's {ls_v}"
+            );
+            if n > 0.0 {
+                assert!(v < ls_v, "seed {seed}: {n} swaps and no gain");
+                spliced += 1;
+            }
+        }
+        assert!(spliced >= 3, "{spliced} of 4 mended");
     }
 }

@@ -220,6 +220,11 @@ pub(crate) struct Engine<'a, const W: usize> {
     next_report: Instant,
     /// The incumbent's value, for progress lines.
     pub incumbent_value: Option<f64>,
+    /// The incumbent's tree, mended by the store at each trace point and
+    /// progress line (the `splice` module).
+    pub incumbent_tree: Option<diagseq_core::PolicyTree>,
+    /// The cheapest mended incumbent so far: (tree, value, swaps made).
+    pub mended: Option<(diagseq_core::PolicyTree, f64, u64)>,
     /// The root set, for the global bound in progress lines.
     root: Bits<W>,
     max_bytes: f64,
@@ -284,6 +289,8 @@ impl<'a, const W: usize> Engine<'a, W> {
             start,
             next_report: start + PROGRESS_INTERVAL,
             incumbent_value: None,
+            incumbent_tree: None,
+            mended: None,
             root,
             max_bytes: cfg
                 .memory_limit_bytes
@@ -375,16 +382,18 @@ impl<'a, const W: usize> Engine<'a, W> {
             }
             if self.control.progress.is_some() && now >= self.next_report {
                 self.next_report = now + PROGRESS_INTERVAL;
+                self.mend();
                 self.control.report(&self.progress(now));
             }
         }
         false
     }
 
-    /// The search's state now: the best tree's value (the incumbent's or a
-    /// root candidate proven since), the global bound, the store's size.
+    /// The search's state now: the best tree's value (the incumbent's,
+    /// mended or not, or a root candidate proven since), the global bound,
+    /// the store's size.
     fn progress(&self, now: Instant) -> Progress {
-        let incumbent = self.best_known();
+        let incumbent = self.best_shown();
         let prev = self.trace.last().map_or(0.0, |t| t.bound);
         let bound = self.root_bound(self.root).max(prev);
         Progress {

@@ -144,8 +144,11 @@
 //! dearer than one of its exact candidates replaced by that candidate's
 //! tree, bottom-up, so never dearer than the incumbent, and checked by the
 //! evaluator (the `engine::splice` module); the best root candidate proven
-//! exact still wins if cheaper. At 100x200 (seed 1, instance 7, 60 s) the
-//! local-search tree's 10.1541 becomes 10.1167.
+//! exact still wins if cheaper. The trace and the progress lines show the
+//! mended incumbent's value as it falls. On the ten seed-1 100x200
+//! instances at 60 s, side by side with the solver before it, the returned
+//! tree is cheaper on 5 (by 0.03-0.45 %), the median gap 6.67 % against
+//! 6.89 % (`results/bench/exact-mended.txt`).
 //!
 //! Statistics: [`ExactStats`], flattened into
 //! [`diagseq_core::Outcome::stats`]. The reported value is the search's own
@@ -512,6 +515,7 @@ fn run<const W: usize>(
                 .map(|e| (t.clone(), e.expected_duration))
         });
     eng.incumbent_value = incumbent.as_ref().map(|(_, v)| *v);
+    eng.incumbent_tree = incumbent.as_ref().map(|(t, _)| t.clone());
     let budget = incumbent
         .as_ref()
         .map_or(f64::INFINITY, |(_, v)| budget_above(*v));
@@ -549,10 +553,10 @@ fn run<const W: usize>(
     } else {
         let (t, v, lb, status, spliced) = stopped_early(inst, &mut eng, all, incumbent);
         stats.spliced_subtrees = spliced;
-        if spliced > 0 {
-            // The trace's last point shows the mended tree's value.
-            eng.incumbent_value = Some(v);
-        }
+        // The trace's last point shows the returned tree's value.
+        eng.incumbent_tree = None;
+        eng.mended = None;
+        eng.incumbent_value = Some(v);
         (t, v, lb, status)
     };
     eng.mark(lower_bound);
@@ -629,7 +633,8 @@ fn stopped_early<const W: usize>(
     // The incumbent mended by the store's exact candidates (the module
     // `engine::splice`), checked by the evaluator.
     let mut spliced = 0;
-    if let Some((t, _, n)) = best.as_ref().and_then(|(t, _)| eng.splice(t, all)) {
+    eng.mend();
+    if let Some((t, _, n)) = eng.mended.take() {
         let v = value_of(inst, &t);
         if best.as_ref().is_none_or(|b| v < b.1) {
             best = Some((t, v));

@@ -16,11 +16,41 @@ impl<const W: usize> Engine<'_, W> {
         }
     }
 
+    /// The best value of a tree known now, for the trace and progress
+    /// lines: [`Engine::best_known`] or the mended incumbent's (which the
+    /// bound raising does not aim at: its steps stay as they were).
+    pub fn best_shown(&self) -> Option<f64> {
+        let mended = self.mended.as_ref().map(|m| m.1);
+        match (self.best_known(), mended) {
+            (Some(a), Some(b)) => Some(a.min(b)),
+            (a, b) => a.or(b),
+        }
+    }
+
+    /// Mends the incumbent by the store now, keeping the cheapest mended
+    /// tree so far (an eviction may drop what proved a swap).
+    pub fn mend(&mut self) {
+        let Some(tree) = self.incumbent_tree.take() else {
+            return;
+        };
+        if let Some(m) = self.splice(&tree, self.root) {
+            let best = self
+                .mended
+                .as_ref()
+                .map_or(self.incumbent_value, |b| Some(b.1));
+            if best.is_none_or(|b| m.1 < b) {
+                self.mended = Some(m);
+            }
+        }
+        self.incumbent_tree = Some(tree);
+    }
+
     /// Adds a trace point with the bound `lb` (kept monotone: never below
     /// the previous point's).
     pub fn mark(&mut self, lb: f64) {
         let prev = self.trace.last().map_or(0.0, |t| t.bound);
-        let incumbent = self.best_known();
+        self.mend();
+        let incumbent = self.best_shown();
         let lb = incumbent.map_or(lb, |v| lb.min(v)).max(prev);
         self.trace.push(crate::TracePoint {
             time_s: self.start.elapsed().as_secs_f64(),

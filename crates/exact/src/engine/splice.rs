@@ -12,8 +12,16 @@
 //! value is the sum of the kept moves and the replaced subtrees' exact
 //! costs. The value is checked by the evaluator like every returned tree.
 //!
-//! Measured at the limit of 60 s on 100x200 (seed 1, instance 7): the
-//! local-search tree's 10.1541 becomes 10.1167, 0.37 % lower.
+//! The mending also runs at each trace point and progress line (microseconds
+//! to a millisecond: the incumbent's vertices, a look-up each), and the
+//! cheapest mended tree so far is kept (an eviction may drop the knowledge
+//! behind a swap): the trace's incumbent falls as the search proves
+//! subtrees, while the bound raising still aims at the incumbent's and
+//! the proven root candidates' values only (its steps as before).
+//!
+//! Measured at the limit of 60 s on the ten seed-1 100x200 instances
+//! (`results/bench/exact-mended.txt`): the returned tree is cheaper on 5
+//! of them, by 0.03-0.45 %.
 
 use super::{Engine, TASK};
 use crate::bits::Bits;
@@ -271,6 +279,53 @@ mod tests {
         assert!(
             cases >= 250 && mended >= 100,
             "{cases} cases, {mended} from a partial store"
+        );
+    }
+
+    #[test]
+    fn the_traced_incumbent_falls_with_the_mending_and_stays_above_the_optimum() {
+        let mut fell = 0;
+        for index in 1..=6usize {
+            let inst = generate(&GeneratorConfig::new(20, 40, 3), index).unwrap();
+            let epc = diagseq_search::epc(&inst);
+            let epc_v = epc.value.unwrap();
+            // Raising from the first expansion: a trace point per root search.
+            let cfg = ExactConfig {
+                incumbent: epc.tree,
+                raise_after: Some(std::time::Duration::ZERO),
+                ..Default::default()
+            };
+            let (out, trace) = crate::solve_traced(&inst, &cfg);
+            assert_eq!(out.status, diagseq_core::Status::Optimal);
+            let opt = out.value.unwrap();
+            let mut prev = f64::INFINITY;
+            for p in &trace {
+                let inc = p.incumbent.unwrap();
+                assert!(inc <= prev, "instance {index}: the incumbent rose to {inc}");
+                assert!(
+                    inc >= opt * (1.0 - 1e-9),
+                    "instance {index}: {inc} below {opt}"
+                );
+                assert!(
+                    p.bound <= inc,
+                    "instance {index}: bound {} above {inc}",
+                    p.bound
+                );
+                prev = inc;
+            }
+            // Before the proof's last point, below EPC's tree and above
+            // the optimum: a mended tree (no root candidate proven yet).
+            let before_last = &trace[..trace.len() - 1];
+            if before_last
+                .iter()
+                .any(|p| p.incumbent.unwrap() < epc_v * (1.0 - 1e-9))
+            {
+                fell += 1;
+            }
+        }
+        assert!(
+            fell >= 3,
+            "{fell} of 6 traces fell below EPC's value before the end"
         );
     }
 

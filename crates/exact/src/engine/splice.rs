@@ -324,7 +324,7 @@ mod tests {
             }
         }
         assert!(
-            fell >= 3,
+            fell >= 5,
             "{fell} of 6 traces fell below EPC's value before the end"
         );
     }

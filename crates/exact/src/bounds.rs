@@ -443,7 +443,15 @@ const MAX_DEPTH_TERMS: usize = 10;
 const PAIR_TABLE_MAX: usize = 1 << 24;
 
 impl<const W: usize> Renumbered<W> {
+    /// The tests' constructor: every table built.
+    #[cfg(test)]
     pub fn new(inst: &Instance) -> Self {
+        Self::with_walk(inst, true)
+    }
+
+    /// [`Renumbered::new`], with the walk table only if `walk` (the
+    /// switch [`Switches::walk_bound`]: without it the table is not used).
+    pub fn with_walk(inst: &Instance, walk: bool) -> Self {
         let n = inst.n_tasks();
         let k = inst.n_faults();
         let np = inst.n_positions();
@@ -541,7 +549,7 @@ impl<const W: usize> Renumbered<W> {
         if k * k * np <= PAIR_TABLE_MAX {
             b.pair_table = Some(b.pair_table());
         }
-        {
+        if walk {
             let all = Bits::<W>::full(k);
             let splits = |i: &usize| {
                 let f = all.and(&b.fails[*i]);

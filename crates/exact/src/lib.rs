@@ -485,7 +485,7 @@ fn run<const W: usize>(
     if k == 1 {
         return single_fault(start, trace_out);
     }
-    let b = Renumbered::<W>::new(inst);
+    let b = Renumbered::<W>::with_walk(inst, cfg.switches.walk_bound);
     let all = Bits::<W>::full(k);
     // Eviction: the search runs below the limit less the share kept, so
     // that the old and the compacted store fit within the limit together.

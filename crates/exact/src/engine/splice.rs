@@ -4,9 +4,10 @@
 //! tree) and a store in which many sets have candidates proven exact:
 //! below a task i, C(F, i) is exact when both children were solved. The
 //! incumbent's subtree below a vertex (F, j) costs what the evaluator says
-//! of it; if the store holds an exact candidate i of F with P(F) t[j][i] +
-//! C(F, i) below that cost, the store's tree for that candidate (rebuilt
-//! as the optimal tree is, from exact knowledge only) replaces it. Taken
+//! of it; if the store holds an exact candidate i of F (proven optimal for
+//! F or not) with P(F) t[j][i] + C(F, i) below that cost, the store's tree
+//! for that candidate replaces it (below i, each set's cheapest exact
+//! candidate: C(F, i) exact means both children were solved exactly). Taken
 //! bottom-up, every vertex's own cost is its children's mended costs plus
 //! its move, so the mended tree is never dearer than the incumbent: its
 //! value is the sum of the kept moves and the replaced subtrees' exact

@@ -143,18 +143,37 @@ impl<const W: usize> Engine<'_, W> {
     /// The tree of the best known decisions below (set, j): exact ones
     /// where proven, else the choice with the least lower bound.
     pub fn build(&mut self, set: Bits<W>, j: usize, tb: &mut TreeBuilder) -> VertexId {
+        self.build_choosing(set, j, tb, false)
+    }
+
+    /// [`Engine::build`], or with `exact_first` each set's cheapest exact
+    /// candidate where it has one (the `splice` module: below an exact
+    /// C(F, i) each child holds an exact candidate of the value C was
+    /// summed from, while the least key could be a bound that rounding put
+    /// a unit below it).
+    pub(crate) fn build_choosing(
+        &mut self,
+        set: Bits<W>,
+        j: usize,
+        tb: &mut TreeBuilder,
+        exact_first: bool,
+    ) -> VertexId {
         if set.len() == 1 {
             return tb.leaf(self.b.to_orig[set.first()]);
         }
         let task = if set.len() == 2 {
             self.b.pair(&set, j).1 as usize
         } else {
-            match self.best_candidate(&set, j) {
-                Some((_, task, _)) => task,
+            let proven = exact_first
+                .then(|| self.cheapest_exact(&set, j))
+                .flatten()
+                .map(|(_, task)| task);
+            match proven.or_else(|| self.best_candidate(&set, j).map(|(_, task, _)| task)) {
+                Some(task) => task,
                 None => self.greedy_choice(&set, j),
             }
         };
-        self.build_with(set, j, task, tb)
+        self.build_with_choosing(set, j, task, tb, exact_first)
     }
 
     /// The tree below (`set`, j) that runs `task` first.
@@ -165,12 +184,34 @@ impl<const W: usize> Engine<'_, W> {
         task: usize,
         tb: &mut TreeBuilder,
     ) -> VertexId {
-        let fails = &self.b.fails[task];
-        let (ps, fs) = (set.and_not(fails), set.and(fails));
-        let to = self.b.after(j, task);
-        let p = self.build(ps, to, tb);
-        let f = self.build(fs, to, tb);
+        self.build_with_choosing(set, j, task, tb, false)
+    }
+
+    /// [`Engine::build_with`], its subtrees by [`Engine::build_choosing`].
+    pub(crate) fn build_with_choosing(
+        &mut self,
+        set: Bits<W>,
+        j: usize,
+        task: usize,
+        tb: &mut TreeBuilder,
+        exact_first: bool,
+    ) -> VertexId {
+        let (ps, fs, to) = self.children(&set, j, task);
+        let p = self.build_choosing(ps, to, tb, exact_first);
+        let f = self.build_choosing(fs, to, tb, exact_first);
         tb.test(task, p, f)
+    }
+
+    /// The children of (set, j) below `task`: (pass side, fail side, the
+    /// position after the task).
+    pub(crate) fn children(
+        &self,
+        set: &Bits<W>,
+        j: usize,
+        task: usize,
+    ) -> (Bits<W>, Bits<W>, usize) {
+        let fails = &self.b.fails[task];
+        (set.and_not(fails), set.and(fails), self.b.after(j, task))
     }
 
     /// The task with the smallest static lower bound at (set, j), for a set

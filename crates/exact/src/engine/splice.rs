@@ -71,17 +71,13 @@ impl<const W: usize> Engine<'_, W> {
         if set.len() < 2 || task >= self.b.n {
             return None;
         }
-        let fails = &self.b.fails[task];
-        let (ps, fs) = (set.and_not(fails), set.and(fails));
+        let (ps, fs, to) = self.children(&set, j, task);
         if ps.len() == 0 || fs.len() == 0 {
             return None;
         }
-        let to = self.b.after(j, task);
         let vp = self.mended_cost(tree, pass, ps, to, swaps)?;
         let vf = self.mended_cost(tree, fail, fs, to, swaps)?;
-        let mut mass = 0.0;
-        set.for_each(|k| mass += self.b.p[k]);
-        let own = mass * self.b.cost(j, task) + (vp + vf);
+        let own = self.b.mass(&set) * self.b.cost(j, task) + (vp + vf);
         let proven = if set.len() == 2 {
             let (value, t) = self.b.pair(&set, j);
             Some((value, t as usize))
@@ -99,7 +95,7 @@ impl<const W: usize> Engine<'_, W> {
 
     /// The cheapest candidate of (set, j) whose cost is exact, proven
     /// optimal or not: (P(F) t[j][i] + C(F, i), i).
-    fn cheapest_exact(&self, set: &Bits<W>, j: usize) -> Option<(f64, usize)> {
+    pub(crate) fn cheapest_exact(&self, set: &Bits<W>, j: usize) -> Option<(f64, usize)> {
         let r = self.memo.get(set)?;
         let mut best: Option<(f64, usize)> = None;
         for c in r.off as usize..r.off as usize + r.len as usize {
@@ -131,56 +127,18 @@ impl<const W: usize> Engine<'_, W> {
     ) -> VertexId {
         if let Some(&t) = swaps.get(&v) {
             *made += 1;
-            return self.exact_build_with(set, j, t, tb);
+            // Below the swap, each set's cheapest exact candidate.
+            return self.build_with_choosing(set, j, t, tb, true);
         }
         match tree.get(v) {
             Some(&Vertex::Test { task, pass, fail }) => {
-                let fails = &self.b.fails[task];
-                let (ps, fs) = (set.and_not(fails), set.and(fails));
-                let to = self.b.after(j, task);
+                let (ps, fs, to) = self.children(&set, j, task);
                 let p = self.mended_build(tree, pass, ps, to, swaps, tb, made);
                 let f = self.mended_build(tree, fail, fs, to, swaps, tb, made);
                 tb.test(task, p, f)
             }
             // A leaf (mended_cost checked that its set is one fault).
             _ => tb.leaf(self.b.to_orig[set.first()]),
-        }
-    }
-
-    /// The store's tree below (set, j) that runs `task` first and then, at
-    /// every set, its cheapest exact candidate (the closed form for two
-    /// faults): C(F, task) exact means both children were solved exactly,
-    /// so each holds an exact candidate of the value C was summed from
-    /// (the rebuild by least key could follow a bound that rounding put
-    /// a unit below it). A set without one, which no proof leaves, falls
-    /// back to [`Engine::build`]; the evaluator prices the tree anyway.
-    fn exact_build_with(
-        &mut self,
-        set: Bits<W>,
-        j: usize,
-        task: usize,
-        tb: &mut TreeBuilder,
-    ) -> VertexId {
-        let fails = &self.b.fails[task];
-        let (ps, fs) = (set.and_not(fails), set.and(fails));
-        let to = self.b.after(j, task);
-        let p = self.exact_build(ps, to, tb);
-        let f = self.exact_build(fs, to, tb);
-        tb.test(task, p, f)
-    }
-
-    /// [`Engine::exact_build_with`] of the set's cheapest exact candidate.
-    fn exact_build(&mut self, set: Bits<W>, j: usize, tb: &mut TreeBuilder) -> VertexId {
-        match set.len() {
-            1 => tb.leaf(self.b.to_orig[set.first()]),
-            2 => {
-                let task = self.b.pair(&set, j).1 as usize;
-                self.exact_build_with(set, j, task, tb)
-            }
-            _ => match self.cheapest_exact(&set, j) {
-                Some((_, task)) => self.exact_build_with(set, j, task, tb),
-                None => self.build(set, j, tb),
-            },
         }
     }
 }

@@ -67,6 +67,9 @@ pub(crate) struct Rec {
     /// above, the store's [`generation`] when the similarity bound was
     /// last applied to the set.
     pub peel: u16,
+    /// States expanded at or below this set over all its visits
+    /// (saturating): what an eviction weighs the record by.
+    pub work: u32,
 }
 
 /// The peel field's peel bits.
@@ -228,6 +231,13 @@ pub(crate) struct Engine<'a, const W: usize> {
     /// The root set, for the global bound in progress lines.
     root: Bits<W>,
     max_bytes: f64,
+    /// The candidate arenas were reserved whole at the start (a memory
+    /// limit): they never grow by doubling, count by their length (the
+    /// pages ever written) and are compacted in place at an eviction.
+    pub reserved: bool,
+    /// The reserved arenas' high-water mark at the last eviction (their
+    /// written pages stay with the process).
+    pub arena_hwm: usize,
     /// Scratch for candidate ordering, one buffer per depth.
     order: Vec<Vec<(f64, u16)>>,
     /// When the plain depth-first search hands over to the bound raising.
@@ -296,6 +306,8 @@ impl<'a, const W: usize> Engine<'a, W> {
                 .memory_limit_bytes
                 .map(|m| m as f64)
                 .unwrap_or(f64::INFINITY),
+            reserved: false,
+            arena_hwm: 0,
             order: Vec::new(),
             trace: Vec::new(),
             switch_at: None,
@@ -322,11 +334,51 @@ impl<'a, const W: usize> Engine<'a, W> {
         }
     }
 
-    /// Bytes held by the store now (allocated capacity; a hash table's
-    /// buckets are 8/7 of its capacity).
+    /// Reserves the candidate arenas whole for a store of at most
+    /// `max_bytes` ([`Engine::reserved`]); false (nothing reserved) when
+    /// there is no limit or the reservation fails.
+    pub fn reserve_arenas(&mut self) -> bool {
+        if !self.max_bytes.is_finite() {
+            return false;
+        }
+        let cap = (self.max_bytes / CAND_BYTES) as usize;
+        let extra = cap.saturating_sub(self.cand_value.len());
+        if self.cand_value.try_reserve_exact(extra).is_err()
+            || self.cand_task.try_reserve_exact(extra).is_err()
+        {
+            self.cand_value.shrink_to_fit();
+            self.cand_task.shrink_to_fit();
+            return false;
+        }
+        self.reserved = true;
+        true
+    }
+
+    /// Whether a new set of `extra` candidates would take the store past
+    /// its limit. With reserved arenas (whose pages are never given back)
+    /// the records (sets and candidates) get the limit less a 1/32, so that
+    /// what grows outside them after an eviction (the cover floors' sets,
+    /// stationary candidates' values) still fits.
+    pub(crate) fn over_limit(&self, extra: usize) -> bool {
+        let peak = self.peak_after(extra);
+        if !self.reserved {
+            return peak > self.max_bytes;
+        }
+        let side = self.sval.capacity() as f64 * sval_bytes::<W>()
+            + self.covered.capacity() as f64 * set_bytes::<W>();
+        peak > self.max_bytes || peak - side > self.max_bytes * (31.0 / 32.0)
+    }
+
+    /// Bytes held by the store now (allocated capacity, or the reserved
+    /// arenas' length; a hash table's buckets are 8/7 of its capacity).
     pub fn store_bytes(&self) -> f64 {
+        let arena = if self.reserved {
+            self.cand_value.len().max(self.arena_hwm)
+        } else {
+            self.cand_value.capacity()
+        };
         self.memo.capacity() as f64 * set_bytes::<W>()
-            + self.cand_value.capacity() as f64 * CAND_BYTES
+            + arena as f64 * CAND_BYTES
             + self.sval.capacity() as f64 * sval_bytes::<W>()
             + self.covered.capacity() as f64 * set_bytes::<W>()
     }
@@ -336,6 +388,10 @@ impl<'a, const W: usize> Engine<'a, W> {
     /// (doubled) allocation at once while it moves.
     fn peak_after(&self, extra: usize) -> f64 {
         let mut peak = self.store_bytes();
+        if self.reserved {
+            let hwm = self.cand_value.len().max(self.arena_hwm);
+            peak += (self.cand_value.len() + extra).saturating_sub(hwm) as f64 * CAND_BYTES;
+        }
         if self.cand_value.len() + extra > self.cand_value.capacity() {
             let cap = (self.cand_value.capacity() * 2).max(self.cand_value.len() + extra);
             peak += cap as f64 * CAND_BYTES;
@@ -453,6 +509,7 @@ impl<'a, const W: usize> Engine<'a, W> {
             return Answer::AtLeast(lb0);
         }
         self.counters.expanded += 1;
+        let expanded_before = self.counters.expanded;
         if self.check_limits() {
             self.order[depth] = order;
             return Answer::AtLeast(lb0);
@@ -509,8 +566,10 @@ impl<'a, const W: usize> Engine<'a, W> {
             return Answer::AtLeast(lb0);
         }
         let lb_any = self.lb_any(rec.off as usize, rec.len as usize, rec.mass);
+        let work = (self.counters.expanded - expanded_before + 1).min(u32::MAX as u64) as u32;
         if let Some(r) = self.memo.get_mut(&set) {
             r.lb_any = lb_any;
+            r.work = r.work.saturating_add(work);
         }
         if found {
             Answer::Exact(best)

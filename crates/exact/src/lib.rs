@@ -487,23 +487,26 @@ fn run<const W: usize>(
     }
     let b = Renumbered::<W>::with_walk(inst, cfg.switches.walk_bound);
     let all = Bits::<W>::full(k);
-    // Eviction: the search runs below the limit less the share kept, so
-    // that the old and the compacted store fit within the limit together.
+    // Under a memory limit the candidate arenas are reserved whole, so that
+    // an eviction compacts the store in place (the `store` module). Should
+    // the reservation fail, an evicting search runs below the limit less
+    // the share kept, so that the old and the compacted store fit within
+    // the limit together.
     let keep = match (cfg.memory_limit_bytes, cfg.control.deadline) {
         (Some(m), Some(_)) if cfg.switches.evict => Some(m as f64 * store::KEEP_SHARE),
         _ => None,
     };
     let run_cfg;
-    let mut eng = match keep {
-        Some(k) => {
+    let mut eng = Engine::<W>::new(&b, cfg, start, all);
+    if !eng.reserve_arenas() {
+        if let Some(k) = keep {
             run_cfg = ExactConfig {
                 memory_limit_bytes: cfg.memory_limit_bytes.map(|m| (m as f64 - k) as u64),
                 ..cfg.clone()
             };
-            Engine::<W>::new(&b, &run_cfg, start, all)
+            eng = Engine::<W>::new(&b, &run_cfg, start, all);
         }
-        None => Engine::<W>::new(&b, cfg, start, all),
-    };
+    }
     let mut evictor = store::Evictor::default();
     let incumbent = cfg
         .incumbent
@@ -570,7 +573,7 @@ fn run<const W: usize>(
 }
 
 /// The statistics of a finished search.
-fn stats_of<const W: usize>(eng: &Engine<'_, W>, evictor: &store::Evictor) -> ExactStats {
+fn stats_of<const W: usize>(eng: &Engine<'_, W>, evictor: &store::Evictor<W>) -> ExactStats {
     let c = &eng.counters;
     ExactStats {
         states_expanded: c.expanded,

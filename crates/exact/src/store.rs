@@ -3,38 +3,81 @@
 //!
 //! When a new set would take the store past its limit, the search in
 //! progress stops (as without eviction) and unwinds to the root. The store
-//! then keeps its largest sets (those nearest the root, whose knowledge
-//! every later search starts from) within a quarter of the limit, drops the
-//! rest, compacts the arenas in place and resumes with the bound raising.
+//! then keeps the sets that hold the most work per byte within a quarter of
+//! the limit: each record counts the states expanded at or below it over
+//! all its visits ([`crate::engine::Rec::work`]), the search a revisit of
+//! the set saves, and the sets are kept in the order of that count over the
+//! set's bytes (the root always), a knapsack's greedy order. The rest is
+//! dropped, the arenas compacted in place and the search resumes with the
+//! bound raising. (The largest sets, those nearest the root, were kept
+//! before: with that and the doubling arenas below, the sparse 40x80 bench
+//! under 64 MiB ended a median 15.26 % below the tree, now 13.39 %, side by
+//! side: `results/bench/exact-evict-work.txt`.)
+//!
 //! Everything a record holds is a valid lower bound of C(F, i) or its exact
 //! value whatever else the store holds, so dropping records never makes a
 //! bound invalid: the search below a dropped set only starts again from
 //! its static bounds. Exact values are kept as lower bounds (their subtrees
 //! may be gone; the final round proves again what the tree is rebuilt
 //! from). The global bound (the root's record, always kept)
-//! never decreases. To stay within the limit while both the old and the
-//! compacted allocations exist, the search itself runs with the limit less
-//! that quarter.
+//! never decreases.
+//!
+//! Memory. Under a limit the candidate arenas are reserved whole at the
+//! start (address space only: a page counts once written), so they never
+//! grow by doubling, which held the old and the new allocation at once and
+//! left the store at about half its limit. They count by their high-water
+//! mark, as the pages once written stay with the process; an eviction
+//! compacts them in place and rebuilds the set table at its capacity with
+//! the old one dropped first, so nothing is allocated beside the store and
+//! the search runs up to the limit itself (the records to 31/32 of it, the
+//! rest for the few structures that grow outside them after an eviction).
+//! Should the reservation fail, the store grows as without a limit and the
+//! search runs with the limit less the quarter kept, so that the old and
+//! the compacted allocations fit together.
 //!
 //! A round between two evictions that changed nothing the store keeps (no
-//! new set among the kept sizes, no kept value raised) would repeat
+//! new set among the kept ranks, no kept value raised) would repeat
 //! itself: the next round's first target is then nearer the bound (its
 //! step halved, down to the bound raising's least share), and when even
 //! the least step learns nothing the search stops with status
 //! `memory_limit`.
 
 use crate::bits::Bits;
-use crate::engine::{set_bytes, sval_bytes, Abort, Answer, Engine, CAND_BYTES, EXACT};
+use crate::engine::{set_bytes, sval_bytes, Abort, Answer, Engine, Rec, CAND_BYTES, EXACT};
 
 /// The share of the memory limit kept at an eviction.
 pub(crate) const KEEP_SHARE: f64 = 0.25;
 
+/// An eviction's order of the stored sets: the root first, then by the
+/// work below the set per byte it takes (a knapsack's greedy order), its
+/// size, its bits (so that the order is total and the same on every
+/// machine).
+type Rank<const W: usize> = (u32, u32, [u64; W]);
+
+/// The bytes a stored set takes besides stationary candidates' values.
+fn record_bytes<const W: usize>(r: &Rec) -> f64 {
+    set_bytes::<W>() + r.len as f64 * CAND_BYTES
+}
+
+fn rank<const W: usize>(set: &Bits<W>, r: &Rec, root: u32) -> Rank<W> {
+    let n = set.len();
+    if n >= root {
+        return (u32::MAX, n, set.0);
+    }
+    // States per byte: a non-negative f32's bits order as the f32 does
+    // (and below u32::MAX, the root's).
+    let density = (r.work as f64 / record_bytes::<W>(r)) as f32;
+    (density.to_bits(), n, set.0)
+}
+
 /// What the last eviction kept, to tell whether the next round learnt
 /// anything that survives.
-#[derive(Debug, Default)]
-pub(crate) struct Evictor {
-    /// Sets with more faults than this were kept.
-    threshold: u32,
+#[derive(Debug)]
+pub(crate) struct Evictor<const W: usize> {
+    /// Sets ranked at least this were kept.
+    cutoff: Rank<W>,
+    /// The root's size.
+    root: u32,
     /// The knowledge of the kept sets ([`knowledge`]).
     kept: Option<(usize, u128)>,
     /// Evictions so far.
@@ -43,29 +86,53 @@ pub(crate) struct Evictor {
     pub sets_dropped: u64,
 }
 
-impl Evictor {
-    /// Evicts all but the largest sets of `eng`'s store within `keep_bytes`;
-    /// false (nothing changed) when the round since the last eviction
-    /// learnt nothing among the sets that were kept then and its first
-    /// step was the least already (else the next round's first step is
-    /// halved).
-    pub(crate) fn evict<const W: usize>(
-        &mut self,
-        eng: &mut Engine<'_, W>,
-        keep_bytes: f64,
-    ) -> bool {
+impl<const W: usize> Default for Evictor<W> {
+    fn default() -> Self {
+        Evictor {
+            cutoff: (0, 0, [0; W]),
+            root: 0,
+            kept: None,
+            evictions: 0,
+            sets_dropped: 0,
+        }
+    }
+}
+
+impl<const W: usize> Evictor<W> {
+    /// Evicts all but the highest ranked sets of `eng`'s store within
+    /// `keep_bytes`; false (nothing changed) when the round since the last
+    /// eviction learnt nothing among the sets that were kept then and its
+    /// first step was the least already (else the next round's first step
+    /// is halved).
+    pub(crate) fn evict(&mut self, eng: &mut Engine<'_, W>, keep_bytes: f64) -> bool {
         if let Some(before) = self.kept {
-            if knowledge(eng, self.threshold) == before {
+            if knowledge(eng, &self.cutoff, self.root) == before {
                 if eng.first_share <= crate::raise::MIN_SHARE {
                     return false;
                 }
                 eng.first_share = (eng.first_share / 2.0).max(crate::raise::MIN_SHARE);
             }
         }
-        let threshold = threshold(eng, keep_bytes);
+        let root = eng.memo.keys().map(|s| s.len()).max().unwrap_or(0);
+        let cutoff = cutoff(eng, keep_bytes, root);
         let before = eng.memo.len();
-        eng.memo.retain(|set, _| set.len() > threshold);
-        eng.covered.retain(|set| set.len() > threshold);
+        if eng.reserved {
+            // Rebuilt at the same capacity (a retain leaves tombstones that
+            // count against it), the old table dropped first.
+            let cap = eng.memo.capacity();
+            let kept: Vec<(Bits<W>, Rec)> = eng
+                .memo
+                .drain()
+                .filter(|(set, r)| rank(set, r, root) >= cutoff)
+                .collect();
+            eng.memo = Default::default();
+            eng.memo.reserve(cap);
+            eng.memo.extend(kept);
+        } else {
+            eng.memo.retain(|set, r| rank(set, r, root) >= cutoff);
+        }
+        let memo = &eng.memo;
+        eng.covered.retain(|set| memo.contains_key(set));
         // Compact the arenas in place: move each kept record's candidates
         // down, in ascending order of offset (never onto unread entries).
         let mut kept: Vec<(u32, Bits<W>)> = eng.memo.iter().map(|(s, r)| (r.off, *s)).collect();
@@ -88,11 +155,14 @@ impl Evictor {
         for t in &mut eng.cand_task[..to] {
             *t &= !EXACT;
         }
+        eng.arena_hwm = eng.arena_hwm.max(eng.cand_value.len());
         eng.cand_value.truncate(to);
         eng.cand_task.truncate(to);
-        eng.cand_value.shrink_to_fit();
-        eng.cand_task.shrink_to_fit();
-        eng.memo.shrink_to_fit();
+        if !eng.reserved {
+            eng.cand_value.shrink_to_fit();
+            eng.cand_task.shrink_to_fit();
+            eng.memo.shrink_to_fit();
+        }
         let memo = &eng.memo;
         eng.sval.retain(|(set, _, _), e| {
             e.1 = false;
@@ -101,43 +171,52 @@ impl Evictor {
         eng.sval.shrink_to_fit();
         self.evictions += 1;
         self.sets_dropped += (before - eng.memo.len()) as u64;
-        self.threshold = threshold;
-        self.kept = Some(knowledge(eng, threshold));
+        self.cutoff = cutoff;
+        self.root = root;
+        self.kept = Some(knowledge(eng, &cutoff, root));
         true
     }
 }
 
-/// The largest set size t such that the sets with more than t faults fit
-/// in `keep_bytes` (the root's size less one if even they do not).
-fn threshold<const W: usize>(eng: &Engine<'_, W>, keep_bytes: f64) -> u32 {
-    let root = eng.memo.keys().map(|s| s.len()).max().unwrap_or(0);
-    let mut bytes = vec![0.0f64; root as usize + 1];
-    for (set, r) in &eng.memo {
-        bytes[set.len() as usize] += set_bytes::<W>() + r.len as f64 * CAND_BYTES;
-    }
+/// The least rank such that the sets ranked at least it fit in
+/// `keep_bytes` (the root at least).
+fn cutoff<const W: usize>(eng: &Engine<'_, W>, keep_bytes: f64, root: u32) -> Rank<W> {
+    // Stationary candidates' entries, per set.
+    let mut svals: rustc_hash::FxHashMap<Bits<W>, f64> = Default::default();
     if eng.b.has_stationary {
         for (set, _, _) in eng.sval.keys() {
-            bytes[set.len() as usize] += sval_bytes::<W>();
+            *svals.entry(*set).or_default() += sval_bytes::<W>();
         }
     }
+    let mut ranked: Vec<(Rank<W>, f64)> = eng
+        .memo
+        .iter()
+        .map(|(set, r)| {
+            let bytes = record_bytes::<W>(r) + svals.get(set).copied().unwrap_or(0.0);
+            (rank(set, r, root), bytes)
+        })
+        .collect();
+    ranked.sort_unstable_by_key(|x| std::cmp::Reverse(x.0));
     let mut total = 0.0;
-    for size in (1..=root).rev() {
-        total += bytes[size as usize];
-        if total > keep_bytes {
-            return size.min(root.saturating_sub(1));
+    let mut last = ranked.first().map(|x| x.0).unwrap_or((0, 0, [0; W]));
+    for (i, (rk, bytes)) in ranked.iter().enumerate() {
+        total += bytes;
+        if total > keep_bytes && i > 0 {
+            return last;
         }
+        last = *rk;
     }
-    0
+    last
 }
 
 /// (sets, sum of the candidate values' bit patterns) over the stored sets
-/// with more than `threshold` faults. The values are >= 0 and only grow,
-/// and so do their bit patterns: the sum is exact and independent of the
-/// order of iteration. (A value proven exact again is no progress.)
-fn knowledge<const W: usize>(eng: &Engine<'_, W>, threshold: u32) -> (usize, u128) {
+/// ranked at least `cutoff`. The values are >= 0 and only grow, and so do
+/// their bit patterns: the sum is exact and independent of the order of
+/// iteration. (A value proven exact again is no progress.)
+fn knowledge<const W: usize>(eng: &Engine<'_, W>, cutoff: &Rank<W>, root: u32) -> (usize, u128) {
     let (mut sets, mut sum) = (0, 0u128);
     for (set, r) in &eng.memo {
-        if set.len() <= threshold {
+        if rank(set, r, root) < *cutoff {
             continue;
         }
         sets += 1;
@@ -157,7 +236,7 @@ pub(crate) fn resume<const W: usize>(
     all: Bits<W>,
     budget: f64,
     keep_bytes: Option<f64>,
-    ev: &mut Evictor,
+    ev: &mut Evictor<W>,
     first: Answer,
 ) -> Answer {
     let mut res = first;
@@ -204,5 +283,74 @@ mod tests {
         assert_eq!(eng.first_share, crate::raise::MIN_SHARE);
         assert!(!ev.evict(&mut eng, 1e9));
         assert_eq!(ev.evictions, 3);
+    }
+
+    /// Work per byte of a stored set, as the eviction ranks it.
+    fn density<const W: usize>(r: &Rec) -> f64 {
+        r.work as f64 / record_bytes::<W>(r)
+    }
+
+    #[test]
+    fn an_eviction_keeps_the_root_and_the_most_work_per_byte_within_its_share() {
+        for (seed, density_of_fails) in [(1, 0.3), (2, 0.1), (3, 0.2)] {
+            let mut gc = GeneratorConfig::new(16, 30, 1);
+            gc.fail_density = density_of_fails;
+            let inst = generate(&gc, seed).unwrap();
+            let b = Renumbered::<1>::new(&inst);
+            let all = Bits::<1>::full(30);
+            let cfg = crate::ExactConfig::default();
+            let mut eng = Engine::<1>::new(&b, &cfg, std::time::Instant::now(), all);
+            assert!(!eng.reserve_arenas(), "no limit, no reservation");
+            let opt = eng.solve(all, 0, f64::INFINITY, 0);
+            assert!(matches!(opt, Answer::Exact(_)));
+            let before: Vec<(Bits<1>, Rec)> = eng.memo.iter().map(|(s, r)| (*s, *r)).collect();
+            let total: f64 = before.iter().map(|(_, r)| record_bytes::<1>(r)).sum();
+            let cands: rustc_hash::FxHashMap<Bits<1>, (Vec<u16>, Vec<f64>)> = before
+                .iter()
+                .map(|(s, r)| {
+                    let (a, n) = (r.off as usize, r.len as usize);
+                    let tasks = eng.cand_task[a..a + n].to_vec();
+                    (*s, (tasks, eng.cand_value[a..a + n].to_vec()))
+                })
+                .collect();
+            assert!(before.len() > 50, "seed {seed}: {} sets", before.len());
+            let keep = total / 4.0;
+            let mut ev = Evictor::default();
+            assert!(ev.evict(&mut eng, keep));
+            let kept: f64 = eng.memo.values().map(record_bytes::<1>).sum();
+            assert!(kept <= keep, "seed {seed}: {kept} > {keep}");
+            assert!(eng.memo.contains_key(&all), "seed {seed}: the root dropped");
+            assert!(eng.memo.len() < before.len());
+            // Every kept set (the root aside) holds at least the work per
+            // byte of every dropped one.
+            let least_kept = eng
+                .memo
+                .iter()
+                .filter(|(s, _)| **s != all)
+                .map(|(_, r)| density::<1>(r))
+                .fold(f64::INFINITY, f64::min);
+            let most_dropped = before
+                .iter()
+                .filter(|(s, _)| !eng.memo.contains_key(s))
+                .map(|(_, r)| density::<1>(r))
+                .fold(0.0, f64::max);
+            assert!(
+                least_kept >= most_dropped * (1.0 - 1e-6),
+                "seed {seed}: kept {least_kept} < dropped {most_dropped}"
+            );
+            // The kept records are the old ones, compacted: the same
+            // candidates and values (exact ones now lower bounds).
+            for (s, r) in &before {
+                if let Some(k) = eng.memo.get(s) {
+                    assert_eq!((r.len, r.work), (k.len, k.work));
+                    let (old_tasks, old_values) = &cands[s];
+                    let z = k.off as usize;
+                    let n = k.len as usize;
+                    assert_eq!(&eng.cand_value[z..z + n], &old_values[..]);
+                    let tasks: Vec<u16> = old_tasks.iter().map(|t| t & !EXACT).collect();
+                    assert_eq!(&eng.cand_task[z..z + n], &tasks[..]);
+                }
+            }
+        }
     }
 }

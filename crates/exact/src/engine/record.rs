@@ -62,7 +62,7 @@ impl<const W: usize> Engine<'_, W> {
         let b = self.b;
         let mut info = self.info.take().unwrap_or_default();
         b.fill_state_info(set, &self.sw, &mut info);
-        if self.peak_after(info.n_split) > self.max_bytes {
+        if self.over_limit(info.n_split) {
             self.abort = Some(Abort::Memory);
             self.info = Some(info);
             return None;
@@ -126,6 +126,7 @@ impl<const W: usize> Engine<'_, W> {
                 info.peel.min(super::PEEL as usize) as u16,
                 super::generation(self.memo.len()),
             ),
+            work: 0,
         };
         self.memo.insert(*set, rec);
         self.info = Some(info);

@@ -291,15 +291,16 @@ mod tests {
     #[test]
     fn a_search_stopped_by_its_memory_limit_returns_the_mended_local_search_tree() {
         let mut spliced = 0;
-        // The CLI's `generate -n 50 -k 100 -s 1 -c 4`: 16 MiB stop each
-        // search before its proof.
+        // The CLI's `generate -n 50 -k 100 -s 1 -c 4`: 8 MiB stop each
+        // search before its proof (16 MiB let seed 2 prove once the store
+        // reserved its arenas and stopped doubling them).
         for seed in 1..=4usize {
             let inst = generate(&GeneratorConfig::new(50, 100, 1), seed).unwrap();
             let ls = diagseq_search::ls(&inst, Default::default());
             let ls_v = ls.value.unwrap();
             let cfg = ExactConfig {
                 incumbent: ls.tree,
-                memory_limit_bytes: Some(16 << 20),
+                memory_limit_bytes: Some(8 << 20),
                 ..Default::default()
             };
             let mut out = crate::solve(&inst, &cfg);

@@ -164,8 +164,8 @@ pub struct ExactArgs {
     /// that lack a small side of one of its splits; sparse signatures only).
     #[arg(long)]
     pub no_similarity: bool,
-    /// Exact: at the memory limit stop instead of evicting the deepest sets
-    /// (eviction needs a time limit).
+    /// Exact: at the memory limit stop instead of evicting the sets that hold
+    /// the least search work per byte (eviction needs a time limit).
     #[arg(long)]
     pub no_evict: bool,
     /// Exact: switch off the dominance between tasks that split a set alike.

@@ -105,6 +105,19 @@ pub(crate) fn set_bytes<const W: usize>() -> f64 {
     (std::mem::size_of::<(Bits<W>, Rec)>() + 1) as f64 * 8.0 / 7.0
 }
 
+/// Bytes of one entry of the sets that got cover floors.
+pub(crate) fn covered_bytes<const W: usize>() -> f64 {
+    (std::mem::size_of::<Bits<W>>() + 1) as f64 * 8.0 / 7.0
+}
+
+/// With reserved arenas, the share of the memory limit a growing store
+/// leaves free: an eviction's working copies (16 bytes a set to rank them,
+/// the kept sets' records while the set table is rebuilt) and what grows
+/// outside the records between two evictions (the cover floors' sets,
+/// stationary candidates' values), which the periodic check in
+/// [`Engine::check_limits`] bounds.
+pub(crate) const EVICTION_SHARE: f64 = 1.0 / 8.0;
+
 /// Bytes of one stationary candidate's entry per position.
 pub(crate) fn sval_bytes<const W: usize>() -> f64 {
     (std::mem::size_of::<((Bits<W>, u32, u16), (f64, bool))>() + 1) as f64 * 8.0 / 7.0
@@ -355,18 +368,20 @@ impl<'a, const W: usize> Engine<'a, W> {
     }
 
     /// Whether a new set of `extra` candidates would take the store past
-    /// its limit. With reserved arenas (whose pages are never given back)
-    /// the records (sets and candidates) get the limit less a 1/32, so that
-    /// what grows outside them after an eviction (the cover floors' sets,
-    /// stationary candidates' values) still fits.
+    /// its limit. With reserved arenas a new set that fits within the
+    /// arenas' high-water mark and the set table's capacity takes no new
+    /// memory and always fits; one that grows the store must leave
+    /// [`EVICTION_SHARE`] of the limit free, for an eviction's working
+    /// copies and what grows outside the records between two evictions.
     pub(crate) fn over_limit(&self, extra: usize) -> bool {
         let peak = self.peak_after(extra);
         if !self.reserved {
             return peak > self.max_bytes;
         }
-        let side = self.sval.capacity() as f64 * sval_bytes::<W>()
-            + self.covered.capacity() as f64 * set_bytes::<W>();
-        peak > self.max_bytes || peak - side > self.max_bytes * (31.0 / 32.0)
+        let len = self.cand_value.len();
+        let grows =
+            len + extra > len.max(self.arena_hwm) || self.memo.len() >= self.memo.capacity();
+        grows && peak > self.max_bytes * (1.0 - EVICTION_SHARE)
     }
 
     /// Bytes held by the store now (allocated capacity, or the reserved
@@ -380,7 +395,7 @@ impl<'a, const W: usize> Engine<'a, W> {
         self.memo.capacity() as f64 * set_bytes::<W>()
             + arena as f64 * CAND_BYTES
             + self.sval.capacity() as f64 * sval_bytes::<W>()
-            + self.covered.capacity() as f64 * set_bytes::<W>()
+            + self.covered.capacity() as f64 * covered_bytes::<W>()
     }
 
     /// The store's peak if `extra` more candidates and one more set were
@@ -424,6 +439,12 @@ impl<'a, const W: usize> Engine<'a, W> {
             let now = Instant::now();
             if self.control.deadline.is_some_and(|d| now >= d) {
                 self.abort = Some(Abort::Time);
+                return true;
+            }
+            if self.reserved && self.store_bytes() > self.max_bytes {
+                // Grown outside the records (new sets within the arenas'
+                // high-water mark are not checked): evict or stop.
+                self.abort = Some(Abort::Memory);
                 return true;
             }
             if self.switch_at.is_some_and(|d| now >= d) {

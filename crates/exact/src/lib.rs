@@ -72,11 +72,13 @@
 //! time or memory limit the solver returns its best tree (the caller's
 //! incumbent mended by the store, a tree completed at the root, or a tree
 //! chosen greedily by the bounds) and a valid global lower bound: the least recorded cost over the
-//! root's candidates. The memory limit caps the store's allocated bytes,
-//! counting the moment a growing table holds its old and new allocation.
-//! Under a time limit the store evicts at its limit instead of stopping
-//! ([`Switches::evict`], the `store` module): it keeps the sets nearest the
-//! root, whose values stay valid bounds, and the search goes on. Two
+//! root's candidates. The memory limit caps the store's bytes: its tables'
+//! allocations, counting the moment a growing table holds its old and new
+//! allocation, and its candidate arrays, reserved whole under a limit, by
+//! the bytes ever written. Under a time limit the store evicts at its
+//! limit instead of stopping ([`Switches::evict`], the `store` module): it
+//! keeps the sets that hold the most search work per byte, whose values
+//! stay valid bounds, and the search goes on. Two
 //! threads ([`ExactConfig::threads`]) run a portfolio of two searches (the
 //! `parallel` module).
 //!
@@ -236,9 +238,9 @@ pub struct Switches {
     /// own part (on sparse instances satisfying the triangle inequality;
     /// see the `similar` module).
     pub similarity: bool,
-    /// At the memory limit, under a time limit: keep the sets nearest the
-    /// root, drop the rest and search on (see the `store` module) instead
-    /// of stopping.
+    /// At the memory limit, under a time limit: keep the sets that hold the
+    /// most search work per byte, drop the rest and search on (see the
+    /// `store` module) instead of stopping.
     pub evict: bool,
     /// Dominance: a robotic task is no candidate of a set where a task
     /// that is never dearer to enter by more than it saves on leaving
@@ -401,7 +403,7 @@ pub struct ExactStats {
     pub evictions: u64,
     /// Sets dropped by the evictions.
     pub sets_evicted: u64,
-    /// Bytes allocated by the store at the end.
+    /// The store's bytes at the end (as the memory limit counts them).
     pub store_bytes: u64,
     /// The incumbent's value, when one was given.
     pub incumbent_value: Option<f64>,

@@ -26,14 +26,19 @@
 //! start (address space only: a page counts once written), so they never
 //! grow by doubling, which held the old and the new allocation at once and
 //! left the store at about half its limit. They count by their high-water
-//! mark, as the pages once written stay with the process; an eviction
-//! compacts them in place and rebuilds the set table at its capacity with
-//! the old one dropped first, so nothing is allocated beside the store and
-//! the search runs up to the limit itself (the records to 31/32 of it, the
-//! rest for the few structures that grow outside them after an eviction).
-//! Should the reservation fail, the store grows as without a limit and the
-//! search runs with the limit less the quarter kept, so that the old and
-//! the compacted allocations fit together.
+//! mark, as the pages once written stay with the process. A new set that
+//! fits within that mark and the set table's capacity takes no new memory
+//! and is always recorded; one that grows the store must leave an eighth
+//! of the limit free ([`crate::engine::EVICTION_SHARE`]). That eighth holds
+//! an eviction's working copies (16 bytes a stored set to rank them, then
+//! the kept sets' records while the set table is rebuilt at its capacity,
+//! the old table dropped first; the arenas are compacted in place) and
+//! what grows outside the records between two evictions (the sets that got
+//! cover floors, stationary candidates' values), which a check every few
+//! thousand expansions holds within the limit (it stops the round as the
+//! limit does). Should the reservation fail, the store grows as without a
+//! limit and the search runs with the limit less the quarter kept, so that
+//! the old and the compacted allocations fit together.
 //!
 //! A round between two evictions that changed nothing the store keeps (no
 //! new set among the kept ranks, no kept value raised) would repeat
@@ -50,24 +55,27 @@ pub(crate) const KEEP_SHARE: f64 = 0.25;
 
 /// An eviction's order of the stored sets: the root first, then by the
 /// work below the set per byte it takes (a knapsack's greedy order), its
-/// size, its bits (so that the order is total and the same on every
-/// machine).
-type Rank<const W: usize> = (u32, u32, [u64; W]);
+/// size, a fold of its bits. A rank depends on the set and its record
+/// alone, so the order is the same on every machine and in any order of
+/// iteration; sets of one rank are kept or dropped together.
+type Rank = u64;
 
 /// The bytes a stored set takes besides stationary candidates' values.
 fn record_bytes<const W: usize>(r: &Rec) -> f64 {
     set_bytes::<W>() + r.len as f64 * CAND_BYTES
 }
 
-fn rank<const W: usize>(set: &Bits<W>, r: &Rec, root: u32) -> Rank<W> {
+fn rank<const W: usize>(set: &Bits<W>, r: &Rec, root: u32) -> Rank {
     let n = set.len();
     if n >= root {
-        return (u32::MAX, n, set.0);
+        return u64::MAX;
     }
     // States per byte: a non-negative f32's bits order as the f32 does
-    // (and below u32::MAX, the root's).
+    // (and below the root's).
     let density = (r.work as f64 / record_bytes::<W>(r)) as f32;
-    (density.to_bits(), n, set.0)
+    let fold = set.0.iter().fold(0u64, |a, &w| a.rotate_left(17) ^ w);
+    let fold = (fold ^ (fold >> 16) ^ (fold >> 32) ^ (fold >> 48)) & 0xffff;
+    (density.to_bits() as u64) << 32 | (n.min(0xffff) as u64) << 16 | fold
 }
 
 /// What the last eviction kept, to tell whether the next round learnt
@@ -75,7 +83,7 @@ fn rank<const W: usize>(set: &Bits<W>, r: &Rec, root: u32) -> Rank<W> {
 #[derive(Debug)]
 pub(crate) struct Evictor<const W: usize> {
     /// Sets ranked at least this were kept.
-    cutoff: Rank<W>,
+    cutoff: Rank,
     /// The root's size.
     root: u32,
     /// The knowledge of the kept sets ([`knowledge`]).
@@ -89,7 +97,7 @@ pub(crate) struct Evictor<const W: usize> {
 impl<const W: usize> Default for Evictor<W> {
     fn default() -> Self {
         Evictor {
-            cutoff: (0, 0, [0; W]),
+            cutoff: 0,
             root: 0,
             kept: None,
             evictions: 0,
@@ -133,6 +141,7 @@ impl<const W: usize> Evictor<W> {
         }
         let memo = &eng.memo;
         eng.covered.retain(|set| memo.contains_key(set));
+        eng.covered.shrink_to_fit();
         // Compact the arenas in place: move each kept record's candidates
         // down, in ascending order of offset (never onto unread entries).
         let mut kept: Vec<(u32, Bits<W>)> = eng.memo.iter().map(|(s, r)| (r.off, *s)).collect();
@@ -180,7 +189,7 @@ impl<const W: usize> Evictor<W> {
 
 /// The least rank such that the sets ranked at least it fit in
 /// `keep_bytes` (the root at least).
-fn cutoff<const W: usize>(eng: &Engine<'_, W>, keep_bytes: f64, root: u32) -> Rank<W> {
+fn cutoff<const W: usize>(eng: &Engine<'_, W>, keep_bytes: f64, root: u32) -> Rank {
     // Stationary candidates' entries, per set.
     let mut svals: rustc_hash::FxHashMap<Bits<W>, f64> = Default::default();
     if eng.b.has_stationary {
@@ -188,32 +197,32 @@ fn cutoff<const W: usize>(eng: &Engine<'_, W>, keep_bytes: f64, root: u32) -> Ra
             *svals.entry(*set).or_default() += sval_bytes::<W>();
         }
     }
-    let mut ranked: Vec<(Rank<W>, f64)> = eng
+    // 16 bytes a set (a stored set takes at least 80).
+    let mut ranked: Vec<(Rank, f32)> = eng
         .memo
         .iter()
         .map(|(set, r)| {
             let bytes = record_bytes::<W>(r) + svals.get(set).copied().unwrap_or(0.0);
-            (rank(set, r, root), bytes)
+            (rank(set, r, root), bytes as f32)
         })
         .collect();
     ranked.sort_unstable_by_key(|x| std::cmp::Reverse(x.0));
     let mut total = 0.0;
-    let mut last = ranked.first().map(|x| x.0).unwrap_or((0, 0, [0; W]));
-    for (i, (rk, bytes)) in ranked.iter().enumerate() {
-        total += bytes;
-        if total > keep_bytes && i > 0 {
-            return last;
+    for (i, &(rk, bytes)) in ranked.iter().enumerate() {
+        total += bytes as f64;
+        if total > keep_bytes {
+            // Drop this rank and every lower one (the root stays).
+            return if i == 0 { u64::MAX } else { rk + 1 };
         }
-        last = *rk;
     }
-    last
+    0
 }
 
 /// (sets, sum of the candidate values' bit patterns) over the stored sets
 /// ranked at least `cutoff`. The values are >= 0 and only grow, and so do
 /// their bit patterns: the sum is exact and independent of the order of
 /// iteration. (A value proven exact again is no progress.)
-fn knowledge<const W: usize>(eng: &Engine<'_, W>, cutoff: &Rank<W>, root: u32) -> (usize, u128) {
+fn knowledge<const W: usize>(eng: &Engine<'_, W>, cutoff: &Rank, root: u32) -> (usize, u128) {
     let (mut sets, mut sum) = (0, 0u128);
     for (set, r) in &eng.memo {
         if rank(set, r, root) < *cutoff {
@@ -292,15 +301,25 @@ mod tests {
 
     #[test]
     fn an_eviction_keeps_the_root_and_the_most_work_per_byte_within_its_share() {
-        for (seed, density_of_fails) in [(1, 0.3), (2, 0.1), (3, 0.2)] {
+        let cases = [
+            (1, 0.3, false),
+            (2, 0.1, false),
+            (3, 0.2, true),
+            (4, 0.1, true),
+        ];
+        for (seed, density_of_fails, reserved) in cases {
             let mut gc = GeneratorConfig::new(16, 30, 1);
             gc.fail_density = density_of_fails;
             let inst = generate(&gc, seed).unwrap();
             let b = Renumbered::<1>::new(&inst);
             let all = Bits::<1>::full(30);
-            let cfg = crate::ExactConfig::default();
+            // A limit far above the store: reserved arenas, no eviction.
+            let cfg = crate::ExactConfig {
+                memory_limit_bytes: reserved.then_some(1 << 30),
+                ..Default::default()
+            };
             let mut eng = Engine::<1>::new(&b, &cfg, std::time::Instant::now(), all);
-            assert!(!eng.reserve_arenas(), "no limit, no reservation");
+            assert_eq!(eng.reserve_arenas(), reserved, "seed {seed}");
             let opt = eng.solve(all, 0, f64::INFINITY, 0);
             assert!(matches!(opt, Answer::Exact(_)));
             let before: Vec<(Bits<1>, Rec)> = eng.memo.iter().map(|(s, r)| (*s, *r)).collect();
@@ -315,8 +334,17 @@ mod tests {
                 .collect();
             assert!(before.len() > 50, "seed {seed}: {} sets", before.len());
             let keep = total / 4.0;
+            let (table, bytes) = (eng.memo.capacity(), eng.store_bytes());
             let mut ev = Evictor::default();
             assert!(ev.evict(&mut eng, keep));
+            if reserved {
+                // In place: the table keeps its capacity, the arenas their
+                // high-water mark, and the store's bytes do not grow.
+                assert_eq!(eng.memo.capacity(), table, "seed {seed}");
+                assert!(eng.store_bytes() <= bytes, "seed {seed}");
+            } else {
+                assert!(eng.store_bytes() < bytes, "seed {seed}");
+            }
             let kept: f64 = eng.memo.values().map(record_bytes::<1>).sum();
             assert!(kept <= keep, "seed {seed}: {kept} > {keep}");
             assert!(eng.memo.contains_key(&all), "seed {seed}: the root dropped");

@@ -242,14 +242,15 @@ pub(crate) struct Engine<'a, const W: usize> {
     /// The cheapest mended incumbent so far: (tree, value, swaps made).
     pub mended: Option<(diagseq_core::PolicyTree, f64, u64)>,
     /// The root set, for the global bound in progress lines.
-    root: Bits<W>,
-    max_bytes: f64,
+    pub root: Bits<W>,
+    /// The memory limit of the store (infinite without one).
+    pub max_bytes: f64,
     /// The candidate arenas were reserved whole at the start (a memory
     /// limit): they never grow by doubling, count by their length (the
     /// pages ever written) and are compacted in place at an eviction.
     pub reserved: bool,
     /// The reserved arenas' high-water mark at the last eviction (their
-    /// written pages stay with the process).
+    /// written pages stay with the process; [`Engine::arena_mark`]).
     pub arena_hwm: usize,
     /// Scratch for candidate ordering, one buffer per depth.
     order: Vec<Vec<(f64, u16)>>,
@@ -378,17 +379,21 @@ impl<'a, const W: usize> Engine<'a, W> {
         if !self.reserved {
             return peak > self.max_bytes;
         }
-        let len = self.cand_value.len();
-        let grows =
-            len + extra > len.max(self.arena_hwm) || self.memo.len() >= self.memo.capacity();
+        let grows = self.cand_value.len() + extra > self.arena_mark()
+            || self.memo.len() >= self.memo.capacity();
         grows && peak > self.max_bytes * (1.0 - EVICTION_SHARE)
+    }
+
+    /// The reserved arenas' high-water mark now.
+    fn arena_mark(&self) -> usize {
+        self.cand_value.len().max(self.arena_hwm)
     }
 
     /// Bytes held by the store now (allocated capacity, or the reserved
     /// arenas' length; a hash table's buckets are 8/7 of its capacity).
     pub fn store_bytes(&self) -> f64 {
         let arena = if self.reserved {
-            self.cand_value.len().max(self.arena_hwm)
+            self.arena_mark()
         } else {
             self.cand_value.capacity()
         };
@@ -404,8 +409,8 @@ impl<'a, const W: usize> Engine<'a, W> {
     fn peak_after(&self, extra: usize) -> f64 {
         let mut peak = self.store_bytes();
         if self.reserved {
-            let hwm = self.cand_value.len().max(self.arena_hwm);
-            peak += (self.cand_value.len() + extra).saturating_sub(hwm) as f64 * CAND_BYTES;
+            let past = (self.cand_value.len() + extra).saturating_sub(self.arena_mark());
+            peak += past as f64 * CAND_BYTES;
         }
         if self.cand_value.len() + extra > self.cand_value.capacity() {
             let cap = (self.cand_value.capacity() * 2).max(self.cand_value.len() + extra);

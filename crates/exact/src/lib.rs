@@ -498,15 +498,10 @@ fn run<const W: usize>(
         (Some(m), Some(_)) if cfg.switches.evict => Some(m as f64 * store::KEEP_SHARE),
         _ => None,
     };
-    let run_cfg;
     let mut eng = Engine::<W>::new(&b, cfg, start, all);
     if !eng.reserve_arenas() {
         if let Some(k) = keep {
-            run_cfg = ExactConfig {
-                memory_limit_bytes: cfg.memory_limit_bytes.map(|m| (m as f64 - k) as u64),
-                ..cfg.clone()
-            };
-            eng = Engine::<W>::new(&b, &run_cfg, start, all);
+            eng.max_bytes -= k;
         }
     }
     let mut evictor = store::Evictor::default();
@@ -575,7 +570,7 @@ fn run<const W: usize>(
 }
 
 /// The statistics of a finished search.
-fn stats_of<const W: usize>(eng: &Engine<'_, W>, evictor: &store::Evictor<W>) -> ExactStats {
+fn stats_of<const W: usize>(eng: &Engine<'_, W>, evictor: &store::Evictor) -> ExactStats {
     let c = &eng.counters;
     ExactStats {
         states_expanded: c.expanded,

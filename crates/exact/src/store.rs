@@ -65,11 +65,11 @@ fn record_bytes<const W: usize>(r: &Rec) -> f64 {
     set_bytes::<W>() + r.len as f64 * CAND_BYTES
 }
 
-fn rank<const W: usize>(set: &Bits<W>, r: &Rec, root: u32) -> Rank {
-    let n = set.len();
-    if n >= root {
+fn rank<const W: usize>(set: &Bits<W>, r: &Rec, root: &Bits<W>) -> Rank {
+    if set == root {
         return u64::MAX;
     }
+    let n = set.len();
     // States per byte: a non-negative f32's bits order as the f32 does
     // (and below the root's).
     let density = (r.work as f64 / record_bytes::<W>(r)) as f32;
@@ -80,12 +80,10 @@ fn rank<const W: usize>(set: &Bits<W>, r: &Rec, root: u32) -> Rank {
 
 /// What the last eviction kept, to tell whether the next round learnt
 /// anything that survives.
-#[derive(Debug)]
-pub(crate) struct Evictor<const W: usize> {
+#[derive(Debug, Default)]
+pub(crate) struct Evictor {
     /// Sets ranked at least this were kept.
     cutoff: Rank,
-    /// The root's size.
-    root: u32,
     /// The knowledge of the kept sets ([`knowledge`]).
     kept: Option<(usize, u128)>,
     /// Evictions so far.
@@ -94,35 +92,27 @@ pub(crate) struct Evictor<const W: usize> {
     pub sets_dropped: u64,
 }
 
-impl<const W: usize> Default for Evictor<W> {
-    fn default() -> Self {
-        Evictor {
-            cutoff: 0,
-            root: 0,
-            kept: None,
-            evictions: 0,
-            sets_dropped: 0,
-        }
-    }
-}
-
-impl<const W: usize> Evictor<W> {
+impl Evictor {
     /// Evicts all but the highest ranked sets of `eng`'s store within
     /// `keep_bytes`; false (nothing changed) when the round since the last
     /// eviction learnt nothing among the sets that were kept then and its
     /// first step was the least already (else the next round's first step
     /// is halved).
-    pub(crate) fn evict(&mut self, eng: &mut Engine<'_, W>, keep_bytes: f64) -> bool {
+    pub(crate) fn evict<const W: usize>(
+        &mut self,
+        eng: &mut Engine<'_, W>,
+        keep_bytes: f64,
+    ) -> bool {
         if let Some(before) = self.kept {
-            if knowledge(eng, &self.cutoff, self.root) == before {
+            if knowledge(eng, self.cutoff) == before {
                 if eng.first_share <= crate::raise::MIN_SHARE {
                     return false;
                 }
                 eng.first_share = (eng.first_share / 2.0).max(crate::raise::MIN_SHARE);
             }
         }
-        let root = eng.memo.keys().map(|s| s.len()).max().unwrap_or(0);
-        let cutoff = cutoff(eng, keep_bytes, root);
+        let root = eng.root;
+        let cutoff = cutoff(eng, keep_bytes);
         let before = eng.memo.len();
         if eng.reserved {
             // Rebuilt at the same capacity (a retain leaves tombstones that
@@ -131,13 +121,13 @@ impl<const W: usize> Evictor<W> {
             let kept: Vec<(Bits<W>, Rec)> = eng
                 .memo
                 .drain()
-                .filter(|(set, r)| rank(set, r, root) >= cutoff)
+                .filter(|(set, r)| rank(set, r, &root) >= cutoff)
                 .collect();
             eng.memo = Default::default();
             eng.memo.reserve(cap);
             eng.memo.extend(kept);
         } else {
-            eng.memo.retain(|set, r| rank(set, r, root) >= cutoff);
+            eng.memo.retain(|set, r| rank(set, r, &root) >= cutoff);
         }
         let memo = &eng.memo;
         eng.covered.retain(|set| memo.contains_key(set));
@@ -181,15 +171,14 @@ impl<const W: usize> Evictor<W> {
         self.evictions += 1;
         self.sets_dropped += (before - eng.memo.len()) as u64;
         self.cutoff = cutoff;
-        self.root = root;
-        self.kept = Some(knowledge(eng, &cutoff, root));
+        self.kept = Some(knowledge(eng, cutoff));
         true
     }
 }
 
 /// The least rank such that the sets ranked at least it fit in
 /// `keep_bytes` (the root at least).
-fn cutoff<const W: usize>(eng: &Engine<'_, W>, keep_bytes: f64, root: u32) -> Rank {
+fn cutoff<const W: usize>(eng: &Engine<'_, W>, keep_bytes: f64) -> Rank {
     // Stationary candidates' entries, per set.
     let mut svals: rustc_hash::FxHashMap<Bits<W>, f64> = Default::default();
     if eng.b.has_stationary {
@@ -203,7 +192,7 @@ fn cutoff<const W: usize>(eng: &Engine<'_, W>, keep_bytes: f64, root: u32) -> Ra
         .iter()
         .map(|(set, r)| {
             let bytes = record_bytes::<W>(r) + svals.get(set).copied().unwrap_or(0.0);
-            (rank(set, r, root), bytes as f32)
+            (rank(set, r, &eng.root), bytes as f32)
         })
         .collect();
     ranked.sort_unstable_by_key(|x| std::cmp::Reverse(x.0));
@@ -222,10 +211,10 @@ fn cutoff<const W: usize>(eng: &Engine<'_, W>, keep_bytes: f64, root: u32) -> Ra
 /// ranked at least `cutoff`. The values are >= 0 and only grow, and so do
 /// their bit patterns: the sum is exact and independent of the order of
 /// iteration. (A value proven exact again is no progress.)
-fn knowledge<const W: usize>(eng: &Engine<'_, W>, cutoff: &Rank, root: u32) -> (usize, u128) {
+fn knowledge<const W: usize>(eng: &Engine<'_, W>, cutoff: Rank) -> (usize, u128) {
     let (mut sets, mut sum) = (0, 0u128);
     for (set, r) in &eng.memo {
-        if rank(set, r, root) < *cutoff {
+        if rank(set, r, &eng.root) < cutoff {
             continue;
         }
         sets += 1;
@@ -245,7 +234,7 @@ pub(crate) fn resume<const W: usize>(
     all: Bits<W>,
     budget: f64,
     keep_bytes: Option<f64>,
-    ev: &mut Evictor<W>,
+    ev: &mut Evictor,
     first: Answer,
 ) -> Answer {
     let mut res = first;

@@ -277,8 +277,9 @@ fn an_interrupt_during_highs_stops_it_with_status_interrupted() {
     let late = Duration::from_secs_f64(out.stats["highs_cpu_s"]).saturating_sub(set_at);
     assert!(
         // HiGHS polls the stop between its own work units: 0.3-0.45 s of
-        // CPU were seen, against more than 10 s of presolve left.
-        late < Duration::from_millis(1500),
+        // CPU were seen alone, 1.52 s once in the whole suite on two busy
+        // cores, against more than 10 s of presolve left.
+        late < Duration::from_millis(3000),
         "stopped after {late:?} of CPU after the flag"
     );
     assert_eq!(out.status, Status::Interrupted);

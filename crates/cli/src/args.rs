@@ -189,6 +189,11 @@ pub struct ExactArgs {
     /// priced as one walk through the positions).
     #[arg(long)]
     pub no_walk_bound: bool,
+    /// Exact: switch off the Kraft relaxation of the walk bound (the
+    /// walk's depth part priced over every depth profile Kraft's
+    /// inequality allows, not only the Huffman profile's).
+    #[arg(long)]
+    pub no_kraft_bound: bool,
 }
 
 impl ExactArgs {
@@ -211,6 +216,7 @@ impl ExactArgs {
             lazy_bounds: !self.no_lazy_bounds,
             info_bound: !self.no_info_bound,
             walk_bound: !self.no_walk_bound,
+            kraft_bound: !self.no_kraft_bound,
         }
     }
 
@@ -234,6 +240,7 @@ impl ExactArgs {
             (self.no_lazy_bounds, "--no-lazy-bounds"),
             (self.no_info_bound, "--no-info-bound"),
             (self.no_walk_bound, "--no-walk-bound"),
+            (self.no_kraft_bound, "--no-kraft-bound"),
         ]
         .into_iter()
         .filter_map(|(on, name)| on.then_some(name))

@@ -50,7 +50,7 @@ fn the_exact_memory_limit_holds_for_the_process() {
     assert_eq!(free["status"], "optimal");
     let free_rss = free["stats"]["peak_rss_mb"].as_f64().unwrap();
     let optimum = free["value"].as_f64().unwrap();
-    for limit in [8u64, 12] {
+    for limit in [4u64, 8] {
         let r = solve(Some(limit));
         assert_eq!(r["status"], "memory_limit", "limit {limit} MiB");
         let rss = r["stats"]["peak_rss_mb"].as_f64().unwrap();

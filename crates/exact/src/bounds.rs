@@ -291,6 +291,23 @@ pub(crate) struct Terms {
     pub wextra: f64,
     /// sum over t >= 1 of L_t.
     pub sum_l: f64,
+    /// The Kraft relaxation of sum_t r_t Q_t (0 without a walk row).
+    pub kraft: f64,
+}
+
+/// A child's Huffman terms and walk bound
+/// ([`Renumbered::child_terms_of_len`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct ChildTerms {
+    pub mass: f64,
+    /// H, raised to P + sum_t L_t where that is larger.
+    pub h: f64,
+    /// The per-move bound's depth terms.
+    pub extra: f64,
+    /// The walk bound (0 where it does not run).
+    pub walk: f64,
+    /// The walk bound's depth part came from the Kraft relaxation.
+    pub by_kraft: bool,
 }
 
 /// [`Renumbered::huffman`] of the ascending priors `q1` of sum `mass`
@@ -303,6 +320,7 @@ fn huffman_of_sorted_walk(
     incr: &[f64],
     peel: usize,
     walk: &[f64],
+    lp: Option<(&[f64], &[f64])>,
 ) -> Terms {
     let n = q1.len();
     if n < 2 {
@@ -312,6 +330,7 @@ fn huffman_of_sorted_walk(
             extra: 0.0,
             wextra: 0.0,
             sum_l: 0.0,
+            kraft: 0.0,
         };
     }
     let mut wextra = 0.0;
@@ -372,6 +391,12 @@ fn huffman_of_sorted_walk(
         }
         wextra += walk.get(t - 1).copied().unwrap_or(0.0) * l;
     }
+    // In Kraft mode the loop above may stop early: the relaxation then
+    // takes N_t = 2^t itself.
+    let kraft_term = match lp {
+        Some((g, cum)) => crate::walk::kraft_term(q1, mass, g, cum, &caps[..depths], kraft),
+        None => 0.0,
+    };
     // The two-queue merge: q2 holds the merged weights, ascending.
     let (mut i1, mut i2, mut w2, mut total) = (0usize, 0usize, 0usize, 0.0);
     for _ in 0..n - 1 {
@@ -396,6 +421,7 @@ fn huffman_of_sorted_walk(
         extra,
         wextra,
         sum_l,
+        kraft: kraft_term,
     }
 }
 
@@ -748,7 +774,7 @@ impl<const W: usize> Renumbered<W> {
         incr: &[f64],
         peel: usize,
     ) -> (f64, f64, f64) {
-        let t = self.terms_of_len(set, n, incr, peel, &[]);
+        let t = self.terms_of_len(set, n, incr, peel, &[], None);
         (t.mass, t.h, t.extra)
     }
 
@@ -761,6 +787,7 @@ impl<const W: usize> Renumbered<W> {
         incr: &[f64],
         peel: usize,
         walk: &[f64],
+        lp: Option<(&[f64], &[f64])>,
     ) -> Terms {
         if n == 3 {
             // L_1 = the least prior, the only depth term.
@@ -772,15 +799,16 @@ impl<const W: usize> Renumbered<W> {
                 extra,
                 wextra: walk.first().copied().unwrap_or(0.0) * l1,
                 sum_l: l1,
+                kraft: 0.0,
             };
         }
-        self.queues_walk(set, n, incr, peel, walk)
+        self.queues_walk(set, n, incr, peel, walk, lp)
     }
 
     /// [`Renumbered::huffman`] by the two-queue merge, any set.
     #[cfg(test)]
     fn huffman_queues(&self, set: &Bits<W>, incr: &[f64], peel: usize) -> (f64, f64, f64) {
-        let t = self.queues_walk(set, set.len() as usize, incr, peel, &[]);
+        let t = self.queues_walk(set, set.len() as usize, incr, peel, &[], None);
         (t.mass, t.h, t.extra)
     }
 
@@ -795,6 +823,7 @@ impl<const W: usize> Renumbered<W> {
         incr: &[f64],
         peel: usize,
         walk: &[f64],
+        lp: Option<(&[f64], &[f64])>,
     ) -> Terms {
         let mut mass = 0.0;
         if n <= STACK_QUEUE {
@@ -807,7 +836,7 @@ impl<const W: usize> Renumbered<W> {
                 mass += p;
                 x += 1;
             });
-            return huffman_of_sorted_walk(&q1[..n], &mut q2[..n], mass, incr, peel, walk);
+            return huffman_of_sorted_walk(&q1[..n], &mut q2[..n], mass, incr, peel, walk, lp);
         }
         let mut s = self.scratch.borrow_mut();
         let (q1, q2) = &mut *s;
@@ -821,7 +850,7 @@ impl<const W: usize> Renumbered<W> {
         if q2.len() < n {
             q2.resize(n, 0.0);
         }
-        huffman_of_sorted_walk(q1, &mut q2[..n], mass, incr, peel, walk)
+        huffman_of_sorted_walk(q1, &mut q2[..n], mass, incr, peel, walk, lp)
     }
 
     /// [`Renumbered::huffman`] of a three-fault set a <= b <= c, the same
@@ -1032,9 +1061,8 @@ impl<const W: usize> Renumbered<W> {
         let (first, ret) = self.child_moves(i, parent, j);
         if self.robotic_pos(i).is_some() {
             let n = set.len() as usize;
-            let (mass, h, extra, walk) =
-                self.child_terms_of_len(set, n, &parent.incr, parent.peel, sw, i);
-            return combine(mass, h, extra, first, ret, parent.arr).max(walk);
+            let t = self.child_terms_of_len(set, n, &parent.incr, parent.peel, sw, i);
+            return combine(t.mass, t.h, t.extra, first, ret, parent.arr).max(t.walk);
         }
         let (mass, h, extra) = self.child_depth(set, &parent.incr, parent.peel, sw);
         combine(mass, h, extra, first, ret, parent.arr)
@@ -1096,7 +1124,7 @@ impl<const W: usize> Renumbered<W> {
 
     /// [`Renumbered::child_depth_of_len`] and the walk bound of the set
     /// below robotic task `task` (the `walk` module; 0 where it does not
-    /// run): (mass, H, depth terms, walk bound).
+    /// run).
     #[inline]
     pub(crate) fn child_terms_of_len(
         &self,
@@ -1106,15 +1134,35 @@ impl<const W: usize> Renumbered<W> {
         peel: usize,
         sw: &Switches,
         task: usize,
-    ) -> (f64, f64, f64, f64) {
+    ) -> ChildTerms {
         if !sw.huffman_bound {
             let m = self.mass(set);
-            return (m, m, 0.0, 0.0);
+            return ChildTerms {
+                mass: m,
+                h: m,
+                extra: 0.0,
+                walk: 0.0,
+                by_kraft: false,
+            };
         }
         let walk = self.walk.as_ref().filter(|_| sw.walk_bound);
-        let t = self.terms_of_len(set, n, incr, peel, walk.map_or(&[][..], |w| w.incr(task)));
-        let v = walk.map_or(0.0, |w| w.value(task, n, t.mass, t.h, t.wextra, t.sum_l));
-        (t.mass, t.h, t.extra, v)
+        let lp = walk.filter(|_| sw.kraft_bound).map(|w| w.lp_row(task));
+        let t = self.terms_of_len(
+            set,
+            n,
+            incr,
+            peel,
+            walk.map_or(&[][..], |w| w.incr(task)),
+            lp,
+        );
+        let (walk, by_kraft) = walk.map_or((0.0, false), |w| w.value(task, n, &t));
+        ChildTerms {
+            mass: t.mass,
+            h: t.h,
+            extra: t.extra,
+            walk,
+            by_kraft,
+        }
     }
 
     /// The walk bound of a set of `n` faults below robotic task `task`
@@ -1127,7 +1175,7 @@ impl<const W: usize> Renumbered<W> {
         sw: &Switches,
         task: usize,
     ) -> f64 {
-        self.child_terms_of_len(set, n, &[], peel, sw, task).3
+        self.child_terms_of_len(set, n, &[], peel, sw, task).walk
     }
 
     /// The walk bound of a side of `n` faults of mass `mass` below robotic
@@ -1143,7 +1191,17 @@ impl<const W: usize> Renumbered<W> {
         sw: &Switches,
     ) -> f64 {
         match &self.walk {
-            Some(w) if sw.walk_bound && sw.huffman_bound => w.value(task, n, mass, depth, 0.0, 0.0),
+            Some(w) if sw.walk_bound && sw.huffman_bound => {
+                let t = Terms {
+                    mass,
+                    h: depth,
+                    extra: 0.0,
+                    wextra: 0.0,
+                    sum_l: 0.0,
+                    kraft: 0.0,
+                };
+                w.value(task, n, &t).0
+            }
             _ => 0.0,
         }
     }

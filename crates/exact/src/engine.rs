@@ -216,6 +216,9 @@ pub(crate) struct Counters {
     pub info_raises: u64,
     /// Child bounds the walk bound raised ([`Switches::walk_bound`]).
     pub walk_raises: u64,
+    /// Of those, the ones whose depth part came from the Kraft relaxation
+    /// ([`Switches::kraft_bound`]).
+    pub kraft_raises: u64,
 }
 
 pub(crate) struct Engine<'a, const W: usize> {

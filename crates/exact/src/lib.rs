@@ -102,6 +102,18 @@
 //! (not the deferred cheap bounds, the shared splits of poses, nor the
 //! bounds with the cache off).
 //!
+//! Kraft relaxation ([`Switches::kraft_bound`], on; statistic
+//! `kraft_raises`): the walk bound above charges every depth beyond the
+//! Huffman profile's at the least increment of B; when the increments
+//! vary, another depth profile can be cheaper than Huffman's. Every
+//! binary tree's depths satisfy Kraft's inequality, and the least
+//! sum_k p_k B_{d_k}(q) over the profiles it allows is bounded below by a
+//! fractional knapsack whose Lagrangian dual is evaluated in O(n) per
+//! multiplier (a few cutting-plane steps; the proof in the `walk`
+//! module). The walk bound takes the larger of the two forms. On dense
+//! 40x80 (seed 1, first three instances) the proofs take 0.06, 0.34 and
+//! 0.26 M states against 0.09, 0.51 and 0.52 M.
+//!
 //! Zone bound ([`Switches::zone_bound`], on): the changeovers between
 //! groups of cheap moves (instruments) that a fault's path cannot avoid,
 //! found in the durations and added to the cover floors (the `zones`
@@ -265,17 +277,23 @@ pub struct Switches {
     /// with a table over the tasks), joined to the Huffman depth terms;
     /// children below robotic tasks (see the `walk` module).
     pub walk_bound: bool,
+    /// The Kraft relaxation of the walk bound's depth part: the least
+    /// sum_k p_k B_{d_k}(q) over depth profiles that satisfy Kraft's
+    /// inequality, relaxed to a fractional knapsack and priced by its
+    /// Lagrangian dual, where it is above the Huffman-profile form (see
+    /// the `walk` module; with the walk bound only).
+    pub kraft_bound: bool,
 }
 
 impl Switches {
     /// How many switches [`Switches::combination`] varies.
-    pub const TOGGLES: u32 = 15;
+    pub const TOGGLES: u32 = 16;
 
     /// One combination of the switches, for tests that try them all: bit b
     /// of `mask` sets the b-th switch in the order incumbent, move_bound,
     /// huffman_bound, child_ordering, cache, terminal, cover_bound,
     /// bound_raising, split_bound, similarity, dominance, zone_bound,
-    /// lazy_bounds, info_bound, walk_bound;
+    /// lazy_bounds, info_bound, walk_bound, kraft_bound;
     /// `evict` stays on
     /// (it acts only at a memory limit).
     pub fn combination(mask: u32) -> Switches {
@@ -296,6 +314,7 @@ impl Switches {
             lazy_bounds: on(12),
             info_bound: on(13),
             walk_bound: on(14),
+            kraft_bound: on(15),
             evict: true,
         }
     }
@@ -320,6 +339,7 @@ impl Default for Switches {
             lazy_bounds: true,
             info_bound: true,
             walk_bound: true,
+            kraft_bound: true,
         }
     }
 }
@@ -397,6 +417,9 @@ pub struct ExactStats {
     /// the deferred cheap bounds and the shared splits of poses are not
     /// counted).
     pub walk_raises: u64,
+    /// Of those, the walk bounds whose depth part came from the Kraft
+    /// relaxation ([`Switches::kraft_bound`]).
+    pub kraft_raises: u64,
     /// Root searches of the bound raising (1 without it).
     pub root_searches: u64,
     /// Evictions at the memory limit ([`Switches::evict`]).
@@ -589,6 +612,7 @@ fn stats_of<const W: usize>(eng: &Engine<'_, W>, evictor: &store::Evictor) -> Ex
         lazy_refined: c.refined,
         info_raises: c.info_raises,
         walk_raises: c.walk_raises,
+        kraft_raises: c.kraft_raises,
         root_searches: eng.trace.len().max(1) as u64,
         evictions: evictor.evictions,
         sets_evicted: evictor.sets_dropped,

@@ -44,6 +44,51 @@
 //! 40x80 (seed 1, first instance) proven in 0.33 s against 1.9 s (90,665
 //! states against 518,840); see `results/bench/exact-walk.txt`.
 //!
+//! Kraft relaxation ([`crate::Switches::kraft_bound`], on; statistic
+//! `kraft_raises`). The form above charges every depth beyond the
+//! Huffman profile's at the least increment r_min; the depth profile
+//! that minimises sum_k p_k B_{d_k}(q) need not be Huffman's when the
+//! increments vary. Every tree's depths satisfy Kraft's inequality:
+//! with c_t the number of faults at depth <= t (c_{n-1} = n, no fault
+//! being deeper than n - 1), sum_t (c_t - c_{t-1}) 2^-t <= 1, which is,
+//! by parts, sum_{t <= n-2} c_t 2^-(t+1) <= 1 - n 2^-(n-1) =: W; and
+//! c_t <= N_t (the caps above). With the faults in descending prior
+//! order the c_t largest are at depth <= t in the best tree for a given
+//! profile (an exchange: B does not decrease), so
+//!
+//! ```text
+//! sum_{t>=1} r_t Q_t = sum_t r_t (P - sum_{k <= c_t} p_k)
+//! ```
+//!
+//! and its least value over such c is at least that of the fractional
+//! knapsack whose items (t, k), k <= N_t, save r_t p_k at weight
+//! 2^-(t+1) within W. The items are priced with r'_t <= r_t, where
+//! r'_t 2^(t+1) = min over s >= t of r_s 2^(s+1) (lower increments give a
+//! lower sum: Q_t >= 0), so that r'_t 2^(t+1) does not decrease with t
+//! and the items a fault k takes at a multiplier lambda are a tail of
+//! levels t >= a_k(lambda). For any lambda >= 0, weak duality gives
+//!
+//! ```text
+//! phi(lambda) = P sum_t r'_t - lambda W - sum_{(t,k)} (r'_t p_k - lambda 2^-(t+1))^+
+//!            <= the knapsack's least value <= sum_t r_t Q_t
+//! ```
+//!
+//! computed in O(n) per lambda from the prefix sums of r'. phi is concave
+//! and piecewise linear, of slope (items' weight at lambda) - W: from
+//! lambda = P r'_{t0} 2^(t0+1) / n (t0 = log2 n, the Shannon depth of
+//! equal priors) and a bracket (lambda = 0, or the largest ratio, where
+//! no item is left), up to [`LP_ITER`] cutting-plane steps (Kelley's:
+//! phi at the meeting point of the bracket's two tangents) are taken and
+//! the largest phi kept; on 1,500 random sets four steps come within 1 %
+//! of the knapsack's optimum on all but 2 (`walk_tests`). The walk bound's depth part is
+//! the larger of phi and the Huffman-profile form. Levels deeper than
+//! [`LP_LEVELS`] are not priced (their terms r_t Q_t >= 0 are dropped).
+//! Measured on dense 40x80 (seed 1, first three instances): 55,866,
+//! 340,276 and 262,271 states against 90,665, 509,145 and 517,852
+//! without it; the integer minimum over depth profiles (a DP over
+//! levels, too dear to run per child) would give 53,931, 327,374 and
+//! 258,463.
+//!
 //! The deferred cheap bound of a candidate (the `engine::record` module)
 //! gets the same term for its larger sides together: their Huffman costs
 //! sum to at least its depth term D, so they pay at least P B_1 + r_min
@@ -87,6 +132,27 @@ pub(crate) struct Walk {
     /// The table's last B_d(q) per task: no term of the bound has a larger
     /// factor (its rounding margin, see [`Walk::value`]).
     bmax: Vec<f64>,
+    /// Levels kept for the Kraft relaxation (at most [`LP_LEVELS`]).
+    lp_stride: usize,
+    /// g'_t = min over s >= t of r_s 2^(s+1) at `task * lp_stride + t - 1`
+    /// (non-decreasing in t; r'_t = g'_t 2^-(t+1) <= r_t).
+    lp_g: Vec<f64>,
+    /// sum_{s < t} r'_s at `task * (lp_stride + 1) + t - 1`.
+    lp_cum: Vec<f64>,
+}
+
+/// The deepest level the Kraft relaxation prices (its weights 2^-(t+1)
+/// stay exact far above this).
+const LP_LEVELS: usize = 61;
+
+/// Cutting-plane steps of the Kraft relaxation's multiplier (each gives a
+/// valid bound; the best is kept).
+const LP_ITER: usize = 4;
+
+/// 2^-a for a <= 1022, exactly.
+#[inline(always)]
+fn pow2_neg(a: usize) -> f64 {
+    f64::from_bits((1023 - a as u64) << 52)
 }
 
 impl Walk {
@@ -164,12 +230,16 @@ impl Walk {
             levels += 1;
         }
         let stride = levels.saturating_sub(1);
+        let lp_stride = stride.min(LP_LEVELS);
         let mut walk = Walk {
             stride,
             b1: vec![0.0; n],
             incr: vec![0.0; n * stride],
             rmin: vec![0.0; n * (stride + 1)],
             bmax: vec![0.0; n],
+            lp_stride,
+            lp_g: vec![0.0; n * lp_stride],
+            lp_cum: vec![0.0; n * (lp_stride + 1)],
         };
         // With stationary tasks: C_d = min over j of B_{d-j} + the j
         // cheapest stationary durations (module docs).
@@ -203,8 +273,30 @@ impl Walk {
                 lo = lo.min(r);
                 walk.rmin[t * (stride + 1) + lvl] = lo;
             }
+            // The Kraft relaxation's increments r'_t <= r_t, with r'_t
+            // 2^(t+1) non-decreasing (a suffix minimum), and their sums.
+            let g = &mut walk.lp_g[t * lp_stride..(t + 1) * lp_stride];
+            let mut m = f64::INFINITY;
+            for lvl in (1..=lp_stride).rev() {
+                m = m.min(walk.incr[t * stride + lvl - 1] / pow2_neg(lvl + 1));
+                g[lvl - 1] = m;
+            }
+            let cum = &mut walk.lp_cum[t * (lp_stride + 1)..(t + 1) * (lp_stride + 1)];
+            for lvl in 1..=lp_stride {
+                cum[lvl] = cum[lvl - 1] + g[lvl - 1] * pow2_neg(lvl + 1);
+            }
         }
         walk
+    }
+
+    /// The Kraft relaxation's row below `task`: (g', cumulative r').
+    #[inline(always)]
+    pub(crate) fn lp_row(&self, task: usize) -> (&[f64], &[f64]) {
+        let s = self.lp_stride;
+        (
+            &self.lp_g[task * s..(task + 1) * s],
+            &self.lp_cum[task * (s + 1)..(task + 1) * (s + 1)],
+        )
     }
 
     /// The increments r_1, r_2, ... below `task` (empty if none known).
@@ -213,26 +305,21 @@ impl Walk {
         &self.incr[task * self.stride..(task + 1) * self.stride]
     }
 
-    /// The walk bound of a set of `n` faults of mass `mass` below `task`,
-    /// from its Huffman terms: H' (`h`), sum_t r_t L_t (`wextra`) and
-    /// sum_t L_t (`sum_l`) (module docs), less a margin for rounding: the
+    /// The walk bound of a set of `n` faults below `task`, from its terms
+    /// `t`: the mass P, the Huffman terms H' (`h`), sum_t r_t L_t
+    /// (`wextra`) and sum_t L_t (`sum_l`), or the Kraft relaxation's
+    /// `kraft` where larger (module docs; `extra` is not read), less a
+    /// margin for rounding: the
     /// L_t are sums of priors (relative error at most n eps), but H' - P -
     /// sum L_t is a difference of sums of the mass's order, so its error,
     /// times r_min, is up to about n eps P B_max; the margin is 8 (n + 2)
     /// eps P B_max, and the table's own sums are covered by a relative
     /// 1e-12.
     #[inline]
-    pub(crate) fn value(
-        &self,
-        task: usize,
-        n: usize,
-        mass: f64,
-        h: f64,
-        wextra: f64,
-        sum_l: f64,
-    ) -> f64 {
+    pub(crate) fn value(&self, task: usize, n: usize, t: &crate::bounds::Terms) -> (f64, bool) {
+        let (mass, kraft) = (t.mass, t.kraft);
         if n < 2 {
-            return 0.0;
+            return (0.0, false);
         }
         let deep = n - 2;
         let rmin = if deep >= 1 && deep <= self.stride {
@@ -240,10 +327,118 @@ impl Walk {
         } else {
             0.0
         };
-        let v = mass * self.b1[task] + rmin * (h - mass - sum_l).max(0.0) + wextra;
+        let huffman = rmin * (t.h - mass - t.sum_l).max(0.0) + t.wextra;
+        let v = mass * self.b1[task] + huffman.max(kraft);
         let margin = 8.0 * (n + 2) as f64 * f64::EPSILON * mass * self.bmax[task];
-        (v * (1.0 - 1e-12) - margin).max(0.0)
+        ((v * (1.0 - 1e-12) - margin).max(0.0), kraft > huffman)
     }
+}
+
+/// The Kraft relaxation of the depth part sum_{t >= 1} r_t Q_t of the
+/// walk bound (module docs) for the ascending priors `q1` (mass `mass`),
+/// the row `g`, `cum` of [`Walk::lp_row`] and the caps: at most
+/// `caps[t - 1]` faults at depth <= t for t <= `caps.len()`, at most 2^t
+/// with `kraft` (then `caps` is not read). Any multiplier gives a valid
+/// bound; a few steps towards the best are taken and the best is kept.
+pub(crate) fn kraft_term(
+    q1: &[f64],
+    mass: f64,
+    g: &[f64],
+    cum: &[f64],
+    caps: &[usize],
+    kraft: bool,
+) -> f64 {
+    let n = q1.len();
+    // Priced levels t = 1..d-1 (no fault is deeper than n - 1).
+    let d = n.saturating_sub(1).min(g.len() + 1);
+    if d < 2 {
+        return 0.0;
+    }
+    let top = cum[d - 1];
+    if top <= 0.0 {
+        return 0.0;
+    }
+    // Kraft over depths <= n - 1, by parts: sum_{t <= n-2} c_t 2^-(t+1)
+    // <= 1 - n 2^-(n-1); levels past d - 1 are dropped (c_t >= 0).
+    let budget = if n < 64 {
+        1.0 - n as f64 * pow2_neg(n - 1)
+    } else {
+        1.0
+    };
+    let tail = pow2_neg(d);
+    // phi(lambda) and the items' weight at lambda (phi's slope is
+    // weight - budget: phi is concave, piecewise linear).
+    let eval = |lambda: f64| -> (f64, f64) {
+        let (mut w, mut sav) = (0.0, 0.0);
+        let (mut tau, mut tcap) = (1usize, 1usize);
+        for rank in 1..=n {
+            let p = q1[n - rank];
+            if kraft {
+                while (1usize << tcap) < rank {
+                    tcap += 1;
+                }
+            } else {
+                while tcap <= caps.len() && caps[tcap - 1] < rank {
+                    tcap += 1;
+                }
+            }
+            while tau < d && g[tau - 1] * p <= lambda {
+                tau += 1;
+            }
+            let a = tau.max(tcap);
+            if a >= d {
+                // Smaller priors and larger ranks: no item either.
+                break;
+            }
+            let kw = pow2_neg(a) - tail;
+            w += kw;
+            sav += p * (top - cum[a - 1]) - lambda * kw;
+        }
+        (mass * top - lambda * budget - sav, w)
+    };
+    // First guess: the Shannon depth t0 = log2 n of equal priors.
+    let t0 = (n.ilog2() as usize).clamp(1, d - 1);
+    let guess = g[t0 - 1] * mass / n as f64;
+    let (phi, w) = eval(guess);
+    let mut best = phi;
+    // A bracket lo < hi with slopes s_lo > 0 >= s_hi: above the largest
+    // ratio g'_{d-1} p_max no item is left (slope -budget).
+    let (mut lo, mut hi);
+    if w > budget {
+        lo = (guess, phi, w - budget);
+        let top_ratio = g[d - 2] * q1[n - 1];
+        hi = (top_ratio, mass * top - top_ratio * budget, -budget);
+    } else {
+        hi = (guess, phi, w - budget);
+        let (phi0, w0) = eval(0.0);
+        best = best.max(phi0);
+        if w0 <= budget {
+            // Every item fits: lambda = 0 is optimal.
+            return best;
+        }
+        lo = (0.0, phi0, w0 - budget);
+    }
+    // Kelley's cutting planes: the two tangents meet at lambda, where phi
+    // is at most `upper`.
+    for _ in 0..LP_ITER {
+        let den = lo.2 - hi.2;
+        if den <= 0.0 || hi.0 <= lo.0 {
+            break;
+        }
+        let lambda = ((hi.1 - lo.1 + lo.2 * lo.0 - hi.2 * hi.0) / den).clamp(lo.0, hi.0);
+        let upper = lo.1 + lo.2 * (lambda - lo.0);
+        let (phi, w) = eval(lambda);
+        best = best.max(phi);
+        if upper - best <= 1e-4 * upper.abs() {
+            break;
+        }
+        if w > budget {
+            lo = (lambda, phi, w - budget);
+        } else {
+            hi = (lambda, phi, w - budget);
+        }
+    }
+    best
 }
 
 #[cfg(test)]

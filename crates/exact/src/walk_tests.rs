@@ -175,3 +175,160 @@ fn priors_over_thirty_orders_of_magnitude_do_not_round_the_bound_above_the_cost(
     let (pairs, _) = check(&b, &[Bits::<1>::full(7)], "spread priors");
     assert!(pairs >= 6, "{pairs}");
 }
+
+/// The least sum_k p_k f(d_k) over depth vectors of a binary tree (d_k >=
+/// 1, Kraft) with at most `cap(t)` faults at depth <= t, by a DP over
+/// (faults placed, free slots) level by level; `desc`: the priors,
+/// descending; f(d) = f1 + incr[0] + ... + incr[d - 2], constant past the
+/// increments given.
+fn kraft_dp(desc: &[f64], f1: f64, incr: &[f64], cap: impl Fn(usize) -> usize) -> f64 {
+    let n = desc.len();
+    let w = n + 1;
+    let mut s = vec![0.0; w];
+    for i in 0..n {
+        s[i + 1] = s[i] + desc[i];
+    }
+    let inf = f64::INFINITY;
+    let mut cur = vec![inf; w * w];
+    cur[2.min(n)] = 0.0;
+    let (mut best, mut fd) = (inf, f1);
+    for d in 1..n {
+        if d == n - 1 {
+            // The deepest level: every fault left ends here.
+            for i in 0..n {
+                for a in 1..=n - i {
+                    best = best.min(cur[i * w + a] + (s[n] - s[i]) * fd);
+                }
+            }
+            break;
+        }
+        // Leaves at level d, one at a time: (i, a) -> (i + 1, a - 1).
+        for i in 1..=n {
+            for a in 0..=n - i {
+                let v = cur[(i - 1) * w + a + 1] + desc[i - 1] * fd;
+                if v < cur[i * w + a] {
+                    cur[i * w + a] = v;
+                }
+            }
+        }
+        if n <= cap(d) {
+            best = best.min(cur[n * w]);
+        }
+        let mut next = vec![inf; w * w];
+        for i in 0..n.min(cap(d) + 1) {
+            for a in 1..=n - i {
+                let na = (2 * a).min(n - i);
+                next[i * w + na] = next[i * w + na].min(cur[i * w + a]);
+            }
+        }
+        cur = next;
+        fd += incr.get(d - 1).copied().unwrap_or(0.0);
+    }
+    best
+}
+
+/// The fractional knapsack the Kraft relaxation prices, solved exactly by
+/// sorting its items: (fault k at depth <= t) for t = 1..d-1 saves r_t p_k
+/// at Kraft weight 2^-(t+1).
+fn kraft_lp_sorted(desc: &[f64], incr: &[f64], cap: impl Fn(usize) -> usize) -> f64 {
+    let n = desc.len();
+    let d = (n - 1).min(incr.len() + 1);
+    let mass: f64 = desc.iter().sum();
+    let mut v: f64 = incr[..d - 1].iter().map(|r| r * mass).sum();
+    let mut items = vec![];
+    for t in 1..d {
+        for &p in desc.iter().take(cap(t).min(n)) {
+            let wgt = 0.5f64.powi(t as i32 + 1);
+            items.push((incr[t - 1] * p / wgt, incr[t - 1] * p, wgt));
+        }
+    }
+    items.sort_by(|a, b| b.0.total_cmp(&a.0));
+    let mut budget = 1.0 - n as f64 * 0.5f64.powi(n as i32 - 1);
+    for (_, sav, wgt) in items {
+        let take = (budget / wgt).clamp(0.0, 1.0);
+        v -= sav * take;
+        budget -= wgt * take;
+    }
+    v
+}
+
+/// The Kraft relaxation's inputs for increments `incr`: the row of
+/// [`Walk::lp_row`] (g', cumulative r') of a one-task table.
+fn lp_row_of(incr: &[f64]) -> (Vec<f64>, Vec<f64>) {
+    let s = incr.len().min(super::LP_LEVELS);
+    let mut g = vec![0.0; s];
+    let mut m = f64::INFINITY;
+    for t in (1..=s).rev() {
+        m = m.min(incr[t - 1] / super::pow2_neg(t + 1));
+        g[t - 1] = m;
+    }
+    let mut cum = vec![0.0; s + 1];
+    for t in 1..=s {
+        cum[t] = cum[t - 1] + g[t - 1] * super::pow2_neg(t + 1);
+    }
+    (g, cum)
+}
+
+#[test]
+fn the_kraft_relaxation_is_at_most_the_best_depth_profile_and_near_its_lp() {
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+    let (mut cases, mut near) = (0, 0);
+    for case in 0..3000 {
+        let n = rng.gen_range(4..=28usize);
+        let mut asc: Vec<f64> = (0..n).map(|_| rng.gen::<f64>().powi(3) + 1e-3).collect();
+        asc.sort_by(f64::total_cmp);
+        let mass: f64 = asc.iter().sum();
+        let desc: Vec<f64> = asc.iter().rev().copied().collect();
+        // Half the cases: increments that may fall by more than half from
+        // one level to the next (the relaxation then lowers them).
+        let wild = case % 2 == 0;
+        let mut incr = vec![];
+        let mut r: f64 = rng.gen_range(0.2..2.0);
+        for _ in 0..rng.gen_range(1..n + 3) {
+            incr.push(r);
+            r = if wild {
+                rng.gen_range(0.0..3.0)
+            } else {
+                (r * rng.gen_range(0.6..1.6)).max(0.05)
+            };
+        }
+        let peel = rng.gen_range(1..=n / 2);
+        let kraft = case % 3 != 0 || peel * 6 >= n;
+        // The caps N_t of the Huffman terms (module bounds).
+        let mut caps = vec![];
+        let mut shed = 0usize;
+        for t in 1..63usize {
+            shed += peel.min(1 << (t - 1));
+            let c = (shed + 1).min(1 << t);
+            if c >= n {
+                break;
+            }
+            caps.push(c);
+        }
+        let cap = |t: usize| -> usize {
+            if kraft {
+                1usize << t.min(62)
+            } else {
+                caps.get(t - 1).copied().unwrap_or(usize::MAX)
+            }
+        };
+        let (g, cum) = lp_row_of(&incr);
+        let got = super::kraft_term(&asc, mass, &g, &cum, &caps, kraft);
+        let dp = kraft_dp(&desc, 0.0, &incr, cap);
+        let lp = kraft_lp_sorted(&desc, &incr, cap);
+        assert!(
+            got <= lp + 1e-12 * lp.max(1.0) && lp <= dp + 1e-9 * dp.max(1.0),
+            "case {case}: relaxation {got}, its LP {lp}, best profile {dp}"
+        );
+        if !wild {
+            cases += 1;
+            if got >= lp * (1.0 - 0.01) {
+                near += 1;
+            }
+        }
+    }
+    // Four cutting-plane steps reach the LP within 1 % on almost every set
+    // (1,498 of these 1,500).
+    assert!(near * 100 >= cases * 99, "{near} of {cases} within 1 %");
+}

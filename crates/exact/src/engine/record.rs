@@ -340,18 +340,21 @@ impl<const W: usize> Engine<'_, W> {
         if !self.sw.move_bound {
             return 0.0;
         }
-        let (mass, h, extra, walk) = b.child_terms_of_len(g, n, &info.incr, info.peel, &self.sw, i);
+        let t = b.child_terms_of_len(g, n, &info.incr, info.peel, &self.sw, i);
         let m = *moves.get_or_insert_with(|| b.child_moves(i, info, None));
-        let v = crate::bounds::combine(mass, h, extra, m.0, m.1, info.arr);
-        self.walk_raised(v, walk)
+        let v = crate::bounds::combine(t.mass, t.h, t.extra, m.0, m.1, info.arr);
+        self.walk_raised(v, t.walk, t.by_kraft)
     }
 
     /// The larger of a child's per-move bound `v` and its walk bound,
-    /// counted when the walk is larger (statistic `walk_raises`).
+    /// counted when the walk is larger (statistic `walk_raises`; and
+    /// `kraft_raises` when the walk's depth part came from the Kraft
+    /// relaxation, `by_kraft`).
     #[inline]
-    fn walk_raised(&mut self, v: f64, walk: f64) -> f64 {
+    fn walk_raised(&mut self, v: f64, walk: f64, by_kraft: bool) -> f64 {
         if walk > v {
             self.counters.walk_raises += 1;
+            self.counters.kraft_raises += by_kraft as u64;
             return walk;
         }
         v
@@ -502,14 +505,15 @@ impl<const W: usize> Engine<'_, W> {
             parent.ret
         };
         // Below a stationary task the child stays at `pos`: no walk.
-        let (mass, h, extra, walk) = if b.stationary(i) {
+        let (mass, h, extra, walk, by_kraft) = if b.stationary(i) {
             let (mass, h, extra) = b.child_depth_of_len(set, n, &[], parent.peel(), &self.sw);
-            (mass, h, extra, 0.0)
+            (mass, h, extra, 0.0, false)
         } else {
-            b.child_terms_of_len(set, n, &[], parent.peel(), &self.sw, i)
+            let t = b.child_terms_of_len(set, n, &[], parent.peel(), &self.sw, i);
+            (t.mass, t.h, t.extra, t.walk, t.by_kraft)
         };
         let v = crate::bounds::combine(mass, h, extra, first, ret, parent.arr);
-        self.walk_raised(v, walk)
+        self.walk_raised(v, walk, by_kraft)
     }
 
     /// min over the stored candidates of P(F) `t[j][i]` + C(F, i), if stored.

@@ -177,6 +177,9 @@ pub(crate) struct Renumbered<const W: usize> {
     /// Whether the information bound runs (the `info` module): no
     /// stationary task and sparse signatures ([`crate::info::INFO_MAX_SPLIT`]).
     pub(crate) info: bool,
+    /// Whether the walk bound's Kraft relaxation runs: not on sparse
+    /// signatures ([`crate::walk::KRAFT_MIN_SPLIT`]).
+    pub(crate) kraft: bool,
     /// The least set size it acts on ([`crate::info::INFO_MIN_FAULTS`];
     /// tests lower it).
     pub(crate) info_min: usize,
@@ -320,7 +323,7 @@ fn huffman_of_sorted_walk(
     incr: &[f64],
     peel: usize,
     walk: &[f64],
-    lp: Option<(&[f64], &[f64])>,
+    lp: Option<(&[f64], &[f64], f64)>,
 ) -> Terms {
     let n = q1.len();
     if n < 2 {
@@ -393,10 +396,6 @@ fn huffman_of_sorted_walk(
     }
     // In Kraft mode the loop above may stop early: the relaxation then
     // takes N_t = 2^t itself.
-    let kraft_term = match lp {
-        Some((g, cum)) => crate::walk::kraft_term(q1, mass, g, cum, &caps[..depths], kraft),
-        None => 0.0,
-    };
     // The two-queue merge: q2 holds the merged weights, ascending.
     let (mut i1, mut i2, mut w2, mut total) = (0usize, 0usize, 0usize, 0.0);
     for _ in 0..n - 1 {
@@ -415,9 +414,19 @@ fn huffman_of_sorted_walk(
         q2[w2] = a + b;
         w2 += 1;
     }
+    let h = total.max(mass + sum_l);
+    // The Kraft relaxation (the `walk` module), where it can beat the
+    // Huffman-profile form of the walk's depth part.
+    let kraft_term = match lp {
+        Some((g, cum, rmin)) => {
+            let floor = rmin * (h - mass - sum_l) + wextra;
+            crate::walk::kraft_term(q1, mass, g, cum, &caps[..depths], kraft, floor)
+        }
+        None => 0.0,
+    };
     Terms {
         mass,
-        h: total.max(mass + sum_l),
+        h,
         extra,
         wextra,
         sum_l,
@@ -555,6 +564,7 @@ impl<const W: usize> Renumbered<W> {
             sig: Vec::new(),
             zones: None,
             info: false,
+            kraft: false,
             info_min: crate::info::INFO_MIN_FAULTS,
             info_cond_min: usize::MAX,
             walk: None,
@@ -567,6 +577,7 @@ impl<const W: usize> Renumbered<W> {
         let share = mean_split_share(&b.fails, k);
         b.similarity = share <= max_split && metric(&t, np);
         b.info = share <= crate::info::INFO_MAX_SPLIT && !b.has_stationary;
+        b.kraft = share > crate::walk::KRAFT_MIN_SPLIT;
         b.info_cond_min = (crate::info::INFO_CONDITIONED_SHARE * k as f64).ceil() as usize;
         b.sig = vec![0; k * b.nw];
         for (i, f) in b.fails.iter().enumerate() {
@@ -787,7 +798,7 @@ impl<const W: usize> Renumbered<W> {
         incr: &[f64],
         peel: usize,
         walk: &[f64],
-        lp: Option<(&[f64], &[f64])>,
+        lp: Option<(&[f64], &[f64], f64)>,
     ) -> Terms {
         if n == 3 {
             // L_1 = the least prior, the only depth term.
@@ -823,7 +834,7 @@ impl<const W: usize> Renumbered<W> {
         incr: &[f64],
         peel: usize,
         walk: &[f64],
-        lp: Option<(&[f64], &[f64])>,
+        lp: Option<(&[f64], &[f64], f64)>,
     ) -> Terms {
         let mut mass = 0.0;
         if n <= STACK_QUEUE {
@@ -1146,7 +1157,9 @@ impl<const W: usize> Renumbered<W> {
             };
         }
         let walk = self.walk.as_ref().filter(|_| sw.walk_bound);
-        let lp = walk.filter(|_| sw.kraft_bound).map(|w| w.lp_row(task));
+        let lp = walk
+            .filter(|_| sw.kraft_bound && self.kraft)
+            .map(|w| w.lp_row(task, n));
         let t = self.terms_of_len(
             set,
             n,

@@ -44,8 +44,8 @@
 //! 40x80 (seed 1, first instance) proven in 0.33 s against 1.9 s (90,665
 //! states against 518,840); see `results/bench/exact-walk.txt`.
 //!
-//! Kraft relaxation ([`crate::Switches::kraft_bound`], on; statistic
-//! `kraft_raises`). The form above charges every depth beyond the
+//! Kraft relaxation ([`crate::Switches::kraft_bound`], on but on sparse
+//! signatures, [`KRAFT_MIN_SPLIT`]; statistic `kraft_raises`). The form above charges every depth beyond the
 //! Huffman profile's at the least increment r_min; the depth profile
 //! that minimises sum_k p_k B_{d_k}(q) need not be Huffman's when the
 //! increments vary. Every tree's depths satisfy Kraft's inequality:
@@ -80,7 +80,7 @@
 //! no item is left), up to [`LP_ITER`] cutting-plane steps (Kelley's:
 //! phi at the meeting point of the bracket's two tangents) are taken and
 //! the largest phi kept; on 1,500 random sets four steps come within 1 %
-//! of the knapsack's optimum on all but 2 (`walk_tests`). The walk bound's depth part is
+//! of the knapsack's optimum on all but 3 (`walk_tests`). The walk bound's depth part is
 //! the larger of phi and the Huffman-profile form. Levels deeper than
 //! [`LP_LEVELS`] are not priced (their terms r_t Q_t >= 0 are dropped).
 //! Measured on dense 40x80 (seed 1, first three instances): 55,866,
@@ -140,6 +140,20 @@ pub(crate) struct Walk {
     /// sum_{s < t} r'_s at `task * (lp_stride + 1) + t - 1`.
     lp_cum: Vec<f64>,
 }
+
+/// The Kraft relaxation runs on an instance whose tasks split off, on
+/// average, more than this share of the faults (the mean of min(f_i, K -
+/// f_i) / K, as [`crate::bounds::SIMILARITY_MAX_SPLIT`]): on sparse
+/// signatures it raised most walk bounds but pruned little, since other
+/// bounds bind there. Measured on ten seed-1 25x40 instances (farm-bench,
+/// whole-process CPU of the ten solves, five pairs, medians): 1.18 times
+/// the CPU without it at fail density 0.1, 1.15 at 0.15, 1.04 at 0.2, 1.02
+/// at 0.25; at 0.1, 40x80, three instances at 30 s ended with gaps within
+/// 0.4 points of those without it; at 0.2, 40x80, two proofs took 0.74 and
+/// 0.91 times the states (7.4 s against 9.0 s, 42 s against 39 s side by
+/// side); at the default 0.3, 40x80 and 50x100, 0.76 and 0.77 times the
+/// CPU.
+pub const KRAFT_MIN_SPLIT: f64 = 0.18;
 
 /// The deepest level the Kraft relaxation prices (its weights 2^-(t+1)
 /// stay exact far above this).
@@ -289,14 +303,28 @@ impl Walk {
         walk
     }
 
-    /// The Kraft relaxation's row below `task`: (g', cumulative r').
+    /// The Kraft relaxation's row below `task` for a set of `n` faults:
+    /// (g', cumulative r', the r_min of [`Walk::value`]).
     #[inline(always)]
-    pub(crate) fn lp_row(&self, task: usize) -> (&[f64], &[f64]) {
+    pub(crate) fn lp_row(&self, task: usize, n: usize) -> (&[f64], &[f64], f64) {
         let s = self.lp_stride;
         (
             &self.lp_g[task * s..(task + 1) * s],
             &self.lp_cum[task * (s + 1)..(task + 1) * (s + 1)],
+            self.rmin(task, n),
         )
+    }
+
+    /// The least increment r_min over the depths of a set of `n` faults
+    /// below `task` (0 where none is known).
+    #[inline(always)]
+    fn rmin(&self, task: usize, n: usize) -> f64 {
+        let deep = n.saturating_sub(2);
+        if deep >= 1 && deep <= self.stride {
+            self.rmin[task * (self.stride + 1) + deep]
+        } else {
+            0.0
+        }
     }
 
     /// The increments r_1, r_2, ... below `task` (empty if none known).
@@ -321,12 +349,7 @@ impl Walk {
         if n < 2 {
             return (0.0, false);
         }
-        let deep = n - 2;
-        let rmin = if deep >= 1 && deep <= self.stride {
-            self.rmin[task * (self.stride + 1) + deep]
-        } else {
-            0.0
-        };
+        let rmin = self.rmin(task, n);
         let huffman = rmin * (t.h - mass - t.sum_l).max(0.0) + t.wextra;
         let v = mass * self.b1[task] + huffman.max(kraft);
         let margin = 8.0 * (n + 2) as f64 * f64::EPSILON * mass * self.bmax[task];
@@ -340,6 +363,9 @@ impl Walk {
 /// `caps[t - 1]` faults at depth <= t for t <= `caps.len()`, at most 2^t
 /// with `kraft` (then `caps` is not read). Any multiplier gives a valid
 /// bound; a few steps towards the best are taken and the best is kept.
+/// They stop once the relaxation provably stays at or below `floor` (the
+/// Huffman-profile form, which the walk bound takes then): the value
+/// returned is then the best found, at most `floor`.
 pub(crate) fn kraft_term(
     q1: &[f64],
     mass: f64,
@@ -347,6 +373,7 @@ pub(crate) fn kraft_term(
     cum: &[f64],
     caps: &[usize],
     kraft: bool,
+    floor: f64,
 ) -> f64 {
     let n = q1.len();
     // Priced levels t = 1..d-1 (no fault is deeper than n - 1).
@@ -355,7 +382,8 @@ pub(crate) fn kraft_term(
         return 0.0;
     }
     let top = cum[d - 1];
-    if top <= 0.0 {
+    // phi <= P sum_t r'_t for every lambda >= 0.
+    if top <= 0.0 || mass * top <= floor {
         return 0.0;
     }
     // Kraft over depths <= n - 1, by parts: sum_{t <= n-2} c_t 2^-(t+1)
@@ -427,11 +455,11 @@ pub(crate) fn kraft_term(
         }
         let lambda = ((hi.1 - lo.1 + lo.2 * lo.0 - hi.2 * hi.0) / den).clamp(lo.0, hi.0);
         let upper = lo.1 + lo.2 * (lambda - lo.0);
-        let (phi, w) = eval(lambda);
-        best = best.max(phi);
-        if upper - best <= 1e-4 * upper.abs() {
+        if upper <= floor || upper - best <= 1e-4 * upper.abs() {
             break;
         }
+        let (phi, w) = eval(lambda);
+        best = best.max(phi);
         if w > budget {
             lo = (lambda, phi, w - budget);
         } else {

@@ -314,7 +314,15 @@ fn the_kraft_relaxation_is_at_most_the_best_depth_profile_and_near_its_lp() {
             }
         };
         let (g, cum) = lp_row_of(&incr);
-        let got = super::kraft_term(&asc, mass, &g, &cum, &caps, kraft);
+        let got = super::kraft_term(&asc, mass, &g, &cum, &caps, kraft, f64::NEG_INFINITY);
+        // With a floor the steps stop once the relaxation cannot pass it:
+        // the larger of the two is then still at least the full value.
+        let floor = got * rng.gen_range(0.5..1.5);
+        let cut = super::kraft_term(&asc, mass, &g, &cum, &caps, kraft, floor);
+        assert!(
+            cut <= got + 1e-12 * got.abs() && cut.max(floor) >= got,
+            "case {case}"
+        );
         let dp = kraft_dp(&desc, 0.0, &incr, cap);
         let lp = kraft_lp_sorted(&desc, &incr, cap);
         assert!(
@@ -329,6 +337,6 @@ fn the_kraft_relaxation_is_at_most_the_best_depth_profile_and_near_its_lp() {
         }
     }
     // Four cutting-plane steps reach the LP within 1 % on almost every set
-    // (1,498 of these 1,500).
+    // (1,497 of these 1,500).
     assert!(near * 100 >= cases * 99, "{near} of {cases} within 1 %");
 }

@@ -178,7 +178,8 @@ pub(crate) struct Renumbered<const W: usize> {
     /// stationary task and sparse signatures ([`crate::info::INFO_MAX_SPLIT`]).
     pub(crate) info: bool,
     /// Whether the walk bound's Kraft relaxation runs: not on sparse
-    /// signatures ([`crate::walk::KRAFT_MIN_SPLIT`]).
+    /// signatures ([`crate::walk::KRAFT_MIN_SPLIT`]) nor with split classes
+    /// (poses).
     pub(crate) kraft: bool,
     /// The least set size it acts on ([`crate::info::INFO_MIN_FAULTS`];
     /// tests lower it).
@@ -577,7 +578,7 @@ impl<const W: usize> Renumbered<W> {
         let share = mean_split_share(&b.fails, k);
         b.similarity = share <= max_split && metric(&t, np);
         b.info = share <= crate::info::INFO_MAX_SPLIT && !b.has_stationary;
-        b.kraft = share > crate::walk::KRAFT_MIN_SPLIT;
+        b.kraft = share > crate::walk::KRAFT_MIN_SPLIT && !b.shared_classes;
         b.info_cond_min = (crate::info::INFO_CONDITIONED_SHARE * k as f64).ceil() as usize;
         b.sig = vec![0; k * b.nw];
         for (i, f) in b.fails.iter().enumerate() {

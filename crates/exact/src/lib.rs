@@ -110,7 +110,9 @@
 //! sum_k p_k B_{d_k}(q) over the profiles it allows is bounded below by a
 //! fractional knapsack whose Lagrangian dual is evaluated in O(n) per
 //! multiplier (a few cutting-plane steps; the proof in the `walk`
-//! module). The walk bound takes the larger of the two forms. On dense
+//! module). The walk bound takes the larger of the two forms; it is off
+//! on sparse signatures and with poses, where it cost more than it pruned
+//! (`walk::KRAFT_MIN_SPLIT`). On dense
 //! 40x80 (seed 1, first three instances) the proofs take 0.06, 0.34 and
 //! 0.26 M states against 0.09, 0.51 and 0.52 M.
 //!

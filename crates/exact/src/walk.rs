@@ -45,7 +45,8 @@
 //! states against 518,840); see `results/bench/exact-walk.txt`.
 //!
 //! Kraft relaxation ([`crate::Switches::kraft_bound`], on but on sparse
-//! signatures, [`KRAFT_MIN_SPLIT`]; statistic `kraft_raises`). The form above charges every depth beyond the
+//! signatures and with poses, [`KRAFT_MIN_SPLIT`]; statistic
+//! `kraft_raises`). The form above charges every depth beyond the
 //! Huffman profile's at the least increment r_min; the depth profile
 //! that minimises sum_k p_k B_{d_k}(q) need not be Huffman's when the
 //! increments vary. Every tree's depths satisfy Kraft's inequality:
@@ -151,8 +152,11 @@ pub(crate) struct Walk {
 /// at 0.25; at 0.1, 40x80, three instances at 30 s ended with gaps within
 /// 0.4 points of those without it; at 0.2, 40x80, two proofs took 0.74 and
 /// 0.91 times the states (7.4 s against 9.0 s, 42 s against 39 s side by
-/// side); at the default 0.3, 40x80 and 50x100, 0.76 and 0.77 times the
-/// CPU.
+/// side); at the default 0.3, 40x80 and 50x100, 0.80 and 0.73 times the
+/// CPU. Nor does it run on instances with split classes (poses: a set's
+/// bounds there take the walk bound once per pose of a split, and the
+/// relaxation took 40 % of the time): on the ten 25x40 instances with 3
+/// poses it cost 1.37 times the CPU for 10-25 % fewer states.
 pub const KRAFT_MIN_SPLIT: f64 = 0.18;
 
 /// The deepest level the Kraft relaxation prices (its weights 2^-(t+1)

@@ -105,6 +105,46 @@ fn similarity_runs_on_sparse_signatures_only() {
     assert_eq!(raises(0.3), 0.0, "similarity ran at density 0.3");
 }
 
+/// The walk bound's Kraft relaxation runs on dense signatures without
+/// poses (it raises bounds there and the optimum stays) and is skipped on
+/// sparse ones and with poses, where it cost more than it pruned.
+#[test]
+fn the_kraft_relaxation_runs_on_dense_signatures_without_poses_only() {
+    let run = |density: f64, poses: usize, kraft_bound: bool| {
+        let mut cfg = GeneratorConfig::new(20, 30, 1);
+        cfg.fail_density = density;
+        if poses > 1 {
+            cfg.pose_model = Some(diagseq_core::generator::extend::PoseModel::new(poses));
+        }
+        let user = generate(&cfg, 1).unwrap();
+        let inst = if poses > 1 {
+            user.compile_poses().unwrap().0
+        } else {
+            user
+        };
+        let switches = Switches {
+            kraft_bound,
+            ..Default::default()
+        };
+        let out = solve(
+            &inst,
+            &ExactConfig {
+                switches,
+                ..Default::default()
+            },
+        );
+        assert_eq!(out.status, Status::Optimal);
+        (out.value.unwrap(), out.stats["kraft_raises"])
+    };
+    let (on, raises) = run(0.3, 1, true);
+    let (off, none) = run(0.3, 1, false);
+    assert!(raises > 0.0, "no Kraft raise at density 0.3");
+    assert_eq!(none, 0.0);
+    assert!((on - off).abs() <= 1e-9 * off, "{on} vs {off}");
+    assert_eq!(run(0.1, 1, true).1, 0.0, "it ran at density 0.1");
+    assert_eq!(run(0.3, 3, true).1, 0.0, "it ran with poses");
+}
+
 /// The information bound acts on sparse signatures (it raises candidates;
 /// the optimum stays) and is skipped on dense ones.
 #[test]

@@ -105,6 +105,19 @@ fn similarity_runs_on_sparse_signatures_only() {
     assert_eq!(raises(0.3), 0.0, "similarity ran at density 0.3");
 }
 
+/// The proven optimum under `switches` and the statistic `stat`.
+fn proven(inst: &Instance, switches: Switches, stat: &str) -> (f64, f64) {
+    let out = solve(
+        inst,
+        &ExactConfig {
+            switches,
+            ..Default::default()
+        },
+    );
+    assert_eq!(out.status, Status::Optimal);
+    (out.value.unwrap(), out.stats[stat])
+}
+
 /// The walk bound's Kraft relaxation runs on dense signatures without
 /// poses (it raises bounds there and the optimum stays) and is skipped on
 /// sparse ones and with poses, where it cost more than it pruned.
@@ -126,15 +139,7 @@ fn the_kraft_relaxation_runs_on_dense_signatures_without_poses_only() {
             kraft_bound,
             ..Default::default()
         };
-        let out = solve(
-            &inst,
-            &ExactConfig {
-                switches,
-                ..Default::default()
-            },
-        );
-        assert_eq!(out.status, Status::Optimal);
-        (out.value.unwrap(), out.stats["kraft_raises"])
+        proven(&inst, switches, "kraft_raises")
     };
     let (on, raises) = run(0.3, 1, true);
     let (off, none) = run(0.3, 1, false);
@@ -157,15 +162,7 @@ fn the_information_bound_runs_on_sparse_signatures_only() {
             info_bound,
             ..Default::default()
         };
-        let out = solve(
-            &inst,
-            &ExactConfig {
-                switches,
-                ..Default::default()
-            },
-        );
-        assert_eq!(out.status, Status::Optimal);
-        (out.value.unwrap(), out.stats["info_raises"])
+        proven(&inst, switches, "info_raises")
     };
     for density in [0.1, 0.2] {
         let (v, raises) = run(density, true);

@@ -421,7 +421,15 @@ fn huffman_of_sorted_walk(
     let kraft_term = match lp {
         Some((g, cum, rmin)) => {
             let floor = rmin * (h - mass - sum_l) + wextra;
-            crate::walk::kraft_term(q1, mass, g, cum, &caps[..depths], kraft, floor)
+            crate::walk::kraft_term(
+                q1,
+                mass,
+                (g, cum),
+                &caps[..depths],
+                kraft,
+                floor,
+                crate::walk::LP_STEPS,
+            )
         }
         None => 0.0,
     };

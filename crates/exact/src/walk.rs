@@ -78,10 +78,11 @@
 //! and piecewise linear, of slope (items' weight at lambda) - W: from
 //! lambda = P r'_{t0} 2^(t0+1) / n (t0 = log2 n, the Shannon depth of
 //! equal priors) and a bracket (lambda = 0, or the largest ratio, where
-//! no item is left), up to [`LP_ITER`] cutting-plane steps (Kelley's:
-//! phi at the meeting point of the bracket's two tangents) are taken and
-//! the largest phi kept; on 1,500 random sets four steps come within 1 %
-//! of the knapsack's optimum on all but 3 (`walk_tests`). The walk bound's depth part is
+//! no item is left), cutting-plane steps (Kelley's: phi at the meeting
+//! point of the bracket's two tangents) may be taken and the largest phi
+//! kept; on 1,500 random sets four steps come within 1 % of the
+//! knapsack's optimum on all but 3 (`walk_tests`), but the search takes
+//! none ([`LP_STEPS`]: they cost more than they prune). The walk bound's depth part is
 //! the larger of phi and the Huffman-profile form. Levels deeper than
 //! [`LP_LEVELS`] are not priced (their terms r_t Q_t >= 0 are dropped).
 //! Measured on dense 40x80 (seed 1, first three instances): 55,866,
@@ -163,9 +164,16 @@ pub const KRAFT_MIN_SPLIT: f64 = 0.18;
 /// stay exact far above this).
 const LP_LEVELS: usize = 61;
 
-/// Cutting-plane steps of the Kraft relaxation's multiplier (each gives a
-/// valid bound; the best is kept).
-const LP_ITER: usize = 4;
+/// Cutting-plane steps of the Kraft relaxation's multiplier in the search
+/// (each gives a valid bound; the best is kept): none, the first guess (and
+/// lambda = 0 where the guess leaves Kraft's budget unspent) only. More
+/// steps come nearer the knapsack's optimum but cost more than they prune:
+/// instructions of the whole solve (callgrind) on dense 30x60 #3, 40x80 #1
+/// and #2 (seed 1), 0 steps: 1.38, 1.46 and 8.76 G; 1: 1.48, 1.53, 9.24 G;
+/// 2: 1.54, 1.50, 9.51 G; 4: 1.69, 1.58, 10.24 G; without the relaxation
+/// 1.35, 1.89 and 10.99 G (states on #2: 362,629, 358,670, 347,671,
+/// 340,276 and 509,145).
+pub(crate) const LP_STEPS: usize = 0;
 
 /// 2^-a for a <= 1022, exactly.
 #[inline(always)]
@@ -363,21 +371,22 @@ impl Walk {
 
 /// The Kraft relaxation of the depth part sum_{t >= 1} r_t Q_t of the
 /// walk bound (module docs) for the ascending priors `q1` (mass `mass`),
-/// the row `g`, `cum` of [`Walk::lp_row`] and the caps: at most
+/// the row (g', cumulative r') of [`Walk::lp_row`] and the caps: at most
 /// `caps[t - 1]` faults at depth <= t for t <= `caps.len()`, at most 2^t
 /// with `kraft` (then `caps` is not read). Any multiplier gives a valid
-/// bound; a few steps towards the best are taken and the best is kept.
+/// bound; up to `steps` cutting-plane steps towards the best are taken
+/// after the first guess and the best is kept.
 /// They stop once the relaxation provably stays at or below `floor` (the
 /// Huffman-profile form, which the walk bound takes then): the value
 /// returned is then the best found, at most `floor`.
 pub(crate) fn kraft_term(
     q1: &[f64],
     mass: f64,
-    g: &[f64],
-    cum: &[f64],
+    (g, cum): (&[f64], &[f64]),
     caps: &[usize],
     kraft: bool,
     floor: f64,
+    steps: usize,
 ) -> f64 {
     let n = q1.len();
     // Priced levels t = 1..d-1 (no fault is deeper than n - 1).
@@ -452,7 +461,7 @@ pub(crate) fn kraft_term(
     }
     // Kelley's cutting planes: the two tangents meet at lambda, where phi
     // is at most `upper`.
-    for _ in 0..LP_ITER {
+    for _ in 0..steps {
         let den = lo.2 - hi.2;
         if den <= 0.0 || hi.0 <= lo.0 {
             break;

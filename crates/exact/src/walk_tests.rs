@@ -314,14 +314,29 @@ fn the_kraft_relaxation_is_at_most_the_best_depth_profile_and_near_its_lp() {
             }
         };
         let (g, cum) = lp_row_of(&incr);
-        let got = super::kraft_term(&asc, mass, &g, &cum, &caps, kraft, f64::NEG_INFINITY);
+        let row = (&g[..], &cum[..]);
+        let got = super::kraft_term(&asc, mass, row, &caps, kraft, f64::NEG_INFINITY, 4);
         // With a floor the steps stop once the relaxation cannot pass it:
         // the larger of the two is then still at least the full value.
         let floor = got * rng.gen_range(0.5..1.5);
-        let cut = super::kraft_term(&asc, mass, &g, &cum, &caps, kraft, floor);
+        let cut = super::kraft_term(&asc, mass, row, &caps, kraft, floor, 4);
         assert!(
             cut <= got + 1e-12 * got.abs() && cut.max(floor) >= got,
             "case {case}"
+        );
+        // The search's setting (the first guess only): at most the steps'.
+        let first = super::kraft_term(
+            &asc,
+            mass,
+            row,
+            &caps,
+            kraft,
+            f64::NEG_INFINITY,
+            super::LP_STEPS,
+        );
+        assert!(
+            first <= got + 1e-12 * got.abs(),
+            "case {case}: {first} above {got}"
         );
         let dp = kraft_dp(&desc, 0.0, &incr, cap);
         let lp = kraft_lp_sorted(&desc, &incr, cap);

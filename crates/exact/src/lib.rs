@@ -109,12 +109,12 @@
 //! binary tree's depths satisfy Kraft's inequality, and the least
 //! sum_k p_k B_{d_k}(q) over the profiles it allows is bounded below by a
 //! fractional knapsack whose Lagrangian dual is evaluated in O(n) per
-//! multiplier (a few cutting-plane steps; the proof in the `walk`
+//! multiplier (one guess of the multiplier in the search; the proof in the `walk`
 //! module). The walk bound takes the larger of the two forms; it is off
 //! on sparse signatures and with poses, where it cost more than it pruned
 //! (`walk::KRAFT_MIN_SPLIT`). On dense
-//! 40x80 (seed 1, first three instances) the proofs take 0.06, 0.34 and
-//! 0.26 M states against 0.09, 0.51 and 0.52 M.
+//! 40x80 (seed 1, first three instances) the proofs take 0.06, 0.36 and
+//! 0.29 M states against 0.09, 0.51 and 0.52 M.
 //!
 //! Zone bound ([`Switches::zone_bound`], on): the changeovers between
 //! groups of cheap moves (instruments) that a fault's path cannot avoid,

@@ -85,8 +85,8 @@
 //! none ([`LP_STEPS`]: they cost more than they prune). The walk bound's depth part is
 //! the larger of phi and the Huffman-profile form. Levels deeper than
 //! [`LP_LEVELS`] are not priced (their terms r_t Q_t >= 0 are dropped).
-//! Measured on dense 40x80 (seed 1, first three instances): 55,866,
-//! 340,276 and 262,271 states against 90,665, 509,145 and 517,852
+//! Measured on dense 40x80 (seed 1, first three instances): 62,375,
+//! 362,629 and 294,206 states against 90,665, 509,145 and 517,852
 //! without it; the integer minimum over depth profiles (a DP over
 //! levels, too dear to run per child) would give 53,931, 327,374 and
 //! 258,463.

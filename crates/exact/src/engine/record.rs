@@ -505,15 +505,20 @@ impl<const W: usize> Engine<'_, W> {
             parent.ret
         };
         // Below a stationary task the child stays at `pos`: no walk.
-        let (mass, h, extra, walk, by_kraft) = if b.stationary(i) {
+        let t = if b.stationary(i) {
             let (mass, h, extra) = b.child_depth_of_len(set, n, &[], parent.peel(), &self.sw);
-            (mass, h, extra, 0.0, false)
+            crate::bounds::ChildTerms {
+                mass,
+                h,
+                extra,
+                walk: 0.0,
+                by_kraft: false,
+            }
         } else {
-            let t = b.child_terms_of_len(set, n, &[], parent.peel(), &self.sw, i);
-            (t.mass, t.h, t.extra, t.walk, t.by_kraft)
+            b.child_terms_of_len(set, n, &[], parent.peel(), &self.sw, i)
         };
-        let v = crate::bounds::combine(mass, h, extra, first, ret, parent.arr);
-        self.walk_raised(v, walk, by_kraft)
+        let v = crate::bounds::combine(t.mass, t.h, t.extra, first, ret, parent.arr);
+        self.walk_raised(v, t.walk, t.by_kraft)
     }
 
     /// min over the stored candidates of P(F) `t[j][i]` + C(F, i), if stored.

@@ -194,6 +194,11 @@ pub struct ExactArgs {
     /// inequality allows, not only the Huffman profile's).
     #[arg(long)]
     pub no_kraft_bound: bool,
+    /// Exact: under a time limit, do not ask the rollout (`best`) for a
+    /// better incumbent when the plain search has not finished at half the
+    /// limit.
+    #[arg(long)]
+    pub no_improver: bool,
 }
 
 impl ExactArgs {
@@ -217,6 +222,7 @@ impl ExactArgs {
             info_bound: !self.no_info_bound,
             walk_bound: !self.no_walk_bound,
             kraft_bound: !self.no_kraft_bound,
+            improver: !self.no_improver,
         }
     }
 
@@ -241,6 +247,7 @@ impl ExactArgs {
             (self.no_info_bound, "--no-info-bound"),
             (self.no_walk_bound, "--no-walk-bound"),
             (self.no_kraft_bound, "--no-kraft-bound"),
+            (self.no_improver, "--no-improver"),
         ]
         .into_iter()
         .filter_map(|(on, name)| on.then_some(name))

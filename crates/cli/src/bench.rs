@@ -31,6 +31,10 @@ pub(crate) struct BenchArgs {
     /// Exact: do not hand over the local-search incumbent (exact only).
     #[arg(long)]
     no_incumbent: bool,
+    /// Exact: under a time limit, do not ask the rollout for a better
+    /// incumbent when the plain search has not finished at half the limit.
+    #[arg(long)]
+    no_improver: bool,
     /// How the instances are drawn (the flags of `generate`).
     #[command(flatten)]
     model: ModelArgs,
@@ -158,7 +162,8 @@ fn check_flags(a: &BenchArgs, method: Method) -> Result<()> {
         method,
         "exact and milp",
     )?;
-    applies(a.no_incumbent, "--no-incumbent", exact, method, "exact")
+    applies(a.no_incumbent, "--no-incumbent", exact, method, "exact")?;
+    applies(a.no_improver, "--no-improver", exact, method, "exact")
 }
 
 pub(crate) fn run(a: BenchArgs) -> Result<()> {
@@ -196,6 +201,7 @@ pub(crate) fn run(a: BenchArgs) -> Result<()> {
     }
     let mut opts = RunOptions::default();
     opts.switches.incumbent = !a.no_incumbent;
+    opts.switches.improver = !a.no_improver;
     // Validated at the edge (crate::args::seconds).
     opts.time_limit = a.time_limit.map(std::time::Duration::from_secs_f64);
     opts.memory_limit_bytes = a.memory_limit.map(|mb| mb * 1024 * 1024);

@@ -126,6 +126,11 @@ pub(crate) fn sval_bytes<const W: usize>() -> f64 {
 /// Bytes of one stored candidate (value, task).
 pub(crate) const CAND_BYTES: f64 = 10.0;
 
+/// The most candidates the store holds: a record's offset into the arenas
+/// is a u32. A search that would need more stops as at its memory limit
+/// (or evicts), whatever that limit.
+pub(crate) const MAX_CANDIDATES: usize = u32::MAX as usize;
+
 /// What a search of (F, j) below a budget found.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) enum Answer {
@@ -242,6 +247,8 @@ pub(crate) struct Engine<'a, const W: usize> {
     /// The incumbent's tree, mended by the store at each trace point and
     /// progress line (the `splice` module).
     pub incumbent_tree: Option<diagseq_core::PolicyTree>,
+    /// The value of the improver's tree, when it was called.
+    pub improver_value: Option<f64>,
     /// The cheapest mended incumbent so far: (tree, value, swaps made).
     pub mended: Option<(diagseq_core::PolicyTree, f64, u64)>,
     /// The root set, for the global bound in progress lines.
@@ -298,6 +305,9 @@ pub(crate) struct Engine<'a, const W: usize> {
     pub(crate) info_scratch: crate::info::Scratch<W>,
     pub(crate) info_tasks: Vec<u16>,
     pub(crate) info_floors: Vec<f64>,
+    /// The most candidates the arenas may hold ([`MAX_CANDIDATES`]; less
+    /// in a test).
+    pub(crate) max_cands: usize,
 }
 
 impl<'a, const W: usize> Engine<'a, W> {
@@ -317,6 +327,7 @@ impl<'a, const W: usize> Engine<'a, W> {
             next_report: start + PROGRESS_INTERVAL,
             incumbent_value: None,
             incumbent_tree: None,
+            improver_value: None,
             mended: None,
             root,
             max_bytes: cfg
@@ -348,6 +359,7 @@ impl<'a, const W: usize> Engine<'a, W> {
             info_scratch: Default::default(),
             info_tasks: Vec::new(),
             info_floors: Vec::new(),
+            max_cands: MAX_CANDIDATES,
         }
     }
 
@@ -358,7 +370,7 @@ impl<'a, const W: usize> Engine<'a, W> {
         if !self.max_bytes.is_finite() {
             return false;
         }
-        let cap = (self.max_bytes / CAND_BYTES) as usize;
+        let cap = ((self.max_bytes / CAND_BYTES) as usize).min(self.max_cands);
         let extra = cap.saturating_sub(self.cand_value.len());
         if self.cand_value.try_reserve_exact(extra).is_err()
             || self.cand_task.try_reserve_exact(extra).is_err()
@@ -378,6 +390,11 @@ impl<'a, const W: usize> Engine<'a, W> {
     /// [`EVICTION_SHARE`] of the limit free, for an eviction's working
     /// copies and what grows outside the records between two evictions.
     pub(crate) fn over_limit(&self, extra: usize) -> bool {
+        // A record's offset is a u32: past that many candidates the store
+        // is full whatever its byte limit (about 40 GiB of arenas).
+        if self.cand_value.len() + extra > self.max_cands {
+            return true;
+        }
         let peak = self.peak_after(extra);
         if !self.reserved {
             return peak > self.max_bytes;

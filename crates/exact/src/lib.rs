@@ -154,6 +154,15 @@
 //! 40x80, density 0.1 (seed 9), 31 % (58 % without)
 //! (`results/bench/exact-sparse.txt`).
 //!
+//! Improver ([`ExactConfig::improver`], [`Switches::improver`]; statistic
+//! `improver_value`): when the bound raising takes over (at half the time
+//! limit, or at the first eviction under a memory limit), the caller's
+//! stronger heuristic (the runner's: the rollout) is called once with a
+//! tenth of the time left ([`IMPROVER_SHARE`]); a tree the evaluator prices
+//! below the incumbent becomes the incumbent, which the raising then aims
+//! at and a stop returns (mended). A proof within the first half never
+//! calls it, so proofs take the time they did.
+//!
 //! Mended incumbent (statistic `spliced_subtrees`): a search stopped early
 //! (a time or memory limit, an interrupt; not the uncertain-outcome
 //! solver's) returns the incumbent with every subtree that the store proves
@@ -285,6 +294,11 @@ pub struct Switches {
     /// Lagrangian dual, where it is above the Huffman-profile form (see
     /// the `walk` module; with the walk bound only).
     pub kraft_bound: bool,
+    /// Under a time limit, once the bound raising takes over, ask the
+    /// [`ExactConfig::improver`] (if the caller gave one) for a better
+    /// incumbent. Not among [`Switches::TOGGLES`]: it acts only under a
+    /// time limit, as `evict` does.
+    pub improver: bool,
 }
 
 impl Switches {
@@ -318,6 +332,7 @@ impl Switches {
             walk_bound: on(14),
             kraft_bound: on(15),
             evict: true,
+            improver: true,
         }
     }
 }
@@ -342,6 +357,7 @@ impl Default for Switches {
             info_bound: true,
             walk_bound: true,
             kraft_bound: true,
+            improver: true,
         }
     }
 }
@@ -363,7 +379,33 @@ pub struct ExactConfig {
     /// Threads: 2 runs the portfolio of the `parallel` module (two
     /// searches, the better answer of the two); 0 or 1, one thread.
     pub threads: usize,
+    /// A stronger heuristic, called once when the bound raising takes
+    /// over: at the switch (the plain search has not finished within half
+    /// the time limit, so never on a proof within it) or at the first
+    /// eviction under a memory limit. A tree it returns that the
+    /// evaluator prices below the incumbent becomes the incumbent: the
+    /// raising aims at it and a stop returns it (mended by the store).
+    pub improver: Option<Improver>,
 }
+
+/// A heuristic the solver may call for a better incumbent: given the
+/// instance it searches and a deadline, a tree or None. The caller's (the
+/// runner passes the rollout), so that the exact crate stays independent
+/// of the heuristics.
+#[derive(Clone)]
+pub struct Improver(pub std::sync::Arc<ImproverFn>);
+
+/// [`Improver`]'s function.
+pub type ImproverFn = dyn Fn(&Instance, Option<Instant>) -> Option<PolicyTree> + Send + Sync;
+
+impl std::fmt::Debug for Improver {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("Improver")
+    }
+}
+
+/// The share of the time left that [`ExactConfig::improver`] may use.
+pub const IMPROVER_SHARE: f64 = 0.1;
 
 impl ExactConfig {
     /// A configuration whose deadline lies `limit` from now.
@@ -436,6 +478,9 @@ pub struct ExactStats {
     /// replaced when the search stopped early (the module
     /// `engine::splice`; 0 when the mended tree was not kept).
     pub spliced_subtrees: u64,
+    /// The value of the [`ExactConfig::improver`]'s tree, when it was
+    /// called (it became the incumbent if below `incumbent_value`).
+    pub improver_value: Option<f64>,
 }
 
 /// The largest K the solver takes: its fault sets have fixed widths, the
@@ -540,6 +585,7 @@ fn run<const W: usize>(
                 .map(|e| (t.clone(), e.expected_duration))
         });
     eng.incumbent_value = incumbent.as_ref().map(|(_, v)| *v);
+    let given = eng.incumbent_value;
     eng.incumbent_tree = incumbent.as_ref().map(|(t, _)| t.clone());
     let budget = incumbent
         .as_ref()
@@ -557,9 +603,31 @@ fn run<const W: usize>(
         };
     }
     let first = eng.solve(all, 0, budget, 0);
-    let answer = store::resume(&mut eng, all, budget, keep, &mut evictor, first);
+    // When the bound raising takes over (at the switch, or at the first
+    // eviction under a memory limit), the improver's turn.
+    let improver = cfg.improver.as_ref().filter(|_| cfg.switches.improver);
+    let mut on_raise = |eng: &mut Engine<'_, W>| {
+        if let Some(imp) = improver {
+            improve(inst, eng, imp, cfg.control.deadline);
+        }
+    };
+    let answer = store::resume(
+        &mut eng,
+        all,
+        budget,
+        keep,
+        &mut evictor,
+        first,
+        &mut on_raise,
+    );
+    // The improver's tree, if it replaced the caller's.
+    let incumbent = match (eng.incumbent_tree.clone(), eng.incumbent_value) {
+        (Some(t), Some(v)) => Some((t, v)),
+        _ => incumbent,
+    };
     let (value, exact) = (answer.value(), answer.is_exact());
     let mut stats = stats_of(&eng, &evictor);
+    stats.incumbent_value = given;
     // The value reported is the search's own (the DP value, or the
     // incumbent's; a mended incumbent's is the evaluator's):
     // `Outcome::verify` compares it with the evaluator's.
@@ -594,6 +662,32 @@ fn run<const W: usize>(
     out
 }
 
+/// Calls the improver with its share of the time left and keeps its tree
+/// as the incumbent if the evaluator prices it lower.
+fn improve<const W: usize>(
+    inst: &Instance,
+    eng: &mut Engine<'_, W>,
+    imp: &Improver,
+    cfg_deadline: Option<Instant>,
+) {
+    let now = Instant::now();
+    let until = cfg_deadline.map(|d| {
+        let left = d.saturating_duration_since(now);
+        now + left.mul_f64(IMPROVER_SHARE)
+    });
+    let Some(tree) = (imp.0)(inst, until) else {
+        return;
+    };
+    let Ok(e) = evaluate(inst, &tree) else {
+        return;
+    };
+    eng.improver_value = Some(e.expected_duration);
+    if eng.incumbent_value.is_none_or(|v| e.expected_duration < v) {
+        eng.incumbent_value = Some(e.expected_duration);
+        eng.incumbent_tree = Some(tree);
+    }
+}
+
 /// The statistics of a finished search.
 fn stats_of<const W: usize>(eng: &Engine<'_, W>, evictor: &store::Evictor) -> ExactStats {
     let c = &eng.counters;
@@ -621,6 +715,7 @@ fn stats_of<const W: usize>(eng: &Engine<'_, W>, evictor: &store::Evictor) -> Ex
         store_bytes: eng.store_bytes() as u64,
         incumbent_value: eng.incumbent_value,
         spliced_subtrees: 0,
+        improver_value: eng.improver_value,
     }
 }
 

@@ -236,8 +236,10 @@ pub(crate) fn resume<const W: usize>(
     keep_bytes: Option<f64>,
     ev: &mut Evictor,
     first: Answer,
+    on_raise: &mut dyn FnMut(&mut Engine<'_, W>),
 ) -> Answer {
     let mut res = first;
+    let mut raised = false;
     loop {
         match (eng.abort, keep_bytes) {
             (Some(Abort::Switch), _) => {}
@@ -249,6 +251,11 @@ pub(crate) fn resume<const W: usize>(
             _ => return res,
         }
         eng.abort = None;
+        if !raised && eng.sw.bound_raising {
+            // The first hand-over (at the switch or the first eviction).
+            raised = true;
+            on_raise(eng);
+        }
         eng.mark(eng.root_bound(all));
         res = if eng.sw.bound_raising {
             eng.raise_root(all, budget)

@@ -136,3 +136,99 @@ fn under_a_time_limit_the_raising_takes_over_and_the_bound_is_valid() {
     }
     assert!((trace.last().unwrap().bound - lb).abs() <= 1e-9 * lb);
 }
+
+/// The improver: called once when the bound raising takes over, never on a
+/// search without a time limit; its tree, if cheaper, is the incumbent the
+/// raising aims at and the tree returned (here proven optimal: the search
+/// finds nothing below it), and a dearer tree changes nothing.
+#[test]
+fn the_improvers_cheaper_tree_becomes_the_incumbent_and_a_dearer_one_is_ignored() {
+    use diagseq_core::evaluate;
+    use diagseq_exact::Improver;
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    use std::sync::Arc;
+    let mut checked = 0;
+    for seed in 0..12u64 {
+        let inst = generate(&GeneratorConfig::new(7, 10, seed), 1).unwrap();
+        let opt = solve(&inst, &ExactConfig::default());
+        let (opt_tree, opt_v) = (opt.tree.clone().unwrap(), opt.value.unwrap());
+        let poor = diagseq_search::epc(&inst).tree.unwrap();
+        let poor_v = evaluate(&inst, &poor).unwrap().expected_duration;
+        if poor_v <= opt_v * (1.0 + 1e-6) {
+            continue;
+        }
+        let calls = Arc::new(AtomicUsize::new(0));
+        let improver = |tree: diagseq_core::PolicyTree| {
+            let calls = calls.clone();
+            Improver(Arc::new(move |_, until| {
+                assert!(until.is_some());
+                calls.fetch_add(1, Ordering::SeqCst);
+                Some(tree.clone())
+            }))
+        };
+        let config = |incumbent: &diagseq_core::PolicyTree, imp: Improver| {
+            let mut cfg = ExactConfig::with_time_limit(Duration::from_secs(60));
+            cfg.incumbent = Some(incumbent.clone());
+            cfg.raise_after = Some(Duration::ZERO);
+            cfg.improver = Some(imp);
+            cfg
+        };
+        // A cheaper tree (the optimum) against a poor incumbent.
+        let mut out = solve(&inst, &config(&poor, improver(opt_tree.clone())));
+        assert_eq!(out.status, Status::Optimal, "seed {seed}");
+        out.verify(&inst, 1e-9).unwrap();
+        let v = evaluate(&inst, out.tree.as_ref().unwrap())
+            .unwrap()
+            .expected_duration;
+        assert!(
+            (v - opt_v).abs() <= 1e-9 * opt_v,
+            "seed {seed}: {v} vs {opt_v}"
+        );
+        assert_eq!(out.stats.get("improver_value").copied(), Some(v));
+        assert!((out.stats["incumbent_value"] - poor_v).abs() <= 1e-12 * poor_v);
+        assert_eq!(calls.load(Ordering::SeqCst), 1);
+        // A dearer tree against the optimal incumbent: the incumbent stays.
+        let out = solve(&inst, &config(&opt_tree, improver(poor.clone())));
+        assert_eq!(out.status, Status::Optimal);
+        assert!((out.value.unwrap() - opt_v).abs() <= 1e-9 * opt_v);
+        assert!((out.stats["improver_value"] - poor_v).abs() <= 1e-12 * poor_v);
+        assert_eq!(calls.load(Ordering::SeqCst), 2);
+        // Without a time limit the plain search runs to the end: no call.
+        let mut cfg = config(&poor, improver(opt_tree.clone()));
+        cfg.control.deadline = None;
+        cfg.raise_after = None;
+        let out = solve(&inst, &cfg);
+        assert_eq!(out.status, Status::Optimal);
+        assert!(!out.stats.contains_key("improver_value"));
+        assert_eq!(calls.load(Ordering::SeqCst), 2);
+        checked += 1;
+    }
+    assert!(checked >= 6, "{checked} instances with a dearer EPC tree");
+}
+
+/// A search stopped by its time limit returns the improver's tree (or a
+/// cheaper one) when it beat the caller's incumbent.
+#[test]
+fn a_stopped_search_returns_the_improvers_tree_when_it_beat_the_incumbent() {
+    use diagseq_core::evaluate;
+    use diagseq_exact::Improver;
+    use std::sync::Arc;
+    let mut g = GeneratorConfig::new(40, 80, 1);
+    g.fail_density = 0.1;
+    let inst = generate(&g, 1).unwrap();
+    let epc = diagseq_search::epc(&inst).tree.unwrap();
+    let epc_v = evaluate(&inst, &epc).unwrap().expected_duration;
+    let ls = diagseq_search::ls(&inst, Default::default()).tree.unwrap();
+    let ls_v = evaluate(&inst, &ls).unwrap().expected_duration;
+    assert!(ls_v < epc_v * (1.0 - 1e-3), "{ls_v} vs {epc_v}");
+    let mut cfg = ExactConfig::with_time_limit(Duration::from_millis(300));
+    cfg.incumbent = Some(epc);
+    cfg.raise_after = Some(Duration::ZERO);
+    cfg.improver = Some(Improver(Arc::new(move |_, _| Some(ls.clone()))));
+    let mut out = solve(&inst, &cfg);
+    assert_eq!(out.status, Status::TimeLimit);
+    out.verify(&inst, 1e-9).unwrap();
+    let v = out.value.unwrap();
+    assert!(v <= ls_v * (1.0 + 1e-12), "{v} above the improver's {ls_v}");
+    assert!(out.lower_bound.unwrap() <= v);
+}

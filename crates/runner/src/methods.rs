@@ -341,7 +341,9 @@ pub fn run(inst: &Instance, method: Method, opts: &RunOptions) -> Result<Outcome
             } else {
                 None
             };
-            diagseq_exact::solve(inst, &exact_config(ctl, opts, incumbent))
+            let mut cfg = exact_config(ctl, opts, incumbent);
+            cfg.improver = Some(rollout_improver());
+            diagseq_exact::solve(inst, &cfg)
         }
         Method::Milp { state_graph } => run_milp(inst, state_graph, opts, ctl, start)?,
     };
@@ -362,6 +364,14 @@ pub(crate) fn run_control(start: Instant, opts: &RunOptions) -> Control {
     ctl
 }
 
+/// The exact search's improver: the rollout (`best`), stopped at the
+/// deadline the search gives it.
+fn rollout_improver() -> diagseq_exact::Improver {
+    diagseq_exact::Improver(std::sync::Arc::new(|inst, until| {
+        diagseq_search::rollout_until(inst, RolloutConfig::best(), until).tree
+    }))
+}
+
 /// The exact solver's configuration of one run, with the incumbent tree
 /// the runner handed over.
 pub(crate) fn exact_config(
@@ -377,6 +387,7 @@ pub(crate) fn exact_config(
         raise_after: None,
         // The portfolio of two threads (deterministic instances).
         threads: opts.threads as usize,
+        improver: None,
     }
 }
 

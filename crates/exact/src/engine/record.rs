@@ -870,4 +870,30 @@ mod tests {
         assert_eq!(log2_below(0.0, table), f64::NEG_INFINITY);
         assert_eq!(log2_below(1e-310, table), 1e-310_f64.log2());
     }
+
+    /// A record's offset is a u32: a store that would pass that many
+    /// candidates stops as at its memory limit instead of wrapping (shown
+    /// with a smaller cap), and a search within the cap is not affected.
+    #[test]
+    fn a_store_past_its_candidate_cap_stops_as_at_its_memory_limit() {
+        use crate::engine::Abort;
+        let inst = instance_with(9, 12, 3, 0.3, false, 0);
+        let b = Renumbered::<1>::new(&inst);
+        let cfg = ExactConfig::default();
+        let all = crate::bits::Bits::<1>::full(inst.n_faults());
+        let mut free = Engine::<1>::new(&b, &cfg, std::time::Instant::now(), all);
+        let exact = free.solve(all, 0, f64::INFINITY, 0);
+        assert!(free.abort.is_none() && exact.is_exact());
+        let used = free.cand_value.len();
+        assert!(used > 40, "{used}");
+        let mut capped = Engine::<1>::new(&b, &cfg, std::time::Instant::now(), all);
+        capped.max_cands = used / 2;
+        capped.solve(all, 0, f64::INFINITY, 0);
+        assert_eq!(capped.abort, Some(Abort::Memory));
+        assert!(capped.cand_value.len() <= used / 2);
+        let mut roomy = Engine::<1>::new(&b, &cfg, std::time::Instant::now(), all);
+        roomy.max_cands = used;
+        assert_eq!(roomy.solve(all, 0, f64::INFINITY, 0).value(), exact.value());
+        assert!(roomy.abort.is_none());
+    }
 }

@@ -191,7 +191,9 @@ pub struct ExactArgs {
     pub no_walk_bound: bool,
     /// Exact: switch off the Kraft relaxation of the walk bound (the
     /// walk's depth part priced over every depth profile Kraft's
-    /// inequality allows, not only the Huffman profile's).
+    /// inequality allows, not only the Huffman profile's). It runs only
+    /// where the smaller side of a task's split holds on average more than
+    /// 18 % of the faults (not on sparse signatures), and without poses.
     #[arg(long)]
     pub no_kraft_bound: bool,
     /// Exact: under a time limit, do not ask the rollout (`best`) for a

@@ -97,6 +97,13 @@ pub fn check_writable(path: &Path, what: &str) -> Result<()> {
     if path.is_dir() {
         anyhow::bail!("{what} {}: is a folder, not a file", path.display());
     }
+    let raw = path.as_os_str().to_string_lossy();
+    if raw.is_empty() || raw.ends_with(std::path::is_separator) || path.file_name().is_none() {
+        anyhow::bail!(
+            "{what} {:?}: names a folder, not a file; give a file name",
+            raw
+        );
+    }
     create_parent_dir(path).with_context(|| format!("{what} {}", path.display()))?;
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
@@ -105,6 +112,21 @@ pub fn check_writable(path: &Path, what: &str) -> Result<()> {
     let probe = dir.join(format!(".diagseq-probe-{}", std::process::id()));
     std::fs::File::create(&probe)
         .with_context(|| format!("{what} {}: cannot write there", path.display()))?;
+    let _ = std::fs::remove_file(&probe);
+    Ok(())
+}
+
+/// Checks, before any long work, that files can be written into the
+/// folder `dir`: creates it and a probe file in it (removed at once).
+pub fn check_dir_writable(dir: &Path, what: &str) -> Result<()> {
+    if dir.exists() && !dir.is_dir() {
+        anyhow::bail!("{what} {}: is a file, not a folder", dir.display());
+    }
+    std::fs::create_dir_all(dir)
+        .with_context(|| format!("{what} {}: cannot create the folder", dir.display()))?;
+    let probe = dir.join(format!(".diagseq-probe-{}", std::process::id()));
+    std::fs::File::create(&probe)
+        .with_context(|| format!("{what} {}: cannot write there", dir.display()))?;
     let _ = std::fs::remove_file(&probe);
     Ok(())
 }

@@ -305,9 +305,72 @@ fn options_that_contradict_the_method_are_usage_errors() {
             vec!["solve", i, "-m", "rollout:leaf=7,leaf=3"],
             "rollout parameter leaf is given twice",
         ),
+        (
+            vec!["solve", i, "-m", "milp", "--state-cap", "1"],
+            "--state-cap does not apply to --method milp",
+        ),
     ] {
         usage_error(&args, &[expect]);
     }
+    // The state-graph model takes it, by either name.
+    for args in [
+        vec!["solve", i, "-m", "milp-sg", "--state-cap", "1000", "-q"],
+        vec![
+            "solve",
+            i,
+            "-m",
+            "milp",
+            "--model",
+            "state-graph",
+            "--state-cap",
+            "1000",
+            "-q",
+        ],
+    ] {
+        let o = Command::new(bin()).args(&args).output().unwrap();
+        assert!(
+            o.status.success(),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+    }
+}
+
+#[test]
+fn an_output_path_that_cannot_be_a_file_is_refused_before_the_work() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let inst = good_instance(d);
+    let i = inst.to_str().unwrap();
+    let file = d.join("afile");
+    std::fs::write(&file, "x").unwrap();
+    let folder = format!("{}/", d.join("newdir").display());
+    let under_file = d.join("afile").join("pp");
+    let u = under_file.to_str().unwrap();
+    for (args, expect) in [
+        (
+            vec!["solve", i, "-m", "ls", "-o", &folder],
+            "names a folder, not a file",
+        ),
+        (
+            vec!["expand", i, "--out", &folder],
+            "names a folder, not a file",
+        ),
+        (vec!["pose-savings", i, "--plot", u], "--plot"),
+    ] {
+        let err = fails_cleanly(&args, &[expect]);
+        // Refused before any work: nothing printed, nothing written.
+        assert!(!err.contains("panicked"), "{err}");
+        assert!(!d.join("newdir").exists(), "{args:?}");
+    }
+    let o = Command::new(bin())
+        .args(["pose-savings", i, "--plot", u])
+        .output()
+        .unwrap();
+    assert!(
+        o.stdout.is_empty(),
+        "the study printed before refusing its --plot"
+    );
 }
 
 #[test]

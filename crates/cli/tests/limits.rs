@@ -309,7 +309,7 @@ fn solver_log_is_refused_where_it_does_not_apply() {
         (
             &["--method", "milp", "--solver-log", "--json"][..],
             "--json",
-            1,
+            2,
         ),
     ] {
         let o = Command::new(bin())

@@ -275,7 +275,7 @@ fn tree_pictures_name_instance_and_method_use_units_and_fit_a_page() {
         "--layout",
         "tidy",
     ]);
-    assert_eq!(o.status.code(), Some(1), "--layout does not apply to DOT");
+    assert_eq!(o.status.code(), Some(2), "--layout does not apply to DOT");
     assert!(String::from_utf8_lossy(&o.stderr).contains("--layout"));
     let o = run(&[
         "draw",

@@ -535,7 +535,11 @@ impl Instance {
     /// P(set), the prior mass of a set of faults (summed in index order).
     #[inline]
     pub fn probability(&self, set: &FaultSet) -> f64 {
-        set.iter().map(|k| self.probabilities[k]).sum()
+        // From +0.0: an empty set's mass prints as 0, not -0 (a float
+        // `sum` starts from -0.0); a non-empty sum is the same either way.
+        set.iter()
+            .map(|k| self.probabilities[k])
+            .fold(0.0, |a, b| a + b)
     }
 
     /// Fault names of a set, for messages.

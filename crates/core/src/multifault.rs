@@ -109,6 +109,11 @@ fn check(data: &InstanceData, m: usize) -> Result<(), ValidationError> {
         return Err(ValidationError::MaxFaultsZero);
     }
     if !data.uncertain.is_empty() || data.faults.iter().any(|f| f.2.contains('x')) {
+        // An uncertain field without `misdiagnosis_cost` is an error of its
+        // own (SPEC 7.5), whatever `max_faults` says.
+        if data.uncertain.misdiagnosis_cost.is_none() {
+            return Err(ValidationError::MissingMisdiagnosisCost);
+        }
         return Err(ValidationError::UncertainField {
             field: "max_faults".into(),
             message: "multiple faults with uncertain outcomes are not supported yet".into(),

@@ -224,3 +224,32 @@ fn a_hypothesis_named_out_of_file_order_is_refused_with_the_name_it_has() {
         );
     }
 }
+
+#[test]
+fn an_uncertain_field_with_max_faults_names_what_is_wrong() {
+    let text = |extra: &str| {
+        format!(
+            r#"{{"name": "m", "tasks": ["A", "B"], "max_faults": 2{extra},
+             "faults": [{{"name": "F1", "probability": 0.1, "signature": "1x"}},
+                        {{"name": "F2", "probability": 0.2, "signature": "01"}}],
+             "durations": [[0, 1, 2], [1, 0, 1], [2, 1, 0]]}}"#
+        )
+    };
+    let err = |t: String| {
+        instance_from_str(&t, Path::new("m.json"), ValidateOptions::default())
+            .unwrap_err()
+            .to_string()
+    };
+    // Without misdiagnosis_cost the `x` is the error (SPEC 7.5), as it is
+    // without max_faults; with it, the combination is refused by name.
+    let missing = err(text(""));
+    assert!(
+        missing.contains("m.json") && missing.contains("misdiagnosis_cost: missing"),
+        "{missing}"
+    );
+    let combined = err(text(r#", "misdiagnosis_cost": 10"#));
+    assert!(
+        combined.contains("max_faults") && combined.contains("uncertain outcomes"),
+        "{combined}"
+    );
+}

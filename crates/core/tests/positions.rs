@@ -120,6 +120,23 @@ fn tree_err(inst_text: &str, tree: &str) -> TreeError {
 }
 
 #[test]
+fn a_vertex_may_omit_the_pose_of_a_task_that_has_only_one() {
+    let inst = load(POSES);
+    let named = r#"{"tree": {"task": "T1", "pose": "P1b", "pass": {"fault": "ok"},
+        "fail": {"task": "T2", "pose": "P2", "pass": {"fault": "a"}, "fail": {"fault": "b"}}}}"#;
+    let omitted = r#"{"tree": {"task": "T1", "pose": "P1b", "pass": {"fault": "ok"},
+        "fail": {"task": "T2", "pass": {"fault": "a"}, "fail": {"fault": "b"}}}}"#;
+    let value = |t: &str| {
+        let tf = tree_file_from_str(&inst, t, p()).unwrap();
+        evaluate(&inst, &tf.tree).unwrap().durations
+    };
+    // T1 from P1b (1 from home), T2 from P2 (3 from P1b), home from P2 (2)
+    // or from P1b (1).
+    assert_eq!(value(omitted), vec![2.0, 6.0, 6.0]);
+    assert_eq!(value(omitted), value(named));
+}
+
+#[test]
 fn every_pose_tree_error_is_one_line_naming_the_vertex() {
     let other = r#"{"tree": {"task": "T1", "pose": "P2", "pass": {"fault": "ok"},
         "fail": {"task": "T2", "pose": "P2", "pass": {"fault": "a"}, "fail": {"fault": "b"}}}}"#;
@@ -128,14 +145,15 @@ fn every_pose_tree_error_is_one_line_naming_the_vertex() {
         matches!(e, TreeError::PoseOfOtherTask { ref at, .. } if at == "tree"),
         "{e}"
     );
-    let missing = r#"{"tree": {"task": "T1", "pose": "P1a", "pass": {"fault": "ok"},
-        "fail": {"task": "T2", "pass": {"fault": "a"}, "fail": {"fault": "b"}}}}"#;
+    // T1 has two poses: its vertex must name one.
+    let missing = r#"{"tree": {"task": "T1", "pass": {"fault": "ok"},
+        "fail": {"task": "T2", "pose": "P2", "pass": {"fault": "a"}, "fail": {"fault": "b"}}}}"#;
     let e = tree_err(POSES, missing);
     assert!(
-        matches!(e, TreeError::MissingPose { ref at, .. } if at == "tree.fail"),
+        matches!(e, TreeError::MissingPose { ref at, .. } if at == "tree"),
         "{e}"
     );
-    let unknown = missing.replace("P1a", "P9");
+    let unknown = missing.replace(r#""task": "T1","#, r#""task": "T1", "pose": "P9","#);
     assert!(matches!(
         tree_err(POSES, &unknown),
         TreeError::UnknownPose { .. }

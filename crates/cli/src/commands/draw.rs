@@ -44,7 +44,10 @@ pub fn run(a: DrawArgs) -> Result<()> {
         );
     }
     if (ext == "dot" || ext == "gv") && a.layout.is_some() {
-        bail!("--layout applies to .svg and .png pictures, not to DOT (Graphviz lays it out)");
+        return Err(crate::args::Usage(
+            "--layout applies to .svg and .png pictures, not to DOT (Graphviz lays it out)".into(),
+        )
+        .into());
     }
     output::check_output(&a.out, "--out", &[&a.instance, &a.tree])?;
     let inst = load(&a.instance, false)?;

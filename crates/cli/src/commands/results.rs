@@ -155,7 +155,10 @@ pub fn report(a: ReportArgs) -> Result<()> {
         .map(|m| m.split(',').map(|s| s.trim().to_string()).collect());
     let text = match a.table {
         TableArg::Table1 if methods.is_some() => {
-            bail!("--methods applies to --table sweep (table1 has the paper's columns)")
+            return Err(crate::args::Usage(
+                "--methods applies to --table sweep (table1 has the paper's columns)".into(),
+            )
+            .into())
         }
         TableArg::Table1 => table1(&rows, f),
         TableArg::Sweep => sweep(&rows, f, methods.as_deref()),

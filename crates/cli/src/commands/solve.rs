@@ -146,16 +146,28 @@ pub fn run_options(a: &SolveArgs) -> Result<(Method, RunOptions)> {
         "exact and milp",
     )?;
     if a.solver_log && a.json {
-        bail!("--solver-log: HiGHS writes its log to stdout, so it cannot be combined with --json");
+        return Err(args::Usage(
+            "--solver-log: HiGHS writes its log to stdout, so it cannot be combined with --json"
+                .into(),
+        )
+        .into());
     }
     for (given, flag) in [
         (a.warm_start.is_some(), "--warm-start"),
         (a.seed.is_some(), "--seed"),
         (a.write_model.is_some(), "--write-model"),
-        (a.state_cap.is_some(), "--state-cap"),
     ] {
         applies(given, flag, milp, m, "milp")?;
     }
+    // The state-graph model: milp-sg, or milp with --model state-graph.
+    let state_graph = sg || a.model == Some(ModelArg::StateGraph);
+    applies(
+        a.state_cap.is_some(),
+        "--state-cap",
+        milp && state_graph,
+        m,
+        "the state-graph model (milp-sg, or milp --model state-graph)",
+    )?;
     applies(
         a.tree_out.is_some(),
         "--tree-out",

@@ -64,6 +64,9 @@ pub(crate) fn run<S: Study>(study: &S, a: &StudyArgs) -> Result<()> {
     if let Some(p) = &a.csv {
         output::check_writable(p, "--csv")?;
     }
+    if let Some(dir) = &a.plot {
+        output::check_dir_writable(dir, "--plot")?;
+    }
     if a.csv.is_some() || a.plot.is_some() {
         // Its files are written at the end: a reader of the table that
         // stops early (`| head`) must not lose them.

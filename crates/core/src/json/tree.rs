@@ -127,9 +127,25 @@ fn group_leaf(instance: &Instance, list: &Value, at: &str) -> Result<usize, Tree
 
 /// A task vertex's `pose` (SPEC 7.1): a pose name of the instance, which
 /// must have poses; whether it belongs to the vertex's task is the
-/// evaluator's check.
-fn read_pose(instance: &Instance, v: Option<&Value>, at: &str) -> Result<Option<usize>, TreeError> {
-    let Some(v) = v else { return Ok(None) };
+/// evaluator's check. An omitted pose of a task that has exactly one
+/// means that one (so an instance with one pose per task takes the trees
+/// of the same instance without poses); otherwise it stays missing, for
+/// the evaluator to refuse.
+fn read_pose(
+    instance: &Instance,
+    task: usize,
+    v: Option<&Value>,
+    at: &str,
+) -> Result<Option<usize>, TreeError> {
+    let Some(v) = v else {
+        return Ok(instance
+            .poses()
+            .map(|ps| ps.of_task(task))
+            .and_then(|only| match only {
+                [p] => Some(*p),
+                _ => None,
+            }));
+    };
     let name = v.as_str().ok_or_else(|| TreeError::Malformed {
         at: format!("{at}.pose"),
         what: format!("expected a pose name (string), found {v}"),
@@ -213,7 +229,7 @@ pub fn tree_from_value(instance: &Instance, v: &Value) -> Result<PolicyTree, Tre
                     })
                 };
                 let (pv, fv) = (child("pass")?, child("fail")?);
-                let pose = read_pose(instance, obj.get("pose"), &at)?;
+                let pose = read_pose(instance, i, obj.get("pose"), &at)?;
                 let me = b.leaf(usize::MAX);
                 b.set_pose(me, pose);
                 let p = go(instance, pv, format!("{at}.pass"), b)?;

@@ -451,6 +451,11 @@ fn bench_and_the_studies_print_nothing_before_refusing_their_input() {
     let dir = tempfile::tempdir().unwrap();
     let inst = good_instance(dir.path());
     let i = inst.to_str().unwrap();
+    // The pose example has a stationary task, which the MILPs refuse.
+    let poses = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../examples/pcb-poses.json")
+        .display()
+        .to_string();
     for (args, expect) in [
         (
             vec![
@@ -466,6 +471,10 @@ fn bench_and_the_studies_print_nothing_before_refusing_their_input() {
         ),
         (vec!["single-fault-cost", i], "has no max_faults field"),
         (vec!["pose-savings", i], "has no poses field"),
+        (
+            vec!["pose-savings", &poses, "-m", "milp"],
+            "does not support the instance field stationary",
+        ),
     ] {
         let out = Command::new(bin()).args(&args).output().unwrap();
         let err = String::from_utf8_lossy(&out.stderr);
@@ -477,4 +486,24 @@ fn bench_and_the_studies_print_nothing_before_refusing_their_input() {
             String::from_utf8_lossy(&out.stdout)
         );
     }
+}
+
+#[test]
+fn validate_json_says_invalid_on_stdout_as_well() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("bad.json");
+    std::fs::write(&bad, GOOD.replace("\"durations\"", "\"durationz\"")).unwrap();
+    let out = Command::new(bin())
+        .args(["validate", bad.to_str().unwrap(), "--json"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["valid"], false);
+    let e = v["error"].as_str().unwrap();
+    assert!(
+        e.contains("bad.json") && e.contains("missing field `durations`"),
+        "{e}"
+    );
+    assert!(String::from_utf8_lossy(&out.stderr).contains("missing field"));
 }

@@ -484,6 +484,49 @@ fn a_leaf_of_probability_zero_exports_no_time_to_come() {
 }
 
 #[test]
+fn where_every_possible_fault_has_prior_zero_the_probabilities_are_unknown() {
+    let dir = tempfile::tempdir().unwrap();
+    let inst = dir.path().join("z3.json");
+    // pcb4 with all the mass on F1: after T1 pass, T2 fail only F2 and F3
+    // (prior 0) are possible, and T3 comes next.
+    let mut v: Value =
+        serde_json::from_str(&std::fs::read_to_string(example("pcb4.json")).unwrap()).unwrap();
+    for (k, f) in v["faults"].as_array_mut().unwrap().iter_mut().enumerate() {
+        f["probability"] = Value::from(if k == 0 { 1.0 } else { 0.0 });
+    }
+    std::fs::write(&inst, v.to_string()).unwrap();
+    let (i, t) = (
+        inst.to_str().unwrap().to_string(),
+        example("pcb4.tree.json"),
+    );
+    let out = diagseq(&["run", &i, &t, "--outcomes", "T1=pass,T2=fail"]);
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.contains("run T3"), "{text}");
+    assert!(text.contains("outcome     pass -  fail -"), "{text}");
+    assert!(
+        text.contains("expected remaining -\n") || text.contains("expected remaining -\r"),
+        "{text}"
+    );
+    assert!(!text.contains("NaN") && !text.contains("- s"), "{text}");
+    let j = ok_json(&["run", &i, &t, "--outcomes", "T1=pass,T2=fail", "--json"]);
+    assert!(j["outcome_probability"].is_null(), "{j}");
+    assert!(j["expected_remaining"].is_null(), "{j}");
+    assert!(
+        j["possible"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|p| p["probability"].is_null()),
+        "{j}"
+    );
+    // Off the tree's path only F1 is left, which passes T1: the fail
+    // branch has probability 0, not -0 (an empty sum).
+    let pcb4 = example("pcb4.json");
+    let j = ok_json(&["run", &pcb4, &t, "--outcomes", "T3=pass,T2=pass", "--json"]);
+    assert_eq!(j["outcome_probability"]["fail"].to_string(), "0.0", "{j}");
+}
+
+#[test]
 fn bad_outcomes_and_bad_trees_get_one_line_errors_and_exit_1() {
     let dir = tempfile::tempdir().unwrap();
     let (i, t) = (example("pcb4.json"), example("pcb4.tree.json"));

@@ -233,7 +233,9 @@ pub enum Error {
         path: PathBuf,
         error: std::io::Error,
     },
-    #[error("{}: invalid JSON: {error}", path.display())]
+    /// Malformed JSON, or well-formed JSON of the wrong shape (a missing
+    /// field, a wrong type: the message then names the field).
+    #[error("{}: {}{error}", path.display(), if error.is_data() { "" } else { "invalid JSON: " })]
     Json {
         path: PathBuf,
         error: serde_json::Error,

@@ -804,11 +804,13 @@ fn check_probabilities(
     if (sum - 1.0).abs() <= PROBABILITY_TOLERANCE {
         return Ok(Vec::new());
     }
-    if !opts.normalise {
-        return Err(ValidationError::ProbabilitySum { sum });
-    }
+    // A sum that no rescaling mends is said so, with or without
+    // --normalise (the error would otherwise suggest it).
     if !(sum > 0.0 && sum.is_finite()) {
         return Err(ValidationError::CannotNormalise { sum });
+    }
+    if !opts.normalise {
+        return Err(ValidationError::ProbabilitySum { sum });
     }
     for f in faults.iter_mut() {
         f.probability /= sum;

@@ -479,6 +479,8 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("durations"), "{e}");
+        // Well-formed JSON of the wrong shape is not called invalid JSON.
+        assert!(e.starts_with("s.json: missing field `durations`"), "{e}");
         let e = instance_from_str("{", p(), Default::default())
             .unwrap_err()
             .to_string();

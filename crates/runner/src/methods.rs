@@ -404,6 +404,11 @@ pub(crate) fn finish(
 ) -> Result<Outcome, RunError> {
     out.time_s = start.elapsed().as_secs_f64();
     out.verify(inst, tolerance(method))?;
+    if let Method::Rollout(_) = method {
+        // The name asked for (`best` or `rollout`), as on uncertain
+        // instances and in an experiment's rows.
+        out.method = method.name().into();
+    }
     if out.status == Status::Optimal && out.lower_bound.is_none() {
         out.lower_bound = out.value;
     }

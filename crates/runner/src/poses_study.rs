@@ -266,14 +266,23 @@ fn solve(
     Ok((value, out.status, out.tree, inst))
 }
 
-/// Refuses an instance the study cannot compare (no poses, or uncertain
-/// outcomes), before anything is solved.
-pub fn check(data: &InstanceData) -> Result<(), PoseStudyError> {
+/// Refuses an instance the study cannot compare (no poses, uncertain
+/// outcomes, or stationary tasks that `method` does not take), before
+/// anything is solved.
+pub fn check(data: &InstanceData, method: Method) -> Result<(), PoseStudyError> {
     if data.poses.is_none() {
         return Err(PoseStudyError::NoPoses);
     }
     if !data.uncertain.is_empty() {
         return Err(PoseStudyError::Uncertain);
+    }
+    // The refusal `compare` would meet at the first solve, said before any.
+    if !data.stationary.is_empty() && !method.takes_stationary() {
+        return Err(RunError::Unsupported {
+            method: method.name().into(),
+            field: "stationary",
+        }
+        .into());
     }
     Ok(())
 }
@@ -284,7 +293,7 @@ pub fn compare(
     method: Method,
     opts: &RunOptions,
 ) -> Result<PoseRow, PoseStudyError> {
-    check(data)?;
+    check(data, method)?;
     let start = std::time::Instant::now();
     let (a, status_a, tree, inst) = solve(data.clone(), method, opts, "given")?;
     let tree = tree.ok_or_else(|| PoseStudyError::NoTree {

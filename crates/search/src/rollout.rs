@@ -151,7 +151,7 @@ impl RolloutConfig {
                 "cands" | "regen" => 0..=100_000,
                 _ => {
                     return Err(format!(
-                        "rollout parameter {part:?}: expected leaf=S, starts=M, kicks=K, alts=A, heavy=H, rounds=R, deep=D, cands=C, regen=G or deep"
+                        "rollout parameter {part:?}: expected leaf=S, starts=M, kicks=K, alts=A, heavy=H, rounds=R, deep=D (or deep alone: every set), cands=C or regen=G"
                     ))
                 }
             };

@@ -94,7 +94,17 @@ pub fn validate(a: ValidateArgs) -> Result<()> {
         output::check_output(out, "--repair-out", &[&a.instance])?;
     }
     // A max_faults instance is read expanded: its "faults" are hypotheses.
-    let (inst, multi) = load_multi(&a.instance, a.normalise)?;
+    let (inst, multi) = match load_multi(&a.instance, a.normalise) {
+        Ok(read) => read,
+        Err(e) if a.json => {
+            // A reader of the JSON learns the verdict there too; the error
+            // still goes to stderr and the exit status is 1.
+            let out = json!({"file": a.instance.display().to_string(), "valid": false, "error": format!("{e:#}")});
+            line(&out.to_string());
+            return Err(e);
+        }
+        Err(e) => return Err(e),
+    };
     let v = inst.triangle_violations();
     let mass: f64 = inst.probabilities().iter().sum();
     // Written before the summary is printed: a closed stdout (`| head`)

@@ -29,8 +29,8 @@ struct This;
 impl Study for This {
     type Row = PoseRow;
 
-    fn check(&self, data: &InstanceData, _method: Method) -> Result<()> {
-        Ok(diagseq_runner::poses_study::check(data)?)
+    fn check(&self, data: &InstanceData, method: Method) -> Result<()> {
+        Ok(diagseq_runner::poses_study::check(data, method)?)
     }
 
     fn header(&self) -> String {

@@ -40,19 +40,21 @@ pub(super) fn state_text(walk: &Walk<'_>) -> String {
                 inst.task_label(n.task, n.pose),
                 secs(n.step_time)
             );
-            if let Some((p, f)) = walk.outcome_probabilities() {
-                let _ = writeln!(
-                    s,
-                    "  outcome     pass {}  fail {}",
-                    probability(Some(p)),
-                    probability(Some(f))
-                );
-            }
-            let _ = writeln!(s, "  possible    {}", possible_text(walk));
-            let rem = walk.expected_remaining().map_or("-".into(), secs);
+            // Unknown (`-`) where every fault still possible has prior 0.
+            let (p, f) = walk.outcome_probabilities().unzip();
             let _ = writeln!(
                 s,
-                "  elapsed     {} s, expected remaining {rem} s",
+                "  outcome     pass {}  fail {}",
+                probability(p),
+                probability(f)
+            );
+            let _ = writeln!(s, "  possible    {}", possible_text(walk));
+            let rem = walk
+                .expected_remaining()
+                .map_or("-".into(), |r| format!("{} s", secs(r)));
+            let _ = writeln!(
+                s,
+                "  elapsed     {} s, expected remaining {rem}",
                 secs(walk.elapsed())
             );
         }

@@ -171,7 +171,8 @@ impl Instance {
             None => representative,
         };
         let has_groups = representative.iter().enumerate().any(|(i, &r)| r != i);
-        let notes = check_probabilities(&mut faults, opts)?;
+        let mut notes = check_probabilities(&mut faults, opts)?;
+        notes.extend(misspelt_fields(&data.extra));
         let layout = crate::positions::read_layout(&data)?;
         let plain = data.stationary.is_empty() && layout.poses.is_none();
         let classes = if data.classes.len() == n {
@@ -792,6 +793,61 @@ fn read_faults(
         });
     }
     Ok((faults, representative))
+}
+
+/// The model fields an instance file may have at its top level.
+const FIELDS: [&str; 12] = [
+    "name",
+    "tasks",
+    "faults",
+    "durations",
+    "ambiguity_groups",
+    "max_faults",
+    "misdiagnosis_cost",
+    "fail_probability",
+    "false_alarm",
+    "missed_detection",
+    "poses",
+    "stationary",
+];
+
+/// Notes on the unknown top-level fields that look like a misspelt model
+/// field (readers ignore unknown fields, SPEC 3, so `"false_alarms"` would
+/// otherwise leave the model silently without its false alarms): equal to
+/// a field's name but for case, `-` or `_`, or within one edit of it (two
+/// for names of 7 characters or more).
+fn misspelt_fields(extra: &Map<String, Value>) -> Vec<String> {
+    let fold = |s: &str| s.to_lowercase().replace('-', "_");
+    extra
+        .keys()
+        .filter_map(|key| {
+            let near = FIELDS.iter().find(|f| {
+                let reach = if f.len() >= 7 { 2 } else { 1 };
+                fold(key) == **f || edit_distance(key, f) <= reach
+            })?;
+            Some(format!(
+                "the unknown field {key:?} is ignored (did you mean {near:?}?)"
+            ))
+        })
+        .collect()
+}
+
+/// The Levenshtein distance between `a` and `b` (characters).
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut diag = row[0];
+        row[0] = i + 1;
+        for (j, &cb) in b.iter().enumerate() {
+            let next = (row[j + 1] + 1)
+                .min(row[j] + 1)
+                .min(diag + usize::from(ca != cb));
+            diag = row[j + 1];
+            row[j + 1] = next;
+        }
+    }
+    row[b.len()]
 }
 
 /// The priors sum to 1 within the tolerance, or are rescaled when

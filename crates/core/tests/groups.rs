@@ -253,3 +253,26 @@ fn an_uncertain_field_with_max_faults_names_what_is_wrong() {
         "{combined}"
     );
 }
+
+#[test]
+fn a_misspelt_model_field_is_ignored_with_a_note_naming_the_field_meant() {
+    let text = GROUPS.replacen(
+        r#""name": "g","#,
+        r#""name": "g", "Ambiguity-Groups": false, "false_alarms": {"A": 0.1},
+           "max_fault": 2, "description": "kept", "notes": "no note for this","#,
+        1,
+    );
+    let (inst, notes) =
+        instance_from_str(&text, Path::new("g.json"), ValidateOptions::default()).unwrap();
+    // Ignored (SPEC 3: readers ignore unknown fields), but said.
+    assert!(inst.uncertain().is_none() && inst.has_groups());
+    let said = |key: &str, meant: &str| {
+        notes.iter().any(|n| {
+            n.contains(&format!("{key:?}")) && n.contains(&format!("did you mean {meant:?}"))
+        })
+    };
+    assert!(said("false_alarms", "false_alarm"), "{notes:?}");
+    assert!(said("max_fault", "max_faults"), "{notes:?}");
+    assert!(said("Ambiguity-Groups", "ambiguity_groups"), "{notes:?}");
+    assert_eq!(notes.len(), 3, "{notes:?}");
+}

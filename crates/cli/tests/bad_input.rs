@@ -243,6 +243,16 @@ fn nan_literals_unreadable_paths_and_bad_csv_headers_are_refused() {
     let merged = d.join("merged.csv");
     fails_cleanly(&["merge", &s(&runs), "--out", &s(&merged)], &[&s(&runs)]);
     assert!(!merged.exists(), "no output file left behind");
+    // A bad value: its line, column and value are named.
+    std::fs::write(
+        &runs,
+        "instance,tasks,faults,seed,method,value,lower_bound,status,time_s\nx,3,3,1,ls,abc,,heuristic,0.1\n",
+    )
+    .unwrap();
+    fails_cleanly(
+        &["report", &s(&runs)],
+        &[&s(&runs), "line 2", "column value = \"abc\""],
+    );
 }
 
 #[test]

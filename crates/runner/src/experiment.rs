@@ -390,17 +390,37 @@ pub fn read_rows(path: &Path) -> Result<Vec<Row>, ExperimentError> {
             });
         }
     }
+    let headers = r
+        .headers()
+        .map_err(|e| ExperimentError::Io {
+            path: path.into(),
+            message: e.to_string(),
+        })?
+        .clone();
     let mut rows = Vec::new();
-    for (i, rec) in r.deserialize::<Row>().enumerate() {
-        match rec {
-            Ok(row) => rows.push(row),
-            Err(e) => {
-                return Err(ExperimentError::Io {
-                    path: path.into(),
-                    message: format!("row {}: {e}", i + 2),
-                })
-            }
-        }
+    for (i, rec) in r.records().enumerate() {
+        let line = i + 2;
+        let bad = |message: String| ExperimentError::Io {
+            path: path.into(),
+            message: format!("line {line}: {message}"),
+        };
+        let rec = rec.map_err(|e| bad(e.to_string()))?;
+        let row = rec
+            .deserialize::<Row>(Some(&headers))
+            .map_err(|e| match e.kind() {
+                // The column and the value, not csv's field index.
+                csv::ErrorKind::Deserialize { err, .. } => match err.field() {
+                    Some(f) => bad(format!(
+                        "column {} = {:?}: {}",
+                        headers.get(f as usize).unwrap_or("?"),
+                        rec.get(f as usize).unwrap_or(""),
+                        err.kind()
+                    )),
+                    None => bad(err.kind().to_string()),
+                },
+                _ => bad(e.to_string()),
+            })?;
+        rows.push(row);
     }
     Ok(rows)
 }

@@ -357,6 +357,11 @@ fn an_output_path_that_cannot_be_a_file_is_refused_before_the_work() {
     let folder = format!("{}/", d.join("newdir").display());
     let under_file = d.join("afile").join("pp");
     let u = under_file.to_str().unwrap();
+    // An instance the study accepts, so that only --plot can stop it.
+    let poses = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../examples/pcb-poses.json")
+        .display()
+        .to_string();
     for (args, expect) in [
         (
             vec!["solve", i, "-m", "ls", "-o", &folder],
@@ -366,7 +371,7 @@ fn an_output_path_that_cannot_be_a_file_is_refused_before_the_work() {
             vec!["expand", i, "--out", &folder],
             "names a folder, not a file",
         ),
-        (vec!["pose-savings", i, "--plot", u], "--plot"),
+        (vec!["pose-savings", &poses, "--plot", u], "--plot"),
     ] {
         let err = fails_cleanly(&args, &[expect]);
         // Refused before any work: nothing printed, nothing written.
@@ -374,7 +379,7 @@ fn an_output_path_that_cannot_be_a_file_is_refused_before_the_work() {
         assert!(!d.join("newdir").exists(), "{args:?}");
     }
     let o = Command::new(bin())
-        .args(["pose-savings", i, "--plot", u])
+        .args(["pose-savings", &poses, "--plot", u])
         .output()
         .unwrap();
     assert!(
@@ -516,4 +521,41 @@ fn validate_json_says_invalid_on_stdout_as_well() {
         "{e}"
     );
     assert!(String::from_utf8_lossy(&out.stderr).contains("missing field"));
+}
+
+#[test]
+fn a_misspelt_field_that_makes_the_file_invalid_is_named_in_the_error() {
+    let dir = tempfile::tempdir().unwrap();
+    // Max_Fault for max_faults: the marginal rates then read as a prior
+    // that does not sum to 1.
+    let inst = dir.path().join("m.json");
+    std::fs::write(
+        &inst,
+        GOOD.replacen(r#""name": "g","#, r#""name": "g", "Max_Fault": 2,"#, 1)
+            .replace(r#"0.5, "signature": "00""#, r#"0.1, "signature": "00""#),
+    )
+    .unwrap();
+    let p = inst.to_str().unwrap();
+    fails_cleanly(
+        &["validate", p],
+        &[
+            p,
+            "sum to 0.6",
+            r#""Max_Fault" is ignored (did you mean "max_faults"?)"#,
+        ],
+    );
+    // A zero sum is said to be beyond rescaling, without suggesting it.
+    let zero = dir.path().join("z.json");
+    std::fs::write(
+        &zero,
+        GOOD.replace("0.5,", "0,")
+            .replace("0.3,", "0,")
+            .replace("0.2,", "0,"),
+    )
+    .unwrap();
+    let err = fails_cleanly(
+        &["validate", zero.to_str().unwrap()],
+        &["cannot be normalised"],
+    );
+    assert!(!err.contains("--normalise"), "{err}");
 }

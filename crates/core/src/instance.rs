@@ -138,8 +138,10 @@ pub struct Instance {
 }
 
 impl Instance {
-    /// Validates `data` and builds the instance. Returns the notes of what was
-    /// changed (only when `opts.normalise` rescaled the probabilities).
+    /// Validates `data` and builds the instance. Returns the notes: what was
+    /// changed (when `opts.normalise` rescaled the probabilities), and the
+    /// unknown fields that look like misspelt model fields
+    /// ([`misspelt_fields`]; a caller that gets an error may want them too).
     pub fn new(
         data: InstanceData,
         opts: ValidateOptions,
@@ -816,14 +818,15 @@ const FIELDS: [&str; 12] = [
 /// otherwise leave the model silently without its false alarms): equal to
 /// a field's name but for case, `-` or `_`, or within one edit of it (two
 /// for names of 7 characters or more).
-fn misspelt_fields(extra: &Map<String, Value>) -> Vec<String> {
+pub fn misspelt_fields(extra: &Map<String, Value>) -> Vec<String> {
     let fold = |s: &str| s.to_lowercase().replace('-', "_");
     extra
         .keys()
         .filter_map(|key| {
             let near = FIELDS.iter().find(|f| {
                 let reach = if f.len() >= 7 { 2 } else { 1 };
-                fold(key) == **f || edit_distance(key, f) <= reach
+                let key = fold(key);
+                key == **f || edit_distance(&key, f) <= reach
             })?;
             Some(format!(
                 "the unknown field {key:?} is ignored (did you mean {near:?}?)"

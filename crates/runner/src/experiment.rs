@@ -399,12 +399,16 @@ pub fn read_rows(path: &Path) -> Result<Vec<Row>, ExperimentError> {
         .clone();
     let mut rows = Vec::new();
     for (i, rec) in r.records().enumerate() {
-        let line = i + 2;
-        let bad = |message: String| ExperimentError::Io {
+        let bad = |line: u64, message: String| ExperimentError::Io {
             path: path.into(),
             message: format!("line {line}: {message}"),
         };
-        let rec = rec.map_err(|e| bad(e.to_string()))?;
+        // The record's own line (empty lines are skipped, a quoted field
+        // may span lines); the record count where csv gives none.
+        let guess = i as u64 + 2;
+        let rec = rec.map_err(|e| bad(e.position().map_or(guess, |p| p.line()), e.to_string()))?;
+        let line = rec.position().map_or(guess, |p| p.line());
+        let bad = |message: String| bad(line, message);
         let row = rec
             .deserialize::<Row>(Some(&headers))
             .map_err(|e| match e.kind() {

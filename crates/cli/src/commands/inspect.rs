@@ -49,8 +49,16 @@ pub fn load_multi(path: &Path, normalise: bool) -> Result<(Instance, Option<Mult
 
 /// Validates instance data read from `path`, printing the notes.
 fn load_data(path: &Path, data: diagseq_core::InstanceData, normalise: bool) -> Result<Instance> {
-    let (inst, notes) = Instance::new(data, ValidateOptions { normalise })
-        .map_err(|e| diagseq_core::Error::Validation(e).in_file(path))?;
+    // A misspelt model field often makes the file invalid (`max_fault`:
+    // marginal rates that do not sum to 1): the error then says it too.
+    let misspelt = diagseq_core::instance::misspelt_fields(&data.extra);
+    let (inst, notes) = Instance::new(data, ValidateOptions { normalise }).map_err(|e| {
+        let e = diagseq_core::Error::Validation(e).in_file(path);
+        match misspelt.is_empty() {
+            true => anyhow::Error::from(e),
+            false => anyhow::anyhow!("{e} (note: {})", misspelt.join("; ")),
+        }
+    })?;
     for n in notes {
         eprintln!("note: {}: {n}", path.display());
     }

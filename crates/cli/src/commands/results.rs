@@ -143,6 +143,12 @@ fn read_some_rows(path: &std::path::Path) -> Result<Vec<experiment::Row>> {
 /// Renders a table from the CSV alone.
 pub fn report(a: ReportArgs) -> Result<()> {
     use diagseq_runner::report::{sweep, table1, Format};
+    if matches!(a.table, TableArg::Table1) && a.methods.is_some() {
+        return Err(crate::args::Usage(
+            "--methods applies to --table sweep (table1 has the paper's columns)".into(),
+        )
+        .into());
+    }
     let rows = read_some_rows(&a.runs)?;
     let f = match a.format {
         FormatArg::Md => Format::Markdown,
@@ -154,12 +160,6 @@ pub fn report(a: ReportArgs) -> Result<()> {
         .as_ref()
         .map(|m| m.split(',').map(|s| s.trim().to_string()).collect());
     let text = match a.table {
-        TableArg::Table1 if methods.is_some() => {
-            return Err(crate::args::Usage(
-                "--methods applies to --table sweep (table1 has the paper's columns)".into(),
-            )
-            .into())
-        }
         TableArg::Table1 => table1(&rows, f),
         TableArg::Sweep => sweep(&rows, f, methods.as_deref()),
     }

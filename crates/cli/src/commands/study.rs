@@ -64,9 +64,6 @@ pub(crate) fn run<S: Study>(study: &S, a: &StudyArgs) -> Result<()> {
     if let Some(p) = &a.csv {
         output::check_writable(p, "--csv")?;
     }
-    if let Some(dir) = &a.plot {
-        output::check_dir_writable(dir, "--plot")?;
-    }
     if a.csv.is_some() || a.plot.is_some() {
         // Its files are written at the end: a reader of the table that
         // stops early (`| head`) must not lose them.
@@ -85,6 +82,11 @@ pub(crate) fn run<S: Study>(study: &S, a: &StudyArgs) -> Result<()> {
             .check(&data, a.method)
             .with_context(|| format!("{}", path.display()))?;
         datas.push(data);
+    }
+    // After the instances' checks (a refused study leaves no folder),
+    // before any work.
+    if let Some(dir) = &a.plot {
+        output::check_dir_writable(dir, "--plot")?;
     }
     let mut rows = Vec::new();
     output::line(&study.header());

@@ -62,14 +62,39 @@ pub struct RolloutConfig {
     /// regeneration is priced for the best `regen` tasks by EPC's ratio at
     /// each vertex only (0 = every task).
     pub regen: usize,
-    /// Above [`LIGHT_ABOVE`] faults, use [`RolloutConfig::light`] instead
-    /// (what `--method best` does: rollout's work grows steeply with size).
+    /// Above [`LIGHT_ABOVE`] units of work, use [`RolloutConfig::light`]
+    /// instead (what `--method best` does: rollout's work grows steeply
+    /// with size; see [`settings_for`]).
     pub scaled: bool,
 }
 
-/// Instances with more faults than this get the light settings when
-/// [`RolloutConfig::scaled`] is set.
-pub const LIGHT_ABOVE: usize = 100;
+/// Instances whose work estimate K^2 N (K faults or hypotheses, N tasks)
+/// exceeds this get the light settings when [`RolloutConfig::scaled`] is
+/// set. Measured (idle machine, `solve -m best` and `-m rollout`, seed 1,
+/// first instance; the defaults take about 0.1-0.25 µs per unit):
+///
+/// | instance | K^2 N | defaults | light |
+/// |---|---|---|---|
+/// | 100x200 | 4.0 M | 10.5015 in 0.97 s | 10.5200 in 0.32 s |
+/// | 25x40, m = 2 (820 hypotheses) | 16.8 M | 17.804 in 2.03 s | 18.094 in 0.47 s |
+/// | 200x400 | 32 M | 10.7253 in 5.71 s | 10.7448 in 2.71 s |
+/// | 40x60, m = 2 (1830 hypotheses) | 134 M | 16.115 in 7.15 s | 16.258 in 3.05 s |
+///
+/// The defaults are better everywhere, at 2-4 times the time; up to this
+/// bound they take at most about 10 s. (Before, the light settings began
+/// above 100 faults, which put a multi-fault 25x40 in them.)
+pub const LIGHT_ABOVE: u64 = 40_000_000;
+
+/// The settings rollout runs `cfg` with on `inst`: `cfg` itself, or with
+/// [`RolloutConfig::scaled`] the light settings above [`LIGHT_ABOVE`].
+pub fn settings_for(inst: &Instance, cfg: RolloutConfig) -> RolloutConfig {
+    let (k, n) = (inst.n_faults() as u64, inst.n_tasks() as u64);
+    if cfg.scaled && k.saturating_mul(k).saturating_mul(n) > LIGHT_ABOVE {
+        RolloutConfig::light()
+    } else {
+        cfg
+    }
+}
 
 impl Default for RolloutConfig {
     fn default() -> Self {
@@ -99,7 +124,7 @@ impl Default for RolloutConfig {
 
 impl RolloutConfig {
     /// The settings `--method best` uses: the defaults up to
-    /// [`LIGHT_ABOVE`] faults, [`RolloutConfig::light`] above.
+    /// [`LIGHT_ABOVE`] units of work, [`RolloutConfig::light`] above.
     pub fn best() -> RolloutConfig {
         RolloutConfig {
             scaled: true,
@@ -224,11 +249,7 @@ pub(crate) fn polish(
 /// Rollout, local search and exact leaves (see the module docs) under
 /// `deadline`: status heuristic, or time_limit when the deadline stopped it.
 pub fn rollout_until(inst: &Instance, cfg: RolloutConfig, deadline: Option<Instant>) -> Outcome {
-    let cfg = if cfg.scaled && inst.n_faults() > LIGHT_ABOVE {
-        RolloutConfig::light()
-    } else {
-        cfg
-    };
+    let cfg = settings_for(inst, cfg);
     let start = Instant::now();
     let mut epc = Epc::with_deadline(inst, deadline);
     let (initial, initial_value) = epc.tree();

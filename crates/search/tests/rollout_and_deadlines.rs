@@ -49,16 +49,32 @@ fn rollout_solves_small_instances_exactly_when_every_subtree_is_small() {
 }
 
 #[test]
-fn the_best_settings_are_the_defaults_up_to_100_faults_and_light_above() {
+fn the_best_settings_are_the_defaults_up_to_the_work_bound_and_light_above() {
+    use diagseq_search::rollout::{settings_for, LIGHT_ABOVE};
     let small = generate(&GeneratorConfig::new(20, 40, 6), 1).unwrap();
     let a = rollout(&small, RolloutConfig::best());
     let b = rollout(&small, RolloutConfig::default());
     assert_eq!(a.tree, b.tree);
-    let big = generate(&GeneratorConfig::new(60, 120, 6), 1).unwrap();
-    let a = rollout(&big, RolloutConfig::best());
-    let b = rollout(&big, RolloutConfig::light());
-    assert_eq!(a.tree, b.tree);
-    assert!(a.value.unwrap() <= ls(&big, Operators::default()).value.unwrap());
+    // 120 faults, 60 tasks: 0.86 M units, the defaults (light before).
+    let mid = generate(&GeneratorConfig::new(60, 120, 6), 1).unwrap();
+    assert_eq!(
+        settings_for(&mid, RolloutConfig::best()),
+        RolloutConfig::best()
+    );
+    // 600 faults, 300 tasks: 108 M units, light; the plain defaults stay.
+    let big = generate(&GeneratorConfig::new(300, 600, 6), 1).unwrap();
+    let units = (big.n_faults() * big.n_faults() * big.n_tasks()) as u64;
+    assert!(units > LIGHT_ABOVE, "{units}");
+    assert_eq!(
+        settings_for(&big, RolloutConfig::best()),
+        RolloutConfig::light()
+    );
+    assert_eq!(
+        settings_for(&big, RolloutConfig::default()),
+        RolloutConfig::default()
+    );
+    let a = rollout(&mid, RolloutConfig::best());
+    assert!(a.value.unwrap() <= ls(&mid, Operators::default()).value.unwrap());
 }
 
 #[test]

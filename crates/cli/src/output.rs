@@ -106,12 +106,17 @@ pub fn check_writable(path: &Path, what: &str) -> Result<()> {
     }
     create_parent_dir(path).with_context(|| format!("{what} {}", path.display()))?;
     let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => std::path::PathBuf::from("."),
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
     };
+    probe(dir, what, path)
+}
+
+/// Creates and removes a probe file in `dir`; an error names `shown`.
+fn probe(dir: &Path, what: &str, shown: &Path) -> Result<()> {
     let probe = dir.join(format!(".diagseq-probe-{}", std::process::id()));
     std::fs::File::create(&probe)
-        .with_context(|| format!("{what} {}: cannot write there", path.display()))?;
+        .with_context(|| format!("{what} {}: cannot write there", shown.display()))?;
     let _ = std::fs::remove_file(&probe);
     Ok(())
 }
@@ -124,11 +129,7 @@ pub fn check_dir_writable(dir: &Path, what: &str) -> Result<()> {
     }
     std::fs::create_dir_all(dir)
         .with_context(|| format!("{what} {}: cannot create the folder", dir.display()))?;
-    let probe = dir.join(format!(".diagseq-probe-{}", std::process::id()));
-    std::fs::File::create(&probe)
-        .with_context(|| format!("{what} {}: cannot write there", dir.display()))?;
-    let _ = std::fs::remove_file(&probe);
-    Ok(())
+    probe(dir, what, dir)
 }
 
 /// [`check_writable`], after refusing an output that is one of the

@@ -14,6 +14,11 @@ const GOOD: &str = r#"{"name": "g", "tasks": ["A", "B"],
             {"name": "dead", "probability": 0.2, "signature": "11"}],
  "durations": [[0, 1, 2], [1, 0, 1.5], [2, 1.5, 0]]}"#;
 
+/// The path of an example file of the repository.
+fn example(name: &str) -> String {
+    format!("{}/../../examples/{name}", env!("CARGO_MANIFEST_DIR"))
+}
+
 /// Writes GOOD into `dir` as g.json.
 fn good_instance(dir: &Path) -> std::path::PathBuf {
     let inst = dir.join("g.json");
@@ -358,10 +363,7 @@ fn an_output_path_that_cannot_be_a_file_is_refused_before_the_work() {
     let under_file = d.join("afile").join("pp");
     let u = under_file.to_str().unwrap();
     // An instance the study accepts, so that only --plot can stop it.
-    let poses = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../examples/pcb-poses.json")
-        .display()
-        .to_string();
+    let poses = example("pcb-poses.json");
     for (args, expect) in [
         (
             vec!["solve", i, "-m", "ls", "-o", &folder],
@@ -467,10 +469,7 @@ fn bench_and_the_studies_print_nothing_before_refusing_their_input() {
     let inst = good_instance(dir.path());
     let i = inst.to_str().unwrap();
     // The pose example has a stationary task, which the MILPs refuse.
-    let poses = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../examples/pcb-poses.json")
-        .display()
-        .to_string();
+    let poses = example("pcb-poses.json");
     for (args, expect) in [
         (
             vec![

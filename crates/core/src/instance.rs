@@ -823,10 +823,10 @@ pub fn misspelt_fields(extra: &Map<String, Value>) -> Vec<String> {
     extra
         .keys()
         .filter_map(|key| {
+            let folded = fold(key);
             let near = FIELDS.iter().find(|f| {
                 let reach = if f.len() >= 7 { 2 } else { 1 };
-                let key = fold(key);
-                key == **f || edit_distance(&key, f) <= reach
+                folded == **f || edit_distance(&folded, f) <= reach
             })?;
             Some(format!(
                 "the unknown field {key:?} is ignored (did you mean {near:?}?)"

@@ -126,7 +126,12 @@ pub fn check_supported(inst: &Instance, method: Method) -> Result<(), RunError> 
             field: "misdiagnosis_cost (uncertain outcomes: use exact, epc, ls, ls-dup, ls-regen, best, fixed-full or fixed-stop)",
         });
     }
-    if inst.has_stationary() && !method.takes_stationary() {
+    check_stationary(inst.has_stationary(), method)
+}
+
+/// Refuses stationary tasks (`has`) that `method` does not take.
+pub(crate) fn check_stationary(has: bool, method: Method) -> Result<(), RunError> {
+    if has && !method.takes_stationary() {
         return Err(RunError::Unsupported {
             method: method.name().into(),
             field: "stationary",

@@ -277,14 +277,10 @@ pub fn check(data: &InstanceData, method: Method) -> Result<(), PoseStudyError> 
         return Err(PoseStudyError::Uncertain);
     }
     // The refusal `compare` would meet at the first solve, said before any.
-    if !data.stationary.is_empty() && !method.takes_stationary() {
-        return Err(RunError::Unsupported {
-            method: method.name().into(),
-            field: "stationary",
-        }
-        .into());
-    }
-    Ok(())
+    Ok(crate::methods::check_stationary(
+        !data.stationary.is_empty(),
+        method,
+    )?)
 }
 
 /// Compares (a)-(d) for the pose instance `data` with `method`.

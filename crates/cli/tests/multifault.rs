@@ -301,16 +301,16 @@ fn single_fault_cost_refuses_before_its_table_and_reports_once() {
             String::from_utf8_lossy(&o.stdout)
         );
     }
-    // Too wide for the exact solver (1,092 distinct signatures): refused
+    // Too wide for the exact solver (4,581 distinct signatures): refused
     // before the table too, the default method being exact.
     let gen = dir.path().join("wide");
     let o = Command::new(bin())
         .args([
             "generate",
             "-n",
-            "16",
+            "20",
             "-k",
-            "50",
+            "100",
             "-s",
             "1",
             "--max-faults",
@@ -321,9 +321,9 @@ fn single_fault_cost_refuses_before_its_table_and_reports_once() {
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let wide = gen.join("diag16x50_1.json");
+    let wide = gen.join("diag20x100_1.json");
     let args = ["single-fault-cost", wide.to_str().unwrap()];
-    fails_cleanly(&args, &["at most 1024 distinct signatures", "has 1092"]);
+    fails_cleanly(&args, &["at most 4096 distinct signatures", "has 4581"]);
     let o = Command::new(bin()).args(args).output().unwrap();
     assert!(
         o.stdout.is_empty(),

@@ -1046,11 +1046,17 @@ impl<const W: usize> Renumbered<W> {
 
     /// The cover floors of the robotic candidates (the `cover` module):
     /// `floor[x]` bounds C(F, i) for `i = split_tasks[x]` from below; empty
-    /// when the switch is off.
-    pub fn cover_floors(&self, set: &Bits<W>, info: &mut StateInfo, sw: &Switches) {
+    /// when the switch is off or `stop` said so (asked every few faults).
+    pub fn cover_floors(
+        &self,
+        set: &Bits<W>,
+        info: &mut StateInfo,
+        sw: &Switches,
+        stop: &dyn Fn() -> bool,
+    ) {
         info.floor.clear();
         if sw.cover_bound && sw.move_bound {
-            self.cover_floors_of(set, info);
+            self.cover_floors_of(set, info, stop);
         }
     }
 

@@ -95,6 +95,10 @@ pub(crate) fn min_faults(k: usize, n: usize) -> usize {
     }
 }
 
+/// Faults of a set between two questions whether to give up its floors
+/// ([`Renumbered::cover_floors_of`]).
+pub(crate) const STOP_EVERY: usize = 8;
+
 /// Simplex pivots per fault at most, a multiple of rows + columns.
 const PIVOTS_PER_ROW: usize = 4;
 
@@ -134,7 +138,15 @@ impl<const W: usize> Renumbered<W> {
     /// The cover floors of the robotic candidates of `set` (module docs):
     /// `info.floor[x]` bounds C(F, i) for `i = info.split_tasks[x]` from
     /// below; `info.entry` must hold the entries (the move bound on).
-    pub(crate) fn cover_floors_of(&self, set: &Bits<W>, info: &mut StateInfo) {
+    /// `stop` is asked first and every [`STOP_EVERY`] faults: when it says so the
+    /// floors are given up (`info.floor` left empty), so that a time limit
+    /// or an interrupt is kept on a large set (|F|^2 set differences).
+    pub(crate) fn cover_floors_of(
+        &self,
+        set: &Bits<W>,
+        info: &mut StateInfo,
+        stop: &dyn Fn() -> bool,
+    ) {
         let mut s = std::mem::take(&mut info.cover);
         // z: the least entry, each later task's share priced by depth.
         let z = info.entry.iter().copied().fold(f64::INFINITY, f64::min);
@@ -155,6 +167,11 @@ impl<const W: usize> Renumbered<W> {
         set.for_each(|k| s.members.push(k));
         let mut total = 0.0;
         for x in 0..s.members.len() {
+            if x % STOP_EVERY == 0 && stop() {
+                info.floor.clear();
+                info.cover = s;
+                return;
+            }
             let k = s.members[x];
             self.minimal_sets(k, &info.split_mask, &mut s);
             let lb = dual(&mut s, self.nw, self.n);
@@ -259,9 +276,16 @@ impl<const W: usize> Engine<'_, W> {
             return false;
         }
         let b = self.b;
+        let (deadline, interrupt) = (self.control.deadline, self.control.interrupt.clone());
+        let stop = move || {
+            interrupt
+                .as_ref()
+                .is_some_and(|f| f.load(std::sync::atomic::Ordering::Relaxed))
+                || deadline.is_some_and(|d| std::time::Instant::now() >= d)
+        };
         INFO.with_borrow_mut(|info| {
             b.fill_state_info(set, &self.sw, info);
-            b.cover_floors(set, info, &self.sw);
+            b.cover_floors(set, info, &self.sw, &stop);
             if info.floor.is_empty() {
                 return false;
             }

@@ -191,7 +191,7 @@ fn every_cover_floor_is_at_most_the_candidates_exact_cost() {
         };
         for set in subsets::<1>(b.p.len(), seed, 6) {
             let mut info = b.state_info(&set, &sw);
-            b.cover_floors(&set, &mut info, &sw);
+            b.cover_floors(&set, &mut info, &sw, &|| false);
             let static_sw = Switches::default();
             let plain = b.state_info(&set, &static_sw);
             for (x, &i) in info.split_tasks.iter().enumerate() {
@@ -311,7 +311,7 @@ fn root_cover_values() {
         let all = Bits::<16>::full(kk);
         let mut info = b.state_info(&all, &sw);
         let t = std::time::Instant::now();
-        b.cover_floors(&all, &mut info, &sw);
+        b.cover_floors(&all, &mut info, &sw, &|| false);
         let el = t.elapsed();
         let lo = info
             .split_tasks

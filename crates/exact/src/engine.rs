@@ -63,7 +63,7 @@ pub(crate) struct Rec {
     pub off: u32,
     pub len: u16,
     /// The set's [`crate::bounds::StateInfo::peel`], saturated at
-    /// [`PEEL`] (at most 512 with at most 1,024 faults), and in the bits
+    /// [`PEEL`] (read back as unbounded: [`Rec::peel`]), and in the bits
     /// above, the store's [`generation`] when the similarity bound was
     /// last applied to the set.
     pub peel: u16,
@@ -83,9 +83,14 @@ pub(crate) fn generation(sets: usize) -> u16 {
 }
 
 impl Rec {
-    /// The set's peel.
+    /// The set's peel; unbounded (`usize::MAX`, always valid) where it
+    /// was saturated (a peel of [`PEEL`] or more, possible above 2,046
+    /// faults, or the split bound off).
     pub fn peel(&self) -> usize {
-        (self.peel & PEEL) as usize
+        match (self.peel & PEEL) as usize {
+            p if p == PEEL as usize => usize::MAX,
+            p => p,
+        }
     }
 
     /// The store's generation when the similarity bound was last applied.
@@ -239,7 +244,7 @@ pub(crate) struct Engine<'a, const W: usize> {
     pub sval: FxHashMap<(Bits<W>, u32, u16), (f64, bool)>,
     pub counters: Counters,
     pub abort: Option<Abort>,
-    control: Control,
+    pub(crate) control: Control,
     start: Instant,
     next_report: Instant,
     /// The incumbent's value, for progress lines.

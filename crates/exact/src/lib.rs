@@ -15,7 +15,7 @@
 //! Huffman bound on how many more tasks each fault needs, with the cost of
 //! the deeper moves; and a priced cover bound at the top states). The store is keyed by
 //! the fault set alone, a fixed-width bitset (`[u64; W]`, W chosen from K
-//! up to 1024 faults); for each set it keeps what is known of C(F, i) =
+//! up to 4096 faults); for each set it keeps what is known of C(F, i) =
 //! W(F_pass, j') + W(F_fail, j') for every splitting task i, in two flat
 //! arenas. A robotic task's j' is its own position whatever j, so what was
 //! learnt from one position serves every other: no heap allocation per
@@ -484,9 +484,9 @@ pub struct ExactStats {
 }
 
 /// The largest K the solver takes: its fault sets have fixed widths, the
-/// widest 16 words. [`solve`] of a larger instance returns no tree, status
+/// widest 64 words. [`solve`] of a larger instance returns no tree, status
 /// [`Status::Error`] (the runner refuses it first, with a message).
-pub const MAX_FAULTS: usize = 16 * 64;
+pub const MAX_FAULTS: usize = 64 * 64;
 
 /// Solves `inst` to optimality, or to the limits of `cfg`.
 pub fn solve(inst: &Instance, cfg: &ExactConfig) -> Outcome {
@@ -532,7 +532,9 @@ pub fn solve_traced(inst: &Instance, cfg: &ExactConfig) -> (Outcome, Vec<TracePo
         2 => run::<2>(inst, cfg, &mut trace),
         3 | 4 => run::<4>(inst, cfg, &mut trace),
         5..=8 => run::<8>(inst, cfg, &mut trace),
-        _ => run::<16>(inst, cfg, &mut trace),
+        9..=16 => run::<16>(inst, cfg, &mut trace),
+        17..=32 => run::<32>(inst, cfg, &mut trace),
+        _ => run::<64>(inst, cfg, &mut trace),
     };
     (out, trace)
 }
@@ -782,4 +784,74 @@ fn stopped_early<const W: usize>(
     };
     let lb = if lb.is_finite() { lb.min(v) } else { 0.0 };
     (t, v, lb, status, spliced)
+}
+
+#[cfg(test)]
+mod width_tests {
+    use super::*;
+    use diagseq_core::generator::{generate, GeneratorConfig};
+    use diagseq_core::oracle::brute_force;
+
+    /// One instance solved with fault sets of 1, 16, 32 and 64 words: the
+    /// same optimum and the same tree whatever the width (the widths above
+    /// 16 words take 1,025 to 4,096 faults), and the brute-force optimum
+    /// where it runs.
+    #[test]
+    fn every_set_width_gives_the_same_optimum_and_tree() {
+        let mut compared = 0;
+        for seed in 0..40u64 {
+            let (n, k) = (4 + (seed % 5) as usize, 5 + (seed % 13) as usize * 4);
+            if k > 1 << n {
+                continue;
+            }
+            let mut g = GeneratorConfig::new(n, k, seed);
+            g.fail_density = [0.1, 0.3, 0.5][(seed % 3) as usize];
+            let inst = generate(&g, 1).unwrap();
+            let cfg = ExactConfig::default();
+            let mut trace = Vec::new();
+            let outs = [
+                run::<1>(&inst, &cfg, &mut trace),
+                run::<16>(&inst, &cfg, &mut trace),
+                run::<32>(&inst, &cfg, &mut trace),
+                run::<64>(&inst, &cfg, &mut trace),
+            ];
+            for o in &outs {
+                assert_eq!(o.status, Status::Optimal, "seed {seed}");
+                assert_eq!(o.value, outs[0].value, "seed {seed} {n}x{k}");
+                assert_eq!(o.tree, outs[0].tree, "seed {seed} {n}x{k}");
+            }
+            if n <= 6 && k <= 9 {
+                let (bf, _) = brute_force(&inst).unwrap();
+                let v = outs[3].value.unwrap();
+                assert!(
+                    (v - bf).abs() <= 1e-9 * bf.max(1.0),
+                    "seed {seed}: {v} vs {bf}"
+                );
+            }
+            compared += 1;
+        }
+        assert!(compared >= 30, "{compared} instances");
+    }
+
+    /// A saturated peel reads back as unbounded (valid for any set), and
+    /// a peel below the saturation as itself.
+    #[test]
+    fn a_saturated_peel_reads_back_as_unbounded() {
+        let rec = |peel: usize| engine::Rec {
+            mass: 1.0,
+            lb_any: 0.0,
+            ret: 0.0,
+            arr: 0.0,
+            off: 0,
+            len: 0,
+            peel: engine::Rec::with_generation(peel.min(engine::PEEL as usize) as u16, 5),
+            work: 0,
+        };
+        assert_eq!(rec(7).peel(), 7);
+        assert_eq!(rec(1022).peel(), 1022);
+        assert_eq!(rec(1023).peel(), usize::MAX);
+        assert_eq!(rec(2048).peel(), usize::MAX);
+        assert_eq!(rec(usize::MAX).peel(), usize::MAX);
+        assert_eq!(rec(2048).generation(), 5);
+    }
 }

@@ -77,7 +77,7 @@ fn cover_floors_plus_zone_terms_stay_below_every_candidates_exact_cost() {
         let mut zs = ZoneState::<1>::default();
         for set in subsets::<1>(b.p.len(), seed, 6) {
             let mut info = b.state_info(&set, &sw);
-            b.cover_floors(&set, &mut info, &sw);
+            b.cover_floors(&set, &mut info, &sw, &|| false);
             b.prepare_zones(&set, &info, &mut zs);
             for (x, &i) in info.split_tasks.iter().enumerate() {
                 if b.stationary(i) {
@@ -182,7 +182,7 @@ fn the_zone_terms_raise_the_root_cover_bound_of_a_multi_fault_instance() {
     let sw = Switches::default();
     let all = Bits::<16>::full(inst.n_faults());
     let mut info = b.state_info(&all, &sw);
-    b.cover_floors(&all, &mut info, &sw);
+    b.cover_floors(&all, &mut info, &sw, &|| false);
     let mut zs = ZoneState::<16>::default();
     b.prepare_zones(&all, &info, &mut zs);
     let (mut plain, mut zoned) = (f64::INFINITY, f64::INFINITY);

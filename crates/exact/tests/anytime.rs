@@ -137,6 +137,30 @@ fn under_a_time_limit_the_raising_takes_over_and_the_bound_is_valid() {
     assert!((trace.last().unwrap().bound - lb).abs() <= 1e-9 * lb);
 }
 
+/// Thousands of faults (fault sets of 32 words): the search keeps its time
+/// limit (the cover floors of a 2,000-fault set, about 2 s of set
+/// differences, give up at the deadline; they kept a 1 s limit 7 s over
+/// before) and returns a verified tree with a valid, positive bound.
+#[test]
+fn a_time_limit_is_kept_on_two_thousand_faults() {
+    let mut g = GeneratorConfig::new(60, 2000, 3);
+    g.fail_density = 0.2;
+    let inst = generate(&g, 1).unwrap();
+    let limit = Duration::from_millis(1000);
+    let cfg = ExactConfig::with_time_limit(limit);
+    let start = std::time::Instant::now();
+    let (mut out, trace) = solve_traced(&inst, &cfg);
+    let took = start.elapsed();
+    assert!(took < limit * 3, "a limit of {limit:?} took {took:?}");
+    assert_eq!(out.status, Status::TimeLimit);
+    out.verify(&inst, 1e-9).unwrap();
+    let (v, lb) = (out.value.unwrap(), out.lower_bound.unwrap());
+    assert!(lb > 0.0 && lb <= v, "bound {lb}, tree {v}");
+    for w in trace.windows(2) {
+        assert!(w[1].bound >= w[0].bound, "{:?}", w);
+    }
+}
+
 /// The improver: called once when the bound raising takes over, never on a
 /// search without a time limit; its tree, if cheaper, is the incumbent the
 /// raising aims at and the tree returned (here proven optimal: the search

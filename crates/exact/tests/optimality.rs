@@ -343,7 +343,7 @@ fn progress_is_reported_about_every_second_with_a_bound_below_the_incumbent() {
 #[test]
 fn an_instance_past_the_widest_sets_is_an_error_not_a_panic() {
     let inst = generate(
-        &GeneratorConfig::new(12, diagseq_exact::MAX_FAULTS + 1, 1),
+        &GeneratorConfig::new(13, diagseq_exact::MAX_FAULTS + 1, 1),
         1,
     )
     .unwrap();

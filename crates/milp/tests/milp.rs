@@ -352,3 +352,23 @@ fn an_unset_interrupt_flag_changes_nothing() {
         "{watched_cpu:?} of CPU watched against {plain_cpu:?} unwatched"
     );
 }
+
+/// A model far too large to build in the time left (4,096 faults: about
+/// 10^9 columns) is not started: the answer comes within the limit, with
+/// no tree of its own (the caller's warm start, if any, else none). The size estimate
+/// counts the K^2 / 2 pairs' differing tasks without an allocation each:
+/// with one it took 3.4 s here, over a 1 s limit.
+#[test]
+fn a_model_too_large_for_the_time_left_is_refused_within_the_limit() {
+    let mut g = GeneratorConfig::new(60, 4096, 3);
+    g.fail_density = 0.2;
+    let inst = generate(&g, 1).unwrap();
+    let limit = Duration::from_millis(1000);
+    let start = Instant::now();
+    let out = solve(&inst, &limited(limit)).unwrap();
+    let took = start.elapsed();
+    assert!(took < limit * 2, "a limit of {limit:?} took {took:?}");
+    // No warm start was given: no tree, status no_solution.
+    assert_eq!(out.status, Status::NoSolution);
+    assert!(out.tree.is_none() && out.lower_bound.is_none());
+}

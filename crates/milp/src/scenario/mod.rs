@@ -113,6 +113,13 @@ impl ScenarioModel {
         (0..sa.len()).filter(|&i| sa[i] != sb[i]).collect()
     }
 
+    /// How many tasks tell faults a and b apart ([`Self::differ`]'s length,
+    /// without the allocation: the size estimate counts all K^2 / 2 pairs).
+    fn differ_count(inst: &Instance, a: usize, b: usize) -> u64 {
+        let (sa, sb) = (&inst.faults()[a].signature, &inst.faults()[b].signature);
+        sa.iter().zip(sb.iter()).filter(|(x, y)| x != y).count() as u64
+    }
+
     /// Columns, rows and nonzeros of the model for `inst`, without building
     /// it (the row families of the model's build, counted).
     pub fn size(&self, inst: &Instance) -> crate::ModelSize {
@@ -120,7 +127,7 @@ impl ScenarioModel {
         let d_sum: u64 = self
             .pairs
             .iter()
-            .map(|&(a, b)| Self::differ(inst, a, b).len() as u64)
+            .map(|&(a, b)| Self::differ_count(inst, a, b))
             .sum();
         let q = self.pairs.len() as u64;
         let per_scenario_rows = rr + (rr - 1) + n + n * rr + n * (n - 1) * (rr - 1);

@@ -60,7 +60,11 @@
 //! and at least [`MIN_FAULTS`] ([`min_faults`]): the top of the tree,
 //! where the global bound is decided; (c) once the root is searched again
 //! (the bound raising or a search after an eviction), so a proof that
-//! ends in the first depth-first search never pays for them. Instances of
+//! ends in the first depth-first search never pays for them; (d) while
+//! they pay: when none of the first [`TRIAL_SETS`] sets given floors had a
+//! candidate raised, no later set gets them (dense single-fault instances
+//! of 1,000 faults and more: 1.2 ms a fault of a set for nothing). The
+//! floors of one set give up at the deadline or an interrupt. Instances of
 //! fewer than 64 faults or more than [`MAX_TASKS`] tasks never compute
 //! them (at 200x400 the root's floors alone took seconds).
 
@@ -94,6 +98,14 @@ pub(crate) fn min_faults(k: usize, n: usize) -> usize {
         false => (k / 2 + 1).max(MIN_FAULTS),
     }
 }
+
+/// When the first this many sets given floors raised no candidate, no
+/// further set gets them: with dense enough signatures every pair of
+/// faults differs on many tasks and the depth bounds already exceed the
+/// floors, which cost |F|^2 set differences a set (60 tasks, density 0.2,
+/// 1,000 to 2,000 faults: no raise in 30 s, 1.2 ms a fault; switched off,
+/// the bound after 30 s is 7-10 % higher).
+pub(crate) const TRIAL_SETS: u64 = 3;
 
 /// Faults of a set between two questions whether to give up its floors
 /// ([`Renumbered::cover_floors_of`]).
@@ -271,6 +283,7 @@ impl<const W: usize> Engine<'_, W> {
         if !(self.sw.cover_bound && self.sw.move_bound)
             || (self.trace.is_empty() && !self.cover_from_start)
             || (set.len() as usize) < self.cover_min
+            || (self.cover_tried >= TRIAL_SETS && self.cover_paid == 0 && !self.cover_from_start)
             || !self.covered.insert(*set)
         {
             return false;
@@ -289,6 +302,7 @@ impl<const W: usize> Engine<'_, W> {
             if info.floor.is_empty() {
                 return false;
             }
+            self.cover_tried += 1;
             let s = &mut info.cover;
             s.task_x.clear();
             s.task_x.resize(b.n, usize::MAX);
@@ -325,6 +339,7 @@ impl<const W: usize> Engine<'_, W> {
                 }
             }
             if raised {
+                self.cover_paid += 1;
                 let lb_any = self.lb_any(rec.off as usize, rec.len as usize, rec.mass);
                 if let Some(r) = self.memo.get_mut(set) {
                     r.lb_any = lb_any;

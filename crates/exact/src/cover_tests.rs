@@ -394,3 +394,47 @@ fn root_integer_cover_values() {
         info.ret
     );
 }
+
+/// The trial (`TRIAL_SETS`): once the root is searched again, floors that
+/// raised no candidate on the first sets are given up, and floors that
+/// raised one are kept on; the optimum is the same either way.
+#[test]
+fn floors_that_raise_nothing_on_the_first_sets_are_given_up() {
+    // The first gives up after three sets, the second pays on the fifth
+    // of its first eleven sets.
+    let mut gave_up = 0;
+    for (n, density, seed) in [(60, 0.3, 1u64), (60, 0.5, 2)] {
+        let inst = instance(n, 70, seed, density, false);
+        let b = Renumbered::<2>::new(&inst);
+        let all = Bits::<2>::full(inst.n_faults());
+        let cfg = crate::ExactConfig {
+            switches: Switches {
+                incumbent: false,
+                ..Default::default()
+            },
+            ..Default::default()
+        };
+        let plain = Engine::<2>::new(&b, &cfg, std::time::Instant::now(), all)
+            .solve(all, 0, f64::INFINITY, 0)
+            .value();
+        let mut eng = Engine::<2>::new(&b, &cfg, std::time::Instant::now(), all);
+        // As the bound raising does: a trace point, then floors (on the
+        // top sets).
+        eng.cover_min = 30;
+        eng.mark(0.0);
+        let v = eng.solve(all, 0, f64::INFINITY, 0).value();
+        assert!((v - plain).abs() <= 1e-9 * plain, "{v} vs {plain}");
+        assert!(eng.cover_tried >= TRIAL_SETS);
+        if eng.cover_paid == 0 {
+            assert_eq!(eng.cover_tried, TRIAL_SETS, "density {density} seed {seed}");
+            assert_eq!(eng.covered.len() as u64, TRIAL_SETS);
+            gave_up += 1;
+        } else {
+            assert!(
+                eng.cover_tried > TRIAL_SETS,
+                "density {density} seed {seed}"
+            );
+        }
+    }
+    assert_eq!(gave_up, 1);
+}

@@ -292,8 +292,12 @@ pub(crate) struct Engine<'a, const W: usize> {
     /// The least set size that gets cover floors ([`crate::cover::min_faults`]).
     pub cover_min: usize,
     /// Cover floors from the first search on (tests), not only once the
-    /// root is searched again.
+    /// root is searched again, and on every set (no trial).
     pub cover_from_start: bool,
+    /// Sets given cover floors so far, and how many of them had a
+    /// candidate raised ([`crate::cover::TRIAL_SETS`]).
+    pub cover_tried: u64,
+    pub cover_paid: u64,
     /// The zone bound's buffers (the `zones` module).
     pub(crate) zone_state: crate::zones::ZoneState<W>,
     /// The first step of a root search of the bound raising, as a share of
@@ -357,6 +361,8 @@ impl<'a, const W: usize> Engine<'a, W> {
             covered: Default::default(),
             cover_min: crate::cover::min_faults(root.len() as usize, b.n),
             cover_from_start: false,
+            cover_tried: 0,
+            cover_paid: 0,
             zone_state: Default::default(),
             first_share: crate::raise::FIRST_SHARE,
             similar_scratch: Default::default(),

@@ -58,7 +58,6 @@ pub struct ScenarioModel {
     y0: usize,
     e0: usize,
     n_cols: usize,
-    pairs: Vec<(usize, usize)>,
 }
 
 impl ScenarioModel {
@@ -71,12 +70,9 @@ impl ScenarioModel {
         classes.sort_unstable();
         classes.dedup();
         let r = classes.len().min(k.saturating_sub(1)).max(1);
-        let pairs: Vec<(usize, usize)> = (0..k)
-            .flat_map(|a| (a + 1..k).map(move |b| (a, b)))
-            .collect();
         let x0 = 0;
         let u0 = x0 + k * n * r;
-        let y0 = u0 + pairs.len() * (r - 1);
+        let y0 = u0 + k * k.saturating_sub(1) / 2 * (r - 1);
         let e0 = y0 + k * n * n.saturating_sub(1) * (r - 1);
         let n_cols = e0 + k * n * r;
         ScenarioModel {
@@ -88,8 +84,14 @@ impl ScenarioModel {
             y0,
             e0,
             n_cols,
-            pairs,
         }
+    }
+
+    /// The pairs of faults a < b, in the order of their index q (made on
+    /// the fly: K^2 / 2 of them, which the size estimate must not hold).
+    fn pairs(&self) -> impl Iterator<Item = (usize, usize)> {
+        let k = self.k;
+        (0..k).flat_map(move |a| (a + 1..k).map(move |b| (a, b)))
     }
 
     fn xi(&self, k: usize, i: usize, r: usize) -> usize {
@@ -113,23 +115,25 @@ impl ScenarioModel {
         (0..sa.len()).filter(|&i| sa[i] != sb[i]).collect()
     }
 
-    /// How many tasks tell faults a and b apart ([`Self::differ`]'s length,
-    /// without the allocation: the size estimate counts all K^2 / 2 pairs).
-    fn differ_count(inst: &Instance, a: usize, b: usize) -> u64 {
-        let (sa, sb) = (&inst.faults()[a].signature, &inst.faults()[b].signature);
-        sa.iter().zip(sb.iter()).filter(|(x, y)| x != y).count() as u64
+    /// The sum over the pairs of faults of the tasks telling them apart:
+    /// task i tells each of its f_i failing faults from each of the K - f_i
+    /// passing ones (O(K N), not the K^2 / 2 pairs).
+    fn differing(inst: &Instance) -> u64 {
+        let k = inst.n_faults() as u64;
+        (0..inst.n_tasks())
+            .map(|i| {
+                let f = inst.faults().iter().filter(|x| x.signature[i]).count() as u64;
+                f * (k - f)
+            })
+            .sum()
     }
 
     /// Columns, rows and nonzeros of the model for `inst`, without building
     /// it (the row families of the model's build, counted).
     pub fn size(&self, inst: &Instance) -> crate::ModelSize {
         let (k, n, rr) = (self.k as u64, self.n as u64, self.r as u64);
-        let d_sum: u64 = self
-            .pairs
-            .iter()
-            .map(|&(a, b)| Self::differ_count(inst, a, b))
-            .sum();
-        let q = self.pairs.len() as u64;
+        let d_sum = Self::differing(inst);
+        let q = k * k.saturating_sub(1) / 2;
         let per_scenario_rows = rr + (rr - 1) + n + n * rr + n * (n - 1) * (rr - 1);
         let per_scenario_nz = rr * n
             + (rr - 1) * 2 * n
@@ -252,7 +256,7 @@ impl ScenarioModel {
 
     /// Family 2: each scenario runs a task that tells it from each other.
     fn add_identification(&self, inst: &Instance, rows: &mut Rows, cols: &[Variable]) {
-        for &(a, b) in &self.pairs {
+        for (a, b) in self.pairs() {
             let d = Self::differ(inst, a, b);
             for s in [a, b] {
                 let ident: Expression = d
@@ -278,7 +282,7 @@ impl ScenarioModel {
     /// it is 1 the pair runs the same task.
     fn add_non_anticipativity(&self, inst: &Instance, rows: &mut Rows, cols: &[Variable]) {
         let x = |a: usize, i: usize, r: usize| cols[self.xi(a, i, r)];
-        for (q, &(a, b)) in self.pairs.iter().enumerate() {
+        for (q, (a, b)) in self.pairs().enumerate() {
             let d = Self::differ(inst, a, b);
             for r in 0..self.r {
                 let u_r = self.u(cols, q, r);
@@ -298,7 +302,7 @@ impl ScenarioModel {
     /// Family 4: u is exactly "still together": it never rises, and drops
     /// once a distinguishing task has run.
     fn add_u_exact(&self, inst: &Instance, rows: &mut Rows, cols: &[Variable]) {
-        for (q, &(a, b)) in self.pairs.iter().enumerate() {
+        for (q, (a, b)) in self.pairs().enumerate() {
             let d = Self::differ(inst, a, b);
             for r in 0..self.r.saturating_sub(1) {
                 let dist: Expression = d.iter().map(|&i| cols[self.xi(a, i, r)]).sum();
@@ -317,7 +321,7 @@ impl ScenarioModel {
     fn add_splits(&self, inst: &Instance, rows: &mut Rows, cols: &[Variable]) {
         let k = self.k;
         let mut pair_of = vec![usize::MAX; k * k];
-        for (q, &(a, b)) in self.pairs.iter().enumerate() {
+        for (q, (a, b)) in self.pairs().enumerate() {
             pair_of[a * k + b] = q;
             pair_of[b * k + a] = q;
         }
@@ -382,6 +386,13 @@ mod tests {
             let size = m.size(&inst);
             assert_eq!(size.columns, columns as u64, "{n}x{k}");
             assert_eq!(size.rows, built.n_rows as u64, "{n}x{k}");
+            let pairs: Vec<(usize, usize)> = m.pairs().collect();
+            assert_eq!(pairs.len(), k * (k - 1) / 2);
+            let by_pairs: usize = pairs
+                .iter()
+                .map(|&(a, b)| ScenarioModel::differ(&inst, a, b).len())
+                .sum();
+            assert_eq!(ScenarioModel::differing(&inst), by_pairs as u64, "{n}x{k}");
         }
     }
 }

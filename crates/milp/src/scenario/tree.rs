@@ -20,7 +20,7 @@ impl ScenarioModel {
                 }
             }
         }
-        for (q, &(a, b)) in self.pairs.iter().enumerate() {
+        for (q, (a, b)) in self.pairs().enumerate() {
             let sa = &inst.faults()[a].signature;
             let sb = &inst.faults()[b].signature;
             // Position of the task that tells a and b apart on a's path.

@@ -131,7 +131,31 @@ pub struct Epc<'a> {
     order: Vec<Vec<u32>>,
 }
 
+/// An EPC's memo, taken out of it ([`Epc::into_memo`]) to be dropped
+/// elsewhere.
+pub struct EpcMemo(Memo);
+
+impl EpcMemo {
+    /// Its number of sets.
+    pub fn len(&self) -> usize {
+        match &self.0 {
+            Memo::Small(m) => m.len(),
+            Memo::Large(m) => m.len(),
+        }
+    }
+
+    /// Whether it holds no set.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
 impl<'a> Epc<'a> {
+    /// Its memo, the rest dropped.
+    pub fn into_memo(self) -> EpcMemo {
+        EpcMemo(self.memo)
+    }
+
     /// An empty memo for `inst`.
     pub fn new(inst: &'a Instance) -> Self {
         Self::with_deadline(inst, None)

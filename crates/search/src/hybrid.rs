@@ -13,6 +13,10 @@ pub use lookahead::ByRollout;
 
 const LEAF: u32 = u32::MAX;
 
+/// Memo entries above which [`Hybrid::release`] frees them on a thread of
+/// their own.
+pub const RELEASE_AWAY: usize = 100_000;
+
 /// The hybrid base heuristic: exact below `leaf_size` faults, EPC above.
 pub struct Hybrid<'a> {
     inst: &'a Instance,
@@ -98,6 +102,27 @@ impl<'a> Hybrid<'a> {
     /// Whether the deadline was found passed (no new check).
     pub fn was_late(&self) -> bool {
         self.late
+    }
+
+    /// Drops the memos, on a thread of their own when they hold more than
+    /// [`RELEASE_AWAY`] entries: freeing millions of sets one by one took
+    /// about a second at 4,096 faults, after the time limit. What is freed
+    /// there changes no result.
+    pub fn release(self) {
+        let Hybrid {
+            memo,
+            rmemo,
+            sets,
+            masks,
+            choices,
+            epc,
+            ..
+        } = self;
+        let entries = memo.len() + rmemo.len() + sets.len() + masks.len() + choices.len();
+        let epc = epc.into_memo();
+        if entries + epc.len() > RELEASE_AWAY {
+            std::thread::spawn(move || drop((memo, rmemo, sets, masks, choices, epc)));
+        }
     }
 
     /// The number of stored base-heuristic subtrees.

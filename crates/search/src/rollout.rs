@@ -271,9 +271,14 @@ pub fn rollout_until(inst: &Instance, cfg: RolloutConfig, deadline: Option<Insta
     // The root tasks by their rollout value; each of the first `starts`
     // gives a start: that task at the root, rollout below, then polish.
     let all = inst.all_faults();
+    // Not past the deadline: each root task's rollout is a whole
+    // base-heuristic tree (seconds at 20,000 faults).
     let mut roots: Vec<(f64, usize)> = Vec::new();
-    if all.len() > 1 {
+    if all.len() > 1 && !stopped {
         for i in hybrid.candidates(&all, 0, |_| false) {
+            if hybrid.late() {
+                break;
+            }
             roots.push((hybrid.with_task(&all, 0, i), i));
         }
     }
@@ -322,6 +327,7 @@ pub fn rollout_until(inst: &Instance, cfg: RolloutConfig, deadline: Option<Insta
         leaf_size: cfg.leaf_size,
         hybrid_memo: hybrid.memo_len(),
     });
+    hybrid.release();
     out
 }
 

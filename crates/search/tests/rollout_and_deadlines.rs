@@ -152,6 +152,23 @@ fn every_heuristic_returns_a_valid_tree_with_status_time_limit_at_its_deadline()
     );
 }
 
+/// Thousands of faults: each root task's rollout is a whole base-heuristic
+/// tree, so past the deadline no more root tasks are rolled out (at
+/// 60x20000 `best` under a 0.5 s limit took 6.2 s before; its light
+/// settings apply at this size).
+#[test]
+fn rollout_keeps_its_deadline_on_twenty_thousand_faults() {
+    let inst = generate(&GeneratorConfig::new(60, 20_000, 1), 1).unwrap();
+    let limit = Duration::from_millis(500);
+    let t = Instant::now();
+    let out = rollout_until(&inst, RolloutConfig::best(), Some(t + limit));
+    let took = t.elapsed();
+    assert!(took < limit * 3, "a limit of {limit:?} took {took:?}");
+    assert_eq!(out.status, Status::TimeLimit);
+    let mut out = out;
+    out.verify(&inst, 1e-9).unwrap();
+}
+
 #[test]
 fn without_a_deadline_ls_until_is_ls() {
     let inst = generate(&GeneratorConfig::new(20, 30, 4), 1).unwrap();

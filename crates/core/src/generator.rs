@@ -314,11 +314,40 @@ fn draw_priors(cfg: &GeneratorConfig, rng: &mut ChaCha8Rng) -> Result<Vec<i64>, 
         units[big] += diff;
     }
     if units.iter().any(|&u| u < 1) {
-        return Err(Error::Generator(format!(
-            "K = {k} faults cannot each get a prior of at least 1e-6"
-        )));
+        // The rounding up of the many priors below half a millionth (tens
+        // of thousands of faults) left the largest below one: each fault
+        // gets one millionth, and the rest is shared by the largest
+        // remainders instead. (Only here, so that every instance the rule
+        // above could draw stays byte-identical.)
+        return apportioned(&g, total).ok_or_else(|| {
+            Error::Generator(format!(
+                "K = {k} faults cannot each get a prior of at least 1e-6"
+            ))
+        });
     }
     Ok(units)
+}
+
+/// Millionths summing to 1,000,000 with at least one each: one, plus the
+/// share `g / total` of the rest rounded down, plus one more to the
+/// largest remainders (ties to the lower index); None above a million
+/// faults.
+fn apportioned(g: &[f64], total: f64) -> Option<Vec<i64>> {
+    let rest = 1_000_000i64
+        .checked_sub(g.len() as i64)
+        .filter(|&r| r >= 0)?;
+    let exact: Vec<f64> = g.iter().map(|x| x / total * rest as f64).collect();
+    let mut units: Vec<i64> = exact.iter().map(|e| 1 + e.floor() as i64).collect();
+    let short = 1_000_000 - units.iter().sum::<i64>();
+    let mut by_remainder: Vec<usize> = (0..g.len()).collect();
+    by_remainder.sort_by(|&a, &b| {
+        let (ra, rb) = (exact[a] - exact[a].floor(), exact[b] - exact[b].floor());
+        rb.total_cmp(&ra).then(a.cmp(&b))
+    });
+    for &i in by_remainder.iter().take(short.max(0) as usize) {
+        units[i] += 1;
+    }
+    (units.iter().sum::<i64>() == 1_000_000).then_some(units)
 }
 
 /// The file's provenance fields: the generator's settings, the task
@@ -361,6 +390,30 @@ mod tests {
     use super::*;
     use crate::json::instance_to_string;
     use sha2::{Digest, Sha256};
+
+    /// Up to 100,000 faults (the instance limit) the priors are at least a
+    /// millionth each and sum to one: past about 25,000 faults the rounding
+    /// of the small priors up to a millionth used to drive the largest
+    /// below zero, and generate refused.
+    #[test]
+    fn tens_of_thousands_of_faults_get_priors_of_at_least_a_millionth() {
+        for (k, alpha) in [(30_000, 1.0), (100_000, 1.0), (60_000, 0.3)] {
+            let mut g = GeneratorConfig::new(20, k, 1);
+            g.alpha = alpha;
+            let mut rng = ChaCha8Rng::seed_from_u64(3);
+            let units = draw_priors(&g, &mut rng).unwrap();
+            assert_eq!(units.len(), k);
+            assert!(units.iter().all(|&u| u >= 1), "{k} faults");
+            assert_eq!(units.iter().sum::<i64>(), 1_000_000, "{k} faults");
+        }
+        // Apportioned: proportional to the draws, within one millionth.
+        let g = [5.0, 3.0, 2.0, 0.0];
+        let units = apportioned(&g, 10.0).unwrap();
+        // One each, then 999,996 shared: 499,998 + 299,998.8 + 199,999.2 + 0,
+        // the one left over to the largest remainder (0.8).
+        assert_eq!(units, vec![499_999, 300_000, 200_000, 1]);
+        assert!(apportioned(&vec![1.0; 1_000_001], 1.0e6).is_none());
+    }
 
     #[test]
     fn generated_instances_are_valid_and_metric() {

@@ -256,7 +256,13 @@ pub fn solve(inst: &Instance, cfg: &MilpConfig) -> Result<Outcome, MilpError> {
     let form = match cfg.model {
         Model::Scenario => Formulation::Scenario(scenario::ScenarioModel::new(inst)),
         Model::StateGraph => {
-            Formulation::StateGraph(stategraph::StateGraph::new(inst, cfg.state_cap)?)
+            let stop = || cfg.control.interrupted() || cfg.control.past_deadline();
+            match stategraph::StateGraph::new(inst, cfg.state_cap, &stop)? {
+                Some(g) => Formulation::StateGraph(g),
+                // Stopped while counting the states: the warm start, if
+                // any, is the answer (as for a model too large to build).
+                None => return Ok(fallback(inst, method, cfg, MilpStats::default(), t0)),
+            }
         }
     };
     let size = form.size(inst);

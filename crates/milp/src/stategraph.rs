@@ -51,8 +51,18 @@ pub struct StateGraph {
     index: HashMap<(FaultSet, usize), usize>,
 }
 
+/// States expanded between two questions whether to stop counting.
+const STOP_EVERY: usize = 256;
+
 impl StateGraph {
-    pub fn new(inst: &Instance, cap: usize) -> Result<Self, MilpError> {
+    /// The graph of `inst`'s states, refused past `cap` states; None when
+    /// `stop` (asked every [`STOP_EVERY`] states) says so: the deadline or
+    /// an interrupt came while it was being counted.
+    pub fn new(
+        inst: &Instance,
+        cap: usize,
+        stop: &dyn Fn() -> bool,
+    ) -> Result<Option<Self>, MilpError> {
         let mut g = StateGraph {
             states: Vec::new(),
             arcs: Vec::new(),
@@ -64,6 +74,12 @@ impl StateGraph {
         g.states.push(root);
         let mut next = 0;
         while next < g.states.len() {
+            if next % STOP_EVERY == 0 && stop() {
+                // Freed on a thread of its own: millions of sets took about
+                // a second to free, past the limit.
+                std::thread::spawn(move || drop(g));
+                return Ok(None);
+            }
             let (set, j) = g.states[next].clone();
             let mass = inst.probability(&set);
             let mut mine = Vec::new();
@@ -105,7 +121,7 @@ impl StateGraph {
             g.arcs.push(mine);
             next += 1;
         }
-        Ok(g)
+        Ok(Some(g))
     }
 
     /// The number of states and arcs.

@@ -372,3 +372,21 @@ fn a_model_too_large_for_the_time_left_is_refused_within_the_limit() {
     assert_eq!(out.status, Status::NoSolution);
     assert!(out.tree.is_none() && out.lower_bound.is_none());
 }
+
+/// The state-graph model counts its states under the deadline: at 200x400
+/// with a cap of 5 M states the count ran 11 s past a 2 s limit before
+/// the cap refused it; now the limit stops it (no warm start: no tree).
+#[test]
+fn the_state_graph_is_counted_within_the_time_limit() {
+    let inst = generate(&GeneratorConfig::new(200, 400, 4), 1).unwrap();
+    let limit = Duration::from_millis(1000);
+    let mut cfg = limited(limit);
+    cfg.model = Model::StateGraph;
+    cfg.state_cap = 5_000_000;
+    let start = Instant::now();
+    let out = solve(&inst, &cfg).unwrap();
+    let took = start.elapsed();
+    assert!(took < limit * 2, "a limit of {limit:?} took {took:?}");
+    assert_eq!(out.status, Status::NoSolution);
+    assert!(out.tree.is_none());
+}

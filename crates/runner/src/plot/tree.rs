@@ -459,7 +459,13 @@ pub fn tree(
     let labels = Labels::new(inst, tree, &eval);
     let g = geometry(&s, layout, labels);
     let heading = title(inst, tree, method);
-    render(path, g.size, "; try --layout compact", |area| {
+    // Compact already: only DOT has no size limit.
+    let hint = if g.compact {
+        "; write it as Graphviz DOT instead (an output file ending in .dot)"
+    } else {
+        "; try --layout compact"
+    };
+    render(path, g.size, hint, |area| {
         paint(area, inst, tree, &eval, &s, &g, &heading)
     })
 }
@@ -468,6 +474,30 @@ pub fn tree(
 mod tests {
     use super::*;
     use diagseq_core::generator::{generate, GeneratorConfig};
+
+    /// A picture too large even in the compact layout is refused with the
+    /// advice to write DOT, not to use the layout it already has; a tidy
+    /// one too wide is told to try compact.
+    #[test]
+    fn a_tree_too_large_to_draw_is_told_what_can_draw_it() {
+        let inst = generate(&GeneratorConfig::new(12, 1500, 1), 1).unwrap();
+        let t = diagseq_search::epc(&inst).tree.unwrap();
+        let dir = std::env::temp_dir().join(format!("diagseq-draw-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("big.svg");
+        for (layout, advice) in [
+            (TreeLayout::Compact, "Graphviz DOT"),
+            (TreeLayout::Auto, "Graphviz DOT"),
+            (TreeLayout::Tidy, "try --layout compact"),
+        ] {
+            let err = tree(&inst, &t, "epc", layout, &path)
+                .unwrap_err()
+                .to_string();
+            assert!(err.contains(advice), "{layout:?}: {err}");
+            assert!(!path.exists(), "{layout:?}: a file was left");
+        }
+        std::fs::remove_dir_all(&dir).ok();
+    }
 
     #[test]
     fn leaves_take_slots_in_order_and_parents_centre() {

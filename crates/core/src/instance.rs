@@ -127,6 +127,10 @@ pub struct Instance {
     /// `representative[k]`: the first fault (in file order) with k's
     /// signature; k's ambiguity group is every fault with the same one.
     representative: Vec<usize>,
+    /// `group_next[k]`: the next fault (in file order) of k's group, or
+    /// `usize::MAX` after its last, so that [`Instance::group`] costs the
+    /// group's size and not K.
+    group_next: Vec<usize>,
     /// Whether some group has two or more members.
     has_groups: bool,
     /// The uncertain model, where the instance has `misdiagnosis_cost`.
@@ -211,6 +215,7 @@ impl Instance {
                 probabilities,
                 fail_sets,
                 ambiguity_groups: data.ambiguity_groups,
+                group_next: group_links(&representative),
                 representative,
                 has_groups: has_groups && uncertain.is_none(),
                 uncertain,
@@ -249,11 +254,11 @@ impl Instance {
 
     /// The ambiguity group of `fault`: every fault with its signature.
     pub fn group(&self, fault: usize) -> FaultSet {
-        let r = self.representative[fault];
-        FaultSet::from_iter_width(
-            self.n_faults(),
-            (0..self.n_faults()).filter(|&j| self.representative[j] == r),
-        )
+        let next = &self.group_next;
+        let members = std::iter::successors(Some(self.representative[fault]), |&j| {
+            Some(next[j]).filter(|&n| n != usize::MAX)
+        });
+        FaultSet::from_iter_width(self.n_faults(), members)
     }
 
     /// The quotient of an instance with ambiguity groups: one fault per
@@ -882,6 +887,20 @@ fn check_probabilities(
 
 /// Builders for small instances in tests, benches and docs.
 pub mod build;
+
+/// Each fault's next fault of its group in file order (`usize::MAX` after
+/// the last), from each fault's representative (the group's first).
+fn group_links(representative: &[usize]) -> Vec<usize> {
+    let mut next = vec![usize::MAX; representative.len()];
+    let mut last: Vec<usize> = (0..representative.len()).collect();
+    for (k, &r) in representative.iter().enumerate() {
+        if r != k {
+            next[last[r]] = k;
+            last[r] = k;
+        }
+    }
+    next
+}
 
 #[cfg(test)]
 mod tests;

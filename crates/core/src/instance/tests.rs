@@ -172,3 +172,24 @@ fn triangle_violations_are_listed_and_closure_repairs_them_on_request() {
     assert!(fixed.triangle_violations().is_empty());
     assert_eq!(fixed.t(0, 2), 2.0);
 }
+
+/// A group by its links is every fault of the same signature, in file
+/// order, from any of its members (the links cost the group's size, the
+/// definition K: tree files with thousands of group leaves took seconds).
+#[test]
+fn a_group_is_every_fault_of_its_signature() {
+    for seed in 1..6u64 {
+        let mut g = crate::generator::GeneratorConfig::new(6, 40, seed);
+        g.groups = 12;
+        let inst = crate::generator::generate(&g, 1).unwrap();
+        assert!(inst.has_groups());
+        for k in 0..inst.n_faults() {
+            let sig = &inst.faults()[k].signature;
+            let want: Vec<usize> = (0..inst.n_faults())
+                .filter(|&j| &inst.faults()[j].signature == sig)
+                .collect();
+            let got: Vec<usize> = inst.group(k).iter().collect();
+            assert_eq!(got, want, "seed {seed} fault {k}");
+        }
+    }
+}

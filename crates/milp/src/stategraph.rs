@@ -77,7 +77,8 @@ impl StateGraph {
             if next % STOP_EVERY == 0 && stop() {
                 // Freed on a thread of its own: millions of sets took about
                 // a second to free, past the limit.
-                std::thread::spawn(move || drop(g));
+                // Should no thread start, it is freed here instead.
+                let _ = std::thread::Builder::new().spawn(move || drop(g));
                 return Ok(None);
             }
             let (set, j) = g.states[next].clone();

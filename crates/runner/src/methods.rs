@@ -560,9 +560,9 @@ mod tests {
 
     #[test]
     fn the_exact_solver_refuses_more_faults_than_it_holds_and_heuristics_run() {
-        let inst = generate(&GeneratorConfig::new(12, 1100, 1), 1).unwrap();
+        let inst = generate(&GeneratorConfig::new(13, EXACT_MAX_FAULTS + 1, 1), 1).unwrap();
         let e = run(&inst, Method::Exact, &RunOptions::default()).unwrap_err();
-        assert!(e.to_string().contains("1100"), "{e}");
+        assert!(e.to_string().contains("4097"), "{e}");
         let out = run(&inst, Method::Epc, &RunOptions::default()).unwrap();
         assert!(out.value.unwrap() > 0.0);
     }

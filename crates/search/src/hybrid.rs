@@ -121,7 +121,9 @@ impl<'a> Hybrid<'a> {
         let entries = memo.len() + rmemo.len() + sets.len() + masks.len() + choices.len();
         let epc = epc.into_memo();
         if entries + epc.len() > RELEASE_AWAY {
-            std::thread::spawn(move || drop((memo, rmemo, sets, masks, choices, epc)));
+            // Should no thread start, the memos are freed here instead.
+            let _ = std::thread::Builder::new()
+                .spawn(move || drop((memo, rmemo, sets, masks, choices, epc)));
         }
     }
 

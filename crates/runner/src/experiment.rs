@@ -508,6 +508,20 @@ fn check_folder(
     Ok(())
 }
 
+/// Why a run that did not fail has no tree (the row's message): a MILP
+/// whose model could not be built and set up in the time left, or a limit
+/// that came before any tree.
+fn no_tree_message(o: &diagseq_core::Outcome) -> String {
+    let stat = |k: &str| o.stats.get(k).copied();
+    match (stat("model_built"), stat("estimated_mb")) {
+        (Some(b), Some(mb)) if b == 0.0 => format!(
+            "no tree: the model (about {mb:.0} MB, {} columns) could not be built in the time left",
+            stat("columns").unwrap_or(0.0)
+        ),
+        _ => format!("no tree: status {}", o.status),
+    }
+}
+
 /// The CSV row of one finished (or failed) run.
 fn run_row(inst: &Instance, digest: &str, job: &Job, seed: u64) -> Row {
     let start = std::time::Instant::now();
@@ -533,6 +547,9 @@ fn run_row(inst: &Instance, digest: &str, job: &Job, seed: u64) -> Row {
             row.lower_bound = o.lower_bound;
             row.status = o.status;
             row.time_s = o.time_s;
+            if o.value.is_none() {
+                row.message = no_tree_message(&o);
+            }
         }
         Err(e) => {
             row.time_s = start.elapsed().as_secs_f64();
@@ -736,4 +753,35 @@ pub fn merge(inputs: &[PathBuf]) -> Result<Vec<Row>, ExperimentError> {
 pub fn write_text(path: &Path, text: &str) -> Result<(), ExperimentError> {
     diagseq_core::write::write_atomic(path, text.as_bytes())?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use diagseq_core::{Outcome, Status};
+
+    /// A row without a tree says why: the MILP's model too large for the
+    /// time left (its estimate), or else the status.
+    #[test]
+    fn a_run_without_a_tree_says_why() {
+        let mut o = Outcome {
+            method: "milp".into(),
+            tree: None,
+            value: None,
+            lower_bound: None,
+            status: Status::NoSolution,
+            time_s: 0.0,
+            stats: Default::default(),
+            sequence: None,
+        };
+        assert_eq!(no_tree_message(&o), "no tree: status no_solution");
+        o.stats.insert("model_built".into(), 0.0);
+        o.stats.insert("estimated_mb".into(), 1234.4);
+        o.stats.insert("columns".into(), 5e6);
+        let m = no_tree_message(&o);
+        assert!(
+            m.contains("about 1234 MB") && m.contains("5000000 columns"),
+            "{m}"
+        );
+    }
 }

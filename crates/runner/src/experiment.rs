@@ -514,7 +514,7 @@ fn check_folder(
 fn no_tree_message(o: &diagseq_core::Outcome) -> String {
     let stat = |k: &str| o.stats.get(k).copied();
     match (stat("model_built"), stat("estimated_mb")) {
-        (Some(b), Some(mb)) if b == 0.0 => format!(
+        (Some(0.0), Some(mb)) => format!(
             "no tree: the model (about {mb:.0} MB, {} columns) could not be built in the time left",
             stat("columns").unwrap_or(0.0)
         ),

@@ -207,6 +207,14 @@ pub(crate) enum Abort {
 /// Expanded states between two looks at the clock and the interrupt flag.
 const CHECK_EVERY: u64 = 256;
 
+/// The clock's checks adapt to the cost of an expansion: the interval is
+/// halved (down to every expansion) after a check that came more than
+/// [`CHECK_SLOW`] after the last, and doubled (up to [`CHECK_EVERY`]) after
+/// one within a tenth of it. An expansion of a set of 1,500 faults with
+/// 1,500 splitting tasks costs tenths of a second (its information floors),
+/// so 256 of them overran a time limit by a minute.
+const CHECK_SLOW: std::time::Duration = std::time::Duration::from_millis(5);
+
 #[derive(Default, Debug, Clone)]
 pub(crate) struct Counters {
     pub expanded: u64,
@@ -247,6 +255,11 @@ pub(crate) struct Engine<'a, const W: usize> {
     pub(crate) control: Control,
     start: Instant,
     next_report: Instant,
+    /// The expansion count of the next check of the clock and limits, the
+    /// interval between two checks, and the last check's instant.
+    next_check: u64,
+    check_every: u64,
+    last_check: Instant,
     /// The incumbent's value, for progress lines.
     pub incumbent_value: Option<f64>,
     /// The incumbent's tree, mended by the store at each trace point and
@@ -334,6 +347,9 @@ impl<'a, const W: usize> Engine<'a, W> {
             control: cfg.control.clone(),
             start,
             next_report: start + PROGRESS_INTERVAL,
+            next_check: 1,
+            check_every: 1,
+            last_check: start,
             incumbent_value: None,
             incumbent_tree: None,
             improver_value: None,
@@ -467,12 +483,22 @@ impl<'a, const W: usize> Engine<'a, W> {
             self.abort = Some(Abort::Switch);
             return true;
         }
-        if self.counters.expanded.is_multiple_of(CHECK_EVERY) {
+        if self.counters.expanded >= self.next_check {
+            let now = Instant::now();
+            let since = now.saturating_duration_since(self.last_check);
+            self.check_every = if since > CHECK_SLOW {
+                (self.check_every / 2).max(1)
+            } else if since * 10 < CHECK_SLOW {
+                (self.check_every * 2).min(CHECK_EVERY)
+            } else {
+                self.check_every
+            };
+            self.last_check = now;
+            self.next_check = self.counters.expanded + self.check_every;
             if self.control.interrupted() {
                 self.abort = Some(Abort::Interrupt);
                 return true;
             }
-            let now = Instant::now();
             if self.control.deadline.is_some_and(|d| now >= d) {
                 self.abort = Some(Abort::Time);
                 return true;

@@ -161,6 +161,54 @@ fn a_time_limit_is_kept_on_two_thousand_faults() {
     }
 }
 
+/// A chain (task i fails under fault i + 1 alone; F1 passes everything):
+/// every set splits on all its tasks and an expansion costs a fraction of
+/// a second, so a look at the clock every 256 expansions overran a 5 s
+/// limit by a minute at 1,500 x 1,500. The checks now adapt to the cost
+/// of an expansion.
+#[test]
+fn a_time_limit_is_kept_when_each_expansion_is_slow() {
+    use diagseq_core::{Instance, InstanceData, ValidateOptions};
+    let n = 900;
+    let faults = (0..=n)
+        .map(|j| {
+            let sig: String = (0..n).map(|i| if j == i + 1 { '1' } else { '0' }).collect();
+            (format!("F{}", j + 1), 1.0 / (n + 1) as f64, sig)
+        })
+        .collect();
+    let durations = (0..=n)
+        .map(|a| {
+            (0..=n)
+                .map(|b| {
+                    if a == b {
+                        0.0
+                    } else {
+                        1.0 + ((a * 7 + b * 13) % 10) as f64 * 0.1
+                    }
+                })
+                .collect()
+        })
+        .collect();
+    let data = InstanceData {
+        name: "chain".into(),
+        tasks: (1..=n).map(|i| format!("T{i}")).collect(),
+        faults,
+        durations,
+        ..InstanceData::default()
+    };
+    let (inst, _) = Instance::new(data, ValidateOptions::default()).unwrap();
+    let limit = Duration::from_millis(1500);
+    let mut cfg = ExactConfig::with_time_limit(limit);
+    // EPC's tree as the incumbent, as the runner gives local search's.
+    cfg.incumbent = diagseq_search::epc(&inst).tree;
+    let start = std::time::Instant::now();
+    let mut out = solve(&inst, &cfg);
+    let took = start.elapsed();
+    assert!(took < limit * 2, "a limit of {limit:?} took {took:?}");
+    assert_eq!(out.status, Status::TimeLimit);
+    out.verify(&inst, 1e-9).unwrap();
+}
+
 /// The improver: called once when the bound raising takes over, never on a
 /// search without a time limit; its tree, if cheaper, is the incumbent the
 /// raising aims at and the tree returned (here proven optimal: the search

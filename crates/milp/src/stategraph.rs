@@ -56,7 +56,7 @@ const STOP_EVERY: usize = 256;
 
 impl StateGraph {
     /// The graph of `inst`'s states, refused past `cap` states; None when
-    /// `stop` (asked every [`STOP_EVERY`] states) says so: the deadline or
+    /// `stop` (asked every 256 states) says so: the deadline or
     /// an interrupt came while it was being counted.
     pub fn new(
         inst: &Instance,

@@ -22,6 +22,10 @@ use std::time::Duration;
 /// How often the watcher passes the caller's interrupt on to both threads.
 const WATCH: Duration = Duration::from_millis(10);
 
+/// The second search thread's stack (address space; pages are taken as
+/// the recursion reaches them).
+const SEARCH_STACK_BYTES: usize = 1 << 30;
+
 /// The portfolio solve (module docs).
 pub(crate) fn solve_two(inst: &Instance, cfg: &ExactConfig) -> (Outcome, Vec<TracePoint>) {
     let stop = Arc::new(AtomicBool::new(false));
@@ -56,10 +60,19 @@ pub(crate) fn solve_two(inst: &Instance, cfg: &ExactConfig) -> (Outcome, Vec<Tra
                 std::thread::sleep(WATCH);
             }
         });
-        let hb = s.spawn(|| run(&cb));
+        // The second search on a stack as large as the command thread's
+        // (its pages are only taken as used): the search recurses once per
+        // level of the tree, with sets of up to 64 words in each frame.
+        let hb = std::thread::Builder::new()
+            .stack_size(SEARCH_STACK_BYTES)
+            .spawn_scoped(s, || run(&cb));
         let ra = run(&ca);
         // A panic in a thread is a bug of the solver, not of the input.
-        let rb = hb.join().expect("the second exact thread panicked");
+        // Should the thread not start, the second search runs after the first.
+        let rb = match hb {
+            Ok(h) => h.join().expect("the second exact thread panicked"),
+            Err(_) => run(&cb),
+        };
         done.store(true, Ordering::Relaxed);
         let _ = watcher.join();
         (ra, rb)

@@ -289,13 +289,8 @@ impl<const W: usize> Engine<'_, W> {
             return false;
         }
         let b = self.b;
-        let (deadline, interrupt) = (self.control.deadline, self.control.interrupt.clone());
-        let stop = move || {
-            interrupt
-                .as_ref()
-                .is_some_and(|f| f.load(std::sync::atomic::Ordering::Relaxed))
-                || deadline.is_some_and(|d| std::time::Instant::now() >= d)
-        };
+        let control = self.control.clone();
+        let stop = move || control.interrupted() || control.past_deadline();
         INFO.with_borrow_mut(|info| {
             b.fill_state_info(set, &self.sw, info);
             b.cover_floors(set, info, &self.sw, &stop);

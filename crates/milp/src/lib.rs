@@ -253,10 +253,10 @@ pub fn solve(inst: &Instance, cfg: &MilpConfig) -> Result<Outcome, MilpError> {
         o.lower_bound = Some(0.0);
         return Ok(o);
     }
+    let stop = || cfg.control.interrupted() || cfg.control.past_deadline();
     let form = match cfg.model {
         Model::Scenario => Formulation::Scenario(scenario::ScenarioModel::new(inst)),
         Model::StateGraph => {
-            let stop = || cfg.control.interrupted() || cfg.control.past_deadline();
             match stategraph::StateGraph::new(inst, cfg.state_cap, &stop)? {
                 Some(g) => Formulation::StateGraph(g),
                 // Stopped while counting the states: the warm start, if
@@ -297,7 +297,6 @@ pub fn solve(inst: &Instance, cfg: &MilpConfig) -> Result<Outcome, MilpError> {
         return Ok(fallback(inst, method, cfg, stats, t0));
     }
     stats.model_built = true;
-    let stop = || cfg.control.interrupted() || cfg.control.past_deadline();
     let Some(built) = form.build(inst, cfg.warm_start.as_ref(), &stop) else {
         stats.build_s = t0.elapsed().as_secs_f64();
         return Ok(fallback(inst, method, cfg, stats, t0));

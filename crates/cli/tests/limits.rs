@@ -166,6 +166,62 @@ fn the_exact_time_limit_covers_the_incumbent_at_100x200_and_200x400() {
     }
 }
 
+/// An experiment's `heuristic_time_limit` reaches the heuristics (not the
+/// fixed sequence): each row says so in its settings and its status, and
+/// the whole run keeps the limits. At 60x2000 `ls` and `best` run for
+/// minutes without one.
+#[test]
+fn an_experiment_heuristic_time_limit_stops_the_heuristics() {
+    let _serial = timing();
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = dir.path().join("big.toml");
+    std::fs::write(
+        &cfg,
+        "name = \"big\"\nseed = 1\nmethods = [\"epc\", \"ls\", \"best\", \"fixed-full\"]\n\
+         heuristic_time_limit = 1\n\n[[instances]]\ntasks = 60\nfaults = 2000\ncount = 1\n",
+    )
+    .unwrap();
+    let out = dir.path().join("out");
+    let t = std::time::Instant::now();
+    let o = Command::new(bin())
+        .arg("experiment")
+        .arg(&cfg)
+        .arg("--out")
+        .arg(&out)
+        .args(["--jobs", "1", "-q"])
+        .output()
+        .unwrap();
+    let wall = t.elapsed().as_secs_f64();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // Two limited searches, the instance made once per run, EPC and the
+    // fixed sequence in well under a second each.
+    assert!(wall <= 2.0 * slack(1.0) + 3.0, "{wall} s");
+    let text = std::fs::read_to_string(out.join("runs.csv")).unwrap();
+    let mut r = csv::Reader::from_reader(text.as_bytes());
+    let h = r.headers().unwrap().clone();
+    let col = |name: &str| h.iter().position(|x| x == name).unwrap();
+    let (m, st, se, tm) = (col("method"), col("status"), col("settings"), col("time_s"));
+    let mut seen = 0;
+    for row in r.records() {
+        let row = row.unwrap();
+        let limited = row[m] != *"fixed-full";
+        assert_eq!(
+            row[se].starts_with("time_limit=1"),
+            limited,
+            "{}: settings {:?}",
+            &row[m],
+            &row[se]
+        );
+        if row[m] == *"ls" || row[m] == *"best" {
+            assert_eq!(&row[st], "time_limit", "{}", &row[m]);
+            let secs: f64 = row[tm].parse().unwrap();
+            assert!(secs <= slack(1.0), "{}: {secs} s", &row[m]);
+        }
+        seen += 1;
+    }
+    assert_eq!(seen, 4);
+}
+
 #[test]
 fn the_scenario_milp_time_limit_holds_at_30x60_and_15x30() {
     let _serial = timing();

@@ -116,6 +116,19 @@ fn an_experiment_folder_of_another_config_is_refused_not_mixed() {
         &["experiment", &ce, "--out", &oe, "--time-limit", "30"],
         &["another config"],
     );
+    // So is a heuristics' time limit for the local search.
+    fails_cleanly(
+        &[
+            "experiment",
+            &c3,
+            "--out",
+            &out,
+            "--heuristic-time-limit",
+            "30",
+        ],
+        &["another config"],
+    );
+    assert_eq!(std::fs::read(&csv).unwrap(), before);
 }
 
 #[test]
@@ -181,6 +194,11 @@ fn config_typos_and_bad_limits_are_refused_naming_the_key() {
             "exact0",
             CONFIG.replace("milp_time_limit = 5", "exact_time_limit = 0"),
             "exact_time_limit = 0",
+        ),
+        (
+            "heuristic0",
+            CONFIG.replace("milp_time_limit = 5", "heuristic_time_limit = 0"),
+            "heuristic_time_limit = 0",
         ),
         (
             "block_typo",

@@ -60,6 +60,11 @@ pub struct Config {
     pub milp_time_limit: Option<f64>,
     /// Seconds for the exact solver (default: none).
     pub exact_time_limit: Option<f64>,
+    /// Seconds for every other method that takes a limit (EPC, the local
+    /// searches, the rollout, best; default: none). Under a limit a
+    /// heuristic returns the best tree found by then.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub heuristic_time_limit: Option<f64>,
     /// MIP start of the MILP: none, epc, ls (default none: our inference of
     /// the paper's run, which does not say).
     pub milp_warm_start: Option<WarmStart>,
@@ -206,6 +211,7 @@ pub fn read_config(path: &Path) -> Result<Config, ExperimentError> {
     for (key, v) in [
         ("milp_time_limit", cfg.milp_time_limit),
         ("exact_time_limit", cfg.exact_time_limit),
+        ("heuristic_time_limit", cfg.heuristic_time_limit),
     ] {
         if let Some(t) = v {
             if !(t.is_finite() && t > 0.0 && t <= MAX_TIME_LIMIT) {
@@ -246,6 +252,8 @@ pub struct ExperimentOptions {
     pub shard: Option<(usize, usize)>,
     pub milp_time_limit: Option<f64>,
     pub exact_time_limit: Option<f64>,
+    /// Overrides the config's `heuristic_time_limit`.
+    pub heuristic_time_limit: Option<f64>,
     /// Show progress on stderr: a bar on a terminal, otherwise one line per
     /// finished run (for Slurm logs).
     pub progress: bool,
@@ -264,6 +272,7 @@ struct Job {
 struct Limits {
     milp: f64,
     exact: Option<f64>,
+    heuristic: Option<f64>,
     warm: WarmStart,
 }
 
@@ -275,6 +284,7 @@ impl Limits {
                 .or(cfg.milp_time_limit)
                 .unwrap_or(DEFAULT_MILP_TIME_LIMIT),
             exact: opts.exact_time_limit.or(cfg.exact_time_limit),
+            heuristic: opts.heuristic_time_limit.or(cfg.heuristic_time_limit),
             warm: cfg.milp_warm_start.unwrap_or(WarmStart::None),
         }
     }
@@ -313,6 +323,22 @@ impl Limits {
                 c.scaled
             ),
             _ => String::new(),
+        };
+        // The heuristics' limit, where set (without one the settings stay
+        // what they were, so older folders resume).
+        let settings = match self.heuristic {
+            Some(t)
+                if method.takes_time_limit()
+                    && !matches!(method, Method::Milp { .. } | Method::Exact) =>
+            {
+                ro.time_limit = Some(Duration::from_secs_f64(t));
+                if settings.is_empty() {
+                    format!("time_limit={t}")
+                } else {
+                    format!("time_limit={t};{settings}")
+                }
+            }
+            _ => settings,
         };
         (ro, settings)
     }

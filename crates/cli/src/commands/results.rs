@@ -30,6 +30,10 @@ pub struct ExperimentArgs {
     /// Override the config's exact-solver time limit, in seconds.
     #[arg(short, long, value_name = "SECONDS", value_parser = args::seconds, allow_hyphen_values = true)]
     time_limit: Option<f64>,
+    /// Override the config's time limit of the other methods (EPC, the
+    /// local searches, the rollout, best), in seconds.
+    #[arg(long, value_name = "SECONDS", value_parser = args::seconds, allow_hyphen_values = true)]
+    heuristic_time_limit: Option<f64>,
     /// Print nothing while running (only the summary at the end).
     #[arg(short, long)]
     quiet: bool,
@@ -55,6 +59,7 @@ pub fn experiment(a: ExperimentArgs) -> Result<()> {
         shard,
         milp_time_limit: a.milp_time_limit,
         exact_time_limit: a.time_limit,
+        heuristic_time_limit: a.heuristic_time_limit,
         progress: !a.quiet,
     };
     let rows = experiment::run_experiment(&cfg, &opts)?;

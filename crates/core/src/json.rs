@@ -452,6 +452,26 @@ mod tests {
     }
 
     #[test]
+    fn a_bare_root_vertex_reads_as_the_tree_file() {
+        let (inst, _) = instance_from_str(SAMPLE, p(), Default::default()).unwrap();
+        let wrapped = r#"{"tree": {"task": "B", "pass": {"fault": "ok"},
+            "fail": {"task": "A", "pass": {"fault": "x"}, "fail": {"fault": "dead"}}}}"#;
+        let bare = r#"{"task": "B", "pass": {"fault": "ok"},
+            "fail": {"task": "A", "pass": {"fault": "x"}, "fail": {"fault": "dead"}}}"#;
+        let a = tree_file_from_str(&inst, wrapped, p()).unwrap();
+        let b = tree_file_from_str(&inst, bare, p()).unwrap();
+        assert_eq!(a.tree.canonical(), b.tree.canonical());
+        // Neither form: the message says what a tree file holds.
+        let e = tree_file_from_str(&inst, r#"{"root": {}}"#, p())
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("tree: missing field") && e.contains("root vertex alone"),
+            "{e}"
+        );
+    }
+
+    #[test]
     fn tree_json_round_trips_and_evaluates() {
         let (inst, _) = instance_from_str(SAMPLE, p(), Default::default()).unwrap();
         let text = r#"{"instance": "s", "method": "hand",

@@ -285,9 +285,22 @@ pub fn tree_file_from_str_for(
         path: path.to_path_buf(),
         message: format!("{field}: {what}"),
     };
-    let tree_v = obj
-        .remove("tree")
-        .ok_or_else(|| field_err("tree", "missing field".into()))?;
+    // The SPEC's file wraps the root vertex in "tree"; a bare root vertex
+    // (what other tools may write) is read as the tree itself.
+    let tree_v = match obj.remove("tree") {
+        Some(t) => t,
+        None if ["task", "fault", "faults"]
+            .iter()
+            .any(|k| obj.contains_key(*k)) =>
+        {
+            Value::Object(std::mem::take(&mut obj))
+        }
+        None => return Err(field_err(
+            "tree",
+            "missing field (a tree file is {\"tree\": {\"task\": ...}}, or the root vertex alone)"
+                .into(),
+        )),
+    };
     let instance_name = match obj.remove("instance") {
         Some(Value::String(s)) => s,
         None => instance.name().to_string(),

@@ -520,6 +520,17 @@ fn validate_json_says_invalid_on_stdout_as_well() {
         "{e}"
     );
     assert!(String::from_utf8_lossy(&out.stderr).contains("missing field"));
+    // A valid file: the same "file" and "valid" keys, with the summary.
+    let good = dir.path().join("good.json");
+    std::fs::write(&good, GOOD).unwrap();
+    let out = Command::new(bin())
+        .args(["validate", good.to_str().unwrap(), "--json"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["valid"], true);
+    assert_eq!(v["file"], good.to_str().unwrap());
 }
 
 #[test]

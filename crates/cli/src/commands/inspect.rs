@@ -123,7 +123,9 @@ pub fn validate(a: ValidateArgs) -> Result<()> {
         eprintln!("wrote the metric closure to {}", out.display());
     }
     if a.json {
+        // "file" and "valid" as in the invalid case's object.
         let out = json!({
+            "file": a.instance.display().to_string(),
             "instance": inst.name(), "tasks": inst.n_tasks(), "faults": multi.map_or(inst.n_faults(), |m| m.faults),
             "max_faults": multi.map(|m| m.max_faults),
             "hypotheses": multi.map(|_| inst.n_faults()),

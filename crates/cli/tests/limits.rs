@@ -168,8 +168,8 @@ fn the_exact_time_limit_covers_the_incumbent_at_100x200_and_200x400() {
 
 /// An experiment's `heuristic_time_limit` reaches the heuristics (not the
 /// fixed sequence): each row says so in its settings and its status, and
-/// the whole run keeps the limits. At 60x2000 `ls` and `best` run for
-/// minutes without one.
+/// the whole run keeps the limits. At 60x2000 `ls` and `best` take 6.7 s
+/// and 7.7 s without one.
 #[test]
 fn an_experiment_heuristic_time_limit_stops_the_heuristics() {
     let _serial = timing();
@@ -220,6 +220,22 @@ fn an_experiment_heuristic_time_limit_stops_the_heuristics() {
         seen += 1;
     }
     assert_eq!(seen, 4);
+}
+
+/// Local search at 4,096 faults: pricing one vertex's tasks builds EPC
+/// trees of thousands of faults, and its memo holds over a million sets.
+/// Before the clock was read between a large vertex's tasks and the memo
+/// freed on a thread of its own, `-t 5` took 5.6-6.2 s.
+#[test]
+fn local_search_keeps_its_time_limit_at_4096_faults() {
+    let _serial = timing();
+    let dir = tempfile::tempdir().unwrap();
+    let inst = instance(dir.path(), 60, 4096);
+    let limit = 5.0;
+    let (r, _, _) = timed_solve(&inst, &["--method", "ls", "--time-limit", "5"]);
+    let secs = r["time_s"].as_f64().unwrap();
+    assert!(secs <= slack(limit), "{secs} s for a {limit} s limit");
+    assert!(r["tree"].is_object());
 }
 
 #[test]

@@ -94,9 +94,19 @@ impl<R: Regenerate> Climber<'_, '_, R> {
         } else {
             None
         };
+        // A vertex's subtree of s vertices has (s + 1) / 2 leaves.
+        let big = flat.size[v] >= 511;
         for (i, &on) in sc.on_path.iter().enumerate() {
             if on || !flat.splits(&self.fw, v, i) {
                 continue;
+            }
+            // Past the deadline the list stays incomplete: the climb stops
+            // before reading it. At thousands of faults one task's
+            // regeneration prices two EPC trees of thousands of faults
+            // (60x4096: 0.6 s past a 5 s limit before this check); the
+            // clock is read on vertices of 256 faults or more only.
+            if big && self.late() {
+                break;
             }
             let base = flat.mass[v] * inst.cost(flat.parent_pos[v], i);
             let repose = self.repose(flat, v, i);

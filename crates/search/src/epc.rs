@@ -148,6 +148,16 @@ impl EpcMemo {
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }
+
+    /// Drops it, on a thread of its own when it holds more than
+    /// [`crate::hybrid::RELEASE_AWAY`] sets (freeing them one by one took
+    /// about a second at 4,096 faults, after the time limit); should no
+    /// thread start, here.
+    pub fn release(self) {
+        if self.len() > crate::hybrid::RELEASE_AWAY {
+            let _ = std::thread::Builder::new().spawn(move || drop(self));
+        }
+    }
 }
 
 impl<'a> Epc<'a> {

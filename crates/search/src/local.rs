@@ -161,6 +161,7 @@ pub fn ls_stopped(inst: &Instance, ops: Operators, stop: Stop) -> Outcome {
         improvements_repose: crate::insertion::has_classes(inst).then_some(s.improvements_repose),
         epc_memo: epc.memo_len(),
     });
+    epc.into_memo().release();
     out
 }
 

@@ -290,7 +290,12 @@ pub const VALUE_TOLERANCE: f64 = 1e-9;
 
 /// Share of the time limit the exact search's local-search incumbent may
 /// use (it stops there with the best tree so far; the search gets the rest).
-pub const EXACT_INCUMBENT_SHARE: f64 = 0.5;
+/// Up to hundreds of faults local search ends within about a second (200x400:
+/// 1.3 s), so the search gets nearly all of any limit; at thousands a better
+/// tree is worth more than the search's bound, which moves little: at 60x2000
+/// (seed 1) under 5 s, three runs each, the tree is 16.18-16.19 with 80 %
+/// (bound 11.84) against 16.72-16.80 with half (bound 11.81).
+pub const EXACT_INCUMBENT_SHARE: f64 = 0.8;
 /// Share of the time limit the MILP's warm start may use.
 pub const WARM_START_SHARE: f64 = 0.25;
 

@@ -5,6 +5,13 @@
 # otherwise stops with a one-line message saying what to install.
 set -euo pipefail
 
+# Some sandboxes have a regular file at /dev/null, which keeps what is written
+# to it (build scripts send their feature probes' errors there). Cargo's rustc
+# probe reads its stdin from /dev/null and then fails ("failed to run `rustc`
+# to learn about target-specific information"). Empty such a file; a real
+# /dev/null is left alone. .ci/run does the same before each cargo command.
+if [ -f /dev/null ] && [ ! -c /dev/null ]; then : > /dev/null; fi
+
 need=()
 command -v cmake >/dev/null 2>&1 || need+=(cmake)
 command -v g++ >/dev/null 2>&1 || need+=(g++)

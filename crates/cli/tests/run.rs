@@ -19,12 +19,18 @@ fn example(name: &str) -> String {
     format!("{}/../../examples/{name}", env!("CARGO_MANIFEST_DIR"))
 }
 
+/// Runs diagseq with a closed stdin: an empty pipe rather than /dev/null,
+/// which on some machines is a regular file holding what others wrote to it.
 fn diagseq(args: &[&str]) -> Output {
-    Command::new(bin())
+    let mut child = Command::new(bin())
         .args(args)
-        .stdin(Stdio::null())
-        .output()
-        .unwrap()
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdin.take());
+    child.wait_with_output().unwrap()
 }
 
 fn ok_json(args: &[&str]) -> Value {

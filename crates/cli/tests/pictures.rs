@@ -123,6 +123,115 @@ fn an_empty_csv_is_an_error_for_report_as_for_plot() {
     }
 }
 
+/// What no run writes is refused, naming the file, the line and the
+/// column: a run with two results, an impossible value; a last line cut
+/// mid-write is left out with a warning; a method listed twice is refused.
+#[test]
+fn report_refuses_conflicting_and_impossible_rows_and_warns_of_a_cut_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = std::fs::read_to_string(write_runs(dir.path())).unwrap();
+    let refused = |name: &str, text: &str, want: &[&str]| {
+        let p = dir.path().join(name);
+        std::fs::write(&p, text).unwrap();
+        for args in [
+            vec!["report", p.to_str().unwrap()],
+            vec![
+                "plot",
+                p.to_str().unwrap(),
+                "-o",
+                dir.path().to_str().unwrap(),
+            ],
+        ] {
+            let o = run(&args);
+            assert_eq!(o.status.code(), Some(1), "{args:?}");
+            let err = String::from_utf8_lossy(&o.stderr);
+            assert!(err.contains(name), "{err}");
+            for w in want {
+                assert!(err.contains(w), "{args:?}: {w:?} not in {err}");
+            }
+            assert!(o.stdout.is_empty());
+        }
+    };
+    // The exact run again, with another value.
+    refused(
+        "conflict.csv",
+        &format!("{good}d_1,10,10,1,exact,9.0,9.0,0.0,optimal,0.8,\n"),
+        &["line 9", "d_1 exact", "value 9", "value 7.6", "line 6"],
+    );
+    refused(
+        "negative.csv",
+        &good.replace("ls,8.0,", "ls,-8.0,"),
+        &["line 5", "column value = -8"],
+    );
+    refused(
+        "nan.csv",
+        &good.replace("exact,7.6,7.6", "exact,7.6,NaN"),
+        &["line 6", "column lower_bound = NaN"],
+    );
+    // The same row twice is one run.
+    let twice = dir.path().join("twice.csv");
+    std::fs::write(
+        &twice,
+        format!("{good}d_1,10,10,1,ls,8.0,,,local_optimum,0.0002,\n"),
+    )
+    .unwrap();
+    let t = twice.to_str().unwrap();
+    let once = ok(&[
+        "report",
+        write_runs(dir.path()).to_str().unwrap(),
+        "--table",
+        "sweep",
+    ]);
+    assert_eq!(ok(&["report", t, "--table", "sweep"]), once);
+    // A cut last line: left out, with a warning.
+    let cut = dir.path().join("cut.csv");
+    std::fs::write(&cut, format!("{good}d_1,10,10,1,rollout,7.9")).unwrap();
+    let o = run(&["report", cut.to_str().unwrap(), "--table", "sweep"]);
+    assert!(o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("cut.csv") && err.contains("no newline"),
+        "{err}"
+    );
+    assert_eq!(String::from_utf8_lossy(&o.stdout), once);
+    let o = run(&["report", t, "--table", "sweep", "--methods", "ls,exact,ls"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("\"ls\" is listed twice"));
+}
+
+/// A trace CSV that no solve writes is refused, naming the line and the
+/// column; `-o` naming a file is a usage error.
+#[test]
+fn plot_refuses_a_trace_no_solve_writes() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("charts");
+    let head = "time_s,incumbent,bound,gap_percent\n0.1,5,4,20\n";
+    for (rows, want) in [
+        (
+            "0.05,5,4,20\n",
+            "line 3: time_s = 0.05 is before the row above (0.1)",
+        ),
+        ("0.2,-3,,\n", "line 3: column incumbent = -3"),
+        ("0.2,x,4,1\n", "line 3: column incumbent = \"x\""),
+        ("0.2,5,6,\n", "line 3: bound = 6 is above incumbent = 5"),
+    ] {
+        let p = dir.path().join("t.csv");
+        std::fs::write(&p, format!("{head}{rows}")).unwrap();
+        let o = run(&["plot", p.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+        assert_eq!(o.status.code(), Some(1), "{rows}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains("t.csv") && err.contains(want), "{err}");
+        assert!(!out.exists(), "no chart for a refused trace");
+    }
+    let p = dir.path().join("t.csv");
+    std::fs::write(&p, format!("{head}0.3,5,4.5,10\n")).unwrap();
+    ok(&["plot", p.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+    assert!(out.join("t-gap.svg").exists());
+    let o = run(&["plot", p.to_str().unwrap(), "-o", p.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("names the folder"));
+}
+
 #[test]
 fn sweep_methods_select_and_unknown_ones_are_refused() {
     let dir = tempfile::tempdir().unwrap();

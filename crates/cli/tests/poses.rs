@@ -122,6 +122,69 @@ fn the_csv_pair_carries_poses_and_stationary_tasks() {
     assert!(a.contains("expected duration 8.2"), "{a}");
 }
 
+/// An error in what the durations file holds (poses, stationary tasks)
+/// names the durations file; a name the CSV pair would trim is refused
+/// before anything is written.
+#[test]
+fn convert_blames_the_durations_file_and_refuses_names_csv_would_trim() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = |n: &str| dir.path().join(n).to_str().unwrap().to_string();
+    let inst = examples().join("pcb-poses.json");
+    ok(&[
+        "convert",
+        inst.to_str().unwrap(),
+        "--signatures",
+        &d("s.csv"),
+        "--durations",
+        &d("d.csv"),
+    ]);
+    let durations = std::fs::read_to_string(d("d.csv")).unwrap();
+    for (from, to, want) in [
+        ("task,,T1,", "task,,T9,", "poses[0].task = \"T9\""),
+        (
+            "stationary,POWER_CYCLE,4",
+            "stationary,POWER_CYCLE,-4",
+            "stationary.POWER_CYCLE = -4",
+        ),
+        ("stationary,POWER_CYCLE,4\n", "", "POWER_CYCLE"),
+    ] {
+        assert!(durations.contains(from), "{from}");
+        std::fs::write(d("bad.csv"), durations.replace(from, to)).unwrap();
+        let err = fails_cleanly(
+            &[
+                "convert",
+                "--signatures",
+                &d("s.csv"),
+                "--durations",
+                &d("bad.csv"),
+                "-o",
+                &d("x.json"),
+            ],
+            &["bad.csv", want],
+        );
+        assert!(!err.contains("s.csv:"), "{err}");
+        assert!(!Path::new(&d("x.json")).exists());
+    }
+    let text = std::fs::read_to_string(&inst).unwrap();
+    for (from, to) in [("\"T1\"", "\" T1\""), ("\"F2\"", "\"F2 \"")] {
+        assert!(text.contains(from), "{from}");
+        std::fs::write(d("spaced.json"), text.replace(from, to)).unwrap();
+        let name = to.trim_matches('"');
+        fails_cleanly(
+            &[
+                "convert",
+                &d("spaced.json"),
+                "--signatures",
+                &d("s2.csv"),
+                "--durations",
+                &d("d2.csv"),
+            ],
+            &["spaced.json", &format!("{name:?}"), "trims"],
+        );
+        assert!(!Path::new(&d("s2.csv")).exists() && !Path::new(&d("d2.csv")).exists());
+    }
+}
+
 #[test]
 fn solve_writes_the_pose_of_each_vertex_and_run_and_export_tell_it() {
     let dir = tempfile::tempdir().unwrap();

@@ -133,6 +133,42 @@ fn trace_and_threads_are_refused_where_they_do_not_apply() {
         &["solve", i, "-m", "exact", "--threads", "3"],
         &["--threads 3", "1 or 2"],
     );
+    let m = dir.path().join("m.txt");
+    refused(
+        &[
+            "solve",
+            i,
+            "-m",
+            "milp",
+            "--write-model",
+            m.to_str().unwrap(),
+        ],
+        &["--write-model", "m.txt", ".mps or .lp"],
+    );
+    assert!(!m.exists());
+}
+
+/// A method that refuses the instance leaves an old trace as it was.
+#[test]
+fn a_refused_instance_leaves_an_old_trace_untouched() {
+    let dir = tempfile::tempdir().unwrap();
+    let examples = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples");
+    let t = dir.path().join("old.csv");
+    let old = "time_s,incumbent,bound,gap_percent\n0.000,8.0,7.0,12.5\n";
+    std::fs::write(&t, old).unwrap();
+    // The scenario MILP has no stationary tasks (pcb-poses has one).
+    common::fails_cleanly(
+        &[
+            "solve",
+            examples.join("pcb-poses.json").to_str().unwrap(),
+            "-m",
+            "milp",
+            "--trace",
+            t.to_str().unwrap(),
+        ],
+        &["does not support", "stationary"],
+    );
+    assert_eq!(std::fs::read_to_string(&t).unwrap(), old);
 }
 
 #[test]

@@ -117,8 +117,9 @@ pub enum ValidationError {
 }
 
 impl ValidationError {
-    /// Whether the error is in the duration matrix (the CSV pair's
-    /// durations file), not in the tasks and faults.
+    /// Whether the error is in what the CSV pair's durations file holds
+    /// (the duration matrix, the poses, the stationary tasks), not in the
+    /// tasks and faults.
     pub fn concerns_durations(&self) -> bool {
         matches!(
             self,
@@ -126,6 +127,11 @@ impl ValidationError {
                 | ValidationError::StationaryInDurations { .. }
                 | ValidationError::DurationRowLength { .. }
                 | ValidationError::BadDuration { .. }
+                | ValidationError::StationaryUnknownTask { .. }
+                | ValidationError::BadStationaryDuration { .. }
+                | ValidationError::PoseUnknownTask { .. }
+                | ValidationError::StationaryWithPose { .. }
+                | ValidationError::TaskWithoutPose { .. }
         )
     }
 

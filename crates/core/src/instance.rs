@@ -822,7 +822,9 @@ const FIELDS: [&str; 12] = [
 /// field (readers ignore unknown fields, SPEC 3, so `"false_alarms"` would
 /// otherwise leave the model silently without its false alarms): equal to
 /// a field's name but for case, `-` or `_`, or within one edit of it (two
-/// for names of 7 characters or more).
+/// for names of 7 characters or more), or a field's first word alone
+/// (`"misdiagnosis"`) or a field with words added (`"stationary_tasks"`),
+/// where that word or field has 5 characters or more.
 pub fn misspelt_fields(extra: &Map<String, Value>) -> Vec<String> {
     let fold = |s: &str| s.to_lowercase().replace('-', "_");
     extra
@@ -831,7 +833,14 @@ pub fn misspelt_fields(extra: &Map<String, Value>) -> Vec<String> {
             let folded = fold(key);
             let near = FIELDS.iter().find(|f| {
                 let reach = if f.len() >= 7 { 2 } else { 1 };
-                folded == **f || edit_distance(&folded, f) <= reach
+                let first_word = f.split('_').next().unwrap_or(f);
+                folded == **f
+                    || edit_distance(&folded, f) <= reach
+                    || (first_word.len() >= 5 && folded == first_word)
+                    || (f.len() >= 5
+                        && folded
+                            .strip_prefix(**f)
+                            .is_some_and(|rest| rest.starts_with('_')))
             })?;
             Some(format!(
                 "the unknown field {key:?} is ignored (did you mean {near:?}?)"

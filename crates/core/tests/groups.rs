@@ -259,7 +259,9 @@ fn a_misspelt_model_field_is_ignored_with_a_note_naming_the_field_meant() {
     let text = GROUPS.replacen(
         r#""name": "g","#,
         r#""name": "g", "Ambiguity-Groups": false, "false_alarms": {"A": 0.1},
-           "max_fault": 2, "description": "kept", "notes": "no note for this","#,
+           "max_fault": 2, "description": "kept", "notes": "no note for this",
+           "misdiagnosis": 50, "stationary_tasks": {}, "generator": {}, "home": {},
+           "locations": [],"#,
         1,
     );
     let (inst, notes) =
@@ -274,5 +276,7 @@ fn a_misspelt_model_field_is_ignored_with_a_note_naming_the_field_meant() {
     assert!(said("false_alarms", "false_alarm"), "{notes:?}");
     assert!(said("max_fault", "max_faults"), "{notes:?}");
     assert!(said("Ambiguity-Groups", "ambiguity_groups"), "{notes:?}");
-    assert_eq!(notes.len(), 3, "{notes:?}");
+    assert!(said("misdiagnosis", "misdiagnosis_cost"), "{notes:?}");
+    assert!(said("stationary_tasks", "stationary"), "{notes:?}");
+    assert_eq!(notes.len(), 5, "{notes:?}");
 }

@@ -48,7 +48,7 @@ fn optimum(inst: &Instance, sw: Switches) -> f64 {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(60))]
+    #![proptest_config(ProptestConfig { cases: 2000, max_global_rejects: 20000, ..ProptestConfig::default() })]
     #[test]
     fn the_uncertain_optimum_equals_brute_force_enumeration(
         n in 1usize..=4, k in 2usize..=5, seed in 0u64..10_000,
@@ -197,4 +197,31 @@ fn the_heuristics_are_deterministic() {
     let x = solve_uncertain(&inst, &ExactConfig::default());
     let y = solve_uncertain(&inst, &ExactConfig::default());
     assert_eq!(x.tree, y.tree);
+}
+
+/// A case proptest found (CI, 2026-12-25): on a tie, a sum of a cost and
+/// a child's bound fell an ulp below the budget and passed for an exact
+/// value; the solver reported the optimum, 17.915, with a tree the
+/// evaluator prices at 24.278 (a subtree left out).
+#[test]
+fn regression_n2_k4_seed8146() {
+    let inst = uncertain(
+        2,
+        4,
+        8146,
+        noisy(
+            0.21632043917020818,
+            0.17772945604628096,
+            0.007335776316193354,
+            50.848463167151486,
+        ),
+    );
+    let (bf, _) = brute_force(&inst).unwrap();
+    for sw in all_switch_combinations() {
+        let v = optimum(&inst, sw);
+        assert!(
+            (v - bf).abs() <= 1e-9 * bf.max(1.0),
+            "{sw:?}: exact {v} vs brute force {bf}"
+        );
+    }
 }

@@ -385,8 +385,20 @@ pub fn config_instances(cfg: &Config) -> Result<Vec<Instance>, ExperimentError> 
 
 /// Reads a result CSV (missing file: no rows).
 pub fn read_rows(path: &Path) -> Result<Vec<Row>, ExperimentError> {
+    Ok(read_rows_noting_cut(path)?.0)
+}
+
+/// Reads a result CSV (missing file: no rows), and says whether its last
+/// line was left out for want of a newline (a run cut mid-write, which an
+/// experiment does again; a report should say so).
+///
+/// Refused: a value, lower bound or time that is negative or not finite,
+/// and two rows of one run (instance, method, settings) with different
+/// results, each error naming the line. Rows of one run that agree are
+/// kept once.
+pub fn read_rows_noting_cut(path: &Path) -> Result<(Vec<Row>, bool), ExperimentError> {
     if !path.exists() {
-        return Ok(Vec::new());
+        return Ok((Vec::new(), false));
     }
     let mut bytes = std::fs::read(path).map_err(|e| ExperimentError::Io {
         path: path.into(),
@@ -394,7 +406,8 @@ pub fn read_rows(path: &Path) -> Result<Vec<Row>, ExperimentError> {
     })?;
     // Every finished row ends in a newline: a last line without one was cut
     // by a crash mid-write, and is dropped (its run is then done again).
-    if bytes.last().is_some_and(|&b| b != b'\n') {
+    let cut = bytes.last().is_some_and(|&b| b != b'\n');
+    if cut {
         let keep = bytes.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
         bytes.truncate(keep);
     }
@@ -423,7 +436,9 @@ pub fn read_rows(path: &Path) -> Result<Vec<Row>, ExperimentError> {
             message: e.to_string(),
         })?
         .clone();
-    let mut rows = Vec::new();
+    let mut rows: Vec<Row> = Vec::new();
+    // Each run's first row: its line and its index in `rows`.
+    let mut first: HashMap<RunKey, (u64, usize)> = HashMap::new();
     for (i, rec) in r.records().enumerate() {
         let bad = |line: u64, message: String| ExperimentError::Io {
             path: path.into(),
@@ -450,9 +465,45 @@ pub fn read_rows(path: &Path) -> Result<Vec<Row>, ExperimentError> {
                 },
                 _ => bad(e.to_string()),
             })?;
-        rows.push(row);
+        let numbers = [
+            ("value", row.value),
+            ("lower_bound", row.lower_bound),
+            ("time_s", Some(row.time_s)),
+        ];
+        for (column, v) in numbers {
+            if let Some(v) = v.filter(|v| !(v.is_finite() && *v >= 0.0)) {
+                return Err(bad(format!(
+                    "column {column} = {v}: must be a finite number >= 0"
+                )));
+            }
+        }
+        let key = (
+            row.instance.clone() + "\u{0}" + &row.digest,
+            row.method.clone(),
+            row.settings.clone(),
+        );
+        match first.get(&key) {
+            Some(&(at, j)) if !rows[j].same_result(&row) => {
+                let v = |x: Option<f64>| x.map_or("none".to_string(), |v| v.to_string());
+                return Err(bad(format!(
+                    "{} {} was run once but has two results: value {} ({}) here, \
+                     value {} ({}) at line {at}",
+                    row.instance,
+                    row.method,
+                    v(row.value),
+                    row.status,
+                    v(rows[j].value),
+                    rows[j].status
+                )));
+            }
+            Some(_) => {}
+            None => {
+                first.insert(key, (line, rows.len()));
+                rows.push(row);
+            }
+        }
     }
-    Ok(rows)
+    Ok((rows, cut))
 }
 
 /// Writes rows as CSV, atomically.

@@ -52,6 +52,9 @@ pub enum ReportError {
     /// `--methods` names a method the CSV has no row of.
     #[error("--methods: no row of method {0:?} in the CSV")]
     UnknownMethod(String),
+    /// `--methods` names a method twice.
+    #[error("--methods: method {0:?} is listed twice")]
+    RepeatedMethod(String),
 }
 
 /// A rendered table: header, cells, column definitions and notes.
@@ -390,6 +393,13 @@ pub fn sweep(
         Some(list) => {
             if let Some(m) = list.iter().find(|m| !present.contains(m)) {
                 return Err(ReportError::UnknownMethod(m.clone()));
+            }
+            let repeated = list
+                .iter()
+                .enumerate()
+                .find(|&(i, m)| list[..i].contains(m));
+            if let Some((_, m)) = repeated {
+                return Err(ReportError::RepeatedMethod(m.clone()));
             }
             list.to_vec()
         }

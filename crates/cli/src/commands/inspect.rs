@@ -383,6 +383,27 @@ pub fn convert(a: ConvertArgs) -> Result<()> {
                     src.display()
                 );
             }
+            // The CSV reader trims the spaces around a cell, so a name with
+            // them would come back renamed (or clash with another).
+            let names = inst
+                .tasks()
+                .iter()
+                .map(|t| ("task", t.as_str()))
+                .chain(inst.faults().iter().map(|f| ("fault", f.name.as_str())))
+                .chain(
+                    inst.poses()
+                        .map(|p| p.names().iter().map(|n| ("pose", n.as_str())).collect())
+                        .unwrap_or_else(Vec::new),
+                );
+            for (what, n) in names {
+                if n.trim() != n {
+                    bail!(
+                        "{}: {what} name {n:?} starts or ends with a space, which the CSV pair \
+                         trims (it would come back renamed): rename it, or keep this instance in JSON",
+                        src.display()
+                    );
+                }
+            }
             let (s, d) = diagseq_core::csvform::instance_to_csv(&inst);
             write_atomic(&a.signatures, s.as_bytes())?;
             write_atomic(&a.durations, d.as_bytes())?;

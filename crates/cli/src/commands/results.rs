@@ -138,7 +138,14 @@ fn read_some_rows(path: &std::path::Path) -> Result<Vec<experiment::Row>> {
     if !path.exists() {
         bail!("{}: no such file", path.display());
     }
-    let rows = experiment::read_rows(path)?;
+    let (rows, cut) = experiment::read_rows_noting_cut(path)?;
+    if cut {
+        eprintln!(
+            "warning: {}: its last line has no newline (a run cut mid-write?) and is left out; \
+             `diagseq experiment` on the same folder runs it again",
+            path.display()
+        );
+    }
     if rows.is_empty() {
         bail!("{}: no rows", path.display());
     }
@@ -212,13 +219,15 @@ fn is_trace_csv(path: &std::path::Path) -> Result<bool> {
 
 /// Draws the charts of a result CSV.
 pub fn plot(a: PlotArgs) -> Result<()> {
+    if a.out.exists() && !a.out.is_dir() {
+        return Err(args::Usage(format!(
+            "-o {}: a file; -o names the folder the charts are written into",
+            a.out.display()
+        ))
+        .into());
+    }
     let files = if is_trace_csv(&a.runs)? {
-        let mut r = csv::Reader::from_path(&a.runs)
-            .with_context(|| format!("{}: cannot read", a.runs.display()))?;
-        let rows = r
-            .deserialize()
-            .collect::<Result<Vec<diagseq_runner::plot::trace::TraceRow>, _>>()
-            .with_context(|| format!("{}: not a trace CSV", a.runs.display()))?;
+        let rows = diagseq_runner::plot::trace::read(&a.runs)?;
         let name = a
             .runs
             .file_stem()

@@ -189,6 +189,14 @@ pub fn run_options(a: &SolveArgs) -> Result<(Method, RunOptions)> {
         };
     }
     if let Some(path) = &a.write_model {
+        let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
+        if ext != "mps" && ext != "lp" {
+            return Err(args::Usage(format!(
+                "--write-model {}: the file must end in .mps or .lp (the format HiGHS writes)",
+                path.display()
+            ))
+            .into());
+        }
         output::check_output(path, "--write-model", &[&a.instance])?;
     }
     let defaults = RunOptions::default();
@@ -220,6 +228,10 @@ pub fn run(a: SolveArgs) -> Result<()> {
     let mut opts = opts;
     opts.control.interrupt = Some(crate::interrupt::install()?);
     opts.control.progress = crate::progress::sink(a.verbose, a.quiet);
+    // A method that refuses the instance does so before the trace file is
+    // touched (an old trace stays as it was).
+    diagseq_runner::methods::check_supported(&inst, method)
+        .with_context(|| a.instance.display().to_string())?;
     // The trace file is written as the solve goes (rows flushed as they come).
     let recorder = a
         .trace

@@ -296,8 +296,13 @@ impl<'a> Search<'a> {
             if self.abort.is_some() {
                 return (None, rest);
             }
+            // A child's bound that is not exact is >= its budget, so the
+            // candidate's bound is >= ub; the sums are clamped to ub, as
+            // rounding can put them an ulp below it (and a state would
+            // then pass a bound for its exact value: seen on a tie, where
+            // a tree without the subtree was rebuilt).
             if !ep {
-                rest = rest.min(c.base + vp + c.lf);
+                rest = rest.min((c.base + vp + c.lf).max(ub));
                 continue;
             }
             let (vf, ef) = self.solve(&fm, u2, fails | (1 << i), to, ub - c.base - vp);
@@ -309,7 +314,7 @@ impl<'a> Search<'a> {
                 ub = v;
                 best = Some((v, i));
             } else {
-                rest = rest.min(v);
+                rest = rest.min(v.max(ub));
             }
         }
         (best, rest)

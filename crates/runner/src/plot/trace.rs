@@ -51,6 +51,68 @@ fn at(rows: &[TraceRow], t: f64, f: impl Fn(&TraceRow) -> Option<f64>) -> Option
         .next_back()
 }
 
+/// Reads a trace CSV (`solve --trace`), refusing what no solve writes,
+/// each error naming the line and the column: a cell that is not a number,
+/// a time or value that is not finite and >= 0, a time before the row
+/// above, a bound above the incumbent.
+pub fn read(path: &Path) -> Result<Vec<TraceRow>, PlotError> {
+    let io = |message: String| PlotError::Io {
+        path: path.to_path_buf(),
+        message,
+    };
+    let mut r = csv::Reader::from_path(path).map_err(|e| io(e.to_string()))?;
+    let headers = r.headers().map_err(|e| io(e.to_string()))?.clone();
+    let mut rows: Vec<TraceRow> = Vec::new();
+    for (i, rec) in r.records().enumerate() {
+        let guess = i as u64 + 2;
+        let rec = rec.map_err(|e| {
+            let line = e.position().map_or(guess, |p| p.line());
+            io(format!("line {line}: {e}"))
+        })?;
+        let line = rec.position().map_or(guess, |p| p.line());
+        let bad = |m: String| io(format!("line {line}: {m}"));
+        let row: TraceRow = rec
+            .deserialize(Some(&headers))
+            .map_err(|e| match e.kind() {
+                csv::ErrorKind::Deserialize { err, .. } => match err.field() {
+                    Some(f) => bad(format!(
+                        "column {} = {:?}: {}",
+                        headers.get(f as usize).unwrap_or("?"),
+                        rec.get(f as usize).unwrap_or(""),
+                        err.kind()
+                    )),
+                    None => bad(err.kind().to_string()),
+                },
+                _ => bad(e.to_string()),
+            })?;
+        let cells = [
+            ("time_s", Some(row.time_s)),
+            ("incumbent", row.incumbent),
+            ("bound", row.bound),
+        ];
+        for (column, v) in cells {
+            if let Some(v) = v.filter(|v| !(v.is_finite() && *v >= 0.0)) {
+                return Err(bad(format!(
+                    "column {column} = {v}: must be a finite number >= 0"
+                )));
+            }
+        }
+        if let Some(prev) = rows.last().filter(|p| row.time_s < p.time_s) {
+            return Err(bad(format!(
+                "time_s = {} is before the row above ({})",
+                row.time_s, prev.time_s
+            )));
+        }
+        if let (Some(inc), Some(lb)) = (row.incumbent, row.bound) {
+            if lb > inc * (1.0 + 1e-6) + 1e-9 {
+                return Err(bad(format!("bound = {lb} is above incumbent = {inc}")));
+            }
+        }
+        rows.push(row);
+    }
+    Ok(rows)
+}
+
 /// Writes `DIR/NAME.svg/.png` (incumbent and bound over time) and
 /// `DIR/NAME-gap.svg/.png` (the gap in percent of the incumbent).
 pub fn charts(rows: &[TraceRow], dir: &Path, name: &str) -> Result<Vec<PathBuf>, PlotError> {

@@ -227,6 +227,13 @@ fn plot_refuses_a_trace_no_solve_writes() {
     std::fs::write(&p, format!("{head}0.3,5,4.5,10\n")).unwrap();
     ok(&["plot", p.to_str().unwrap(), "-o", out.to_str().unwrap()]);
     assert!(out.join("t-gap.svg").exists());
+    // Without a bound there is no gap chart, and the user is told.
+    let nb = dir.path().join("nb.csv");
+    std::fs::write(&nb, "time_s,incumbent,bound,gap_percent\n0.1,5,,\n").unwrap();
+    let o = run(&["plot", nb.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+    assert!(o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("no nb-gap chart"));
+    assert!(out.join("nb.svg").exists() && !out.join("nb-gap.svg").exists());
     let o = run(&["plot", p.to_str().unwrap(), "-o", p.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("names the folder"));

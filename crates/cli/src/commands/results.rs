@@ -232,7 +232,15 @@ pub fn plot(a: PlotArgs) -> Result<()> {
             .runs
             .file_stem()
             .map_or("trace".into(), |s| s.to_string_lossy().into_owned());
-        diagseq_runner::plot::trace::charts(&rows, &a.out, &name)?
+        let files = diagseq_runner::plot::trace::charts(&rows, &a.out, &name)?;
+        let gap = format!("{name}-gap.svg");
+        if !files.is_empty() && !files.iter().any(|f| f.ends_with(&gap)) {
+            eprintln!(
+                "note: {}: no incumbent and bound at a time, so there is no {name}-gap chart",
+                a.runs.display()
+            );
+        }
+        files
     } else if is_tradeoff_csv(&a.runs)? {
         let mut r = csv::Reader::from_path(&a.runs)
             .with_context(|| format!("{}: cannot read", a.runs.display()))?;

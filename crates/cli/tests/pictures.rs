@@ -158,10 +158,13 @@ fn report_refuses_conflicting_and_impossible_rows_and_warns_of_a_cut_line() {
         &format!("{good}d_1,10,10,1,exact,9.0,9.0,0.0,optimal,0.8,\n"),
         &["line 9", "d_1 exact", "value 9", "value 7.6", "line 6"],
     );
+    // A blank line is a line of the file.
     refused(
         "negative.csv",
-        &good.replace("ls,8.0,", "ls,-8.0,"),
-        &["line 5", "column value = -8"],
+        &good
+            .replace("ls,8.0,", "ls,-8.0,")
+            .replacen('\n', "\n\n", 1),
+        &["line 6", "column value = -8"],
     );
     refused(
         "nan.csv",

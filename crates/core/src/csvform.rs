@@ -34,6 +34,26 @@ fn records(path: &Path, text: &str) -> Result<Vec<csv::StringRecord>, Error> {
         .map_err(|e| csv_err(path, format!("malformed CSV: {e}")))
 }
 
+/// The line of `text` (1-based) a CSV record read from it starts on. The
+/// csv reader's own position counts the blank lines it skipped before the
+/// record inconsistently, so the line is counted here from the record's
+/// byte offset, past those blank lines.
+pub fn record_line(text: &[u8], pos: &csv::Position) -> u64 {
+    let from = (pos.byte() as usize).min(text.len());
+    let start = from
+        + text[from..]
+            .iter()
+            .take_while(|&&b| b == b'\n' || b == b'\r')
+            .count();
+    1 + text[..start].iter().filter(|&&b| b == b'\n').count() as u64
+}
+
+/// The file line a record starts on, else `counted`.
+fn line_of(text: &str, r: &csv::StringRecord, counted: usize) -> usize {
+    r.position()
+        .map_or(counted, |p| record_line(text.as_bytes(), p) as usize)
+}
+
 fn number(path: &Path, line: usize, column: &str, cell: &str) -> Result<f64, Error> {
     cell.parse::<f64>().map_err(|_| {
         csv_err(
@@ -71,7 +91,7 @@ pub fn instance_data_from_csv(
     let tasks: Vec<String> = header.iter().skip(2).map(str::to_string).collect();
     let mut faults = Vec::new();
     for (i, r) in rows.iter().enumerate().skip(1) {
-        let line = i + 1;
+        let line = line_of(signatures, r, i + 1);
         if r.len() != header.len() {
             return Err(csv_err(
                 sp,
@@ -117,12 +137,13 @@ pub fn instance_data_from_csv(
 /// The durations file's trailing `stationary,TASK,DURATION` rows.
 fn read_stationary_rows(
     dp: &Path,
+    text: &str,
     rows: &[csv::StringRecord],
     first_line: usize,
 ) -> Result<Vec<(String, f64)>, Error> {
     let mut out = Vec::new();
     for (i, r) in rows.iter().enumerate() {
-        let line = first_line + i;
+        let line = line_of(text, r, first_line + i);
         if r.len() != 3 || &r[0] != "stationary" {
             return Err(csv_err(
                 dp,
@@ -194,6 +215,7 @@ fn read_durations(
     let matrix_rows = rows.iter().skip(skip).take(n_rows).collect::<Vec<_>>();
     let stationary = read_stationary_rows(
         dp,
+        text,
         rows.get(skip + n_rows..).unwrap_or(&[]),
         skip + n_rows + 1,
     )?;
@@ -215,7 +237,7 @@ fn read_durations(
             ));
         }
     }
-    let matrix = read_matrix_rows(dp, &matrix_rows, &expected, skip)?;
+    let matrix = read_matrix_rows(dp, text, &matrix_rows, &expected, skip)?;
     Ok((matrix, poses, stationary))
 }
 
@@ -223,13 +245,14 @@ fn read_durations(
 /// its position (`expected`: the header's cells) and as wide as the header.
 fn read_matrix_rows(
     dp: &Path,
+    text: &str,
     matrix_rows: &[&csv::StringRecord],
     expected: &[String],
     skip: usize,
 ) -> Result<Vec<Vec<f64>>, Error> {
     let mut matrix = Vec::new();
     for (i, r) in matrix_rows.iter().enumerate() {
-        let line = skip + i + 1;
+        let line = line_of(text, r, skip + i + 1);
         let want = &expected[i + 1];
         if r.is_empty() || &r[0] != want.as_str() {
             return Err(csv_err(
@@ -407,5 +430,16 @@ mod tests {
         .unwrap_err()
         .to_string();
         assert!(e.starts_with("d.csv: line 1: header"), "{e}");
+        // A blank line does not shift the line named.
+        let e = instance_data_from_csv(
+            "c",
+            Path::new("s.csv"),
+            "fault,probability,A\n\nx,0.5,0\n\ny,0.5,2\n",
+            Path::new("d.csv"),
+            "",
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("line 5, column \"A\""), "{e}");
     }
 }

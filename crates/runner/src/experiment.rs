@@ -447,8 +447,9 @@ pub fn read_rows_noting_cut(path: &Path) -> Result<(Vec<Row>, bool), ExperimentE
         // The record's own line (empty lines are skipped, a quoted field
         // may span lines); the record count where csv gives none.
         let guess = i as u64 + 2;
-        let rec = rec.map_err(|e| bad(e.position().map_or(guess, |p| p.line()), e.to_string()))?;
-        let line = rec.position().map_or(guess, |p| p.line());
+        let line_at = |p: &csv::Position| diagseq_core::csvform::record_line(&bytes, p);
+        let rec = rec.map_err(|e| bad(e.position().map_or(guess, line_at), e.to_string()))?;
+        let line = rec.position().map_or(guess, line_at);
         let bad = |message: String| bad(line, message);
         let row = rec
             .deserialize::<Row>(Some(&headers))

@@ -60,16 +60,18 @@ pub fn read(path: &Path) -> Result<Vec<TraceRow>, PlotError> {
         path: path.to_path_buf(),
         message,
     };
-    let mut r = csv::Reader::from_path(path).map_err(|e| io(e.to_string()))?;
+    let bytes = std::fs::read(path).map_err(|e| io(e.to_string()))?;
+    let line_at = |p: &csv::Position| diagseq_core::csvform::record_line(&bytes, p);
+    let mut r = csv::Reader::from_reader(bytes.as_slice());
     let headers = r.headers().map_err(|e| io(e.to_string()))?.clone();
     let mut rows: Vec<TraceRow> = Vec::new();
     for (i, rec) in r.records().enumerate() {
         let guess = i as u64 + 2;
         let rec = rec.map_err(|e| {
-            let line = e.position().map_or(guess, |p| p.line());
+            let line = e.position().map_or(guess, line_at);
             io(format!("line {line}: {e}"))
         })?;
-        let line = rec.position().map_or(guess, |p| p.line());
+        let line = rec.position().map_or(guess, line_at);
         let bad = |m: String| io(format!("line {line}: {m}"));
         let row: TraceRow = rec
             .deserialize(Some(&headers))

@@ -9,8 +9,11 @@ set -euo pipefail
 # to it (build scripts send their feature probes' errors there). Cargo's rustc
 # probe reads its stdin from /dev/null and then fails ("failed to run `rustc`
 # to learn about target-specific information"). Empty such a file; a real
-# /dev/null is left alone. .ci/run does the same before each cargo command.
-if [ -f /dev/null ] && [ ! -c /dev/null ]; then : > /dev/null; fi
+# /dev/null is left alone. It is done on exit, after this script's own
+# `>/dev/null` redirections (which would fill such a file again), so the
+# cargo command that follows (test.sh, main.sh) meets it empty. .ci/run does
+# the same before each cargo command.
+trap 'if [ -f /dev/null ] && [ ! -c /dev/null ]; then : > /dev/null; fi' EXIT
 
 need=()
 command -v cmake >/dev/null 2>&1 || need+=(cmake)

@@ -147,6 +147,11 @@ fn convert_blames_the_durations_file_and_refuses_names_csv_would_trim() {
             "stationary.POWER_CYCLE = -4",
         ),
         ("stationary,POWER_CYCLE,4\n", "", "POWER_CYCLE"),
+        (
+            "stationary,POWER_CYCLE,4\n",
+            "stationary,POWER_CYCLE,4\nstationary,POWER_CYCLE,4\n",
+            "\"POWER_CYCLE\" is used twice",
+        ),
     ] {
         assert!(durations.contains(from), "{from}");
         std::fs::write(d("bad.csv"), durations.replace(from, to)).unwrap();

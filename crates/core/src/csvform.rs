@@ -83,7 +83,8 @@ pub fn instance_data_from_csv(
         return Err(csv_err(
             sp,
             format!(
-                "line 1: header {:?} must be fault,probability,<task names...>",
+                "line {}: header {:?} must be fault,probability,<task names...>",
+                line_of(signatures, header, 1),
                 header.iter().collect::<Vec<_>>().join(",")
             ),
         ));
@@ -182,7 +183,8 @@ fn read_durations(
         return Err(csv_err(
             dp,
             format!(
-                "line 1: header {:?} must be from,home,<positions: the robotic tasks of {}, or the poses>",
+                "line {}: header {:?} must be from,home,<positions: the robotic tasks of {}, or the poses>",
+                line_of(text, header, 1),
                 header.iter().collect::<Vec<_>>().join(","),
                 sp.display()
             ),
@@ -195,8 +197,10 @@ fn read_durations(
         if r.len() != expected.len() || !r[1].is_empty() {
             return Err(csv_err(
                 dp,
-                "line 2: the task row must be task,,<the task of each pose> (one cell per column)"
-                    .into(),
+                format!(
+                    "line {}: the task row must be task,,<the task of each pose> (one cell per column)",
+                    line_of(text, r, 2)
+                ),
             ));
         }
         Some(
@@ -229,7 +233,8 @@ fn read_durations(
             return Err(csv_err(
                 dp,
                 format!(
-                    "line 1: header {:?} must be from,home,{} (the tasks of {} that are not stationary, in order)",
+                    "line {}: header {:?} must be from,home,{} (the tasks of {} that are not stationary, in order)",
+                    line_of(text, header, 1),
                     expected.join(","),
                     robotic.iter().map(|s| s.as_str()).collect::<Vec<_>>().join(","),
                     sp.display()
@@ -441,5 +446,15 @@ mod tests {
         .unwrap_err()
         .to_string();
         assert!(e.contains("line 5, column \"A\""), "{e}");
+        let e = instance_data_from_csv(
+            "c",
+            Path::new("s.csv"),
+            "\nname,p,A\nx,1,0\n",
+            Path::new("d.csv"),
+            "",
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.starts_with("s.csv: line 2: header"), "{e}");
     }
 }

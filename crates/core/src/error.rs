@@ -132,7 +132,13 @@ impl ValidationError {
                 | ValidationError::PoseUnknownTask { .. }
                 | ValidationError::StationaryWithPose { .. }
                 | ValidationError::TaskWithoutPose { .. }
-        )
+        ) || match self {
+            ValidationError::DuplicateName { field, .. } => {
+                matches!(*field, "poses" | "stationary")
+            }
+            ValidationError::EmptyName { field } => field.starts_with("poses["),
+            _ => false,
+        }
     }
 
     /// The error with `sig` as the signature it quotes, for a check made on

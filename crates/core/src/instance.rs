@@ -818,13 +818,18 @@ const FIELDS: [&str; 12] = [
     "stationary",
 ];
 
+/// The fields every instance file has.
+const REQUIRED: [&str; 4] = ["name", "tasks", "faults", "durations"];
+
 /// Notes on the unknown top-level fields that look like a misspelt model
 /// field (readers ignore unknown fields, SPEC 3, so `"false_alarms"` would
 /// otherwise leave the model silently without its false alarms): equal to
 /// a field's name but for case, `-` or `_`, or within one edit of it (two
-/// for names of 7 characters or more), or a field's first word alone
-/// (`"misdiagnosis"`) or a field with words added (`"stationary_tasks"`),
-/// where that word or field has 5 characters or more.
+/// for names of 7 characters or more), or an optional field's first word
+/// alone (`"misdiagnosis"`) or an optional field with words added
+/// (`"stationary_tasks"`), where that word or field has 5 characters or
+/// more (not `name`, `tasks`, `faults`, `durations`, which every instance
+/// has: `"tasks_order"` is another field, not a misspelling).
 pub fn misspelt_fields(extra: &Map<String, Value>) -> Vec<String> {
     let fold = |s: &str| s.to_lowercase().replace('-', "_");
     extra
@@ -834,10 +839,12 @@ pub fn misspelt_fields(extra: &Map<String, Value>) -> Vec<String> {
             let near = FIELDS.iter().find(|f| {
                 let reach = if f.len() >= 7 { 2 } else { 1 };
                 let first_word = f.split('_').next().unwrap_or(f);
+                let optional = !REQUIRED.contains(f);
                 folded == **f
                     || edit_distance(&folded, f) <= reach
-                    || (first_word.len() >= 5 && folded == first_word)
-                    || (f.len() >= 5
+                    || (optional && first_word.len() >= 5 && folded == first_word)
+                    || (optional
+                        && f.len() >= 5
                         && folded
                             .strip_prefix(**f)
                             .is_some_and(|rest| rest.starts_with('_')))

@@ -261,7 +261,7 @@ fn a_misspelt_model_field_is_ignored_with_a_note_naming_the_field_meant() {
         r#""name": "g", "Ambiguity-Groups": false, "false_alarms": {"A": 0.1},
            "max_fault": 2, "description": "kept", "notes": "no note for this",
            "misdiagnosis": 50, "stationary_tasks": {}, "generator": {}, "home": {},
-           "locations": [],"#,
+           "locations": [], "tasks_order": [], "durations_unit": "s","#,
         1,
     );
     let (inst, notes) =

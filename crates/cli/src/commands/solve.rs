@@ -231,6 +231,7 @@ pub fn run(a: SolveArgs) -> Result<()> {
     // A method that refuses the instance does so before the trace file is
     // touched (an old trace stays as it was).
     diagseq_runner::methods::check_supported(&inst, method)
+        .and_then(|()| diagseq_runner::methods::check_width(&inst, method))
         .with_context(|| a.instance.display().to_string())?;
     // The trace file is written as the solve goes (rows flushed as they come).
     let recorder = a

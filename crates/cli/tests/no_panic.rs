@@ -177,7 +177,18 @@ proptest! {
         let args: Vec<String> = std::iter::once(cmd.to_string())
             .chain(words.iter().map(|w| resolve(w, d)))
             .collect();
-        let o = Command::new(bin()).args(&args).current_dir(d).output().unwrap();
+        // stdin an empty pipe, not /dev/null (a regular file on some
+        // machines, holding what other tests wrote to it).
+        let mut child = Command::new(bin())
+            .args(&args)
+            .current_dir(d)
+            .stdin(std::process::Stdio::piped())
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        drop(child.stdin.take());
+        let o = child.wait_with_output().unwrap();
         let err = String::from_utf8_lossy(&o.stderr);
         prop_assert!(
             matches!(o.status.code(), Some(0..=2)),

@@ -123,7 +123,7 @@ fn the_csv_pair_carries_poses_and_stationary_tasks() {
 }
 
 /// An error in what the durations file holds (poses, stationary tasks)
-/// names the durations file; a name the CSV pair would trim is refused
+/// names the durations file and its line; a name the CSV pair would trim is refused
 /// before anything is written.
 #[test]
 fn convert_blames_the_durations_file_and_refuses_names_csv_would_trim() {
@@ -140,17 +140,21 @@ fn convert_blames_the_durations_file_and_refuses_names_csv_would_trim() {
     ]);
     let durations = std::fs::read_to_string(d("d.csv")).unwrap();
     for (from, to, want) in [
-        ("task,,T1,", "task,,T9,", "poses[0].task = \"T9\""),
+        ("task,,T1,", "task,,T9,", "line 2: poses[0].task = \"T9\""),
         (
             "stationary,POWER_CYCLE,4",
             "stationary,POWER_CYCLE,-4",
-            "stationary.POWER_CYCLE = -4",
+            "line 9: stationary.POWER_CYCLE = -4",
         ),
-        ("stationary,POWER_CYCLE,4\n", "", "POWER_CYCLE"),
+        (
+            "stationary,POWER_CYCLE,4\n",
+            "",
+            "line 2: poses: task \"POWER_CYCLE\"",
+        ),
         (
             "stationary,POWER_CYCLE,4\n",
             "stationary,POWER_CYCLE,4\nstationary,POWER_CYCLE,4\n",
-            "\"POWER_CYCLE\" is used twice",
+            "line 10: stationary: name \"POWER_CYCLE\" is used twice",
         ),
     ] {
         assert!(durations.contains(from), "{from}");

@@ -299,14 +299,56 @@ pub fn read_instance_csv(
     let s = crate::json::read_text(signatures)?;
     let d = crate::json::read_text(durations)?;
     let data = instance_data_from_csv(name, signatures, &s, durations, &d)?;
-    Instance::new(data, opts).map_err(|source| Error::Instance {
-        path: if source.concerns_durations() {
-            durations.to_path_buf()
-        } else {
-            signatures.to_path_buf()
-        },
-        error: source,
+    Instance::new(data, opts).map_err(|source| {
+        if !source.concerns_durations() {
+            return Error::Instance {
+                path: signatures.to_path_buf(),
+                error: source,
+            };
+        }
+        match durations_line(&d, &source) {
+            Some(line) => csv_err(durations, format!("line {line}: {source}")),
+            None => Error::Instance {
+                path: durations.to_path_buf(),
+                error: source,
+            },
+        }
     })
+}
+
+/// The line of the durations file that a pose or stationary error is
+/// about: the task row (a pose's task), the header (the poses' names), the
+/// stationary task's row (the last of its rows for a repeated one).
+fn durations_line(text: &str, e: &crate::error::ValidationError) -> Option<usize> {
+    use crate::error::ValidationError as V;
+    let mut r = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .flexible(true)
+        .trim(csv::Trim::All)
+        .from_reader(text.as_bytes());
+    let rows: Vec<csv::StringRecord> = r.records().collect::<Result<_, _>>().ok()?;
+    let line = |r: &csv::StringRecord| line_of(text, r, 0);
+    let stationary_row = |task: &str| {
+        rows.iter()
+            .rev()
+            .find(|r| r.get(0) == Some("stationary") && r.get(1) == Some(task))
+            .map(line)
+    };
+    let task_row = || rows.get(1).filter(|r| r.get(0) == Some("task")).map(line);
+    match e {
+        V::PoseUnknownTask { .. } | V::StationaryWithPose { .. } => task_row(),
+        V::TaskWithoutPose { .. } => task_row().or_else(|| rows.first().map(line)),
+        V::EmptyName { field } if field.starts_with("poses[") => rows.first().map(line),
+        V::DuplicateName { field: "poses", .. } => rows.first().map(line),
+        V::DuplicateName {
+            field: "stationary",
+            name,
+        } => stationary_row(name),
+        V::StationaryUnknownTask { task } | V::BadStationaryDuration { task, .. } => {
+            stationary_row(task)
+        }
+        _ => None,
+    }
 }
 
 fn write_row(out: &mut String, cells: impl IntoIterator<Item = String>) {

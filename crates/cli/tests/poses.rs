@@ -78,20 +78,25 @@ fn bad_pose_fields_and_pose_trees_get_one_line_errors_naming_file_and_field() {
     }
 }
 
+/// Converts `inst` to the CSV pair at `s` and `d`; the durations file's text.
+fn csv_pair(inst: &Path, s: &str, d: &str) -> String {
+    ok(&[
+        "convert",
+        inst.to_str().unwrap(),
+        "--signatures",
+        s,
+        "--durations",
+        d,
+    ]);
+    std::fs::read_to_string(d).unwrap()
+}
+
 #[test]
 fn the_csv_pair_carries_poses_and_stationary_tasks() {
     let dir = tempfile::tempdir().unwrap();
     let d = |n: &str| dir.path().join(n).to_str().unwrap().to_string();
     let inst = examples().join("pcb-poses.json");
-    ok(&[
-        "convert",
-        inst.to_str().unwrap(),
-        "--signatures",
-        &d("s.csv"),
-        "--durations",
-        &d("d.csv"),
-    ]);
-    let durations = std::fs::read_to_string(d("d.csv")).unwrap();
+    let durations = csv_pair(&inst, &d("s.csv"), &d("d.csv"));
     assert!(durations.starts_with("from,home,P1,P2a,P2b,P3,P4\ntask,,T1,T2,T2,T3,T4\n"));
     assert!(
         durations.ends_with("stationary,POWER_CYCLE,4\n"),
@@ -130,15 +135,7 @@ fn convert_blames_the_durations_file_and_refuses_names_csv_would_trim() {
     let dir = tempfile::tempdir().unwrap();
     let d = |n: &str| dir.path().join(n).to_str().unwrap().to_string();
     let inst = examples().join("pcb-poses.json");
-    ok(&[
-        "convert",
-        inst.to_str().unwrap(),
-        "--signatures",
-        &d("s.csv"),
-        "--durations",
-        &d("d.csv"),
-    ]);
-    let durations = std::fs::read_to_string(d("d.csv")).unwrap();
+    let durations = csv_pair(&inst, &d("s.csv"), &d("d.csv"));
     for (from, to, want) in [
         ("task,,T1,", "task,,T9,", "line 2: poses[0].task = \"T9\""),
         (

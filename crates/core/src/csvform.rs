@@ -48,6 +48,40 @@ pub fn record_line(text: &[u8], pos: &csv::Position) -> u64 {
     1 + text[..start].iter().filter(|&&b| b == b'\n').count() as u64
 }
 
+/// A CSV record deserialized by its header; an error names the column and
+/// its value, not csv's field index (the caller adds the file and line).
+pub fn deserialize_record<T: serde::de::DeserializeOwned>(
+    rec: &csv::StringRecord,
+    headers: &csv::StringRecord,
+) -> Result<T, String> {
+    rec.deserialize(Some(headers)).map_err(|e| match e.kind() {
+        csv::ErrorKind::Deserialize { err, .. } => match err.field() {
+            Some(f) => format!(
+                "column {} = {:?}: {}",
+                headers.get(f as usize).unwrap_or("?"),
+                rec.get(f as usize).unwrap_or(""),
+                err.kind()
+            ),
+            None => err.kind().to_string(),
+        },
+        _ => e.to_string(),
+    })
+}
+
+/// Refuses the first cell of `cells` (column, value if any) that is
+/// negative or not finite.
+pub fn non_negative_cells(cells: &[(&str, Option<f64>)]) -> Result<(), String> {
+    match cells
+        .iter()
+        .find_map(|&(c, v)| v.filter(|v| !(v.is_finite() && *v >= 0.0)).map(|v| (c, v)))
+    {
+        Some((column, v)) => Err(format!(
+            "column {column} = {v}: must be a finite number >= 0"
+        )),
+        None => Ok(()),
+    }
+}
+
 /// The file line a record starts on, else `counted`.
 fn line_of(text: &str, r: &csv::StringRecord, counted: usize) -> usize {
     r.position()
@@ -321,12 +355,7 @@ pub fn read_instance_csv(
 /// stationary task's row (the last of its rows for a repeated one).
 fn durations_line(text: &str, e: &crate::error::ValidationError) -> Option<usize> {
     use crate::error::ValidationError as V;
-    let mut r = csv::ReaderBuilder::new()
-        .has_headers(false)
-        .flexible(true)
-        .trim(csv::Trim::All)
-        .from_reader(text.as_bytes());
-    let rows: Vec<csv::StringRecord> = r.records().collect::<Result<_, _>>().ok()?;
+    let rows = records(Path::new(""), text).ok()?;
     let line = |r: &csv::StringRecord| line_of(text, r, 0);
     let stationary_row = |task: &str| {
         rows.iter()

@@ -451,33 +451,13 @@ pub fn read_rows_noting_cut(path: &Path) -> Result<(Vec<Row>, bool), ExperimentE
         let rec = rec.map_err(|e| bad(e.position().map_or(guess, line_at), e.to_string()))?;
         let line = rec.position().map_or(guess, line_at);
         let bad = |message: String| bad(line, message);
-        let row = rec
-            .deserialize::<Row>(Some(&headers))
-            .map_err(|e| match e.kind() {
-                // The column and the value, not csv's field index.
-                csv::ErrorKind::Deserialize { err, .. } => match err.field() {
-                    Some(f) => bad(format!(
-                        "column {} = {:?}: {}",
-                        headers.get(f as usize).unwrap_or("?"),
-                        rec.get(f as usize).unwrap_or(""),
-                        err.kind()
-                    )),
-                    None => bad(err.kind().to_string()),
-                },
-                _ => bad(e.to_string()),
-            })?;
-        let numbers = [
+        let row: Row = diagseq_core::csvform::deserialize_record(&rec, &headers).map_err(bad)?;
+        diagseq_core::csvform::non_negative_cells(&[
             ("value", row.value),
             ("lower_bound", row.lower_bound),
             ("time_s", Some(row.time_s)),
-        ];
-        for (column, v) in numbers {
-            if let Some(v) = v.filter(|v| !(v.is_finite() && *v >= 0.0)) {
-                return Err(bad(format!(
-                    "column {column} = {v}: must be a finite number >= 0"
-                )));
-            }
-        }
+        ])
+        .map_err(bad)?;
         let key = (
             row.instance.clone() + "\u{0}" + &row.digest,
             row.method.clone(),

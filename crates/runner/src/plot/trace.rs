@@ -73,32 +73,14 @@ pub fn read(path: &Path) -> Result<Vec<TraceRow>, PlotError> {
         })?;
         let line = rec.position().map_or(guess, line_at);
         let bad = |m: String| io(format!("line {line}: {m}"));
-        let row: TraceRow = rec
-            .deserialize(Some(&headers))
-            .map_err(|e| match e.kind() {
-                csv::ErrorKind::Deserialize { err, .. } => match err.field() {
-                    Some(f) => bad(format!(
-                        "column {} = {:?}: {}",
-                        headers.get(f as usize).unwrap_or("?"),
-                        rec.get(f as usize).unwrap_or(""),
-                        err.kind()
-                    )),
-                    None => bad(err.kind().to_string()),
-                },
-                _ => bad(e.to_string()),
-            })?;
-        let cells = [
+        let row: TraceRow =
+            diagseq_core::csvform::deserialize_record(&rec, &headers).map_err(bad)?;
+        diagseq_core::csvform::non_negative_cells(&[
             ("time_s", Some(row.time_s)),
             ("incumbent", row.incumbent),
             ("bound", row.bound),
-        ];
-        for (column, v) in cells {
-            if let Some(v) = v.filter(|v| !(v.is_finite() && *v >= 0.0)) {
-                return Err(bad(format!(
-                    "column {column} = {v}: must be a finite number >= 0"
-                )));
-            }
-        }
+        ])
+        .map_err(bad)?;
         if let Some(prev) = rows.last().filter(|p| row.time_s < p.time_s) {
             return Err(bad(format!(
                 "time_s = {} is before the row above ({})",

@@ -5,4 +5,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
+# The property tests draw the same cases on every run (proptest's seed fixed
+# here), so that a run is repeatable; PROPTEST_RNG_SEED=<u64> draws others.
+export PROPTEST_RNG_SEED="${PROPTEST_RNG_SEED:-1}"
 cargo test --release --workspace "$@"

@@ -33,8 +33,8 @@
 //! tree, but cannot repair a poor subtree; regeneration rebuilds both sides
 //! with EPC from the new task's position, so it repairs subtrees but throws
 //! away structure that local search built below v. Together they reach
-//! clearly better optima than either alone (see the closing figures in the
-//! README).
+//! clearly better optima than either alone (paper/README.md, "which
+//! operator does the work", from the sweep's results).
 
 use crate::climb::climb;
 use crate::epc::Epc;

@@ -177,15 +177,18 @@ struct State {
 }
 
 impl<R: Regenerate> Climber<'_, '_, R> {
-    /// Prices every vertex of `tree`; `None` when the deadline passed.
-    fn start(&mut self, tree: PolicyTree) -> Result<State, PolicyTree> {
+    /// Prices every vertex of `tree`; when the deadline passes first, the
+    /// tree and its value (the flat tree's, so that a stop at thousands of
+    /// faults does not build it again: 0.2 s at 37,881 hypotheses).
+    fn start(&mut self, tree: PolicyTree) -> Result<State, (PolicyTree, f64)> {
         let flat = Flat::new(self.inst, &self.fw, &tree);
         let mut cands: Vec<Vec<Cand>> = (0..flat.len()).map(|_| Vec::new()).collect();
         let mut memo = DupMemo((0..flat.len()).map(|_| Vec::new()).collect());
         // Children first, so that their walks are in the memo for the parents.
         for v in (0..flat.len()).rev() {
             if self.late() {
-                return Err(tree);
+                let value = flat.cost[0];
+                return Err((tree, value));
             }
             self.price(&flat, &mut memo, v, &mut cands[v]);
         }
@@ -342,14 +345,15 @@ pub(crate) fn climb_from<R: Regenerate>(
             if c.replace(&mut st, v, tree) {
                 Ok(st)
             } else {
-                Err(st.tree)
+                // `replace` refilled the flat tree for the new tree first.
+                let value = st.flat.cost[0];
+                Err((st.tree, value))
             }
         }
     };
     let mut st = match started {
         Ok(st) => st,
-        Err(tree) => {
-            let value = Flat::new(inst, &c.fw, &tree).cost[0];
+        Err((tree, value)) => {
             let stopped = Climbed {
                 tree,
                 value,

@@ -43,10 +43,11 @@ struct Slot {
     more: Vec<(u32, f64, u32)>,
 }
 
-/// A memo key made for a look-up, kept for the insertion that follows a miss.
+/// A memo key made for a look-up, kept for the insertion that follows a miss
+/// (a large set's words with their hash).
 enum Key {
     Small(u128),
-    Large(Vec<u64>),
+    Large(Vec<u64>, u64),
 }
 
 impl Slot {
@@ -69,10 +70,67 @@ impl Slot {
 /// look-up can be made from words without building a set: up to 128 faults
 /// (one or two words) the key is the words as one `u128`, stored inline (no
 /// allocation per entry, which dominated small instances); beyond, the words
-/// are boxed.
+/// are boxed ([`LargeMemo`]).
 enum Memo {
     Small(FxHashMap<u128, Slot>),
-    Large(FxHashMap<Box<[u64]>, Slot>),
+    Large(LargeMemo),
+}
+
+/// The sets of more than 128 faults, by the hash of their words, computed
+/// once: growing the table moves the stored hashes instead of reading every
+/// stored set's words again. (Keyed by the words themselves, the rehash at
+/// 917,505 sets of 64 words took 0.61 s in one step, which ran a 60x4096
+/// local search that far past its time limit; now 0.10 s.) A set whose
+/// hash another stored set has (64-bit hashes: never seen) goes to `clash`.
+struct LargeMemo {
+    by_hash: FxHashMap<u64, (Box<[u64]>, Slot)>,
+    clash: FxHashMap<Box<[u64]>, Slot>,
+}
+
+impl LargeMemo {
+    fn with_capacity(n: usize) -> Self {
+        LargeMemo {
+            by_hash: FxHashMap::with_capacity_and_hasher(n, Default::default()),
+            clash: FxHashMap::default(),
+        }
+    }
+
+    #[inline]
+    fn hash(words: &[u64]) -> u64 {
+        use std::hash::BuildHasher;
+        rustc_hash::FxBuildHasher.hash_one(words)
+    }
+
+    #[inline]
+    fn get(&self, words: &[u64], hash: u64) -> Option<&Slot> {
+        match self.by_hash.get(&hash) {
+            Some((w, slot)) if w[..] == *words => Some(slot),
+            Some(_) => self.clash.get(words),
+            None => None,
+        }
+    }
+
+    /// Adds `entry` to the slot of `words` (made if missing).
+    fn push(&mut self, words: Vec<u64>, hash: u64, entry: (u32, f64, u32)) {
+        use std::collections::hash_map::Entry;
+        match self.by_hash.entry(hash) {
+            Entry::Vacant(e) => {
+                e.insert((words.into_boxed_slice(), Slot::new(entry)));
+            }
+            Entry::Occupied(mut e) if e.get().0[..] == words[..] => e.get_mut().1.more.push(entry),
+            Entry::Occupied(_) => match self.clash.get_mut(&words[..]) {
+                Some(slot) => slot.more.push(entry),
+                None => {
+                    self.clash
+                        .insert(words.into_boxed_slice(), Slot::new(entry));
+                }
+            },
+        }
+    }
+
+    fn len(&self) -> usize {
+        self.by_hash.len() + self.clash.len()
+    }
 }
 
 /// The inline key of at most two words.
@@ -92,10 +150,7 @@ impl Memo {
                 Default::default(),
             ))
         } else {
-            Memo::Large(FxHashMap::with_capacity_and_hasher(
-                START,
-                Default::default(),
-            ))
+            Memo::Large(LargeMemo::with_capacity(START))
         }
     }
 
@@ -107,7 +162,7 @@ impl Memo {
                 words.first().copied().unwrap_or(0),
                 words.get(1).copied().unwrap_or(0),
             )),
-            Memo::Large(m) => m.get(words),
+            Memo::Large(m) => m.get(words, LargeMemo::hash(words)),
         }
     }
 }
@@ -341,17 +396,18 @@ impl<'a> Epc<'a> {
                 let mut key = std::mem::take(&mut self.keybuf);
                 key.clear();
                 key.extend((0..self.fw.w).map(|j| set.word(j)));
-                Key::Large(key)
+                let hash = LargeMemo::hash(&key);
+                Key::Large(key, hash)
             }
         };
         let found = match (&self.memo, &key) {
             (Memo::Small(m), Key::Small(k)) => m.get(k),
-            (Memo::Large(m), Key::Large(k)) => m.get(&k[..]),
+            (Memo::Large(m), Key::Large(k, hash)) => m.get(k, *hash),
             _ => None,
         };
         if let Some(e) = found.and_then(|s| s.get(parent32)) {
             self.hits += 1;
-            if let Key::Large(k) = key {
+            if let Key::Large(k, _) = key {
                 self.keybuf = k;
             }
             return e;
@@ -378,12 +434,7 @@ impl<'a> Epc<'a> {
                     m.insert(k, Slot::new(first));
                 }
             },
-            (Memo::Large(m), Key::Large(k)) => match m.get_mut(&k[..]) {
-                Some(slot) => slot.more.push(first),
-                None => {
-                    m.insert(k.into_boxed_slice(), Slot::new(first));
-                }
-            },
+            (Memo::Large(m), Key::Large(k, hash)) => m.push(k, hash, first),
             // The key is made from the memo's own kind above.
             _ => {}
         }
@@ -459,6 +510,37 @@ mod tests {
     use super::*;
     use diagseq_core::instance::build;
     use diagseq_core::{evaluate, Vertex};
+
+    #[test]
+    fn two_large_sets_of_one_hash_keep_their_own_slots() {
+        // Hashes are passed in, so a clash can be made: the second set of
+        // hash 7 goes to `clash`, and each set finds its own entries.
+        let mut m = LargeMemo::with_capacity(4);
+        let (a, b) = (vec![1u64, 2, 3], vec![4u64, 5, 6]);
+        m.push(a.clone(), 7, (0, 1.5, 2));
+        m.push(b.clone(), 7, (0, 2.5, 3));
+        m.push(b.clone(), 7, (4, 3.5, 1));
+        m.push(a.clone(), 7, (9, 4.5, 0));
+        assert_eq!(m.len(), 2);
+        let sa = m.get(&a, 7).expect("a is stored");
+        let sb = m.get(&b, 7).expect("b is stored");
+        assert_eq!(
+            (sa.get(0), sa.get(9), sa.get(4)),
+            (Some((1.5, 2)), Some((4.5, 0)), None)
+        );
+        assert_eq!(
+            (sb.get(0), sb.get(4), sb.get(9)),
+            (Some((2.5, 3)), Some((3.5, 1)), None)
+        );
+        assert!(
+            m.get(&[7, 8, 9], 7).is_none(),
+            "a third set of that hash is not stored"
+        );
+        assert!(
+            m.get(&a, LargeMemo::hash(&a)).is_none(),
+            "stored under 7, not its own hash"
+        );
+    }
 
     #[test]
     fn epc_picks_the_largest_entropy_per_cost_computed_by_hand() {

@@ -502,6 +502,7 @@ pub fn epc_until(inst: &Instance, deadline: Option<Instant>) -> Outcome {
     };
     let mut out = Outcome::with_tree("epc", tree, value, status);
     out.time_s = start.elapsed().as_secs_f64();
+    e.into_memo().release();
     out
 }
 

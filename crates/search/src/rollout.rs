@@ -328,6 +328,9 @@ pub fn rollout_until(inst: &Instance, cfg: RolloutConfig, deadline: Option<Insta
         hybrid_memo: hybrid.memo_len(),
     });
     hybrid.release();
+    // Dropped here, local search's memo of EPC subtrees took 0.5-0.7 s
+    // after a 5 s limit at 60x4096 (its sets freed one by one).
+    epc.into_memo().release();
     out
 }
 

@@ -157,6 +157,10 @@ fn every_heuristic_returns_a_valid_tree_with_status_time_limit_at_its_deadline()
 /// 60x20000 `best` under a 0.5 s limit took 6.2 s before; its light
 /// settings apply at this size).
 #[test]
+#[cfg_attr(
+    debug_assertions,
+    ignore = "a timing test of the release build (scripts/test.sh runs --release)"
+)]
 fn rollout_keeps_its_deadline_on_twenty_thousand_faults() {
     let inst = generate(&GeneratorConfig::new(60, 20_000, 1), 1).unwrap();
     let limit = Duration::from_millis(500);

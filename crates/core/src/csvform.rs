@@ -471,61 +471,38 @@ mod tests {
         assert_eq!(data.durations, inst.to_data().durations);
     }
 
+    /// The error of reading the CSV pair s.csv (`signatures`) and d.csv
+    /// (`durations`).
+    fn pair_error(signatures: &str, durations: &str) -> String {
+        instance_data_from_csv(
+            "c",
+            Path::new("s.csv"),
+            signatures,
+            Path::new("d.csv"),
+            durations,
+        )
+        .unwrap_err()
+        .to_string()
+    }
+
     #[test]
     fn a_bad_header_or_cell_names_the_file_and_line() {
-        let e = instance_data_from_csv(
-            "c",
-            Path::new("s.csv"),
-            "name,p,A\nx,1,0\n",
-            Path::new("d.csv"),
-            "",
-        )
-        .unwrap_err()
-        .to_string();
+        let e = pair_error("name,p,A\nx,1,0\n", "");
         assert!(e.starts_with("s.csv: line 1: header"), "{e}");
-        let e = instance_data_from_csv(
-            "c",
-            Path::new("s.csv"),
-            "fault,probability,A\nx,1,2\n",
-            Path::new("d.csv"),
-            "",
-        )
-        .unwrap_err()
-        .to_string();
+        let e = pair_error("fault,probability,A\nx,1,2\n", "");
         assert!(
             e.contains("line 2, column \"A\": \"2\" is not 0 or 1"),
             "{e}"
         );
-        let e = instance_data_from_csv(
-            "c",
-            Path::new("s.csv"),
+        let e = pair_error(
             "fault,probability,A\nx,1,0\n",
-            Path::new("d.csv"),
             "from,home,B\nhome,0,1\nB,1,0\n",
-        )
-        .unwrap_err()
-        .to_string();
+        );
         assert!(e.starts_with("d.csv: line 1: header"), "{e}");
         // A blank line does not shift the line named.
-        let e = instance_data_from_csv(
-            "c",
-            Path::new("s.csv"),
-            "fault,probability,A\n\nx,0.5,0\n\ny,0.5,2\n",
-            Path::new("d.csv"),
-            "",
-        )
-        .unwrap_err()
-        .to_string();
+        let e = pair_error("fault,probability,A\n\nx,0.5,0\n\ny,0.5,2\n", "");
         assert!(e.contains("line 5, column \"A\""), "{e}");
-        let e = instance_data_from_csv(
-            "c",
-            Path::new("s.csv"),
-            "\nname,p,A\nx,1,0\n",
-            Path::new("d.csv"),
-            "",
-        )
-        .unwrap_err()
-        .to_string();
+        let e = pair_error("\nname,p,A\nx,1,0\n", "");
         assert!(e.starts_with("s.csv: line 2: header"), "{e}");
     }
 }

@@ -187,8 +187,7 @@ impl<R: Regenerate> Climber<'_, '_, R> {
         // Children first, so that their walks are in the memo for the parents.
         for v in (0..flat.len()).rev() {
             if self.late() {
-                let value = flat.cost[0];
-                return Err((tree, value));
+                return Err((tree, flat.cost[0]));
             }
             self.price(&flat, &mut memo, v, &mut cands[v]);
         }
@@ -346,8 +345,7 @@ pub(crate) fn climb_from<R: Regenerate>(
                 Ok(st)
             } else {
                 // `replace` refilled the flat tree for the new tree first.
-                let value = st.flat.cost[0];
-                Err((st.tree, value))
+                Err((st.tree, st.flat.cost[0]))
             }
         }
     };

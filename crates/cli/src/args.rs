@@ -144,7 +144,7 @@ pub struct ExactArgs {
     /// Exact: do not memoise states.
     #[arg(long)]
     pub no_cache: bool,
-    /// Exact: do not solve two-fault sets in closed form.
+    /// Exact: do not solve two- and three-fault sets in closed form.
     #[arg(long)]
     pub no_terminal: bool,
     /// Exact: the cover bound (on by default; the flag is kept for old command lines).

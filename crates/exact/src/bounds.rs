@@ -749,6 +749,55 @@ impl<const W: usize> Renumbered<W> {
         (mass * unit, task)
     }
 
+    /// Exact cost of a three-fault set below position j, and its task (the
+    /// lowest of equal cost): the cheapest over the tasks that split it of
+    /// P(F) t[j][i], the lone fault's way home and the other two's
+    /// [`Renumbered::pair`] below i. Exact: a tree for three faults starts
+    /// with a task that splits them (the solver's trees hold no other), which
+    /// leaves one fault alone and a pair, each priced exactly. None without
+    /// the pair table (thousands of faults), where it would cost a scan of
+    /// the tasks per pair. Measured on sparse 40x80 under a 64 MiB store
+    /// (`results/bench/exact-triples.txt`): 3-sets no longer stored, the gap
+    /// after 60 s falls by 0.4-0.6 points.
+    #[inline]
+    pub fn triple(&self, set: &Bits<W>, j: usize) -> Option<(f64, u16)> {
+        let table = self.pair_table.as_ref()?;
+        let (a, c) = (set.first(), set.last());
+        let mut ends = Bits::<W>::EMPTY;
+        ends.insert(a);
+        ends.insert(c);
+        let b = set.and_not(&ends).first();
+        let mass = self.p[a] + self.p[b] + self.p[c];
+        let (k, np, nw) = (self.k, self.np, self.nw);
+        let cost = &self.cost[j * self.n..(j + 1) * self.n];
+        // Each task that splits the set leaves one fault alone (it goes
+        // home) and a pair below it: by the lone fault, three loops
+        // without a branch on it.
+        let mut best = (f64::INFINITY, u16::MAX);
+        for (lone, x, y) in [(a, b, c), (b, a, c), (c, a, b)] {
+            let row = &table[(x * k + y) * np..(x * k + y + 1) * np];
+            let (pl, pp) = (self.p[lone], self.p[x] + self.p[y]);
+            for w in 0..nw {
+                let (sl, sx, sy) = (
+                    self.sig[lone * nw + w],
+                    self.sig[x * nw + w],
+                    self.sig[y * nw + w],
+                );
+                let mut split = (sl ^ sx) & (sl ^ sy);
+                while split != 0 {
+                    let i = w * 64 + split.trailing_zeros() as usize;
+                    split &= split - 1;
+                    let q = self.after(j, i);
+                    let v = mass * cost[i] + (pl * self.ret[q] + pp * row[q].0);
+                    if v < best.0 || (v == best.0 && (i as u16) < best.1) {
+                        best = (v, i as u16);
+                    }
+                }
+            }
+        }
+        Some(best)
+    }
+
     /// min over tasks i distinguishing faults a and b of the cost of i from
     /// j plus the return home after it.
     #[inline(never)]
@@ -763,6 +812,12 @@ impl<const W: usize> Renumbered<W> {
             }
         }
         best
+    }
+
+    /// Whether [`Renumbered::triple`] prices three-fault sets.
+    #[inline(always)]
+    pub fn has_pair_table(&self) -> bool {
+        self.pair_table.is_some()
     }
 
     #[inline]

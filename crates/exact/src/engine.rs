@@ -545,7 +545,8 @@ impl<'a, const W: usize> Engine<'a, W> {
         }
     }
 
-    /// Exact W(F', i) for |F'| <= 2 (no store needed), else None.
+    /// Exact W(F', i) for |F'| <= 2, and for |F'| = 3 with the pair table
+    /// ([`Renumbered::triple`]): no store needed; else None.
     #[inline]
     fn closed_form(&mut self, set: &Bits<W>, j: usize) -> Option<(f64, u16)> {
         self.closed_form_of_len(set, set.len() as usize, j)
@@ -560,6 +561,10 @@ impl<'a, const W: usize> Engine<'a, W> {
         if n == 2 && self.sw.terminal {
             self.counters.terminal += 1;
             return Some(self.b.pair(set, j));
+        }
+        if n == 3 && self.sw.terminal {
+            self.counters.terminal += 1;
+            return self.b.triple(set, j);
         }
         None
     }

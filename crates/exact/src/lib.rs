@@ -24,7 +24,9 @@
 //! for every j and a side table keeps what is known per (F, j, task).
 //! Instances with poses reach the solver compiled (one task per (task, pose)
 //! pair, each its own position). Two-fault sets are priced from a table of
-//! the cheapest distinguishing task per pair and position.
+//! the cheapest distinguishing task per pair and position, three-fault
+//! sets in closed form from it (the first task splits off one fault, which
+//! goes home, and leaves a pair): neither is ever stored.
 //!
 //! Poses: a user task's (task, pose) pairs have one signature column, so
 //! they split every set alike and a path holds at most one of them. The
@@ -240,7 +242,8 @@ pub struct Switches {
     pub child_ordering: bool,
     /// Memoise states (off: plain exhaustive recursion; tiny instances only).
     pub cache: bool,
-    /// Solve two-fault sets directly.
+    /// Solve two- and three-fault sets directly (in closed form, never
+    /// stored).
     pub terminal: bool,
     /// The cover bound: per fault, the LP dual of the hitting set of the
     /// tasks that tell it apart from the rest of its set, priced with the
@@ -432,7 +435,7 @@ pub struct ExactStats {
     pub bound_prunes: u64,
     /// Candidates skipped by their bound.
     pub candidate_prunes: u64,
-    /// Two-fault sets priced from the table.
+    /// Two- and three-fault sets priced in closed form.
     pub terminal_solves: u64,
     /// Candidates whose static bound the cover floor raised.
     pub cover_raises: u64,

@@ -28,7 +28,7 @@
 //! q into another task splitting F plus the cheapest move home
 //! (`child_moves`), and the tree restricted to S is a tree for S from q:
 //! own(S) is the larger of that sum and S's own value from q (exact for
-//! two faults, the store's bound for more, if stored). The parts are
+//! two or three faults, the store's bound for more, if stored). The parts are
 //! disjoint, so the terms add. With A = {k} and
 //! without the faults' own parts this is STreeD's similarity bound; the
 //! parts, the positions and the larger sides are worth it on sparse
@@ -217,7 +217,7 @@ impl<const W: usize> Engine<'_, W> {
     /// (`part`: S, its size, its mask over the side in `parts`), on the
     /// side of `whole` faults of F (module docs): p_k ret(q) if that side is
     /// {k}, else the larger of each fault's further task and S's own value
-    /// from q (exact for two faults, the store's bound for more if stored;
+    /// from q (exact for two or three faults, the store's bound for more if stored;
     /// `parts`: the side's masses and records, each looked up once).
     #[inline(always)]
     fn part_own(
@@ -241,6 +241,11 @@ impl<const W: usize> Engine<'_, W> {
         let v = parts.mass[mask] * cd.moves;
         if np == 2 && self.sw.terminal {
             return v.max(b.pair(&part, q).0);
+        }
+        if np == 3 && self.sw.terminal {
+            if let Some((t, _)) = b.triple(&part, q) {
+                return v.max(t);
+            }
         }
         if np < 3 {
             return v;
@@ -275,6 +280,12 @@ impl<const W: usize> Engine<'_, W> {
         let b = self.b;
         let n = set.len() as usize;
         let lim = MAX_SIDE;
+        // Sets of at most this many faults are in closed form, never stored.
+        let stored_above = if self.sw.terminal && b.has_pair_table() {
+            3
+        } else {
+            2
+        };
         let Scratch {
             mut cands,
             sides: mut seen,
@@ -313,7 +324,7 @@ impl<const W: usize> Engine<'_, W> {
             } else {
                 continue;
             };
-            if n - (small.len() as usize) > 2 && !seen.contains(&small) {
+            if n - (small.len() as usize) > stored_above && !seen.contains(&small) {
                 seen.push(small);
             }
         }

@@ -15,6 +15,8 @@ enum Part {
     Single(f64),
     /// Two faults: priced from the pair table.
     Pair,
+    /// Three faults: priced by [`Renumbered::triple`].
+    Triple,
     /// Stored (its bound valid from every position), or 0 with the move
     /// bound off.
     Known(f64),
@@ -135,7 +137,9 @@ impl<const W: usize> Engine<'_, W> {
 
     /// The cheap bound of a robotic candidate's C(F, i), a lower bound of
     /// its static bound ([`Engine::robotic_candidate_bound`]): sides of
-    /// one or two faults exactly; the larger sides together pay their
+    /// one or two faults exactly (three-fault sides are priced by their
+    /// entropy here: measured, their closed form costs more than it prunes
+    /// in this bound); the larger sides together pay their
     /// mass times (first + ret - arr) plus arr times their Huffman costs,
     /// whose sum is at least H(F) - P(F) less the small sides' (a split
     /// of F into A and B followed by Huffman trees is a tree over F, so
@@ -297,6 +301,10 @@ impl<const W: usize> Engine<'_, W> {
                     self.counters.terminal += 1;
                     b.pair(g, pos).0
                 }
+                Part::Triple => {
+                    self.counters.terminal += 1;
+                    b.triple(g, pos).map_or(0.0, |t| t.0)
+                }
                 Part::Known(v) => v,
                 Part::Static(mass, h, extra) => {
                     let (first, ret) = moves.unwrap_or_default();
@@ -325,12 +333,8 @@ impl<const W: usize> Engine<'_, W> {
     ) -> f64 {
         let b = self.b;
         let pos = b.after(0, i);
-        if n == 1 {
-            return b.p[g.first()] * b.ret(pos);
-        }
-        if n == 2 && self.sw.terminal {
-            self.counters.terminal += 1;
-            return b.pair(g, pos).0;
+        if let Some((v, _)) = self.closed_form_of_len(g, n, pos) {
+            return v;
         }
         if self.sw.cache {
             if let Some(r) = self.memo.get(g) {
@@ -371,6 +375,7 @@ impl<const W: usize> Engine<'_, W> {
         match n {
             1 => return Part::Single(self.b.p[g.first()]),
             2 if self.sw.terminal => return Part::Pair,
+            3 if self.sw.terminal && self.b.has_pair_table() => return Part::Triple,
             _ => {}
         }
         if self.sw.cache {
@@ -692,6 +697,59 @@ mod tests {
     use crate::engine::Engine;
     use crate::engine::TASK;
     use crate::{ExactConfig, Switches};
+
+    /// Three-fault sets in closed form (the `terminal` switch): the value
+    /// of [`Renumbered::triple`] is the plain recursion's over every split,
+    /// and its task attains it, for every three-fault set and position of
+    /// sparse, dense, m = 2, pose and stationary-task instances.
+    #[test]
+    fn three_fault_sets_in_closed_form_equal_the_plain_recursion() {
+        let mut checked = 0;
+        for seed in 0..24u64 {
+            let density = [0.1, 0.3, 0.5][seed as usize % 3];
+            let m2 = seed % 4 == 1;
+            let stationary = (seed % 4 == 2) as usize * 2;
+            let (n, k) = if m2 { (6, 5) } else { (8, 9) };
+            let mut inst = instance_with(n, k, seed, density, m2, stationary);
+            if seed % 4 == 3 {
+                let mut g = diagseq_core::generator::GeneratorConfig::new(n, k, seed);
+                g.fail_density = density;
+                g.pose_model = Some(diagseq_core::generator::extend::PoseModel::new(3));
+                inst = diagseq_core::generator::generate(&g, 1).unwrap();
+            }
+            let b = Renumbered::<1>::new(&inst);
+            assert!(b.has_pair_table());
+            let kk = b.p.len();
+            let mut memo = Default::default();
+            for x in 0..kk {
+                for y in x + 1..kk {
+                    for z in y + 1..kk {
+                        let mut set = Bits::<1>::EMPTY;
+                        for f in [x, y, z] {
+                            set.insert(f);
+                        }
+                        for j in 0..b.np {
+                            let (v, task) = b.triple(&set, j).unwrap();
+                            let want = plain_w(&b, set, j, &mut memo);
+                            assert!(
+                                (v - want).abs() <= 1e-12 * want.max(1.0),
+                                "seed {seed} {{{x}, {y}, {z}}} at {j}: {v} vs {want}"
+                            );
+                            let i = task as usize;
+                            let (fs, q) = (set.and(&b.fails[i]), b.after(j, i));
+                            assert!(fs != Bits::EMPTY && fs != set, "seed {seed}: no split");
+                            let by_task = b.mass(&set) * b.cost(j, i)
+                                + plain_w(&b, fs, q, &mut memo)
+                                + plain_w(&b, set.and_not(&fs), q, &mut memo);
+                            assert!((by_task - v).abs() <= 1e-12 * v.max(1.0), "seed {seed}");
+                            checked += 1;
+                        }
+                    }
+                }
+            }
+        }
+        assert!(checked > 5000, "{checked}");
+    }
 
     #[test]
     fn the_deferred_bound_is_at_most_the_static_bound_and_the_exact_cost() {

@@ -161,8 +161,9 @@ impl<const W: usize> Engine<'_, W> {
         if set.len() == 1 {
             return tb.leaf(self.b.to_orig[set.first()]);
         }
-        let task = if set.len() == 2 {
-            self.b.pair(&set, j).1 as usize
+        let closed = self.closed_form(&set, j).map(|(_, t)| t as usize);
+        let task = if let Some(t) = closed {
+            t
         } else {
             let proven = exact_first
                 .then(|| self.cheapest_exact(&set, j))

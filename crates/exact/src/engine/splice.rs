@@ -78,8 +78,7 @@ impl<const W: usize> Engine<'_, W> {
         let vp = self.mended_cost(tree, pass, ps, to, swaps)?;
         let vf = self.mended_cost(tree, fail, fs, to, swaps)?;
         let own = self.b.mass(&set) * self.b.cost(j, task) + (vp + vf);
-        let proven = if set.len() == 2 {
-            let (value, t) = self.b.pair(&set, j);
+        let proven = if let Some((value, t)) = self.closed_form(&set, j) {
             Some((value, t as usize))
         } else {
             self.cheapest_exact(&set, j)

@@ -814,10 +814,35 @@ impl<const W: usize> Renumbered<W> {
         best
     }
 
-    /// Whether [`Renumbered::triple`] prices three-fault sets.
+    /// The largest sets priced in closed form ([`Renumbered::closed_form`]):
+    /// one fault; two with the `terminal` switch; three with it and the
+    /// pair table. Larger sets are searched and stored.
     #[inline(always)]
-    pub fn has_pair_table(&self) -> bool {
-        self.pair_table.is_some()
+    pub fn closed_max(&self, terminal: bool) -> usize {
+        match (terminal, self.pair_table.is_some()) {
+            (false, _) => 1,
+            (true, false) => 2,
+            (true, true) => 3,
+        }
+    }
+
+    /// Exact W(F, j) and its first task (`u16::MAX` for a single fault,
+    /// which goes home) for a set of `n` <= [`Renumbered::closed_max`]
+    /// faults; else None.
+    #[inline]
+    pub fn closed_form(
+        &self,
+        set: &Bits<W>,
+        n: usize,
+        j: usize,
+        terminal: bool,
+    ) -> Option<(f64, u16)> {
+        match n {
+            1 => Some((self.p[set.first()] * self.ret(j), u16::MAX)),
+            2 if terminal => Some(self.pair(set, j)),
+            3 if terminal => self.triple(set, j),
+            _ => None,
+        }
     }
 
     #[inline]

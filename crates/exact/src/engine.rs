@@ -552,21 +552,17 @@ impl<'a, const W: usize> Engine<'a, W> {
         self.closed_form_of_len(set, set.len() as usize, j)
     }
 
-    /// [`Engine::closed_form`] of a set of `n` faults.
+    /// [`Engine::closed_form`] of a set of `n` faults (counted in the
+    /// statistic `terminal_solves`).
     #[inline]
     fn closed_form_of_len(&mut self, set: &Bits<W>, n: usize, j: usize) -> Option<(f64, u16)> {
-        if n == 1 {
-            return Some((self.b.p[set.first()] * self.b.ret(j), u16::MAX));
-        }
-        if n == 2 && self.sw.terminal {
+        if n == 2 || n == 3 {
+            if !self.sw.terminal {
+                return None;
+            }
             self.counters.terminal += 1;
-            return Some(self.b.pair(set, j));
         }
-        if n == 3 && self.sw.terminal {
-            self.counters.terminal += 1;
-            return self.b.triple(set, j);
-        }
-        None
+        self.b.closed_form(set, n, j, self.sw.terminal)
     }
 
     /// Memoised depth-first branch and bound; see the module docs.

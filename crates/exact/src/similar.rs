@@ -239,11 +239,8 @@ impl<const W: usize> Engine<'_, W> {
         }
         parts.slot(mask);
         let v = parts.mass[mask] * cd.moves;
-        if np == 2 && self.sw.terminal {
-            return v.max(b.pair(&part, q).0);
-        }
-        if np == 3 && self.sw.terminal {
-            if let Some((t, _)) = b.triple(&part, q) {
+        if np == 2 || np == 3 {
+            if let Some((t, _)) = b.closed_form(&part, np as usize, q, self.sw.terminal) {
                 return v.max(t);
             }
         }
@@ -280,12 +277,9 @@ impl<const W: usize> Engine<'_, W> {
         let b = self.b;
         let n = set.len() as usize;
         let lim = MAX_SIDE;
-        // Sets of at most this many faults are in closed form, never stored.
-        let stored_above = if self.sw.terminal && b.has_pair_table() {
-            3
-        } else {
-            2
-        };
+        // Sets of at most this many faults are in closed form, never stored
+        // (two-fault sets are not looked up even with the switch off).
+        let stored_above = b.closed_max(self.sw.terminal).max(2);
         let Scratch {
             mut cands,
             sides: mut seen,

@@ -375,7 +375,7 @@ impl<const W: usize> Engine<'_, W> {
         match n {
             1 => return Part::Single(self.b.p[g.first()]),
             2 if self.sw.terminal => return Part::Pair,
-            3 if self.sw.terminal && self.b.has_pair_table() => return Part::Triple,
+            3 if self.b.closed_max(self.sw.terminal) >= 3 => return Part::Triple,
             _ => {}
         }
         if self.sw.cache {
@@ -718,7 +718,7 @@ mod tests {
                 inst = diagseq_core::generator::generate(&g, 1).unwrap();
             }
             let b = Renumbered::<1>::new(&inst);
-            assert!(b.has_pair_table());
+            assert_eq!(b.closed_max(true), 3);
             let kk = b.p.len();
             let mut memo = Default::default();
             for x in 0..kk {

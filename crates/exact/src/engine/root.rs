@@ -161,7 +161,10 @@ impl<const W: usize> Engine<'_, W> {
         if set.len() == 1 {
             return tb.leaf(self.b.to_orig[set.first()]);
         }
-        let closed = self.closed_form(&set, j).map(|(_, t)| t as usize);
+        let closed = self
+            .b
+            .closed_form(&set, set.len() as usize, j, self.sw.terminal)
+            .map(|(_, t)| t as usize);
         let task = if let Some(t) = closed {
             t
         } else {

@@ -78,7 +78,10 @@ impl<const W: usize> Engine<'_, W> {
         let vp = self.mended_cost(tree, pass, ps, to, swaps)?;
         let vf = self.mended_cost(tree, fail, fs, to, swaps)?;
         let own = self.b.mass(&set) * self.b.cost(j, task) + (vp + vf);
-        let proven = if let Some((value, t)) = self.closed_form(&set, j) {
+        let proven = if let Some((value, t)) =
+            self.b
+                .closed_form(&set, set.len() as usize, j, self.sw.terminal)
+        {
             Some((value, t as usize))
         } else {
             self.cheapest_exact(&set, j)
